@@ -1,0 +1,135 @@
+# hmmotion: one CMakeLists for the pip build (scikit-build-core) and for a plain CMake build (ctest, demos).
+# Sources are found per area by glob, so a new algorithm needs only its .cpp under cpp/src/<area>/, a new
+# binding only bindings/bind_<area>.cpp, a new C++ test only tests/cpp/<area>/test_<algo>.cpp.
+cmake_minimum_required(VERSION 3.18)
+project(hmmotion VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HMMOTION_BUILD_PYTHON "Build the pybind11 module hmmotion._core" ON)
+option(HMMOTION_BUILD_TESTS "Build the C++ unit tests (ctest)" ON)
+option(HMMOTION_BUILD_DEMOS "Build the standalone C++ demos" ON)
+option(HMMOTION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (C++ tests only)" OFF)
+
+if(HMMOTION_SANITIZE)
+  set(HMMOTION_BUILD_PYTHON OFF)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Never -march=native/-mavx2/-mfma: Pinocchio's wheel is built for the baseline ISA and Eigen's alignment
+# ABI must match it (DESIGN.md).
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+# --- dependencies: all from PyPI wheels under site-packages/cmeel.prefix -------------------------------
+if(HMMOTION_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+else()
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter)
+endif()
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -c "import cmeel,sys; sys.stdout.write(cmeel.__path__[0]+'.prefix')"
+  OUTPUT_VARIABLE HMMOTION_CMEEL_PREFIX RESULT_VARIABLE _cmeel_rc ERROR_QUIET)
+if(_cmeel_rc EQUAL 0 AND EXISTS "${HMMOTION_CMEEL_PREFIX}")
+  list(APPEND CMAKE_PREFIX_PATH "${HMMOTION_CMEEL_PREFIX}")
+  message(STATUS "hmmotion: cmeel prefix ${HMMOTION_CMEEL_PREFIX}")
+else()
+  message(STATUS "hmmotion: no cmeel prefix next to ${Python_EXECUTABLE}; relying on CMAKE_PREFIX_PATH")
+endif()
+
+find_package(Eigen3 3.4 REQUIRED CONFIG)
+set(Boost_NO_WARN_NEW_VERSIONS ON)
+set(_boost_components json)
+if(HMMOTION_BUILD_TESTS)
+  list(APPEND _boost_components unit_test_framework)
+endif()
+find_package(Boost 1.80 REQUIRED CONFIG COMPONENTS ${_boost_components})
+find_package(pinocchio CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+# --- the core library ------------------------------------------------------------------------------
+file(GLOB_RECURSE HMMOTION_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/cpp/src/*.cpp")
+add_library(hmmotion STATIC ${HMMOTION_SOURCES})
+add_library(hmmotion::hmmotion ALIAS hmmotion)
+set_target_properties(hmmotion PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(hmmotion PUBLIC "${PROJECT_SOURCE_DIR}/cpp/include")
+target_link_libraries(hmmotion PUBLIC Eigen3::Eigen Boost::json Threads::Threads
+                                      pinocchio::pinocchio_default pinocchio::pinocchio_parsers)
+target_compile_definitions(hmmotion PUBLIC HMMOTION_VERSION="${PROJECT_VERSION}")
+
+# --- the Python module -------------------------------------------------------------------------------
+if(HMMOTION_BUILD_PYTHON)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir
+                  OUTPUT_VARIABLE _pybind11_dir OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _pb_rc)
+  if(_pb_rc EQUAL 0)
+    list(APPEND CMAKE_PREFIX_PATH "${_pybind11_dir}")
+  endif()
+  find_package(pybind11 CONFIG REQUIRED)
+
+  # bindings/bind_<area>.cpp each define `void hmmotion_bind_<area>(pybind11::module_&)`; the module
+  # source calling them all is generated, "core" first (it registers the exception types).
+  file(GLOB HMMOTION_BIND_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/bindings/bind_*.cpp")
+  list(SORT HMMOTION_BIND_SOURCES)
+  set(_decls "")
+  set(_calls "")
+  foreach(_src IN LISTS HMMOTION_BIND_SOURCES)
+    get_filename_component(_name "${_src}" NAME_WE)
+    string(REGEX REPLACE "^bind_" "" _area "${_name}")
+    string(APPEND _decls "void hmmotion_bind_${_area}(pybind11::module_& m);\n")
+    if(_area STREQUAL "core")
+      set(_calls "  hmmotion_bind_core(m);\n${_calls}")
+    else()
+      string(APPEND _calls "  hmmotion_bind_${_area}(m);\n")
+    endif()
+  endforeach()
+  configure_file("${PROJECT_SOURCE_DIR}/bindings/module.cpp.in" "${PROJECT_BINARY_DIR}/generated/module.cpp" @ONLY)
+
+  pybind11_add_module(_core MODULE "${PROJECT_BINARY_DIR}/generated/module.cpp" ${HMMOTION_BIND_SOURCES})
+  target_include_directories(_core PRIVATE "${PROJECT_SOURCE_DIR}/bindings")
+  target_link_libraries(_core PRIVATE hmmotion)
+  # The wheel's libraries live in site-packages/cmeel.prefix; hmmotion/_core.so sits one level below.
+  set_target_properties(_core PROPERTIES
+    INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib;$ORIGIN/../cmeel.prefix/lib64"
+    BUILD_WITH_INSTALL_RPATH OFF)
+  install(TARGETS _core LIBRARY DESTINATION hmmotion)
+endif()
+
+# --- C++ tests: tests/cpp/<area>/test_<algo>.cpp, one executable each -------------------------------
+if(HMMOTION_BUILD_TESTS)
+  enable_testing()
+  file(GLOB_RECURSE HMMOTION_TEST_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/tests/cpp/*/test_*.cpp")
+  foreach(_src IN LISTS HMMOTION_TEST_SOURCES)
+    get_filename_component(_name "${_src}" NAME_WE)
+    get_filename_component(_dir "${_src}" DIRECTORY)
+    get_filename_component(_area "${_dir}" NAME)
+    set(_target "cpp_${_area}_${_name}")
+    add_executable(${_target} "${_src}")
+    target_link_libraries(${_target} PRIVATE hmmotion Boost::unit_test_framework)
+    target_compile_definitions(${_target} PRIVATE BOOST_TEST_DYN_LINK
+      HMMOTION_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HMMOTION_CMEEL_PREFIX="${HMMOTION_CMEEL_PREFIX}")
+    add_test(NAME ${_area}/${_name} COMMAND ${_target})
+    set_tests_properties(${_area}/${_name} PROPERTIES TIMEOUT 600)
+  endforeach()
+endif()
+
+# --- standalone demos: cpp/demos/<name>.cpp -> hmmotion_<name> -------------------------------------
+if(HMMOTION_BUILD_DEMOS)
+  file(GLOB HMMOTION_DEMO_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/cpp/demos/*.cpp")
+  foreach(_src IN LISTS HMMOTION_DEMO_SOURCES)
+    get_filename_component(_name "${_src}" NAME_WE)
+    add_executable(hmmotion_${_name} "${_src}")
+    target_link_libraries(hmmotion_${_name} PRIVATE hmmotion)
+    target_compile_definitions(hmmotion_${_name} PRIVATE HMMOTION_CMEEL_PREFIX="${HMMOTION_CMEEL_PREFIX}")
+  endforeach()
+endif()
