@@ -4,11 +4,13 @@
 #   HMMOTION_VENV=path      use another virtual environment
 #   HMMOTION_SANITIZE=0     skip the sanitizer build (it is on by default, and always on in CI)
 #   HMMOTION_FAST=1         pytest -m "not slow"
+#   HMMOTION_BUILD=dir      build folder prefix (default build); parallel work trees use their own
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 VENV=${HMMOTION_VENV:-$ROOT/.venv}
 JOBS=${HMMOTION_JOBS:-2}
+B=${HMMOTION_BUILD:-build}
 
 step() { printf '\n==> %s\n' "$*"; }
 
@@ -21,28 +23,28 @@ fi
 export PIP_DISABLE_PIP_VERSION_CHECK=1
 
 step "installing build requirements"
-mkdir -p build
-quiet() { "$@" > build/last-step.log 2>&1 || { cat build/last-step.log; echo "FAILED: $*"; exit 1; }; }
+mkdir -p "$B"
+quiet() { "$@" > $B/last-step.log 2>&1 || { cat $B/last-step.log; echo "FAILED: $*"; exit 1; }; }
 quiet python -m pip install -r tools/requirements-build.txt
 
-step "building and installing hmmotion with its C++ tests and demos (build/release)"
+step "building and installing hmmotion with its C++ tests and demos ($B/release)"
 quiet python -m pip install --no-build-isolation \
-  -C build-dir=build/release \
+  -C build-dir=$B/release \
   -C cmake.define.HMMOTION_BUILD_TESTS=ON \
   -C cmake.define.HMMOTION_BUILD_DEMOS=ON \
   ".[test]"
 python -c "import hmmotion; print('hmmotion', hmmotion.__version__, 'from', hmmotion.__file__)"
 
 step "C++ tests (ctest)"
-ctest --test-dir build/release --output-on-failure -j "$JOBS"
+ctest --test-dir $B/release --output-on-failure -j "$JOBS"
 
 if [ "${HMMOTION_SANITIZE:-1}" != 0 ] || [ "${CI:-}" = true ]; then
-  step "C++ tests under AddressSanitizer + UndefinedBehaviorSanitizer (build/asan)"
-  cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHMMOTION_SANITIZE=ON \
-    -DHMMOTION_BUILD_DEMOS=OFF -DPython_EXECUTABLE="$VENV/bin/python" > build/asan-configure.log
-  cmake --build build/asan -j "$JOBS"
+  step "C++ tests under AddressSanitizer + UndefinedBehaviorSanitizer ($B/asan)"
+  cmake -S . -B $B/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHMMOTION_SANITIZE=ON \
+    -DHMMOTION_BUILD_DEMOS=OFF -DPython_EXECUTABLE="$VENV/bin/python" > $B/asan-configure.log
+  cmake --build $B/asan -j "$JOBS"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir build/asan --output-on-failure -j "$JOBS"
+    ctest --test-dir $B/asan --output-on-failure -j "$JOBS"
 fi
 
 step "Python tests (pytest)"
