@@ -1,0 +1,62 @@
+// Maximum-likelihood parameter generation (Tokuda's MLPG; seed 000, section 3.2, eqs. 10-11).
+//
+// Given per-frame means M and precisions U^-1 of the static and dynamic features o = W c, the most likely
+// static trajectory c solves the normal equations (W' U^-1 W) c = W' U^-1 M. W' U^-1 W is banded (half
+// bandwidth 2 h, h the widest window's half width), so a banded Cholesky solves it in O(T D w^2); no T x T
+// matrix is ever formed. Hard constraints (seed 000 conditions on the start point x^{r_traj}; optionally the
+// last frame and via points) are imposed exactly by eliminating the fixed frames from the system.
+#pragma once
+
+#include <vector>
+
+#include "hmmotion/core/types.hpp"
+#include "hmmotion/trajectory/banded_cholesky.hpp"
+#include "hmmotion/trajectory/windows.hpp"
+
+namespace hmmotion::trajectory {
+
+/// A hard constraint c(frame) = value on the static trajectory.
+struct PointConstraint {
+  Index frame;   ///< 0 <= frame < T; a negative frame counts from the end (-1 is the last frame)
+  Vector value;  ///< static point (D)
+};
+
+/// Scratch and result of MLPG. Build once and pass to every call: a call with the same T and D as the previous
+/// one does not allocate.
+class MlpgWorkspace {
+ public:
+  /// The last generated trajectory (T x D).
+  const MatrixR& trajectory() const { return trajectory_; }
+
+ private:
+  friend const MatrixR& mlpg(const DeltaWindows&, MlpgWorkspace&, const Eigen::Ref<const MatrixR>&,
+                             const Eigen::Ref<const MatrixR>&, const std::vector<PointConstraint>&);
+  friend const MatrixR& mlpg_full(const DeltaWindows&, MlpgWorkspace&, const Eigen::Ref<const MatrixR>&,
+                                  const Eigen::Ref<const MatrixR>&, const std::vector<PointConstraint>&);
+  BandedCholesky chol_;
+  std::vector<double> rhs_;     // n
+  MatrixR trajectory_;          // T x D
+  Vector pmu_;                  // D J (full case: P_t mu_t)
+  std::vector<double> coef_;    // J x (2 h + 1): window coefficients merged over the clamped frames of one t
+};
+
+/// MLPG with diagonal covariances: each static dimension is solved alone (seed 000, section 3.2).
+/// `windows`: the J windows that made the dynamic features (W).
+/// `means`: T x (D J) per-frame means of o, window-major (columns [j D, (j + 1) D) belong to window j).
+/// `precisions`: T x (D J) per-frame inverse variances of o, >= 0 (0 drops that feature at that frame).
+/// `constraints`: hard constraints, at most one per frame (start: frame 0; end: frame -1; via points).
+/// Returns ws.trajectory(), the T x D maximum-likelihood static trajectory. Throws InvalidArgument for bad
+/// shapes or values, NumericalError when the features do not determine the trajectory (e.g. zero static
+/// precisions and no constraint).
+const MatrixR& mlpg(const DeltaWindows& windows, MlpgWorkspace& ws, const Eigen::Ref<const MatrixR>& means,
+                    const Eigen::Ref<const MatrixR>& precisions, const std::vector<PointConstraint>& constraints = {});
+
+/// MLPG with full covariances across dimensions and windows: one block-banded system over all D dimensions
+/// (half bandwidth (2 h + 1) D - 1), O(T D^3 h^2).
+/// `means`: T x (D J) as in mlpg(). `precisions`: T x (D J)^2, row t the row-major symmetric positive
+/// semi-definite (D J) x (D J) precision of o_t (ordered like the means). Other arguments as in mlpg().
+const MatrixR& mlpg_full(const DeltaWindows& windows, MlpgWorkspace& ws, const Eigen::Ref<const MatrixR>& means,
+                         const Eigen::Ref<const MatrixR>& precisions,
+                         const std::vector<PointConstraint>& constraints = {});
+
+}  // namespace hmmotion::trajectory
