@@ -3,6 +3,9 @@
 # binding only bindings/bind_<area>.cpp, a new C++ test only tests/cpp/<area>/test_<algo>.cpp.
 cmake_minimum_required(VERSION 3.18)
 project(hmmotion VERSION 0.1.0 LANGUAGES CXX)
+if(POLICY CMP0167)
+  cmake_policy(SET CMP0167 NEW)  # Boost comes from its own CMake config (cmeel-boost)
+endif()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -132,4 +135,27 @@ if(HMMOTION_BUILD_DEMOS)
     target_link_libraries(hmmotion_${_name} PRIVATE hmmotion)
     target_compile_definitions(hmmotion_${_name} PRIVATE HMMOTION_CMEEL_PREFIX="${HMMOTION_CMEEL_PREFIX}")
   endforeach()
+endif()
+
+# --- optional KDL backend (robot layer, cpp/src/robot/kdl/): Debian's liborocos-kdl-dev ------------------------
+# When orocos_kdl is found, the KDL sources compile for real and HMMOTION_HAS_KDL is defined for everything that
+# links hmmotion; otherwise they compile to a stub that says how to get it, and the KDL test reports "skipped"
+# (exit code 77). Only KDL's headers and library are used: its CMake config would also add the system Eigen's
+# include folder, which must not shadow the cmeel Eigen that Pinocchio was built with.
+option(HMMOTION_WITH_KDL "Build the optional KDL robot backend when liborocos-kdl-dev is installed" ON)
+if(HMMOTION_WITH_KDL)
+  find_package(orocos_kdl CONFIG QUIET)
+  find_library(HMMOTION_KDL_LIBRARY NAMES orocos-kdl)
+  find_path(HMMOTION_KDL_INCLUDE_DIR NAMES kdl/chainidsolver_recursive_newton_euler.hpp)
+endif()
+if(HMMOTION_WITH_KDL AND orocos_kdl_FOUND AND HMMOTION_KDL_LIBRARY AND HMMOTION_KDL_INCLUDE_DIR)
+  message(STATUS "hmmotion: KDL backend ON (${HMMOTION_KDL_LIBRARY}, orocos_kdl ${orocos_kdl_VERSION})")
+  target_compile_definitions(hmmotion PUBLIC HMMOTION_HAS_KDL)
+  target_include_directories(hmmotion SYSTEM PRIVATE "${HMMOTION_KDL_INCLUDE_DIR}")
+  target_link_libraries(hmmotion PUBLIC "${HMMOTION_KDL_LIBRARY}")
+else()
+  message(STATUS "hmmotion: KDL backend OFF (apt-get install liborocos-kdl-dev to build it)")
+endif()
+if(HMMOTION_BUILD_TESTS AND TEST robot/test_kdl)
+  set_tests_properties(robot/test_kdl PROPERTIES SKIP_RETURN_CODE 77)
 endif()

@@ -1,0 +1,374 @@
+// Python bindings of the Gaussian HMM (cpp/include/hmmotion/hmm/). Thin: numpy in and out, sizes checked
+// here with errors naming the argument, the GIL released in training and batch scoring.
+#include <memory>
+
+#include "common.hpp"
+#include "hmmotion/hmm/baum_welch.hpp"
+#include "hmmotion/hmm/durations.hpp"
+#include "hmmotion/hmm/forward_backward.hpp"
+#include "hmmotion/hmm/init.hpp"
+#include "hmmotion/hmm/sampling.hpp"
+#include "hmmotion/hmm/viterbi.hpp"
+#include "hmmotion/io/json.hpp"
+
+namespace py = pybind11;
+using namespace hmmotion;
+using namespace hmmotion::bind;
+
+namespace {
+
+hmm::Algorithm algorithm_from(const std::string& s) {
+  if (s == "scaling" || s == "scaled") return hmm::Algorithm::Scaled;
+  if (s == "log") return hmm::Algorithm::Log;
+  throw InvalidArgument("algorithm", "expected \"scaling\" or \"log\", got \"" + s + "\"");
+}
+
+/// A model with its own workspace; the workspace is re-prepared lazily after any parameter change.
+struct PyHMM {
+  hmm::GaussianHMM model;
+  hmm::TrainWorkspace ws;
+  bool dirty = true;
+
+  hmm::Workspace& fb(Index max_len) {
+    if (dirty) {
+      ws.fb.prepare(model, max_len);
+      dirty = false;
+    }
+    return ws.fb;
+  }
+  // set one parameter through a validated copy, so a bad value leaves the model untouched
+  template <typename F>
+  void update(F&& f) {
+    hmm::GaussianHMM copy = model;
+    f(copy);
+    copy.validate();
+    model = std::move(copy);
+    dirty = true;
+  }
+};
+
+hmm::Topology make_topology(const py::object& topology, Index n_states, Index skip, bool require_end) {
+  if (py::isinstance<py::str>(topology)) {
+    const std::string t = topology.cast<std::string>();
+    if (t == "left-to-right" || t == "ltr") return hmm::Topology::left_to_right(n_states, skip, require_end);
+    if (t == "ergodic" || t == "full") return hmm::Topology::ergodic(n_states);
+    throw InvalidArgument("topology", "expected \"left-to-right\", \"ergodic\" or a K x K 0/1 mask, got \"" + t + "\"");
+  }
+  Array mask = as_2d(topology, "topology");
+  HMMOTION_CHECK_ARG(mask.shape(0) == n_states && mask.shape(1) == n_states, "topology",
+                     "expected a ", n_states, " x ", n_states, " mask, got (", mask.shape(0), ", ", mask.shape(1), ")");
+  Matrix m = view(mask);
+  return hmm::Topology::from_mask(m);
+}
+
+std::vector<double> weights_from(const py::object& w, size_t n) {
+  if (w.is_none()) return {};
+  Array a = Array::ensure(w);
+  if (!a || a.ndim() != 1) throw InvalidArgument("weights", "expected a 1-D array of sequence weights");
+  std::vector<double> out(a.data(), a.data() + a.size());
+  HMMOTION_CHECK_ARG(out.size() == n, "weights", "expected one weight per sequence (", n, "), got ", out.size());
+  return out;
+}
+
+py::array_t<double> covars_to_numpy(const hmm::GaussianHMM& m) {
+  if (m.covariance_type == hmm::CovarianceType::Diagonal) return to_numpy(m.variances);
+  const Index k = m.n_states(), d = m.n_dims();
+  py::array_t<double> a({k, d, d});
+  auto r = a.mutable_unchecked<3>();
+  for (Index i = 0; i < k; ++i)
+    for (Index p = 0; p < d; ++p)
+      for (Index q = 0; q < d; ++q) r(i, p, q) = m.covariances[static_cast<size_t>(i)](p, q);
+  return a;
+}
+
+void covars_from_numpy(hmm::GaussianHMM& m, const py::object& obj) {
+  const Index k = m.n_states(), d = m.n_dims();
+  Array a = Array::ensure(obj);
+  if (!a) throw InvalidArgument("covars_", "expected an array of numbers");
+  if (m.covariance_type == hmm::CovarianceType::Diagonal) {
+    HMMOTION_CHECK_ARG(a.ndim() == 2 && a.shape(0) == k && a.shape(1) == d, "covars_",
+                       "expected shape (", k, ", ", d, ") for covariance_type \"diag\"");
+    m.variances = view(a);
+  } else {
+    HMMOTION_CHECK_ARG(a.ndim() == 3 && a.shape(0) == k && a.shape(1) == d && a.shape(2) == d, "covars_",
+                       "expected shape (", k, ", ", d, ", ", d, ") for covariance_type \"full\"");
+    auto r = a.unchecked<3>();
+    for (Index i = 0; i < k; ++i) {
+      Matrix c(d, d);
+      for (Index p = 0; p < d; ++p)
+        for (Index q = 0; q < d; ++q) c(p, q) = r(i, p, q);
+      m.covariances[static_cast<size_t>(i)] = c;
+    }
+  }
+}
+
+Index max_rows(const SeqList& s) {
+  Index m = 0;
+  for (const auto& x : s) m = std::max(m, x.rows());
+  return m;
+}
+
+io::HMMFile make_file(const PyHMM& p, const py::object& durations, const std::string& metadata_json) {
+  io::HMMFile f;
+  f.model = p.model;
+  if (!durations.is_none()) {
+    Array a = as_2d(py::module_::import("numpy").attr("reshape")(durations, py::make_tuple(-1, 1)), "durations", 1);
+    HMMOTION_CHECK_ARG(a.shape(0) == p.model.n_states(), "durations", "expected ", p.model.n_states(), " entries");
+    f.durations = Eigen::Map<const Vector>(a.data(), a.shape(0));
+    check_finite(f.durations, "durations");
+  }
+  const auto md = io::parse_json(metadata_json, "metadata");
+  if (!md.is_object()) throw InvalidArgument("metadata", "expected a JSON object");
+  f.metadata = md.as_object();
+  return f;
+}
+
+py::tuple file_to_tuple(io::HMMFile f) {
+  auto p = std::make_shared<PyHMM>();
+  p->model = std::move(f.model);
+  py::object d = f.durations.size() ? py::object(to_numpy(f.durations)) : py::object(py::none());
+  return py::make_tuple(p, d, io::dump_json(f.metadata));
+}
+
+py::array_t<Index> path_to_numpy(const VectorI& p) {
+  py::array_t<Index> a(p.size());
+  std::copy(p.data(), p.data() + p.size(), a.mutable_data());
+  return a;
+}
+
+}  // namespace
+
+void hmmotion_bind_hmm(py::module_& m) {
+  py::class_<PyHMM, std::shared_ptr<PyHMM>>(m, "HMMModel",
+      "A Gaussian HMM with its workspace (the compiled half of hmmotion.GaussianHMM).")
+      .def(py::init([](Index n_states, Index n_dims, const std::string& covariance_type, const py::object& topology,
+                       Index skip, bool require_end) {
+             HMMOTION_CHECK_ARG(n_states >= 1, "n_states", "expected a positive number of states, got ", n_states);
+             HMMOTION_CHECK_ARG(n_dims >= 1, "n_dims", "expected a positive dimension, got ", n_dims);
+             auto p = std::make_shared<PyHMM>();
+             p->model = hmm::GaussianHMM::make(make_topology(topology, n_states, skip, require_end), n_dims,
+                                               hmm::covariance_type_from_string(covariance_type));
+             return p;
+           }),
+           py::arg("n_states"), py::arg("n_dims"), py::arg("covariance_type") = "diag",
+           py::arg("topology") = "left-to-right", py::arg("skip") = 0, py::arg("require_end") = true)
+      .def_property_readonly("n_states", [](const PyHMM& p) { return p.model.n_states(); })
+      .def_property_readonly("n_dims", [](const PyHMM& p) { return p.model.n_dims(); })
+      .def_property_readonly("covariance_type", [](const PyHMM& p) { return std::string(hmm::to_string(p.model.covariance_type)); })
+      .def_property_readonly("min_length", [](const PyHMM& p) { return p.model.topology.min_length(); })
+      .def_property_readonly("topology_mask", [](const PyHMM& p) { return to_numpy(MatrixR(p.model.topology.transitions)); })
+      .def_property_readonly("topology_start", [](const PyHMM& p) { return to_numpy(p.model.topology.start); })
+      .def_property_readonly("topology_end", [](const PyHMM& p) { return to_numpy(p.model.topology.end); })
+      .def_property(
+          "startprob", [](const PyHMM& p) { return to_numpy(p.model.startprob); },
+          [](PyHMM& p, const py::object& v) {
+            Array a = as_2d(py::module_::import("numpy").attr("reshape")(v, py::make_tuple(-1, 1)), "startprob_", 1);
+            p.update([&](hmm::GaussianHMM& c) {
+              HMMOTION_CHECK_ARG(a.shape(0) == c.n_states(), "startprob_", "expected ", c.n_states(), " entries, got ", a.shape(0));
+              c.startprob = Eigen::Map<const Vector>(a.data(), a.shape(0));
+            });
+          })
+      .def_property(
+          "transmat", [](const PyHMM& p) { return to_numpy(MatrixR(p.model.transmat)); },
+          [](PyHMM& p, const py::object& v) {
+            Array a = as_2d(v, "transmat_");
+            p.update([&](hmm::GaussianHMM& c) {
+              check_shape(view(a), c.n_states(), c.n_states(), "transmat_");
+              c.transmat = view(a);
+            });
+          })
+      .def_property(
+          "means", [](const PyHMM& p) { return to_numpy(p.model.means); },
+          [](PyHMM& p, const py::object& v) {
+            Array a = as_2d(v, "means_");
+            p.update([&](hmm::GaussianHMM& c) {
+              check_shape(view(a), c.n_states(), c.n_dims(), "means_");
+              c.means = view(a);
+            });
+          })
+      .def_property(
+          "covars", [](const PyHMM& p) { return covars_to_numpy(p.model); },
+          [](PyHMM& p, const py::object& v) { p.update([&](hmm::GaussianHMM& c) { covars_from_numpy(c, v); }); })
+      .def_property(
+          "var_floor", [](const PyHMM& p) { return to_numpy(p.model.var_floor); },
+          [](PyHMM& p, const py::object& v) {
+            Array a = as_2d(py::module_::import("numpy").attr("reshape")(v, py::make_tuple(-1, 1)), "var_floor", 1);
+            p.update([&](hmm::GaussianHMM& c) {
+              HMMOTION_CHECK_ARG(a.shape(0) == c.n_dims(), "var_floor", "expected ", c.n_dims(), " entries, got ", a.shape(0));
+              c.var_floor = Eigen::Map<const Vector>(a.data(), a.shape(0));
+            });
+          })
+      .def("validate", [](const PyHMM& p) { p.model.validate(); })
+      .def("global_variance",
+           [](const PyHMM&, const py::object& seqs, const py::object& w) {
+             SeqArgs s = as_seq_list(seqs, "sequences");
+             return to_numpy(hmm::global_variance(s.views, weights_from(w, s.views.size())));
+           },
+           py::arg("sequences"), py::arg("weights") = py::none())
+      .def("init_segmental",
+           [](PyHMM& p, const py::object& seqs, const py::object& w, int max_iter) {
+             SeqArgs s = as_seq_list(seqs, "sequences");
+             auto weights = weights_from(w, s.views.size());
+             hmm::InitResult r;
+             {
+               py::gil_scoped_release release;
+               r = hmm::init_segmental(p.model, s.views, weights, max_iter, p.ws);
+             }
+             p.dirty = true;
+             return py::make_tuple(r.n_iter, r.converged);
+           },
+           py::arg("sequences"), py::arg("weights") = py::none(), py::arg("max_iter") = 20,
+           "HTK HInit-style initialisation (uniform segmentation, then Viterbi re-segmentation); returns (passes, converged).")
+      .def("init_random",
+           [](PyHMM& p, const py::object& seqs, const py::object& w, std::uint64_t seed) {
+             SeqArgs s = as_seq_list(seqs, "sequences");
+             hmm::init_random(p.model, s.views, weights_from(w, s.views.size()), seed);
+             p.dirty = true;
+           },
+           py::arg("sequences"), py::arg("weights") = py::none(), py::arg("seed") = 0)
+      .def("fit",
+           [](PyHMM& p, const py::object& seqs, const py::object& w, int n_iter, double tol, const std::string& algo,
+              const std::string& params, const py::object& callback) {
+             SeqArgs s = as_seq_list(seqs, "sequences");
+             auto weights = weights_from(w, s.views.size());
+             hmm::TrainSettings st;
+             st.n_iter = n_iter;
+             st.tol = tol;
+             st.algorithm = algorithm_from(algo);
+             for (char c : params)
+               HMMOTION_CHECK_ARG(std::string("stmc").find(c) != std::string::npos, "params",
+                                  "expected letters from \"stmc\", got '", std::string(1, c), "'");
+             st.update_startprob = params.find('s') != std::string::npos;
+             st.update_transmat = params.find('t') != std::string::npos;
+             st.update_means = params.find('m') != std::string::npos;
+             st.update_covars = params.find('c') != std::string::npos;
+             if (!callback.is_none())
+               st.progress = [&callback](int it, double ll) {
+                 py::gil_scoped_acquire acquire;
+                 py::object r = callback(it, ll);
+                 return r.is_none() || r.cast<bool>();
+               };
+             hmm::TrainResult r;
+             {
+               py::gil_scoped_release release;
+               r = hmm::baum_welch(p.model, s.views, weights, st, p.ws);
+             }
+             p.dirty = true;
+             return py::make_tuple(r.history, r.n_iter, r.converged);
+           },
+           py::arg("sequences"), py::arg("weights") = py::none(), py::arg("n_iter") = 100, py::arg("tol") = 1e-2,
+           py::arg("algorithm") = "scaling", py::arg("params") = "stmc", py::arg("callback") = py::none(),
+           "Baum-Welch from the current parameters; returns (log-likelihood history, iterations, converged).")
+      .def("score",
+           [](PyHMM& p, const py::object& x, const std::string& algo) {
+             Array a = as_2d(x, "X");
+             hmm::check_sequence(p.model, view(a), "X");
+             py::gil_scoped_release release;
+             return hmm::forward_log_likelihood(p.model, p.fb(a.shape(0)), view(a), algorithm_from(algo));
+           },
+           py::arg("X"), py::arg("algorithm") = "scaling")
+      .def("score_many",
+           [](PyHMM& p, const py::object& seqs, const std::string& algo) {
+             SeqArgs s = as_seq_list(seqs, "sequences");
+             for (size_t n = 0; n < s.views.size(); ++n)
+               hmm::check_sequence(p.model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str());
+             Vector out(static_cast<Index>(s.views.size()));
+             {
+               py::gil_scoped_release release;
+               auto& ws = p.fb(max_rows(s.views));
+               for (size_t n = 0; n < s.views.size(); ++n)
+                 out(static_cast<Index>(n)) = hmm::forward_log_likelihood(p.model, ws, s.views[n], algorithm_from(algo));
+             }
+             return to_numpy(out);
+           },
+           py::arg("sequences"), py::arg("algorithm") = "scaling")
+      .def("posteriors",
+           [](PyHMM& p, const py::object& x, const std::string& algo) {
+             Array a = as_2d(x, "X");
+             hmm::check_sequence(p.model, view(a), "X");
+             hmm::PassResult r;
+             MatrixR gamma;
+             Matrix xi;
+             {
+               py::gil_scoped_release release;
+               auto& ws = p.fb(a.shape(0));
+               r = hmm::forward_backward(p.model, ws, view(a), algorithm_from(algo));
+               gamma = ws.gamma.topRows(a.shape(0));
+               xi = ws.xi_sum;
+             }
+             return py::make_tuple(r.log_likelihood, to_numpy(gamma), to_numpy(MatrixR(xi)), r.used_log_domain);
+           },
+           py::arg("X"), py::arg("algorithm") = "scaling",
+           "Returns (log-likelihood, state posteriors T x K, transition posteriors summed over t K x K, used_log_domain).")
+      .def("viterbi",
+           [](PyHMM& p, const py::object& x) {
+             Array a = as_2d(x, "X");
+             hmm::check_sequence(p.model, view(a), "X");
+             VectorI path;
+             double lp;
+             {
+               py::gil_scoped_release release;
+               lp = hmm::viterbi(p.model, p.fb(a.shape(0)), view(a), path);
+             }
+             return py::make_tuple(lp, path_to_numpy(path));
+           },
+           py::arg("X"))
+      .def("log_emissions",
+           [](PyHMM& p, const py::object& x) {
+             Array a = as_2d(x, "X", p.model.n_dims());
+             auto& ws = p.fb(a.shape(0));
+             ws.reserve(a.shape(0), p.model.n_states());
+             hmm::log_emissions(p.model, ws.emission, view(a), ws.log_b);
+             return to_numpy(MatrixR(ws.log_b.topRows(a.shape(0))));
+           },
+           py::arg("X"))
+      .def("sample",
+           [](const PyHMM& p, Index n, std::uint64_t seed) {
+             Rng rng(seed);
+             VectorI states;
+             MatrixR obs;
+             hmm::sample(p.model, n, rng, states, obs);
+             return py::make_tuple(to_numpy(obs), path_to_numpy(states));
+           },
+           py::arg("n_samples"), py::arg("seed") = 0)
+      .def("marginal",
+           [](const PyHMM& p, const std::vector<Index>& dims) {
+             auto q = std::make_shared<PyHMM>();
+             q->model = p.model.marginal(dims);
+             return q;
+           },
+           py::arg("dims"))
+      .def("viterbi_durations",
+           [](PyHMM& p, const py::object& seqs, const py::object& w) {
+             SeqArgs s = as_seq_list(seqs, "sequences");
+             for (size_t n = 0; n < s.views.size(); ++n)
+               hmm::check_sequence(p.model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str());
+             auto weights = weights_from(w, s.views.size());
+             hmm::Workspace ws;
+             return to_numpy(hmm::viterbi_durations(p.model, s.views, weights, ws));
+           },
+           py::arg("sequences"), py::arg("weights") = py::none())
+      .def("expected_durations", [](const PyHMM& p) { return to_numpy(p.model.expected_durations()); })
+      .def("copy", [](const PyHMM& p) {
+        auto q = std::make_shared<PyHMM>();
+        q->model = p.model;
+        return q;
+      })
+      .def("to_json",
+           [](const PyHMM& p, const py::object& durations, const std::string& metadata_json) {
+             return io::hmm_file_to_string(make_file(p, durations, metadata_json));
+           },
+           py::arg("durations") = py::none(), py::arg("metadata_json") = "{}")
+      .def("save",
+           [](const PyHMM& p, const std::string& path, const py::object& durations, const std::string& metadata_json) {
+             io::save_hmm(path, make_file(p, durations, metadata_json));
+           },
+           py::arg("path"), py::arg("durations") = py::none(), py::arg("metadata_json") = "{}")
+      .def_static("from_json",
+                  [](const std::string& text, const std::string& origin) {
+                    return file_to_tuple(io::hmm_file_from_string(text, origin));
+                  },
+                  py::arg("text"), py::arg("origin") = "<string>")
+      .def_static("load", [](const std::string& path) { return file_to_tuple(io::load_hmm(path)); },
+                  py::arg("path"), "Returns (model, durations or None, metadata JSON text).");
+}

@@ -1,0 +1,73 @@
+// Baum-Welch (EM) training over many weighted variable-length sequences (seed 000 Appendix, A.7-A.13 with
+// the per-sequence weights that reference-point-weighted EM needs: each sequence's sufficient statistics
+// are multiplied by its weight).
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "hmmotion/core/types.hpp"
+#include "hmmotion/hmm/forward_backward.hpp"
+#include "hmmotion/hmm/model.hpp"
+
+namespace hmmotion::hmm {
+
+struct TrainSettings {
+  int n_iter = 100;         ///< at most this many EM iterations
+  double tol = 1e-2;        ///< stop when the weighted log-likelihood improves by less than this (absolute)
+  bool update_startprob = true, update_transmat = true, update_means = true, update_covars = true;
+  Algorithm algorithm = Algorithm::Scaled;
+  /// Called after each iteration with (iteration, log-likelihood); return false to stop. May be empty.
+  std::function<bool(int, double)> progress;
+};
+
+/// Training report (a non-converged run is reported here, it does not throw).
+struct TrainResult {
+  std::vector<double> history;  ///< weighted log-likelihood of the parameters entering each iteration
+  int n_iter = 0;               ///< iterations run (M-steps applied)
+  bool converged = false;       ///< stopped by `tol` rather than by n_iter
+};
+
+/// Sufficient statistics of one E-step (weighted sums over sequences).
+struct Statistics {
+  Vector start;            ///< sum_n w_n gamma_0 (K)
+  Matrix trans;            ///< sum_n w_n sum_t xi_t (K x K)
+  Vector occupancy;        ///< sum_n w_n sum_t gamma_t (K)
+  MatrixR first;           ///< sum_n w_n sum_t gamma_t(k) x_t (K x D)
+  MatrixR second_diag;     ///< sum_n w_n sum_t gamma_t(k) x_t^2 (K x D), diagonal models
+  std::vector<Matrix> second_full;  ///< sum_n w_n sum_t gamma_t(k) x_t x_t' (K of D x D), full models
+  void reset(const GaussianHMM& model);
+};
+
+/// Scratch for training; reused across calls.
+struct TrainWorkspace {
+  Workspace fb;
+  Statistics stats;
+  MatrixR weighted;  ///< scratch (T x D)
+};
+
+/// Checks sequences for training/scoring: non-empty, D columns, finite, long enough for the topology, and
+/// weights (empty = all ones, else one finite non-negative weight per sequence, not all zero).
+void check_training_data(const GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights);
+
+/// One E-step: accumulates statistics into ws.stats; returns the weighted total log-likelihood.
+double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,
+              const std::vector<double>& weights, Algorithm algorithm);
+
+/// One M-step from ws.stats (updates the parameters selected in settings). States that received no
+/// occupancy keep their parameters; rows of the transition matrix with no counts keep their values; the
+/// variance floor model.var_floor is applied as the constrained maximiser (diagonal: max(var, floor); full:
+/// eigenvalues of F^{-1/2} Sigma F^{-1/2} clipped at 1), so EM stays monotone.
+void m_step(GaussianHMM& model, const Statistics& stats, const TrainSettings& settings);
+
+/// Baum-Welch from the model's current parameters. `weights` may be empty (all ones).
+TrainResult baum_welch(GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
+                       const TrainSettings& settings, TrainWorkspace& ws);
+
+/// Weighted global variance of the data per dimension (D), the reference for relative variance floors.
+Vector global_variance(const SeqList& sequences, const std::vector<double>& weights);
+
+/// Apply a covariance floor F = diag(floor) to a covariance as the constrained ML solution.
+void floor_covariance(Matrix& cov, const Vector& floor);
+
+}  // namespace hmmotion::hmm

@@ -1,0 +1,20 @@
+// State durations (seed 000, section 4.2: generation uses each state's mean duration in the training data).
+#pragma once
+
+#include <vector>
+
+#include "hmmotion/hmm/forward_backward.hpp"
+
+namespace hmmotion::hmm {
+
+/// Mean number of consecutive frames spent in each state per visit, from the Viterbi alignment of every
+/// sequence (weighted by `weights`, empty = ones). A state no alignment visits gets its expected duration
+/// 1/(1 - a_ii), capped at the longest sequence. Result: (K), frames.
+Vector viterbi_durations(const GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
+                         Workspace& ws);
+
+/// Same from given state paths.
+Vector durations_from_paths(const GaussianHMM& model, const std::vector<VectorI>& paths,
+                            const std::vector<double>& weights);
+
+}  // namespace hmmotion::hmm

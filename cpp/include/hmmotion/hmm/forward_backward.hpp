@@ -1,0 +1,70 @@
+// Forward-backward for a Gaussian HMM (Rabiner 1989, eqs. 18-27, 37; seed 000 Appendix eqs. A.1-A.6).
+//
+// Two implementations that agree to rounding: a scaled one (each alpha_t normalised by c_t, emissions
+// scaled by their per-frame maximum) that is fast, and a log-domain one. The scaled pass falls back to the
+// log domain by itself for a sequence whose scaled probabilities underflow, so callers always get a
+// finite answer for any sequence the model can emit, at any length (tested at 10^5 frames).
+#pragma once
+
+#include <vector>
+
+#include "hmmotion/core/types.hpp"
+#include "hmmotion/hmm/emission.hpp"
+#include "hmmotion/hmm/model.hpp"
+
+namespace hmmotion::hmm {
+
+enum class Algorithm { Scaled, Log };
+
+/// Scratch memory for forward-backward and Viterbi. Reused across calls: after the first call with the
+/// longest sequence, further calls allocate nothing. Not shared between threads.
+struct Workspace {
+  EmissionCache emission;
+  MatrixR log_b;   ///< log emission densities (T x K)
+  MatrixR b;       ///< exp(log_b - row max) (T x K)
+  Vector b_max;    ///< row maxima of log_b (T)
+  MatrixR alpha;   ///< scaled or log forward variables (T x K)
+  MatrixR beta;    ///< scaled or log backward variables (T x K)
+  Vector scale;    ///< scaling factors c_t (T)
+  MatrixR gamma;   ///< state posteriors gamma_t(k) (T x K)
+  Matrix xi_sum;   ///< transition posteriors summed over t (K x K)
+  RowVector tmp, tmp2;  ///< (K)
+  // transitions with a_ij > 0 as edge lists, grouped by destination (in_*) and by source (out_*)
+  std::vector<Index> in_offsets, in_from, out_offsets, out_to;
+  std::vector<double> in_p, in_logp, out_p, out_logp;
+  Vector log_startprob, log_end;  ///< (K)
+  bool dense = true;  ///< use dense products (mask density above one quarter)
+  Matrix log_transmat;  ///< log a_ij (K x K)
+  // Viterbi
+  Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> psi;  ///< back pointers (T x K)
+
+  /// Read the model (transitions, covariance factors) and size for sequences up to `max_len` frames. Call
+  /// again whenever the model's parameters change; the passes below assume a prepared workspace.
+  void prepare(const GaussianHMM& model, Index max_len = 0);
+  /// Grow the per-frame buffers to at least T frames (no-op, no allocation, when already large enough).
+  void reserve(Index T, Index n_states);
+  /// Throws InvalidArgument("workspace") unless prepared for a model with this many states and dims.
+  void check_prepared(const GaussianHMM& model) const;
+};
+
+/// Result of one forward-backward pass over one sequence; gamma and xi stay in the workspace.
+struct PassResult {
+  double log_likelihood = 0.0;  ///< log p(x | model); -inf if the model cannot emit x
+  bool used_log_domain = false; ///< the scaled pass underflowed and the log-domain pass was used
+};
+
+/// log p(x | model) by the forward pass only (x: T x D). `ws` must be prepared for `model`.
+double forward_log_likelihood(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
+                              Algorithm algorithm = Algorithm::Scaled);
+
+/// Full pass: log-likelihood, ws.gamma (top T rows, T x K) and ws.xi_sum (K x K), eqs. A.1-A.6.
+PassResult forward_backward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
+                            Algorithm algorithm = Algorithm::Scaled);
+
+/// Forward pass on precomputed log emissions (top T rows of ws.log_b), for callers that build their own.
+double forward_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, Algorithm algorithm);
+
+/// Throws InvalidArgument(arg) unless x is T x D with finite entries and T >= the topology's min_length().
+void check_sequence(const GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, const char* arg);
+
+}  // namespace hmmotion::hmm

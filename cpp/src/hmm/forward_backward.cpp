@@ -1,0 +1,275 @@
+#include "hmmotion/hmm/forward_backward.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "hmmotion/core/check.hpp"
+#include "hmmotion/core/error.hpp"
+#include "hmmotion/core/logsumexp.hpp"
+
+namespace hmmotion::hmm {
+
+namespace {
+void ensure(MatrixR& m, Index rows, Index cols) {
+  if (m.rows() < rows || m.cols() != cols) m.resize(std::max(rows, m.rows()), cols);
+}
+void ensure(Vector& v, Index n) {
+  if (v.size() < n) v.resize(n);
+}
+// below this a scaling factor has lost precision: recompute in the log domain
+constexpr double kTiny = 1e-290;
+}  // namespace
+
+void Workspace::reserve(Index max_len, Index k) {
+  max_len = std::max<Index>(max_len, 1);
+  ensure(log_b, max_len, k);
+  ensure(b, max_len, k);
+  ensure(alpha, max_len, k);
+  ensure(beta, max_len, k);
+  ensure(gamma, max_len, k);
+  ensure(b_max, max_len);
+  ensure(scale, max_len);
+  if (xi_sum.rows() != k) xi_sum.resize(k, k);
+  if (tmp.size() != k) tmp.resize(k);
+  if (tmp2.size() != k) tmp2.resize(k);
+  if (psi.rows() < max_len || psi.cols() != k) psi.resize(std::max(max_len, psi.rows()), k);
+}
+
+void Workspace::check_prepared(const GaussianHMM& model) const {
+  const Index k = model.n_states();
+  HMMOTION_CHECK_ARG(static_cast<Index>(in_offsets.size()) == k + 1 && emission.log_norm.size() == k &&
+                         log_transmat.rows() == k,
+                     "workspace", "not prepared for this model: call prepare(model) after changing it");
+}
+
+void Workspace::prepare(const GaussianHMM& model, Index max_len) {
+  const Index k = model.n_states();
+  emission.prepare(model);
+  reserve(max_len, k);
+
+  // edge lists of the non-zero transitions
+  const Matrix& a = model.transmat;
+  in_offsets.assign(static_cast<size_t>(k) + 1, 0);
+  out_offsets.assign(static_cast<size_t>(k) + 1, 0);
+  in_from.clear(); in_p.clear(); in_logp.clear();
+  out_to.clear(); out_p.clear(); out_logp.clear();
+  for (Index j = 0; j < k; ++j) {
+    for (Index i = 0; i < k; ++i)
+      if (a(i, j) > 0.0) {
+        in_from.push_back(i);
+        in_p.push_back(a(i, j));
+        in_logp.push_back(std::log(a(i, j)));
+      }
+    in_offsets[static_cast<size_t>(j) + 1] = static_cast<Index>(in_from.size());
+  }
+  for (Index i = 0; i < k; ++i) {
+    for (Index j = 0; j < k; ++j)
+      if (a(i, j) > 0.0) {
+        out_to.push_back(j);
+        out_p.push_back(a(i, j));
+        out_logp.push_back(std::log(a(i, j)));
+      }
+    out_offsets[static_cast<size_t>(i) + 1] = static_cast<Index>(out_to.size());
+  }
+  dense = static_cast<Index>(in_from.size()) * 4 > k * k;
+  log_transmat = a.array().log().matrix();
+  log_startprob = model.startprob.array().log().matrix();
+  log_end = model.topology.end.array().log().matrix();
+}
+
+void check_sequence(const GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, const char* arg) {
+  HMMOTION_CHECK_ARG(x.cols() == model.n_dims(), arg, "expected ", model.n_dims(), " columns (the model's dimension), got ",
+                     x.cols());
+  HMMOTION_CHECK_ARG(x.rows() >= 1, arg, "expected at least one frame, got an empty sequence");
+  const Index min_len = model.topology.min_length();
+  HMMOTION_CHECK_ARG(x.rows() >= min_len, arg, "a sequence of ", x.rows(), " frames is shorter than the ", min_len,
+                     " frames this topology needs to go from a start state to an end state");
+  check_finite(x, arg);
+}
+
+namespace {
+
+// ---- scaled pass ---------------------------------------------------------------------------------
+// returns false when a scaling factor underflows (the caller then uses the log domain)
+bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& loglik) {
+  const Index k = model.n_states();
+  double offset = 0.0;
+  // scaled emissions b_t = exp(log_b_t - max_k log_b_t)
+  for (Index t = 0; t < T; ++t) {
+    const double m = ws.log_b.row(t).maxCoeff();
+    ws.b_max(t) = m;
+    offset += m;
+    ws.b.row(t) = (ws.log_b.row(t).array() - m).exp();
+  }
+  // alpha_0 = pi .* b_0, normalised (Rabiner eq. 19 with scaling, eq. 91)
+  ws.alpha.row(0) = model.startprob.transpose().cwiseProduct(ws.b.row(0));
+  double c = ws.alpha.row(0).sum();
+  if (!(c > kTiny)) return false;
+  ws.alpha.row(0) /= c;
+  ws.scale(0) = c;
+  double log_c = std::log(c);
+  for (Index t = 1; t < T; ++t) {
+    // alpha_t(j) = b_t(j) sum_i alpha_{t-1}(i) a_ij (eq. 20)
+    if (ws.dense) {
+      ws.tmp.noalias() = ws.alpha.row(t - 1) * model.transmat;
+    } else {
+      for (Index j = 0; j < k; ++j) {
+        double s = 0.0;
+        for (Index e = ws.in_offsets[j]; e < ws.in_offsets[j + 1]; ++e) s += ws.alpha(t - 1, ws.in_from[e]) * ws.in_p[e];
+        ws.tmp(j) = s;
+      }
+    }
+    ws.alpha.row(t) = ws.tmp.cwiseProduct(ws.b.row(t));
+    c = ws.alpha.row(t).sum();
+    if (!(c > kTiny) || !std::isfinite(c)) return false;
+    ws.alpha.row(t) /= c;
+    ws.scale(t) = c;
+    log_c += std::log(c);
+  }
+  // end constraint: p(x) = prod c_t * sum_i alpha_T(i) e(i)
+  const double c_end = ws.alpha.row(T - 1).dot(model.topology.end.transpose());
+  if (!(c_end > kTiny)) return false;
+  ws.tmp2(0) = c_end;  // kept for beta_{T-1}
+  loglik = log_c + std::log(c_end) + offset;
+  return std::isfinite(loglik);
+}
+
+bool scaled_backward(const GaussianHMM& model, Workspace& ws, Index T) {
+  const Index k = model.n_states();
+  const double c_end = ws.tmp2(0);
+  ws.beta.row(T - 1) = model.topology.end.transpose() / c_end;
+  for (Index t = T - 2; t >= 0; --t) {
+    // beta_t(i) = sum_j a_ij b_{t+1}(j) beta_{t+1}(j) / c_{t+1} (eq. 25 with scaling)
+    ws.tmp = ws.b.row(t + 1).cwiseProduct(ws.beta.row(t + 1)) / ws.scale(t + 1);
+    if (ws.dense) {
+      ws.beta.row(t).noalias() = ws.tmp * model.transmat.transpose();
+    } else {
+      for (Index i = 0; i < k; ++i) {
+        double s = 0.0;
+        for (Index e = ws.out_offsets[i]; e < ws.out_offsets[i + 1]; ++e) s += ws.out_p[e] * ws.tmp(ws.out_to[e]);
+        ws.beta(t, i) = s;
+      }
+    }
+    // keep b_{t+1} .* beta_{t+1} / c_{t+1} in b for the transition posteriors
+    ws.b.row(t + 1) = ws.tmp;
+  }
+  return ws.beta.topRows(T).allFinite();
+}
+
+void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
+  // gamma_t = alpha_t .* beta_t (rows sum to one up to rounding; renormalised)
+  auto gamma = ws.gamma.topRows(T);
+  gamma = ws.alpha.topRows(T).cwiseProduct(ws.beta.topRows(T));
+  for (Index t = 0; t < T; ++t) {
+    const double s = gamma.row(t).sum();
+    if (s > 0) gamma.row(t) /= s;
+  }
+  // xi summed over t: a_ij * sum_t alpha_t(i) [b_{t+1}(j) beta_{t+1}(j) / c_{t+1}]  (one GEMM)
+  if (T > 1) {
+    ws.xi_sum.noalias() = ws.alpha.topRows(T - 1).transpose() * ws.b.middleRows(1, T - 1);
+    ws.xi_sum.array() *= model.transmat.array();
+  } else {
+    ws.xi_sum.setZero();
+  }
+}
+
+// ---- log-domain pass -------------------------------------------------------------------------------
+double log_forward(const GaussianHMM& model, Workspace& ws, Index T) {
+  const Index k = model.n_states();
+  ws.alpha.row(0) = ws.log_startprob.transpose() + ws.log_b.row(0);
+  for (Index t = 1; t < T; ++t) {
+    for (Index j = 0; j < k; ++j) {
+      double m = kNegInf;
+      for (Index e = ws.in_offsets[j]; e < ws.in_offsets[j + 1]; ++e)
+        m = std::max(m, ws.alpha(t - 1, ws.in_from[e]) + ws.in_logp[e]);
+      double s = 0.0;
+      if (m > kNegInf)
+        for (Index e = ws.in_offsets[j]; e < ws.in_offsets[j + 1]; ++e)
+          s += std::exp(ws.alpha(t - 1, ws.in_from[e]) + ws.in_logp[e] - m);
+      ws.alpha(t, j) = (m > kNegInf ? m + std::log(s) : kNegInf) + ws.log_b(t, j);
+    }
+  }
+  return logsumexp(ws.alpha.row(T - 1) + ws.log_end.transpose());
+}
+
+void log_backward(const GaussianHMM& model, Workspace& ws, Index T) {
+  const Index k = model.n_states();
+  ws.beta.row(T - 1) = ws.log_end.transpose();
+  for (Index t = T - 2; t >= 0; --t) {
+    ws.tmp = ws.log_b.row(t + 1) + ws.beta.row(t + 1);
+    for (Index i = 0; i < k; ++i) {
+      double m = kNegInf;
+      for (Index e = ws.out_offsets[i]; e < ws.out_offsets[i + 1]; ++e)
+        m = std::max(m, ws.out_logp[e] + ws.tmp(ws.out_to[e]));
+      double s = 0.0;
+      if (m > kNegInf)
+        for (Index e = ws.out_offsets[i]; e < ws.out_offsets[i + 1]; ++e)
+          s += std::exp(ws.out_logp[e] + ws.tmp(ws.out_to[e]) - m);
+      ws.beta(t, i) = m > kNegInf ? m + std::log(s) : kNegInf;
+    }
+  }
+}
+
+void log_posteriors(const GaussianHMM& model, Workspace& ws, Index T, double loglik) {
+  const Index k = model.n_states();
+  ws.gamma.topRows(T) = (ws.alpha.topRows(T) + ws.beta.topRows(T)).array() - loglik;
+  ws.gamma.topRows(T) = ws.gamma.topRows(T).array().exp().matrix();
+  for (Index t = 0; t < T; ++t) {
+    const double s = ws.gamma.row(t).sum();
+    if (s > 0) ws.gamma.row(t) /= s;
+  }
+  ws.xi_sum.setZero();
+  for (Index t = 0; t + 1 < T; ++t) {
+    ws.tmp = ws.log_b.row(t + 1) + ws.beta.row(t + 1);
+    for (Index i = 0; i < k; ++i)
+      for (Index e = ws.out_offsets[i]; e < ws.out_offsets[i + 1]; ++e) {
+        const Index j = ws.out_to[e];
+        ws.xi_sum(i, j) += std::exp(ws.alpha(t, i) + ws.out_logp[e] + ws.tmp(j) - loglik);
+      }
+  }
+}
+
+}  // namespace
+
+double forward_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, Algorithm algorithm) {
+  double ll = 0.0;
+  if (algorithm == Algorithm::Scaled && scaled_forward(model, ws, T, ll)) return ll;
+  return log_forward(model, ws, T);
+}
+
+double forward_log_likelihood(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
+                              Algorithm algorithm) {
+  ws.check_prepared(model);
+  ws.reserve(x.rows(), model.n_states());
+  log_emissions(model, ws.emission, x, ws.log_b);
+  return forward_from_log_b(model, ws, x.rows(), algorithm);
+}
+
+PassResult forward_backward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
+                            Algorithm algorithm) {
+  const Index T = x.rows();
+  ws.check_prepared(model);
+  ws.reserve(T, model.n_states());
+  log_emissions(model, ws.emission, x, ws.log_b);
+  PassResult r;
+  if (algorithm == Algorithm::Scaled) {
+    double ll = 0.0;
+    if (scaled_forward(model, ws, T, ll) && scaled_backward(model, ws, T)) {
+      scaled_posteriors(model, ws, T);
+      r.log_likelihood = ll;
+      return r;
+    }
+    r.used_log_domain = true;
+  }
+  r.log_likelihood = log_forward(model, ws, T);
+  if (r.log_likelihood == kNegInf) {
+    ws.gamma.topRows(T).setZero();
+    ws.xi_sum.setZero();
+    return r;
+  }
+  log_backward(model, ws, T);
+  log_posteriors(model, ws, T, r.log_likelihood);
+  return r;
+}
+
+}  // namespace hmmotion::hmm

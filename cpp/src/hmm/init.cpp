@@ -1,0 +1,152 @@
+#include "hmmotion/hmm/init.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "hmmotion/core/error.hpp"
+#include "hmmotion/core/rng.hpp"
+#include "hmmotion/hmm/viterbi.hpp"
+
+namespace hmmotion::hmm {
+
+namespace {
+
+double mean_weight(const std::vector<double>& weights, size_t n) {
+  if (weights.empty()) return 1.0;
+  double s = 0.0;
+  for (double w : weights) s += w;
+  return s / static_cast<double>(n);
+}
+
+// global mean and floored variances as the fallback for states an alignment leaves empty
+void set_global(GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights) {
+  const Index d = model.n_dims();
+  Vector mean = Vector::Zero(d);
+  double n = 0.0;
+  for (size_t i = 0; i < sequences.size(); ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    mean += w * sequences[i].colwise().sum().transpose();
+    n += w * static_cast<double>(sequences[i].rows());
+  }
+  mean /= n;
+  Matrix cov = Matrix::Zero(d, d);
+  for (size_t i = 0; i < sequences.size(); ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    const MatrixR c = sequences[i].rowwise() - mean.transpose();
+    cov.noalias() += w * (c.transpose() * c);
+  }
+  cov /= n;
+  for (Index j = 0; j < d; ++j) cov(j, j) = std::max({cov(j, j), model.var_floor(j), 1e-12});
+  if (model.covariance_type == CovarianceType::Full) floor_covariance(cov, model.var_floor);
+  for (Index k = 0; k < model.n_states(); ++k) {
+    model.means.row(k) = mean.transpose();
+    if (model.covariance_type == CovarianceType::Diagonal)
+      model.variances.row(k) = cov.diagonal().transpose();
+    else
+      model.covariances[static_cast<size_t>(k)] = cov;
+  }
+}
+
+}  // namespace
+
+void estimate_from_alignment(GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
+                             const std::vector<VectorI>& paths, TrainWorkspace& ws) {
+  Statistics& st = ws.stats;
+  st.reset(model);
+  const bool diag = model.covariance_type == CovarianceType::Diagonal;
+  for (size_t n = 0; n < sequences.size(); ++n) {
+    const double w = weights.empty() ? 1.0 : weights[n];
+    if (w == 0.0) continue;
+    const SeqView& x = sequences[n];
+    const VectorI& p = paths[n];
+    st.start(p(0)) += w;
+    for (Index t = 0; t < x.rows(); ++t) {
+      const Index s = p(t);
+      st.occupancy(s) += w;
+      st.first.row(s) += w * x.row(t);
+      if (diag)
+        st.second_diag.row(s) += w * x.row(t).array().square().matrix();
+      else
+        st.second_full[static_cast<size_t>(s)].noalias() += w * (x.row(t).transpose() * x.row(t));
+      if (t + 1 < x.rows() && model.topology.transitions(s, p(t + 1)) > 0) st.trans(s, p(t + 1)) += w;
+    }
+  }
+  // pseudo-counts keep every allowed transition and start state alive for Baum-Welch
+  const double pseudo = 0.1 * mean_weight(weights, sequences.size());
+  st.trans += pseudo * model.topology.transitions;
+  st.start = st.start.cwiseProduct(model.topology.start) + pseudo * model.topology.start;
+  TrainSettings all;
+  m_step(model, st, all);
+}
+
+InitResult init_segmental(GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
+                          int max_iter, TrainWorkspace& ws) {
+  check_training_data(model, sequences, weights);
+  const Index k = model.n_states();
+  set_global(model, sequences, weights);
+  // uniform segmentation: frame t of T goes to state floor(t K / T)
+  std::vector<VectorI> paths(sequences.size()), next(sequences.size());
+  for (size_t n = 0; n < sequences.size(); ++n) {
+    const Index T = sequences[n].rows();
+    paths[n].resize(T);
+    for (Index t = 0; t < T; ++t) paths[n](t) = std::min<Index>(k - 1, (t * k) / T);
+  }
+  InitResult r;
+  estimate_from_alignment(model, sequences, weights, paths, ws);
+  Index max_len = 0;
+  for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
+  // segmental k-means: Viterbi re-segmentation until the alignment stops changing
+  for (int it = 0; it < max_iter; ++it) {
+    ws.fb.prepare(model, max_len);
+    bool changed = false;
+    for (size_t n = 0; n < sequences.size(); ++n) {
+      const double lp = viterbi(model, ws.fb, sequences[n], next[n]);
+      if (lp == -std::numeric_limits<double>::infinity()) {
+        next[n] = paths[n];  // keep the previous alignment for a sequence no path can emit
+        continue;
+      }
+      if (next[n].size() != paths[n].size() || next[n] != paths[n]) changed = true;
+    }
+    ++r.n_iter;
+    if (!changed) {
+      r.converged = true;
+      break;
+    }
+    std::swap(paths, next);
+    estimate_from_alignment(model, sequences, weights, paths, ws);
+  }
+  return r;
+}
+
+void init_random(GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
+                 std::uint64_t seed) {
+  check_training_data(model, sequences, weights);
+  Rng rng(seed);
+  const Index k = model.n_states();
+  set_global(model, sequences, weights);
+  // means: frames drawn uniformly over all frames of all sequences
+  Vector lengths(static_cast<Index>(sequences.size()));
+  for (size_t n = 0; n < sequences.size(); ++n) lengths(static_cast<Index>(n)) = static_cast<double>(sequences[n].rows());
+  for (Index i = 0; i < k; ++i) {
+    const Index n = rng.categorical(lengths);
+    const Index t = std::min<Index>(sequences[static_cast<size_t>(n)].rows() - 1,
+                                    static_cast<Index>(rng.uniform() * static_cast<double>(sequences[static_cast<size_t>(n)].rows())));
+    model.means.row(i) = sequences[static_cast<size_t>(n)].row(t);
+  }
+  for (Index i = 0; i < k; ++i) {
+    double s = 0.0;
+    for (Index j = 0; j < k; ++j) {
+      model.transmat(i, j) = model.topology.transitions(i, j) > 0 ? 0.1 + rng.uniform() : 0.0;
+      s += model.transmat(i, j);
+    }
+    model.transmat.row(i) /= s;
+  }
+  double s = 0.0;
+  for (Index i = 0; i < k; ++i) {
+    model.startprob(i) = model.topology.start(i) > 0 ? 0.1 + rng.uniform() : 0.0;
+    s += model.startprob(i);
+  }
+  model.startprob /= s;
+}
+
+}  // namespace hmmotion::hmm

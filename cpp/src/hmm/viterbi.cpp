@@ -1,0 +1,56 @@
+#include "hmmotion/hmm/viterbi.hpp"
+
+#include "hmmotion/core/logsumexp.hpp"
+
+namespace hmmotion::hmm {
+
+double viterbi_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, VectorI& path) {
+  const Index k = model.n_states();
+  if (path.size() != T) path.resize(T);
+  auto& delta = ws.alpha;  // reuse the forward buffer
+  // delta_0 = log pi + log b_0 (Rabiner eq. 32a)
+  delta.row(0) = ws.log_startprob.transpose() + ws.log_b.row(0);
+  ws.psi.row(0).setConstant(-1);
+  for (Index t = 1; t < T; ++t) {
+    // delta_t(j) = max_i [delta_{t-1}(i) + log a_ij] + log b_t(j) (eq. 33a); psi keeps the argmax (eq. 33b)
+    for (Index j = 0; j < k; ++j) {
+      double best = kNegInf;
+      Index arg = -1;
+      for (Index e = ws.in_offsets[j]; e < ws.in_offsets[j + 1]; ++e) {
+        const double v = delta(t - 1, ws.in_from[e]) + ws.in_logp[e];
+        if (v > best) {
+          best = v;
+          arg = ws.in_from[e];
+        }
+      }
+      delta(t, j) = best + ws.log_b(t, j);
+      ws.psi(t, j) = static_cast<int>(arg);
+    }
+  }
+  // termination over the allowed end states (eq. 34), then backtracking (eq. 35)
+  double best = kNegInf;
+  Index last = -1;
+  for (Index i = 0; i < k; ++i) {
+    const double v = delta(T - 1, i) + ws.log_end(i);
+    if (v > best) {
+      best = v;
+      last = i;
+    }
+  }
+  if (last < 0) {
+    path.setConstant(-1);
+    return kNegInf;
+  }
+  path(T - 1) = last;
+  for (Index t = T - 1; t > 0; --t) path(t - 1) = ws.psi(t, path(t));
+  return best;
+}
+
+double viterbi(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, VectorI& path) {
+  ws.check_prepared(model);
+  ws.reserve(x.rows(), model.n_states());
+  log_emissions(model, ws.emission, x, ws.log_b);
+  return viterbi_from_log_b(model, ws, x.rows(), path);
+}
+
+}  // namespace hmmotion::hmm

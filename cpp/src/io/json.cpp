@@ -1,0 +1,275 @@
+#include "hmmotion/io/json.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <unistd.h>
+
+#include "hmmotion/core/error.hpp"
+
+namespace hmmotion::io {
+
+namespace {
+[[noreturn]] void fail(const std::string& origin, const std::string& what) { throw ModelFileError(origin + ": " + what); }
+}  // namespace
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  HMMOTION_CHECK_ARG(!path.empty(), "path", "expected a file path, got an empty string");
+  std::random_device rd;
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
+  FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) fail(path, std::string("cannot create a temporary file next to it: ") + std::strerror(errno));
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0 &&
+                  ::fsync(::fileno(f)) == 0;
+  if (std::fclose(f) != 0 || !ok) {
+    std::remove(tmp.c_str());
+    fail(path, "writing the temporary file failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string err = std::strerror(errno);
+    std::remove(tmp.c_str());
+    fail(path, "cannot rename the temporary file into place: " + err);
+  }
+}
+
+json::value parse_json(const std::string& text, const std::string& origin) {
+  if (text.size() > kMaxFileBytes) fail(origin, "larger than the " + std::to_string(kMaxFileBytes) + " bytes allowed");
+  json::parse_options opt;
+  opt.max_depth = 64;
+  opt.numbers = json::number_precision::precise;  // exact doubles, not the fast approximation
+  opt.allow_infinity_and_nan = false;
+  boost::system::error_code ec;
+  json::monotonic_resource mr;
+  json::value v = json::parse(text, ec, {}, opt);
+  if (ec) fail(origin, "not valid JSON (" + ec.message() + "); the file may be truncated or corrupt");
+  return v;
+}
+
+json::value read_json_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open the file (does it exist?)");
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) fail(path, "cannot read the file");
+  if (static_cast<std::size_t>(size) > kMaxFileBytes)
+    fail(path, "larger than the " + std::to_string(kMaxFileBytes) + " bytes allowed for a model file");
+  in.seekg(0);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), size);
+  if (!in) fail(path, "cannot read the file");
+  return parse_json(text, path);
+}
+
+std::string dump_json(const json::value& v) { return json::serialize(v); }
+
+json::object make_header(const std::string& type) {
+  json::object o;
+  o["format"] = "hmmotion";
+  o["version"] = kFormatVersion;
+  o["type"] = type;
+  return o;
+}
+
+int check_header(const json::value& doc, const std::string& type, const std::string& origin) {
+  if (!doc.is_object()) fail(origin, "expected a JSON object at the top level");
+  const auto& o = doc.as_object();
+  const auto* fmt = o.if_contains("format");
+  if (!fmt || !fmt->is_string() || fmt->as_string() != "hmmotion") fail(origin, "not an hmmotion model file (\"format\" is not \"hmmotion\")");
+  const int version = static_cast<int>(get_int(get(o, "version", origin), origin + ": version", 1, 1000000));
+  if (version > kFormatVersion)
+    fail(origin, "file format version " + std::to_string(version) + " is newer than this hmmotion reads (" +
+                     std::to_string(kFormatVersion) + "); upgrade hmmotion");
+  const std::string t = get_string(get(o, "type", origin), origin + ": type");
+  if (t != type) fail(origin, "expected a model of type \"" + type + "\", the file holds \"" + t + "\"");
+  return version;
+}
+
+const json::value& get(const json::object& obj, const std::string& key, const std::string& origin) {
+  const auto* v = obj.if_contains(key);
+  if (!v) fail(origin, "missing key \"" + key + "\"");
+  return *v;
+}
+
+double get_double(const json::value& v, const std::string& what) {
+  double d;
+  if (v.is_double())
+    d = v.get_double();
+  else if (v.is_int64())
+    d = static_cast<double>(v.get_int64());
+  else if (v.is_uint64())
+    d = static_cast<double>(v.get_uint64());
+  else
+    fail(what, "expected a number");
+  if (!std::isfinite(d)) fail(what, "expected a finite number");
+  return d;
+}
+
+std::int64_t get_int(const json::value& v, const std::string& what, std::int64_t lo, std::int64_t hi) {
+  std::int64_t i = 0;
+  if (v.is_int64())
+    i = v.get_int64();
+  else if (v.is_uint64() && v.get_uint64() <= static_cast<std::uint64_t>(hi))
+    i = static_cast<std::int64_t>(v.get_uint64());
+  else
+    fail(what, "expected an integer");
+  if (i < lo || i > hi) fail(what, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(i));
+  return i;
+}
+
+std::string get_string(const json::value& v, const std::string& what) {
+  if (!v.is_string()) fail(what, "expected a string");
+  return std::string(v.as_string());
+}
+
+Vector get_vector(const json::value& v, const std::string& what, Index expected_size) {
+  if (!v.is_array()) fail(what, "expected a list of numbers");
+  const auto& a = v.as_array();
+  if (expected_size >= 0 && static_cast<Index>(a.size()) != expected_size)
+    fail(what, "expected " + std::to_string(expected_size) + " entries, got " + std::to_string(a.size()));
+  Vector out(static_cast<Index>(a.size()));
+  for (std::size_t i = 0; i < a.size(); ++i) out(static_cast<Index>(i)) = get_double(a[i], what + "[" + std::to_string(i) + "]");
+  return out;
+}
+
+Matrix get_matrix(const json::value& v, const std::string& what, Index rows, Index cols) {
+  if (!v.is_array()) fail(what, "expected a list of rows");
+  const auto& a = v.as_array();
+  if (rows >= 0 && static_cast<Index>(a.size()) != rows)
+    fail(what, "expected " + std::to_string(rows) + " rows, got " + std::to_string(a.size()));
+  if (a.empty()) return Matrix(0, std::max<Index>(cols, 0));
+  const Index c = cols >= 0 ? cols : (a[0].is_array() ? static_cast<Index>(a[0].as_array().size()) : 0);
+  Matrix out(static_cast<Index>(a.size()), c);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    out.row(static_cast<Index>(i)) = get_vector(a[i], what + "[" + std::to_string(i) + "]", c).transpose();
+  return out;
+}
+
+json::array to_json(const Vector& v) {
+  json::array a;
+  a.reserve(static_cast<std::size_t>(v.size()));
+  for (Index i = 0; i < v.size(); ++i) a.emplace_back(v(i));
+  return a;
+}
+
+namespace {
+template <typename M>
+json::array matrix_to_json(const M& m) {
+  json::array a;
+  a.reserve(static_cast<std::size_t>(m.rows()));
+  for (Index i = 0; i < m.rows(); ++i) {
+    json::array row;
+    row.reserve(static_cast<std::size_t>(m.cols()));
+    for (Index j = 0; j < m.cols(); ++j) row.emplace_back(m(i, j));
+    a.emplace_back(std::move(row));
+  }
+  return a;
+}
+}  // namespace
+
+json::array to_json(const Matrix& m) { return matrix_to_json(m); }
+json::array to_json(const MatrixR& m) { return matrix_to_json(m); }
+
+json::object hmm_to_json(const hmm::GaussianHMM& m) {
+  json::object o;
+  o["n_states"] = m.n_states();
+  o["n_dims"] = m.n_dims();
+  o["covariance_type"] = hmm::to_string(m.covariance_type);
+  json::object topo;
+  topo["transitions"] = to_json(m.topology.transitions);
+  topo["start"] = to_json(m.topology.start);
+  topo["end"] = to_json(m.topology.end);
+  o["topology"] = std::move(topo);
+  o["startprob"] = to_json(m.startprob);
+  o["transmat"] = to_json(m.transmat);
+  o["means"] = to_json(m.means);
+  if (m.covariance_type == hmm::CovarianceType::Diagonal) {
+    o["covars"] = to_json(m.variances);
+  } else {
+    json::array covs;
+    for (const auto& c : m.covariances) covs.emplace_back(to_json(c));
+    o["covars"] = std::move(covs);
+  }
+  o["var_floor"] = to_json(m.var_floor);
+  return o;
+}
+
+hmm::GaussianHMM hmm_from_json(const json::value& v, const std::string& origin) {
+  if (!v.is_object()) fail(origin, "expected the model to be a JSON object");
+  const auto& o = v.as_object();
+  // sizes first, bounded, so a hostile file cannot make us allocate huge matrices
+  const Index k = get_int(get(o, "n_states", origin), origin + ": n_states", 1, 100000);
+  const Index d = get_int(get(o, "n_dims", origin), origin + ": n_dims", 1, 100000);
+  hmm::GaussianHMM m;
+  try {
+    m.covariance_type = hmm::covariance_type_from_string(get_string(get(o, "covariance_type", origin), origin + ": covariance_type"));
+  } catch (const InvalidArgument& e) {
+    fail(origin, e.what());
+  }
+  const auto& tv = get(o, "topology", origin);
+  if (!tv.is_object()) fail(origin + ": topology", "expected an object");
+  const auto& t = tv.as_object();
+  m.topology.transitions = get_matrix(get(t, "transitions", origin + ": topology"), origin + ": topology.transitions", k, k);
+  m.topology.start = get_vector(get(t, "start", origin + ": topology"), origin + ": topology.start", k);
+  m.topology.end = get_vector(get(t, "end", origin + ": topology"), origin + ": topology.end", k);
+  m.startprob = get_vector(get(o, "startprob", origin), origin + ": startprob", k);
+  m.transmat = get_matrix(get(o, "transmat", origin), origin + ": transmat", k, k);
+  m.means = get_matrix(get(o, "means", origin), origin + ": means", k, d);
+  const auto& cv = get(o, "covars", origin);
+  if (m.covariance_type == hmm::CovarianceType::Diagonal) {
+    m.variances = get_matrix(cv, origin + ": covars", k, d);
+  } else {
+    if (!cv.is_array() || static_cast<Index>(cv.as_array().size()) != k)
+      fail(origin + ": covars", "expected " + std::to_string(k) + " covariance matrices");
+    for (Index i = 0; i < k; ++i)
+      m.covariances.push_back(get_matrix(cv.as_array()[static_cast<std::size_t>(i)], origin + ": covars[" + std::to_string(i) + "]", d, d));
+  }
+  m.var_floor = get_vector(get(o, "var_floor", origin), origin + ": var_floor", d);
+  try {
+    m.validate();
+  } catch (const InvalidArgument& e) {
+    fail(origin, std::string("invalid model: ") + e.what());
+  }
+  return m;
+}
+
+std::string hmm_file_to_string(const HMMFile& file) {
+  json::object doc = make_header("GaussianHMM");
+  doc["model"] = hmm_to_json(file.model);
+  if (file.durations.size()) doc["durations"] = to_json(file.durations);
+  doc["metadata"] = file.metadata;
+  return dump_json(doc);
+}
+
+HMMFile hmm_file_from_string(const std::string& text, const std::string& origin) {
+  const json::value doc = parse_json(text, origin);
+  check_header(doc, "GaussianHMM", origin);
+  const auto& o = doc.as_object();
+  HMMFile f;
+  f.model = hmm_from_json(get(o, "model", origin), origin + ": model");
+  if (const auto* d = o.if_contains("durations")) f.durations = get_vector(*d, origin + ": durations", f.model.n_states());
+  if (const auto* md = o.if_contains("metadata")) {
+    if (!md->is_object()) fail(origin + ": metadata", "expected an object");
+    f.metadata = md->as_object();
+  }
+  return f;
+}
+
+void save_hmm(const std::string& path, const HMMFile& file) {
+  file.model.validate();
+  write_file_atomic(path, hmm_file_to_string(file));
+}
+
+HMMFile load_hmm(const std::string& path) {
+  std::ifstream probe(path, std::ios::binary);
+  if (!probe) throw ModelFileError(path + ": cannot open the file (does it exist?)");
+  probe.close();
+  const json::value doc = read_json_file(path);
+  // re-serialising costs little next to reading; keeps one code path for files and strings
+  return hmm_file_from_string(dump_json(doc), path);
+}
+
+}  // namespace hmmotion::io

@@ -1,0 +1,95 @@
+"""Input checks shared by the Python API: every failure is an InvalidArgumentError naming the argument."""
+from __future__ import annotations
+
+import numbers
+from typing import List, Optional, Sequence
+
+import numpy as np
+
+from hmmotion._core import InvalidArgumentError
+
+
+def as_sequences(X, lengths=None, arg: str = "X") -> List[np.ndarray]:
+    """A list of C-contiguous float64 arrays (T_i x D) from a list of arrays or one array split by `lengths`."""
+    if lengths is not None:
+        arr = _as_2d(X, arg)
+        lengths = np.asarray(lengths)
+        if lengths.ndim != 1 or lengths.size == 0 or not np.issubdtype(lengths.dtype, np.integer):
+            raise InvalidArgumentError(f"lengths: expected a non-empty 1-D array of integers, got {lengths!r}")
+        if (lengths <= 0).any():
+            raise InvalidArgumentError("lengths: expected positive sequence lengths")
+        if int(lengths.sum()) != arr.shape[0]:
+            raise InvalidArgumentError(
+                f"lengths: expected lengths summing to the {arr.shape[0]} rows of {arg}, got {int(lengths.sum())}")
+        bounds = np.cumsum(lengths)[:-1]
+        return [np.ascontiguousarray(s) for s in np.split(arr, bounds)]
+    if isinstance(X, np.ndarray):
+        if X.ndim == 2:
+            return [_as_2d(X, arg)]
+        if X.ndim == 3:
+            return [_as_2d(x, f"{arg}[{i}]") for i, x in enumerate(X)]
+        raise InvalidArgumentError(f"{arg}: expected a 2-D array (T x D) or a list of them, got {X.ndim} dimension(s)")
+    if isinstance(X, (str, bytes)) or not isinstance(X, Sequence):
+        raise InvalidArgumentError(f"{arg}: expected a list of 2-D arrays (each T_i x D), got {type(X).__name__}")
+    if len(X) == 0:
+        raise InvalidArgumentError(f"{arg}: expected at least one sequence, got an empty list")
+    seqs = [_as_2d(x, f"{arg}[{i}]") for i, x in enumerate(X)]
+    d = seqs[0].shape[1]
+    for i, s in enumerate(seqs):
+        if s.shape[1] != d:
+            raise InvalidArgumentError(f"{arg}[{i}]: expected {d} columns like {arg}[0], got {s.shape[1]}")
+    return seqs
+
+
+def _as_2d(x, arg: str) -> np.ndarray:
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise InvalidArgumentError(f"{arg}: expected an array of numbers ({e})") from None
+    if a.ndim == 1:
+        raise InvalidArgumentError(f"{arg}: expected a 2-D array (T x D); reshape a 1-D signal with x[:, None]")
+    if a.ndim != 2:
+        raise InvalidArgumentError(f"{arg}: expected a 2-D array (T x D), got {a.ndim} dimension(s)")
+    if a.shape[0] == 0 or a.shape[1] == 0:
+        raise InvalidArgumentError(f"{arg}: expected a non-empty array, got shape {a.shape}")
+    if not np.isfinite(a).all():
+        bad = np.argwhere(~np.isfinite(a))[0]
+        raise InvalidArgumentError(f"{arg}: expected finite values, found {a[tuple(bad)]} at {tuple(int(i) for i in bad)}")
+    return np.ascontiguousarray(a)
+
+
+def check_int(value, arg: str, minimum: Optional[int] = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise InvalidArgumentError(f"{arg}: expected an integer, got {value!r}")
+    if minimum is not None and value < minimum:
+        raise InvalidArgumentError(f"{arg}: expected an integer >= {minimum}, got {value}")
+    return int(value)
+
+
+def check_float(value, arg: str, minimum: Optional[float] = None) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not np.isfinite(value):
+        raise InvalidArgumentError(f"{arg}: expected a finite number, got {value!r}")
+    if minimum is not None and value < minimum:
+        raise InvalidArgumentError(f"{arg}: expected a number >= {minimum}, got {value}")
+    return float(value)
+
+
+def check_choice(value, arg: str, choices) -> str:
+    if value not in choices:
+        raise InvalidArgumentError(f"{arg}: expected one of {', '.join(map(repr, choices))}, got {value!r}")
+    return value
+
+
+def seed_from(random_state) -> int:
+    """A 64-bit seed from None, an int or a numpy Generator/RandomState."""
+    if random_state is None:
+        return 0
+    if isinstance(random_state, numbers.Integral) and not isinstance(random_state, bool):
+        if random_state < 0:
+            raise InvalidArgumentError(f"random_state: expected a non-negative integer, got {random_state}")
+        return int(random_state) & 0xFFFFFFFFFFFFFFFF
+    if isinstance(random_state, np.random.Generator):
+        return int(random_state.integers(0, 2**63))
+    if isinstance(random_state, np.random.RandomState):
+        return int(random_state.randint(0, 2**31 - 1))
+    raise InvalidArgumentError(f"random_state: expected None, an integer or a numpy Generator, got {random_state!r}")

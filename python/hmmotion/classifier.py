@@ -1,0 +1,107 @@
+"""One HMM per label: classification of whole sequences by maximum likelihood (seed 000, eq. 12)."""
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from hmmotion._core import InvalidArgumentError
+from hmmotion._validation import as_sequences, check_int
+from hmmotion.hmm import GaussianHMM
+
+__all__ = ["HMMClassifier"]
+
+
+class HMMClassifier:
+    """Trains one GaussianHMM per label and labels a sequence with the model that scores it highest.
+
+    Parameters
+    ----------
+    n_jobs : int
+        Labels are trained (and sequences scored) on this many threads; the compiled core releases the GIL,
+        so threads run in parallel. Results do not depend on n_jobs.
+    verbose : bool
+        Show a progress bar over labels.
+    **hmm_params
+        Passed to every GaussianHMM (n_states, topology, covariance_type, n_iter, ...).
+    """
+
+    def __init__(self, n_jobs: int = 1, verbose: bool = False, **hmm_params):
+        self.n_jobs = check_int(n_jobs, "n_jobs", 1)
+        self.verbose = bool(verbose)
+        self.hmm_params = dict(hmm_params)
+        GaussianHMM(**self.hmm_params)  # validates the parameters now, not at fit time
+        self.classes_: Optional[np.ndarray] = None
+        self.models_: Dict[object, GaussianHMM] = {}
+
+    def fit(self, sequences, labels) -> "HMMClassifier":
+        seqs = as_sequences(sequences, arg="sequences")
+        labels = list(labels)
+        if len(labels) != len(seqs):
+            raise InvalidArgumentError(f"labels: expected one label per sequence ({len(seqs)}), got {len(labels)}")
+        classes = sorted(set(labels), key=lambda c: (str(type(c)), c))
+        groups = {c: [s for s, l in zip(seqs, labels) if l == c] for c in classes}
+
+        def train(c):
+            return c, GaussianHMM(**self.hmm_params).fit(groups[c])
+
+        items = self._map(train, classes, desc="training HMMs")
+        self.models_ = dict(items)
+        self.classes_ = np.array(classes, dtype=object)
+        return self
+
+    def _map(self, fn, items, desc):
+        bar = None
+        if self.verbose:
+            from tqdm.auto import tqdm
+            bar = tqdm(total=len(items), desc=desc, unit="label")
+        try:
+            if self.n_jobs == 1:
+                out = []
+                for it in items:
+                    out.append(fn(it))
+                    if bar is not None:
+                        bar.update(1)
+                return out
+            with ThreadPoolExecutor(self.n_jobs) as pool:
+                out = []
+                for r in pool.map(fn, items):
+                    out.append(r)
+                    if bar is not None:
+                        bar.update(1)
+                return out
+        finally:
+            if bar is not None:
+                bar.close()
+
+    def _require(self):
+        if self.classes_ is None:
+            raise InvalidArgumentError("classifier: not fitted yet; call fit() first")
+
+    def score_per_label(self, sequences, dims: Optional[Sequence[int]] = None) -> np.ndarray:
+        """Log-likelihood of each sequence under each label's model, shape (N, n_labels), columns in
+        `classes_` order. With `dims`, the sequences hold only those dimensions (partial observation)."""
+        self._require()
+        seqs = as_sequences(sequences, arg="sequences")
+        cols = self._map(lambda c: self.models_[c].score_many(seqs, dims=dims), list(self.classes_), desc="scoring")
+        return np.stack(cols, axis=1)
+
+    def predict_proba(self, sequences, dims=None) -> np.ndarray:
+        """Posterior over labels with equal priors, shape (N, n_labels)."""
+        ll = self.score_per_label(sequences, dims)
+        ll = ll - ll.max(axis=1, keepdims=True)
+        p = np.exp(ll)
+        return p / p.sum(axis=1, keepdims=True)
+
+    def predict(self, sequences, dims=None) -> np.ndarray:
+        ll = self.score_per_label(sequences, dims)
+        return self.classes_[ll.argmax(axis=1)]
+
+    def rank(self, sequence, top_k: Optional[int] = None, dims=None) -> List[Tuple[object, float]]:
+        """[(label, log-likelihood), ...] best first for one sequence."""
+        ll = self.score_per_label([sequence], dims)[0]
+        order = np.argsort(-ll, kind="stable")
+        if top_k is not None:
+            order = order[: check_int(top_k, "top_k", 1)]
+        return [(self.classes_[i], float(ll[i])) for i in order]

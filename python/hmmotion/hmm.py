@@ -1,0 +1,374 @@
+"""Gaussian hidden Markov models with the hmmlearn API, on hmmotion's compiled core.
+
+Differences from hmmlearn that users asked for: left-to-right topologies (with skips and an end state) and
+user masks whose zero transitions stay zero; HTK-style segmental k-means initialisation; a variance floor
+relative to the data's global variance that keeps every covariance positive definite; per-sequence weights;
+scoring on a subset of the dimensions; validated, symmetric parameter getters and setters; versioned JSON
+model files.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from hmmotion import _core
+from hmmotion._core import InvalidArgumentError, ModelFileError
+from hmmotion._validation import as_sequences, check_choice, check_float, check_int, seed_from
+
+__all__ = ["GaussianHMM", "ConvergenceMonitor"]
+
+_TOPOLOGIES = ("left-to-right", "ergodic")
+
+
+@dataclass
+class ConvergenceMonitor:
+    """What Baum-Welch did: `history[i]` is the (weighted) log-likelihood of the parameters entering
+    iteration i; it never decreases (up to rounding)."""
+
+    tol: float
+    n_iter: int
+    history: List[float] = field(default_factory=list)
+    iter: int = 0
+    converged: bool = False
+    init_passes: int = 0
+    init_converged: bool = False
+
+
+class GaussianHMM:
+    """Hidden Markov model with one Gaussian per state.
+
+    Parameters
+    ----------
+    n_states : int
+        Number of states K.
+    topology : "left-to-right", "ergodic" or a (K, K) 0/1 array
+        Allowed transitions. Zero transitions stay zero through training.
+    covariance_type : "diag" or "full"
+    n_iter : int
+        Maximum number of Baum-Welch iterations.
+    tol : float
+        Stop when the log-likelihood improves by less than this (absolute, as hmmlearn).
+    init : "htk", "random" or "given"
+        "htk": uniform segmentation then Viterbi re-segmentation (HTK's HInit, deterministic); "random":
+        random frames as means, seeded by `random_state`; "given": start from the parameters already set.
+    var_floor : float
+        Variance floor as a fraction of the data's global variance per dimension (HTK's -v / vFloor).
+        0 disables it.
+    skip : int
+        Left-to-right only: a state may skip this many following states.
+    require_end : bool
+        Left-to-right only: sequences must end in the last state (as HTK's exit state).
+    algorithm : "scaling" or "log"
+        Forward-backward implementation; "scaling" falls back to "log" by itself where it would underflow.
+    params : str
+        Which parameters training updates: letters of "stmc" (startprob, transmat, means, covars).
+    random_state : None, int or numpy Generator
+    verbose : bool
+        Show a progress bar (tqdm) while training.
+    """
+
+    def __init__(self, n_states: int = 1, topology="left-to-right", covariance_type: str = "diag",
+                 n_iter: int = 100, tol: float = 1e-2, init: str = "htk", var_floor: float = 1e-3,
+                 skip: int = 0, require_end: bool = True, algorithm: str = "scaling", params: str = "stmc",
+                 init_iter: int = 20, random_state=None, verbose: bool = False):
+        self.n_states = check_int(n_states, "n_states", 1)
+        if isinstance(topology, str):
+            check_choice(topology, "topology", _TOPOLOGIES)
+            self.topology = topology
+        else:
+            mask = np.asarray(topology, dtype=np.float64)
+            if mask.shape != (self.n_states, self.n_states):
+                raise InvalidArgumentError(
+                    f"topology: expected a ({self.n_states}, {self.n_states}) 0/1 mask, got shape {mask.shape}")
+            self.topology = mask
+        self.covariance_type = check_choice(covariance_type, "covariance_type", ("diag", "full"))
+        self.n_iter = check_int(n_iter, "n_iter", 0)
+        self.tol = check_float(tol, "tol", 0.0)
+        self.init = check_choice(init, "init", ("htk", "random", "given"))
+        self.var_floor = check_float(var_floor, "var_floor", 0.0)
+        self.skip = check_int(skip, "skip", 0)
+        self.require_end = bool(require_end)
+        self.algorithm = check_choice(algorithm, "algorithm", ("scaling", "log"))
+        if not isinstance(params, str) or any(c not in "stmc" for c in params):
+            raise InvalidArgumentError(f"params: expected letters from 'stmc', got {params!r}")
+        self.params = params
+        self.init_iter = check_int(init_iter, "init_iter", 0)
+        seed_from(random_state)  # validates
+        self.random_state = random_state
+        self.verbose = bool(verbose)
+        self._model: Optional[_core.HMMModel] = None
+        self.durations_: Optional[np.ndarray] = None
+        self.feature_layout_: Optional[dict] = None
+        self.monitor_: Optional[ConvergenceMonitor] = None
+
+    # ---- construction of the compiled model -----------------------------------------------------------
+    def _new_model(self, n_dims: int) -> "_core.HMMModel":
+        return _core.HMMModel(self.n_states, n_dims, self.covariance_type, self.topology, self.skip, self.require_end)
+
+    def _require(self) -> "_core.HMMModel":
+        if self._model is None:
+            raise InvalidArgumentError("model: not fitted yet; call fit() first (or set means_ to define the dimension)")
+        return self._model
+
+    @property
+    def n_features(self) -> Optional[int]:
+        return None if self._model is None else self._model.n_dims
+
+    @property
+    def min_length(self) -> int:
+        """The fewest frames a sequence needs under this topology."""
+        return self._new_model(1).min_length if self._model is None else self._model.min_length
+
+    # ---- learned parameters (validated on set; getters and setters use the same shapes) ------------------
+    @property
+    def startprob_(self) -> np.ndarray:
+        """Initial state probabilities, shape (K,)."""
+        return self._require().startprob
+
+    @startprob_.setter
+    def startprob_(self, value):
+        self._require().startprob = value
+
+    @property
+    def transmat_(self) -> np.ndarray:
+        """Transition probabilities, shape (K, K); zero outside the topology."""
+        return self._require().transmat
+
+    @transmat_.setter
+    def transmat_(self, value):
+        self._require().transmat = value
+
+    @property
+    def means_(self) -> np.ndarray:
+        """State means, shape (K, D)."""
+        return self._require().means
+
+    @means_.setter
+    def means_(self, value):
+        value = np.asarray(value, dtype=np.float64)
+        if self._model is None:
+            if value.ndim != 2 or value.shape[0] != self.n_states:
+                raise InvalidArgumentError(f"means_: expected shape ({self.n_states}, D), got {value.shape}")
+            self._model = self._new_model(value.shape[1])
+        self._model.means = value
+
+    @property
+    def covars_(self) -> np.ndarray:
+        """State covariances: shape (K, D) of variances for "diag", (K, D, D) for "full"."""
+        return self._require().covars
+
+    @covars_.setter
+    def covars_(self, value):
+        self._require().covars = value
+
+    @property
+    def var_floor_(self) -> np.ndarray:
+        """The absolute variance floor applied by training, shape (D,)."""
+        return self._require().var_floor
+
+    def expected_durations(self) -> np.ndarray:
+        """Expected duration 1 / (1 - a_ii) of each state, in frames, shape (K,) (1e300 for an absorbing state)."""
+        return self._require().expected_durations()
+
+    # ---- training ------------------------------------------------------------------------------------
+    def fit(self, X, lengths=None, weights=None, feature_layout: Optional[dict] = None) -> "GaussianHMM":
+        """Train on sequences: a list of (T_i, D) arrays, or one array with `lengths` as hmmlearn.
+
+        `weights` (one non-negative number per sequence) scales each sequence's statistics (seed 000,
+        reference-point-weighted EM). `feature_layout` describes which columns are static and which are
+        dynamic features (see hmmotion.dynamic_features); it is kept with the model and used by generate().
+        """
+        seqs = as_sequences(X, lengths)
+        w = None if weights is None else np.ascontiguousarray(weights, dtype=np.float64)
+        d = seqs[0].shape[1]
+        if self.init == "given":
+            model = self._require()
+            if model.n_dims != d:
+                raise InvalidArgumentError(f"X: expected {model.n_dims} columns for the given parameters, got {d}")
+        else:
+            model = self._new_model(d)
+        gv = model.global_variance(seqs, w)
+        model.var_floor = self.var_floor * np.where(gv > 0, gv, 1.0)
+        monitor = ConvergenceMonitor(tol=self.tol, n_iter=self.n_iter)
+        if self.init == "htk":
+            monitor.init_passes, monitor.init_converged = model.init_segmental(seqs, w, self.init_iter)
+        elif self.init == "random":
+            model.init_random(seqs, w, seed_from(self.random_state))
+        callback = None
+        bar = None
+        if self.verbose:
+            from tqdm.auto import tqdm
+            bar = tqdm(total=self.n_iter, desc="Baum-Welch", unit="it")
+
+            def callback(it, ll):
+                bar.update(1)
+                bar.set_postfix(loglik=f"{ll:.4g}")
+                return True
+        try:
+            history, n_done, converged = model.fit(seqs, w, self.n_iter, self.tol, self.algorithm, self.params, callback)
+        finally:
+            if bar is not None:
+                bar.close()
+        monitor.history, monitor.iter, monitor.converged = list(history), n_done, converged
+        self._model = model
+        self.monitor_ = monitor
+        self.durations_ = model.viterbi_durations(seqs, w)
+        if feature_layout is not None:
+            self.feature_layout_ = _check_layout(feature_layout, d)
+        return self
+
+    # ---- inference ----------------------------------------------------------------------------------
+    def _scoring_model(self, dims):
+        model = self._require()
+        if dims is None:
+            return model
+        dims = [check_int(int(j) if isinstance(j, np.integer) else j, "dims") for j in dims]
+        return model.marginal(dims)
+
+    def score(self, X, lengths=None, dims: Optional[Sequence[int]] = None) -> float:
+        """Total log-likelihood log p(X | model) over all sequences. With `dims`, X holds only those columns
+        of the model's dimensions and is scored under the marginal Gaussians (partial observation)."""
+        model = self._scoring_model(dims)
+        return float(np.sum(model.score_many(as_sequences(X, lengths), self.algorithm)))
+
+    def score_many(self, sequences, dims: Optional[Sequence[int]] = None) -> np.ndarray:
+        """Log-likelihood of each sequence, shape (N,)."""
+        model = self._scoring_model(dims)
+        return model.score_many(as_sequences(sequences), self.algorithm)
+
+    def score_samples(self, X, lengths=None) -> Tuple[float, np.ndarray]:
+        """(total log-likelihood, state posteriors of shape (sum T_i, K)) as hmmlearn."""
+        model = self._require()
+        total, post = 0.0, []
+        for s in as_sequences(X, lengths):
+            ll, gamma, _, _ = model.posteriors(s, self.algorithm)
+            total += ll
+            post.append(gamma)
+        return total, np.concatenate(post)
+
+    def predict_proba(self, X, lengths=None) -> np.ndarray:
+        return self.score_samples(X, lengths)[1]
+
+    def decode(self, X, lengths=None, algorithm: str = "viterbi") -> Tuple[float, np.ndarray]:
+        """(log-probability, state sequence): "viterbi" gives the best path and log p(X, path); "map" the
+        per-frame most likely states and log p(X)."""
+        check_choice(algorithm, "algorithm", ("viterbi", "map"))
+        model = self._require()
+        total, states = 0.0, []
+        for s in as_sequences(X, lengths):
+            if algorithm == "viterbi":
+                lp, path = model.viterbi(s)
+            else:
+                lp, gamma, _, _ = model.posteriors(s, self.algorithm)
+                path = gamma.argmax(axis=1)
+            total += lp
+            states.append(path)
+        return total, np.concatenate(states)
+
+    def predict(self, X, lengths=None) -> np.ndarray:
+        return self.decode(X, lengths)[1]
+
+    def sample(self, n_samples: int = 1, random_state=None) -> Tuple[np.ndarray, np.ndarray]:
+        """(observations (n, D), states (n,)) drawn from the model."""
+        n = check_int(n_samples, "n_samples", 1)
+        seed = seed_from(self.random_state if random_state is None else random_state)
+        return self._require().sample(n, seed)
+
+    def marginal(self, dims: Sequence[int]) -> "GaussianHMM":
+        """The same model over a subset of the dimensions (marginal Gaussians)."""
+        out = self._clone_hyper()
+        out._model = self._scoring_model(list(dims))
+        out.durations_ = None if self.durations_ is None else self.durations_.copy()
+        return out
+
+    def generate(self, n_frames: Optional[int] = None, durations=None, start=None, end=None, via=None) -> np.ndarray:
+        """The maximum-likelihood static trajectory (MLPG, seed 000 section 3.2) for a model trained on
+        dynamic features (fit(..., feature_layout=...)). See hmmotion.trajectory.generate."""
+        from hmmotion import trajectory
+        return trajectory.generate(self, n_frames=n_frames, durations=durations, start=start, end=end, via=via)
+
+    # ---- files ----------------------------------------------------------------------------------------
+    def _hyper(self) -> dict:
+        return {
+            "n_states": self.n_states,
+            "topology": self.topology if isinstance(self.topology, str) else np.asarray(self.topology).tolist(),
+            "covariance_type": self.covariance_type, "n_iter": self.n_iter, "tol": self.tol, "init": self.init,
+            "var_floor": self.var_floor, "skip": self.skip, "require_end": self.require_end,
+            "algorithm": self.algorithm, "params": self.params, "init_iter": self.init_iter,
+        }
+
+    def _clone_hyper(self) -> "GaussianHMM":
+        h = self._hyper()
+        return GaussianHMM(**h, random_state=self.random_state)
+
+    def to_json(self) -> str:
+        """The model as a versioned JSON document (the format of save())."""
+        return self._require().to_json(self.durations_, json.dumps(self._metadata()))
+
+    def _metadata(self) -> dict:
+        md = {"hyperparameters": self._hyper(), "feature_layout": self.feature_layout_}
+        if self.monitor_ is not None:
+            md["history"] = [float(v) for v in self.monitor_.history]
+            md["converged"] = bool(self.monitor_.converged)
+        return md
+
+    def save(self, path) -> None:
+        """Write the model to `path` as versioned JSON, atomically (a temporary file renamed into place)."""
+        self._require().save(str(path), self.durations_, json.dumps(self._metadata()))
+
+    @classmethod
+    def load(cls, path) -> "GaussianHMM":
+        """Read a model written by save() (from Python or C++); raises ModelFileError for a bad file."""
+        model, durations, md = _core.HMMModel.load(str(path))
+        return cls._from_parts(model, durations, md, str(path))
+
+    @classmethod
+    def from_json(cls, text: str) -> "GaussianHMM":
+        model, durations, md = _core.HMMModel.from_json(text)
+        return cls._from_parts(model, durations, md, "<string>")
+
+    @classmethod
+    def _from_parts(cls, model, durations, md_text, origin) -> "GaussianHMM":
+        md = json.loads(md_text)
+        hyper = dict(md.get("hyperparameters") or {})
+        hyper.setdefault("n_states", model.n_states)
+        hyper.setdefault("covariance_type", model.covariance_type)
+        if hyper.get("n_states") != model.n_states or hyper.get("covariance_type") != model.covariance_type:
+            raise ModelFileError(f"{origin}: metadata.hyperparameters disagree with the model")
+        if isinstance(hyper.get("topology"), list) or "topology" not in hyper:
+            hyper["topology"] = model.topology_mask
+        try:
+            out = cls(**hyper)
+        except (InvalidArgumentError, TypeError) as e:
+            raise ModelFileError(f"{origin}: metadata.hyperparameters: {e}") from None
+        out._model = model
+        out.durations_ = durations
+        out.feature_layout_ = md.get("feature_layout")
+        if "history" in md:
+            out.monitor_ = ConvergenceMonitor(tol=out.tol, n_iter=out.n_iter, history=list(md["history"]),
+                                              iter=len(md["history"]), converged=bool(md.get("converged")))
+        return out
+
+    def __repr__(self) -> str:
+        topo = self.topology if isinstance(self.topology, str) else "mask"
+        return (f"GaussianHMM(n_states={self.n_states}, topology={topo!r}, covariance_type={self.covariance_type!r}, "
+                f"n_features={self.n_features})")
+
+
+def _check_layout(layout: dict, n_dims: int) -> dict:
+    if not isinstance(layout, dict) or "static_dim" not in layout or "windows" not in layout:
+        raise InvalidArgumentError("feature_layout: expected a dict with 'static_dim', 'windows' and 'dt'")
+    static = check_int(layout["static_dim"], "feature_layout['static_dim']", 1)
+    windows = [list(map(float, w)) for w in layout["windows"]]
+    if static * len(windows) != n_dims:
+        raise InvalidArgumentError(
+            f"feature_layout: static_dim {static} x {len(windows)} windows = {static * len(windows)} columns, "
+            f"but the data has {n_dims}")
+    out = dict(layout)
+    out["static_dim"], out["windows"] = static, windows
+    if "dt" in out:
+        out["dt"] = check_float(out["dt"], "feature_layout['dt']", 0.0)
+    return out
