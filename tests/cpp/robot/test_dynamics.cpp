@@ -4,10 +4,6 @@
 #define BOOST_TEST_MODULE robot_dynamics
 #include <boost/test/unit_test.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <malloc.h>
-
 #include <Eigen/Cholesky>
 
 #include "fixtures.hpp"
@@ -18,42 +14,7 @@ using namespace hmmotion;
 using namespace hmmotion::robot;
 using namespace hmmotion::robot::test;
 
-// --- allocation counter: the executable's malloc family wraps glibc's, so every heap allocation made by Eigen,
-// Pinocchio or the standard library while `g_count` is on is seen. Not under AddressSanitizer (it owns malloc).
-#if !defined(__SANITIZE_ADDRESS__)
-#define HMMOTION_COUNT_MALLOC 1
-extern "C" void* __libc_malloc(size_t);
-extern "C" void* __libc_calloc(size_t, size_t);
-extern "C" void* __libc_realloc(void*, size_t);
-extern "C" void* __libc_memalign(size_t, size_t);
-static std::atomic<bool> g_count{false};
-static std::atomic<long> g_allocs{0};
-extern "C" void* malloc(size_t n) {
-  if (g_count) ++g_allocs;
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(size_t a, size_t b) {
-  if (g_count) ++g_allocs;
-  return __libc_calloc(a, b);
-}
-extern "C" void* realloc(void* p, size_t n) {
-  if (g_count) ++g_allocs;
-  return __libc_realloc(p, n);
-}
-extern "C" void* memalign(size_t a, size_t n) {
-  if (g_count) ++g_allocs;
-  return __libc_memalign(a, n);
-}
-extern "C" int posix_memalign(void** p, size_t a, size_t n) {
-  if (g_count) ++g_allocs;
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : 12;
-}
-extern "C" void* aligned_alloc(size_t a, size_t n) {
-  if (g_count) ++g_allocs;
-  return __libc_memalign(a, n);
-}
-#endif
+#include "alloc_counter.hpp"
 
 namespace {
 
@@ -122,7 +83,6 @@ BOOST_AUTO_TEST_CASE(static_force_by_virtual_work) {
   F.head<3>() << 3.0, -10.0, 4.0;
   const Vector g = gravity_torques(p.robot, p.ws, q);
   const Vector tau = inverse_dynamics(p.robot, p.ws, q, Vector::Zero(7), Vector::Zero(7), p.hand, F);
-  const Vector3 x0 = frame_pose(p.robot, p.ws, q, p.hand).position;
   for (Index j = 0; j < 7; ++j) {
     const double h = 1e-6;
     Vector qp = q, qm = q;
@@ -134,7 +94,6 @@ BOOST_AUTO_TEST_CASE(static_force_by_virtual_work) {
     // -(tau - g) is the joint torque the force exerts, F . dx/dq_j
     BOOST_TEST(std::abs(-(tau[j] - g[j]) - F.head<3>().dot(dx_dqj)) < 1e-7);
   }
-  (void)x0;
 }
 
 BOOST_AUTO_TEST_CASE(forward_dynamics_inverts_inverse_dynamics) {
@@ -210,17 +169,10 @@ BOOST_AUTO_TEST_CASE(no_allocation_per_call) {
   };
   run();  // warm up
   // the counter must see an allocation, or the test could not fail
-  g_allocs = 0;
-  g_count = true;
-  Vector probe = Vector::Zero(100);
-  g_count = false;
-  BOOST_TEST(g_allocs.load() >= 1);
-  g_allocs = 0;
-  g_count = true;
-  for (int i = 0; i < 10; ++i) run();
-  g_count = false;
-  BOOST_TEST(g_allocs.load() == 0);
-  (void)probe;
+  BOOST_TEST(count_allocations([] { Vector probe = Vector::Zero(100); }) >= 1);
+  BOOST_TEST(count_allocations([&] {
+               for (int i = 0; i < 10; ++i) run();
+             }) == 0);
 }
 #endif
 
