@@ -31,6 +31,17 @@ void EmissionCache::prepare(const GaussianHMM& model) {
       }
       log_norm(i) = -0.5 * (static_cast<double>(d) * kLog2Pi + log_det);
     }
+    // expanded quadratic around c (the mean of the means) so the GEMM form loses no precision far from 0:
+    // log N = log_norm - 0.5 sum_d (x'_d^2 - 2 x'_d mu'_d + mu'_d^2) / sigma_d^2 with x' = x - c, mu' = mu - c
+    center = model.means.colwise().mean();
+    neg_half_precision_t = (-0.5 * precision_diag).transpose();
+    mean_precision_t.resize(d, k);
+    offset.resize(k);
+    for (Index i = 0; i < k; ++i) {
+      const RowVector mu = model.means.row(i) - center;
+      mean_precision_t.col(i) = mu.cwiseProduct(precision_diag.row(i)).transpose();
+      offset(i) = log_norm(i) - 0.5 * mu.cwiseProduct(mu).dot(precision_diag.row(i));
+    }
   } else {
     chol_inv_t.resize(static_cast<size_t>(k));
     llt.resize(static_cast<size_t>(k));
@@ -50,6 +61,14 @@ void EmissionCache::prepare(const GaussianHMM& model) {
       for (Index j = 0; j < d; ++j) log_det_half += std::log(llt[s].matrixLLT()(j, j));
       log_norm(i) = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
     }
+    // all states' whitening in one D x KD matrix, so emissions are one GEMM
+    center = model.means.colwise().mean();
+    whiten.resize(d, k * d);
+    whiten_offset.resize(k * d);
+    for (Index i = 0; i < k; ++i) {
+      whiten.middleCols(i * d, d) = chol_inv_t[static_cast<size_t>(i)];
+      whiten_offset.segment(i * d, d) = (model.means.row(i) - center) * chol_inv_t[static_cast<size_t>(i)];
+    }
   }
 }
 
@@ -58,22 +77,30 @@ void log_emissions(const GaussianHMM& model, EmissionCache& cache, const Eigen::
   const Index t = x.rows(), k = model.n_states(), d = model.n_dims();
   ensure(log_b, t, k);
   ensure(cache.diff, t, d);
-  auto diff = cache.diff.topRows(t);
+  auto xc = cache.diff.topRows(t);
+  xc = x.rowwise() - cache.center;
+  auto out = log_b.topRows(t);
   if (model.covariance_type == CovarianceType::Diagonal) {
-    // log N = log_norm - 0.5 sum_d (x_d - mu_d)^2 / sigma_d^2, computed directly (no expanded quadratic,
-    // which would cancel badly far from the mean)
-    for (Index i = 0; i < k; ++i) {
-      diff = (x.rowwise() - model.means.row(i)).array().square().matrix();
-      log_b.col(i).head(t).noalias() = diff * cache.precision_diag.row(i).transpose();
-      log_b.col(i).head(t).array() = cache.log_norm(i) - 0.5 * log_b.col(i).head(t).array();
-    }
-  } else {
+    // two GEMMs: -0.5 x'^2 P' + x' (mu' P)' + offset
     ensure(cache.z, t, d);
+    auto sq = cache.z.topRows(t);
+    sq = xc.array().square().matrix();
+    out.noalias() = sq * cache.neg_half_precision_t;
+    out.noalias() += xc * cache.mean_precision_t;
+    out.rowwise() += cache.offset;
+  } else {
+    // one GEMM: Z = x' [L_k^{-T}] - [(mu_k - c) L_k^{-T}], then log N = log_norm - 0.5 |Z_k|^2
+    ensure(cache.z, t, k * d);
     auto z = cache.z.topRows(t);
-    for (Index i = 0; i < k; ++i) {
-      diff = x.rowwise() - model.means.row(i);
-      z.noalias() = diff * cache.chol_inv_t[static_cast<size_t>(i)];
-      log_b.col(i).head(t) = (cache.log_norm(i) - 0.5 * z.rowwise().squaredNorm().array()).matrix();
+    z.noalias() = xc * cache.whiten;
+    z.rowwise() -= cache.whiten_offset;
+    for (Index r = 0; r < t; ++r) {
+      const double* zr = z.row(r).data();
+      for (Index i = 0; i < k; ++i) {
+        double s = 0.0;
+        for (Index j = 0; j < d; ++j) s += zr[i * d + j] * zr[i * d + j];
+        out(r, i) = cache.log_norm(i) - 0.5 * s;
+      }
     }
   }
 }

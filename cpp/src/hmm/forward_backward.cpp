@@ -5,6 +5,7 @@
 
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/fast_exp.hpp"
 #include "hmmotion/core/logsumexp.hpp"
 
 namespace hmmotion::hmm {
@@ -90,44 +91,61 @@ void check_sequence(const GaussianHMM& model, const Eigen::Ref<const MatrixR>& x
 namespace {
 
 // ---- scaled pass ---------------------------------------------------------------------------------
+// Raw loops over row-major buffers: K is small (tens), where Eigen's per-row expression overhead dominates.
 // returns false when a scaling factor underflows (the caller then uses the log domain)
 bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& loglik) {
   const Index k = model.n_states();
+  const Index ld = ws.log_b.cols();  // == k
+  // scaled emissions b_t = exp(log_b_t - max_k log_b_t), one vectorised exp over the block
   double offset = 0.0;
-  // scaled emissions b_t = exp(log_b_t - max_k log_b_t)
   for (Index t = 0; t < T; ++t) {
-    const double m = ws.log_b.row(t).maxCoeff();
+    const double* lb = ws.log_b.data() + t * ld;
+    double m = lb[0];
+    for (Index j = 1; j < k; ++j) m = std::max(m, lb[j]);
     ws.b_max(t) = m;
     offset += m;
-    ws.b.row(t) = (ws.log_b.row(t).array() - m).exp();
+    double* bt = ws.b.data() + t * ld;
+    for (Index j = 0; j < k; ++j) bt[j] = lb[j] - m;
   }
+  exp_inplace(ws.b.data(), T * ld);
+  const Index* in_off = ws.in_offsets.data();
+  const Index* in_from = ws.in_from.data();
+  const double* in_p = ws.in_p.data();
   // alpha_0 = pi .* b_0, normalised (Rabiner eq. 19 with scaling, eq. 91)
-  ws.alpha.row(0) = model.startprob.transpose().cwiseProduct(ws.b.row(0));
-  double c = ws.alpha.row(0).sum();
+  double* a0 = ws.alpha.data();
+  double c = 0.0;
+  for (Index j = 0; j < k; ++j) {
+    a0[j] = model.startprob(j) * ws.b(0, j);
+    c += a0[j];
+  }
   if (!(c > kTiny)) return false;
-  ws.alpha.row(0) /= c;
+  double inv = 1.0 / c;
+  for (Index j = 0; j < k; ++j) a0[j] *= inv;
   ws.scale(0) = c;
   double log_c = std::log(c);
   for (Index t = 1; t < T; ++t) {
     // alpha_t(j) = b_t(j) sum_i alpha_{t-1}(i) a_ij (eq. 20)
-    if (ws.dense) {
-      ws.tmp.noalias() = ws.alpha.row(t - 1) * model.transmat;
-    } else {
-      for (Index j = 0; j < k; ++j) {
-        double s = 0.0;
-        for (Index e = ws.in_offsets[j]; e < ws.in_offsets[j + 1]; ++e) s += ws.alpha(t - 1, ws.in_from[e]) * ws.in_p[e];
-        ws.tmp(j) = s;
-      }
+    const double* ap = ws.alpha.data() + (t - 1) * ld;
+    double* an = ws.alpha.data() + t * ld;
+    const double* bt = ws.b.data() + t * ld;
+    c = 0.0;
+    for (Index j = 0; j < k; ++j) {
+      double acc = 0.0;
+      for (Index e = in_off[j]; e < in_off[j + 1]; ++e) acc += ap[in_from[e]] * in_p[e];
+      acc *= bt[j];
+      an[j] = acc;
+      c += acc;
     }
-    ws.alpha.row(t) = ws.tmp.cwiseProduct(ws.b.row(t));
-    c = ws.alpha.row(t).sum();
     if (!(c > kTiny) || !std::isfinite(c)) return false;
-    ws.alpha.row(t) /= c;
+    inv = 1.0 / c;
+    for (Index j = 0; j < k; ++j) an[j] *= inv;
     ws.scale(t) = c;
     log_c += std::log(c);
   }
   // end constraint: p(x) = prod c_t * sum_i alpha_T(i) e(i)
-  const double c_end = ws.alpha.row(T - 1).dot(model.topology.end.transpose());
+  const double* al = ws.alpha.data() + (T - 1) * ld;
+  double c_end = 0.0;
+  for (Index j = 0; j < k; ++j) c_end += al[j] * model.topology.end(j);
   if (!(c_end > kTiny)) return false;
   ws.tmp2(0) = c_end;  // kept for beta_{T-1}
   loglik = log_c + std::log(c_end) + offset;
@@ -136,41 +154,73 @@ bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& lo
 
 bool scaled_backward(const GaussianHMM& model, Workspace& ws, Index T) {
   const Index k = model.n_states();
+  const Index ld = ws.beta.cols();
   const double c_end = ws.tmp2(0);
-  ws.beta.row(T - 1) = model.topology.end.transpose() / c_end;
+  const Index* out_off = ws.out_offsets.data();
+  const Index* out_to = ws.out_to.data();
+  const double* out_p = ws.out_p.data();
+  double* bl = ws.beta.data() + (T - 1) * ld;
+  for (Index j = 0; j < k; ++j) bl[j] = model.topology.end(j) / c_end;
+  bool finite = true;
   for (Index t = T - 2; t >= 0; --t) {
-    // beta_t(i) = sum_j a_ij b_{t+1}(j) beta_{t+1}(j) / c_{t+1} (eq. 25 with scaling)
-    ws.tmp = ws.b.row(t + 1).cwiseProduct(ws.beta.row(t + 1)) / ws.scale(t + 1);
-    if (ws.dense) {
-      ws.beta.row(t).noalias() = ws.tmp * model.transmat.transpose();
-    } else {
-      for (Index i = 0; i < k; ++i) {
-        double s = 0.0;
-        for (Index e = ws.out_offsets[i]; e < ws.out_offsets[i + 1]; ++e) s += ws.out_p[e] * ws.tmp(ws.out_to[e]);
-        ws.beta(t, i) = s;
-      }
+    // beta_t(i) = sum_j a_ij b_{t+1}(j) beta_{t+1}(j) / c_{t+1} (eq. 25 with scaling); b_{t+1} is
+    // overwritten with w_{t+1} = b_{t+1} .* beta_{t+1} / c_{t+1}, which the transition posteriors reuse
+    double* w = ws.b.data() + (t + 1) * ld;
+    const double* bn = ws.beta.data() + (t + 1) * ld;
+    const double inv = 1.0 / ws.scale(t + 1);
+    for (Index j = 0; j < k; ++j) w[j] *= bn[j] * inv;
+    double* bc = ws.beta.data() + t * ld;
+    for (Index i = 0; i < k; ++i) {
+      double acc = 0.0;
+      for (Index e = out_off[i]; e < out_off[i + 1]; ++e) acc += out_p[e] * w[out_to[e]];
+      bc[i] = acc;
+      finite = finite && acc <= std::numeric_limits<double>::max();
     }
-    // keep b_{t+1} .* beta_{t+1} / c_{t+1} in b for the transition posteriors
-    ws.b.row(t + 1) = ws.tmp;
   }
-  return ws.beta.topRows(T).allFinite();
+  return finite;
 }
 
 void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
+  const Index k = model.n_states();
+  const Index ld = ws.gamma.cols();
   // gamma_t = alpha_t .* beta_t (rows sum to one up to rounding; renormalised)
-  auto gamma = ws.gamma.topRows(T);
-  gamma = ws.alpha.topRows(T).cwiseProduct(ws.beta.topRows(T));
   for (Index t = 0; t < T; ++t) {
-    const double s = gamma.row(t).sum();
-    if (s > 0) gamma.row(t) /= s;
+    const double* a = ws.alpha.data() + t * ld;
+    const double* bb = ws.beta.data() + t * ld;
+    double* g = ws.gamma.data() + t * ld;
+    double s = 0.0;
+    for (Index j = 0; j < k; ++j) {
+      g[j] = a[j] * bb[j];
+      s += g[j];
+    }
+    if (s > 0.0) {
+      const double inv = 1.0 / s;
+      for (Index j = 0; j < k; ++j) g[j] *= inv;
+    }
   }
-  // xi summed over t: a_ij * sum_t alpha_t(i) [b_{t+1}(j) beta_{t+1}(j) / c_{t+1}]  (one GEMM)
-  if (T > 1) {
+  // xi summed over t: a_ij sum_t alpha_t(i) w_{t+1}(j) (eq. 37); one GEMM when dense, edge sums when sparse
+  if (T < 2) {
+    ws.xi_sum.setZero();
+    return;
+  }
+  if (ws.dense) {
     ws.xi_sum.noalias() = ws.alpha.topRows(T - 1).transpose() * ws.b.middleRows(1, T - 1);
     ws.xi_sum.array() *= model.transmat.array();
-  } else {
-    ws.xi_sum.setZero();
+    return;
   }
+  const size_t ne = ws.out_to.size();
+  ws.xi_sum.setZero();
+  const Index* out_off = ws.out_offsets.data();
+  const Index* out_to = ws.out_to.data();
+  for (Index i = 0; i < k; ++i) {
+    for (Index e = out_off[i]; e < out_off[i + 1]; ++e) {
+      const Index j = out_to[e];
+      double acc = 0.0;
+      for (Index t = 0; t + 1 < T; ++t) acc += ws.alpha(t, i) * ws.b(t + 1, j);
+      ws.xi_sum(i, j) = acc * ws.out_p[e];
+    }
+  }
+  (void)ne;
 }
 
 // ---- log-domain pass -------------------------------------------------------------------------------

@@ -12,9 +12,15 @@ namespace hmmotion::hmm {
 /// Per-state factors derived from a model's covariances (recomputed by `prepare`, cheap: O(K D^3)).
 struct EmissionCache {
   MatrixR precision_diag;      ///< 1 / sigma^2 (K x D), diagonal models
+  Matrix neg_half_precision_t; ///< -0.5 / sigma^2, transposed (D x K), diagonal models
+  Matrix mean_precision_t;     ///< (mu - c) / sigma^2, transposed (D x K), diagonal models
+  RowVector offset;            ///< per-state constant of the expanded quadratic (K)
+  RowVector center;            ///< c: mean of the state means, subtracted from data and means (D)
+  Matrix whiten;               ///< [L_1^{-T} ... L_K^{-T}] (D x K D), full models
+  RowVector whiten_offset;     ///< [(mu_1 - c) L_1^{-T} ... ] (K D), full models
   Vector log_norm;             ///< -0.5 (D log 2 pi + log det Sigma_k) (K)
   std::vector<Matrix> chol_inv_t;  ///< L_k^{-T} with Sigma_k = L_k L_k^T (K of D x D), full models
-  MatrixR diff, z;             ///< scratch (T x D)
+  MatrixR diff, z;             ///< scratch (T x D) and (T x K D)
   std::vector<Eigen::LLT<Matrix>> llt;  ///< Cholesky factorisations, kept to reuse their storage
 
   /// Throws NumericalError if a covariance is not positive definite.

@@ -1,0 +1,154 @@
+#define BOOST_TEST_MODULE hmm_forward_backward
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+
+#include "fixtures.hpp"
+#include "hmmotion/core/error.hpp"
+#include "hmmotion/core/logsumexp.hpp"
+#include "hmmotion/hmm/forward_backward.hpp"
+#include "hmmotion/hmm/viterbi.hpp"
+
+using namespace hmmotion;
+using namespace hmmotion::hmm;
+namespace tt = boost::test_tools;
+
+namespace {
+// brute force over all K^T paths: log p(x), posteriors, best path
+struct Brute {
+  double loglik = kNegInf, best = kNegInf;
+  VectorI best_path;
+  MatrixR gamma;
+};
+
+Brute enumerate(const GaussianHMM& m, const MatrixR& x) {
+  const Index k = m.n_states(), T = x.rows();
+  Brute b;
+  b.gamma = MatrixR::Zero(T, k);
+  std::vector<double> lps;
+  std::vector<VectorI> paths;
+  VectorI p = VectorI::Zero(T);
+  while (true) {
+    double lp = std::log(m.startprob(p(0))) + test::log_gauss(x.row(0), m.means.row(p(0)), m.covariance(p(0)));
+    for (Index t = 1; t < T; ++t)
+      lp += std::log(m.transmat(p(t - 1), p(t))) + test::log_gauss(x.row(t), m.means.row(p(t)), m.covariance(p(t)));
+    lp += std::log(m.topology.end(p(T - 1)));
+    lps.push_back(lp);
+    paths.push_back(p);
+    if (lp > b.best) {
+      b.best = lp;
+      b.best_path = p;
+    }
+    Index t = 0;
+    while (t < T && ++p(t) == k) p(t++) = 0;
+    if (t == T) break;
+  }
+  Eigen::Map<Vector> v(lps.data(), static_cast<Index>(lps.size()));
+  b.loglik = logsumexp(v);
+  for (size_t n = 0; n < lps.size(); ++n)
+    for (Index t = 0; t < T; ++t) b.gamma(t, paths[n](t)) += std::exp(lps[n] - b.loglik);
+  return b;
+}
+
+void check_against_brute(const Topology& topo, CovarianceType cov, std::uint64_t seed) {
+  const auto m = test::random_model(topo, 2, cov, seed);
+  const MatrixR x = test::random_data(5, 2, seed + 100);
+  const Brute b = enumerate(m, x);
+  Workspace ws;
+  ws.prepare(m, x.rows());
+  for (Algorithm a : {Algorithm::Scaled, Algorithm::Log}) {
+    const PassResult r = forward_backward(m, ws, x, a);
+    BOOST_TEST(r.log_likelihood == b.loglik, tt::tolerance(1e-10));
+    BOOST_TEST(forward_log_likelihood(m, ws, x, a) == b.loglik, tt::tolerance(1e-10));
+    forward_backward(m, ws, x, a);
+    for (Index t = 0; t < x.rows(); ++t)
+      for (Index i = 0; i < m.n_states(); ++i) BOOST_TEST(ws.gamma(t, i) == b.gamma(t, i), tt::tolerance(1e-9));
+  }
+  VectorI path;
+  const double lp = viterbi(m, ws, x, path);
+  BOOST_TEST(lp == b.best, tt::tolerance(1e-10));
+  BOOST_TEST((path == b.best_path));
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(forward_and_viterbi_match_enumeration_ergodic) {
+  for (std::uint64_t s = 1; s <= 4; ++s) {
+    check_against_brute(Topology::ergodic(3), CovarianceType::Diagonal, s);
+    check_against_brute(Topology::ergodic(3), CovarianceType::Full, s);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(forward_and_viterbi_match_enumeration_left_to_right_with_end_state) {
+  for (std::uint64_t s = 1; s <= 4; ++s) {
+    check_against_brute(Topology::left_to_right(3, 0, true), CovarianceType::Diagonal, s);
+    check_against_brute(Topology::left_to_right(4, 1, true), CovarianceType::Full, s);
+    check_against_brute(Topology::left_to_right(3, 0, false), CovarianceType::Full, s);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(scaled_and_log_domain_agree_on_posteriors_and_transitions) {
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+    for (const auto& topo : {Topology::ergodic(6), Topology::left_to_right(8, 1)}) {
+      const auto m = test::random_model(topo, 3, cov, 7);
+      const MatrixR x = test::random_data(200, 3, 8);
+      Workspace ws;
+      ws.prepare(m, 200);
+      const PassResult a = forward_backward(m, ws, x, Algorithm::Scaled);
+      BOOST_TEST(!a.used_log_domain);
+      const MatrixR g = ws.gamma.topRows(200);
+      const Matrix xi = ws.xi_sum;
+      const PassResult b = forward_backward(m, ws, x, Algorithm::Log);
+      BOOST_TEST(a.log_likelihood == b.log_likelihood, tt::tolerance(1e-11));
+      BOOST_TEST((g - ws.gamma.topRows(200)).cwiseAbs().maxCoeff() < 1e-9);
+      BOOST_TEST((xi - ws.xi_sum).cwiseAbs().maxCoeff() < 1e-8);
+      // posteriors are distributions; transition posteriors count T-1 transitions
+      BOOST_TEST((g.rowwise().sum().array() - 1.0).abs().maxCoeff() < 1e-12);
+      BOOST_TEST(xi.sum() == 199.0, tt::tolerance(1e-10));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(no_underflow_on_100000_frames) {
+  const auto m = test::random_model(Topology::left_to_right(10), 2, CovarianceType::Diagonal, 3);
+  const MatrixR x = test::random_data(100000, 2, 4);
+  Workspace ws;
+  ws.prepare(m, x.rows());
+  const PassResult a = forward_backward(m, ws, x, Algorithm::Scaled);
+  BOOST_TEST(std::isfinite(a.log_likelihood));
+  BOOST_TEST(ws.gamma.topRows(x.rows()).allFinite());
+  const double b = forward_log_likelihood(m, ws, x, Algorithm::Log);
+  BOOST_TEST(a.log_likelihood == b, tt::tolerance(1e-9));
+}
+
+BOOST_AUTO_TEST_CASE(scaled_pass_falls_back_to_log_domain_when_scaling_underflows) {
+  // a left-to-right model whose first state is hopelessly far from the data: scaled alphas underflow
+  auto m = test::random_model(Topology::left_to_right(3), 1, CovarianceType::Diagonal, 1);
+  m.means << 0.0, 1000.0, 2000.0;
+  m.variances.setConstant(1.0);
+  MatrixR x(6, 1);
+  x << 0.0, 2000.0, 2000.0, 2000.0, 2000.0, 2000.0;  // state 1 must be visited although it explains nothing
+  Workspace ws;
+  ws.prepare(m, 6);
+  const PassResult a = forward_backward(m, ws, x, Algorithm::Scaled);
+  const PassResult b = forward_backward(m, ws, x, Algorithm::Log);
+  BOOST_TEST(a.used_log_domain);
+  BOOST_TEST(std::isfinite(a.log_likelihood));
+  BOOST_TEST(a.log_likelihood == b.log_likelihood, tt::tolerance(1e-12));
+}
+
+BOOST_AUTO_TEST_CASE(bad_sequences_are_rejected_with_the_argument_named) {
+  const auto m = test::random_model(Topology::left_to_right(5), 2, CovarianceType::Diagonal, 1);
+  MatrixR x = test::random_data(10, 2, 2);
+  BOOST_CHECK_NO_THROW(check_sequence(m, x, "X"));
+  MatrixR short_x = test::random_data(4, 2, 2);
+  BOOST_CHECK_EXCEPTION(check_sequence(m, short_x, "X"), InvalidArgument,
+                        [](const InvalidArgument& e) { return e.argument() == "X" && std::string(e.what()).find("shorter") != std::string::npos; });
+  MatrixR wrong = test::random_data(10, 3, 2);
+  BOOST_CHECK_THROW(check_sequence(m, wrong, "X"), InvalidArgument);
+  x(3, 1) = std::nan("");
+  BOOST_CHECK_EXCEPTION(check_sequence(m, x, "X"), InvalidArgument,
+                        [](const InvalidArgument& e) { return std::string(e.what()).find("finite") != std::string::npos; });
+  Workspace unprepared;
+  MatrixR ok = test::random_data(10, 2, 2);
+  BOOST_CHECK_THROW(forward_log_likelihood(m, unprepared, ok), InvalidArgument);
+}

@@ -1,0 +1,96 @@
+#define BOOST_TEST_MODULE io_json
+#include <boost/test/unit_test.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "../hmm/fixtures.hpp"
+#include "hmmotion/core/error.hpp"
+#include "hmmotion/io/json.hpp"
+
+using namespace hmmotion;
+using namespace hmmotion::io;
+namespace fs = std::filesystem;
+
+namespace {
+std::string tmp_path(const std::string& name) { return (fs::temp_directory_path() / ("hmmotion_test_" + name)).string(); }
+void write(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+bool throws_model_file_error(const std::string& text) {
+  try {
+    hmm_file_from_string(text, "test");
+  } catch (const ModelFileError&) {
+    return true;
+  }
+  return false;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(round_trip_is_bit_exact_for_diag_and_full) {
+  for (auto cov : {hmm::CovarianceType::Diagonal, hmm::CovarianceType::Full}) {
+    HMMFile f;
+    f.model = test::random_model(hmm::Topology::left_to_right(5, 1), 3, cov, 42);
+    f.model.means(0, 0) = 0.1 + 0.2;  // not representable in short decimal
+    f.model.means(1, 1) = 1e-310;     // subnormal
+    f.model.means(2, 2) = -123456789.123456789;
+    f.model.var_floor = Vector::Constant(3, 1.0 / 3.0);
+    f.durations = Vector::LinSpaced(5, 1.0 / 7.0, 9.0 / 7.0);
+    f.metadata["note"] = "x";
+    const std::string path = tmp_path("roundtrip.json");
+    save_hmm(path, f);
+    const HMMFile g = load_hmm(path);
+    BOOST_TEST((g.model.means.array() == f.model.means.array()).all());
+    BOOST_TEST((g.model.transmat.array() == f.model.transmat.array()).all());
+    BOOST_TEST((g.model.startprob.array() == f.model.startprob.array()).all());
+    for (Index k = 0; k < 5; ++k) BOOST_TEST((g.model.covariance(k).array() == f.model.covariance(k).array()).all());
+    BOOST_TEST((g.durations.array() == f.durations.array()).all());
+    BOOST_TEST((g.model.topology.transitions.array() == f.model.topology.transitions.array()).all());
+    BOOST_TEST(g.metadata.at("note").as_string() == "x");
+    BOOST_TEST(hmm_file_to_string(g) == hmm_file_to_string(f));
+    std::remove(path.c_str());
+  }
+}
+
+BOOST_AUTO_TEST_CASE(atomic_write_leaves_no_temporary_and_replaces_the_old_file) {
+  const std::string path = tmp_path("atomic.json");
+  write(path, "old");
+  write_file_atomic(path, "{\"new\": 1}");
+  std::ifstream in(path);
+  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  BOOST_TEST(s == "{\"new\": 1}");
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+    BOOST_TEST(e.path().filename().string().find("hmmotion_test_atomic.json.tmp") == std::string::npos);
+  BOOST_CHECK_THROW(write_file_atomic("/nonexistent-dir/x.json", "{}"), ModelFileError);
+  std::remove(path.c_str());
+}
+
+BOOST_AUTO_TEST_CASE(malformed_truncated_and_hostile_files_are_refused) {
+  HMMFile f;
+  f.model = test::random_model(hmm::Topology::ergodic(3), 2, hmm::CovarianceType::Full, 1);
+  const std::string good = hmm_file_to_string(f);
+  BOOST_CHECK_NO_THROW(hmm_file_from_string(good));
+  BOOST_TEST(throws_model_file_error(good.substr(0, good.size() / 2)));     // truncated
+  BOOST_TEST(throws_model_file_error(""));                                  // empty
+  BOOST_TEST(throws_model_file_error("[1, 2, 3]"));                         // not an object
+  BOOST_TEST(throws_model_file_error("{\"format\": \"other\"}"));           // not ours
+  BOOST_TEST(throws_model_file_error(std::string(100, '[') + std::string(100, ']')));  // too deep
+  std::string newer = good;
+  newer.replace(newer.find("\"version\":1"), 11, "\"version\":99");
+  BOOST_TEST(throws_model_file_error(newer));
+  std::string huge = good;
+  huge.replace(huge.find("\"n_states\":3"), 12, "\"n_states\":100000000000");
+  BOOST_TEST(throws_model_file_error(huge));
+  std::string nan_text = good;
+  const auto pos = nan_text.find("\"means\":[[") + 10;
+  nan_text.insert(pos, "NaN,");
+  BOOST_TEST(throws_model_file_error(nan_text));
+  std::string wrong_type = good;
+  wrong_type.replace(wrong_type.find("\"covariance_type\":\"full\""), 24, "\"covariance_type\":7");
+  BOOST_TEST(throws_model_file_error(wrong_type));
+  // a model that parses but is invalid: rows of transmat that do not sum to one
+  HMMFile bad = f;
+  bad.model.transmat(0, 0) += 0.5;
+  std::string t = hmm_file_to_string(bad);
+  BOOST_TEST(throws_model_file_error(t));
+  BOOST_CHECK_THROW(load_hmm(tmp_path("does-not-exist.json")), ModelFileError);
+}
