@@ -5,5 +5,7 @@ from hmmotion.hmm import GaussianHMM, ConvergenceMonitor
 from hmmotion.classifier import HMMClassifier
 from hmmotion.trajectory import dynamic_features, feature_layout, mlpg, resample, time_normalize
 from hmmotion import metrics, trajectory
+# robot layer: URDF robots (Pinocchio, optional KDL); MuJoCo scenes are `import hmmotion.sim` (imports mujoco)
+from hmmotion import robots
 
 __version__ = _core.__version__

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "hmmotion/core/error.hpp"
 #include "hmmotion/core/rng.hpp"
 #include "hmmotion/robot/robot.hpp"
 
@@ -44,6 +45,28 @@ inline Vector random_vector(Index n, Rng& rng, double scale = 1.0) {
   Vector x(n);
   for (Index i = 0; i < n; ++i) x[i] = scale * rng.normal();
   return x;
+}
+
+/// The argument named by the InvalidArgument that f() throws, or "<no error>".
+template <typename F>
+std::string arg_of(F&& f) {
+  try {
+    f();
+  } catch (const InvalidArgument& e) {
+    return e.argument();
+  }
+  return "<no error>";
+}
+
+/// The message of the InvalidArgument that f() throws, or "<no error>".
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "<no error>";
 }
 
 }  // namespace hmmotion::robot::test

@@ -179,14 +179,6 @@ BOOST_AUTO_TEST_CASE(no_allocation_per_call) {
 BOOST_AUTO_TEST_CASE(bad_input_names_the_argument) {
   Panda p;
   const Vector q = Vector::Zero(7), v = Vector::Zero(7);
-  auto arg_of = [](auto&& f) -> std::string {
-    try {
-      f();
-    } catch (const InvalidArgument& e) {
-      return e.argument();
-    }
-    return "<no error>";
-  };
   BOOST_TEST(arg_of([&] { inverse_dynamics(p.robot, p.ws, Vector::Zero(9), v, v); }) == "q");
   BOOST_TEST(arg_of([&] { inverse_dynamics(p.robot, p.ws, q, Vector::Zero(6), v); }) == "v");
   BOOST_TEST(arg_of([&] { inverse_dynamics(p.robot, p.ws, q, v, Vector::Zero(8)); }) == "a");

@@ -114,14 +114,6 @@ BOOST_AUTO_TEST_CASE(kdl_calls_do_not_allocate) {
 #endif
 
 BOOST_AUTO_TEST_CASE(kdl_bad_input) {
-  auto arg_of = [](auto&& f) -> std::string {
-    try {
-      f();
-    } catch (const InvalidArgument& e) {
-      return e.argument();
-    }
-    return "<no error>";
-  };
   BOOST_TEST(arg_of([] { KdlChain c("/no/such.urdf", "a", "b"); }) == "urdf_path");
   BOOST_TEST(arg_of([] { KdlChain c(panda_urdf(), "panda_link0", "nope"); }) == "tip_link");
   BOOST_TEST(arg_of([] { KdlChain c(panda_urdf(), "panda_hand", "panda_link3"); }) == "root_link");

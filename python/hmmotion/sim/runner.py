@@ -1,0 +1,106 @@
+"""Step a MuJoCo scene under a torque controller at a control rate and record what happened.
+
+A controller is any callable ``controller(t, q, v) -> tau`` (q, v, tau: n = scene.n; t in s): a Python function,
+an object with ``__call__`` or a bound C++ method. Torques are held constant between control ticks (zero-order
+hold), as on a real robot.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+
+from hmmotion._core import InvalidArgumentError
+from hmmotion.sim.scene import Scene
+
+__all__ = ["Recording", "run", "GravityPressController"]
+
+
+@dataclass
+class Recording:
+    """One run at the control rate: t (T), q, v, tau (T x n), contact_force (T x 3, N, world axes, what the board
+    applies to the tool tip), touch (T, N), tool_position (T x 3, m, world; NaN without a tool)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    contact_force: np.ndarray
+    touch: np.ndarray
+    tool_position: np.ndarray
+
+
+def run(scene: Scene, controller: Callable, duration: float, control_rate: float = 500.0, q0=None, v0=None,
+        contact_with: str = "board") -> Recording:
+    """Reset ``scene`` to (q0, v0) and run ``controller`` for ``duration`` seconds at ``control_rate`` Hz.
+
+    The control period must be a whole number of physics steps. Each tick records the state the controller saw,
+    the torques it returned (after the scene's clamping) and the contact force with ``contact_with``.
+    """
+    if not duration > 0:
+        raise InvalidArgumentError(f"duration: expected a positive time, got {duration}")
+    if not control_rate > 0:
+        raise InvalidArgumentError(f"control_rate: expected a positive rate in Hz, got {control_rate}")
+    substeps = (1.0 / control_rate) / scene.timestep
+    if abs(substeps - round(substeps)) > 1e-6 or round(substeps) < 1:
+        raise InvalidArgumentError(
+            f"control_rate: the control period {1.0 / control_rate} s must be a whole number of time steps "
+            f"({scene.timestep} s)")
+    substeps = int(round(substeps))
+    n_ticks = int(round(duration * control_rate))
+    n = scene.n
+    rec = Recording(t=np.zeros(n_ticks), q=np.zeros((n_ticks, n)), v=np.zeros((n_ticks, n)),
+                    tau=np.zeros((n_ticks, n)), contact_force=np.zeros((n_ticks, 3)), touch=np.zeros(n_ticks),
+                    tool_position=np.full((n_ticks, 3), np.nan))
+    scene.reset(q0, v0)
+    tool = None
+    if scene.tool_frame is not None:
+        import mujoco
+
+        tool = mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, scene.tool_frame)
+    has_contact = "board" if contact_with == "board" else contact_with
+    for k in range(n_ticks):
+        t = k / control_rate
+        q, v = scene.q(), scene.v()
+        tau = np.asarray(controller(t, q, v), dtype=float)
+        if tau.shape != (n,):
+            raise InvalidArgumentError(f"controller: expected {n} torques, got shape {tau.shape}")
+        scene.set_torques(tau)
+        rec.t[k], rec.q[k], rec.v[k] = t, q, v
+        scene.step(substeps)
+        rec.tau[k] = scene.data.actuator_force[:n]
+        rec.touch[k] = scene.touch()
+        if tool is not None and tool >= 0:
+            rec.tool_position[k] = scene.data.xpos[tool]
+            try:
+                rec.contact_force[k] = scene.contact_force(has_contact)
+            except InvalidArgumentError:
+                pass
+    return rec
+
+
+class GravityPressController:
+    """Hold a configuration and press with a wrench: tau = G(q) - J(q)^T F_des - Kd v + N(q) Kp (q_ref - q).
+
+    F_des (6) is the wrench the environment should apply to the robot at ``frame`` (seed 001 eq. 4 with θdd = 0:
+    pressing a board with 10 N along +x means F_des = (-10, 0, 0, 0, 0, 0)). N = I - J^T (J^T)^+ keeps the joint
+    PD term out of the task force, so at rest the contact force equals F_des. Uses the translational Jacobian
+    rows when ``translational_only`` (a point contact cannot take torques).
+    """
+
+    def __init__(self, robot, frame: str, q_ref, wrench, kp: float = 50.0, kd: float = 5.0,
+                 translational_only: bool = True):
+        self.robot, self.frame = robot, frame
+        self.q_ref = np.asarray(q_ref, dtype=float)
+        self.wrench = np.asarray(wrench, dtype=float)
+        self.kp, self.kd = kp, kd
+        self.rows = slice(0, 3) if translational_only else slice(0, 6)
+
+    def __call__(self, t, q, v):
+        r = self.robot
+        zero = np.zeros(r.nv)
+        tau = r.inverse_dynamics(q, zero, zero, frame=self.frame, wrench=self.wrench)  # G - J^T F
+        J = r.frame_jacobian(q, self.frame)[self.rows]
+        N = np.eye(r.nv) - J.T @ np.linalg.pinv(J.T)
+        return tau - self.kd * v + N @ (self.kp * (self.q_ref - q))

@@ -1,0 +1,340 @@
+"""MuJoCo scenes built from the same URDF as the robot layer: torque actuators, a table, a contact surface
+(whiteboard) at a given pose, a tool-tip sphere with contact sensing, a fixed time step, headless stepping.
+
+MuJoCo reads the URDF's STL collision meshes once ``package://example-robot-data/`` is replaced by the absolute
+share path; visual meshes (.dae) are discarded. Static links are kept as bodies (``fusestatic="false"``) so every
+URDF link has a MuJoCo body of the same name, and inertias come only from the URDF (``inertiafromgeom="false"``),
+so the MuJoCo model and the Pinocchio model hold the same bodies. Locked joints become fixed joints.
+
+Quaternions: MuJoCo's are (w, x, y, z); the robot layer's free-flyer uses Pinocchio's (x, y, z, w).
+"""
+from __future__ import annotations
+
+import os
+import re
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+# offscreen rendering needs a GL backend chosen before mujoco is first imported; EGL (Mesa) works headless
+os.environ.setdefault("MUJOCO_GL", "egl")
+import mujoco  # noqa: E402
+
+from hmmotion import robots  # noqa: E402
+from hmmotion._core import InvalidArgumentError  # noqa: E402
+
+__all__ = ["Board", "Table", "SceneOptions", "Scene", "urdf_for_mujoco", "build_scene", "robot_scene"]
+
+# collision bits: the tool tip touches the board and the table; robot links touch nothing unless asked
+_TIP_BITS = 2
+_WORLD_BITS = 2
+_LINK_BITS = 4
+
+
+def _rpy_to_quat(rpy: Sequence[float]) -> np.ndarray:
+    """URDF roll-pitch-yaw to a MuJoCo quaternion (w, x, y, z)."""
+    q = np.zeros(4)
+    mujoco.mju_euler2Quat(q, np.asarray(rpy, dtype=float), "XYZ")
+    return q
+
+
+def _as_vec(x, n: int, arg: str) -> np.ndarray:
+    a = np.asarray(x, dtype=float).reshape(-1)
+    if a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise InvalidArgumentError(f"{arg}: expected {n} finite numbers, got {x!r}")
+    return a
+
+
+@dataclass
+class Board:
+    """A box-shaped contact surface (whiteboard, wall). ``position`` (3) is the centre of its contact face,
+    ``normal`` (3) the outward normal of that face (towards the robot); ``size`` (2) the face's width and height
+    in m, ``thickness`` in m. Friction as MuJoCo's (sliding, torsional, rolling)."""
+
+    position: Sequence[float]
+    normal: Sequence[float] = (-1.0, 0.0, 0.0)
+    size: Tuple[float, float] = (0.6, 0.6)
+    thickness: float = 0.02
+    friction: Tuple[float, float, float] = (0.5, 0.005, 0.0001)
+    name: str = "board"
+
+
+@dataclass
+class Table:
+    """A table top: ``height`` of its top surface (m), centre ``xy`` (2), ``size`` (2) in m."""
+
+    height: float = 0.0
+    xy: Tuple[float, float] = (0.5, 0.0)
+    size: Tuple[float, float] = (1.0, 1.2)
+    thickness: float = 0.04
+
+
+@dataclass
+class SceneOptions:
+    """Everything :func:`build_scene` adds to the robot.
+
+    timestep: physics step (s). tool_frame: the robot frame (URDF link) carrying the tool-tip sphere of radius
+    ``tip_radius`` (m), whose centre is the frame origin. zero_joint_dynamics: zero the URDF's joint damping,
+    friction loss and armature so MuJoCo matches the rigid-body model of the robot layer. clamp_torques: limit
+    the actuators to the URDF effort limits. robot_collisions: let the robot's own collision meshes touch the
+    world. contacts: enable contact at all (off for pure dynamics checks).
+    """
+
+    timestep: float = 0.001
+    board: Optional[Board] = None
+    table: Optional[Table] = None
+    tool_frame: Optional[str] = None
+    tip_radius: float = 0.01
+    zero_joint_dynamics: bool = True
+    clamp_torques: bool = True
+    robot_collisions: bool = False
+    contacts: bool = True
+    gravity: Tuple[float, float, float] = (0.0, 0.0, -9.81)
+    integrator: str = "implicitfast"
+    camera: Tuple[float, float, float, float] = (1.8, 135.0, -25.0, 0.5)  # distance, azimuth, elevation, lookat z
+
+
+def urdf_for_mujoco(urdf_path: str, locked_joints: Sequence[str] = ()) -> str:
+    """The URDF text ready for MuJoCo's URDF importer: ``package://`` paths made absolute, a ``<mujoco>`` compiler
+    element (keep static bodies, URDF inertias only, visuals discarded), locked joints turned into fixed joints.
+
+    Raises InvalidArgumentError naming ``urdf_path`` or ``locked_joints``.
+    """
+    if not os.path.isfile(urdf_path):
+        raise InvalidArgumentError(f"urdf_path: cannot open {urdf_path!r} (no such file)")
+    try:
+        root = ET.parse(urdf_path).getroot()
+    except ET.ParseError as e:
+        raise InvalidArgumentError(f"urdf_path: {urdf_path!r} is not valid XML: {e}") from None
+    # package://<pkg>/... -> the folder that holds <pkg> (example-robot-data's share folder for its robots)
+    share = os.path.dirname(robots.robots_dir())
+    for mesh in root.iter("mesh"):
+        fn = mesh.get("filename", "")
+        m = re.match(r"package://([^/]+)/(.*)", fn)
+        if m:
+            base = share if m.group(1) == "example-robot-data" else os.path.join(os.path.dirname(share), m.group(1))
+            mesh.set("filename", os.path.join(base, m.group(2)))
+    joints = {j.get("name"): j for j in root.findall("joint")}
+    for name in locked_joints:
+        if name not in joints:
+            raise InvalidArgumentError(f"locked_joints: no joint named {name!r} in {urdf_path!r}")
+        joints[name].set("type", "fixed")
+    for old in root.findall("mujoco"):
+        root.remove(old)
+    mj = ET.Element("mujoco")
+    ET.SubElement(mj, "compiler", fusestatic="false", discardvisual="true", strippath="false",
+                  inertiafromgeom="false", balanceinertia="false")
+    root.insert(0, mj)
+    return ET.tostring(root, encoding="unicode")
+
+
+class Scene:
+    """A compiled MuJoCo scene around one robot.
+
+    model / data: the mujoco.MjModel and MjData (one MjData per thread; never share it). joint_names: the robot's
+    actuated joints in the robot layer's order; qpos_index / dof_index (n): where each sits in MuJoCo's qpos /
+    qvel; actuator order equals joint order. tool_frame: body name of the tool, or None.
+    """
+
+    def __init__(self, spec: "mujoco.MjSpec", joint_names: List[str], options: SceneOptions):
+        self.spec = spec
+        self.options = options
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self.joint_names = list(joint_names)
+        jid = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in joint_names]
+        self.qpos_index = np.array([self.model.jnt_qposadr[j] for j in jid], dtype=int)
+        self.dof_index = np.array([self.model.jnt_dofadr[j] for j in jid], dtype=int)
+        self.tool_frame = options.tool_frame
+        self._geom = {n: mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in ("tool_tip", "board", "table")}
+        self._touch = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SENSOR, "tool_touch")
+        self._renderer = None
+
+    # --- state ---------------------------------------------------------------------------------------------
+    @property
+    def n(self) -> int:
+        """Number of actuated joints."""
+        return len(self.joint_names)
+
+    @property
+    def timestep(self) -> float:
+        return float(self.model.opt.timestep)
+
+    def reset(self, q=None, v=None) -> None:
+        """Reset the simulation; q, v (n) in the robot layer's joint order (default zeros)."""
+        mujoco.mj_resetData(self.model, self.data)
+        if q is not None:
+            self.data.qpos[self.qpos_index] = _as_vec(q, self.n, "q")
+        if v is not None:
+            self.data.qvel[self.dof_index] = _as_vec(v, self.n, "v")
+        mujoco.mj_forward(self.model, self.data)
+
+    def q(self) -> np.ndarray:
+        """Joint positions (n)."""
+        return self.data.qpos[self.qpos_index].copy()
+
+    def v(self) -> np.ndarray:
+        """Joint velocities (n)."""
+        return self.data.qvel[self.dof_index].copy()
+
+    def set_torques(self, tau) -> None:
+        """Actuator torques (n), N m; clamped to the effort limits when the scene clamps."""
+        self.data.ctrl[:] = _as_vec(tau, self.n, "tau")
+
+    def step(self, n_steps: int = 1) -> None:
+        """Advance the physics by n_steps fixed time steps (headless)."""
+        mujoco.mj_step(self.model, self.data, nstep=int(n_steps))
+
+    # --- contact sensing -------------------------------------------------------------------------------------
+    def contact_force(self, other: str = "board") -> np.ndarray:
+        """Force (3, world axes, N) that ``other`` ("board" or "table") applies to the tool tip, summed over
+        their contacts: the F of seed 001 eq. 2 and 4 as the environment exerts it on the robot."""
+        tip, g = self._geom["tool_tip"], self._geom.get(other, -1)
+        if tip < 0 or g < 0:
+            raise InvalidArgumentError(f"other: the scene has no tool tip or no {other!r} geom")
+        total = np.zeros(3)
+        f6 = np.zeros(6)
+        for i in range(self.data.ncon):
+            c = self.data.contact[i]
+            if {c.geom1, c.geom2} != {tip, g}:
+                continue
+            mujoco.mj_contactForce(self.model, self.data, i, f6)
+            # f6[:3] is in the contact frame (normal first), acting on geom2 from geom1... rotate to world
+            frame = c.frame.reshape(3, 3)
+            f_world = frame.T @ f6[:3]
+            total += f_world if c.geom2 == tip else -f_world
+        return total
+
+    def touch(self) -> float:
+        """The tool-tip touch sensor: normal contact force magnitude (N) inside the tip sphere."""
+        if self._touch < 0:
+            return 0.0
+        return float(self.data.sensordata[self.model.sensor_adr[self._touch]])
+
+    # --- rendering --------------------------------------------------------------------------------------------
+    def render(self, width: int = 640, height: int = 480) -> np.ndarray:
+        """An RGB image (height x width x 3, uint8) from the scene camera; needs offscreen GL (MUJOCO_GL=egl or
+        osmesa, see hmmotion.sim.rendering_available)."""
+        if self._renderer is None or self._renderer.width != width or self._renderer.height != height:
+            self._renderer = mujoco.Renderer(self.model, height, width)
+        cam = mujoco.MjvCamera()
+        dist, az, el, z = self.options.camera
+        cam.distance, cam.azimuth, cam.elevation = dist, az, el
+        cam.lookat[:] = (0.3, 0.0, z)
+        self._renderer.update_scene(self.data, camera=cam)
+        return self._renderer.render()
+
+    def save_png(self, path: str, width: int = 640, height: int = 480) -> str:
+        """Render and write a PNG (matplotlib's writer); returns the path."""
+        import matplotlib.image
+
+        matplotlib.image.imsave(path, self.render(width, height))
+        return path
+
+
+def build_scene(urdf_path: str, joint_names: Sequence[str], locked_joints: Sequence[str] = (),
+                effort_limits: Optional[Sequence[float]] = None, options: Optional[SceneOptions] = None) -> Scene:
+    """Build a MuJoCo scene for the robot in ``urdf_path``.
+
+    joint_names (n): the actuated joints in the robot layer's order (Robot.joint_names); effort_limits (n): the
+    actuator torque limits (Robot.effort_limit) used when ``options.clamp_torques``.
+    """
+    opt = options or SceneOptions()
+    if not opt.timestep > 0:
+        raise InvalidArgumentError(f"options.timestep: expected a positive step, got {opt.timestep}")
+    spec = mujoco.MjSpec.from_string(urdf_for_mujoco(urdf_path, locked_joints))
+    # the .dae visuals were dropped while parsing; from here on keep every geom, including the non-colliding
+    # robot meshes and floor (discardvisual would delete geoms with contype = conaffinity = 0 at compile time)
+    spec.compiler.discardvisual = False
+    spec.option.timestep = opt.timestep
+    spec.option.gravity = _as_vec(opt.gravity, 3, "options.gravity")
+    spec.option.integrator = {"euler": mujoco.mjtIntegrator.mjINT_EULER,
+                              "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+                              "rk4": mujoco.mjtIntegrator.mjINT_RK4}[opt.integrator]
+    if not opt.contacts:
+        spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    names = {j.name for j in spec.joints}
+    for n in joint_names:
+        if n not in names:
+            raise InvalidArgumentError(f"joint_names: no joint {n!r} in the MuJoCo model of {urdf_path!r}")
+    # joint dynamics the rigid-body model does not have
+    if opt.zero_joint_dynamics:
+        for j in spec.joints:
+            j.damping = np.zeros(3)  # MuJoCo 4: a damping polynomial
+            j.frictionloss = 0.0
+            j.armature = 0.0
+    # MuJoCo's URDF importer turns effort limits into joint actuator-force limits: keep them only when clamping
+    if not opt.clamp_torques:
+        for j in spec.joints:
+            j.actfrclimited = mujoco.mjtLimited.mjLIMITED_FALSE
+    # the robot's own meshes: no contacts unless asked
+    for g in spec.geoms:
+        g.contype = _LINK_BITS if opt.robot_collisions else 0
+        g.conaffinity = _WORLD_BITS if opt.robot_collisions else 0
+        g.group = 0
+        g.rgba = [0.92, 0.92, 0.95, 1.0]
+    # torque actuators, one per joint, in the robot layer's order
+    limits = None if effort_limits is None else _as_vec(effort_limits, len(joint_names), "effort_limits")
+    for k, n in enumerate(joint_names):
+        a = spec.add_actuator(name=f"tau_{n}", target=n, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        a.gainprm[0] = 1.0
+        a.biastype = mujoco.mjtBias.mjBIAS_NONE
+        if opt.clamp_torques and limits is not None and limits[k] > 0:
+            a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            a.ctrlrange = [-limits[k], limits[k]]
+        else:
+            a.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+    world = spec.worldbody
+    world.add_light(pos=[0.5, -0.5, 2.5], dir=[0, 0.3, -1], diffuse=[0.8, 0.8, 0.8])
+    world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.05], pos=[0, 0, -0.001],
+                   rgba=[0.85, 0.85, 0.85, 1], contype=0, conaffinity=0)
+    if opt.table is not None:
+        t = opt.table
+        world.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX,
+                       size=[t.size[0] / 2, t.size[1] / 2, t.thickness / 2],
+                       pos=[t.xy[0], t.xy[1], t.height - t.thickness / 2], rgba=[0.55, 0.4, 0.3, 1],
+                       contype=_WORLD_BITS, conaffinity=_TIP_BITS | _LINK_BITS)
+    if opt.board is not None:
+        b = opt.board
+        p = _as_vec(b.position, 3, "options.board.position")
+        nrm = _as_vec(b.normal, 3, "options.board.normal")
+        if np.linalg.norm(nrm) < 1e-9:
+            raise InvalidArgumentError("options.board.normal: expected a non-zero vector")
+        nrm = nrm / np.linalg.norm(nrm)
+        # the box's local z is the face normal; its centre sits half a thickness behind the face
+        quat = np.zeros(4)
+        mujoco.mju_quatZ2Vec(quat, nrm)
+        world.add_geom(name="board", type=mujoco.mjtGeom.mjGEOM_BOX,
+                       size=[b.size[0] / 2, b.size[1] / 2, b.thickness / 2], pos=p - nrm * b.thickness / 2,
+                       quat=quat, rgba=[0.95, 0.95, 0.95, 1], friction=list(b.friction),
+                       contype=_WORLD_BITS, conaffinity=_TIP_BITS | _LINK_BITS)
+    if opt.tool_frame is not None:
+        body = spec.body(opt.tool_frame)
+        if body is None:
+            raise InvalidArgumentError(f"options.tool_frame: no link {opt.tool_frame!r} in the MuJoCo model")
+        # massless tip: the robot layer's model has no such body
+        body.add_geom(name="tool_tip", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[opt.tip_radius, 0, 0],
+                      rgba=[0.1, 0.2, 0.9, 1], contype=_TIP_BITS, conaffinity=_WORLD_BITS, density=0.0,
+                      condim=3)
+        body.add_site(name="tool_site", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[opt.tip_radius * 1.5, 0, 0],
+                      rgba=[0, 0, 0, 0])
+        spec.add_sensor(name="tool_touch", type=mujoco.mjtSensor.mjSENS_TOUCH, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                        objname="tool_site")
+    return Scene(spec, list(joint_names), opt)
+
+
+def robot_scene(name: str, options: Optional[SceneOptions] = None) -> Tuple["robots.Robot", Scene]:
+    """The example-robot-data robot ``name`` (see hmmotion.robots.ROBOTS) as (robot layer model, MuJoCo scene),
+    built from the same URDF with the same locked joints. Fixed-base robots only (humanoids need a free joint
+    in MuJoCo, not done yet)."""
+    s = robots.spec(name)
+    if s.floating_base:
+        raise InvalidArgumentError(f"name: {name!r} has a floating base; robot_scene builds fixed-base robots only")
+    robot = robots.load(name)
+    opt = options or SceneOptions()
+    if opt.tool_frame is None:
+        opt.tool_frame = s.end_effector
+    scene = build_scene(robots.urdf_path(name), robot.joint_names, s.locked_joints, robot.effort_limit, opt)
+    return robot, scene
