@@ -72,36 +72,72 @@ const MatrixR& mlpg(const DeltaWindows& windows, MlpgWorkspace& ws, const Eigen:
                      precisions.minCoeff());
   const auto fixed = resolve(constraints, T, D);
   const Index H = windows.max_half_width();
-  ws.trajectory_.resize(T, D);
-  for (Index d = 0; d < D; ++d) {
-    // assemble the lower band of W' U^-1 W and W' U^-1 M for dimension d, frame by frame
-    ws.chol_.reset(T, 2 * H);
-    ws.rhs_.assign(static_cast<size_t>(T), 0.0);
-    BandedCholesky& A = ws.chol_;
-    double* rhs = ws.rhs_.data();
-    for (Index t = 0; t < T; ++t) {
-      Index lo;
-      const Index m = window_rows(windows, t, T, ws.coef_, lo);
+  // interior frames (every offset inside the trajectory) share one table of the non-zero products w_a w_b of
+  // each window; only the 2 H boundary frames need the clamped, merged coefficients of window_rows()
+  ws.terms_.clear();
+  ws.term_start_.assign(static_cast<size_t>(J + 1), 0);
+  for (Index j = 0; j < J; ++j) {
+    const auto& w = windows.scaled(j);
+    const Index h = windows.half_width(j);
+    for (Index a = -h; a <= h; ++a) {
+      if (w[a + h] == 0.0) continue;
+      ws.terms_.push_back({a, a, w[a + h], true});  // right-hand side term
+      for (Index b = -h; b <= a; ++b)
+        if (w[b + h] != 0.0) ws.terms_.push_back({a, b, w[a + h] * w[b + h], false});
+    }
+    ws.term_start_[static_cast<size_t>(j + 1)] = static_cast<Index>(ws.terms_.size());
+  }
+  // the D static dimensions are D independent systems (diagonal U), solved side by side: the right-hand
+  // side is the T x D trajectory itself, row-major, as BandedCholesky interleaves its systems
+  BandedCholesky& A = ws.chol_;
+  A.reset(T, 2 * H, D);
+  ws.trajectory_.setZero(T, D);
+  double* rhs = ws.trajectory_.data();
+  const Index ps = precisions.outerStride(), ms = means.outerStride();
+  for (Index t = 0; t < T; ++t) {
+    const double* prow = precisions.data() + t * ps;
+    const double* mrow = means.data() + t * ms;
+    if (t >= H && t + H < T) {
       for (Index j = 0; j < J; ++j) {
-        const double p = precisions(t, j * D + d);
-        if (p == 0.0) continue;
-        const double pmu = p * means(t, j * D + d);
-        const double* c = ws.coef_.data() + j * m;
-        for (Index a = 0; a < m; ++a) {
-          if (c[a] == 0.0) continue;
-          rhs[lo + a] += c[a] * pmu;
-          const double pca = p * c[a];
-          for (Index b = 0; b <= a; ++b) A.lower(lo + a, lo + b) += pca * c[b];
+        const double* p = prow + j * D;
+        const double* mu = mrow + j * D;
+        for (Index k = ws.term_start_[static_cast<size_t>(j)]; k < ws.term_start_[static_cast<size_t>(j + 1)]; ++k) {
+          const auto& term = ws.terms_[static_cast<size_t>(k)];
+          if (term.rhs) {
+            double* r = rhs + (t + term.a) * D;
+            for (Index d = 0; d < D; ++d) r[d] += term.w * p[d] * mu[d];
+          } else {
+            double* l = &A.lower(t + term.a, t + term.b);
+            for (Index d = 0; d < D; ++d) l[d] += term.w * p[d];
+          }
+        }
+      }
+      continue;
+    }
+    Index lo;
+    const Index m = window_rows(windows, t, T, ws.coef_, lo);
+    for (Index j = 0; j < J; ++j) {
+      const double* p = prow + j * D;
+      const double* mu = mrow + j * D;
+      const double* c = ws.coef_.data() + j * m;
+      for (Index a = 0; a < m; ++a) {
+        if (c[a] == 0.0) continue;
+        double* r = rhs + (lo + a) * D;
+        for (Index d = 0; d < D; ++d) r[d] += c[a] * p[d] * mu[d];
+        for (Index b = 0; b <= a; ++b) {
+          double* l = &A.lower(lo + a, lo + b);
+          for (Index d = 0; d < D; ++d) l[d] += c[a] * c[b] * p[d];
         }
       }
     }
-    // hard constraints, then solve
-    for (const auto& f : fixed) A.fix(f.first, (*f.second)(d), rhs);
-    const Index bad = A.factorize();
-    if (bad >= 0) singular(bad, detail::concat(", static dimension ", d).c_str());
-    A.solve(rhs);
-    for (Index t = 0; t < T; ++t) ws.trajectory_(t, d) = rhs[t];
   }
+  // hard constraints, then solve
+  for (const auto& f : fixed)
+    for (Index d = 0; d < D; ++d) A.fix(f.first, (*f.second)(d), rhs, d);
+  Index bad_dim = 0;
+  const Index bad = A.factorize(1e-13, &bad_dim);
+  if (bad >= 0) singular(bad, detail::concat(", static dimension ", bad_dim).c_str());
+  A.solve(rhs);
   return ws.trajectory_;
 }
 
@@ -114,10 +150,10 @@ const MatrixR& mlpg_full(const DeltaWindows& windows, MlpgWorkspace& ws, const E
   const Index H = windows.max_half_width();
   // variables interleaved by frame: c(s, d) is unknown s D + d
   ws.chol_.reset(T * D, 2 * H * D + D - 1);
-  ws.rhs_.assign(static_cast<size_t>(T * D), 0.0);
   ws.pmu_.resize(DJ);
   BandedCholesky& A = ws.chol_;
-  double* rhs = ws.rhs_.data();
+  ws.trajectory_.setZero(T, D);  // the right-hand side, then the solution: unknown t D + d is row t, column d
+  double* rhs = ws.trajectory_.data();
   for (Index t = 0; t < T; ++t) {
     const Eigen::Map<const MatrixR> P(precisions.data() + t * precisions.outerStride(), DJ, DJ);
     const double scale = P.cwiseAbs().maxCoeff();
@@ -154,9 +190,6 @@ const MatrixR& mlpg_full(const DeltaWindows& windows, MlpgWorkspace& ws, const E
   const Index bad = A.factorize();
   if (bad >= 0) singular(bad / D, detail::concat(", static dimension ", bad % D).c_str());
   A.solve(rhs);
-  ws.trajectory_.resize(T, D);
-  for (Index t = 0; t < T; ++t)
-    for (Index d = 0; d < D; ++d) ws.trajectory_(t, d) = rhs[t * D + d];
   return ws.trajectory_;
 }
 

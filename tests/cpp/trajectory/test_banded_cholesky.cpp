@@ -47,6 +47,35 @@ BOOST_AUTO_TEST_CASE(solves_like_dense_cholesky_and_fixes_unknowns_exactly) {
     }
 }
 
+BOOST_AUTO_TEST_CASE(interleaved_systems_solve_like_separate_ones) {
+  Rng rng(12);
+  const Index n = 40, b = 2, m = 3;
+  BandedCholesky batch, one;
+  batch.reset(n, b, m);
+  std::vector<double> rhs(n * m), x1(n);
+  std::vector<std::vector<double>> entries(m, std::vector<double>(n * (b + 1)));
+  for (Index s = 0; s < m; ++s)
+    for (Index i = 0; i < n; ++i)
+      for (Index j = std::max<Index>(0, i - b); j <= i; ++j)
+        batch.lower(i, j, s) = entries[s][i * (b + 1) + j - i + b] = (i == j ? 4.0 + s : rng.uniform() - 0.5);
+  for (auto& r : rhs) r = rng.uniform();
+  std::vector<double> x = rhs;
+  batch.fix(5, -2.0, x.data(), 1);
+  BOOST_REQUIRE(batch.factorize() == -1);
+  batch.solve(x.data());
+  for (Index s = 0; s < m; ++s) {
+    one.reset(n, b);
+    for (Index i = 0; i < n; ++i)
+      for (Index j = std::max<Index>(0, i - b); j <= i; ++j) one.lower(i, j) = entries[s][i * (b + 1) + j - i + b];
+    for (Index i = 0; i < n; ++i) x1[i] = rhs[i * m + s];
+    if (s == 1) one.fix(5, -2.0, x1.data());
+    BOOST_REQUIRE(one.factorize() == -1);
+    one.solve(x1.data());
+    for (Index i = 0; i < n; ++i) BOOST_TEST(x[i * m + s] == x1[i], boost::test_tools::tolerance(1e-14));
+  }
+  BOOST_TEST(x[5 * m + 1] == -2.0);
+}
+
 BOOST_AUTO_TEST_CASE(reports_the_first_non_positive_pivot) {
   // the Neumann Laplacian [1 -1; -1 2 -1; ...; -1 1] is singular (constants): the last pivot vanishes
   const Index n = 30;
@@ -62,4 +91,11 @@ BOOST_AUTO_TEST_CASE(reports_the_first_non_positive_pivot) {
   chol.lower(1, 1) = -1.0;
   chol.lower(2, 2) = 1.0;
   BOOST_TEST(chol.factorize() == 1);
+  // and which of several interleaved systems failed
+  chol.reset(2, 1, 3);
+  for (Index s = 0; s < 3; ++s) chol.lower(0, 0, s) = chol.lower(1, 1, s) = 1.0;
+  chol.lower(1, 0, 2) = 1.0;  // [1 1; 1 1] is singular
+  Index system = -1;
+  BOOST_TEST(chol.factorize(1e-13, &system) == 1);
+  BOOST_TEST(system == 2);
 }

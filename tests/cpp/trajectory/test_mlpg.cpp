@@ -113,7 +113,8 @@ BOOST_AUTO_TEST_CASE(reproduces_a_trajectory_from_its_own_features) {
   Rng rng(1);
   const MatrixR prec = random_matrix(rng, T, 6, 0.5, 2.0);
   MlpgWorkspace ws;
-  BOOST_TEST(max_abs_diff(mlpg(w, ws, o, prec), x) < 1e-8);
+  // exact up to rounding: W' U^-1 W has condition ~ (4 / dt^2)^2 = 1.6e9 at dt = 0.01
+  BOOST_TEST(max_abs_diff(mlpg(w, ws, o, prec), x) < 1e-7);
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_names_the_argument) {

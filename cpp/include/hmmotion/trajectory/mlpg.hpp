@@ -34,10 +34,16 @@ class MlpgWorkspace {
   friend const MatrixR& mlpg_full(const DeltaWindows&, MlpgWorkspace&, const Eigen::Ref<const MatrixR>&,
                                   const Eigen::Ref<const MatrixR>&, const std::vector<PointConstraint>&);
   BandedCholesky chol_;
-  std::vector<double> rhs_;     // n
-  MatrixR trajectory_;          // T x D
+  MatrixR trajectory_;          // T x D: the right-hand side W' U^-1 M, then the solution
   Vector pmu_;                  // D J (full case: P_t mu_t)
   std::vector<double> coef_;    // J x (2 h + 1): window coefficients merged over the clamped frames of one t
+  struct Term {
+    Index a, b;  // offsets from the frame: band entry (t + a, t + b), or right-hand side entry t + a
+    double w;    // w_a w_b, or w_a for a right-hand side term
+    bool rhs;
+  };
+  std::vector<Term> terms_;        // interior-frame products of every window, window by window
+  std::vector<Index> term_start_;  // J + 1: window j's terms are [term_start_[j], term_start_[j + 1])
 };
 
 /// MLPG with diagonal covariances: each static dimension is solved alone (seed 000, section 3.2).

@@ -1,0 +1,131 @@
+// Python bindings of cpp/include/hmmotion/trajectory/ as the submodule hmmotion._core.trajectory. Thin: numpy in
+// and out, shapes checked with errors naming the argument, the GIL released while MLPG solves. The user API
+// (documented shapes, variances instead of precisions, layouts) is python/hmmotion/trajectory.py.
+#include <memory>
+
+#include "common.hpp"
+#include "hmmotion/trajectory/durations.hpp"
+#include "hmmotion/trajectory/mlpg.hpp"
+#include "hmmotion/trajectory/resample.hpp"
+#include "hmmotion/trajectory/windows.hpp"
+
+namespace py = pybind11;
+using namespace hmmotion;
+using namespace hmmotion::bind;
+using namespace hmmotion::trajectory;
+
+namespace {
+
+DeltaWindows windows_from(const std::vector<std::vector<double>>& windows, double dt) {
+  return DeltaWindows(windows, dt);
+}
+
+std::vector<PointConstraint> constraints_from(const py::list& items) {
+  std::vector<PointConstraint> out;
+  for (size_t k = 0; k < items.size(); ++k) {
+    const auto pair = items[k].cast<py::tuple>();
+    const std::string name = "constraints[" + std::to_string(k) + "]";
+    HMMOTION_CHECK_ARG(pair.size() == 2, name, "expected a (frame, point) pair");
+    Array v = as_2d(pair[1], name.c_str(), 1);
+    Vector value = Eigen::Map<const Vector>(v.data(), v.shape(0));
+    out.push_back({pair[0].cast<Index>(), std::move(value)});
+  }
+  return out;
+}
+
+VectorI index_vector(const py::handle& obj, const char* arg) {
+  py::array_t<long long, py::array::c_style | py::array::forcecast> a;
+  try {
+    a = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(obj);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a || a.ndim() != 1) throw InvalidArgument(arg, "expected a 1-D array of integers");
+  VectorI v(a.shape(0));
+  for (Index i = 0; i < v.size(); ++i) v(i) = static_cast<Index>(a.data()[i]);
+  return v;
+}
+
+py::array_t<long long> to_numpy_index(const VectorI& v) {
+  py::array_t<long long> a(v.size());
+  for (Index i = 0; i < v.size(); ++i) a.mutable_data()[i] = static_cast<long long>(v(i));
+  return a;
+}
+
+}  // namespace
+
+void hmmotion_bind_trajectory(py::module_& root) {
+  py::module_ m = root.def_submodule("trajectory", "Dynamic features, MLPG, resampling (cpp/include/hmmotion/trajectory)");
+
+  py::class_<MlpgWorkspace, std::shared_ptr<MlpgWorkspace>>(
+      m, "MlpgWorkspace", "Scratch memory for mlpg(); reuse one across calls of the same size to avoid allocation.")
+      .def(py::init<>());
+
+  m.def(
+      "window_orders",
+      [](const std::vector<std::vector<double>>& windows) {
+        const DeltaWindows w = windows_from(windows, 1.0);
+        std::vector<int> out;
+        for (Index j = 0; j < w.size(); ++j) out.push_back(w.order(j));
+        return out;
+      },
+      py::arg("windows"), "Order of each window (its lowest non-vanishing moment); checks the windows.");
+
+  m.def(
+      "dynamic_features",
+      [](const py::object& x, const std::vector<std::vector<double>>& windows, double dt) {
+        const DeltaWindows w = windows_from(windows, dt);
+        Array a = as_2d(x, "x");
+        return to_numpy(dynamic_features(w, view(a)));
+      },
+      py::arg("x"), py::arg("windows"), py::arg("dt"), "x: T x D -> T x (D J), window-major.");
+
+  m.def(
+      "mlpg",
+      [](const py::object& means, const py::object& precisions, const std::vector<std::vector<double>>& windows,
+         double dt, const py::list& constraints, bool full, std::shared_ptr<MlpgWorkspace> workspace) {
+        const DeltaWindows w = windows_from(windows, dt);
+        Array mu = as_2d(means, "means");
+        Array prec = as_2d(precisions, "precisions");
+        const auto cons = constraints_from(constraints);
+        if (!workspace) workspace = std::make_shared<MlpgWorkspace>();
+        {
+          py::gil_scoped_release release;
+          if (full)
+            mlpg_full(w, *workspace, view(mu), view(prec), cons);
+          else
+            mlpg(w, *workspace, view(mu), view(prec), cons);
+        }
+        return to_numpy(workspace->trajectory());
+      },
+      py::arg("means"), py::arg("precisions"), py::arg("windows"), py::arg("dt"), py::arg("constraints"),
+      py::arg("full") = false, py::arg("workspace") = nullptr,
+      "means: T x (D J); precisions: T x (D J) (diag) or T x (D J)^2 (full); constraints: [(frame, point D)].");
+
+  m.def(
+      "resample", [](const py::object& x, Index n) { Array a = as_2d(x, "x"); return to_numpy(resample(view(a), n)); },
+      py::arg("x"), py::arg("n"), "x: T x D -> n x D, linear over normalised time.");
+
+  m.def(
+      "generation_error",
+      [](const py::object& y, const py::object& y_hat) {
+        Array a = as_2d(y, "y"), b = as_2d(y_hat, "y_hat");
+        return generation_error(view(a), view(b));
+      },
+      py::arg("y"), py::arg("y_hat"), "Seed 000, eq. 14.");
+
+  m.def(
+      "rescale_durations",
+      [](const py::object& durations, Index n_frames) {
+        Array a = as_2d(durations, "durations", 1);
+        const Vector d = Eigen::Map<const Vector>(a.data(), a.shape(0));
+        return to_numpy_index(rescale_durations(d, n_frames));
+      },
+      py::arg("durations"), py::arg("n_frames") = -1, "K durations (frames) -> K whole counts summing to n_frames.");
+
+  m.def(
+      "state_sequence",
+      [](const py::object& order, const py::object& counts) {
+        return to_numpy_index(state_sequence(index_vector(order, "order"), index_vector(counts, "counts")));
+      },
+      py::arg("order"), py::arg("counts"), "State order(k) repeated counts(k) times.");
+}

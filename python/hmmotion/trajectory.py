@@ -1,0 +1,324 @@
+"""Trajectories: dynamic features, MLPG generation, resampling (seed 000, sections 2 and 3.2).
+
+A motion is modelled as y(t) = [x(t), x'(t), x''(t)] (seed 000, eq. 3): static features x (T x D) and dynamic
+features made from them by delta windows. The same windows drive generation: MLPG (Tokuda's method, seed 000
+section 3.2) finds the static trajectory c whose features o = W c are most likely under per-frame Gaussians,
+by solving (W' U^-1 W) c = W' U^-1 M with a banded Cholesky (no T x T matrix), exactly meeting a start point
+(seed 000 conditions on x^{r_traj}), an end point and via points.
+
+Feature layout
+--------------
+`dynamic_features(..., return_layout=True)` and `feature_layout()` return the dict a model keeps as
+`feature_layout_` (and saves in its JSON file)::
+
+    {"static_dim": D, "windows": [[1.0], [-0.5, 0.0, 0.5], [1.0, -2.0, 1.0]], "dt": 0.01}
+
+meaning: the model's D J columns are window-major, columns [j D, (j + 1) D) hold window j applied to the D
+static dimensions; window j's coefficients are per-frame differences centred on the current frame, divided by
+dt^k where k is the window's order, its lowest non-vanishing moment sum_i w_i i^k (0 for [1], 1 for
+[-0.5, 0, 0.5], 2 for [1, -2, 1]); frames beyond the ends of a trajectory are the end frames (clamped).
+"""
+from __future__ import annotations
+
+from typing import Optional, Sequence
+
+import numpy as np
+
+from hmmotion import _core
+from hmmotion._core import InvalidArgumentError
+from hmmotion._validation import check_float, check_int
+
+_traj = _core.trajectory
+
+#: Seed 000's windows: position, velocity (central difference), acceleration (second difference).
+STANDARD_WINDOWS = [[1.0], [-0.5, 0.0, 0.5], [1.0, -2.0, 1.0]]
+
+#: Reusable scratch memory for mlpg(): pass one as `workspace=` in a loop to avoid re-allocating.
+MlpgWorkspace = _traj.MlpgWorkspace
+
+
+def _windows(windows, arg: str = "windows"):
+    if windows is None:
+        return [list(w) for w in STANDARD_WINDOWS]
+    if isinstance(windows, (str, bytes)) or not isinstance(windows, (Sequence, np.ndarray)):
+        raise InvalidArgumentError(f"{arg}: expected a list of windows (lists of coefficients)")
+    out = []
+    for j, w in enumerate(windows):
+        a = np.asarray(w, dtype=np.float64)
+        if a.ndim != 1:
+            raise InvalidArgumentError(f"{arg}: window {j} must be a 1-D list of coefficients, got shape {a.shape}")
+        out.append([float(v) for v in a])
+    _traj.window_orders(out)  # checks: odd lengths, finite, not all zero
+    return out
+
+
+def _array(x, arg: str, ndim) -> np.ndarray:
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise InvalidArgumentError(f"{arg}: expected an array of numbers ({e})") from None
+    ndims = (ndim,) if isinstance(ndim, int) else ndim
+    if a.ndim not in ndims:
+        raise InvalidArgumentError(f"{arg}: expected a {' or '.join(f'{n}-D' for n in ndims)} array, got shape {a.shape}")
+    return a
+
+
+def feature_layout(static_dim: int, dt: float, windows=None) -> dict:
+    """The layout dict (see the module docstring) of `static_dim` static dimensions under `windows`
+    (default STANDARD_WINDOWS) at frame period `dt` seconds."""
+    return {"static_dim": check_int(static_dim, "static_dim", 1), "windows": _windows(windows),
+            "dt": check_float(dt, "dt", 0.0)}
+
+
+def dynamic_features(x, dt: float, windows=None, derivatives=None, return_layout: bool = False):
+    """Static plus dynamic features y(t) = [x(t), x'(t), x''(t)] (seed 000, eq. 3).
+
+    x : (T, D) static trajectory.
+    dt : frame period in seconds (> 0); window j is divided by dt^order_j (module docstring).
+    windows : list of J windows (odd-length coefficient lists); default STANDARD_WINDOWS.
+    derivatives : optional measured derivatives used instead of the windowed ones, e.g. LASA's own velocities
+        and accelerations: a list of J arrays (T, D) or None (window j computes that block), or of J - 1 arrays
+        for windows 1..J-1. Generation still uses the windows, so they should approximate the same quantities.
+    return_layout : also return the layout dict to pass to GaussianHMM.fit(..., feature_layout=...).
+
+    Returns (T, D J) window-major features [x, x', x''] (and the layout dict when return_layout).
+    """
+    w = _windows(windows)
+    dt = check_float(dt, "dt", 0.0)
+    if dt <= 0:
+        raise InvalidArgumentError(f"dt: expected a positive frame period, got {dt}")
+    xa = _array(x, "x", 2)
+    feats = _traj.dynamic_features(xa, w, dt)
+    T, D = xa.shape
+    if derivatives is not None:
+        derivatives = list(derivatives)
+        if len(derivatives) == len(w) - 1:
+            derivatives = [None] + derivatives
+        if len(derivatives) != len(w):
+            raise InvalidArgumentError(
+                f"derivatives: expected {len(w)} entries (one per window, None to compute) or {len(w) - 1} "
+                f"(windows 1..{len(w) - 1}), got {len(derivatives)}")
+        for j, dj in enumerate(derivatives):
+            if dj is None:
+                continue
+            a = _array(dj, f"derivatives[{j}]", 2)
+            if a.shape != (T, D):
+                raise InvalidArgumentError(f"derivatives[{j}]: expected shape {(T, D)} like x, got {a.shape}")
+            if not np.isfinite(a).all():
+                raise InvalidArgumentError(f"derivatives[{j}]: expected finite values")
+            feats[:, j * D:(j + 1) * D] = a
+    if return_layout:
+        return feats, {"static_dim": D, "windows": w, "dt": dt}
+    return feats
+
+
+def _constraints(start, end, via, T: int, D: int):
+    out = []
+
+    def point(p, arg):
+        a = _array(p, arg, (1, 2)).ravel()
+        if a.size != D:
+            raise InvalidArgumentError(f"{arg}: expected a point of the static dimension {D}, got {a.size} values")
+        if not np.isfinite(a).all():
+            raise InvalidArgumentError(f"{arg}: expected finite values, got {a}")
+        return a
+
+    if start is not None:
+        out.append((0, point(start, "start")))
+    if end is not None:
+        out.append((T - 1, point(end, "end")))
+    if via is not None:
+        items = via.items() if isinstance(via, dict) else via
+        for k, item in enumerate(items):
+            try:
+                frame, p = item
+            except (TypeError, ValueError):
+                raise InvalidArgumentError(f"via[{k}]: expected a (frame, point) pair") from None
+            if isinstance(frame, (float, np.floating)) or not isinstance(frame, (int, np.integer)):
+                raise InvalidArgumentError(f"via[{k}]: expected an integer frame, got {frame!r}")
+            frame = int(frame)
+            if not -T <= frame < T:
+                raise InvalidArgumentError(f"via[{k}]: frame {frame} is outside a trajectory of {T} frames")
+            out.append((frame % T, point(p, f"via[{k}]")))
+    frames = [f for f, _ in out]
+    if len(set(frames)) != len(frames):
+        raise InvalidArgumentError(f"via: two constraints on one frame ({sorted(frames)}); expected at most one per frame")
+    return out
+
+
+def mlpg(means, variances=None, windows=None, start=None, end=None, via=None, dt: float = 1.0,
+         precisions=None, workspace: Optional[MlpgWorkspace] = None) -> np.ndarray:
+    """Maximum-likelihood static trajectory from per-frame Gaussians over static and dynamic features
+    (Tokuda's MLPG, seed 000 section 3.2, eq. 11): solves (W' U^-1 W) c = W' U^-1 M.
+
+    means : (T, D J) per-frame means M, window-major as dynamic_features makes them.
+    variances : (T, D J) diagonal variances (np.inf drops a feature at a frame), or (D J,) for every frame,
+        or (T, D J, D J) full covariances (solved jointly across dimensions).
+    windows : the J windows W (default STANDARD_WINDOWS), or a layout dict (then `dt` comes from it).
+    start, end : optional (D,) points the first / last frame must equal exactly.
+    via : optional {frame: (D,) point} or [(frame, point), ...]; negative frames count from the end.
+    dt : frame period the windows are scaled by (module docstring); 1 means windows in physical units.
+    precisions : instead of variances, (T, D J) or (T, D J, D J) inverse covariances (0 drops a feature).
+    workspace : an MlpgWorkspace to reuse.
+
+    Returns the (T, D) static trajectory. Raises InvalidArgumentError for bad shapes or values, NumericalError
+    when the features do not determine the trajectory (zero static precisions and no start point).
+    """
+    if isinstance(windows, dict):
+        layout = windows
+        windows, dt = layout.get("windows"), layout.get("dt", 1.0)
+    w = _windows(windows)
+    dt = check_float(dt, "dt", 0.0)
+    mu = _array(means, "means", 2)
+    T, DJ = mu.shape
+    if DJ % len(w) != 0 or DJ == 0:
+        raise InvalidArgumentError(f"means: expected D x {len(w)} columns (one block per window), got {DJ}")
+    D = DJ // len(w)
+    if (variances is None) == (precisions is None):
+        raise InvalidArgumentError("variances: give exactly one of variances and precisions")
+    if precisions is not None:
+        prec = _array(precisions, "precisions", (1, 2, 3))
+        arg = "precisions"
+    else:
+        var = _array(variances, "variances", (1, 2, 3))
+        arg = "variances"
+        if np.isnan(var).any():
+            raise InvalidArgumentError("variances: expected no NaN")
+        if var.ndim == 3:
+            if var.shape != (T, DJ, DJ):
+                raise InvalidArgumentError(f"variances: expected full covariances of shape {(T, DJ, DJ)}, got {var.shape}")
+            if not np.isfinite(var).all():
+                raise InvalidArgumentError("variances: full covariances must be finite (give precisions to drop features)")
+            try:
+                prec = np.linalg.inv(var)
+                np.linalg.cholesky(var)
+            except np.linalg.LinAlgError:
+                raise InvalidArgumentError("variances: expected positive definite covariance matrices") from None
+        else:
+            if (var <= 0).any():
+                raise InvalidArgumentError(f"variances: expected positive variances, found {var.min()}")
+            prec = 1.0 / var
+    if prec.ndim == 1:
+        if prec.shape != (DJ,):
+            raise InvalidArgumentError(f"{arg}: expected shape {(DJ,)} for global values, got {prec.shape}")
+        prec = np.broadcast_to(prec, (T, DJ))
+    full = prec.ndim == 3
+    if full:
+        if prec.shape != (T, DJ, DJ):
+            raise InvalidArgumentError(f"{arg}: expected shape {(T, DJ, DJ)}, got {prec.shape}")
+        prec = prec.reshape(T, DJ * DJ)
+    elif prec.shape != (T, DJ):
+        raise InvalidArgumentError(f"{arg}: expected shape {(T, DJ)} like means, got {prec.shape}")
+    cons = _constraints(start, end, via, T, D)
+    return _traj.mlpg(mu, prec, w, dt, cons, full, workspace)
+
+
+def resample(x, n_frames: int) -> np.ndarray:
+    """Linear resampling of a (T, D) trajectory to (n_frames, D) over normalised time; keeps both end points."""
+    return _traj.resample(_array(x, "x", 2), check_int(n_frames, "n_frames", 1))
+
+
+def time_normalize(sequences, n_frames: Optional[int] = None):
+    """Resample every (T_i, D) sequence to n_frames (default: the rounded mean length). Returns a list."""
+    seqs = [_array(s, f"sequences[{i}]", 2) for i, s in enumerate(sequences)]
+    if not seqs:
+        raise InvalidArgumentError("sequences: expected at least one sequence")
+    n = int(round(np.mean([len(s) for s in seqs]))) if n_frames is None else check_int(n_frames, "n_frames", 1)
+    return [_traj.resample(s, n) for s in seqs]
+
+
+# ---- generation from an HMM -----------------------------------------------------------------------------
+
+def state_order(model) -> np.ndarray:
+    """The order in which generation visits the states: 0..K-1 for a left-to-right model; otherwise the chain
+    from the most likely start state along the most likely transition to a state not yet visited."""
+    A = np.asarray(model.transmat_, dtype=np.float64)
+    K = A.shape[0]
+    if np.allclose(np.tril(A, -1), 0.0) and int(np.argmax(model.startprob_)) == 0:
+        return np.arange(K)
+    order = [int(np.argmax(model.startprob_))]
+    while len(order) < K:
+        row = A[order[-1]].copy()
+        row[order] = 0.0
+        if row.max() <= 0.0:
+            break
+        order.append(int(np.argmax(row)))
+    return np.asarray(order)
+
+
+def state_durations(model, n_frames: Optional[int] = None, durations=None) -> np.ndarray:
+    """Whole frame counts per state (shape (K,), indexed by state) used for generation.
+
+    durations : None or "viterbi" for the mean Viterbi durations from training (model.durations_, seed 000
+        section 4.2; falls back to "expected" when the model has none), "expected" for 1 / (1 - a_ii), or a
+        (K,) array of durations in frames.
+    n_frames : total length T; the durations are rescaled to it (state boundaries rounded cumulatively).
+    """
+    d = _raw_durations(model, durations)
+    n = -1 if n_frames is None else check_int(n_frames, "n_frames", 1)
+    return _traj.rescale_durations(d, n)
+
+
+def _raw_durations(model, durations) -> np.ndarray:
+    K = np.asarray(model.means_).shape[0]
+    if durations is None or (isinstance(durations, str) and durations == "viterbi"):
+        d = getattr(model, "durations_", None)
+        if d is None:
+            d = model.expected_durations()
+    elif isinstance(durations, str):
+        if durations != "expected":
+            raise InvalidArgumentError(f"durations: expected None, 'viterbi', 'expected' or a ({K},) array, got {durations!r}")
+        d = model.expected_durations()
+    else:
+        d = durations
+    d = _array(d, "durations", 1)
+    if d.shape != (K,):
+        raise InvalidArgumentError(f"durations: expected one duration per state ({K},), got shape {d.shape}")
+    if not np.isfinite(np.minimum(d, 0)).all() or np.isnan(d).any():
+        raise InvalidArgumentError("durations: expected non-negative numbers of frames")
+    return np.minimum(d, 1e12)  # an absorbing state's expected duration is "forever"
+
+
+def generate(model, n_frames: Optional[int] = None, durations=None, start=None, end=None, via=None,
+             return_states: bool = False):
+    """The maximum-likelihood static trajectory of an HMM trained on dynamic features (seed 000, eqs. 10-11).
+
+    The states are visited in state_order(model), each for its state_durations(model, n_frames, durations)
+    frames; MLPG then turns the per-frame state means and covariances of [x, x', x''] into a static trajectory.
+    model : a GaussianHMM (or any object with means_ (K, D J), covars_ (K, D J) "diag" or (K, D J, D J) "full",
+        transmat_, startprob_, durations_ or expected_durations(), and feature_layout_; see the module docstring).
+    n_frames : total length T (default: the sum of the durations).
+    durations : see state_durations.
+    start : (D,) point the trajectory starts at exactly (seed 000's x^{r_traj}); end: (D,) last point; via:
+        {frame: (D,) point}.
+    return_states : also return the (T,) state index of every frame.
+
+    Returns the (T, D) static trajectory (and the state sequence when return_states).
+    """
+    layout = getattr(model, "feature_layout_", None)
+    if layout is None:
+        raise InvalidArgumentError(
+            "model: feature_layout_ is None; train on dynamic features with "
+            "fit(X, feature_layout=layout) where X, layout come from dynamic_features(..., return_layout=True)")
+    w = _windows(layout["windows"], "model.feature_layout_['windows']")
+    D = int(layout["static_dim"])
+    means = np.asarray(model.means_, dtype=np.float64)
+    K, DJ = means.shape
+    if DJ != D * len(w):
+        raise InvalidArgumentError(
+            f"model: {DJ} feature columns do not match feature_layout_ ({D} static x {len(w)} windows)")
+    order = state_order(model)
+    n = -1 if n_frames is None else check_int(n_frames, "n_frames", 1)
+    q = _traj.state_sequence(order, _traj.rescale_durations(_raw_durations(model, durations)[order], n))
+    if q.size == 0:
+        raise InvalidArgumentError("n_frames: the durations give an empty trajectory")
+    covars = np.asarray(model.covars_, dtype=np.float64)
+    if covars.shape == (K, DJ):
+        prec_k = 1.0 / covars
+    elif covars.shape == (K, DJ, DJ):
+        prec_k = np.linalg.inv(covars)
+        prec_k = 0.5 * (prec_k + np.transpose(prec_k, (0, 2, 1)))
+    else:
+        raise InvalidArgumentError(f"model: covars_ has shape {covars.shape}; expected {(K, DJ)} or {(K, DJ, DJ)}")
+    y = mlpg(means[q], windows=w, dt=layout.get("dt", 1.0), precisions=prec_k[q], start=start, end=end, via=via)
+    return (y, q) if return_states else y
