@@ -200,9 +200,11 @@ void hmmotion_bind_hmm(py::module_& m) {
           })
       .def("validate", [](const PyHMM& p) { p.model.validate(); })
       .def("global_variance",
-           [](const PyHMM&, const py::object& seqs, const py::object& w) {
+           [](const PyHMM& p, const py::object& seqs, const py::object& w) {
              SeqArgs s = as_seq_list(seqs, "sequences");
-             return to_numpy(hmm::global_variance(s.views, weights_from(w, s.views.size())));
+             auto weights = weights_from(w, s.views.size());
+             hmm::check_training_data(p.model, s.views, weights);
+             return to_numpy(hmm::global_variance(s.views, weights));
            },
            py::arg("sequences"), py::arg("weights") = py::none())
       .def("init_segmental",

@@ -185,7 +185,10 @@ Vector global_variance(const SeqList& sequences, const std::vector<double>& weig
     const double w = weights.empty() ? 1.0 : weights[i];
     s2 += w * (sequences[i].rowwise() - mean.transpose()).array().square().colwise().sum().matrix().transpose();
   }
-  return s2 / n;
+  const Vector var = s2 / n;
+  if (!var.allFinite())
+    throw NumericalError("the data's variance overflows the double range; rescale the data");
+  return var;
 }
 
 }  // namespace hmmotion::hmm

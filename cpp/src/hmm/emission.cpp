@@ -23,7 +23,7 @@ void EmissionCache::prepare(const GaussianHMM& model) {
       double log_det = 0.0;
       for (Index j = 0; j < d; ++j) {
         const double v = model.variances(i, j);
-        if (!(v > 0.0) || !std::isfinite(v))
+        if (!(v > 0.0) || !std::isfinite(v) || !std::isfinite(1.0 / v))
           throw NumericalError(detail::concat("state ", i, " has variance ", v, " in dimension ", j,
                                               "; expected a positive finite variance (raise var_floor)"));
         precision_diag(i, j) = 1.0 / v;

@@ -86,6 +86,10 @@ void check_sequence(const GaussianHMM& model, const Eigen::Ref<const MatrixR>& x
   HMMOTION_CHECK_ARG(x.rows() >= min_len, arg, "a sequence of ", x.rows(), " frames is shorter than the ", min_len,
                      " frames this topology needs to go from a start state to an end state");
   check_finite(x, arg);
+  // squares of larger values overflow in the Gaussian densities: refuse them here, with a remedy
+  const double big = x.cwiseAbs().maxCoeff();
+  HMMOTION_CHECK_ARG(big <= 1e150, arg, "values up to ", big,
+                     " overflow the Gaussian densities (squares exceed the double range); rescale the data");
 }
 
 namespace {
@@ -281,10 +285,19 @@ void log_posteriors(const GaussianHMM& model, Workspace& ws, Index T, double log
 
 }  // namespace
 
+namespace {
+double checked(double ll) {
+  if (std::isnan(ll))
+    throw NumericalError("the log-likelihood is NaN: the model's variances or the data's scale are outside the "
+                         "double range (rescale the data or raise var_floor)");
+  return ll;
+}
+}  // namespace
+
 double forward_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, Algorithm algorithm) {
   double ll = 0.0;
   if (algorithm == Algorithm::Scaled && scaled_forward(model, ws, T, ll)) return ll;
-  return log_forward(model, ws, T);
+  return checked(log_forward(model, ws, T));
 }
 
 double forward_log_likelihood(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
@@ -311,7 +324,7 @@ PassResult forward_backward(const GaussianHMM& model, Workspace& ws, const Eigen
     }
     r.used_log_domain = true;
   }
-  r.log_likelihood = log_forward(model, ws, T);
+  r.log_likelihood = checked(log_forward(model, ws, T));
   if (r.log_likelihood == kNegInf) {
     ws.gamma.topRows(T).setZero();
     ws.xi_sum.setZero();

@@ -1,0 +1,56 @@
+"""HMMClassifier on real LASA demonstrations, and the LASA loader."""
+import numpy as np
+import pytest
+
+from hmmotion import HMMClassifier, InvalidArgumentError
+from hmmotion.datasets import lasa_features, lasa_shape_names, load_lasa
+
+
+def test_lasa_loader_gives_the_bundled_data():
+    names = lasa_shape_names()
+    assert len(names) == 30 and "Angle" in names and "Zshape" in names
+    s = load_lasa("Angle")["Angle"]
+    assert s.pos.shape == (7, 1000, 2) and s.vel.shape == (7, 1000, 2) and s.acc.shape == (7, 1000, 2)
+    assert s.t.shape == (7, 1000) and s.dt > 0
+    # velocities in the data are consistent with the positions (finite differences)
+    v = np.gradient(s.pos[0], s.t[0], axis=0)
+    assert np.corrcoef(v[:, 0], s.vel[0, :, 0])[0, 1] > 0.95
+    X = lasa_features(s, n_frames=100)
+    assert len(X) == 7 and X[0].shape == (100, 6)
+    with pytest.raises(InvalidArgumentError, match="unknown LASA shape"):
+        load_lasa("Circle")
+    with pytest.raises(InvalidArgumentError, match="features"):
+        lasa_features(s, features="pq")
+
+
+def test_classifier_recognises_held_out_lasa_demos():
+    shapes = ["Angle", "CShape", "GShape", "Sine", "WShape", "Zshape"]
+    data = load_lasa(shapes)
+    train, test, ytr, yte = [], [], [], []
+    for name in shapes:
+        X = lasa_features(data[name], n_frames=100)
+        train += X[:6]
+        ytr += [name] * 6
+        test.append(X[6])
+        yte.append(name)
+    clf = HMMClassifier(n_states=10, n_iter=20, n_jobs=2).fit(train, ytr)
+    assert list(clf.predict(test)) == yte
+    p = clf.predict_proba(test)
+    np.testing.assert_allclose(p.sum(axis=1), 1.0)
+    ranked = clf.rank(test[0], top_k=3)
+    assert ranked[0][0] == yte[0] and len(ranked) == 3 and ranked[0][1] >= ranked[1][1]
+    # threads give the same models as one thread
+    clf1 = HMMClassifier(n_states=10, n_iter=20, n_jobs=1).fit(train, ytr)
+    np.testing.assert_array_equal(clf1.score_per_label(test), clf.score_per_label(test))
+    # recognition from partial observation: positions only
+    part = [x[:, :2] for x in test]
+    assert (clf.predict(part, dims=[0, 1]) == np.array(yte)).mean() >= 5 / 6
+
+
+def test_classifier_errors():
+    with pytest.raises(InvalidArgumentError, match="not fitted"):
+        HMMClassifier(n_states=3).predict([np.ones((5, 2))])
+    with pytest.raises(InvalidArgumentError, match="labels"):
+        HMMClassifier(n_states=2).fit([np.ones((5, 2))], ["a", "b"])
+    with pytest.raises(ValueError, match="covariance_type"):
+        HMMClassifier(n_states=2, covariance_type="tied")

@@ -1,0 +1,261 @@
+"""GaussianHMM: agreement with hmmlearn, the hmmlearn-style API, validation, files, partial observation."""
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+import hmmotion
+from hmmotion import GaussianHMM, InvalidArgumentError, ModelFileError
+
+hl = pytest.importorskip("hmmlearn.hmm")
+
+
+def _data(rng, n=5, d=3, lo=40, hi=70):
+    """Sequences drifting through a few regimes (so an HMM has structure to find)."""
+    seqs = []
+    for _ in range(n):
+        t = int(rng.integers(lo, hi))
+        base = np.repeat(rng.normal(size=(4, d)) * 3, int(np.ceil(t / 4)), axis=0)[:t]
+        seqs.append(base + rng.normal(size=(t, d)))
+    return seqs
+
+
+def _random_params(rng, k, d, cov, mask=None):
+    a = rng.uniform(0.2, 1.0, size=(k, k))
+    if mask is not None:
+        a = a * mask
+    a /= a.sum(axis=1, keepdims=True)
+    pi = rng.uniform(0.2, 1.0, size=k)
+    if mask is not None:
+        pi = np.eye(k)[0]
+    pi /= pi.sum()
+    means = rng.normal(size=(k, d)) * 3
+    if cov == "diag":
+        covars = rng.uniform(0.5, 2.0, size=(k, d))
+    else:
+        covars = np.stack([(lambda m: m @ m.T + 0.5 * np.eye(d))(rng.normal(size=(d, d)) * 0.5) for _ in range(k)])
+    return pi, a, means, covars
+
+
+@pytest.mark.parametrize("cov", ["diag", "full"])
+@pytest.mark.parametrize("topology", ["ergodic", "left-to-right"])
+def test_baum_welch_matches_hmmlearn(rng, cov, topology):
+    k, d = 4, 3
+    seqs = _data(rng, d=d)
+    mask = None if topology == "ergodic" else np.triu(np.ones((k, k))) - np.triu(np.ones((k, k)), 2)
+    pi, a, means, covars = _random_params(rng, k, d, cov, mask)
+    ours = GaussianHMM(k, topology=topology, covariance_type=cov, init="given", n_iter=10, tol=0.0, var_floor=0.0,
+                       require_end=False)
+    ours.means_ = means
+    ours.startprob_, ours.transmat_, ours.covars_ = pi, a, covars
+    ours.fit(seqs)
+    ref = hl.GaussianHMM(k, covariance_type=cov, n_iter=10, tol=-np.inf, init_params="", params="stmc",
+                         implementation="scaling", covars_prior=0.0, min_covar=0.0)
+    ref.startprob_, ref.transmat_, ref.means_, ref.covars_ = pi, a, means, covars
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref.fit(np.concatenate(seqs), [len(s) for s in seqs])
+    np.testing.assert_allclose(ours.monitor_.history, ref.monitor_.history, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(ours.startprob_, ref.startprob_, atol=1e-6)
+    np.testing.assert_allclose(ours.transmat_, ref.transmat_, atol=1e-6)
+    np.testing.assert_allclose(ours.means_, ref.means_, atol=1e-6)
+    np.testing.assert_allclose(ours.covars_, ref.covars_ if cov == "full" else ref._covars_, atol=1e-6)
+    # inference after training agrees too
+    X = np.concatenate(seqs)
+    L = [len(s) for s in seqs]
+    assert ours.score(X, L) == pytest.approx(ref.score(X, L), abs=1e-6)
+    lp, path = ours.decode(seqs[0])
+    rlp, rpath = ref.decode(seqs[0])
+    assert lp == pytest.approx(rlp, abs=1e-6)
+    np.testing.assert_array_equal(path, rpath)
+    np.testing.assert_allclose(ours.predict_proba(seqs[1]), ref.predict_proba(seqs[1]), atol=1e-8)
+
+
+def test_log_likelihood_history_never_decreases(rng):
+    seqs = _data(rng, n=6, d=2)
+    for cov in ("diag", "full"):
+        m = GaussianHMM(6, covariance_type=cov, n_iter=50, tol=0.0).fit(seqs, weights=rng.uniform(0.1, 2, 6))
+        h = np.array(m.monitor_.history)
+        assert np.all(np.diff(h) >= -1e-9 * np.abs(h[:-1]))
+
+
+def test_fit_with_lengths_equals_fit_with_a_list(rng):
+    seqs = _data(rng)
+    a = GaussianHMM(5, n_iter=5).fit(seqs)
+    b = GaussianHMM(5, n_iter=5).fit(np.concatenate(seqs), [len(s) for s in seqs])
+    np.testing.assert_array_equal(a.means_, b.means_)
+    np.testing.assert_array_equal(a.transmat_, b.transmat_)
+
+
+def test_api_shapes_and_sampling(rng):
+    seqs = _data(rng, d=2)
+    m = GaussianHMM(4, covariance_type="full", n_iter=20).fit(seqs)
+    assert m.startprob_.shape == (4,) and m.transmat_.shape == (4, 4)
+    assert m.means_.shape == (4, 2) and m.covars_.shape == (4, 2, 2)
+    assert m.durations_.shape == (4,) and np.all(m.durations_ >= 1)
+    ll, post = m.score_samples(seqs[0])
+    assert post.shape == (len(seqs[0]), 4)
+    np.testing.assert_allclose(post.sum(axis=1), 1.0)
+    assert ll == pytest.approx(m.score(seqs[0]))
+    states = m.predict(seqs[0])
+    assert states.shape == (len(seqs[0]),) and states[0] == 0 and states[-1] == 3
+    assert np.all(np.diff(states) >= 0)  # left-to-right
+    X, Z = m.sample(200, random_state=3)
+    X2, Z2 = m.sample(200, random_state=3)
+    assert X.shape == (200, 2) and np.array_equal(X, X2) and np.array_equal(Z, Z2)
+    lp_map, _ = m.decode(seqs[0], algorithm="map")
+    assert lp_map == pytest.approx(m.score(seqs[0]))
+    stay = np.diag(m.transmat_)
+    np.testing.assert_allclose(m.expected_durations()[:-1], 1 / (1 - stay[:-1]))
+    assert stay[-1] == 1.0 and m.expected_durations()[-1] == 1e300  # absorbing end state, reported finite
+
+
+def test_getters_and_setters_are_symmetric_and_validate(rng):
+    m = GaussianHMM(3, covariance_type="diag", n_iter=5).fit(_data(rng, d=2))
+    for name in ("startprob_", "transmat_", "means_", "covars_"):
+        value = getattr(m, name)
+        setattr(m, name, value)  # a getter's output is a valid setter input
+        np.testing.assert_array_equal(getattr(m, name), value)
+    bad_rows = m.transmat_.copy()
+    bad_rows[0] = [0.5, 0.1, 0.1]
+    with pytest.raises(InvalidArgumentError, match=r"transmat_\[0\]"):
+        m.transmat_ = bad_rows
+    with pytest.raises(InvalidArgumentError, match="topology forbids"):
+        t = m.transmat_.copy()
+        t[2] = [0.5, 0.0, 0.5]  # 2 -> 0 is not allowed left-to-right
+        m.transmat_ = t
+    with pytest.raises(InvalidArgumentError, match="covars_"):
+        m.covars_ = -np.ones((3, 2))
+    with pytest.raises(InvalidArgumentError, match="covars_"):
+        m.covars_ = np.ones((3, 2, 2))  # full shape on a diag model
+    with pytest.raises(InvalidArgumentError, match="means_"):
+        m.means_ = np.ones((2, 2))
+    with pytest.raises(InvalidArgumentError, match="startprob_"):
+        m.startprob_ = [0.5, 0.5, 0.0]  # left-to-right starts in state 0
+    # the model is unchanged by the refused values
+    m.score(_data(rng, n=1, d=2)[0])
+
+
+@pytest.mark.parametrize("bad, match", [
+    ([], "X: expected at least one sequence"),
+    ([np.ones((10, 2)), np.ones((10, 3))], r"X\[1\]: expected 2 columns"),
+    ([np.full((10, 2), np.nan)], "finite"),
+    ([np.ones(10)], "2-D"),
+    ([np.ones((2, 2))], "shorter than the 5 frames"),
+    ("abc", "list of 2-D arrays"),
+])
+def test_bad_training_input(bad, match):
+    with pytest.raises(InvalidArgumentError, match=match):
+        GaussianHMM(5).fit(bad)
+
+
+@pytest.mark.parametrize("kwargs, arg", [
+    (dict(n_states=0), "n_states"), (dict(covariance_type="spherical"), "covariance_type"),
+    (dict(topology="star"), "topology"), (dict(init="kmeans"), "init"), (dict(tol=float("nan")), "tol"),
+    (dict(var_floor=-1.0), "var_floor"), (dict(params="stmx"), "params"), (dict(n_iter=1.5), "n_iter"),
+    (dict(random_state="seed"), "random_state"), (dict(topology=np.ones((2, 2))), "topology"),
+])
+def test_bad_options_name_the_argument(kwargs, arg):
+    kw = dict(n_states=3)
+    kw.update(kwargs)
+    with pytest.raises(ValueError, match=arg):
+        GaussianHMM(**kw)
+
+
+def test_scoring_errors_and_unfitted_model(rng):
+    with pytest.raises(InvalidArgumentError, match="not fitted"):
+        GaussianHMM(3).score(np.ones((5, 2)))
+    m = GaussianHMM(3, n_iter=3).fit(_data(rng, d=2))
+    with pytest.raises(InvalidArgumentError, match="expected 2 columns"):
+        m.score(np.ones((5, 3)))
+    with pytest.raises(InvalidArgumentError, match="lengths"):
+        m.score(np.ones((10, 2)), lengths=[3, 3])
+    with pytest.raises(InvalidArgumentError, match="dims"):
+        m.score(np.ones((10, 1)), dims=[5])
+
+
+def test_weights_validate(rng):
+    seqs = _data(rng, n=3)
+    with pytest.raises(InvalidArgumentError, match="weights"):
+        GaussianHMM(3).fit(seqs, weights=[1.0, -1.0, 1.0])
+    with pytest.raises(InvalidArgumentError, match="weights"):
+        GaussianHMM(3).fit(seqs, weights=[1.0, 1.0])
+
+
+def test_save_load_round_trip_is_exact_and_plain_json(tmp_path, rng):
+    seqs = _data(rng, d=3)
+    for cov in ("diag", "full"):
+        m = GaussianHMM(4, covariance_type=cov, topology="left-to-right", skip=1, n_iter=10).fit(seqs)
+        p = tmp_path / f"m_{cov}.json"
+        m.save(p)
+        doc = json.loads(p.read_text())  # readable by any JSON reader
+        assert doc["format"] == "hmmotion" and doc["version"] == 1 and doc["type"] == "GaussianHMM"
+        np.testing.assert_array_equal(np.array(doc["model"]["means"]), m.means_)
+        m2 = GaussianHMM.load(p)
+        for name in ("startprob_", "transmat_", "means_", "covars_", "durations_"):
+            np.testing.assert_array_equal(getattr(m2, name), getattr(m, name))
+        assert m2.skip == 1 and m2.covariance_type == cov
+        assert m2.score(seqs[0]) == m.score(seqs[0])
+        assert m2.monitor_.history == m.monitor_.history
+        assert not list(tmp_path.glob("*.tmp-*"))
+
+
+def test_bad_model_files(tmp_path, rng):
+    m = GaussianHMM(3, n_iter=3).fit(_data(rng, d=2))
+    p = tmp_path / "m.json"
+    m.save(p)
+    text = p.read_text()
+    (tmp_path / "trunc.json").write_text(text[: len(text) // 2])
+    with pytest.raises(ModelFileError, match="not valid JSON"):
+        GaussianHMM.load(tmp_path / "trunc.json")
+    with pytest.raises(ModelFileError, match="does it exist"):
+        GaussianHMM.load(tmp_path / "missing.json")
+    doc = json.loads(text)
+    doc["model"]["transmat"][0][0] = 5.0
+    (tmp_path / "bad.json").write_text(json.dumps(doc))
+    with pytest.raises(ModelFileError, match="transmat_"):
+        GaussianHMM.load(tmp_path / "bad.json")
+    doc = json.loads(text)
+    doc["version"] = 2
+    (tmp_path / "newer.json").write_text(json.dumps(doc))
+    with pytest.raises(ModelFileError, match="newer"):
+        GaussianHMM.load(tmp_path / "newer.json")
+
+
+def test_partial_observation_scores_with_marginal_gaussians(rng):
+    seqs = _data(rng, d=3)
+    for cov in ("diag", "full"):
+        m = GaussianHMM(4, covariance_type=cov, n_iter=10).fit(seqs)
+        x = seqs[0][:, [2, 0]]
+        # reference: a model whose parameters are the marginals, set by hand
+        ref = GaussianHMM(4, covariance_type=cov, init="given")
+        ref.means_ = m.means_[:, [2, 0]]
+        ref.startprob_, ref.transmat_ = m.startprob_, m.transmat_
+        ref.covars_ = m.covars_[:, [2, 0]] if cov == "diag" else m.covars_[:, [2, 0]][:, :, [2, 0]]
+        assert m.score(x, dims=[2, 0]) == pytest.approx(ref.score(x), rel=1e-12)
+        assert m.marginal([2, 0]).score(x) == pytest.approx(ref.score(x), rel=1e-12)
+
+
+def test_log_and_scaling_algorithms_agree(rng):
+    seqs = _data(rng)
+    a = GaussianHMM(5, n_iter=10, algorithm="scaling").fit(seqs)
+    b = GaussianHMM(5, n_iter=10, algorithm="log").fit(seqs)
+    np.testing.assert_allclose(a.monitor_.history, b.monitor_.history, rtol=1e-10)
+    np.testing.assert_allclose(a.means_, b.means_, atol=1e-8)
+
+
+def test_random_init_is_seeded(rng):
+    seqs = _data(rng)
+    a = GaussianHMM(4, topology="ergodic", init="random", random_state=7, n_iter=5).fit(seqs)
+    b = GaussianHMM(4, topology="ergodic", init="random", random_state=7, n_iter=5).fit(seqs)
+    c = GaussianHMM(4, topology="ergodic", init="random", random_state=8, n_iter=5).fit(seqs)
+    np.testing.assert_array_equal(a.means_, b.means_)
+    assert not np.array_equal(a.means_, c.means_)
+
+
+def test_long_sequence_no_underflow(rng):
+    x = np.cumsum(rng.normal(size=(100_000, 2)), axis=0) * 0.01
+    m = GaussianHMM(8, n_iter=3).fit([x])
+    assert np.isfinite(m.score(x))
+    assert np.isfinite(m.monitor_.history).all()

@@ -1,0 +1,77 @@
+"""Property-based tests of the bindings (hypothesis): any valid shapes, lengths and dimensions give finite,
+consistent answers; any invalid ones give an InvalidArgumentError, never a crash or NaN."""
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis.extra.numpy import arrays
+
+from hmmotion import GaussianHMM, InvalidArgumentError
+
+SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@st.composite
+def problems(draw):
+    k = draw(st.integers(1, 6))
+    d = draw(st.integers(1, 4))
+    topology = draw(st.sampled_from(["left-to-right", "ergodic"]))
+    cov = draw(st.sampled_from(["diag", "full"]))
+    n = draw(st.integers(1, 4))
+    lengths = [draw(st.integers(k if topology == "left-to-right" else 1, 40)) for _ in range(n)]
+    seed = draw(st.integers(0, 2**31 - 1))
+    rng = np.random.default_rng(seed)
+    scale = draw(st.sampled_from([1e-3, 1.0, 1e3]))
+    seqs = [rng.normal(size=(t, d)) * scale + rng.normal() * scale for t in lengths]
+    return k, topology, cov, seqs
+
+
+@SETTINGS
+@given(problems())
+def test_fit_and_score_are_finite_and_consistent(problem):
+    k, topology, cov, seqs = problem
+    m = GaussianHMM(k, topology=topology, covariance_type=cov, n_iter=8).fit(seqs)
+    h = np.array(m.monitor_.history)
+    assert np.isfinite(h).all()
+    assert np.all(np.diff(h) >= -1e-8 * np.abs(h[:-1]) - 1e-8)
+    for x in seqs:
+        ll, post = m.score_samples(x)
+        assert np.isfinite(ll)
+        np.testing.assert_allclose(post.sum(axis=1), 1.0, atol=1e-9)
+        assert m._model.score(x, "log") == pytest.approx(ll, rel=1e-9, abs=1e-9)
+        lp, path = m.decode(x)
+        assert lp <= ll + 1e-9 * abs(ll) + 1e-9  # a single path is never more likely than all of them
+        assert path.min() >= 0 and path.max() < k
+    assert np.isfinite(m.transmat_).all() and np.allclose(m.transmat_.sum(axis=1), 1.0)
+
+
+@SETTINGS
+@given(st.integers(1, 5), st.integers(1, 4), st.integers(0, 6))
+def test_wrong_dimensions_are_refused(k, d, other):
+    rng = np.random.default_rng(0)
+    m = GaussianHMM(k, topology="ergodic", n_iter=2).fit([rng.normal(size=(20, d))])
+    if other != d and other > 0:
+        with pytest.raises(InvalidArgumentError, match=f"expected {d} columns"):
+            m.score(rng.normal(size=(10, other)))
+    elif other == 0:
+        with pytest.raises(InvalidArgumentError):
+            m.score(np.zeros((10, 0)))
+
+
+@SETTINGS
+@given(arrays(np.float64, st.tuples(st.integers(3, 20), st.integers(1, 3)),
+              elements=st.floats(allow_nan=True, allow_infinity=True, width=64)))
+def test_arbitrary_floats_never_crash(x):
+    m = GaussianHMM(2, topology="ergodic", n_iter=3)
+    if not np.isfinite(x).all():
+        with pytest.raises(InvalidArgumentError, match="finite"):
+            m.fit([x])
+        return
+    if np.abs(x).max() > 1e150:
+        with pytest.raises(InvalidArgumentError, match="rescale"):
+            m.fit([x])
+        return
+    try:
+        m.fit([x])
+    except ArithmeticError:
+        return  # NumericalError is an allowed, typed outcome for absurd scales
+    assert np.isfinite(m.score(x)) or m.score(x) == -np.inf
