@@ -20,24 +20,43 @@ namespace {
 using VecArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using ConstMap = Eigen::Map<const Vector>;
 
-// a 1-D float64 array from any array-like, or InvalidArgument naming `arg`
-VecArray as_1d(const py::handle& obj, const char* arg) {
-  VecArray a;
-  try {
-    a = VecArray::ensure(obj);
-  } catch (const py::error_already_set&) {
-    a = VecArray();
+// a 1-D float64 vector from any array-like, or InvalidArgument naming `arg`. A C-contiguous float64 ndarray is
+// viewed in place (no copy, ~0.1 us); anything else goes through numpy's conversion into `holder`.
+struct VecArg {
+  VecArray holder;
+  const double* data = nullptr;
+  Index n = 0;
+  ConstMap map() const { return ConstMap(data, n); }
+};
+
+VecArg as_1d(const py::handle& obj, const char* arg) {
+  VecArg out;
+  if (py::isinstance<py::array_t<double>>(obj)) {
+    const auto a = py::reinterpret_borrow<py::array>(obj);
+    if (a.ndim() == 1 && (a.strides(0) == sizeof(double) || a.shape(0) <= 1)) {
+      out.data = static_cast<const double*>(a.data());
+      out.n = a.shape(0);
+      return out;
+    }
   }
-  if (!a) throw InvalidArgument(arg, "expected a 1-D array of numbers");
-  if (a.ndim() != 1) throw InvalidArgument(arg, detail::concat("expected a 1-D array, got ", a.ndim(), " dimensions"));
-  return a;
+  try {
+    out.holder = VecArray::ensure(obj);
+  } catch (const py::error_already_set&) {
+    out.holder = VecArray();
+  }
+  if (!out.holder) throw InvalidArgument(arg, "expected a 1-D array of numbers");
+  if (out.holder.ndim() != 1)
+    throw InvalidArgument(arg, detail::concat("expected a 1-D array, got ", out.holder.ndim(), " dimensions"));
+  out.data = out.holder.data();
+  out.n = out.holder.shape(0);
+  return out;
 }
-ConstMap map(const VecArray& a) { return ConstMap(a.data(), a.shape(0)); }
+ConstMap map(const VecArg& a) { return a.map(); }
 
 Vector6 as_wrench(const py::handle& obj) {
-  const VecArray a = as_1d(obj, "wrench");
-  HMMOTION_CHECK_ARG(a.shape(0) == 6, "wrench", "expected 6 values (force x y z, torque x y z), got ", a.shape(0));
-  return Vector6(map(a));
+  const VecArg a = as_1d(obj, "wrench");
+  HMMOTION_CHECK_ARG(a.n == 6, "wrench", "expected 6 values (force x y z, torque x y z), got ", a.n);
+  return Vector6(a.map());
 }
 
 py::array_t<double> matrix_to_numpy(const Matrix& m) {
@@ -95,8 +114,8 @@ void hmmotion_bind_robot(py::module_& root) {
              o.tip_link = tip_link;
              o.floating_base = floating_base;
              if (!gravity.is_none()) {
-               const VecArray g = as_1d(gravity, "gravity");
-               HMMOTION_CHECK_ARG(g.shape(0) == 3, "gravity", "expected 3 values, got ", g.shape(0));
+               const VecArg g = as_1d(gravity, "gravity");
+               HMMOTION_CHECK_ARG(g.n == 3, "gravity", "expected 3 values, got ", g.n);
                o.gravity = map(g);
              }
              auto robot = std::make_shared<const Robot>(urdf_path, o);
@@ -125,14 +144,14 @@ void hmmotion_bind_robot(py::module_& root) {
       .def(
           "frame_pose",
           [](PyRobot& r, const py::handle& q, const py::handle& frame) {
-            const VecArray qa = as_1d(q, "q");
+            const VecArg qa = as_1d(q, "q");
             return pose_to_tuple(frame_pose(*r.robot, *r.ws, map(qa), r.frame(frame)));
           },
           py::arg("q"), py::arg("frame"), "(position (3), rotation (3 x 3)) of the frame in the world at q (nq).")
       .def(
           "frame_jacobian",
           [](PyRobot& r, const py::handle& q, const py::handle& frame) {
-            const VecArray qa = as_1d(q, "q");
+            const VecArg qa = as_1d(q, "q");
             return matrix_to_numpy(frame_jacobian(*r.robot, *r.ws, map(qa), r.frame(frame)));
           },
           py::arg("q"), py::arg("frame"),
@@ -140,14 +159,14 @@ void hmmotion_bind_robot(py::module_& root) {
       .def(
           "center_of_mass",
           [](PyRobot& r, const py::handle& q) {
-            const VecArray qa = as_1d(q, "q");
-            return Vector(center_of_mass(*r.robot, *r.ws, map(qa)));
+            const VecArg qa = as_1d(q, "q");
+            return to_numpy(Vector(center_of_mass(*r.robot, *r.ws, map(qa))));
           },
           py::arg("q"), "Centre of mass (3) in the world at q (nq).")
       .def(
           "center_of_mass_jacobian",
           [](PyRobot& r, const py::handle& q) {
-            const VecArray qa = as_1d(q, "q");
+            const VecArg qa = as_1d(q, "q");
             return matrix_to_numpy(center_of_mass_jacobian(*r.robot, *r.ws, map(qa)));
           },
           py::arg("q"), "Jacobian of the centre of mass (3 x nv) at q (nq).")
@@ -155,11 +174,11 @@ void hmmotion_bind_robot(py::module_& root) {
           "inverse_dynamics",
           [](PyRobot& r, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& frame,
              const py::object& wrench) {
-            const VecArray qa = as_1d(q, "q"), va = as_1d(v, "v"), aa = as_1d(a, "a");
+            const VecArg qa = as_1d(q, "q"), va = as_1d(v, "v"), aa = as_1d(a, "a");
             HMMOTION_CHECK_ARG(frame.is_none() == wrench.is_none(), frame.is_none() ? "frame" : "wrench",
                                "give both frame and wrench, or neither");
-            if (frame.is_none()) return Vector(inverse_dynamics(*r.robot, *r.ws, map(qa), map(va), map(aa)));
-            return Vector(inverse_dynamics(*r.robot, *r.ws, map(qa), map(va), map(aa), r.frame(frame), as_wrench(wrench)));
+            if (frame.is_none()) return to_numpy(inverse_dynamics(*r.robot, *r.ws, map(qa), map(va), map(aa)));
+            return to_numpy(inverse_dynamics(*r.robot, *r.ws, map(qa), map(va), map(aa), r.frame(frame), as_wrench(wrench)));
           },
           py::arg("q"), py::arg("v"), py::arg("a"), py::arg("frame") = py::none(), py::arg("wrench") = py::none(),
           "Seed 001 eq. 4: tau (nv) = M(q) a + C(q, v) + G(q) - J(q)^T F, with F (6: force, torque; world axes, at "
@@ -168,47 +187,47 @@ void hmmotion_bind_robot(py::module_& root) {
           "forward_dynamics",
           [](PyRobot& r, const py::handle& q, const py::handle& v, const py::handle& tau, const py::object& frame,
              const py::object& wrench) {
-            const VecArray qa = as_1d(q, "q"), va = as_1d(v, "v"), ta = as_1d(tau, "tau");
+            const VecArg qa = as_1d(q, "q"), va = as_1d(v, "v"), ta = as_1d(tau, "tau");
             HMMOTION_CHECK_ARG(frame.is_none() == wrench.is_none(), frame.is_none() ? "frame" : "wrench",
                                "give both frame and wrench, or neither");
-            if (frame.is_none()) return Vector(forward_dynamics(*r.robot, *r.ws, map(qa), map(va), map(ta)));
-            return Vector(forward_dynamics(*r.robot, *r.ws, map(qa), map(va), map(ta), r.frame(frame), as_wrench(wrench)));
+            if (frame.is_none()) return to_numpy(forward_dynamics(*r.robot, *r.ws, map(qa), map(va), map(ta)));
+            return to_numpy(forward_dynamics(*r.robot, *r.ws, map(qa), map(va), map(ta), r.frame(frame), as_wrench(wrench)));
           },
           py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("frame") = py::none(), py::arg("wrench") = py::none(),
           "Seed 001 eq. 2 solved for the accelerations a (nv) given tau (nv) and an optional wrench (ABA).")
       .def(
           "mass_matrix",
           [](PyRobot& r, const py::handle& q) {
-            const VecArray qa = as_1d(q, "q");
+            const VecArg qa = as_1d(q, "q");
             return matrix_to_numpy(mass_matrix(*r.robot, *r.ws, map(qa)));
           },
           py::arg("q"), "M(q) (nv x nv) of seed 001 eq. 2.")
       .def(
           "nonlinear_effects",
           [](PyRobot& r, const py::handle& q, const py::handle& v) {
-            const VecArray qa = as_1d(q, "q"), va = as_1d(v, "v");
-            return Vector(nonlinear_effects(*r.robot, *r.ws, map(qa), map(va)));
+            const VecArg qa = as_1d(q, "q"), va = as_1d(v, "v");
+            return to_numpy(nonlinear_effects(*r.robot, *r.ws, map(qa), map(va)));
           },
           py::arg("q"), py::arg("v"), "C(q, v) + G(q) (nv).")
       .def(
           "coriolis_torques",
           [](PyRobot& r, const py::handle& q, const py::handle& v) {
-            const VecArray qa = as_1d(q, "q"), va = as_1d(v, "v");
-            return Vector(coriolis_torques(*r.robot, *r.ws, map(qa), map(va)));
+            const VecArg qa = as_1d(q, "q"), va = as_1d(v, "v");
+            return to_numpy(coriolis_torques(*r.robot, *r.ws, map(qa), map(va)));
           },
           py::arg("q"), py::arg("v"), "C(q, v) (nv).")
       .def(
           "gravity_torques",
           [](PyRobot& r, const py::handle& q) {
-            const VecArray qa = as_1d(q, "q");
-            return Vector(gravity_torques(*r.robot, *r.ws, map(qa)));
+            const VecArg qa = as_1d(q, "q");
+            return to_numpy(gravity_torques(*r.robot, *r.ws, map(qa)));
           },
           py::arg("q"), "G(q) (nv).")
       .def(
           "wrench_torques",
           [](PyRobot& r, const py::handle& q, const py::handle& frame, const py::handle& wrench) {
-            const VecArray qa = as_1d(q, "q");
-            return Vector(wrench_torques(*r.robot, *r.ws, map(qa), r.frame(frame), as_wrench(wrench)));
+            const VecArg qa = as_1d(q, "q");
+            return to_numpy(wrench_torques(*r.robot, *r.ws, map(qa), r.frame(frame), as_wrench(wrench)));
           },
           py::arg("q"), py::arg("frame"), py::arg("wrench"), "J(q)^T F (nv) for the wrench F (6) at `frame`.")
       .def(
@@ -264,14 +283,14 @@ void hmmotion_bind_robot(py::module_& root) {
       .def(
           "frame_pose",
           [](PyKdl& k, const py::handle& q, const py::handle& frame) {
-            const VecArray qa = as_1d(q, "q");
+            const VecArg qa = as_1d(q, "q");
             return pose_to_tuple(frame_pose(*k.chain, *k.ws, map(qa), k.frame(frame)));
           },
           py::arg("q"), py::arg("frame"))
       .def(
           "frame_jacobian",
           [](PyKdl& k, const py::handle& q, const py::handle& frame) {
-            const VecArray qa = as_1d(q, "q");
+            const VecArg qa = as_1d(q, "q");
             return matrix_to_numpy(frame_jacobian(*k.chain, *k.ws, map(qa), k.frame(frame)));
           },
           py::arg("q"), py::arg("frame"))
@@ -279,23 +298,23 @@ void hmmotion_bind_robot(py::module_& root) {
           "inverse_dynamics",
           [](PyKdl& k, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& frame,
              const py::object& wrench) {
-            const VecArray qa = as_1d(q, "q"), va = as_1d(v, "v"), aa = as_1d(a, "a");
-            if (frame.is_none()) return Vector(inverse_dynamics(*k.chain, *k.ws, map(qa), map(va), map(aa)));
-            return Vector(inverse_dynamics(*k.chain, *k.ws, map(qa), map(va), map(aa), k.frame(frame), as_wrench(wrench)));
+            const VecArg qa = as_1d(q, "q"), va = as_1d(v, "v"), aa = as_1d(a, "a");
+            if (frame.is_none()) return to_numpy(inverse_dynamics(*k.chain, *k.ws, map(qa), map(va), map(aa)));
+            return to_numpy(inverse_dynamics(*k.chain, *k.ws, map(qa), map(va), map(aa), k.frame(frame), as_wrench(wrench)));
           },
           py::arg("q"), py::arg("v"), py::arg("a"), py::arg("frame") = py::none(), py::arg("wrench") = py::none())
       .def(
           "mass_matrix",
           [](PyKdl& k, const py::handle& q) {
-            const VecArray qa = as_1d(q, "q");
+            const VecArg qa = as_1d(q, "q");
             return matrix_to_numpy(mass_matrix(*k.chain, *k.ws, map(qa)));
           },
           py::arg("q"))
       .def(
           "gravity_torques",
           [](PyKdl& k, const py::handle& q) {
-            const VecArray qa = as_1d(q, "q");
-            return Vector(gravity_torques(*k.chain, *k.ws, map(qa)));
+            const VecArg qa = as_1d(q, "q");
+            return to_numpy(gravity_torques(*k.chain, *k.ws, map(qa)));
           },
           py::arg("q"))
 #endif
