@@ -105,6 +105,39 @@ def test_forward_dynamics_matches_mujoco(arm):
         assert np.abs(d.qacc[scene.dof_index] - robot.forward_dynamics(q, v, tau)).max() < 1e-8
 
 
+def test_floating_base_humanoid_matches_mujoco():
+    # G1 on a free-flyer: Pinocchio's (x, y, z, w) quaternion and base velocities in base axes against MuJoCo's
+    # (w, x, y, z) and world-axes linear velocity; scene.velocity_map() is the T with qvel = T v
+    robot, scene = robot_scene("g1", SceneOptions(contacts=False, clamp_torques=False))
+    m, d = scene.model, scene.data
+    assert (scene.nq, scene.nv, scene.n) == (robot.nq, robot.nv, 29)
+    rng = np.random.default_rng(6)
+    lo, hi = robot.lower_position_limit[7:], robot.upper_position_limit[7:]
+    M = np.zeros((m.nv, m.nv))
+    for _ in range(10):
+        q = robot.neutral()
+        q[:3] = rng.normal(size=3)
+        quat = rng.normal(size=4)
+        q[3:7] = quat / np.linalg.norm(quat)
+        q[7:] = lo + (hi - lo) * rng.random(29)
+        v, a = rng.normal(size=robot.nv), rng.normal(size=robot.nv)
+        scene.set_state(q, v)
+        assert np.abs(scene.q() - q).max() < 1e-15 and np.abs(scene.v() - v).max() < 1e-12
+        for b in ("pelvis", "torso_link", "left_ankle_roll_link", "right_rubber_hand"):
+            bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b)
+            pos, rot = robot.frame_pose(q, b)
+            assert np.abs(d.xpos[bid] - pos).max() < 1e-9 and np.abs(d.xmat[bid].reshape(3, 3) - rot).max() < 1e-9
+        T = scene.velocity_map()
+        mujoco.mj_fullM(m, d, M)
+        assert np.abs(T.T @ M @ T - robot.mass_matrix(q)).max() < 1e-9
+        # MuJoCo's base acceleration is the world-axes classical one: R (a_lin + omega x v_lin)
+        qacc = T @ a
+        qacc[:3] = T[:3, :3] @ (a[:3] + np.cross(v[3:6], v[:3]))
+        d.qacc[:] = qacc
+        mujoco.mj_inverse(m, d)
+        assert np.abs(T.T @ d.qfrc_inverse - robot.inverse_dynamics(q, v, a)).max() < 1e-9
+
+
 def test_batch_equals_single_calls():
     robot = robots.load("panda")
     rng = np.random.default_rng(4)

@@ -99,8 +99,8 @@ def test_scene_bad_input():
         build_scene("/no/such.urdf", ["j"])
     with pytest.raises(InvalidArgumentError, match="^locked_joints: no joint named 'x'"):
         build_scene(robots.urdf_path("panda"), ["panda_joint1"], locked_joints=["x"])
-    with pytest.raises(InvalidArgumentError, match="^name: 'g1' has a floating base"):
-        robot_scene("g1")
+    with pytest.raises(InvalidArgumentError, match="^q: the base quaternion"):
+        robot_scene("g1")[1].reset(np.r_[np.zeros(3), [0, 0, 0, 2.0], np.zeros(29)])
 
 
 def test_offscreen_render_writes_a_png(tmp_path):

@@ -1,6 +1,7 @@
 """Step a MuJoCo scene under a torque controller at a control rate and record what happened.
 
-A controller is any callable ``controller(t, q, v) -> tau`` (q, v, tau: n = scene.n; t in s): a Python function,
+A controller is any callable ``controller(t, q, v) -> tau`` (q (scene.nq), v (scene.nv) in the robot layer's
+convention, which for a fixed-base arm are its n joints; tau (n = scene.n) for the actuated joints; t in s): a Python function,
 an object with ``__call__`` or a bound C++ method. Torques are held constant between control ticks (zero-order
 hold), as on a real robot.
 """
@@ -19,7 +20,7 @@ __all__ = ["Recording", "run", "GravityPressController"]
 
 @dataclass
 class Recording:
-    """One run at the control rate: t (T), q, v, tau (T x n), contact_force (T x 3, N, world axes, what the board
+    """One run at the control rate: t (T), q (T x nq), v (T x nv), tau (T x n), contact_force (T x 3, N, world axes, what the board
     applies to the tool tip), touch (T, N), tool_position (T x 3, m, world; NaN without a tool)."""
 
     t: np.ndarray
@@ -50,7 +51,7 @@ def run(scene: Scene, controller: Callable, duration: float, control_rate: float
     substeps = int(round(substeps))
     n_ticks = int(round(duration * control_rate))
     n = scene.n
-    rec = Recording(t=np.zeros(n_ticks), q=np.zeros((n_ticks, n)), v=np.zeros((n_ticks, n)),
+    rec = Recording(t=np.zeros(n_ticks), q=np.zeros((n_ticks, scene.nq)), v=np.zeros((n_ticks, scene.nv)),
                     tau=np.zeros((n_ticks, n)), contact_force=np.zeros((n_ticks, 3)), touch=np.zeros(n_ticks),
                     tool_position=np.full((n_ticks, 3), np.nan))
     scene.reset(q0, v0)
@@ -59,7 +60,6 @@ def run(scene: Scene, controller: Callable, duration: float, control_rate: float
         import mujoco
 
         tool = mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, scene.tool_frame)
-    has_contact = "board" if contact_with == "board" else contact_with
     for k in range(n_ticks):
         t = k / control_rate
         q, v = scene.q(), scene.v()
@@ -74,7 +74,7 @@ def run(scene: Scene, controller: Callable, duration: float, control_rate: float
         if tool is not None and tool >= 0:
             rec.tool_position[k] = scene.data.xpos[tool]
             try:
-                rec.contact_force[k] = scene.contact_force(has_contact)
+                rec.contact_force[k] = scene.contact_force(contact_with)
             except InvalidArgumentError:
                 pass
     return rec

@@ -136,9 +136,15 @@ class Scene:
     model / data: the mujoco.MjModel and MjData (one MjData per thread; never share it). joint_names: the robot's
     actuated joints in the robot layer's order; qpos_index / dof_index (n): where each sits in MuJoCo's qpos /
     qvel; actuator order equals joint order. tool_frame: body name of the tool, or None.
+
+    State in the robot layer's convention: fixed base, q and v are the n joints. Floating base (a free joint named
+    "root_joint" on the URDF root), q (nq = 7 + n) is [base position (3), quaternion (x, y, z, w), joints] and
+    v (nv = 6 + n) is [base linear velocity, base angular velocity, joints] with both base velocities in the
+    base's own axes (Pinocchio's free-flyer); MuJoCo stores (w, x, y, z) and the linear velocity in world axes.
     """
 
-    def __init__(self, spec: "mujoco.MjSpec", joint_names: List[str], options: SceneOptions):
+    def __init__(self, spec: "mujoco.MjSpec", joint_names: List[str], options: SceneOptions,
+                 floating_base: bool = False):
         self.spec = spec
         self.options = options
         self.model = spec.compile()
@@ -148,6 +154,10 @@ class Scene:
         self.qpos_index = np.array([self.model.jnt_qposadr[j] for j in jid], dtype=int)
         self.dof_index = np.array([self.model.jnt_dofadr[j] for j in jid], dtype=int)
         self.tool_frame = options.tool_frame
+        self.floating_base = floating_base
+        if floating_base:
+            fj = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, "root_joint")
+            self._base_q, self._base_v = int(self.model.jnt_qposadr[fj]), int(self.model.jnt_dofadr[fj])
         self._geom = {n: mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in ("tool_tip", "board", "table")}
         self._touch = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SENSOR, "tool_touch")
         self._renderer = None
@@ -162,22 +172,84 @@ class Scene:
     def timestep(self) -> float:
         return float(self.model.opt.timestep)
 
+    @property
+    def nq(self) -> int:
+        """Size of q() in the robot layer's convention: n, or 7 + n with a floating base."""
+        return self.n + (7 if self.floating_base else 0)
+
+    @property
+    def nv(self) -> int:
+        """Size of v(): n, or 6 + n with a floating base."""
+        return self.n + (6 if self.floating_base else 0)
+
     def reset(self, q=None, v=None) -> None:
-        """Reset the simulation; q, v (n) in the robot layer's joint order (default zeros)."""
+        """Reset the simulation to q (nq), v (nv) in the robot layer's convention (default: MuJoCo's reference
+        configuration and zero velocity)."""
         mujoco.mj_resetData(self.model, self.data)
+        self.set_state(q, v)
+
+    def set_state(self, q=None, v=None) -> None:
+        """Write q (nq) and/or v (nv), robot-layer convention, into MuJoCo's qpos/qvel and recompute kinematics."""
+        d = self.data
         if q is not None:
-            self.data.qpos[self.qpos_index] = _as_vec(q, self.n, "q")
+            q = _as_vec(q, self.nq, "q")
+            if self.floating_base:
+                b = self._base_q
+                d.qpos[b:b + 3] = q[:3]
+                quat = q[3:7]
+                if abs(np.linalg.norm(quat) - 1.0) > 1e-6:
+                    raise InvalidArgumentError("q: the base quaternion q[3:7] (x, y, z, w) must have norm 1")
+                d.qpos[b + 3:b + 7] = [quat[3], quat[0], quat[1], quat[2]]
+                q = q[7:]
+            d.qpos[self.qpos_index] = q
         if v is not None:
-            self.data.qvel[self.dof_index] = _as_vec(v, self.n, "v")
-        mujoco.mj_forward(self.model, self.data)
+            v = _as_vec(v, self.nv, "v")
+            if self.floating_base:
+                mujoco.mj_kinematics(self.model, d)
+                R = self._base_rotation()
+                b = self._base_v
+                d.qvel[b:b + 3] = R @ v[:3]
+                d.qvel[b + 3:b + 6] = v[3:6]
+                v = v[6:]
+            d.qvel[self.dof_index] = v
+        mujoco.mj_forward(self.model, d)
+
+    def _base_rotation(self) -> np.ndarray:
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, self.data.qpos[self._base_q + 3:self._base_q + 7])
+        return R.reshape(3, 3)
 
     def q(self) -> np.ndarray:
-        """Joint positions (n)."""
-        return self.data.qpos[self.qpos_index].copy()
+        """Positions (nq) in the robot layer's convention."""
+        q = self.data.qpos[self.qpos_index].copy()
+        if not self.floating_base:
+            return q
+        b = self._base_q
+        w, x, y, z = self.data.qpos[b + 3:b + 7]
+        return np.concatenate([self.data.qpos[b:b + 3], [x, y, z, w], q])
 
     def v(self) -> np.ndarray:
-        """Joint velocities (n)."""
-        return self.data.qvel[self.dof_index].copy()
+        """Velocities (nv) in the robot layer's convention."""
+        v = self.data.qvel[self.dof_index].copy()
+        if not self.floating_base:
+            return v
+        b = self._base_v
+        lin = self._base_rotation().T @ self.data.qvel[b:b + 3]
+        return np.concatenate([lin, self.data.qvel[b + 3:b + 6], v])
+
+    def velocity_map(self) -> np.ndarray:
+        """T (MuJoCo nv x robot nv) with qvel = T v at the current configuration: the base rotation on the base's
+        linear velocity, identity elsewhere, joints permuted to MuJoCo's dof order. Generalised forces map back
+        with T^T (tau_robot = T^T qfrc) and the mass matrix as M_robot = T^T M_mujoco T."""
+        T = np.zeros((self.model.nv, self.nv))
+        off = 0
+        if self.floating_base:
+            b = self._base_v
+            T[b:b + 3, 0:3] = self._base_rotation()
+            T[b + 3:b + 6, 3:6] = np.eye(3)
+            off = 6
+        T[self.dof_index, off + np.arange(self.n)] = 1.0
+        return T
 
     def set_torques(self, tau) -> None:
         """Actuator torques (n), N m; clamped to the effort limits when the scene clamps."""
@@ -235,8 +307,10 @@ class Scene:
 
 
 def build_scene(urdf_path: str, joint_names: Sequence[str], locked_joints: Sequence[str] = (),
-                effort_limits: Optional[Sequence[float]] = None, options: Optional[SceneOptions] = None) -> Scene:
-    """Build a MuJoCo scene for the robot in ``urdf_path``.
+                effort_limits: Optional[Sequence[float]] = None, options: Optional[SceneOptions] = None,
+                floating_base: bool = False) -> Scene:
+    """Build a MuJoCo scene for the robot in ``urdf_path``; ``floating_base`` adds a free joint "root_joint" on
+    the URDF root link (a humanoid standing on the floor needs ``robot_collisions=True`` to touch it).
 
     joint_names (n): the actuated joints in the robot layer's order (Robot.joint_names); effort_limits (n): the
     actuator torque limits (Robot.effort_limit) used when ``options.clamp_torques``.
@@ -255,6 +329,8 @@ def build_scene(urdf_path: str, joint_names: Sequence[str], locked_joints: Seque
                               "rk4": mujoco.mjtIntegrator.mjINT_RK4}[opt.integrator]
     if not opt.contacts:
         spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    if floating_base:
+        spec.worldbody.first_body().add_freejoint(name="root_joint")
     names = {j.name for j in spec.joints}
     for n in joint_names:
         if n not in names:
@@ -276,8 +352,9 @@ def build_scene(urdf_path: str, joint_names: Sequence[str], locked_joints: Seque
         g.group = 0
         g.rgba = [0.92, 0.92, 0.95, 1.0]
     # torque actuators, one per joint, in the robot layer's order
-    limits = None if effort_limits is None else _as_vec(effort_limits, len(joint_names), "effort_limits")
-    for k, n in enumerate(joint_names):
+    actuated = [n for n in joint_names if not (floating_base and n == "root_joint")]
+    limits = None if effort_limits is None else _as_vec(effort_limits, len(actuated), "effort_limits")
+    for k, n in enumerate(actuated):
         a = spec.add_actuator(name=f"tau_{n}", target=n, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         a.gainprm[0] = 1.0
         a.biastype = mujoco.mjtBias.mjBIAS_NONE
@@ -322,19 +399,18 @@ def build_scene(urdf_path: str, joint_names: Sequence[str], locked_joints: Seque
                       rgba=[0, 0, 0, 0])
         spec.add_sensor(name="tool_touch", type=mujoco.mjtSensor.mjSENS_TOUCH, objtype=mujoco.mjtObj.mjOBJ_SITE,
                         objname="tool_site")
-    return Scene(spec, list(joint_names), opt)
+    return Scene(spec, actuated, opt, floating_base)
 
 
 def robot_scene(name: str, options: Optional[SceneOptions] = None) -> Tuple["robots.Robot", Scene]:
     """The example-robot-data robot ``name`` (see hmmotion.robots.ROBOTS) as (robot layer model, MuJoCo scene),
-    built from the same URDF with the same locked joints. Fixed-base robots only (humanoids need a free joint
-    in MuJoCo, not done yet)."""
+    built from the same URDF with the same locked joints; a floating-base robot (G1) gets a free joint."""
     s = robots.spec(name)
-    if s.floating_base:
-        raise InvalidArgumentError(f"name: {name!r} has a floating base; robot_scene builds fixed-base robots only")
     robot = robots.load(name)
     opt = options or SceneOptions()
     if opt.tool_frame is None:
         opt.tool_frame = s.end_effector
-    scene = build_scene(robots.urdf_path(name), robot.joint_names, s.locked_joints, robot.effort_limit, opt)
+    n_base = 6 if s.floating_base else 0  # effort limits of the free-flyer's 6 dofs are not actuators
+    scene = build_scene(robots.urdf_path(name), robot.joint_names, s.locked_joints,
+                        robot.effort_limit[n_base:], opt, floating_base=s.floating_base)
     return robot, scene
