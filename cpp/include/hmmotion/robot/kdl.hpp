@@ -1,7 +1,7 @@
 // The optional KDL backend (Orocos KDL, Debian liborocos-kdl-dev): the same kinematics and dynamics as
 // kinematics.hpp / dynamics.hpp for a serial chain, through KDL's recursive solvers, to cross-check the Pinocchio
 // backend. Built when CMake finds orocos_kdl (then HMMOTION_HAS_KDL is defined and kdl_available() is true);
-// without it the constructors throw std::runtime_error.
+// without it everything still compiles and links, and every entry point throws std::runtime_error.
 //
 // The URDF is read with urdfdom and turned into a KDL::Chain by hmmotion's own converter (Debian's kdl_parser
 // drags in ROS): one segment per link on the path root_link -> tip_link, named after the link. The inertia of

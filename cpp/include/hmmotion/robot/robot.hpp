@@ -79,8 +79,8 @@ class Robot {
   bool has_frame(const std::string& name) const;
   Index num_frames() const;
 
-  /// Joint limits from the URDF: position (nq each; +-inf for a free-flyer and continuous joints' missing
-  /// limits are +-inf), velocity in rad/s or m/s (nv), effort in N m or N (nv).
+  /// Joint limits from the URDF: position (nq each), velocity in rad/s or m/s (nv), effort in N m or N (nv).
+  /// Unlimited entries (the free-flyer's, a joint without <limit>) are +-1.797e308 (Pinocchio's +-max double).
   const Vector& lower_position_limit() const;
   const Vector& upper_position_limit() const;
   const Vector& velocity_limit() const;

@@ -285,26 +285,45 @@ const Vector& coriolis_torques(const KdlChain& chain, KdlWorkspace& ws, const Ei
 
 }  // namespace hmmotion::robot
 
-#else  // no KDL: the interface exists, the constructors say how to get it
+#else  // no KDL: the interface links, and every entry point says how to get the backend
 
 namespace hmmotion::robot {
 
 struct KdlChain::Impl {};
 struct KdlWorkspace::Impl {};
 
+namespace {
+[[noreturn]] void no_kdl() {
+  throw std::runtime_error("hmmotion was built without the KDL backend: apt-get install liborocos-kdl-dev and rebuild");
+}
+}  // namespace
+
 bool kdl_available() { return false; }
 
-KdlChain::KdlChain(const std::string&, const std::string&, const std::string&, const Vector3&) {
-  throw std::runtime_error(
-      "hmmotion was built without the KDL backend: install liborocos-kdl-dev (apt) and rebuild");
-}
+KdlChain::KdlChain(const std::string&, const std::string&, const std::string&, const Vector3&) { no_kdl(); }
 KdlChain::~KdlChain() = default;
 KdlChain::KdlChain(KdlChain&&) noexcept = default;
 KdlChain& KdlChain::operator=(KdlChain&&) noexcept = default;
-KdlWorkspace::KdlWorkspace(const KdlChain& chain) : owner_(&chain.impl()) {
-  throw std::runtime_error("hmmotion was built without the KDL backend");
-}
+Index KdlChain::nq() const { no_kdl(); }
+Index KdlChain::nv() const { no_kdl(); }
+const std::vector<std::string>& KdlChain::joint_names() const { no_kdl(); }
+const std::vector<std::string>& KdlChain::frame_names() const { no_kdl(); }
+Index KdlChain::frame_id(const std::string&) const { no_kdl(); }
+Index KdlChain::num_frames() const { no_kdl(); }
+double KdlChain::total_mass() const { no_kdl(); }
+KdlWorkspace::KdlWorkspace(const KdlChain& chain) : owner_(&chain.impl()) { no_kdl(); }
 KdlWorkspace::~KdlWorkspace() = default;
+KdlWorkspace::KdlWorkspace(KdlWorkspace&&) noexcept = default;
+KdlWorkspace& KdlWorkspace::operator=(KdlWorkspace&&) noexcept = default;
+
+using CRef = const Eigen::Ref<const Vector>&;
+const FramePose& frame_pose(const KdlChain&, KdlWorkspace&, CRef, Index) { no_kdl(); }
+const Matrix& frame_jacobian(const KdlChain&, KdlWorkspace&, CRef, Index) { no_kdl(); }
+const Vector& inverse_dynamics(const KdlChain&, KdlWorkspace&, CRef, CRef, CRef) { no_kdl(); }
+const Vector& inverse_dynamics(const KdlChain&, KdlWorkspace&, CRef, CRef, CRef, Index, const Vector6&) { no_kdl(); }
+const Matrix& mass_matrix(const KdlChain&, KdlWorkspace&, CRef) { no_kdl(); }
+const Vector& gravity_torques(const KdlChain&, KdlWorkspace&, CRef) { no_kdl(); }
+const Vector& coriolis_torques(const KdlChain&, KdlWorkspace&, CRef, CRef) { no_kdl(); }
 
 }  // namespace hmmotion::robot
 
