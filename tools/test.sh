@@ -48,6 +48,7 @@ if [ "${HMMOTION_SANITIZE:-1}" != 0 ] || [ "${CI:-}" = true ]; then
 fi
 
 step "Python tests (pytest)"
+export HMMOTION_BUILD_DIR="$ROOT/$B/release"
 PYTEST_ARGS=(tests/python -q)
 if [ "${HMMOTION_FAST:-0}" = 1 ]; then PYTEST_ARGS+=(-m "not slow"); fi
 python -m pytest "${PYTEST_ARGS[@]}"

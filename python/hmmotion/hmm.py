@@ -50,7 +50,8 @@ class GaussianHMM:
     n_iter : int
         Maximum number of Baum-Welch iterations.
     tol : float
-        Stop when the log-likelihood improves by less than this (absolute, as hmmlearn).
+        Stop when the log-likelihood improves by less than this (absolute, as hmmlearn); float("-inf")
+        runs exactly n_iter iterations.
     init : "htk", "random" or "given"
         "htk": uniform segmentation then Viterbi re-segmentation (HTK's HInit, deterministic); "random":
         random frames as means, seeded by `random_state`; "given": start from the parameters already set.
@@ -86,7 +87,10 @@ class GaussianHMM:
             self.topology = mask
         self.covariance_type = check_choice(covariance_type, "covariance_type", ("diag", "full"))
         self.n_iter = check_int(n_iter, "n_iter", 0)
-        self.tol = check_float(tol, "tol", 0.0)
+        if tol == float("-inf"):
+            self.tol = tol  # run exactly n_iter iterations
+        else:
+            self.tol = check_float(tol, "tol", 0.0)
         self.init = check_choice(init, "init", ("htk", "random", "given"))
         self.var_floor = check_float(var_floor, "var_floor", 0.0)
         self.skip = check_int(skip, "skip", 0)

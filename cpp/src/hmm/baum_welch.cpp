@@ -146,8 +146,7 @@ TrainResult baum_welch(GaussianHMM& model, const SeqList& sequences, const std::
                        const TrainSettings& settings, TrainWorkspace& ws) {
   HMMOTION_CHECK_ARG(settings.n_iter >= 0, "n_iter", "expected a non-negative number of iterations, got ",
                      settings.n_iter);
-  HMMOTION_CHECK_ARG(std::isfinite(settings.tol) && settings.tol >= 0, "tol", "expected a finite tol >= 0, got ",
-                     settings.tol);
+  HMMOTION_CHECK_ARG(!std::isnan(settings.tol), "tol", "expected a number (-inf runs every iteration), got NaN");
   model.validate();
   check_training_data(model, sequences, weights);
   TrainResult result;

@@ -14,7 +14,7 @@ namespace hmmotion::hmm {
 
 struct TrainSettings {
   int n_iter = 100;         ///< at most this many EM iterations
-  double tol = 1e-2;        ///< stop when the weighted log-likelihood improves by less than this (absolute)
+  double tol = 1e-2;        ///< stop when the weighted log-likelihood improves by less than this (absolute); -inf never stops early
   bool update_startprob = true, update_transmat = true, update_means = true, update_covars = true;
   Algorithm algorithm = Algorithm::Scaled;
   /// Called after each iteration with (iteration, log-likelihood); return false to stop. May be empty.

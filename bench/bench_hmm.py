@@ -1,0 +1,203 @@
+"""Gaussian HMM benchmark against hmmlearn and DTW 1-NN on LASA (issue 2), peers in the same process.
+
+Features [x, y, vx, vy, ax, ay] from the dataset, 18-state left-to-right, exactly 20 EM iterations, one thread
+(BLAS limited to one thread for every method).
+
+A. Fit time per EM iteration, diag and full, 7 demos x 100 frames (resampled) and 7 demos x 1000 frames (raw):
+   both libraries start from the same parameters (hmmotion's HTK initialisation) and run 20 iterations with
+   tolerance -inf; the time of a whole fit() is divided by 20. Median over shapes and repeats.
+B. Leave-one-out recognition over all 30 shapes: train on 6 demos of every shape, test the 7th, 7 folds, 210
+   tests, diag and full; demos resampled to --frames frames. hmmlearn is used as its users do for a
+   left-to-right model: a banded transition template, startprob on state 0, k-means init of means and
+   covariances (init_params="mc"), its default priors. A fit fails if it raises, or leaves NaN/inf parameters
+   or scores. DTW 1-NN (dtaidistance, C implementation) on the same features is the non-HMM reference.
+
+    python bench/bench_hmm.py [--out bench/results/hmm.md] [--frames 100] [--repeats 3] [--quick]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+from tqdm.auto import tqdm
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _common import cpu_name, write_table  # noqa: E402
+
+import hmmotion  # noqa: E402
+from hmmotion.datasets import lasa_features, lasa_shape_names, load_lasa  # noqa: E402
+
+K = 18
+N_ITER = 20
+
+
+def hmmlearn_model(cov, n_iter=N_ITER, tol=-np.inf, init_params="", seed=0):
+    from hmmlearn import hmm as hl
+    return hl.GaussianHMM(K, covariance_type=cov, n_iter=n_iter, tol=tol, init_params=init_params,
+                          params="stmc", implementation="scaling", random_state=seed)
+
+
+def lr_template():
+    a = np.zeros((K, K))
+    for i in range(K):
+        a[i, i] = 0.5 if i < K - 1 else 1.0
+        if i < K - 1:
+            a[i, i + 1] = 0.5
+    return np.eye(K)[0], a
+
+
+# ---- A. time per EM iteration -----------------------------------------------------------------------
+def time_per_iteration(shapes, frames, cov, repeats):
+    ours_t, ref_t = [], []
+    for name in shapes:
+        X = lasa_features(load_lasa(name)[name], n_frames=frames)
+        start = hmmotion.GaussianHMM(K, covariance_type=cov, n_iter=0).fit(X)  # HTK init only
+        for _ in range(repeats):
+            m = hmmotion.GaussianHMM(K, covariance_type=cov, init="given", n_iter=N_ITER, tol=float("-inf"))
+            m.means_ = start.means_
+            m.startprob_, m.transmat_, m.covars_ = start.startprob_, start.transmat_, start.covars_
+            t0 = time.perf_counter()
+            m.fit(X)
+            ours_t.append((time.perf_counter() - t0) / N_ITER)
+            assert m.monitor_.iter == N_ITER
+            h = hmmlearn_model(cov)
+            h.startprob_, h.transmat_, h.means_, h.covars_ = start.startprob_, start.transmat_, start.means_, start.covars_
+            Xc, L = np.concatenate(X), [len(x) for x in X]
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                t0 = time.perf_counter()
+                h.fit(Xc, L)
+                ref_t.append((time.perf_counter() - t0) / N_ITER)
+    return float(np.median(ours_t)), float(np.median(ref_t))
+
+
+# ---- B. leave-one-out recognition -----------------------------------------------------------------
+def loo_folds(frames):
+    data = load_lasa()
+    names = list(lasa_shape_names())
+    feats = {n: lasa_features(data[n], n_frames=frames) for n in names}
+    return names, feats
+
+
+def loo_hmmotion(names, feats, cov):
+    correct = failed = 0
+    t0 = time.perf_counter()
+    for fold in range(7):
+        models = {}
+        for n in names:
+            train = [x for i, x in enumerate(feats[n]) if i != fold]
+            try:
+                m = hmmotion.GaussianHMM(K, covariance_type=cov, n_iter=N_ITER, tol=float("-inf")).fit(train)
+                if not (np.isfinite(m.means_).all() and np.isfinite(m.covars_).all()):
+                    raise ArithmeticError("non-finite parameters")
+                models[n] = m
+            except Exception:  # noqa: BLE001 - counting failures is the point
+                failed += 1
+        for n in names:
+            x = feats[n][fold]
+            scores = {c: m.score(x) for c, m in models.items()}
+            finite = {c: s for c, s in scores.items() if np.isfinite(s)}
+            if finite and max(finite, key=finite.get) == n:
+                correct += 1
+    return correct, failed, time.perf_counter() - t0
+
+
+def loo_hmmlearn(names, feats, cov, bar):
+    correct = failed = 0
+    pi, a = lr_template()
+    t0 = time.perf_counter()
+    for fold in range(7):
+        models = {}
+        for n in names:
+            train = [x for i, x in enumerate(feats[n]) if i != fold]
+            h = hmmlearn_model(cov, tol=-np.inf, init_params="mc", seed=fold)
+            h.startprob_, h.transmat_ = pi.copy(), a.copy()
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    h.fit(np.concatenate(train), [len(x) for x in train])
+                    ok = np.isfinite(h.means_).all() and np.isfinite(h.covars_).all() and np.isfinite(h.transmat_).all()
+                    ok = ok and np.isfinite(h.score(train[0]))
+                if not ok:
+                    raise ArithmeticError("non-finite parameters or score")
+                models[n] = h
+            except Exception:  # noqa: BLE001
+                failed += 1
+            bar.update(1)
+        for n in names:
+            x = feats[n][fold]
+            scores = {}
+            for c, h in models.items():
+                try:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore")
+                        scores[c] = h.score(x)
+                except Exception:  # noqa: BLE001
+                    pass
+            finite = {c: s for c, s in scores.items() if np.isfinite(s)}
+            if finite and max(finite, key=finite.get) == n:
+                correct += 1
+    return correct, failed, time.perf_counter() - t0
+
+
+def loo_dtw(names, feats):
+    from dtaidistance import dtw_ndim
+    correct = 0
+    t0 = time.perf_counter()
+    for fold in range(7):
+        train = [(n, x) for n in names for i, x in enumerate(feats[n]) if i != fold]
+        for n in names:
+            x = feats[n][fold]
+            d = [dtw_ndim.distance_fast(x, y) for _, y in train]
+            if train[int(np.argmin(d))][0] == n:
+                correct += 1
+    return correct, time.perf_counter() - t0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "hmm.md"))
+    ap.add_argument("--frames", type=int, default=100, help="frames per demo in the recognition run")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="3 shapes for timing, skip hmmlearn full-covariance LOO")
+    args = ap.parse_args()
+    timing_shapes = ["Angle", "GShape", "Sshape"] if args.quick else ["Angle", "CShape", "GShape", "Sshape", "WShape"]
+    lines = []
+    with threadpool_limits(1):
+        rows = []
+        jobs = [(f, c) for f in (100, 1000) for c in ("diag", "full")]
+        for frames, cov in tqdm(jobs, desc="A: time per EM iteration"):
+            ours, ref = time_per_iteration(timing_shapes, frames, cov, args.repeats)
+            rows.append([f"7 x {frames}", cov, f"{ours * 1e3:.3f}", f"{ref * 1e3:.3f}", f"{ref / ours:.1f}x"])
+        lines.append("### A. Fit time per EM iteration (18-state left-to-right, 20 iterations, one thread)\n")
+        lines.append(write_table(["demos", "covariance", "hmmotion ms/iter", "hmmlearn ms/iter", "speed-up"], rows))
+        lines.append(f"\nMedian over shapes {', '.join(timing_shapes)} x {args.repeats} repeats; same initial "
+                     "parameters for both; hmmlearn implementation=\"scaling\".\n")
+
+        names, feats = loo_folds(args.frames)
+        rows = []
+        for cov in ("diag", "full"):
+            c, f, t = loo_hmmotion(names, feats, cov)
+            rows.append(["hmmotion", cov, f"{100 * c / 210:.1f}% ({c}/210)", f"{f}/210", f"{t:.2f}"])
+        for cov in ("diag",) if args.quick else ("diag", "full"):
+            with tqdm(total=210, desc=f"B: hmmlearn {cov} fits") as bar:
+                c, f, t = loo_hmmlearn(names, feats, cov, bar)
+            rows.append(["hmmlearn", cov, f"{100 * c / 210:.1f}% ({c}/210)", f"{f}/210", f"{t:.2f}"])
+        c, t = loo_dtw(names, feats)
+        rows.append(["DTW 1-NN (dtaidistance)", "-", f"{100 * c / 210:.1f}% ({c}/210)", "-", f"{t:.2f}"])
+        lines.append(f"\n### B. Leave-one-out recognition, 30 LASA shapes x 7 folds = 210 tests, {args.frames} frames per demo\n")
+        lines.append(write_table(["method", "covariance", "accuracy", "failed fits", "whole run (s)"], rows))
+    header = (f"# Gaussian HMM benchmark (bench/bench_hmm.py)\n\nMachine: {cpu_name()}, hmmotion {hmmotion.__version__}. "
+              f"Command: `python bench/bench_hmm.py{' --quick' if args.quick else ''} --frames {args.frames}`\n\n")
+    text = header + "\n".join(lines) + "\n"
+    Path(args.out).write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,169 @@
+"""The hmmotion command line: `hmmotion <command> ...` (run `hmmotion --help`)."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import List
+
+import numpy as np
+
+
+def _read_sequences(paths: List[str]) -> List[np.ndarray]:
+    """CSV (one frame per row, optional header) or .npy files, one sequence each; or a JSON file
+    {"sequences": [...]}."""
+    seqs = []
+    for p in paths:
+        path = Path(p)
+        if not path.exists():
+            raise SystemExit(f"error: {p}: no such file")
+        if path.suffix == ".npy":
+            seqs.append(np.load(path, allow_pickle=False))
+        elif path.suffix == ".json":
+            doc = json.loads(path.read_text())
+            seqs += [np.asarray(s, dtype=float) for s in doc["sequences"]]
+        else:
+            first = path.read_text().splitlines()[0] if path.stat().st_size else ""
+            skip = 0 if first and first.replace(",", "").replace(".", "").replace("-", "").replace("e", "").replace(" ", "").isdigit() else 1
+            seqs.append(np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2))
+    return seqs
+
+
+def cmd_quickstart(args) -> int:
+    """Train an HMM on a LASA shape, print its fit, and recognise a held-out demo among all 30 shapes."""
+    from hmmotion import GaussianHMM, HMMClassifier
+    from hmmotion.datasets import lasa_features, lasa_shape_names, load_lasa
+
+    t0 = time.perf_counter()
+    data = load_lasa()
+    names = lasa_shape_names()
+    if args.shape not in names:
+        raise SystemExit(f"error: --shape: unknown LASA shape {args.shape!r}; one of {', '.join(names)}")
+    feats = {n: lasa_features(data[n], n_frames=args.frames) for n in names}
+    train = feats[args.shape][: 7 - 1]
+    held_out = feats[args.shape][args.test_demo]
+    m = GaussianHMM(args.states, covariance_type=args.cov, n_iter=args.iter, tol=1e-4).fit(
+        [x for i, x in enumerate(feats[args.shape]) if i != args.test_demo])
+    mon = m.monitor_
+    print(f"LASA '{args.shape}': {len(train)} demos x {args.frames} frames of [x, y, vx, vy, ax, ay] (held out: demo {args.test_demo})")
+    print(f"{args.states}-state left-to-right GaussianHMM ({args.cov}): HTK init {mon.init_passes} passes, "
+          f"Baum-Welch {mon.iter} iterations, converged: {mon.converged}")
+    print(f"  log-likelihood per frame: {mon.history[0] / (6 * args.frames):.3f} -> {mon.history[-1] / (6 * args.frames):.3f}")
+    print(f"  mean state durations (frames): {np.array2string(m.durations_, precision=1, max_line_width=100)}")
+    print(f"  held-out demo: log-likelihood {m.score(held_out):.1f}, Viterbi path starts "
+          f"{m.predict(held_out)[:12].tolist()} ...")
+    clf = HMMClassifier(n_states=args.states, covariance_type=args.cov, n_iter=args.iter, tol=1e-4, n_jobs=args.jobs)
+    tr_x, tr_y = [], []
+    for n in names:
+        for i, x in enumerate(feats[n]):
+            if i != args.test_demo:
+                tr_x.append(x)
+                tr_y.append(n)
+    clf.fit(tr_x, tr_y)
+    ranked = clf.rank(held_out, top_k=5)
+    print(f"recognition of the held-out '{args.shape}' demo among {len(names)} shapes (one HMM each):")
+    for i, (label, ll) in enumerate(ranked, 1):
+        print(f"  {i}. {label:<16} log-likelihood {ll:12.1f}")
+    correct = 0
+    for n in names:
+        correct += clf.predict([feats[n][args.test_demo]])[0] == n
+    print(f"all shapes, demo {args.test_demo} held out: {correct}/{len(names)} recognised; "
+          f"total time {time.perf_counter() - t0:.2f} s")
+    return 0
+
+
+def cmd_fit(args) -> int:
+    from hmmotion import GaussianHMM
+    seqs = _read_sequences(args.data)
+    m = GaussianHMM(args.states, topology=args.topology, covariance_type=args.cov, n_iter=args.iter, tol=args.tol,
+                    var_floor=args.var_floor, verbose=True).fit(seqs)
+    m.save(args.out)
+    print(f"trained on {len(seqs)} sequences ({m.n_features} dims): {m.monitor_.iter} iterations, "
+          f"log-likelihood {m.monitor_.history[-1]:.3f}, converged {m.monitor_.converged}; wrote {args.out}")
+    return 0
+
+
+def cmd_score(args) -> int:
+    from hmmotion import GaussianHMM
+    m = GaussianHMM.load(args.model)
+    for path, x in zip(args.data, _read_sequences(args.data)):
+        lp, states = m.decode(x)
+        print(f"{path}: log-likelihood {m.score(x):.3f}, Viterbi {lp:.3f}, states {states.tolist() if args.path else ''}")
+    return 0
+
+
+def cmd_info(args) -> int:
+    from hmmotion import GaussianHMM
+    m = GaussianHMM.load(args.model)
+    print(m)
+    print(f"  min length {m.min_length} frames; expected durations {np.array2string(m.expected_durations(), precision=1)}")
+    if m.monitor_ is not None:
+        print(f"  trained: {m.monitor_.iter} iterations, final log-likelihood {m.monitor_.history[-1]:.3f}")
+    return 0
+
+
+def cmd_export_lasa(args) -> int:
+    from hmmotion.datasets import lasa_features, load_lasa
+    shape = load_lasa(args.shape)[args.shape]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for i, x in enumerate(lasa_features(shape, n_frames=args.frames, features=args.features)):
+        cols = [f"{c}{a}" for c in args.features for a in "xy"]
+        np.savetxt(out / f"{args.shape}_{i}.csv", x, delimiter=",", header=",".join(cols), comments="")
+    print(f"wrote {shape.n_demos} CSV files to {out}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="hmmotion", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+    q = sub.add_parser("quickstart", help="train on a LASA shape, print the fit and a recognition result")
+    q.add_argument("--shape", default="GShape")
+    q.add_argument("--states", type=int, default=18)
+    q.add_argument("--frames", type=int, default=100)
+    q.add_argument("--cov", default="diag", choices=["diag", "full"])
+    q.add_argument("--iter", type=int, default=20)
+    q.add_argument("--test-demo", type=int, default=6, choices=range(7))
+    q.add_argument("--jobs", type=int, default=2)
+    q.set_defaults(fn=cmd_quickstart)
+    f = sub.add_parser("fit", help="train a GaussianHMM on CSV/NPY/JSON sequences and save it")
+    f.add_argument("data", nargs="+")
+    f.add_argument("--out", required=True)
+    f.add_argument("--states", type=int, default=10)
+    f.add_argument("--topology", default="left-to-right", choices=["left-to-right", "ergodic"])
+    f.add_argument("--cov", default="diag", choices=["diag", "full"])
+    f.add_argument("--iter", type=int, default=100)
+    f.add_argument("--tol", type=float, default=1e-2)
+    f.add_argument("--var-floor", type=float, default=1e-3)
+    f.set_defaults(fn=cmd_fit)
+    s = sub.add_parser("score", help="log-likelihood and Viterbi path of sequences under a saved model")
+    s.add_argument("model")
+    s.add_argument("data", nargs="+")
+    s.add_argument("--path", action="store_true", help="print the state path")
+    s.set_defaults(fn=cmd_score)
+    i = sub.add_parser("info", help="describe a saved model")
+    i.add_argument("model")
+    i.set_defaults(fn=cmd_info)
+    e = sub.add_parser("export-lasa", help="write a LASA shape's demos as CSV files")
+    e.add_argument("shape")
+    e.add_argument("--out", required=True)
+    e.add_argument("--frames", type=int, default=None)
+    e.add_argument("--features", default="pva")
+    e.set_defaults(fn=cmd_export_lasa)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    from hmmotion._core import InvalidArgumentError, ModelFileError, NumericalError
+    try:
+        return args.fn(args)
+    except (InvalidArgumentError, ModelFileError, NumericalError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
