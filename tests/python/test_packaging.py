@@ -1,0 +1,41 @@
+"""Packaging facts that a fresh machine relies on."""
+import re
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _pins(lines):
+    return {re.split(r"[=<>]", l)[0].strip().lower(): l.strip() for l in lines if l.strip() and not l.startswith("#")}
+
+
+def test_build_requirements_match_the_in_tree_build_list():
+    py = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    build = _pins(py["build-system"]["requires"])
+    listed = _pins((ROOT / "tools" / "requirements-build.txt").read_text().splitlines())
+    for name, spec in build.items():
+        assert listed.get(name) == spec, f"{name}: pyproject has {spec!r}, tools/requirements-build.txt {listed.get(name)!r}"
+
+
+def test_pinocchio_is_pinned_identically_at_build_and_run_time():
+    py = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    build = _pins(py["build-system"]["requires"])
+    run = _pins(py["project"]["dependencies"])
+    assert build["libpinocchio"] == run["libpinocchio"]
+    assert build["cmeel-boost"] == run["cmeel-boost"]
+
+
+def test_every_dependency_is_in_third_party_notes():
+    py = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    notes = (ROOT / "third_party_notes.md").read_text().lower().replace("_", "-")
+    names = list(_pins(py["build-system"]["requires"])) + list(_pins(py["project"]["dependencies"]))
+    names += [n for extra in py["project"]["optional-dependencies"].values() for n in _pins(extra)]
+    missing = [n for n in names if n.replace("_", "-") not in notes]
+    assert not missing, f"not in third_party_notes.md: {missing}"
+
+
+def test_ci_runs_the_readme_test_command():
+    readme = (ROOT / "README.md").read_text()
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "bash tools/test.sh" in readme and "bash tools/test.sh" in ci
