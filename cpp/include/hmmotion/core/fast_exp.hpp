@@ -1,4 +1,4 @@
-// exp over arrays, vectorised with SSE2 (the x86-64 baseline, so no -march flags): Eigen's packet exp needs
+// exp over arrays, vectorised with SSE2 (the x86-64 baseline) and, by runtime dispatch, AVX2+FMA: Eigen's packet exp needs
 // SSE4.1 for doubles and falls back to slower code on the baseline ISA, and glibc's scalar exp costs ~20
 // cycles. Forward-backward spends most of its time here (K exps per frame).
 //
@@ -89,8 +89,14 @@ inline void exp_fix_special(double* x, __m128d x0) {
 }  // namespace detail
 #endif
 
-/// x[i] = exp(x[i]) for i < n.
-inline void exp_inplace(double* x, Index n) {
+namespace detail {
+/// The AVX2+FMA kernel (cpp/src/core/fast_exp.cpp, compiled for AVX2 by a target attribute only).
+void exp_inplace_avx2(double* x, Index n);
+/// Whether this CPU runs the AVX2+FMA kernel (checked once).
+bool cpu_has_avx2_fma();
+
+/// The baseline kernel (SSE2 on x86-64, scalar elsewhere).
+inline void exp_inplace_sse2(double* x, Index n) {
   Index i = 0;
 #if defined(__SSE2__)
   for (; i + 4 <= n; i += 4) {
@@ -107,6 +113,15 @@ inline void exp_inplace(double* x, Index n) {
   }
 #endif
   for (; i < n; ++i) x[i] = detail::exp_scalar(x[i]);
+}
+}  // namespace detail
+
+/// x[i] = exp(x[i]) for i < n: AVX2+FMA where the CPU has it (runtime dispatch), SSE2 otherwise.
+inline void exp_inplace(double* x, Index n) {
+  if (detail::cpu_has_avx2_fma())
+    detail::exp_inplace_avx2(x, n);
+  else
+    detail::exp_inplace_sse2(x, n);
 }
 
 }  // namespace hmmotion
