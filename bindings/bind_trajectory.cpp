@@ -101,6 +101,35 @@ void hmmotion_bind_trajectory(py::module_& root) {
       py::arg("full") = false, py::arg("workspace") = nullptr,
       "means: T x (D J); precisions: T x (D J) (diag) or T x (D J)^2 (full); constraints: [(frame, point D)].");
 
+  py::class_<DeltaWindows>(m, "DeltaWindows",
+                           "Checked delta windows scaled by dt (C++ DeltaWindows); build once and reuse: mlpg_windows()")
+      .def(py::init<std::vector<std::vector<double>>, double>(), py::arg("windows"), py::arg("dt"))
+      .def_property_readonly("size", &DeltaWindows::size);
+
+  // the hot entry point: windows already checked (a DeltaWindows), diagonal variances or precisions as 2-D
+  // float64 arrays viewed in place (no copy when C-contiguous), sizes and values checked in C++
+  m.def(
+      "mlpg_diag",
+      [](const py::object& means, const py::object& second, const DeltaWindows& w, bool variances,
+         const py::object& constraints, std::shared_ptr<MlpgWorkspace> workspace) {
+        Array mu = as_2d(means, "means");
+        Array b = as_2d(second, variances ? "variances" : "precisions");
+        std::vector<PointConstraint> cons;
+        if (!constraints.is_none()) cons = constraints_from(constraints.cast<py::list>());
+        if (!workspace) workspace = std::make_shared<MlpgWorkspace>();
+        {
+          py::gil_scoped_release release;
+          if (variances)
+            mlpg_variances(w, *workspace, view(mu), view(b), cons);
+          else
+            mlpg(w, *workspace, view(mu), view(b), cons);
+        }
+        return to_numpy(workspace->trajectory());
+      },
+      py::arg("means"), py::arg("variances_or_precisions"), py::arg("windows"), py::arg("variances"),
+      py::arg("constraints") = py::none(), py::arg("workspace") = nullptr,
+      "means, variances (or precisions): T x (D J); constraints: None or [(frame, point D)].");
+
   m.def(
       "resample", [](const py::object& x, Index n) { Array a = as_2d(x, "x"); return to_numpy(resample(view(a), n)); },
       py::arg("x"), py::arg("n"), "x: T x D -> n x D, linear over normalised time.");

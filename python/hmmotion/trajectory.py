@@ -63,6 +63,23 @@ def _array(x, arg: str, ndim) -> np.ndarray:
     return a
 
 
+_DELTA_WINDOWS = {}  # (windows as tuples, dt) -> checked C++ DeltaWindows, so that repeated calls skip the checks
+
+
+def _delta_windows(windows, dt):
+    """The C++ DeltaWindows of `windows` (None: STANDARD_WINDOWS) at frame period dt, checked once and cached."""
+    try:
+        key = (None if windows is None else tuple(tuple(float(c) for c in w) for w in windows), float(dt))
+        hit = _DELTA_WINDOWS.get(key)
+    except (TypeError, ValueError):
+        key, hit = None, None
+    if hit is None:
+        hit = _traj.DeltaWindows(_windows(windows), check_float(dt, "dt", 0.0))
+        if key is not None and len(_DELTA_WINDOWS) < 64:
+            _DELTA_WINDOWS[key] = hit
+    return hit
+
+
 def feature_layout(static_dim: int, dt: float, windows=None) -> dict:
     """The layout dict (see the module docstring) of `static_dim` static dimensions under `windows`
     (default STANDARD_WINDOWS) at frame period `dt` seconds."""
@@ -167,9 +184,15 @@ def mlpg(means, variances=None, windows=None, start=None, end=None, via=None, dt
     if isinstance(windows, dict):
         layout = windows
         windows, dt = layout.get("windows"), layout.get("dt", 1.0)
+    mu = _array(means, "means", 2)
+    if (variances is None) != (precisions is None) and start is None and end is None and via is None:
+        # fast path: 2-D diagonal variances or precisions go straight to C++, which checks them in one pass
+        second = _array(variances if precisions is None else precisions, "variances" if precisions is None
+                        else "precisions", (1, 2, 3))
+        if second.ndim == 2:
+            return _traj.mlpg_diag(mu, second, _delta_windows(windows, dt), precisions is None, None, workspace)
     w = _windows(windows)
     dt = check_float(dt, "dt", 0.0)
-    mu = _array(means, "means", 2)
     T, DJ = mu.shape
     if DJ % len(w) != 0 or DJ == 0:
         raise InvalidArgumentError(f"means: expected D x {len(w)} columns (one block per window), got {DJ}")
@@ -210,6 +233,8 @@ def mlpg(means, variances=None, windows=None, start=None, end=None, via=None, dt
     elif prec.shape != (T, DJ):
         raise InvalidArgumentError(f"{arg}: expected shape {(T, DJ)} like means, got {prec.shape}")
     cons = _constraints(start, end, via, T, D)
+    if not full:
+        return _traj.mlpg_diag(mu, prec, _delta_windows(w, dt), False, cons, workspace)
     return _traj.mlpg(mu, prec, w, dt, cons, full, workspace)
 
 

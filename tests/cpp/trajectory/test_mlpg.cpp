@@ -1,6 +1,8 @@
 #define BOOST_TEST_MODULE trajectory_mlpg
 #include <boost/test/unit_test.hpp>
 
+#include <limits>
+
 #include "dense_reference.hpp"
 #include "hmmotion/core/error.hpp"
 
@@ -25,13 +27,18 @@ std::vector<PointConstraint> some_constraints(Rng& rng, Index T, Index D, int ki
 
 BOOST_AUTO_TEST_CASE(diag_matches_dense_least_squares_with_and_without_constraints) {
   Rng rng(3);
+  // half widths 1, 2 and 3 run the streaming L D L' kernel; four windows and half width 4 the banded Cholesky
   const std::vector<DeltaWindows> window_sets = {
       DeltaWindows::standard(0.1), DeltaWindows::standard(1.0, 2),
-      DeltaWindows({{1.0}, {1.0, -8.0, 0.0, 8.0, -1.0}, {0.0, 1.0, -2.0, 1.0, 0.0}}, 0.5)};
+      DeltaWindows({{1.0}, {1.0, -8.0, 0.0, 8.0, -1.0}, {0.0, 1.0, -2.0, 1.0, 0.0}}, 0.5),
+      DeltaWindows({{1.0}, {-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0}}, 0.5),
+      DeltaWindows({{1.0}, {-0.5, 0.0, 0.5}, {1.0, -2.0, 1.0}, {-0.5, 1.0, 0.0, -1.0, 0.5}}, 0.5),
+      DeltaWindows({{0.5}, {0.25, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -0.25}}, 1.0)};
   MlpgWorkspace ws;  // one workspace over problems of different sizes
   for (const auto& w : window_sets)
-    for (Index T : {1, 2, 3, 7, 40})
-      for (Index D : {1, 3})
+    // T from below 4 H + 1 (every row near an end) to interior rows; D = 7 runs the 4-, 2- and 1-wide chunks
+    for (Index T : {1, 2, 3, 7, 11, 40})
+      for (Index D : {1, 2, 3, 7})
         for (int kind = 0; kind <= 4; ++kind) {
           if (kind >= 2 && T < 2) continue;
           if (kind >= 3 && T < 7) continue;
@@ -49,6 +56,25 @@ BOOST_AUTO_TEST_CASE(diag_matches_dense_least_squares_with_and_without_constrain
             }
           }
         }
+}
+
+BOOST_AUTO_TEST_CASE(variances_give_the_precision_answer_and_inf_drops_a_feature) {
+  Rng rng(4);
+  const DeltaWindows w = DeltaWindows::standard(0.1);
+  MlpgWorkspace ws;
+  const Index T = 30, D = 2;
+  const MatrixR means = random_matrix(rng, T, 3 * D, -2.0, 2.0);
+  MatrixR var = random_matrix(rng, T, 3 * D, 0.1, 3.0);
+  var.block(0, D, 1, 2 * D).setConstant(std::numeric_limits<double>::infinity());
+  MatrixR prec = var.cwiseInverse();
+  BOOST_TEST(prec(0, D) == 0.0);
+  const MatrixR c = mlpg_variances(w, ws, means, var);
+  BOOST_TEST(max_abs_diff(c, mlpg(w, ws, means, prec)) == 0.0);
+  BOOST_TEST(max_abs_diff(c, dense_mlpg(w, means, diag_blocks(prec), {})) < 1e-10);
+  var(3, 1) = 0.0;
+  BOOST_CHECK_THROW(mlpg_variances(w, ws, means, var), InvalidArgument);
+  var(3, 1) = std::nan("");
+  BOOST_CHECK_THROW(mlpg_variances(w, ws, means, var), InvalidArgument);
 }
 
 BOOST_AUTO_TEST_CASE(full_matches_dense_least_squares_and_diag_when_block_diagonal) {

@@ -33,6 +33,9 @@ class MlpgWorkspace {
                              const Eigen::Ref<const MatrixR>&, const std::vector<PointConstraint>&);
   friend const MatrixR& mlpg_full(const DeltaWindows&, MlpgWorkspace&, const Eigen::Ref<const MatrixR>&,
                                   const Eigen::Ref<const MatrixR>&, const std::vector<PointConstraint>&);
+  friend const MatrixR& mlpg_variances(const DeltaWindows&, MlpgWorkspace&, const Eigen::Ref<const MatrixR>&,
+                                       const Eigen::Ref<const MatrixR>&, const std::vector<PointConstraint>&);
+  friend struct MlpgBand;
   BandedCholesky chol_;
   MatrixR trajectory_;          // T x D: the right-hand side W' U^-1 M, then the solution
   Vector pmu_;                  // D J (full case: P_t mu_t)
@@ -44,9 +47,18 @@ class MlpgWorkspace {
   };
   std::vector<Term> terms_;        // interior-frame products of every window, window by window
   std::vector<Index> term_start_;  // J + 1: window j's terms are [term_start_[j], term_start_[j + 1])
+  // streaming LDL' of the diagonal case (mlpg.cpp, MlpgBand): B = 2 H leading zero rows pad every buffer
+  std::vector<double> ldl_;       // (T + B) x B x C: L(r, r - k), k = 1..B, for the C dimensions of one chunk
+  std::vector<double> dinv_;      // (T + B) x C: 1 / D(r)
+  std::vector<double> y_;         // (T + B) x C: forward-substituted right-hand side
+  std::vector<double> prec_;      // T x (D J): precisions made from variances (mlpg_variances)
+  std::vector<Index> fixed_at_;   // T: index into the constraints of the constraint at each frame, or -1
 };
 
-/// MLPG with diagonal covariances: each static dimension is solved alone (seed 000, section 3.2).
+/// MLPG with diagonal covariances: each static dimension is solved alone (seed 000, section 3.2). For windows
+/// of half width 1..3 (the standard ones: 1) and up to 3 windows, W' U^-1 W and W' U^-1 M are built row by row
+/// straight from the features and factorised as L D L' (no square roots) in the same pass, up to 4 dimensions
+/// interleaved so that their recurrences overlap; other windows use a general banded Cholesky.
 /// `windows`: the J windows that made the dynamic features (W).
 /// `means`: T x (D J) per-frame means of o, window-major (columns [j D, (j + 1) D) belong to window j).
 /// `precisions`: T x (D J) per-frame inverse variances of o, >= 0 (0 drops that feature at that frame).
@@ -56,6 +68,12 @@ class MlpgWorkspace {
 /// precisions and no constraint).
 const MatrixR& mlpg(const DeltaWindows& windows, MlpgWorkspace& ws, const Eigen::Ref<const MatrixR>& means,
                     const Eigen::Ref<const MatrixR>& precisions, const std::vector<PointConstraint>& constraints = {});
+
+/// mlpg() given variances instead of precisions: `variances` T x (D J), each > 0 or +inf (inf drops that
+/// feature at that frame; Tokuda's U is then singular there). Converted to precisions in ws, then as mlpg().
+const MatrixR& mlpg_variances(const DeltaWindows& windows, MlpgWorkspace& ws, const Eigen::Ref<const MatrixR>& means,
+                              const Eigen::Ref<const MatrixR>& variances,
+                              const std::vector<PointConstraint>& constraints = {});
 
 /// MLPG with full covariances across dimensions and windows: one block-banded system over all D dimensions
 /// (half bandwidth (2 h + 1) D - 1), O(T D^3 h^2).
