@@ -8,14 +8,24 @@ distance in mm after resampling to its 1000 frames). Methods, all in this one ru
 - promp: movement_primitives' ProMP, 20 weights per dimension, conditioned on the start point at t = 0;
 - hmm: a plain left-to-right GaussianHMM on [x, x', x''] (diag), MLPG from the start point with the mean
   Viterbi durations (seed 000 as published), K states;
-- hmmotion: start-conditioned states (see `StartConditionedHMM`), K chosen per fold by leave-one-out over the
-  6 training demonstrations, and for multi-modal shapes the branch whose start points are nearest.
+- hmmotion: for multi-modal shapes the branch (2-means on the time-normalised paths) whose training start
+  points are nearest the given start, then a left-to-right HMM + MLPG whose state count K is chosen per fold
+  by leave-one-out generation error over that branch's training demonstrations (seed 000, section 3.1, uses
+  leave-one-out for K too, by likelihood). `--start-conditioned` adds the experimental `StartConditionedHMM`
+  (full-covariance states over [x, x', x'', x(0)], regularised conditioning) as a fifth column.
+
+To keep the run to minutes on 2 shared cores: demonstrations are time-normalised to --frames frames (default
+200) for every model (the ProMP too), EM runs at most --n-iter iterations (default 30), and errors are measured
+against the full 1000-frame held-out demonstration (the generated trajectory is resampled to it, eq. 14).
+`--figures DIR` writes one PNG per shape (fold 0: training demos, held-out demo, generated trajectories, the
+hmmotion model's state Gaussians as 1-sigma ellipses of x, x', x'' like seed 000's Fig. 5).
 
     python bench/bench_lasa_generation.py [--shapes Angle,Sine] [--frames 200] [--out bench/results/lasa_generation.md]
 """
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -27,7 +37,11 @@ from hmmotion import trajectory
 from hmmotion.datasets import load_lasa, lasa_shape_names
 from hmmotion.metrics import generation_error
 
+sys.path.insert(0, str(Path(__file__).parent))
+from _common import write_markdown  # noqa: E402
+
 RESULTS = Path(__file__).parent / "results"
+N_ITER = 30  # EM iterations (set from --n-iter)
 
 
 # ---- baselines ----------------------------------------------------------------------------------------
@@ -55,7 +69,7 @@ def features(demo, dt):
 def fit_plain(train, dt, K):
     feats = [features(d, dt)[0] for d in train]
     layout = hmmotion.feature_layout(2, dt)
-    return hmmotion.GaussianHMM(n_states=K, random_state=0).fit(feats, feature_layout=layout)
+    return hmmotion.GaussianHMM(n_states=K, n_iter=N_ITER, random_state=0).fit(feats, feature_layout=layout)
 
 
 class StartConditionedHMM:
@@ -64,18 +78,24 @@ class StartConditionedHMM:
     (Gaussian conditioning, as seed 000 eq. 10 conditions on x^{r_traj}) and runs MLPG on the conditional
     means and covariances, with the start point also imposed exactly on frame 0."""
 
-    def __init__(self, train, dt, K):
+    def __init__(self, train, dt, K, ridge=None):
         self.dt = dt
         self.layout = hmmotion.feature_layout(2, dt)
         feats = [np.hstack([features(d, dt)[0], np.tile(d[0], (len(d), 1))]) for d in train]
-        self.model = hmmotion.GaussianHMM(n_states=K, covariance_type="full", random_state=0).fit(feats)
+        self.model = hmmotion.GaussianHMM(n_states=K, covariance_type="full", n_iter=N_ITER,
+                                          random_state=0).fit(feats)
         self.n_frames = len(train[0])
+        # with only a few demonstrations (2-3 in a Multi_Models branch) the start points' covariance is
+        # (nearly) singular and the gain explodes: a ridge of the start points' own spread (at least 1 mm^2)
+        # keeps the conditioning well posed and shrinks it towards the unconditioned model
+        starts = np.array([d[0] for d in train])
+        self.ridge = max(1.0, float(starts.var(axis=0).sum())) if ridge is None else ridge
 
     def generate(self, start, n_frames=None):
         m = self.model
         mu, cov = np.asarray(m.means_), np.asarray(m.covars_)
         a, b = slice(0, 6), slice(6, 8)
-        gain = cov[:, a, b] @ np.linalg.inv(cov[:, b, b])  # (K, 6, 2)
+        gain = cov[:, a, b] @ np.linalg.inv(cov[:, b, b] + self.ridge * np.eye(2))  # (K, 6, 2)
         cmu = mu[:, a] + np.einsum("kij,kj->ki", gain, np.asarray(start) - mu[:, b])
         ccov = cov[:, a, a] - gain @ np.transpose(cov[:, a, b], (0, 2, 1))
         stand_in = _Stand(cmu, ccov, m, self.layout)
@@ -118,109 +138,178 @@ def branches(train, max_branches=2):
     return [list(np.flatnonzero(lab == k)) for k in range(2)]
 
 
-def hmmotion_generate(train, start, dt, Ks, n):
+def choose_branch(train, start):
+    """The training demonstrations of the branch whose start points are nearest `start` (all of them for a
+    single-motion shape)."""
     groups = branches(train)
-    if len(groups) > 1:
-        # the branch whose training start points are closest to the given start
-        dist = [np.min([np.linalg.norm(train[i][0] - start) for i in g]) for g in groups]
-        train = [train[i] for i in groups[int(np.argmin(dist))]]
-    K = choose_K(train, dt, Ks) if len(Ks) > 1 else Ks[0]
-    return StartConditionedHMM(train, dt, K).generate(start, n), K
+    if len(groups) == 1:
+        return train
+    dist = [np.min([np.linalg.norm(train[i][0] - start) for i in g]) for g in groups]
+    return [train[i] for i in groups[int(np.argmin(dist))]]
 
 
-def choose_K(train, dt, Ks):
-    """K with the lowest leave-one-out generation error over the training demonstrations."""
+def hmmotion_fit(train, start, dt, Ks, make):
+    """Branch choice, then K by leave-one-out; returns the model fitted on the branch with that K."""
+    train = choose_branch(train, start)
+    K = choose_K(train, dt, Ks, make) if len(Ks) > 1 else Ks[0]
+    return make(train, dt, K), K
+
+
+def choose_K(train, dt, Ks, make):
+    """K with the lowest leave-one-out generation error over the training demonstrations (each left-out demo
+    generated from its own start point). With fewer than 3 demonstrations, the smallest K."""
     if len(train) < 3:
-        return Ks[len(Ks) // 2]
+        return min(Ks)
     errs = []
     for K in Ks:
         e = []
         for i in range(len(train)):
             rest = [d for j, d in enumerate(train) if j != i]
             try:
-                e.append(generation_error(train[i], StartConditionedHMM(rest, dt, K).generate(train[i][0])))
+                e.append(generation_error(train[i], make(rest, dt, K).generate(start=train[i][0],
+                                                                             n_frames=len(train[i]))))
             except (ValueError, ArithmeticError):
                 e.append(np.inf)
         errs.append(np.mean(e))
     return Ks[int(np.argmin(errs))]
 
 
+class PlainHMM:
+    """fit_plain() behind the interface choose_K expects."""
+
+    def __init__(self, train, dt, K):
+        self.model = fit_plain(train, dt, K)
+        self.n_frames = len(train[0])
+
+    def generate(self, start, n_frames=None):
+        return self.model.generate(n_frames=n_frames or self.n_frames, start=start)
+
+
 # ---- run ----------------------------------------------------------------------------------------------
 
 def main() -> None:
+    global N_ITER
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--shapes", default=None, help="comma-separated shape names (default: all 30)")
-    ap.add_argument("--frames", type=int, default=200, help="frames per demonstration for the HMMs")
+    ap.add_argument("--frames", type=int, default=200, help="frames per demonstration for every model")
+    ap.add_argument("--n-iter", type=int, default=30, help="EM iterations at most")
     ap.add_argument("--K-plain", type=int, default=10, help="states of the plain HMM")
     ap.add_argument("--K", default="6,10,14", help="state counts hmmotion chooses from")
+    ap.add_argument("--start-conditioned", action="store_true", help="add the StartConditionedHMM column")
     ap.add_argument("--out", default=str(RESULTS / "lasa_generation.md"))
-    ap.add_argument("--figures", default=str(RESULTS / "lasa_figures"))
+    ap.add_argument("--figures", default=str(RESULTS / "lasa_figures"), help="PNG folder ('' for none)")
     args = ap.parse_args()
+    N_ITER = args.n_iter
     names = args.shapes.split(",") if args.shapes else list(lasa_shape_names())
     Ks = [int(k) for k in args.K.split(",")]
     data = load_lasa(names)
-    methods = ["mean", "promp", "hmm", "hmmotion"]
+    methods = ["mean", "promp", "hmm", "hmmotion"] + (["start-cond"] if args.start_conditioned else [])
     errors = {m: {} for m in methods}
     chosen = {}
     t0 = time.perf_counter()
-    for name in tqdm(names, desc="LASA shapes"):
+    bar = tqdm(total=len(names) * 7, desc="LASA folds", unit="fold")
+    for name in names:
         s = data[name]
         full = [np.asarray(p) for p in s.pos]
         n_full = full[0].shape[0]
-        step = (n_full - 1) / (args.frames - 1)
-        dt = s.dt * step
+        dt = s.dt * (n_full - 1) / (args.frames - 1)
         small = hmmotion.time_normalize(full, args.frames)
         for m in methods:
             errors[m][name] = []
         chosen[name] = []
         for i in range(len(full)):
-            train_full = [d for j, d in enumerate(full) if j != i]
             train = [d for j, d in enumerate(small) if j != i]
             y, start = full[i], full[i][0]
-            errors["mean"][name].append(generation_error(y, mean_demo(train_full, n_full)))
-            errors["promp"][name].append(generation_error(y, promp_generate(train_full, start, n_full)))
-            plain = fit_plain(train, dt, args.K_plain).generate(n_frames=args.frames, start=start)
-            errors["hmm"][name].append(generation_error(y, plain))
-            gen, K = hmmotion_generate(train, start, dt, Ks, args.frames)
-            errors["hmmotion"][name].append(generation_error(y, gen))
+            gens = {"mean": mean_demo(train, args.frames),
+                    "promp": promp_generate(train, start, args.frames),
+                    "hmm": PlainHMM(train, dt, args.K_plain).generate(start, args.frames)}
+            model, K = hmmotion_fit(train, start, dt, Ks, PlainHMM)
+            gens["hmmotion"] = model.generate(start, args.frames)
+            if args.start_conditioned:
+                gens["start-cond"] = StartConditionedHMM(choose_branch(train, start), dt, K).generate(start, args.frames)
+            for m in methods:
+                errors[m][name].append(generation_error(y, gens[m]))
             chosen[name].append(K)
+            if i == 0 and args.figures:
+                plot_shape(Path(args.figures), name, train, y, gens, model.model)
+            bar.update(1)
+        bar.set_postfix_str(name)
         tqdm.write(f"{name:18s} " + "  ".join(f"{m} {np.mean(errors[m][name]):6.2f}" for m in methods))
+    bar.close()
     elapsed = time.perf_counter() - t0
-    write_table(args, names, methods, errors, chosen, elapsed)
+    write_results(args, names, methods, errors, chosen, elapsed)
 
 
-def write_table(args, names, methods, errors, chosen, elapsed):
+def plot_shape(folder, name, train, held_out, gens, model):
+    """One PNG per shape: demos and generated trajectories over the hmmotion model's position Gaussians, and
+    its velocity and acceleration Gaussians (1-sigma ellipses, shaded by state order as in seed 000 Fig. 5)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Ellipse
+
+    folder.mkdir(parents=True, exist_ok=True)
+    mu, cov = np.asarray(model.means_), np.asarray(model.covars_)
+    K = mu.shape[0]
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.3))
+    titles = ["position x (mm)", "velocity x' (mm/s)", "acceleration x'' (mm/s^2)"]
+    for p, ax in enumerate(axes):
+        for k in range(K):
+            c = cov[k, 2 * p:2 * p + 2] if cov.ndim == 2 else np.diag(cov[k])[2 * p:2 * p + 2]
+            shade = 0.25 + 0.6 * k / max(K - 1, 1)
+            ax.add_patch(Ellipse(mu[k, 2 * p:2 * p + 2], 2 * np.sqrt(c[0]), 2 * np.sqrt(c[1]),
+                                 facecolor=(0, 0, 1, 0.15), edgecolor=(0, 0, shade, 0.9)))
+            ax.plot(*mu[k, 2 * p:2 * p + 2], ".", color=(0, 0, shade))
+        ax.set_title(titles[p])
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.autoscale_view()
+    ax = axes[0]
+    for j, d in enumerate(train):
+        ax.plot(d[:, 0], d[:, 1], color="0.6", lw=1, label="training demos" if j == 0 else None)
+    ax.plot(held_out[:, 0], held_out[:, 1], "k", lw=2, label="held-out demo")
+    styles = {"hmmotion": ("r", 2), "promp": ("g", 1), "hmm": ("m", 1)}
+    for m, (c, lw) in styles.items():
+        if m in gens:
+            ax.plot(gens[m][:, 0], gens[m][:, 1], color=c, lw=lw, ls="-" if m == "hmmotion" else "--",
+                    label=f"{m} ({generation_error(held_out, gens[m]):.2f} mm)")
+    ax.plot(*held_out[0], "ko")
+    ax.legend(fontsize=7, loc="best")
+    fig.suptitle(f"LASA {name}: leave-one-out fold 0, K = {K}")
+    fig.tight_layout()
+    fig.savefig(folder / f"{name}.png", dpi=80)
+    plt.close(fig)
+
+
+def write_results(args, names, methods, errors, chosen, elapsed):
     multi = [n for n in names if n.startswith("Multi_Models")]
     single = [n for n in names if n not in multi]
-    lines = [
-        "# LASA generation error, leave-one-out (seed 000, eq. 14, mm)",
-        "",
-        f"`python bench/bench_lasa_generation.py --frames {args.frames} --K-plain {args.K_plain} --K {args.K}` "
-        f"— {len(names)} shapes x 7 demonstrations, train on 6, generate from the held-out start point; "
-        f"{elapsed / 60:.1f} min. Columns: mean of the time-normalised training demos; movement_primitives "
-        "ProMP (20 weights/dim) conditioned on the start; plain HMM+MLPG (left-to-right, diag, "
-        f"K={args.K_plain}, Viterbi durations); hmmotion (start-conditioned full-covariance states over "
-        "[x, x', x'', x(0)], K by inner leave-one-out, branch choice for multi-modal shapes).",
-        "",
-        "| shape | " + " | ".join(methods) + " | K chosen |",
-        "| --- | " + " | ".join("---:" for _ in methods) + " | --- |",
-    ]
-    for n in names:
-        lines.append(f"| {n} | " + " | ".join(f"{np.mean(errors[m][n]):.2f}" for m in methods)
-                     + f" | {','.join(map(str, chosen[n]))} |")
+    rows = [[n] + [f"{np.mean(errors[m][n]):.2f}" for m in methods] + [",".join(map(str, chosen[n]))] for n in names]
 
     def agg(group):
-        return " | ".join(f"**{np.mean([np.mean(errors[m][n]) for n in group]):.2f}**" for m in methods)
-    lines.append(f"| **mean, all {len(names)}** | {agg(names)} | |")
+        return [f"**{np.mean([np.mean(errors[m][n]) for n in group]):.2f}**" for m in methods]
+    rows.append([f"**mean, all {len(names)}**"] + agg(names) + [""])
     if single and multi:
-        lines.append(f"| **mean, {len(single)} single-motion** | {agg(single)} | |")
-        lines.append(f"| **mean, {len(multi)} Multi_Models** | {agg(multi)} | |")
-    lines += ["", "Issue 3 reference numbers measured elsewhere: ProMP 2.97 mm, plain HMM+MLPG 3.65 mm (2.69 single, "
-              "9.9 Multi_Models). Target: hmmotion <= 2.5 mm over all 30.", ""]
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text("\n".join(lines))
-    print("\n".join(lines))
+        rows.append([f"**mean, {len(single)} single-motion**"] + agg(single) + [""])
+        rows.append([f"**mean, {len(multi)} Multi_Models**"] + agg(multi) + [""])
+    cmd = (f"python bench/bench_lasa_generation.py --frames {args.frames} --n-iter {args.n_iter} "
+           f"--K-plain {args.K_plain} --K {args.K}" + (" --start-conditioned" if args.start_conditioned else ""))
+    intro = (f"`{cmd}` — {len(names)} shapes x 7 demonstrations, train on 6, generate from the held-out start point; "
+             f"{elapsed / 60:.1f} min. Every model sees the demonstrations time-normalised to {args.frames} frames; "
+             "errors are against the held-out 1000-frame demonstration. Columns: mean of the time-normalised training "
+             "demos; movement_primitives ProMP (20 weights/dim) conditioned on the start; plain HMM+MLPG "
+             f"(left-to-right, diag, K={args.K_plain}, Viterbi durations, start constraint); hmmotion (branch nearest "
+             f"the start for multi-modal shapes, then left-to-right HMM+MLPG with K from {{{args.K}}} by inner "
+             "leave-one-out generation error)"
+             + ("; start-cond: the experimental start-conditioned full-covariance HMM on the chosen branch."
+                if args.start_conditioned else "."))
+    mean_all = {m: np.mean([np.mean(errors[m][n]) for n in names]) for m in methods}
+    footer = ("Issue 3 reference numbers measured elsewhere: ProMP 2.97 mm, plain HMM+MLPG 3.65 mm (2.69 single, "
+              f"9.9 Multi_Models). Target: hmmotion <= 2.5 mm over all 30: "
+              f"{'met' if mean_all['hmmotion'] <= 2.5 else 'not met'} here ({mean_all['hmmotion']:.2f} mm).")
+    text = write_markdown(Path(args.out), "LASA generation error, leave-one-out (seed 000, eq. 14, mm)", intro,
+                          ["shape"] + methods + ["K chosen"], rows, footer,
+                          align=["---"] + ["---:"] * len(methods) + ["---"])
+    print(text)
 
 
 if __name__ == "__main__":
