@@ -78,6 +78,9 @@ if(HMMOTION_BUILD_PYTHON)
   if(_pb_rc EQUAL 0)
     list(APPEND CMAKE_PREFIX_PATH "${_pybind11_dir}")
   endif()
+  # pybind11 adds -flto unless this is set: the hot code lives in the static library (no LTO), so LTO of the
+  # module only lengthens the link of the Pinocchio-heavy objects
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
   find_package(pybind11 CONFIG REQUIRED)
 
   # bindings/bind_<area>.cpp each define `void hmmotion_bind_<area>(pybind11::module_&)`; the module

@@ -98,12 +98,12 @@ def loo_hmmotion(names, feats, cov):
                 models[n] = m
             except Exception:  # noqa: BLE001 - counting failures is the point
                 failed += 1
-        for n in names:
-            x = feats[n][fold]
-            scores = {c: m.score(x) for c, m in models.items()}
-            finite = {c: s for c, s in scores.items() if np.isfinite(s)}
-            if finite and max(finite, key=finite.get) == n:
-                correct += 1
+        # score the 30 held-out demos under each model in one call (as HMMClassifier does)
+        tests = [feats[n][fold] for n in names]
+        labels = list(models)
+        ll = np.stack([models[c].score_many(tests) for c in labels], axis=1)
+        ll[~np.isfinite(ll)] = -np.inf
+        correct += sum(labels[int(np.argmax(row))] == n for row, n in zip(ll, names))
     return correct, failed, time.perf_counter() - t0
 
 

@@ -40,7 +40,8 @@ ctest --test-dir $B/release --output-on-failure -j "$JOBS"
 
 if [ "${HMMOTION_SANITIZE:-1}" != 0 ] || [ "${CI:-}" = true ]; then
   step "C++ tests under AddressSanitizer + UndefinedBehaviorSanitizer ($B/asan)"
-  cmake -S . -B $B/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHMMOTION_SANITIZE=ON \
+  # -O1 -g1: what ASan recommends, and much faster to compile than -O2 -g over the Pinocchio-heavy sources
+  cmake -S . -B $B/asan -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g1" -DHMMOTION_SANITIZE=ON \
     -DHMMOTION_BUILD_DEMOS=OFF -DPython_EXECUTABLE="$VENV/bin/python" > $B/asan-configure.log
   cmake --build $B/asan -j "$JOBS"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

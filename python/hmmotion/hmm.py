@@ -253,6 +253,12 @@ class GaussianHMM:
             post.append(gamma)
         return total, np.concatenate(post)
 
+    def posteriors(self, x) -> Tuple[float, np.ndarray, np.ndarray]:
+        """For one sequence (T, D): (log-likelihood, state posteriors gamma (T, K), expected transition counts
+        sum_t xi_t (K, K)) from forward-backward (seed 000 eqs. A.1-A.6)."""
+        ll, gamma, xi, _ = self._require().posteriors(as_sequences(x, arg="x")[0], self.algorithm)
+        return ll, gamma, xi
+
     def predict_proba(self, X, lengths=None) -> np.ndarray:
         return self.score_samples(X, lengths)[1]
 

@@ -259,3 +259,19 @@ def test_long_sequence_no_underflow(rng):
     m = GaussianHMM(8, n_iter=3).fit([x])
     assert np.isfinite(m.score(x))
     assert np.isfinite(m.monitor_.history).all()
+
+
+def test_transition_posteriors_match_hmmlearn_statistics(rng):
+    seqs = _data(rng, d=2)
+    m = GaussianHMM(4, topology="ergodic", n_iter=5, require_end=False).fit(seqs)
+    ll, gamma, xi = m.posteriors(seqs[0])
+    ref = hl.GaussianHMM(4, covariance_type="diag", init_params="", implementation="scaling")
+    ref.startprob_, ref.transmat_, ref.means_, ref.covars_ = m.startprob_, m.transmat_, m.means_, m.covars_
+    ref.n_features = 2
+    stats = ref._initialize_sufficient_statistics()
+    lattice, rll, post, fwd, bwd = ref._fit_scaling(seqs[0])
+    ref._accumulate_sufficient_statistics(stats, seqs[0], lattice, post, fwd, bwd)
+    assert ll == pytest.approx(rll, abs=1e-8)
+    np.testing.assert_allclose(gamma, post, atol=1e-9)
+    np.testing.assert_allclose(xi, stats["trans"], atol=1e-8)
+    assert xi.sum() == pytest.approx(len(seqs[0]) - 1)

@@ -100,8 +100,9 @@ void floor_covariance(Matrix& cov, const Vector& floor) {
   lambda = solver.eigenvalues().cwiseMax(1.0);
   tmp.noalias() = solver.eigenvectors() * lambda.asDiagonal();
   white.noalias() = tmp * solver.eigenvectors().transpose();
-  cov = f.asDiagonal() * white * f.asDiagonal();
-  cov = 0.5 * (cov + cov.transpose()).eval();
+  cov.noalias() = f.asDiagonal() * white * f.asDiagonal();
+  for (Index p = 0; p < d; ++p)
+    for (Index q = p + 1; q < d; ++q) cov(p, q) = cov(q, p) = 0.5 * (cov(p, q) + cov(q, p));
 }
 
 void m_step(GaussianHMM& model, const Statistics& st, const TrainSettings& settings) {
@@ -129,13 +130,18 @@ void m_step(GaussianHMM& model, const Statistics& st, const TrainSettings& setti
         if (v > 0.0 && std::isfinite(v)) model.variances(i, j) = v;
       }
     } else {
+      // Sigma = E[x x'] - mu E[x]' - E[x] mu' + mu mu', in thread-local scratch (no allocation per call)
+      thread_local Matrix c;
+      thread_local Eigen::LLT<Matrix> llt;
       const Matrix& s2 = st.second_full[static_cast<size_t>(i)];
-      Matrix c = s2 / occ - (st.first.row(i).transpose() * mu) / occ - (mu.transpose() * st.first.row(i)) / occ +
-                 mu.transpose() * mu;
-      c = 0.5 * (c + c.transpose()).eval();
+      c = s2 / occ;
+      c.noalias() -= (st.first.row(i).transpose() / occ) * mu;
+      c.noalias() -= mu.transpose() * (st.first.row(i) / occ);
+      c.noalias() += mu.transpose() * mu;
+      for (Index p = 0; p < d; ++p)
+        for (Index q = p + 1; q < d; ++q) c(p, q) = c(q, p) = 0.5 * (c(p, q) + c(q, p));
       floor_covariance(c, model.var_floor);
-      Eigen::LLT<Matrix> llt(c);
-      if (llt.info() == Eigen::Success && c.allFinite()) model.covariances[static_cast<size_t>(i)] = c;
+      if (c.allFinite() && llt.compute(c).info() == Eigen::Success) model.covariances[static_cast<size_t>(i)] = c;
     }
   }
   if (!model.means.allFinite() || !model.transmat.allFinite() || !model.startprob.allFinite())

@@ -91,8 +91,7 @@ def lasa_features(shape: LasaShape, n_frames: Optional[int] = None, features: st
         if n_frames is not None:
             if not isinstance(n_frames, (int, np.integer)) or n_frames < 2:
                 raise InvalidArgumentError(f"n_frames: expected an integer >= 2, got {n_frames!r}")
-            src = np.linspace(0.0, 1.0, x.shape[0])
-            dst = np.linspace(0.0, 1.0, int(n_frames))
-            x = np.stack([np.interp(dst, src, x[:, j]) for j in range(x.shape[1])], axis=1)
+            from hmmotion.trajectory import resample  # the one time normalisation used everywhere
+            x = resample(x, int(n_frames))
         out.append(np.ascontiguousarray(x))
     return out

@@ -46,9 +46,17 @@ BOOST_AUTO_TEST_CASE(scoring_decoding_and_e_steps_allocate_nothing_after_the_fir
     BOOST_TEST(std::isfinite(acc));
 
     TrainWorkspace tw;
-    e_step(m, tw, seqs, {}, Algorithm::Scaled);
+    auto trained = m;
+    trained.var_floor = Vector::Constant(4, 1e-2);
+    TrainSettings st;
+    e_step(trained, tw, seqs, {}, Algorithm::Scaled);
+    m_step(trained, tw.stats, st);
     const long before_e = g_allocs.load();
-    for (int i = 0; i < 5; ++i) acc += e_step(m, tw, seqs, {}, Algorithm::Scaled);
+    for (int i = 0; i < 5; ++i) {
+      acc += e_step(trained, tw, seqs, {}, Algorithm::Scaled);
+      m_step(trained, tw.stats, st);  // EM iterations: E-step and M-step
+    }
     BOOST_TEST(g_allocs.load() - before_e == 0);
+    BOOST_CHECK_NO_THROW(trained.validate());
   }
 }
