@@ -8,11 +8,18 @@ distance in mm after resampling to its 1000 frames). Methods, all in this one ru
 - promp: movement_primitives' ProMP, 20 weights per dimension, conditioned on the start point at t = 0;
 - hmm: a plain left-to-right GaussianHMM on [x, x', x''] (diag), MLPG from the start point with the mean
   Viterbi durations (seed 000 as published), K states;
-- hmmotion: for multi-modal shapes the branch (2-means on the time-normalised paths) whose training start
-  points are nearest the given start, then a left-to-right HMM + MLPG whose state count K is chosen per fold
-  by leave-one-out generation error over that branch's training demonstrations (seed 000, section 3.1, uses
-  leave-one-out for K too, by likelihood). `--start-conditioned` adds the experimental `StartConditionedHMM`
-  (full-covariance states over [x, x', x'', x(0)], regularised conditioning) as a fifth column.
+- hmmotion: first the branch: average-linkage clustering of the training paths, cut where one merge is more
+  than 4x higher than the one before (so Multi_Models_1 splits into its three branches, single-motion shapes
+  stay whole), keeping the branch whose training start points are nearest the given start. Then, on that
+  branch, an inner leave-one-out over its training demonstrations (each left-out demo generated from its own
+  start point; seed 000, section 3.1, uses leave-one-out for K too, by likelihood) scores left-to-right
+  HMMs with K states and `StartAdaptedGenerator` settings (ridge, start-adapted durations). A branch of at
+  least 5 demonstrations (every single-motion shape) then uses the start-conditioned full-covariance HMM
+  (`StartConditionedHMM`, states over [x, x', x'', x(0)], Gaussian conditioning on the start) with the K the
+  plain model scored best; a smaller branch (the Multi_Models shapes: 1-4 demos, too few to estimate a 2-D
+  start covariance per state) uses the best-scoring (K, ridge, durations) directly; a branch of 1-2
+  demonstrations uses the smallest K, unadapted. Nothing is tuned on the held-out demonstration.
+  `--start-conditioned` adds a column with `StartConditionedHMM` on every chosen branch.
 
 To keep the run to minutes on 2 shared cores: demonstrations are time-normalised to --frames frames (default
 200) for every model (the ProMP too), EM runs at most --n-iter iterations (default 30), and errors are measured
@@ -91,7 +98,7 @@ class StartConditionedHMM:
         starts = np.array([d[0] for d in train])
         self.ridge = max(1.0, float(starts.var(axis=0).sum())) if ridge is None else ridge
 
-    def generate(self, start, n_frames=None):
+    def generate(self, start, n_frames=None, *_):
         m = self.model
         mu, cov = np.asarray(m.means_), np.asarray(m.covars_)
         a, b = slice(0, 6), slice(6, 8)
@@ -110,72 +117,96 @@ class _Stand:
         self.expected_durations = model.expected_durations
 
 
-def branches(train, max_branches=2):
-    """Split multi-modal demonstrations into branches: 2-means on the time-normalised paths, kept only when
-    the split is clear (between-branch distance > 3x the within-branch spread). Returns lists of indices."""
+def branches(train, gap=4.0):
+    """Split multi-modal demonstrations into branches: average-linkage clustering of the time-normalised paths
+    (RMS distance), cut at the largest jump in merge height when that merge is more than `gap` times the one
+    before it (a branch may hold a single demonstration). Returns lists of indices."""
     n = len(train)
-    X = np.stack([d.ravel() for d in hmmotion.time_normalize(train, 50)])
-    best = None
-    for i in range(n):
-        for j in range(i + 1, n):
-            c = X[[i, j]]
-            for _ in range(10):
-                lab = np.argmin(((X[:, None] - c[None]) ** 2).sum(-1), axis=1)
-                if lab.min() == lab.max():
-                    break
-                c = np.stack([X[lab == k].mean(0) for k in range(2)])
-            if lab.min() == lab.max() or min((lab == 0).sum(), (lab == 1).sum()) < 2:
-                continue
-            within = sum(((X[lab == k] - c[k]) ** 2).sum() for k in range(2))
-            if best is None or within < best[0]:
-                best = (within, lab, c)
-    if best is None:
+    if n < 3:
         return [list(range(n))]
-    within, lab, c = best
-    spread = np.sqrt(within / n)
-    if np.sqrt(((c[0] - c[1]) ** 2).sum()) < 3 * spread:
+    X = np.stack([d.ravel() for d in hmmotion.time_normalize(train, 50)]) / np.sqrt(50)
+    clusters = [[i] for i in range(n)]
+    dist = np.sqrt(((X[:, None] - X[None]) ** 2).sum(-1))
+    heights, history = [], []
+    while len(clusters) > 1:
+        best = None
+        for a in range(len(clusters)):
+            for b in range(a + 1, len(clusters)):
+                h = dist[np.ix_(clusters[a], clusters[b])].mean()
+                if best is None or h < best[0]:
+                    best = (h, a, b)
+        h, a, b = best
+        history.append([list(c) for c in clusters])
+        heights.append(h)
+        clusters[a] = clusters[a] + clusters[b]
+        del clusters[b]
+    heights = np.asarray(heights)
+    ratios = heights[1:] / np.maximum(heights[:-1], 1e-12)   # ratio m: merge m + 1 against merge m
+    m = int(np.argmax(ratios))
+    if ratios[m] <= gap:
         return [list(range(n))]
-    return [list(np.flatnonzero(lab == k)) for k in range(2)]
+    return history[m + 1]  # the clusters just before the big merge
 
 
-def choose_branch(train, start):
+def choose_branch(train, start, gap=4.0):
     """The training demonstrations of the branch whose start points are nearest `start` (all of them for a
     single-motion shape)."""
-    groups = branches(train)
+    groups = branches(train, gap)
     if len(groups) == 1:
         return train
     dist = [np.min([np.linalg.norm(train[i][0] - start) for i in g]) for g in groups]
     return [train[i] for i in groups[int(np.argmin(dist))]]
 
 
-def hmmotion_fit(train, start, dt, Ks, make):
-    """Branch choice, then K by leave-one-out; returns the model fitted on the branch with that K."""
-    train = choose_branch(train, start)
-    K = choose_K(train, dt, Ks, make) if len(Ks) > 1 else Ks[0]
-    return make(train, dt, K), K
+MIN_CONDITIONED = 5                # branches with at least this many demos use StartConditionedHMM
+RIDGES = (0.25, 1.0, 4.0, np.inf)   # start-adaptation ridges (relative to the starts' variance) tried
+DURATIONS = (False, True)          # start-adapted durations off / on
 
 
-def choose_K(train, dt, Ks, make):
-    """K with the lowest leave-one-out generation error over the training demonstrations (each left-out demo
-    generated from its own start point). With fewer than 3 demonstrations, the smallest K."""
+class Adapted:
+    """A left-to-right HMM with start-adapted means and durations (hmmotion.trajectory.StartAdaptedGenerator)."""
+
+    def __init__(self, train, dt, K):
+        self.model = fit_plain(train, dt, K)
+        self.gen = trajectory.StartAdaptedGenerator(self.model, [features(d, dt)[0] for d in train])
+        self.n_frames = len(train[0])
+
+    def generate(self, start, n_frames=None, ridge=np.inf, durations=False):
+        return self.gen.generate(start, n_frames=n_frames or self.n_frames, ridge=ridge, durations=durations)
+
+
+def hmmotion_fit(train, start, dt, Ks, gap=4.0):
+    """Branch choice, then (K, ridge, adapted durations) by leave-one-out over the branch; returns the model
+    fitted on the branch with that K and the chosen generation settings."""
+    train = choose_branch(train, start, gap)
     if len(train) < 3:
-        return min(Ks)
-    errs = []
+        return Adapted(train, dt, min(Ks)), (min(Ks), np.inf, False)
+    configs = [(K, r, dur) for K in Ks for r in RIDGES for dur in (DURATIONS if np.isfinite(r) else (False,))]
+    errs = {c: [] for c in configs}
     for K in Ks:
-        e = []
         for i in range(len(train)):
             rest = [d for j, d in enumerate(train) if j != i]
             try:
-                e.append(generation_error(train[i], make(rest, dt, K).generate(start=train[i][0],
-                                                                             n_frames=len(train[i]))))
+                m = Adapted(rest, dt, K)
             except (ValueError, ArithmeticError):
-                e.append(np.inf)
-        errs.append(np.mean(e))
-    return Ks[int(np.argmin(errs))]
+                m = None
+            for c in configs:
+                if c[0] != K:
+                    continue
+                try:
+                    errs[c].append(generation_error(train[i], m.generate(train[i][0], len(train[i]), c[1], c[2])))
+                except (ValueError, ArithmeticError, AttributeError):
+                    errs[c].append(np.inf)
+    if len(train) >= MIN_CONDITIONED:
+        # a full branch: K by the plain model's inner error, then the start-conditioned full-covariance model
+        K = min(Ks, key=lambda K: np.mean(errs[(K, np.inf, False)]))
+        return StartConditionedHMM(train, dt, K), (K, "cond", False)
+    best = min(configs, key=lambda c: np.mean(errs[c]))
+    return Adapted(train, dt, best[0]), best
 
 
 class PlainHMM:
-    """fit_plain() behind the interface choose_K expects."""
+    """fit_plain() with generate(start, n_frames): the plain HMM column."""
 
     def __init__(self, train, dt, K):
         self.model = fit_plain(train, dt, K)
@@ -223,13 +254,14 @@ def main() -> None:
             gens = {"mean": mean_demo(train, args.frames),
                     "promp": promp_generate(train, start, args.frames),
                     "hmm": PlainHMM(train, dt, args.K_plain).generate(start, args.frames)}
-            model, K = hmmotion_fit(train, start, dt, Ks, PlainHMM)
-            gens["hmmotion"] = model.generate(start, args.frames)
+            model, cfg = hmmotion_fit(train, start, dt, Ks)
+            K = cfg[0]
+            gens["hmmotion"] = model.generate(start, args.frames, cfg[1], cfg[2])
             if args.start_conditioned:
                 gens["start-cond"] = StartConditionedHMM(choose_branch(train, start), dt, K).generate(start, args.frames)
             for m in methods:
                 errors[m][name].append(generation_error(y, gens[m]))
-            chosen[name].append(K)
+            chosen[name].append(f"{K}c" if cfg[1] == "cond" else f"{K}/{cfg[1]:g}{'d' if cfg[2] else ''}")
             if i == 0 and args.figures:
                 plot_shape(Path(args.figures), name, train, y, gens, model.model)
             bar.update(1)
@@ -297,9 +329,13 @@ def write_results(args, names, methods, errors, chosen, elapsed):
              f"{elapsed / 60:.1f} min. Every model sees the demonstrations time-normalised to {args.frames} frames; "
              "errors are against the held-out 1000-frame demonstration. Columns: mean of the time-normalised training "
              "demos; movement_primitives ProMP (20 weights/dim) conditioned on the start; plain HMM+MLPG "
-             f"(left-to-right, diag, K={args.K_plain}, Viterbi durations, start constraint); hmmotion (branch nearest "
-             f"the start for multi-modal shapes, then left-to-right HMM+MLPG with K from {{{args.K}}} by inner "
-             "leave-one-out generation error)"
+             f"(left-to-right, diag, K={args.K_plain}, Viterbi durations, start constraint); hmmotion (branch by a "
+             "4x merge-height gap of average-linkage clustering, the one nearest the start; then an inner "
+             f"leave-one-out on the branch's training demos over K in {{{args.K}}} and the start adaptation; "
+             "branches of >= 5 demos use the start-conditioned full-covariance HMM with the K the plain model "
+             "scored best, smaller ones the best (K, ridge, durations) of StartAdaptedGenerator; see the script's "
+             "docstring). \"chosen\": per fold, Kc = start-conditioned with K states, K/r = StartAdaptedGenerator "
+             "with ridge r (inf: unadapted), d = start-adapted durations"
              + ("; start-cond: the experimental start-conditioned full-covariance HMM on the chosen branch."
                 if args.start_conditioned else "."))
     mean_all = {m: np.mean([np.mean(errors[m][n]) for n in names]) for m in methods}
@@ -307,7 +343,7 @@ def write_results(args, names, methods, errors, chosen, elapsed):
               f"9.9 Multi_Models). Target: hmmotion <= 2.5 mm over all 30: "
               f"{'met' if mean_all['hmmotion'] <= 2.5 else 'not met'} here ({mean_all['hmmotion']:.2f} mm).")
     text = write_markdown(Path(args.out), "LASA generation error, leave-one-out (seed 000, eq. 14, mm)", intro,
-                          ["shape"] + methods + ["K chosen"], rows, footer,
+                          ["shape"] + methods + ["chosen"], rows, footer,
                           align=["---"] + ["---:"] * len(methods) + ["---"])
     print(text)
 

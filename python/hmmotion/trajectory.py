@@ -347,3 +347,110 @@ def generate(model, n_frames: Optional[int] = None, durations=None, start=None, 
         raise InvalidArgumentError(f"model: covars_ has shape {covars.shape}; expected {(K, DJ)} or {(K, DJ, DJ)}")
     y = mlpg(means[q], windows=w, dt=layout.get("dt", 1.0), precisions=prec_k[q], start=start, end=end, via=via)
     return (y, q) if return_states else y
+
+
+# ---- generation adapted to the start point ----------------------------------------------------------------
+
+class _AdaptedView:
+    """A model as generate() reads it, with other state means (K, D J) and the rest taken from `model`."""
+
+    def __init__(self, model, means):
+        self.means_ = means
+        self.covars_ = model.covars_
+        self.transmat_, self.startprob_ = model.transmat_, model.startprob_
+        self.durations_ = getattr(model, "durations_", None)
+        self.feature_layout_ = model.feature_layout_
+        self.expected_durations = model.expected_durations
+
+
+class StartAdaptedGenerator:
+    """Generation whose state means and durations follow the start point, learned from the training data.
+
+    Seed 000 (eq. 10) generates from one set of state Gaussians and imposes the start x^{r_traj} on the first
+    frame only, so a demonstration that starts away from the mean start still follows the mean path. Here each
+    training sequence is segmented by the model's Viterbi path; per state k the sequence's mean features m_ik
+    (the average of its frames in state k) and its duration d_ik (frames in state k) are regressed linearly on
+    its start point s_i with a ridge:
+
+        m_k(s) = mu_k + C_ms,k (C_ss,k + ridge sigma^2 I)^-1 (s - s_k),
+
+    with C_ms,k, C_ss,k the frame-weighted cross- and start covariances over the sequences that visit state k,
+    s_k their weighted mean start, sigma^2 the mean per-dimension variance of all the starts, and likewise
+    d_k(s) for the durations (every sequence counts, clipped at 0). ridge = inf gives back the model's own means
+    and mean Viterbi durations; a small ridge follows the training data's start dependence closely. This is a
+    Gaussian conditioning on the start as in seed 000 eq. 10, with the (6 x 2) cross-covariances estimated per
+    state from the segmentation instead of from a full-covariance model.
+
+    model : a fitted GaussianHMM (or compatible, see generate) trained on dynamic features.
+    features : list of (T_i, D J) feature sequences (dynamic_features of the training demonstrations; at least
+        one); their first D columns at frame 0 are the starts.
+    """
+
+    def __init__(self, model, features):
+        layout = getattr(model, "feature_layout_", None)
+        if layout is None:
+            raise InvalidArgumentError("model: feature_layout_ is None; train on dynamic features first")
+        self.model = model
+        self.static_dim = D = int(layout["static_dim"])
+        mu = np.asarray(model.means_, dtype=np.float64)
+        K, DJ = mu.shape
+        feats = [_array(f, f"features[{i}]", 2) for i, f in enumerate(features)]
+        if not feats:
+            raise InvalidArgumentError("features: expected at least one sequence")
+        for i, f in enumerate(feats):
+            if f.shape[1] != DJ:
+                raise InvalidArgumentError(f"features[{i}]: expected {DJ} columns like the model, got {f.shape[1]}")
+        n = len(feats)
+        self.starts = np.array([f[0, :D] for f in feats])              # (n, D)
+        self.counts = np.zeros((n, K))                                 # (n, K) frames per state
+        self.state_means = np.tile(mu, (n, 1, 1))                      # (n, K, D J)
+        for i, f in enumerate(feats):
+            _, q = model.decode(f)
+            q = np.asarray(q)
+            for k in np.unique(q):
+                sel = q == k
+                self.counts[i, k] = sel.sum()
+                self.state_means[i, k] = f[sel].mean(axis=0)
+        self.start_var = max(float(self.starts.var(axis=0).mean()), 1e-12)
+
+    def adapted(self, start, ridge: float = 1.0, means: bool = True, durations: bool = True):
+        """(means (K, D J), durations (K,)) for `start` (D,) under `ridge` (>= 0, inf: the model's own)."""
+        s = _array(start, "start", 1)
+        if s.shape != (self.static_dim,):
+            raise InvalidArgumentError(f"start: expected shape ({self.static_dim},), got {s.shape}")
+        ridge = float(ridge)
+        if not ridge >= 0.0:
+            raise InvalidArgumentError(f"ridge: expected a non-negative number or inf, got {ridge}")
+        mu = np.asarray(self.model.means_, dtype=np.float64).copy()
+        d = _raw_durations(self.model, None).copy()
+        if not np.isfinite(ridge) or len(self.starts) < 2:
+            return mu, d
+        lam = ridge * self.start_var * np.eye(self.static_dim)
+        if means:
+            for k in range(mu.shape[0]):
+                w = self.counts[:, k]
+                if w.sum() <= 0:
+                    continue
+                w = w / w.sum()
+                sk = w @ self.starts
+                ds = self.starts - sk
+                dm = self.state_means[:, k] - w @ self.state_means[:, k]
+                css = (ds * w[:, None]).T @ ds
+                cms = (dm * w[:, None]).T @ ds
+                mu[k] += cms @ np.linalg.solve(css + lam, s - sk)
+        if durations:
+            ds = self.starts - self.starts.mean(axis=0)
+            css = ds.T @ ds / len(ds)
+            cd = (self.counts - self.counts.mean(axis=0)).T @ ds / len(ds)  # (K, D)
+            d = np.maximum(self.counts.mean(axis=0) + cd @ np.linalg.solve(css + lam, s - self.starts.mean(axis=0)),
+                           0.0)
+            if d.sum() <= 0:
+                d = _raw_durations(self.model, None).copy()
+        return mu, d
+
+    def generate(self, start, n_frames: Optional[int] = None, ridge: float = 1.0, means: bool = True,
+                 durations: bool = True, end=None, via=None):
+        """The (T, D) trajectory from `start` (D,) with the adapted means and/or durations (see the class
+        docstring); n_frames, end, via as in generate(). The start point is also imposed exactly."""
+        mu, d = self.adapted(start, ridge, means, durations)
+        return generate(_AdaptedView(self.model, mu), n_frames=n_frames, durations=d, start=start, end=end, via=via)

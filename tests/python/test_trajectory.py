@@ -245,3 +245,58 @@ def test_generation_from_a_trained_hmm_reproduces_a_smooth_curve():
     assert err < 0.02 * extent, err
     # the model's own durations add up to the training length
     assert trajectory.state_durations(model).sum() == 200
+
+
+def _offset_demos(offsets, T=150, dt=0.01):
+    """A curve whose first part moves with the start: demo = curve + offset (1 - t)^2, all ending together."""
+    t = np.linspace(0, 1, T)[:, None]
+    curve = np.hstack([np.cos(np.pi * t), np.sin(np.pi * t)])
+    return [curve + np.asarray(o) * (1 - t) ** 2 for o in offsets]
+
+
+def test_start_adapted_generation_follows_the_start_and_reduces_to_plain():
+    dt = 0.01
+    offsets = [[0.3, 0.0], [-0.3, 0.1], [0.0, 0.3], [0.1, -0.3], [-0.2, -0.2], [0.25, 0.25]]
+    demos = _offset_demos(offsets)
+    feats = [hmmotion.dynamic_features(d, dt) for d in demos]
+    layout = hmmotion.feature_layout(2, dt)
+    model = hmmotion.GaussianHMM(n_states=12, random_state=0).fit(feats, feature_layout=layout)
+    gen = trajectory.StartAdaptedGenerator(model, feats)
+    held_out = _offset_demos([[0.2, -0.15]])[0]
+    start = held_out[0]
+    # ridge = inf is the plain model, bit for bit
+    plain = model.generate(n_frames=150, start=start)
+    assert np.array_equal(gen.generate(start, n_frames=150, ridge=np.inf), plain)
+    mu, d = gen.adapted(start, ridge=np.inf)
+    assert np.array_equal(mu, model.means_) and np.array_equal(d, model.durations_)
+    # a small ridge follows the start's effect on the path: far closer to the held-out demo than plain MLPG
+    adapted = gen.generate(start, n_frames=150, ridge=0.01)
+    assert (adapted[0] == start).all()
+    e_plain, e_adapted = generation_error(held_out, plain), generation_error(held_out, adapted)
+    assert e_adapted < 0.5 * e_plain, (e_adapted, e_plain)
+    # the start the training data were centred on adapts nothing (weighted mean start of each state)
+    mu0, _ = gen.adapted(np.mean([d[0] for d in demos], axis=0), ridge=0.01, durations=False)
+    assert np.abs(mu0 - model.means_).max() < 0.05 * np.abs(model.means_).max()
+    for bad, match in [(dict(start=[0.0]), "start"), (dict(start=start, ridge=-1.0), "ridge")]:
+        with pytest.raises(InvalidArgumentError, match=match):
+            gen.adapted(**bad)
+    with pytest.raises(InvalidArgumentError, match="features"):
+        trajectory.StartAdaptedGenerator(model, [feats[0][:, :4]])
+
+
+def test_mlpg_avx2_and_baseline_kernels_agree():
+    # the streaming kernel runs in AVX2 + FMA where the CPU has them; HMMOTION_MLPG_SSE2=1 forces the baseline
+    import subprocess
+    import sys
+    code = ("import numpy as np, hmmotion; r = np.random.default_rng(3); m = r.normal(size=(300, 21)); "
+            "v = r.uniform(0.1, 2, size=(300, 21)); x = hmmotion.mlpg(m, v, start=m[0, :7]); "
+            "print(repr(x.ravel().tolist()))")
+    outs = []
+    for env in ({}, {"HMMOTION_MLPG_SSE2": "1"}):
+        import os
+        res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                             env={**os.environ, **env})
+        outs.append(np.array(eval(res.stdout)))
+    assert outs[0].shape == (300 * 7,)
+    scale = np.abs(outs[1]).max()
+    assert np.abs(outs[0] - outs[1]).max() <= 1e-12 * scale
