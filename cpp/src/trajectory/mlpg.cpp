@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 
@@ -65,6 +66,10 @@ Index window_rows(const DeltaWindows& windows, Index t, Index T, std::vector<dou
 }
 
 
+// lanes<4> is passed in registers only inside always-inline helpers, so GCC's note that AVX changes the ABI
+// of 32-byte vector arguments does not apply
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 /// C doubles as one GCC/Clang vector (SSE2 registers by default flags; no -mavx needed or wanted): the C
 /// dimensions that MLPG solves side by side. lanes<1> is a one-lane vector, so v[c] works for every C.
 template <int C>
@@ -75,14 +80,14 @@ template <int C>
 using lanes = typename Lanes<C>::type;
 
 template <int C>
-inline lanes<C> load(const double* p) {
+__attribute__((always_inline)) inline lanes<C> load(const double* p) {
   lanes<C> v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
 
 template <int C>
-inline void store(double* p, const lanes<C>& v) {
+__attribute__((always_inline)) inline void store(double* p, const lanes<C>& v) {
   std::memcpy(p, &v, sizeof v);
 }
 
@@ -196,9 +201,43 @@ struct MlpgBand {
     return w.size() < 2 || (w.half_width(1) == 1 && w.scaled(1)[1] == 0.0);
   }
 
+  /// chunk_body() compiled for the build's baseline (SSE2) ...
   template <int H, int J, int C, bool Std = false>
   static void chunk(const DeltaWindows& w, MlpgWorkspace& ws, const double* P, Index ps, const double* M, Index ms,
                     Index T, Index D, Index d0, const Fixed& fixed) {
+    chunk_body<H, J, C, Std>(w, ws, P, ps, M, ms, T, D, d0, fixed);
+  }
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  /// ... and for AVX2 + FMA (chosen at run time by avx2(); a target attribute on this one function, no -mavx2
+  /// for the build: it touches raw double arrays only, so the Eigen alignment ABI is unaffected, as in
+  /// core/fast_exp.cpp). 4 lanes are one ymm register instead of two xmm ones.
+  template <int H, int J, int C, bool Std = false>
+  __attribute__((target("avx2,fma"))) static void chunk_avx2(const DeltaWindows& w, MlpgWorkspace& ws,
+                                                              const double* P, Index ps, const double* M, Index ms,
+                                                              Index T, Index D, Index d0, const Fixed& fixed) {
+    chunk_body<H, J, C, Std>(w, ws, P, ps, M, ms, T, D, d0, fixed);
+  }
+  /// The CPU has AVX2 and FMA, and HMMOTION_MLPG_SSE2 is not set (that variable forces the baseline kernel,
+  /// so that tests can compare the two).
+  static bool avx2() {
+    static const bool yes =
+        __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && !std::getenv("HMMOTION_MLPG_SSE2");
+    return yes;
+  }
+#else
+  template <int H, int J, int C, bool Std = false>
+  static void chunk_avx2(const DeltaWindows& w, MlpgWorkspace& ws, const double* P, Index ps, const double* M,
+                         Index ms, Index T, Index D, Index d0, const Fixed& fixed) {
+    chunk_body<H, J, C, Std>(w, ws, P, ps, M, ms, T, D, d0, fixed);
+  }
+  static bool avx2() { return false; }
+#endif
+
+  template <int H, int J, int C, bool Std = false>
+  __attribute__((always_inline)) static inline void chunk_body(const DeltaWindows& w, MlpgWorkspace& ws,
+                                                               const double* P, Index ps, const double* M, Index ms,
+                                                               Index T, Index D, Index d0, const Fixed& fixed) {
     constexpr int B = 2 * H, O = 2 * H + 1;
     // interior coefficients: ca[k][o + H][j] = w_j(-o) w_j(-o - k) (frame r + o on rows r and r - k),
     // cb[o + H][j] = w_j(-o)
@@ -312,6 +351,12 @@ struct MlpgBand {
   static void run(const DeltaWindows& w, MlpgWorkspace& ws, const double* P, Index ps, const double* M, Index ms,
                   Index T, Index D, const Fixed& fixed) {
     Index d0 = 0;
+    if (avx2()) {
+      for (; d0 + 4 <= D; d0 += 4) chunk_avx2<H, J, 4, Std>(w, ws, P, ps, M, ms, T, D, d0, fixed);
+      for (; d0 + 2 <= D; d0 += 2) chunk_avx2<H, J, 2, Std>(w, ws, P, ps, M, ms, T, D, d0, fixed);
+      for (; d0 < D; ++d0) chunk_avx2<H, J, 1, Std>(w, ws, P, ps, M, ms, T, D, d0, fixed);
+      return;
+    }
     for (; d0 + 4 <= D; d0 += 4) chunk<H, J, 4, Std>(w, ws, P, ps, M, ms, T, D, d0, fixed);
     for (; d0 + 2 <= D; d0 += 2) chunk<H, J, 2, Std>(w, ws, P, ps, M, ms, T, D, d0, fixed);
     for (; d0 < D; ++d0) chunk<H, J, 1, Std>(w, ws, P, ps, M, ms, T, D, d0, fixed);
