@@ -24,6 +24,10 @@ if(HMMOTION_SANITIZE)
   set(HMMOTION_BUILD_PYTHON OFF)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen stops trusting malloc's 16-byte alignment under ASan and then frees through its own header, which
+  # mismatches memory that Pinocchio's (uninstrumented) wheel allocated: keep the wheel's convention. Eigen's
+  # unaligned-array assertions stay on in this build, so a misaligned allocation would still be caught.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # Never -march=native/-mavx2/-mfma: Pinocchio's wheel is built for the baseline ISA and Eigen's alignment
