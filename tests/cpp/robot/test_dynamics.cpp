@@ -24,7 +24,11 @@ struct Panda {
   Index hand = robot.frame_id("panda_hand");
 };
 
-double max_abs(const Vector& x) { return x.cwiseAbs().maxCoeff(); }
+// any vector or matrix expression (a Vector parameter would silently reshape a matrix in release builds)
+template <typename Derived>
+double max_abs(const Eigen::MatrixBase<Derived>& x) {
+  return x.cwiseAbs().maxCoeff();
+}
 
 }  // namespace
 
