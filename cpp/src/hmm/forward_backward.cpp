@@ -126,7 +126,9 @@ bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& lo
   double inv = 1.0 / c;
   for (Index j = 0; j < k; ++j) a0[j] *= inv;
   ws.scale(0) = c;
-  double log_c = std::log(c);
+  // sum_t log c_t without a log per frame: keep prod c_t as mantissa * 2^exponent (frexp is exact)
+  int exponent = 0;
+  double mantissa = std::frexp(c, &exponent);
   for (Index t = 1; t < T; ++t) {
     // alpha_t(j) = b_t(j) sum_i alpha_{t-1}(i) a_ij (eq. 20)
     const double* ap = ws.alpha.data() + (t - 1) * ld;
@@ -144,8 +146,11 @@ bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& lo
     inv = 1.0 / c;
     for (Index j = 0; j < k; ++j) an[j] *= inv;
     ws.scale(t) = c;
-    log_c += std::log(c);
+    int e = 0;
+    mantissa = std::frexp(mantissa * c, &e);
+    exponent += e;
   }
+  const double log_c = std::log(mantissa) + exponent * 0.69314718055994530942;
   // end constraint: p(x) = prod c_t * sum_i alpha_T(i) e(i)
   const double* al = ws.alpha.data() + (T - 1) * ld;
   double c_end = 0.0;
