@@ -73,6 +73,29 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
     out_offsets[static_cast<size_t>(i) + 1] = static_cast<Index>(out_to.size());
   }
   dense = static_cast<Index>(in_from.size()) * 4 > k * k;
+  // bandwidths of the non-zero transitions
+  band_lo = band_hi = 0;
+  for (Index i = 0; i < k; ++i)
+    for (Index j = 0; j < k; ++j)
+      if (a(i, j) > 0.0) {
+        band_lo = std::max(band_lo, i - j);
+        band_hi = std::max(band_hi, j - i);
+      }
+  const Index width = band_lo + band_hi + 1;
+  banded = width * 2 <= k;  // narrow bands beat both edge lists and dense products
+  if (banded) dense = false;
+  if (banded) {
+    band_in.setZero(width, k);
+    band_out.setZero(width, k);
+    band_acc.setZero(width, k);
+    for (Index w = 0; w < width; ++w) {
+      const Index o = w - band_lo;
+      for (Index j = 0; j < k; ++j)
+        if (j - o >= 0 && j - o < k) band_in(w, j) = a(j - o, j);
+      for (Index i = 0; i < k; ++i)
+        if (i + o >= 0 && i + o < k) band_out(w, i) = a(i, i + o);
+    }
+  }
   log_transmat = a.array().log().matrix();
   log_startprob = model.startprob.array().log().matrix();
   log_end = model.topology.end.array().log().matrix();
@@ -135,12 +158,27 @@ bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& lo
     double* an = ws.alpha.data() + t * ld;
     const double* bt = ws.b.data() + t * ld;
     c = 0.0;
-    for (Index j = 0; j < k; ++j) {
-      double acc = 0.0;
-      for (Index e = in_off[j]; e < in_off[j + 1]; ++e) acc += ap[in_from[e]] * in_p[e];
-      acc *= bt[j];
-      an[j] = acc;
-      c += acc;
+    if (ws.banded) {
+      // one contiguous loop per diagonal o: an[j] += alpha_{t-1}(j - o) a(j - o, j)
+      for (Index j = 0; j < k; ++j) an[j] = 0.0;
+      const Index width = ws.band_in.rows();
+      for (Index w = 0; w < width; ++w) {
+        const Index o = w - ws.band_lo;
+        const Index j0 = std::max<Index>(0, o), j1 = std::min<Index>(k, k + o);
+        for (Index j = j0; j < j1; ++j) an[j] += ap[j - o] * ws.band_in(w, j);
+      }
+      for (Index j = 0; j < k; ++j) {
+        an[j] *= bt[j];
+        c += an[j];
+      }
+    } else {
+      for (Index j = 0; j < k; ++j) {
+        double acc = 0.0;
+        for (Index e = in_off[j]; e < in_off[j + 1]; ++e) acc += ap[in_from[e]] * in_p[e];
+        acc *= bt[j];
+        an[j] = acc;
+        c += acc;
+      }
     }
     if (!(c > kTiny) || !std::isfinite(c)) return false;
     inv = 1.0 / c;
@@ -179,11 +217,23 @@ bool scaled_backward(const GaussianHMM& model, Workspace& ws, Index T) {
     const double inv = 1.0 / ws.scale(t + 1);
     for (Index j = 0; j < k; ++j) w[j] *= bn[j] * inv;
     double* bc = ws.beta.data() + t * ld;
-    for (Index i = 0; i < k; ++i) {
-      double acc = 0.0;
-      for (Index e = out_off[i]; e < out_off[i + 1]; ++e) acc += out_p[e] * w[out_to[e]];
-      bc[i] = acc;
-      finite = finite && acc <= std::numeric_limits<double>::max();
+    if (ws.banded) {
+      // bc[i] = sum_o a(i, i + o) w[i + o], one contiguous loop per diagonal
+      for (Index i = 0; i < k; ++i) bc[i] = 0.0;
+      const Index width = ws.band_out.rows();
+      for (Index d = 0; d < width; ++d) {
+        const Index o = d - ws.band_lo;
+        const Index i0 = std::max<Index>(0, -o), i1 = std::min<Index>(k, k - o);
+        for (Index i = i0; i < i1; ++i) bc[i] += ws.band_out(d, i) * w[i + o];
+      }
+      for (Index i = 0; i < k; ++i) finite = finite && bc[i] <= std::numeric_limits<double>::max();
+    } else {
+      for (Index i = 0; i < k; ++i) {
+        double acc = 0.0;
+        for (Index e = out_off[i]; e < out_off[i + 1]; ++e) acc += out_p[e] * w[out_to[e]];
+        bc[i] = acc;
+        finite = finite && acc <= std::numeric_limits<double>::max();
+      }
     }
   }
   return finite;
@@ -215,6 +265,28 @@ void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
   if (ws.dense) {
     ws.xi_sum.noalias() = ws.alpha.topRows(T - 1).transpose() * ws.b.middleRows(1, T - 1);
     ws.xi_sum.array() *= model.transmat.array();
+    return;
+  }
+  if (ws.banded) {
+    // acc(d, i) = sum_t alpha_t(i) w_{t+1}(i + o): contiguous in i, then xi(i, i + o) = a(i, i + o) acc(d, i)
+    const Index width = ws.band_out.rows();
+    ws.band_acc.setZero();
+    for (Index t = 0; t + 1 < T; ++t) {
+      const double* a = ws.alpha.data() + t * ld;
+      const double* wn = ws.b.data() + (t + 1) * ld;
+      for (Index d = 0; d < width; ++d) {
+        const Index o = d - ws.band_lo;
+        const Index i0 = std::max<Index>(0, -o), i1 = std::min<Index>(k, k - o);
+        double* acc = &ws.band_acc(d, 0);
+        for (Index i = i0; i < i1; ++i) acc[i] += a[i] * wn[i + o];
+      }
+    }
+    ws.xi_sum.setZero();
+    for (Index d = 0; d < width; ++d) {
+      const Index o = d - ws.band_lo;
+      for (Index i = std::max<Index>(0, -o); i < std::min<Index>(k, k - o); ++i)
+        ws.xi_sum(i, i + o) = ws.band_out(d, i) * ws.band_acc(d, i);
+    }
     return;
   }
   const size_t ne = ws.out_to.size();

@@ -50,12 +50,13 @@ Brute enumerate(const GaussianHMM& m, const MatrixR& x) {
   return b;
 }
 
-void check_against_brute(const Topology& topo, CovarianceType cov, std::uint64_t seed) {
+void check_against_brute(const Topology& topo, CovarianceType cov, std::uint64_t seed, Index frames = 5) {
   const auto m = test::random_model(topo, 2, cov, seed);
-  const MatrixR x = test::random_data(5, 2, seed + 100);
+  const MatrixR x = test::random_data(frames, 2, seed + 100);
   const Brute b = enumerate(m, x);
   Workspace ws;
   ws.prepare(m, x.rows());
+  if (topo.n_states() >= 6) BOOST_TEST(ws.banded);
   for (Algorithm a : {Algorithm::Scaled, Algorithm::Log}) {
     const PassResult r = forward_backward(m, ws, x, a);
     BOOST_TEST(r.log_likelihood == b.loglik, tt::tolerance(1e-10));
@@ -83,6 +84,9 @@ BOOST_AUTO_TEST_CASE(forward_and_viterbi_match_enumeration_left_to_right_with_en
     check_against_brute(Topology::left_to_right(3, 0, true), CovarianceType::Diagonal, s);
     check_against_brute(Topology::left_to_right(4, 1, true), CovarianceType::Full, s);
     check_against_brute(Topology::left_to_right(3, 0, false), CovarianceType::Full, s);
+    // wide enough for the banded kernels (bandwidth 2 or 3 on 6-7 states)
+    check_against_brute(Topology::left_to_right(6, 0, true), CovarianceType::Diagonal, s, 6);
+    check_against_brute(Topology::left_to_right(7, 1, false), CovarianceType::Full, s);
   }
 }
 

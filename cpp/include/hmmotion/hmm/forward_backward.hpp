@@ -34,6 +34,13 @@ struct Workspace {
   std::vector<double> in_p, in_logp, out_p, out_logp;
   Vector log_startprob, log_end;  ///< (K)
   bool dense = true;  ///< use dense products (mask density above one quarter)
+  // banded transitions (a_ij = 0 unless -band_lo <= j - i <= band_hi), e.g. left-to-right with skips: the
+  // scaled passes then run as contiguous, vectorisable loops over diagonals instead of edge lists
+  bool banded = false;
+  Index band_lo = 0, band_hi = 0;
+  MatrixR band_in;   ///< band_in(w, j) = a(j - o, j), o = w - band_lo ((band_lo + band_hi + 1) x K)
+  MatrixR band_out;  ///< band_out(w, i) = a(i, i + o) ((band_lo + band_hi + 1) x K)
+  MatrixR band_acc;  ///< scratch for transition posteriors ((band_lo + band_hi + 1) x K)
   Matrix log_transmat;  ///< log a_ij (K x K)
   // Viterbi
   Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> psi;  ///< back pointers (T x K)
