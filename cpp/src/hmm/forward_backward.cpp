@@ -32,7 +32,6 @@ void Workspace::reserve(Index max_len, Index k) {
   ensure(scale, max_len);
   if (xi_sum.rows() != k) xi_sum.resize(k, k);
   if (tmp.size() != k) tmp.resize(k);
-  if (tmp2.size() != k) tmp2.resize(k);
   if (psi.rows() < max_len || psi.cols() != k) psi.resize(std::max(max_len, psi.rows()), k);
 }
 
@@ -194,7 +193,7 @@ bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& lo
   double c_end = 0.0;
   for (Index j = 0; j < k; ++j) c_end += al[j] * model.topology.end(j);
   if (!(c_end > kTiny)) return false;
-  ws.tmp2(0) = c_end;  // kept for beta_{T-1}
+  ws.c_end = c_end;  // kept for beta_{T-1}
   loglik = log_c + std::log(c_end) + offset;
   return std::isfinite(loglik);
 }
@@ -202,7 +201,7 @@ bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& lo
 bool scaled_backward(const GaussianHMM& model, Workspace& ws, Index T) {
   const Index k = model.n_states();
   const Index ld = ws.beta.cols();
-  const double c_end = ws.tmp2(0);
+  const double c_end = ws.c_end;
   const Index* out_off = ws.out_offsets.data();
   const Index* out_to = ws.out_to.data();
   const double* out_p = ws.out_p.data();
@@ -289,7 +288,6 @@ void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
     }
     return;
   }
-  const size_t ne = ws.out_to.size();
   ws.xi_sum.setZero();
   const Index* out_off = ws.out_offsets.data();
   const Index* out_to = ws.out_to.data();
@@ -301,7 +299,6 @@ void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
       ws.xi_sum(i, j) = acc * ws.out_p[e];
     }
   }
-  (void)ne;
 }
 
 // ---- log-domain pass -------------------------------------------------------------------------------

@@ -43,7 +43,6 @@ json::value parse_json(const std::string& text, const std::string& origin) {
   opt.numbers = json::number_precision::precise;  // exact doubles, not the fast approximation
   opt.allow_infinity_and_nan = false;
   boost::system::error_code ec;
-  json::monotonic_resource mr;
   json::value v = json::parse(text, ec, {}, opt);
   if (ec) fail(origin, "not valid JSON (" + ec.message() + "); the file may be truncated or corrupt");
   return v;
@@ -244,8 +243,8 @@ std::string hmm_file_to_string(const HMMFile& file) {
   return dump_json(doc);
 }
 
-HMMFile hmm_file_from_string(const std::string& text, const std::string& origin) {
-  const json::value doc = parse_json(text, origin);
+namespace {
+HMMFile hmm_file_from_value(const json::value& doc, const std::string& origin) {
   check_header(doc, "GaussianHMM", origin);
   const auto& o = doc.as_object();
   HMMFile f;
@@ -257,19 +256,17 @@ HMMFile hmm_file_from_string(const std::string& text, const std::string& origin)
   }
   return f;
 }
+}  // namespace
+
+HMMFile hmm_file_from_string(const std::string& text, const std::string& origin) {
+  return hmm_file_from_value(parse_json(text, origin), origin);
+}
 
 void save_hmm(const std::string& path, const HMMFile& file) {
   file.model.validate();
   write_file_atomic(path, hmm_file_to_string(file));
 }
 
-HMMFile load_hmm(const std::string& path) {
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) throw ModelFileError(path + ": cannot open the file (does it exist?)");
-  probe.close();
-  const json::value doc = read_json_file(path);
-  // re-serialising costs little next to reading; keeps one code path for files and strings
-  return hmm_file_from_string(dump_json(doc), path);
-}
+HMMFile load_hmm(const std::string& path) { return hmm_file_from_value(read_json_file(path), path); }
 
 }  // namespace hmmotion::io

@@ -26,9 +26,10 @@ struct Workspace {
   MatrixR alpha;   ///< scaled or log forward variables (T x K)
   MatrixR beta;    ///< scaled or log backward variables (T x K)
   Vector scale;    ///< scaling factors c_t (T)
+  double c_end = 1.0;  ///< sum_i alpha_T(i) e(i), the end-state factor of the last scaled pass
   MatrixR gamma;   ///< state posteriors gamma_t(k) (T x K)
   Matrix xi_sum;   ///< transition posteriors summed over t (K x K)
-  RowVector tmp, tmp2;  ///< (K)
+  RowVector tmp;   ///< scratch (K)
   // transitions with a_ij > 0 as edge lists, grouped by destination (in_*) and by source (out_*)
   std::vector<Index> in_offsets, in_from, out_offsets, out_to;
   std::vector<double> in_p, in_logp, out_p, out_logp;
