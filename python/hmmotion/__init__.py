@@ -9,3 +9,5 @@ from hmmotion import metrics, trajectory
 from hmmotion import robots
 
 __version__ = _core.__version__
+# reference-point-dependent motions (seed 000): scenes and demonstrations
+from hmmotion.scenes import Demonstration, Scene
