@@ -1,0 +1,153 @@
+"""LASA handwriting shapes placed into scenes as reference-point-dependent motions (seed 000 on real data).
+
+Every demonstration of the 30 LASA shapes (7 real human demonstrations each, positions in mm, each ending at the
+origin) is resampled to ``n_frames`` frames (hmmotion.trajectory.resample) and placed into its own random scene in
+one of three ways, fixed per shape by ``SHAPE_KINDS`` (10 shapes each):
+
+* "C1" (like place-on / jump-over): the shape's end point (the LASA attractor) is put on a landmark object; the
+  shape is only translated, and mirrored left-right with probability 1/2 (the way a jump-over starts on either
+  side of its landmark). In seed 000's C1 frame (origin at the landmark, x mirrored when x(0) is on the negative
+  side) every demonstration of the shape looks the same. The C1 shapes are those whose 7 demonstrations all start
+  clearly on one side of their end (|x(0)| >= 8 mm), so that the C1 mirror is consistent across them.
+* "C2" (like move-closer): the shape's end is put on a landmark and the shape is rotated about it by a uniformly
+  random angle; seed 000's C2 frame (origin at the landmark, x axis towards x(0)) undoes the rotation. The C2
+  shapes start in a consistent direction from their end (the four multi-modal shapes, which start on both sides,
+  are not among them).
+* "C3" (like raise / rotate): the shape is translated so that it starts at the trajector object, placed at random;
+  nothing else in the scene matters.
+
+Each scene has the trajector (the object at x(0)), for C1/C2 the landmark, and 1-3 distractor objects (uniform),
+placed uniformly at random in the workspace WORKSPACE (mm, centre (0, 0) = the scene centre of eq. 4) at least
+MIN_SEPARATION mm from every other object; the whole path stays inside the workspace (scenes are redrawn until
+it does). dt of a demonstration is its recorded duration divided by n_frames - 1, so the velocities and
+accelerations the features compute are in mm/s and mm/s^2 like the dataset's own.
+"""
+from __future__ import annotations
+
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from hmmotion._core import InvalidArgumentError
+from hmmotion.datasets.lasa import load_lasa, lasa_shape_names
+from hmmotion.scenes import Demonstration, Scene
+from hmmotion.trajectory import resample
+
+__all__ = ["SHAPE_KINDS", "WORKSPACE", "MIN_SEPARATION", "lasa_scene_demos", "lasa_scene_dataset"]
+
+#: The fixed assignment of the 30 LASA shapes to the three kinds of reference dependence (10 each).
+SHAPE_KINDS: Dict[str, str] = {
+    **{s: "C1" for s in ("Angle", "BendedLine", "GShape", "JShape", "Khamesh", "LShape", "Leaf_2", "NShape",
+                         "Sine", "Zshape")},
+    **{s: "C2" for s in ("CShape", "DoubleBendedLine", "JShape_2", "Leaf_1", "Line", "PShape", "Sharpc", "Snake",
+                         "Spoon", "WShape")},
+    **{s: "C3" for s in ("Multi_Models_1", "Multi_Models_2", "Multi_Models_3", "Multi_Models_4", "RShape",
+                         "Saeghe", "Sshape", "Trapezoid", "Worm", "heee")},
+}
+WORKSPACE = ((-120.0, 120.0), (-90.0, 90.0))  # mm, (x range, y range); the scene centre is (0, 0)
+MIN_SEPARATION = 15.0                          # mm between a distractor and any other object
+
+
+def _rng(seed) -> np.random.Generator:
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidArgumentError(f"seed: expected a non-negative integer or a numpy Generator, got {seed!r}")
+    return np.random.default_rng(int(seed))
+
+
+def _uniform_point(rng, lo, hi):
+    return lo + rng.random(2) * (hi - lo)
+
+
+def _place(shape_xy: np.ndarray, kind: str, rng: np.random.Generator, max_tries: int = 2000):
+    """(path, objects, trajector, landmark) for one resampled demonstration (T x 2, ending at the origin)."""
+    lo = np.array([WORKSPACE[0][0], WORKSPACE[1][0]])
+    hi = np.array([WORKSPACE[0][1], WORKSPACE[1][1]])
+    for _ in range(max_tries):
+        if kind == "C1":
+            mirror = rng.random() < 0.5
+            local = shape_xy * np.array([-1.0, 1.0]) if mirror else shape_xy
+            landmark = _uniform_point(rng, lo, hi)
+            path = landmark + local
+        elif kind == "C2":
+            th = rng.uniform(0.0, 2.0 * np.pi)
+            c, s = np.cos(th), np.sin(th)
+            landmark = _uniform_point(rng, lo, hi)
+            path = landmark + shape_xy @ np.array([[c, s], [-s, c]])
+        else:
+            landmark = None
+            path = _uniform_point(rng, lo, hi) + (shape_xy - shape_xy[0])
+        if (path < lo).any() or (path > hi).any():
+            continue
+        fixed = [path[0]] + ([landmark] if landmark is not None else [])
+        n_dis = int(rng.integers(1, 4))
+        objs = list(fixed)
+        ok = True
+        for _ in range(n_dis):
+            for _ in range(500):
+                p = _uniform_point(rng, lo, hi)
+                if all(np.linalg.norm(p - q) >= MIN_SEPARATION for q in objs):
+                    objs.append(p)
+                    break
+            else:
+                ok = False
+        if not ok:
+            continue
+        # shuffle the objects so that the trajector and landmark indices carry no information
+        order = rng.permutation(len(objs))
+        objects = np.array(objs)[order]
+        inv = np.argsort(order)
+        traj = int(inv[0])
+        land = int(inv[1]) if landmark is not None else None
+        return path, objects, traj, land
+    raise RuntimeError("lasa_scenes: could not place the shape in the workspace")
+
+
+def lasa_scene_demos(shape: str, seed=0, n_frames: int = 100, kind: Optional[str] = None) -> List[Demonstration]:
+    """The 7 demonstrations of one LASA shape, each in its own random scene drawn from `seed`.
+
+    shape: a LASA shape name; kind: "C1", "C2" or "C3" (default SHAPE_KINDS[shape]); n_frames: frames per demo.
+    Returns Demonstrations with label = shape, landmark = the landmark's index (None for C3) and meta
+    {"kind", "demo" (index 0-6 in the dataset), "dataset": "LASA"}.
+    """
+    names = lasa_shape_names()
+    if shape not in names:
+        raise InvalidArgumentError(f"shape: unknown LASA shape {shape!r}; expected one of {', '.join(names)}")
+    kind = SHAPE_KINDS[shape] if kind is None else kind
+    if kind not in ("C1", "C2", "C3"):
+        raise InvalidArgumentError(f"kind: expected 'C1', 'C2' or 'C3', got {kind!r}")
+    if isinstance(n_frames, (bool, np.bool_)) or not isinstance(n_frames, (int, np.integer)) or n_frames < 8:
+        raise InvalidArgumentError(f"n_frames: expected an integer >= 8, got {n_frames!r}")
+    data = load_lasa([shape])[shape]
+    rng = _rng(seed)
+    out = []
+    for i in range(data.n_demos):
+        xy = resample(data.pos[i], int(n_frames))
+        xy = xy - xy[-1]  # the attractor: every LASA demo ends at (0, 0) to within rounding
+        path, objects, traj, land = _place(xy, kind, rng)
+        duration = float(data.t[i, -1] - data.t[i, 0])
+        objects[traj] = path[0]
+        out.append(Demonstration(path, Scene(objects, centre=np.zeros(2)), traj, dt=duration / (n_frames - 1),
+                                 label=shape, landmark=land, meta={"kind": kind, "demo": i, "dataset": "LASA"}))
+    return out
+
+
+def lasa_scene_dataset(shapes: Optional[Sequence[str]] = None, seed=0,
+                       n_frames: int = 100) -> Dict[str, List[Demonstration]]:
+    """{shape: its 7 scene demonstrations} for `shapes` (default all 30), one independent random stream per shape
+    (so a subset of shapes gets the same scenes as the full set)."""
+    if shapes is None:
+        shapes = lasa_shape_names()
+    if isinstance(shapes, str):
+        shapes = [shapes]
+    base = int(seed) if not isinstance(seed, np.random.Generator) else int(seed.integers(2 ** 63 - 1))
+    if base < 0:
+        raise InvalidArgumentError(f"seed: expected a non-negative integer, got {seed!r}")
+    names = lasa_shape_names()
+    out = {}
+    for s in shapes:
+        if s not in names:
+            raise InvalidArgumentError(f"shapes: unknown LASA shape {s!r}; expected one of {', '.join(names)}")
+        out[s] = lasa_scene_demos(s, np.random.default_rng([base, names.index(s)]), n_frames)
+    return out

@@ -1,0 +1,353 @@
+"""The seven verbs of seed 000 (section 4.2) as image-plane demonstrations with human-like variability.
+
+Units and conventions
+---------------------
+Positions are pixels of a 320 x 240 camera image like the paper's (Bumblebee 2, section 4.1): x horizontal
+(0 at the left edge), y vertical and pointing UP (0 at the bottom edge), the scene centre x_center of eq. 4 at
+(160, 120). Demonstrations are sampled at 30 frames/s (dt = 1/30 s). Each scene holds 2-4 objects (uniformly),
+placed at random with centres at least ``MIN_SEPARATION`` pixels apart; one of them is the trajector (it moves),
+the others are the landmark candidates.
+
+The verbs and what a demonstrator does (the paper's Table 2 gives the intrinsic frame each should get):
+
+=============  =====  ==========================================================================================
+verb           frame  path
+=============  =====  ==========================================================================================
+place-on       C1     an arch up from the start, over, and down onto the landmark's top (ON_TOP px above it)
+jump-over      C1     an arch over the landmark, landing at its far side (the side opposite the start) at the
+                      landmark's height; so in C1 (x mirrored to the start's side) it always lands at x < 0
+move-closer    C2     along the line from the start towards the landmark, stopping STOP px short of it
+move-away      C2     along the line from the landmark through the start, onwards by 50-100 px (style-scaled)
+raise          C3     upwards from the start by 45-85 px (style-scaled)
+put-down       C3     downwards from the start by 45-85 px (style-scaled)
+rotate         C3     one counter-clockwise loop of radius 14-26 px through the start (the loop's centre to
+                      its left, so it begins by going up), back to the start
+=============  =====  ==========================================================================================
+
+Human-like variability (every draw from one numpy Generator, so a seed fixes everything):
+
+* duration and speed: each demo lasts a random time (demonstrator A: 1.3-2.3 s; B slower, C faster);
+* amplitude: arch heights, distances, loop radii drawn per demo, scaled per demonstrator;
+* timing: a minimum-jerk profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 over a random monotone time warp
+  (A: symmetric sinusoidal warp; C: an early velocity peak, tau -> 1 - (1 - tau)^p), plus 0-4 frames at rest
+  at each end (the paper's tracker cuts a motion where the object stays still for five frames);
+* path noise: low-pass filtered (Gaussian kernel) 2-D noise, tapered to zero at both ends, plus a small
+  placement error of the end point and a sideways bow of the straight paths;
+* tracking noise: white Gaussian noise on every observed position (trajector and objects). The scene records
+  the objects as observed, and the trajector's object position is its first observed position, so that
+  ``positions[0] == scene.objects[trajector]`` exactly.
+
+A demonstrator must also keep the motion physical: the path stays inside the image, it ends clear of every
+object but the landmark, straight paths (move-*, raise, put-down, rotate) do not run through another object, and a
+jump-over starts at least 35 px to one side of its landmark (otherwise "over" has no far side). A draw that
+breaks one of these is redrawn (new scene), like an experimenter rearranging the desk.
+
+Three demonstrators (section 6.1: subjects A, B and C): A trains; A, B and C test. See ``STYLES``.
+Training sets TA-n (n demos per verb by A, section 4.2 Table 1) and test sets RA-5, RB-5, RC-5 (5 per verb by A,
+B and C, section 5.1) come from ``training_set`` and ``test_set``; every demo has a fresh random scene.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from hmmotion._core import InvalidArgumentError
+from hmmotion.scenes import Demonstration, Scene
+
+__all__ = ["VERBS", "VERB_FRAMES", "STYLES", "DemonstratorStyle", "IMAGE_SIZE", "SCENE_CENTRE", "FPS",
+           "MIN_SEPARATION", "ON_TOP", "random_scene", "demonstrate", "verb_demos", "training_set", "test_set"]
+
+#: The paper's seven verbs, in the order of its Table 3.
+VERBS = ("place-on", "jump-over", "move-closer", "move-away", "raise", "put-down", "rotate")
+#: The intrinsic frame type of each verb in the paper's Table 2.
+VERB_FRAMES = {"place-on": "C1", "jump-over": "C1", "move-closer": "C2", "move-away": "C2",
+               "raise": "C3", "put-down": "C3", "rotate": "C3"}
+IMAGE_SIZE = (320.0, 240.0)       # px (width, height)
+SCENE_CENTRE = (160.0, 120.0)     # px, x_center of eq. 4
+FPS = 30.0                        # frames/s
+MIN_SEPARATION = 45.0             # px between object centres (objects are ~30 px puppets and boxes)
+ON_TOP = 24.0                     # px: a placed-on trajector's centre above the landmark's centre
+STOP = 34.0                       # px: where move-closer stops short of the landmark (mean)
+_MARGIN = 20.0                    # px: object centres at least this far inside the image
+_PATH_CLEAR = 22.0                # px: a path keeps this far from objects it does not interact with
+
+
+@dataclass(frozen=True)
+class DemonstratorStyle:
+    """How one subject moves (all lengths in px, times in s).
+
+    duration:        (low, high) of the uniform motion duration.
+    amplitude:       scale on arch heights, move-away and raise/put-down distances, loop radii.
+    amplitude_jitter: relative per-demo spread of that scale (uniform +-).
+    warp:            timing profile, "sine" (symmetric random warp of strength up to warp_strength) or "early"
+                     (velocity peak early: tau -> 1 - (1 - tau)^p, p in 1 + warp_strength * U(0.5, 1)).
+    warp_strength:   see warp.
+    path_noise:      standard deviation of the low-pass path noise.
+    path_smooth:     its smoothing kernel's standard deviation, as a fraction of the motion's frames.
+    end_error:       standard deviation of the end-point placement error.
+    bow:             standard deviation of the sideways bow of straight paths, as a fraction of their length.
+    tracking_noise:  standard deviation of the white noise on every observed position.
+    rest_frames:     (low, high) frames at rest added at each end.
+    """
+
+    name: str
+    duration: tuple = (1.3, 2.3)
+    amplitude: float = 1.0
+    amplitude_jitter: float = 0.15
+    warp: str = "sine"
+    warp_strength: float = 0.25
+    path_noise: float = 1.5
+    path_smooth: float = 0.12
+    end_error: float = 1.5
+    bow: float = 0.04
+    tracking_noise: float = 0.4
+    rest_frames: tuple = (0, 4)
+
+
+#: The three subjects: A (trains), B slower with larger, smoother motions, C faster, noisier, with an
+#: early-peaking velocity profile and smaller arches.
+STYLES: Dict[str, DemonstratorStyle] = {
+    "A": DemonstratorStyle("A"),
+    "B": DemonstratorStyle("B", duration=(2.0, 3.2), amplitude=1.25, warp_strength=0.15, path_noise=2.0,
+                           path_smooth=0.18, end_error=2.0, bow=0.05, tracking_noise=0.4, rest_frames=(2, 6)),
+    "C": DemonstratorStyle("C", duration=(0.9, 1.6), amplitude=0.85, amplitude_jitter=0.2, warp="early",
+                           warp_strength=0.8, path_noise=3.0, path_smooth=0.08, end_error=2.5, bow=0.06,
+                           tracking_noise=0.8, rest_frames=(0, 3)),
+}
+
+
+def _style(demonstrator) -> DemonstratorStyle:
+    if isinstance(demonstrator, DemonstratorStyle):
+        return demonstrator
+    if demonstrator not in STYLES:
+        raise InvalidArgumentError(f"demonstrator: expected one of {', '.join(STYLES)} or a DemonstratorStyle, "
+                                   f"got {demonstrator!r}")
+    return STYLES[demonstrator]
+
+
+def _verb(verb) -> str:
+    if verb not in VERBS:
+        raise InvalidArgumentError(f"verb: expected one of {', '.join(VERBS)}, got {verb!r}")
+    return verb
+
+
+def _rng(seed) -> np.random.Generator:
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidArgumentError(f"seed: expected a non-negative integer or a numpy Generator, got {seed!r}")
+    return np.random.default_rng(int(seed))
+
+
+# ---- scenes ------------------------------------------------------------------------------------------------
+
+def random_scene(rng, n_objects: Optional[int] = None) -> np.ndarray:
+    """(K x 2) object centres in px, K = n_objects or uniform in {2, 3, 4}, inside the image by a margin and
+    at least MIN_SEPARATION apart (rejection sampling)."""
+    rng = _rng(rng)
+    k = int(rng.integers(2, 5)) if n_objects is None else int(n_objects)
+    if not 1 <= k <= 8:
+        raise InvalidArgumentError(f"n_objects: expected 1..8 objects, got {n_objects!r}")
+    lo = np.array([_MARGIN, _MARGIN])
+    hi = np.array(IMAGE_SIZE) - _MARGIN
+    for _ in range(1000):
+        pts: List[np.ndarray] = []
+        for _ in range(200 * k):
+            p = lo + rng.random(2) * (hi - lo)
+            if all(np.linalg.norm(p - q) >= MIN_SEPARATION for q in pts):
+                pts.append(p)
+                if len(pts) == k:
+                    return np.array(pts)
+    raise RuntimeError("random_scene: could not place the objects")  # unreachable for k <= 8 in 320 x 240
+
+
+# ---- timing and noise --------------------------------------------------------------------------------------
+
+def _min_jerk(tau: np.ndarray) -> np.ndarray:
+    return tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
+
+
+def _phase(n: int, style: DemonstratorStyle, rng: np.random.Generator) -> np.ndarray:
+    """(n,) monotone path parameter s from 0 to 1: minimum jerk over a random time warp."""
+    tau = np.linspace(0.0, 1.0, n)
+    if style.warp == "early":
+        p = 1.0 + style.warp_strength * rng.uniform(0.5, 1.0)
+        tau = 1.0 - (1.0 - tau) ** p
+    else:
+        b = style.warp_strength * rng.uniform(-1.0, 1.0)      # d tau_w / d tau = 1 + b cos(2 pi tau) > 0
+        tau = tau + b * np.sin(2.0 * np.pi * tau) / (2.0 * np.pi)
+    return _min_jerk(np.clip(tau, 0.0, 1.0))
+
+
+def _smooth_noise(n: int, sigma_px: float, smooth: float, rng: np.random.Generator) -> np.ndarray:
+    """(n x 2) low-pass noise of standard deviation sigma_px, zero at both ends."""
+    if sigma_px <= 0:
+        return np.zeros((n, 2))
+    width = max(smooth * n, 1.0)
+    half = int(np.ceil(3 * width))
+    white = rng.standard_normal((n + 2 * half, 2))
+    k = np.exp(-0.5 * (np.arange(-half, half + 1) / width) ** 2)
+    k /= k.sum()
+    low = np.stack([np.convolve(white[:, j], k, mode="valid") for j in range(2)], axis=1)
+    low /= max(low.std(), 1e-12)
+    return sigma_px * low * np.sin(np.pi * np.linspace(0.0, 1.0, n))[:, None]
+
+
+# ---- paths (s in [0, 1] -> positions) ----------------------------------------------------------------------
+
+def _arch(start, end, top, s):
+    """Cubic Bezier from start to end whose control points sit at height `top` (an arch up, over and down)."""
+    p0, p3 = np.asarray(start), np.asarray(end)
+    dx = p3[0] - p0[0]
+    p1 = np.array([p0[0] + 0.15 * dx, top])
+    p2 = np.array([p3[0] - 0.15 * dx, top])
+    s = s[:, None]
+    return ((1 - s) ** 3) * p0 + 3 * ((1 - s) ** 2) * s * p1 + 3 * (1 - s) * s ** 2 * p2 + s ** 3 * p3
+
+
+def _line(start, end, bow, s):
+    """Straight path with a sideways bow of `bow` times its length (positive: to the left of the direction)."""
+    p0, p1 = np.asarray(start), np.asarray(end)
+    d = p1 - p0
+    normal = np.array([-d[1], d[0]])
+    s = s[:, None]
+    return p0 + s * d + bow * np.sin(np.pi * s) * normal
+
+
+def _path(verb: str, start, landmark, style: DemonstratorStyle, rng: np.random.Generator, s: np.ndarray):
+    """The noiseless path and its intended end point."""
+    amp = style.amplitude * (1.0 + style.amplitude_jitter * rng.uniform(-1.0, 1.0))
+    err = style.end_error * rng.standard_normal(2)
+    bow = style.bow * rng.standard_normal()
+    if verb == "place-on":
+        end = landmark + np.array([0.0, ON_TOP]) + err
+        top = max(start[1], end[1]) + amp * rng.uniform(25.0, 45.0)
+        return _arch(start, end, top, s), end
+    if verb == "jump-over":
+        side = 1.0 if start[0] >= landmark[0] else -1.0
+        end = landmark + np.array([-side * rng.uniform(30.0, 50.0), 0.0]) + err
+        top = max(start[1], end[1], landmark[1] + ON_TOP) + amp * rng.uniform(30.0, 50.0)
+        return _arch(start, end, top, s), end
+    if verb == "move-closer":
+        u = (start - landmark) / np.linalg.norm(start - landmark)
+        end = landmark + u * rng.uniform(STOP - 4.0, STOP + 4.0) + err
+        return _line(start, end, bow, s), end
+    if verb == "move-away":
+        u = (start - landmark) / np.linalg.norm(start - landmark)
+        end = start + u * amp * rng.uniform(50.0, 100.0) + err
+        return _line(start, end, bow, s), end
+    if verb in ("raise", "put-down"):
+        sign = 1.0 if verb == "raise" else -1.0
+        end = start + np.array([0.0, sign * amp * rng.uniform(45.0, 85.0)]) + err
+        return _line(start, end, bow, s), end
+    # rotate: one counter-clockwise loop through the start, its centre to the start's left (so it goes up first)
+    r = amp * rng.uniform(14.0, 26.0)
+    phi = np.pi + 0.3 * rng.standard_normal()
+    centre = start + r * np.array([np.cos(phi), np.sin(phi)])
+    theta = phi + np.pi + 2.0 * np.pi * s
+    path = centre + r * np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    # a loop does not close exactly: the end drifts by the placement error
+    path = path + s[:, None] * err
+    return path, start + err
+
+
+def _physical(verb, path, objects, traj, land) -> bool:
+    """The path stays in the image and ends clear of every object but the landmark; paths other than the
+    arches (which pass above) keep _PATH_CLEAR px from the objects they do not interact with."""
+    w, h = IMAGE_SIZE
+    if (path[:, 0] < 0).any() or (path[:, 0] > w).any() or (path[:, 1] < 0).any() or (path[:, 1] > h).any():
+        return False
+    for k in range(len(objects)):
+        if k == traj or k == land:
+            continue
+        if np.linalg.norm(path[-1] - objects[k]) < MIN_SEPARATION:
+            return False
+        if verb not in ("place-on", "jump-over") and np.min(np.linalg.norm(path - objects[k], axis=1)) < _PATH_CLEAR:
+            return False
+    return True
+
+
+def demonstrate(verb: str, demonstrator="A", seed=0, n_objects: Optional[int] = None,
+                max_tries: int = 1000) -> Demonstration:
+    """One demonstration of `verb` by `demonstrator` ("A", "B", "C" or a DemonstratorStyle) in a fresh random
+    scene drawn from `seed` (an int or a numpy Generator, which is advanced).
+
+    Returns a Demonstration with positions (T x 2, px), the observed scene (centre SCENE_CENTRE), the trajector's
+    index, dt = 1/30 s, label = verb, landmark = the true landmark's index (None for raise, put-down, rotate) and
+    meta {"demonstrator", "duration", "true_objects", "intended_end"}.
+    """
+    verb = _verb(verb)
+    style = _style(demonstrator)
+    rng = _rng(seed)
+    needs_landmark = VERB_FRAMES[verb] in ("C1", "C2")
+    for _ in range(int(max_tries)):
+        k = int(rng.integers(2, 5)) if n_objects is None else int(n_objects)
+        objects = random_scene(rng, k)
+        traj = int(rng.integers(k))
+        land = None
+        if needs_landmark:
+            cands = [i for i in range(k) if i != traj]
+            if not cands:
+                raise InvalidArgumentError(f"n_objects: {verb} needs a landmark, so at least 2 objects")
+            land = int(cands[int(rng.integers(len(cands)))])
+        start = objects[traj]
+        if verb == "jump-over" and abs(start[0] - objects[land][0]) < 35.0:
+            continue
+        duration = rng.uniform(*style.duration)
+        n = max(int(round(duration * FPS)) + 1, 8)
+        s = _phase(n, style, rng)
+        path, end = _path(verb, start, objects[land] if land is not None else None, style, rng, s)
+        path = path + _smooth_noise(n, style.path_noise, style.path_smooth, rng)
+        rest0, rest1 = (int(rng.integers(style.rest_frames[0], style.rest_frames[1] + 1)) for _ in range(2))
+        path = np.concatenate([np.repeat(path[:1], rest0, axis=0), path, np.repeat(path[-1:], rest1, axis=0)])
+        if not _physical(verb, path, objects, traj, land):
+            continue
+        observed = path + style.tracking_noise * rng.standard_normal(path.shape)
+        seen = objects + style.tracking_noise * rng.standard_normal(objects.shape)
+        seen[traj] = observed[0]
+        return Demonstration(observed, Scene(seen, centre=np.array(SCENE_CENTRE)), traj, dt=1.0 / FPS,
+                             label=verb, landmark=land,
+                             meta={"demonstrator": style.name, "duration": (len(path) - 1) / FPS,
+                                   "true_objects": objects, "intended_end": end})
+    raise RuntimeError(f"demonstrate: no physical {verb} demonstration in {max_tries} scenes")
+
+
+def verb_demos(verb: str, n: int, demonstrator="A", seed=0) -> List[Demonstration]:
+    """`n` demonstrations of one verb, each in its own random scene, from one seed."""
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise InvalidArgumentError(f"n: expected a non-negative number of demonstrations, got {n!r}")
+    rng = _rng(seed)
+    return [demonstrate(verb, demonstrator, rng) for _ in range(int(n))]
+
+
+def _set(n: int, demonstrator, seed, verbs, tag: int) -> Dict[str, List[Demonstration]]:
+    verbs = VERBS if verbs is None else tuple(_verb(v) for v in verbs)
+    style = _style(demonstrator)
+    base = _rng(seed)
+    # one child stream per (set kind, demonstrator, verb): adding a verb or a demonstrator changes no other set
+    root = int(base.integers(2 ** 63 - 1)) if isinstance(seed, np.random.Generator) else int(seed)
+    out = {}
+    for v in verbs:
+        child = np.random.default_rng([root, tag, ord(style.name[0]), VERBS.index(v)])
+        out[v] = verb_demos(v, n, style, child)
+    return out
+
+
+def training_set(n: int, seed=0, verbs: Optional[Sequence[str]] = None,
+                 demonstrator="A") -> Dict[str, List[Demonstration]]:
+    """TA-n (seed 000, Table 1): {verb: n demonstrations by subject A}, each in a fresh random scene.
+
+    TA-n is the first n demonstrations of TA-9 (same seed), as the paper grows its sets by adding samples."""
+    return _set(n, demonstrator, seed, verbs, tag=1)
+
+
+def test_set(demonstrator="A", n: int = 5, seed=0,
+             verbs: Optional[Sequence[str]] = None) -> Dict[str, List[Demonstration]]:
+    """RA-5 / RB-5 / RC-5 (seed 000, sections 5.1 and 6.1): {verb: n demonstrations by `demonstrator`}, in scenes
+    drawn independently of the training sets' (another random stream of the same seed)."""
+    return _set(n, demonstrator, seed, verbs, tag=2)
+
+
+test_set.__test__ = False  # not a pytest test when imported into a test module

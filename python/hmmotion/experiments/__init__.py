@@ -1,0 +1,3 @@
+"""Experiments of the seed papers, each runnable as ``python -m hmmotion.experiments.<name> --out DIR --seed N``
+(``--quick`` for the small version the smoke tests run). Each prints the paper's table beside ours and writes
+PNG figures (matplotlib, Agg backend)."""

@@ -1,0 +1,47 @@
+"""What every experiment report starts with (machine, versions, date, command) and a markdown table writer."""
+from __future__ import annotations
+
+import datetime
+import platform
+import sys
+from pathlib import Path
+from typing import List, Sequence
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def provenance(argv: Sequence[str]) -> str:
+    """One paragraph: the command, the date (UTC), the machine and the versions that matter."""
+    import numpy
+    import hmmotion
+    versions = [f"hmmotion {hmmotion.__version__}", f"numpy {numpy.__version__}", f"Python {platform.python_version()}"]
+    for mod in ("hmmlearn", "dtaidistance"):
+        try:
+            m = __import__(mod)
+            versions.append(f"{mod} {getattr(m, '__version__', '?')}")
+        except ImportError:
+            pass
+    date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    cmd = " ".join([f"python -m {argv[0]}" if argv else "python"] + list(argv[1:]))
+    return f"`{cmd}` — {date}; {_cpu()} ({platform.machine()}, 2 cores shared); {', '.join(versions)}."
+
+
+def table(header: Sequence[str], rows: List[Sequence], numeric_from: int = 1) -> str:
+    """A markdown table, columns from `numeric_from` right-aligned."""
+    align = ["---" if i < numeric_from else "---:" for i in range(len(header))]
+    lines = ["| " + " | ".join(str(h) for h in header) + " |", "| " + " | ".join(align) + " |"]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def module_argv(name: str) -> List[str]:
+    """sys.argv with argv[0] replaced by the module name (python -m puts the file path there)."""
+    return [name] + sys.argv[1:]

@@ -1,0 +1,233 @@
+"""Experiment 2 of issue 5: real human motion (LASA) in scenes, learned as reference-point-dependent motions.
+
+Data: hmmotion.datasets.lasa_scenes: each of the 30 LASA shapes' 7 demonstrations in its own random scene, the
+shape's end on a landmark (C1 kind: translated, randomly mirrored; C2 kind: rotated about the landmark) or
+translated to a random start (C3 kind), with 1-3 distractors (see that module for the fixed kind of each shape).
+
+Protocol: 7 leave-one-out folds; fold j trains on demonstrations i != j of every shape and tests on demo j.
+- ours: one ReferencePointHMM per shape (C1-C4 by eq. 9, state count by leave-one-out over the grid), through
+  MotionRecognizer; measured: frame-type accuracy (chosen type = the shape's kind, per shape and fold), landmark
+  accuracy (weight argmax = the true landmark, over the training demos of C1/C2 shapes), (label, landmark)
+  recognition of the held-out demo (eqs. 12-13; C3 shapes need the label only) and label-only recognition;
+- hmmlearn: one GaussianHMM per shape (diag, left-to-right, the same state count ours chose for that shape and
+  fold) on [x, x', x''] in the fixed scene frame; label by the highest score (it has no notion of a landmark);
+- DTW-1NN: dtaidistance's multi-dimensional DTW on the scene-frame positions, label of the nearest training demo.
+
+    python -m hmmotion.experiments.lasa_scenes --out bench/results --seed 0 [--quick]
+
+writes OUT/reference_lasa.md and OUT/reference_figures/lasa_*.png. Target: >= 98% for ours.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hmmotion.datasets.lasa_scenes import SHAPE_KINDS, lasa_scene_dataset
+from hmmotion.experiments._report import module_argv, provenance, table
+
+QUICK_SHAPES = ("Angle", "CShape", "RShape")
+
+
+def _config(quick: bool) -> dict:
+    if quick:
+        return dict(shapes=QUICK_SHAPES, folds=(0, 3), n_states=(4, 6), n_iter=10, n_frames=50)
+    return dict(shapes=tuple(SHAPE_KINDS), folds=tuple(range(7)), n_states=(6, 10, 14, 18), n_iter=30,
+                n_frames=100)
+
+
+def _hmmlearn_model(n_states: int, n_iter: int, seed: int):
+    from hmmlearn.hmm import GaussianHMM
+    m = GaussianHMM(n_components=n_states, covariance_type="diag", n_iter=n_iter, tol=1e-3, random_state=seed,
+                    init_params="mc", params="stmc")
+    m.startprob_ = np.eye(n_states)[0]
+    a = np.zeros((n_states, n_states))
+    for i in range(n_states):
+        a[i, i] = 0.5 if i < n_states - 1 else 1.0
+        if i < n_states - 1:
+            a[i, i + 1] = 0.5
+    m.transmat_ = a
+    return m
+
+
+def _hmmlearn_classify(train, tests, n_states, n_iter, seed):
+    """{label: fitted GaussianHMM} on scene-frame features, then the best-scoring label of every test demo."""
+    import warnings
+    models = {}
+    for label, demos in train.items():
+        x = [d.features() for d in demos]
+        m = _hmmlearn_model(n_states[label], n_iter, seed)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                m.fit(np.concatenate(x), [len(s) for s in x])
+            except ValueError:
+                m = None  # a failed fit (e.g. degenerate covariances) scores -inf
+        models[label] = m
+    out = []
+    for d in tests:
+        f = d.features()
+        scores = {}
+        for label, m in models.items():
+            try:
+                scores[label] = m.score(f) if m is not None else -np.inf
+            except ValueError:
+                scores[label] = -np.inf
+            if not np.isfinite(scores[label]):
+                scores[label] = -np.inf
+        out.append(max(scores, key=scores.get))
+    return out
+
+
+def _dtw_classify(train, tests):
+    from dtaidistance import dtw_ndim
+    refs = [(label, np.ascontiguousarray(d.positions)) for label, demos in train.items() for d in demos]
+    out = []
+    for d in tests:
+        q = np.ascontiguousarray(d.positions)
+        dist = [dtw_ndim.distance(q, r) for _, r in refs]
+        out.append(refs[int(np.argmin(dist))][0])
+    return out
+
+
+def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) -> dict:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from tqdm.auto import tqdm
+
+    from hmmotion import MotionRecognizer
+
+    cfg = _config(quick)
+    shapes = cfg["shapes"]
+    out = Path(out)
+    figs = out / "reference_figures"
+    figs.mkdir(parents=True, exist_ok=True)
+    data = lasa_scene_dataset(shapes, seed=seed, n_frames=cfg["n_frames"])
+    kw = dict(frame_types=("C1", "C2", "C3", "C4"), n_states=cfg["n_states"], covariance_type="diag",
+              n_iter=cfg["n_iter"], tol=1e-3, random_state=seed)
+
+    per_shape = {s: dict(type_ok=0, land_ok=0, land_n=0, rec_ok=0, label_ok=0, hmm_ok=0, dtw_ok=0, n=0,
+                         types=[]) for s in shapes}
+    fit_times, mistakes = [], []
+    for j in tqdm(cfg["folds"], desc="LASA scene folds", disable=not progress):
+        train = {s: [d for d in data[s] if d.meta["demo"] != j] for s in shapes}
+        tests = [d for s in shapes for d in data[s] if d.meta["demo"] == j]
+        demos = [d for s in shapes for d in train[s]]
+        t0 = time.perf_counter()
+        rec = MotionRecognizer(**kw).fit(demos, [d.label for d in demos])
+        fit_times.append((time.perf_counter() - t0) / len(shapes))
+        for s in shapes:
+            m = rec.models_[s]
+            r = per_shape[s]
+            r["types"].append(m.frame_type_)
+            r["type_ok"] += int(m.frame_type_ == SHAPE_KINDS[s])
+            if SHAPE_KINDS[s] in ("C1", "C2"):
+                r["land_n"] += len(train[s])
+                r["land_ok"] += sum(int(a == d.landmark) for a, d in zip(m.landmarks_, train[s]))
+        hmm_labels = _hmmlearn_classify(train, tests, {s: rec.models_[s].n_states_ for s in shapes},
+                                        cfg["n_iter"], seed)
+        dtw_labels = _dtw_classify(train, tests)
+        for d, hl, dl in zip(tests, hmm_labels, dtw_labels):
+            label, ref, _ = rec.recognize(d, top_k=1)[0]
+            r = per_shape[d.label]
+            r["n"] += 1
+            ok_label = label == d.label
+            ok = ok_label and (ref == d.landmark if SHAPE_KINDS[d.label] in ("C1", "C2") else True)
+            r["rec_ok"] += int(ok)
+            r["label_ok"] += int(ok_label)
+            r["hmm_ok"] += int(hl == d.label)
+            r["dtw_ok"] += int(dl == d.label)
+            if not ok:
+                mistakes.append(f"fold {j}: {d.label} (kind {SHAPE_KINDS[d.label]}, landmark {d.landmark}) -> "
+                                f"{label} (reference {ref})")
+
+    nf = len(cfg["folds"])
+    rows = []
+    for s in shapes:
+        r = per_shape[s]
+        rows.append([s, SHAPE_KINDS[s], ",".join(r["types"]), f"{r['type_ok']}/{nf}",
+                     "-" if not r["land_n"] else f"{r['land_ok']}/{r['land_n']}",
+                     f"{r['rec_ok']}/{r['n']}", f"{r['label_ok']}/{r['n']}", f"{r['hmm_ok']}/{r['n']}",
+                     f"{r['dtw_ok']}/{r['n']}"])
+    tot = {k: sum(per_shape[s][k] for s in shapes) for k in ("type_ok", "land_ok", "land_n", "rec_ok", "label_ok",
+                                                            "hmm_ok", "dtw_ok", "n")}
+    n_models = nf * len(shapes)
+
+    def pct(a, b):
+        return f"{a}/{b} = {100 * a / b:.1f}%" if b else "-"
+
+    rows.append(["**total**", "", "", pct(tot["type_ok"], n_models), pct(tot["land_ok"], tot["land_n"]),
+                 pct(tot["rec_ok"], tot["n"]), pct(tot["label_ok"], tot["n"]), pct(tot["hmm_ok"], tot["n"]),
+                 pct(tot["dtw_ok"], tot["n"])])
+    results = {"config": cfg, "frame_type_accuracy": tot["type_ok"] / n_models,
+               "landmark_accuracy": tot["land_ok"] / tot["land_n"] if tot["land_n"] else float("nan"),
+               "recognition": tot["rec_ok"] / tot["n"], "label_recognition": tot["label_ok"] / tot["n"],
+               "hmmlearn": tot["hmm_ok"] / tot["n"], "dtw": tot["dtw_ok"] / tot["n"], "per_shape": per_shape}
+    report = [f"# Reference-point-dependent HMMs, experiment 2: LASA shapes in scenes{' (quick)' if quick else ''}",
+              "", provenance(module_argv("hmmotion.experiments.lasa_scenes")), "",
+              f"{len(shapes)} shapes x 7 real demonstrations, each resampled to {cfg['n_frames']} frames and placed "
+              f"in its own random scene (hmmotion.datasets.lasa_scenes); {nf} leave-one-out folds (train on 6 "
+              f"demos per shape, test the held-out one). Ours: ReferencePointHMM per shape over C1-C4, states by "
+              f"leave-one-out over {list(cfg['n_states'])}, {cfg['n_iter']} EM iterations at most; "
+              f"{np.median(fit_times):.2f} s per shape (median over folds; all types and the CV). hmmlearn "
+              f"(GaussianHMM, left-to-right, diag, our state count) and DTW-1NN (dtaidistance) work in the fixed "
+              f"scene frame and give a label only. Target: >= 98% for ours. The issue reports hmmlearn and DTW "
+              f"at about 5% on a plain rotate+translate version.", "",
+              table(["shape", "kind", "chosen per fold", "type ok", "landmark ok (train)", "(label, landmark) ok",
+                     "label ok", "hmmlearn label", "DTW-1NN label"], rows, numeric_from=3), ""]
+    if mistakes:
+        report += ["Recognition mistakes:", ""] + [f"- {m}" for m in mistakes] + [""]
+
+    # figures: one example scene per kind, and the accuracies
+    kinds = [k for k in ("C1", "C2", "C3") if any(SHAPE_KINDS[s] == k for s in shapes)]
+    fig, axes = plt.subplots(1, len(kinds), figsize=(3.6 * len(kinds), 3.0), squeeze=False)
+    for ax, k in zip(axes[0], kinds):
+        s = next(s for s in shapes if SHAPE_KINDS[s] == k)
+        for d in data[s][:3]:
+            line, = ax.plot(d.positions[:, 0], d.positions[:, 1], lw=1)
+            ax.plot(*d.scene.objects.T, "s", ms=5, color=line.get_color(), mfc="none")
+            ax.plot(*d.positions[0], "o", color=line.get_color())
+            if d.landmark is not None:
+                ax.plot(*d.scene.objects[d.landmark], "s", ms=7, color=line.get_color())
+        ax.set_title(f"{s} ({k}): 3 demos, their scenes", fontsize=8)
+        ax.set_aspect("equal")
+        ax.tick_params(labelsize=7)
+    fig.tight_layout()
+    fig.savefig(figs / "lasa_scenes_examples.png", dpi=80)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(5, 3))
+    names = ["frame type", "landmark", "(label, landmark)", "label", "hmmlearn", "DTW-1NN"]
+    vals = [results["frame_type_accuracy"], results["landmark_accuracy"], results["recognition"],
+            results["label_recognition"], results["hmmlearn"], results["dtw"]]
+    ax.bar(names, 100 * np.nan_to_num(np.array(vals)), color=["tab:red"] * 4 + ["tab:gray"] * 2)
+    ax.axhline(98, ls="--", color="k", lw=0.8)
+    ax.set_ylabel("accuracy (%)")
+    ax.tick_params(axis="x", labelsize=7, rotation=20)
+    ax.set_title("LASA in scenes, leave-one-out", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(figs / "lasa_scenes_accuracy.png", dpi=80)
+    plt.close(fig)
+
+    text = "\n".join(report)
+    (out / "reference_lasa.md").write_text(text)
+    print(text)
+    results["report"] = text
+    return results
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m hmmotion.experiments.lasa_scenes",
+                                 description=__doc__.split("\n")[0])
+    ap.add_argument("--out", required=True, help="output folder (reference_lasa.md, reference_figures/)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--quick", action="store_true", help="3 shapes (one per kind), 2 folds, 2 state counts")
+    a = ap.parse_args(argv)
+    run(Path(a.out), a.seed, a.quick)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

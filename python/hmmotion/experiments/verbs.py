@@ -1,0 +1,280 @@
+"""Experiment 1 of seed 000: the seven verbs (sections 4-6): learning, generation and recognition.
+
+Data: hmmotion.datasets.verbs (image-plane demonstrations by three simulated subjects, see its docstring).
+TA-n = n demonstrations per verb by subject A; RA-5, RB-5, RC-5 = 5 per verb by A, B and C in fresh scenes.
+
+What it measures, each beside the paper's result:
+- Table 2: the frame type eq. 9 chooses for each verb, learned from TA-9 (all of C1-C4 tried, the state count
+  by leave-one-out over the grid), and how often the landmark weight's argmax is the true object (target >= 99%
+  of the training demos of the C1/C2 verbs).
+- Fig. 8: the eq. 9 objective (average log-likelihood per frame) of each frame type, per verb.
+- Fig. 9: the weights of one C2 (move-closer) training demo over the EM iterations and the average
+  log-likelihood per iteration.
+- Fig. 6 (not with --quick): held-out (leave-one-out) log-likelihood per frame of each state count against the
+  training-set size, place-on in C1.
+- Fig. 12: generation error D (eq. 14, px) against the training-set size TA-2..TA-9: for each RA-5 demo, the
+  model generates the motion of its trajector relative to its true landmark in its scene; D against A's demo.
+- Table 3: (verb, landmark) recognition (eqs. 12-13) on RA-5, RB-5 and RC-5 with the TA-9 models (target >= 97%
+  on each; paper 34, 31, 30 of 35).
+
+    python -m hmmotion.experiments.verbs --out bench/results --seed 0 [--quick]
+
+writes OUT/reference_verbs.md (the printed tables) and OUT/reference_figures/verbs_*.png.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hmmotion.datasets.verbs import VERBS, VERB_FRAMES, test_set, training_set
+from hmmotion.experiments._report import module_argv, provenance, table
+from hmmotion.metrics import generation_error
+
+FRAME_TYPES = ("C1", "C2", "C3", "C4")
+PAPER_TABLE3 = {"place-on": (5, 5, 5), "jump-over": (5, 5, 4), "move-closer": (5, 4, 3), "move-away": (5, 5, 5),
+                "raise": (5, 5, 5), "put-down": (4, 3, 3), "rotate": (5, 4, 5)}
+QUICK_VERBS = ("place-on", "move-closer", "raise")
+
+
+def _config(quick: bool) -> dict:
+    if quick:
+        return dict(verbs=QUICK_VERBS, n_train=5, sizes=(3, 5), n_test=2, subjects=("A", "C"), n_states=(4, 6),
+                    n_iter=10, fig6=False)
+    return dict(verbs=VERBS, n_train=9, sizes=tuple(range(2, 10)), n_test=5, subjects=("A", "B", "C"),
+                n_states=(6, 10, 14, 18), n_iter=30, fig6=True)
+
+
+def _model_kwargs(cfg, seed, frame_types=FRAME_TYPES, n_states=None):
+    return dict(frame_types=frame_types, n_states=n_states or cfg["n_states"], covariance_type="diag",
+                n_iter=cfg["n_iter"], tol=1e-3, random_state=seed)
+
+
+def _needs_reference(frame_type) -> bool:
+    return frame_type in ("C1", "C2")
+
+
+def correct(result, demo) -> bool:
+    """A recognition result (label, reference, log-likelihood) is right when the label is the demo's verb and,
+    for a landmark verb (C1/C2 in Table 2), the reference is the demo's true landmark."""
+    label, reference, _ = result
+    if label != demo.label:
+        return False
+    return reference == demo.landmark if _needs_reference(VERB_FRAMES[demo.label]) else True
+
+
+def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) -> dict:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from tqdm.auto import tqdm
+
+    from hmmotion import MotionRecognizer, ReferencePointHMM
+
+    cfg = _config(quick)
+    verbs = cfg["verbs"]
+    out = Path(out)
+    figs = out / "reference_figures"
+    figs.mkdir(parents=True, exist_ok=True)
+    ta = training_set(cfg["n_train"], seed=seed, verbs=verbs)
+    tests = {s: test_set(s, cfg["n_test"], seed=seed, verbs=verbs) for s in cfg["subjects"]}
+    results: dict = {"config": cfg}
+    report = [f"# Reference-point-dependent HMMs, experiment 1: the seven verbs (seed 000){' (quick)' if quick else ''}",
+              "", provenance(module_argv("hmmotion.experiments.verbs")), ""]
+
+    # ---- learning: Table 2, Fig. 8, Fig. 9 (TA-9) ----
+    demos = [d for v in verbs for d in ta[v]]
+    t0 = time.perf_counter()
+    rec = MotionRecognizer(**_model_kwargs(cfg, seed)).fit(demos, [d.label for d in demos])
+    fit_all = time.perf_counter() - t0
+    models = rec.models_
+    rows, n_land, n_land_ok, type_ok = [], 0, 0, 0
+    for v in verbs:
+        m = models[v]
+        truth = [d.landmark for d in ta[v]]
+        ok = sum(int(a == b) for a, b in zip(m.landmarks_, truth)) if _needs_reference(VERB_FRAMES[v]) else None
+        if ok is not None:
+            n_land += len(truth)
+            n_land_ok += ok
+        type_ok += int(m.frame_type_ == VERB_FRAMES[v])
+        scores = " / ".join(f"{m.type_scores_[k]:.2f}" if k in m.type_scores_ else "-" for k in FRAME_TYPES)
+        rows.append([v, VERB_FRAMES[v], m.frame_type_, "yes" if m.frame_type_ == VERB_FRAMES[v] else "NO",
+                     m.n_states_, scores, "-" if ok is None else f"{ok}/{len(truth)}"])
+    results["frame_types"] = {v: models[v].frame_type_ for v in verbs}
+    results["landmark_accuracy"] = n_land_ok / n_land if n_land else float("nan")
+    report += [f"## Table 2: chosen frame type per verb (TA-{cfg['n_train']})", "",
+               f"Eq. 9 over C1-C4, states by leave-one-out over {list(cfg['n_states'])}; {len(verbs)} verbs "
+               f"fitted in {fit_all:.1f} s ({fit_all / len(verbs):.2f} s per verb, all types and the CV).", "",
+               table(["verb", "paper", "ours", "match", "states", "eq. 9 per frame C1 / C2 / C3 / C4",
+                      "landmark = truth"], rows, numeric_from=4), "",
+               f"Frame type as the paper: {type_ok}/{len(verbs)}. Landmark weight's argmax on the true object: "
+               f"{n_land_ok}/{n_land} = {100 * results['landmark_accuracy']:.1f}% of the C1/C2 training demos "
+               f"(target >= 99%).", ""]
+
+    # Fig. 8: eq. 9 objective per frame type and verb
+    cols = min(len(verbs), 4)
+    nrow = int(np.ceil(len(verbs) / cols))
+    fig, axes = plt.subplots(nrow, cols, figsize=(3.0 * cols, 2.4 * nrow), squeeze=False)
+    for ax, v in zip(axes.ravel(), verbs):
+        sc = models[v].type_scores_
+        ks = [k for k in FRAME_TYPES if k in sc and np.isfinite(sc[k])]
+        vals = np.array([sc[k] for k in ks])
+        colors = ["tab:red" if k == models[v].frame_type_ else "tab:gray" for k in ks]
+        ax.bar(ks, vals - vals.min() + 0.1 * (np.ptp(vals) + 1e-9), bottom=vals.min() - 0.1 * (np.ptp(vals) + 1e-9),
+               color=colors)
+        ax.set_title(v, fontsize=9)
+        ax.tick_params(labelsize=7)
+    for ax in axes.ravel()[len(verbs):]:
+        ax.axis("off")
+    fig.suptitle(f"Fig. 8: average log-likelihood per frame of each frame type (TA-{cfg['n_train']}; red: chosen)",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(figs / "verbs_fig8_type_likelihood.png", dpi=80)
+    plt.close(fig)
+
+    # Fig. 9: one C2 demo's weights per iteration and the average log-likelihood per iteration
+    v2 = "move-closer" if "move-closer" in verbs else next((v for v in verbs if VERB_FRAMES[v] == "C2"), None)
+    if v2 is not None:
+        m = models[v2]
+        hist = m.histories_.get("C2", m.history_)
+        l_pick = int(np.argmax([len(c) for c in models[v2].candidates_]))
+        w = np.array([np.asarray(it[l_pick]) for it in hist["weights"]])
+        cands = m.candidates_[l_pick]
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(8, 3))
+        for j, obj in enumerate(cands):
+            lab = f"object {obj}" + (" (true landmark)" if obj == ta[v2][l_pick].landmark else "")
+            a1.plot(np.arange(len(w)), w[:, j], marker="o", label=lab)
+        a1.set_xlabel("iteration")
+        a1.set_ylabel("weight $w_{l,r}$")
+        a1.set_title(f"(a) {v2}, training demo {l_pick}, C2", fontsize=9)
+        a1.legend(fontsize=7)
+        ll = np.asarray(hist["log_likelihood"], dtype=float)
+        a2.plot(np.arange(len(ll)), ll, marker="o")
+        a2.set_xlabel("iteration")
+        a2.set_ylabel("average log-likelihood")
+        a2.set_title("(b) C2 training-set log-likelihood", fontsize=9)
+        fig.tight_layout()
+        fig.savefig(figs / "verbs_fig9_weights.png", dpi=80)
+        plt.close(fig)
+        settle = next((i for i in range(len(w)) if np.allclose(w[i:], w[-1], atol=1e-3)), len(w))
+        report += [f"Fig. 9: {v2} training demo {l_pick} has {len(cands)} candidate landmarks; its weights "
+                   f"{np.round(w[0], 3).tolist()} -> {np.round(w[-1], 3).tolist()} settle (to 1e-3) after {settle} "
+                   f"iterations (paper: three); average log-likelihood {ll[0]:.3f} -> {ll[-1]:.3f} over {len(ll)} "
+                   f"iterations.", ""]
+
+    # ---- Fig. 6: held-out likelihood per state count vs training-set size (place-on, C1) ----
+    if cfg["fig6"] and "place-on" in verbs:
+        cv = {}
+        for n in tqdm(range(2, cfg["n_train"] + 1), desc="Fig. 6 place-on CV", disable=not progress):
+            m = ReferencePointHMM(**_model_kwargs(cfg, seed, frame_types=("C1",))).fit(ta["place-on"][:n])
+            cv[n] = dict(m.cv_scores_)
+        fig, ax = plt.subplots(figsize=(5, 3.2))
+        rows6 = []
+        for k in cfg["n_states"]:
+            ys = [cv[n].get(k, np.nan) for n in cv]
+            ax.plot(list(cv), ys, marker="o", label=f"{k} states")
+        for n in cv:
+            best = max(cv[n], key=lambda k: cv[n][k] if np.isfinite(cv[n][k]) else -np.inf)
+            rows6.append([f"TA-{n}"] + [f"{cv[n].get(k, np.nan):.2f}" for k in cfg["n_states"]] + [best])
+        ax.set_xlabel("number of training samples")
+        ax.set_ylabel("held-out log-likelihood per frame")
+        ax.set_title("Fig. 6: place-on in C1, leave-one-out", fontsize=9)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(figs / "verbs_fig6_states_cv.png", dpi=80)
+        plt.close(fig)
+        results["fig6"] = cv
+        report += ["## Fig. 6: leave-one-out log-likelihood per frame of n-state HMMs, place-on in C1", "",
+                   "Paper: 6 states best below five samples, 18 states from then on (18 chosen at TA-9).", "",
+                   table(["set"] + [f"{k} states" for k in cfg["n_states"]] + ["best"], rows6), ""]
+
+    # ---- Fig. 12: generation error against the training-set size, on RA-5's scenes ----
+    ra = tests["A"]
+    err = {v: [] for v in verbs}
+    for n in tqdm(cfg["sizes"], desc="Fig. 12 TA-n", disable=not progress):
+        for v in verbs:
+            m = ReferencePointHMM(**_model_kwargs(cfg, seed)).fit(ta[v][:n])
+            ds = []
+            for d in ra[v]:
+                ref = d.landmark if _needs_reference(m.frame_type_) else None
+                if ref is None and _needs_reference(m.frame_type_):
+                    ref = int(d.scene.landmarks(d.trajector)[0])  # a C3 verb learned as C1/C2: any object
+                y = m.generate(d.scene, d.trajector, reference=ref)
+                ds.append(generation_error(d.positions, y))
+            err[v].append(float(np.mean(ds)))
+    results["generation_error"] = err
+    fig, ax = plt.subplots(figsize=(5.5, 3.5))
+    for v in verbs:
+        ax.plot(cfg["sizes"], err[v], marker="o", label=v)
+    ax.set_xlabel("number of training samples")
+    ax.set_ylabel("D (eq. 14), px")
+    ax.set_title("Fig. 12: generation error on RA scenes", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(figs / "verbs_fig12_generation_error.png", dpi=80)
+    plt.close(fig)
+    report += ["## Fig. 12: generation error D (eq. 14, px) against the training-set size", "",
+               f"Each TA-n model generates, for each of the {cfg['n_test']} RA demos of its verb, the trajector's "
+               "motion relative to the true landmark in that demo's scene (the model's own mean state durations); "
+               "D against subject A's demo after resampling to its length. Paper (place-on, Fig. 10): 26.6, 23.5, "
+               "5.41, 7.44 px for TA-2/4/6/8; all landmark verbs' D decrease and converge after seven samples.", "",
+               table(["verb"] + [f"TA-{n}" for n in cfg["sizes"]],
+                     [[v] + [f"{e:.1f}" for e in err[v]] for v in verbs]), ""]
+
+    # ---- Table 3: recognition of (verb, landmark) ----
+    counts = {s: {v: 0 for v in verbs} for s in tests}
+    label_counts = {s: {v: 0 for v in verbs} for s in tests}
+    mistakes = []
+    t_rec = []
+    for s, ts in tests.items():
+        for v in verbs:
+            for d in ts[v]:
+                t1 = time.perf_counter()
+                ranked = rec.recognize(d)
+                t_rec.append(time.perf_counter() - t1)
+                counts[s][v] += int(correct(ranked[0], d))
+                label_counts[s][v] += int(ranked[0][0] == v)
+                if not correct(ranked[0], d):
+                    mistakes.append(f"R{s}: {v} (landmark {d.landmark}) recognised as {ranked[0][0]} "
+                                    f"(reference {ranked[0][1]})")
+    subj = list(tests)
+    rows3 = []
+    for v in verbs:
+        paper = PAPER_TABLE3[v]
+        rows3.append([v] + [f"{counts[s][v]} ({paper['ABC'.index(s)]})" for s in subj])
+    n_per = cfg["n_test"] * len(verbs)
+    tot = {s: sum(counts[s].values()) for s in subj}
+    paper_tot = {"A": 34, "B": 31, "C": 30}
+    rows3.append(["total"] + [f"{tot[s]}/{n_per} = {100 * tot[s] / n_per:.0f}% (paper {paper_tot[s]}/35 = "
+                              f"{100 * paper_tot[s] / 35:.0f}%)" for s in subj])
+    rows3.append(["verb only"] + [f"{sum(label_counts[s].values())}/{n_per}" for s in subj])
+    results["recognition"] = {s: tot[s] / n_per for s in subj}
+    results["recognition_counts"] = counts
+    n_obj = np.mean([d.scene.n_objects for s in tests for v in verbs for d in tests[s][v]])
+    report += [f"## Table 3: (verb, landmark) recognition with the TA-{cfg['n_train']} models", "",
+               f"Ours (paper's in brackets, of 5). Mean objects per test scene {n_obj:.2f}; recognition takes "
+               f"{1e3 * np.median(t_rec):.1f} ms per demo (median over {len(t_rec)}: every verb x candidate).", "",
+               table(["verb"] + [f"R{s}-{cfg['n_test']}" for s in subj], rows3), ""]
+    if mistakes:
+        report += ["Mistakes:", ""] + [f"- {m}" for m in mistakes] + [""]
+    text = "\n".join(report)
+    (out / "reference_verbs.md").write_text(text)
+    print(text)
+    results["report"] = text
+    return results
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m hmmotion.experiments.verbs", description=__doc__.split("\n")[0])
+    ap.add_argument("--out", required=True, help="output folder (reference_verbs.md, reference_figures/)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--quick", action="store_true", help="3 verbs, 5 training demos, 2 state counts")
+    a = ap.parse_args(argv)
+    run(Path(a.out), a.seed, a.quick)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
