@@ -4,9 +4,12 @@ Units and conventions
 ---------------------
 Positions are pixels of a 320 x 240 camera image like the paper's (Bumblebee 2, section 4.1): x horizontal
 (0 at the left edge), y vertical and pointing UP (0 at the bottom edge), the scene centre x_center of eq. 4 at
-(160, 120). Demonstrations are sampled at 30 frames/s (dt = 1/30 s). Each scene holds 2-4 objects (uniformly),
-placed at random with centres at least ``MIN_SEPARATION`` pixels apart; one of them is the trajector (it moves),
-the others are the landmark candidates.
+(160, 120). Demonstrations are sampled at 30 frames/s (dt = 1/30 s). Each scene holds 2-4 objects (uniformly)
+standing on a desk seen by the camera (section 4.2, Fig. 2): centres uniformly at random with x in
+[20, 300] px and y in ``TABLE_Y`` (the desk's band of the image; y mixes height and depth), at least
+``MIN_SEPARATION`` px apart. One object is the trajector (it moves), the others are the landmark candidates. For
+put-down the trajector starts held in the air, 45-85 px above its place on the desk (the paper's tracker cuts a
+motion where the object stays still, so a put-down starts from a still, lifted object).
 
 The verbs and what a demonstrator does (the paper's Table 2 gives the intrinsic frame each should get):
 
@@ -19,7 +22,7 @@ jump-over      C1     an arch over the landmark, landing at its far side (the si
 move-closer    C2     along the line from the start towards the landmark, stopping STOP px short of it
 move-away      C2     along the line from the landmark through the start, onwards by 50-100 px (style-scaled)
 raise          C3     upwards from the start by 45-85 px (style-scaled)
-put-down       C3     downwards from the start by 45-85 px (style-scaled)
+put-down       C3     downwards from the start (held in the air) by 45-85 px (style-scaled), onto the desk
 rotate         C3     one counter-clockwise loop of radius 14-26 px through the start (the loop's centre to
                       its left, so it begins by going up), back to the start
 =============  =====  ==========================================================================================
@@ -39,8 +42,12 @@ Human-like variability (every draw from one numpy Generator, so a seed fixes eve
 
 A demonstrator must also keep the motion physical: the path stays inside the image, it ends clear of every
 object but the landmark, straight paths (move-*, raise, put-down, rotate) do not run through another object, and a
-jump-over starts at least 35 px to one side of its landmark (otherwise "over" has no far side). A draw that
-breaks one of these is redrawn (new scene), like an experimenter rearranging the desk.
+jump-over starts at least 35 px to one side of its landmark (otherwise "over" has no far side), a move-closer at
+least 70 px from its landmark (otherwise it is already close). Scenes in which
+no observer could tell the landmark from the motion are also redrawn: a jump-over whose arch would pass over
+another object too, and a move-away whose line (seen from the start) comes within 25 degrees of another object
+(moving away from one would then be moving away from the other). A draw that breaks one of these is redrawn
+(new scene), like an experimenter rearranging the desk.
 
 Three demonstrators (section 6.1: subjects A, B and C): A trains; A, B and C test. See ``STYLES``.
 Training sets TA-n (n demos per verb by A, section 4.2 Table 1) and test sets RA-5, RB-5, RC-5 (5 per verb by A,
@@ -68,10 +75,12 @@ IMAGE_SIZE = (320.0, 240.0)       # px (width, height)
 SCENE_CENTRE = (160.0, 120.0)     # px, x_center of eq. 4
 FPS = 30.0                        # frames/s
 MIN_SEPARATION = 45.0             # px between object centres (objects are ~30 px puppets and boxes)
+TABLE_Y = (30.0, 120.0)           # px: the desk's band of the image, where the objects stand
 ON_TOP = 24.0                     # px: a placed-on trajector's centre above the landmark's centre
 STOP = 34.0                       # px: where move-closer stops short of the landmark (mean)
 _MARGIN = 20.0                    # px: object centres at least this far inside the image
 _PATH_CLEAR = 22.0                # px: a path keeps this far from objects it does not interact with
+_AWAY_ANGLE = 25.0                # deg: no other object this close to a move-away's line (seen from the start)
 
 
 @dataclass(frozen=True)
@@ -144,14 +153,14 @@ def _rng(seed) -> np.random.Generator:
 # ---- scenes ------------------------------------------------------------------------------------------------
 
 def random_scene(rng, n_objects: Optional[int] = None) -> np.ndarray:
-    """(K x 2) object centres in px, K = n_objects or uniform in {2, 3, 4}, inside the image by a margin and
-    at least MIN_SEPARATION apart (rejection sampling)."""
+    """(K x 2) object centres in px standing on the desk, K = n_objects or uniform in {2, 3, 4}: x in
+    [20, 300], y in TABLE_Y, at least MIN_SEPARATION apart (rejection sampling)."""
     rng = _rng(rng)
     k = int(rng.integers(2, 5)) if n_objects is None else int(n_objects)
-    if not 1 <= k <= 8:
-        raise InvalidArgumentError(f"n_objects: expected 1..8 objects, got {n_objects!r}")
-    lo = np.array([_MARGIN, _MARGIN])
-    hi = np.array(IMAGE_SIZE) - _MARGIN
+    if not 1 <= k <= 5:
+        raise InvalidArgumentError(f"n_objects: expected 1..5 objects, got {n_objects!r}")
+    lo = np.array([_MARGIN, TABLE_Y[0]])
+    hi = np.array([IMAGE_SIZE[0] - _MARGIN, TABLE_Y[1]])
     for _ in range(1000):
         pts: List[np.ndarray] = []
         for _ in range(200 * k):
@@ -160,7 +169,7 @@ def random_scene(rng, n_objects: Optional[int] = None) -> np.ndarray:
                 pts.append(p)
                 if len(pts) == k:
                     return np.array(pts)
-    raise RuntimeError("random_scene: could not place the objects")  # unreachable for k <= 8 in 320 x 240
+    raise RuntimeError("random_scene: could not place the objects")  # unreachable for k <= 4 on the desk
 
 
 # ---- timing and noise --------------------------------------------------------------------------------------
@@ -216,7 +225,8 @@ def _line(start, end, bow, s):
     return p0 + s * d + bow * np.sin(np.pi * s) * normal
 
 
-def _path(verb: str, start, landmark, style: DemonstratorStyle, rng: np.random.Generator, s: np.ndarray):
+def _path(verb: str, start, landmark, style: DemonstratorStyle, rng: np.random.Generator, s: np.ndarray,
+          drop: float = 0.0):
     """The noiseless path and its intended end point."""
     amp = style.amplitude * (1.0 + style.amplitude_jitter * rng.uniform(-1.0, 1.0))
     err = style.end_error * rng.standard_normal(2)
@@ -238,9 +248,12 @@ def _path(verb: str, start, landmark, style: DemonstratorStyle, rng: np.random.G
         u = (start - landmark) / np.linalg.norm(start - landmark)
         end = start + u * amp * rng.uniform(50.0, 100.0) + err
         return _line(start, end, bow, s), end
-    if verb in ("raise", "put-down"):
-        sign = 1.0 if verb == "raise" else -1.0
-        end = start + np.array([0.0, sign * amp * rng.uniform(45.0, 85.0)]) + err
+    if verb == "raise":
+        end = start + np.array([0.0, amp * rng.uniform(45.0, 85.0)]) + err
+        return _line(start, end, bow, s), end
+    if verb == "put-down":
+        # back down onto its place on the desk, `drop` px below the lifted start (see demonstrate)
+        end = start - np.array([0.0, drop]) + err
         return _line(start, end, bow, s), end
     # rotate: one counter-clockwise loop through the start, its centre to the start's left (so it goes up first)
     r = amp * rng.uniform(14.0, 26.0)
@@ -266,6 +279,14 @@ def _physical(verb, path, objects, traj, land) -> bool:
             return False
         if verb not in ("place-on", "jump-over") and np.min(np.linalg.norm(path - objects[k], axis=1)) < _PATH_CLEAR:
             return False
+        # identifiable landmarks: a jump-over passes over its landmark only, and no other object lies (nearly)
+        # on the line a move-away moves along, where moving away from it would look the same
+        if verb == "jump-over" and path[:, 0].min() - 10.0 <= objects[k][0] <= path[:, 0].max() + 10.0:
+            return False
+        if verb == "move-away":
+            u, v = path[0] - objects[land], path[0] - objects[k]
+            if u @ v / (np.linalg.norm(u) * np.linalg.norm(v)) > np.cos(np.radians(_AWAY_ANGLE)):
+                return False
     return True
 
 
@@ -292,13 +313,22 @@ def demonstrate(verb: str, demonstrator="A", seed=0, n_objects: Optional[int] = 
             if not cands:
                 raise InvalidArgumentError(f"n_objects: {verb} needs a landmark, so at least 2 objects")
             land = int(cands[int(rng.integers(len(cands)))])
+        drop = 0.0
+        if verb == "put-down":
+            # held in the air above its place on the desk; it goes back down there
+            drop = style.amplitude * (1.0 + style.amplitude_jitter * rng.uniform(-1.0, 1.0)) * rng.uniform(45.0, 85.0)
+            objects[traj, 1] += drop
+            if any(np.linalg.norm(objects[traj] - objects[i]) < MIN_SEPARATION for i in range(k) if i != traj):
+                continue
         start = objects[traj]
         if verb == "jump-over" and abs(start[0] - objects[land][0]) < 35.0:
             continue
+        if verb == "move-closer" and np.linalg.norm(start - objects[land]) < STOP + 36.0:
+            continue  # already next to it: nothing to move closer
         duration = rng.uniform(*style.duration)
         n = max(int(round(duration * FPS)) + 1, 8)
         s = _phase(n, style, rng)
-        path, end = _path(verb, start, objects[land] if land is not None else None, style, rng, s)
+        path, end = _path(verb, start, objects[land] if land is not None else None, style, rng, s, drop)
         path = path + _smooth_noise(n, style.path_noise, style.path_smooth, rng)
         rest0, rest1 = (int(rng.integers(style.rest_frames[0], style.rest_frames[1] + 1)) for _ in range(2))
         path = np.concatenate([np.repeat(path[:1], rest0, axis=0), path, np.repeat(path[-1:], rest1, axis=0)])
