@@ -17,8 +17,9 @@ The verbs and what a demonstrator does (the paper's Table 2 gives the intrinsic 
 verb           frame  path
 =============  =====  ==========================================================================================
 place-on       C1     an arch up from the start, over, and down onto the landmark's top (ON_TOP px above it)
-jump-over      C1     an arch over the landmark, landing at its far side (the side opposite the start) at the
-                      landmark's height; so in C1 (x mirrored to the start's side) it always lands at x < 0
+jump-over      C1     a hop whose top is over the landmark, landing 30-50 px beyond it on its far side (the side
+                      opposite the start) at its height; so in C1 (x mirrored to the start's side) it always
+                      lands at x < 0
 move-closer    C2     along the line from the start towards the landmark, stopping STOP px short of it
 move-away      C2     along the line from the landmark through the start, onwards by 50-100 px (style-scaled)
 raise          C3     upwards from the start by 45-85 px (style-scaled)
@@ -216,6 +217,18 @@ def _arch(start, end, top, s):
     return ((1 - s) ** 3) * p0 + 3 * ((1 - s) ** 2) * s * p1 + 3 * (1 - s) * s ** 2 * p2 + s ** 3 * p3
 
 
+def _hop(start, end, apex, s):
+    """A jump: x runs straight from start to end, y rises to `apex` (a point between them) and falls to the end
+    along two parabolas that meet with zero slope at the apex (the top of the jump is over the landmark)."""
+    p0, p1, a = np.asarray(start), np.asarray(end), np.asarray(apex)
+    x = p0[0] + s * (p1[0] - p0[0])
+    ua = (a[0] - p0[0]) / (p1[0] - p0[0])
+    up = np.clip(s / ua, 0.0, 1.0)
+    down = np.clip((s - ua) / (1.0 - ua), 0.0, 1.0)
+    y = np.where(s <= ua, p0[1] + (a[1] - p0[1]) * (1.0 - (1.0 - up) ** 2), a[1] - (a[1] - p1[1]) * down ** 2)
+    return np.stack([x, y], axis=1)
+
+
 def _line(start, end, bow, s):
     """Straight path with a sideways bow of `bow` times its length (positive: to the left of the direction)."""
     p0, p1 = np.asarray(start), np.asarray(end)
@@ -239,7 +252,8 @@ def _path(verb: str, start, landmark, style: DemonstratorStyle, rng: np.random.G
         side = 1.0 if start[0] >= landmark[0] else -1.0
         end = landmark + np.array([-side * rng.uniform(30.0, 50.0), 0.0]) + err
         top = max(start[1], end[1], landmark[1] + ON_TOP) + amp * rng.uniform(30.0, 50.0)
-        return _arch(start, end, top, s), end
+        apex = np.array([landmark[0] + side * rng.uniform(-5.0, 10.0), top])
+        return _hop(start, end, apex, s), end
     if verb == "move-closer":
         u = (start - landmark) / np.linalg.norm(start - landmark)
         end = landmark + u * rng.uniform(STOP - 4.0, STOP + 4.0) + err

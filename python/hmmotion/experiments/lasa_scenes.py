@@ -87,7 +87,7 @@ def _dtw_classify(train, tests):
     out = []
     for d in tests:
         q = np.ascontiguousarray(d.positions)
-        dist = [dtw_ndim.distance(q, r) for _, r in refs]
+        dist = [dtw_ndim.distance(q, r, use_c=True) for _, r in refs]
         out.append(refs[int(np.argmin(dist))][0])
     return out
 

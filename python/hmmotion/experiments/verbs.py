@@ -36,13 +36,13 @@ from hmmotion.metrics import generation_error
 FRAME_TYPES = ("C1", "C2", "C3", "C4")
 PAPER_TABLE3 = {"place-on": (5, 5, 5), "jump-over": (5, 5, 4), "move-closer": (5, 4, 3), "move-away": (5, 5, 5),
                 "raise": (5, 5, 5), "put-down": (4, 3, 3), "rotate": (5, 4, 5)}
-QUICK_VERBS = ("place-on", "move-closer", "raise")
+QUICK_VERBS = ("jump-over", "move-closer", "raise")  # one verb of each frame type
 
 
 def _config(quick: bool) -> dict:
     if quick:
-        return dict(verbs=QUICK_VERBS, n_train=5, sizes=(3, 5), n_test=2, subjects=("A", "C"), n_states=(4, 6),
-                    n_iter=10, fig6=False)
+        return dict(verbs=QUICK_VERBS, n_train=7, sizes=(3, 7), n_test=2, subjects=("A", "C"), n_states=(6, 10),
+                    n_iter=15, fig6=False)
     return dict(verbs=VERBS, n_train=9, sizes=tuple(range(2, 10)), n_test=5, subjects=("A", "B", "C"),
                 n_states=(6, 10, 14, 18), n_iter=30, fig6=True)
 
@@ -270,7 +270,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m hmmotion.experiments.verbs", description=__doc__.split("\n")[0])
     ap.add_argument("--out", required=True, help="output folder (reference_verbs.md, reference_figures/)")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--quick", action="store_true", help="3 verbs, 5 training demos, 2 state counts")
+    ap.add_argument("--quick", action="store_true", help="3 verbs (one per frame type), 7 training demos, 2 state counts")
     a = ap.parse_args(argv)
     run(Path(a.out), a.seed, a.quick)
     return 0
