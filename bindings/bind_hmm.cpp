@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "common.hpp"
+#include "py_hmm.hpp"
 #include "hmmotion/hmm/baum_welch.hpp"
 #include "hmmotion/hmm/durations.hpp"
 #include "hmmotion/hmm/forward_backward.hpp"
@@ -16,36 +17,6 @@ using namespace hmmotion;
 using namespace hmmotion::bind;
 
 namespace {
-
-hmm::Algorithm algorithm_from(const std::string& s) {
-  if (s == "scaling" || s == "scaled") return hmm::Algorithm::Scaled;
-  if (s == "log") return hmm::Algorithm::Log;
-  throw InvalidArgument("algorithm", "expected \"scaling\" or \"log\", got \"" + s + "\"");
-}
-
-/// A model with its own workspace; the workspace is re-prepared lazily after any parameter change.
-struct PyHMM {
-  hmm::GaussianHMM model;
-  hmm::TrainWorkspace ws;
-  bool dirty = true;
-
-  hmm::Workspace& fb(Index max_len) {
-    if (dirty) {
-      ws.fb.prepare(model, max_len);
-      dirty = false;
-    }
-    return ws.fb;
-  }
-  // set one parameter through a validated copy, so a bad value leaves the model untouched
-  template <typename F>
-  void update(F&& f) {
-    hmm::GaussianHMM copy = model;
-    f(copy);
-    copy.validate();
-    model = std::move(copy);
-    dirty = true;
-  }
-};
 
 hmm::Topology make_topology(const py::object& topology, Index n_states, Index skip, bool require_end) {
   if (py::isinstance<py::str>(topology)) {

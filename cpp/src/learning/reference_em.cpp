@@ -1,0 +1,179 @@
+#include "hmmotion/learning/reference_em.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "hmmotion/core/error.hpp"
+#include "hmmotion/core/logsumexp.hpp"
+#include "hmmotion/hmm/forward_backward.hpp"
+#include "hmmotion/hmm/init.hpp"
+
+namespace hmmotion::learning {
+
+namespace {
+
+void flatten(const CandidateSets& c, const std::vector<std::vector<double>>& w, ReferenceEMWorkspace& ws) {
+  ws.flat.clear();
+  ws.flat_w.clear();
+  for (size_t l = 0; l < c.size(); ++l)
+    for (size_t r = 0; r < c[l].size(); ++r)
+      if (w[l][r] > 0.0) {
+        ws.flat.push_back(c[l][r]);
+        ws.flat_w.push_back(w[l][r]);
+      }
+}
+
+Index total_frames(const CandidateSets& c) {
+  Index n = 0;
+  for (const auto& s : c) n += s.front().rows();
+  return n;
+}
+
+// responsibilities rho_{l,r} = w_{l,r} P(z_{l,r}) / P_l from ws.loglik (A.5, A.7), pruned and renormalised
+void responsibilities(const std::vector<std::vector<double>>& w, const ReferenceEMWorkspace& ws, double prune,
+                      std::vector<std::vector<double>>& rho) {
+  rho.resize(w.size());
+  for (size_t l = 0; l < w.size(); ++l) {
+    const auto& ll = ws.loglik[l];
+    rho[l].assign(w[l].size(), 0.0);
+    double m = kNegInf;
+    for (size_t r = 0; r < w[l].size(); ++r)
+      if (w[l][r] > 0.0) m = std::max(m, std::log(w[l][r]) + ll[r]);
+    if (m == kNegInf)
+      throw NumericalError(detail::concat("candidates[", l, "]: every candidate has zero probability under the model"));
+    double s = 0.0;
+    for (size_t r = 0; r < w[l].size(); ++r)
+      if (w[l][r] > 0.0) s += (rho[l][r] = std::exp(std::log(w[l][r]) + ll[r] - m));
+    double kept = 0.0;
+    for (double& v : rho[l]) {
+      v /= s;
+      if (v < prune) v = 0.0;  // the largest is >= 1/|R_l| > prune, so at least one survives
+      kept += v;
+    }
+    for (double& v : rho[l]) v /= kept;
+  }
+}
+
+}  // namespace
+
+void check_candidates(const hmm::GaussianHMM& model, const CandidateSets& candidates,
+                      const std::vector<std::vector<double>>& weights) {
+  HMMOTION_CHECK_ARG(!candidates.empty(), "candidates", "expected at least one demonstration");
+  const Index D = model.n_dims();
+  for (size_t l = 0; l < candidates.size(); ++l) {
+    const auto& c = candidates[l];
+    HMMOTION_CHECK_ARG(!c.empty(), "candidates", "demonstration ", l, " has no candidate reference point");
+    for (size_t r = 0; r < c.size(); ++r) {
+      HMMOTION_CHECK_ARG(c[r].cols() == D, "candidates", "demonstration ", l, ", candidate ", r, ": expected ", D,
+                         " columns, got ", c[r].cols());
+      HMMOTION_CHECK_ARG(c[r].rows() == c[0].rows(), "candidates", "demonstration ", l, ", candidate ", r,
+                         ": expected ", c[0].rows(), " frames like candidate 0, got ", c[r].rows());
+      HMMOTION_CHECK_ARG(c[r].rows() >= model.topology.min_length(), "candidates", "demonstration ", l, " has ",
+                         c[r].rows(), " frames; the topology needs at least ", model.topology.min_length());
+      HMMOTION_CHECK_ARG(c[r].allFinite(), "candidates", "demonstration ", l, ", candidate ", r,
+                         ": expected finite values");
+    }
+  }
+  if (weights.empty()) return;
+  HMMOTION_CHECK_ARG(weights.size() == candidates.size(), "weights", "expected one list per demonstration (",
+                     candidates.size(), "), got ", weights.size());
+  for (size_t l = 0; l < weights.size(); ++l) {
+    HMMOTION_CHECK_ARG(weights[l].size() == candidates[l].size(), "weights", "demonstration ", l, ": expected ",
+                       candidates[l].size(), " weights, got ", weights[l].size());
+    double s = 0.0;
+    for (double v : weights[l]) {
+      HMMOTION_CHECK_ARG(std::isfinite(v) && v >= 0.0, "weights", "demonstration ", l,
+                         ": expected finite non-negative weights, got ", v);
+      s += v;
+    }
+    HMMOTION_CHECK_ARG(std::abs(s - 1.0) <= 1e-9, "weights", "demonstration ", l, ": expected weights summing to 1, got ", s);
+  }
+}
+
+std::vector<std::vector<double>> uniform_weights(const CandidateSets& candidates) {
+  std::vector<std::vector<double>> w(candidates.size());
+  for (size_t l = 0; l < candidates.size(); ++l)
+    w[l].assign(candidates[l].size(), 1.0 / static_cast<double>(candidates[l].size()));
+  return w;
+}
+
+void init_reference_model(hmm::GaussianHMM& model, const CandidateSets& candidates,
+                          const std::vector<std::vector<double>>& weights, double var_floor_rel, int max_iter,
+                          ReferenceEMWorkspace& ws) {
+  check_candidates(model, candidates, weights);
+  HMMOTION_CHECK_ARG(std::isfinite(var_floor_rel) && var_floor_rel >= 0.0, "var_floor",
+                     "expected a finite non-negative relative floor, got ", var_floor_rel);
+  const auto w = weights.empty() ? uniform_weights(candidates) : weights;
+  flatten(candidates, w, ws);
+  const Vector gv = hmm::global_variance(ws.flat, ws.flat_w);
+  model.var_floor = var_floor_rel * (gv.array() > 0.0).select(gv, 1.0);
+  hmm::init_segmental(model, ws.flat, ws.flat_w, max_iter, ws.train);
+}
+
+double reference_log_likelihood(const hmm::GaussianHMM& model, const CandidateSets& candidates,
+                                const std::vector<std::vector<double>>& weights, ReferenceEMWorkspace& ws,
+                                hmm::Algorithm algorithm) {
+  Index max_len = 0;
+  for (const auto& c : candidates) max_len = std::max(max_len, c.front().rows());
+  ws.train.fb.prepare(model, max_len);
+  ws.loglik.resize(candidates.size());
+  double J = 0.0;
+  for (size_t l = 0; l < candidates.size(); ++l) {
+    ws.loglik[l].assign(candidates[l].size(), kNegInf);
+    double m = kNegInf;
+    for (size_t r = 0; r < candidates[l].size(); ++r) {
+      if (weights[l][r] <= 0.0) continue;
+      ws.loglik[l][r] = hmm::forward_log_likelihood(model, ws.train.fb, candidates[l][r], algorithm);
+      m = logaddexp(m, std::log(weights[l][r]) + ws.loglik[l][r]);
+    }
+    J += m;
+  }
+  return J;
+}
+
+ReferenceEMResult reference_em(hmm::GaussianHMM& model, const CandidateSets& candidates,
+                               const std::vector<std::vector<double>>& weights,
+                               const ReferenceEMSettings& settings, ReferenceEMWorkspace& ws) {
+  check_candidates(model, candidates, weights);
+  HMMOTION_CHECK_ARG(settings.n_iter >= 0, "n_iter", "expected a non-negative number of iterations");
+  HMMOTION_CHECK_ARG(!std::isnan(settings.tol), "tol", "expected a number");
+  HMMOTION_CHECK_ARG(settings.prune >= 0.0 && settings.prune < 1e-3, "prune", "expected 0 <= prune < 1e-3, got ",
+                     settings.prune);
+  model.validate();
+  std::vector<std::vector<double>> w = weights.empty() ? uniform_weights(candidates) : weights;
+  std::vector<std::vector<double>> rho;
+  const double tol = settings.tol * static_cast<double>(total_frames(candidates));
+  hmm::TrainSettings ms;
+  ReferenceEMResult out;
+  for (int it = 0;; ++it) {
+    const double J = reference_log_likelihood(model, candidates, w, ws, settings.algorithm);
+    out.history.push_back(J);
+    out.weight_history.push_back(w);
+    if (!std::isfinite(J)) throw NumericalError("reference_em: the objective is not finite; check the data's scale");
+    const size_t n = out.history.size();
+    if (n >= 2 && J - out.history[n - 2] < tol) {
+      out.converged = true;
+      break;
+    }
+    if (it == settings.n_iter) break;
+    if (settings.progress && !settings.progress(it, J)) break;
+    // E-step: responsibilities (A.5), then Baum-Welch statistics weighted by them (A.8-A.13)
+    responsibilities(w, ws, settings.prune, rho);
+    flatten(candidates, rho, ws);
+    hmm::e_step(model, ws.train, ws.flat, ws.flat_w, settings.algorithm);
+    // M-step: lambda (A.8-A.12) and w (A.7)
+    hmm::m_step(model, ws.train.stats, ms);
+    if (settings.update_weights) w = rho;
+    ++out.n_iter;
+  }
+  // report the responsibilities under the final parameters (one more A.7 step; it cannot lower J)
+  if (settings.update_weights) {
+    responsibilities(w, ws, settings.prune, rho);
+    out.weights = rho;
+  } else {
+    out.weights = w;
+  }
+  return out;
+}
+
+}  // namespace hmmotion::learning
