@@ -11,3 +11,4 @@ from hmmotion import robots
 __version__ = _core.__version__
 # reference-point-dependent motions (seed 000): scenes and demonstrations
 from hmmotion.scenes import Demonstration, Scene
+from hmmotion.reference import FrameType, MotionRecognizer, ReferencePointHMM

@@ -1,0 +1,571 @@
+"""Reference-point-dependent HMMs (seed 000): learn which object a motion is relative to, generate and recognise.
+
+A motion such as "place-on" is a trajectory described in an intrinsic coordinate system C_k(x^r) whose
+reference point x^r is not given: it may be any static object of the scene (C1, C2), the trajector's first
+position (C3) or the scene centre (C4). ReferencePointHMM learns, from a few demonstrations of one motion,
+
+- per coordinate-system type k, an HMM over [x, x', x''] in that frame together with a weight per
+  demonstration over its candidate landmarks (reference-point-weighted EM, eq. 8 and Appendix A.7-A.13;
+  C++ hmmotion::learning::reference_em),
+- the type k by the largest objective of eq. 9 (brute force over the types, compared per frame),
+- the number of states by leave-one-out cross-validation over a grid (section 3.1, default {6, 10, 14, 18}),
+
+and then generates the maximum-likelihood trajectory (MLPG, section 3.2) from a start point for a new scene,
+or scores an observed one. MotionRecognizer holds one per motion label and ranks (label, reference object)
+pairs for an observation (eqs. 12-13).
+
+Frame types are the builtin "C1".."C4" (see hmmotion._core.frames and cpp/include/hmmotion/frames/frames.hpp
+for their exact definitions, 2-D and 3-D) or user-defined FrameType objects.
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from hmmotion import _core
+from hmmotion._core import InvalidArgumentError, ModelFileError
+from hmmotion._validation import check_choice, check_float, check_int
+from hmmotion.hmm import GaussianHMM
+from hmmotion.scenes import Demonstration, Scene, as_scene, check_index
+from hmmotion.trajectory import STANDARD_WINDOWS
+
+_frames = _core.frames
+_learning = _core.learning
+
+BUILTIN_FRAME_TYPES = ("C1", "C2", "C3", "C4")
+FORMAT_VERSION = 1
+
+
+@dataclass(frozen=True)
+class FrameType:
+    """A type of intrinsic coordinate system.
+
+    name: unique name (the builtins are "C1".."C4").
+    uses_landmark: True if the frame depends on a static object of the scene (the learner then weighs every
+        candidate object per demonstration); False if it is fixed by x(0) and the scene centre.
+    make: make(landmark (d,) or None, x0 (d,), centre (d,)) -> (origin (d,), axes (d, d)), axes orthonormal
+        with column j = axis j in scene coordinates.
+    """
+
+    name: str
+    uses_landmark: bool
+    make: Callable
+
+    def frame(self, landmark, x0, centre) -> Tuple[np.ndarray, np.ndarray]:
+        origin, axes = self.make(landmark, x0, centre)
+        origin = np.ascontiguousarray(origin, dtype=np.float64).reshape(-1)
+        axes = np.ascontiguousarray(axes, dtype=np.float64)
+        try:
+            _frames.check_frame(origin, axes)
+        except InvalidArgumentError as e:
+            raise InvalidArgumentError(f"frame_types[{self.name!r}]: make() returned a bad frame ({e})") from None
+        return origin, axes
+
+
+def builtin_frame_type(name: str) -> FrameType:
+    """The FrameType of a builtin "C1".."C4"."""
+    name = check_choice(str(name).upper(), "frame_type", BUILTIN_FRAME_TYPES)
+
+    def make(landmark, x0, centre, _n=name):
+        return _frames.make_frame(_n, landmark, x0, centre)
+
+    return FrameType(name, bool(_frames.uses_landmark(name)), make)
+
+
+def _frame_types(frame_types) -> List[FrameType]:
+    if isinstance(frame_types, (str, FrameType)):
+        frame_types = [frame_types]
+    try:
+        items = list(frame_types)
+    except TypeError:
+        raise InvalidArgumentError(f"frame_types: expected a list of \"C1\"..\"C4\" or FrameType, got {frame_types!r}") from None
+    if not items:
+        raise InvalidArgumentError("frame_types: expected at least one frame type")
+    out = []
+    for i, t in enumerate(items):
+        if isinstance(t, FrameType):
+            if not callable(t.make):
+                raise InvalidArgumentError(f"frame_types[{i}]: make must be callable")
+            out.append(t)
+        elif isinstance(t, str):
+            try:
+                out.append(builtin_frame_type(t))
+            except InvalidArgumentError:
+                raise InvalidArgumentError(
+                    f"frame_types[{i}]: expected one of {BUILTIN_FRAME_TYPES} or a FrameType, got {t!r}") from None
+        else:
+            raise InvalidArgumentError(f"frame_types[{i}]: expected a name or a FrameType, got {type(t).__name__}")
+    names = [t.name for t in out]
+    if len(set(names)) != len(names):
+        raise InvalidArgumentError(f"frame_types: names must be unique, got {names}")
+    return out
+
+
+def _check_demos(demos, arg: str = "demos") -> List[Demonstration]:
+    if isinstance(demos, Demonstration):
+        demos = [demos]
+    try:
+        demos = list(demos)
+    except TypeError:
+        raise InvalidArgumentError(f"{arg}: expected a list of Demonstration, got {type(demos).__name__}") from None
+    if not demos:
+        raise InvalidArgumentError(f"{arg}: expected at least one demonstration")
+    for i, d in enumerate(demos):
+        if not isinstance(d, Demonstration):
+            raise InvalidArgumentError(f"{arg}[{i}]: expected a Demonstration, got {type(d).__name__}")
+        if d.dim != demos[0].dim:
+            raise InvalidArgumentError(f"{arg}[{i}]: expected {demos[0].dim}-D positions like {arg}[0], got {d.dim}-D")
+        if not np.isclose(d.dt, demos[0].dt, rtol=1e-9, atol=0):
+            raise InvalidArgumentError(f"{arg}[{i}].dt: expected the sampling period of {arg}[0] ({demos[0].dt}), got {d.dt}")
+    return demos
+
+
+def _candidates(ft: FrameType, scene: Scene, trajector: int, y: np.ndarray, x0=None):
+    """(reference indices, features in each candidate frame) of one demonstration or observation."""
+    x0 = scene.objects[trajector] if x0 is None else x0
+    if ft.uses_landmark:
+        refs = [int(k) for k in scene.landmarks(trajector)]
+        frames = [ft.frame(scene.objects[k], x0, scene.centre) for k in refs]
+    else:
+        refs = [None]
+        frames = [ft.frame(None, x0, scene.centre)]
+    return refs, [_frames.to_frame(o, R, y) for o, R in frames]
+
+
+class ReferencePointHMM:
+    """A motion learned with its reference point and intrinsic coordinate system (seed 000).
+
+    Parameters
+    ----------
+    frame_types : names "C1".."C4" and/or FrameType objects; None = every builtin type that applies to the
+        data (C1 and C2 need at least one object besides the trajector in every scene).
+    n_states : int or a grid of state counts; a grid is searched by leave-one-out cross-validation.
+    select_n_states : the state count used to compare the frame types (eq. 9); default the grid's middle.
+    covariance_type : "diag" or "full".
+    n_iter, tol : EM stops after n_iter iterations or when the objective gains less than tol per frame.
+    var_floor : variance floor relative to the data's global variance (HTK's vFloor).
+    prune : candidates whose weight falls below this are dropped for good (0 = exact EM over all).
+    init_iter : Viterbi re-segmentation passes of the HTK-style initialisation.
+    n_jobs : threads for the cross-validation folds (the C++ EM releases the GIL). Results do not depend on it.
+    verbose : show progress (tqdm).
+    """
+
+    def __init__(self, frame_types=None, n_states=(6, 10, 14, 18), select_n_states: Optional[int] = None,
+                 covariance_type: str = "diag", n_iter: int = 30, tol: float = 1e-4, var_floor: float = 1e-3,
+                 prune: float = 1e-20, init_iter: int = 20, n_jobs: int = 1, verbose: bool = False):
+        self.frame_types = None if frame_types is None else _frame_types(frame_types)
+        grid = [n_states] if isinstance(n_states, (int, np.integer)) else list(n_states)
+        if not grid:
+            raise InvalidArgumentError("n_states: expected a state count or a non-empty grid of them")
+        self.n_states = tuple(sorted({check_int(int(n) if isinstance(n, np.integer) else n, "n_states", 1) for n in grid}))
+        self.select_n_states = None if select_n_states is None else check_int(select_n_states, "select_n_states", 1)
+        self.covariance_type = check_choice(covariance_type, "covariance_type", ("diag", "full"))
+        self.n_iter = check_int(n_iter, "n_iter", 0)
+        self.tol = tol if tol == float("-inf") else check_float(tol, "tol", 0.0)
+        self.var_floor = check_float(var_floor, "var_floor", 0.0)
+        self.prune = check_float(prune, "prune", 0.0)
+        if self.prune >= 1e-3:
+            raise InvalidArgumentError(f"prune: expected a weight threshold below 1e-3, got {self.prune}")
+        self.init_iter = check_int(init_iter, "init_iter", 0)
+        self.n_jobs = check_int(n_jobs, "n_jobs", 1)
+        self.verbose = bool(verbose)
+        self.hmm_: Optional[GaussianHMM] = None
+
+    # ---- learning ---------------------------------------------------------------------------------------
+    def _params(self) -> dict:
+        return {"frame_types": self.frame_types, "n_states": self.n_states, "select_n_states": self.select_n_states,
+                "covariance_type": self.covariance_type, "n_iter": self.n_iter, "tol": self.tol,
+                "var_floor": self.var_floor, "prune": self.prune, "init_iter": self.init_iter,
+                "n_jobs": self.n_jobs, "verbose": self.verbose}
+
+    def _em(self, ft_data, idx, n_states: int):
+        """Weighted EM for one frame type on the demonstrations `idx`; returns (model, result dict)."""
+        cands = [ft_data[i] for i in idx]
+        model = _core.HMMModel(n_states, cands[0][0].shape[1], self.covariance_type, "left-to-right", 0, True)
+        _learning.init_reference(model, cands, None, self.var_floor, self.init_iter)
+        res = _learning.reference_em(model, cands, None, self.n_iter, self.tol, self.prune)
+        return model, res
+
+    def fit(self, demos: Sequence[Demonstration]) -> "ReferencePointHMM":
+        """Learn from demonstrations of one motion (a list of Demonstration, all of the same dimension and dt)."""
+        demos = _check_demos(demos)
+        L = len(demos)
+        types = self.frame_types
+        no_landmark = [i for i, d in enumerate(demos) if len(d.scene.landmarks(d.trajector)) == 0]
+        if types is None:
+            types = [builtin_frame_type(t) for t in BUILTIN_FRAME_TYPES]
+            if no_landmark:
+                types = [t for t in types if not t.uses_landmark]
+        elif no_landmark and any(t.uses_landmark for t in types):
+            i = no_landmark[0]
+            name = next(t.name for t in types if t.uses_landmark)
+            raise InvalidArgumentError(
+                f"demos[{i}].scene: frame type {name} needs at least one static object besides the trajector; "
+                f"the scene has {demos[i].scene.n_objects} object(s)")
+        T_min = min(d.n_frames for d in demos)
+        grid = [n for n in self.n_states if n <= T_min]
+        if not grid:
+            raise InvalidArgumentError(
+                f"n_states: every state count in {self.n_states} exceeds the shortest demonstration ({T_min} frames)")
+        feats = [d.features() for d in demos]
+        data = {}
+        for ft in types:
+            refs, zs = [], []
+            for d, y in zip(demos, feats):
+                r, z = _candidates(ft, d.scene, d.trajector, y, x0=d.positions[0])
+                refs.append(r)
+                zs.append(z)
+            data[ft.name] = (refs, zs)
+        frames_total = float(sum(d.n_frames for d in demos))
+        everyone = list(range(L))
+
+        # 1. the coordinate-system type by eq. 9 (brute force), all types at one state count
+        n_sel = self.select_n_states if self.select_n_states is not None else grid[(len(grid) - 1) // 2]
+        n_sel = min(n_sel, T_min)
+        bar = _progress(self.verbose, len(types) + (len(grid) * L if len(grid) > 1 and L > 1 else 0) + 1,
+                        "reference-point HMM")
+        fits, scores, histories = {}, {}, {}
+        for ft in types:
+            model, res = self._em(data[ft.name][1], everyone, n_sel)
+            fits[ft.name] = (model, res)
+            scores[ft.name] = float(res["history"][-1]) / frames_total
+            histories[ft.name] = {"weights": [[np.asarray(w) for w in it] for it in res["weight_history"]],
+                                  "log_likelihood": [float(v) / frames_total for v in res["history"]]}
+            bar.update(1)
+        best = max(types, key=lambda t: scores[t.name])
+        refs, zs = data[best.name]
+
+        # 2. the state count by leave-one-out cross-validation (section 3.1)
+        cv = {}
+        if len(grid) > 1 and L > 1:
+            def fold(args):
+                n, j = args
+                model, _ = self._em(zs, [i for i in everyone if i != j], n)
+                ll, _ = _learning.reference_log_likelihood(model, [zs[j]], None)
+                return n, float(ll) / demos[j].n_frames
+
+            jobs = [(n, j) for n in grid for j in everyone]
+            if self.n_jobs > 1:
+                with ThreadPoolExecutor(self.n_jobs) as ex:
+                    results = list(ex.map(fold, jobs))
+            else:
+                results = []
+                for job in jobs:
+                    results.append(fold(job))
+                    bar.update(1)
+            for n in grid:
+                cv[n] = float(np.mean([v for m, v in results if m == n]))
+            n_best = max(grid, key=lambda n: cv[n])
+        else:
+            n_best = grid[0] if len(grid) == 1 else n_sel
+
+        # 3. the final model with that state count on every demonstration
+        if n_best == n_sel:
+            model, res = fits[best.name]
+        else:
+            model, res = self._em(zs, everyone, n_best)
+            histories[best.name] = {"weights": [[np.asarray(w) for w in it] for it in res["weight_history"]],
+                                    "log_likelihood": [float(v) / frames_total for v in res["history"]]}
+        bar.update(1)
+        bar.close()
+        weights = [np.asarray(w, dtype=np.float64) for w in res["weights"]]
+        best_z = [z[int(np.argmax(w))] for z, w in zip(zs, weights)]
+        hmm = GaussianHMM(n_best, covariance_type=self.covariance_type, n_iter=self.n_iter, var_floor=self.var_floor,
+                          init_iter=self.init_iter)
+        hmm._model = model
+        hmm.durations_ = model.viterbi_durations(best_z, None)
+        hmm.feature_layout_ = {"static_dim": demos[0].dim, "windows": [list(w) for w in STANDARD_WINDOWS],
+                               "dt": float(demos[0].dt)}
+        self.hmm_ = hmm
+        self.frame_type_ = best.name
+        self._frame_type = best
+        self.n_states_ = int(n_best)
+        self.dim_ = demos[0].dim
+        self.dt_ = float(demos[0].dt)
+        self.type_scores_ = scores
+        self.cv_scores_ = cv
+        self.candidates_ = [np.asarray([] if r == [None] else r, dtype=np.int64) for r in refs]
+        self.reference_weights_ = weights
+        self.landmarks_ = [None if not best.uses_landmark else int(r[int(np.argmax(w))]) for r, w in zip(refs, weights)]
+        self.history_ = histories[best.name]
+        self.histories_ = histories
+        self.converged_ = bool(res["converged"])
+        return self
+
+    # ---- use ------------------------------------------------------------------------------------------
+    def _require(self):
+        if self.hmm_ is None:
+            raise InvalidArgumentError("model: not fitted yet; call fit() first")
+
+    @property
+    def uses_landmark(self) -> bool:
+        self._require()
+        return self._frame_type.uses_landmark
+
+    def frame(self, scene, trajector: int, reference: Optional[int] = None, x0=None):
+        """(origin, axes) of this motion's intrinsic frame in `scene` for the trajector and reference object."""
+        self._require()
+        scene = as_scene(scene)
+        if scene.dim != self.dim_:
+            raise InvalidArgumentError(f"scene: expected {self.dim_}-D objects like the training data, got {scene.dim}-D")
+        trajector = check_index(trajector, scene.n_objects, "trajector")
+        x0 = scene.objects[trajector] if x0 is None else x0
+        if self._frame_type.uses_landmark:
+            if reference is None:
+                raise InvalidArgumentError(
+                    f"reference: this motion is relative to a landmark ({self.frame_type_}); give the object index")
+            reference = check_index(reference, scene.n_objects, "reference")
+            if reference == trajector:
+                raise InvalidArgumentError("reference: expected an object other than the trajector")
+            return self._frame_type.frame(scene.objects[reference], x0, scene.centre)
+        return self._frame_type.frame(None, x0, scene.centre)
+
+    def generate(self, scene, trajector: int, reference: Optional[int] = None, n_frames: Optional[int] = None,
+                 durations=None) -> np.ndarray:
+        """The maximum-likelihood trajectory (MLPG, section 3.2) of the trajector in `scene`, starting exactly at
+        its position, relative to object `reference` (ignored for C3/C4); (T, d) positions in the scene frame.
+        n_frames: length (default: the mean Viterbi state durations of the training data)."""
+        o, R = self.frame(scene, trajector, reference)
+        scene = as_scene(scene)
+        start = (scene.objects[trajector] - o) @ R
+        z = self.hmm_.generate(n_frames=n_frames, durations=durations, start=start)
+        return z @ R.T + o
+
+    def _features_in(self, demo: Demonstration, reference: Optional[int]):
+        o, R = self.frame(demo.scene, demo.trajector, reference, x0=demo.positions[0])
+        return _frames.to_frame(o, R, demo.features())
+
+    def score(self, demo: Demonstration, reference: Optional[int] = None) -> float:
+        """log P(Y | r, k, lambda) of an observed demonstration seen from object `reference` (eq. 13)."""
+        self._require()
+        if not isinstance(demo, Demonstration):
+            raise InvalidArgumentError(f"demo: expected a Demonstration, got {type(demo).__name__}")
+        return float(self.hmm_._model.score(self._features_in(demo, reference), "scaling"))
+
+    def score_references(self, demo: Demonstration) -> List[Tuple[Optional[int], float]]:
+        """[(reference, log-likelihood)] over every candidate reference of the demonstration (None for C3/C4)."""
+        self._require()
+        if not isinstance(demo, Demonstration):
+            raise InvalidArgumentError(f"demo: expected a Demonstration, got {type(demo).__name__}")
+        if demo.dim != self.dim_:
+            raise InvalidArgumentError(f"demo: expected {self.dim_}-D positions like the training data, got {demo.dim}-D")
+        refs, zs = _candidates(self._frame_type, demo.scene, demo.trajector, demo.features(), x0=demo.positions[0])
+        if not refs:
+            return []
+        if demo.n_frames < self.hmm_.min_length:
+            return [(r, float("-inf")) for r in refs]
+        ll = self.hmm_._model.score_many(zs, "scaling")
+        return list(zip(refs, (float(v) for v in ll)))
+
+    # ---- files ------------------------------------------------------------------------------------------
+    def _document(self) -> dict:
+        self._require()
+        md = self.hmm_._metadata()
+        md["reference_point"] = {
+            "version": FORMAT_VERSION, "frame_type": self.frame_type_, "uses_landmark": self._frame_type.uses_landmark,
+            "n_states": self.n_states_, "dim": self.dim_, "dt": self.dt_,
+            "type_scores": self.type_scores_, "cv_scores": {str(k): v for k, v in self.cv_scores_.items()},
+            "training_landmarks": self.landmarks_,
+            "params": {k: v for k, v in self._params().items() if k != "frame_types"},
+        }
+        return json.loads(self.hmm_._model.to_json(self.hmm_.durations_, json.dumps(md)))
+
+    def to_json(self) -> str:
+        return json.dumps(self._document())
+
+    def save(self, path) -> None:
+        """Write the model as a versioned hmmotion HMM file (JSON) whose metadata.reference_point holds the frame
+        type and selection results; atomic (temporary file renamed into place). C++ reads it with io::load_hmm."""
+        self._require()
+        self.hmm_._model.save(str(path), self.hmm_.durations_, json.dumps(self._document()["metadata"]))
+
+    @classmethod
+    def load(cls, path, frame_types: Sequence[FrameType] = ()) -> "ReferencePointHMM":
+        """Read a file written by save(). A user-defined frame type must be passed in `frame_types` (by name)."""
+        model, durations, md = _core.HMMModel.load(str(path))
+        return cls._from_parts(model, durations, md, str(path), frame_types)
+
+    @classmethod
+    def from_json(cls, text: str, frame_types: Sequence[FrameType] = ()) -> "ReferencePointHMM":
+        model, durations, md = _core.HMMModel.from_json(text)
+        return cls._from_parts(model, durations, md, "<string>", frame_types)
+
+    @classmethod
+    def _from_parts(cls, model, durations, md_text, origin, frame_types) -> "ReferencePointHMM":
+        hmm = GaussianHMM._from_parts(model, durations, md_text, origin)
+        rp = json.loads(md_text).get("reference_point")
+        if not isinstance(rp, dict):
+            raise ModelFileError(f"{origin}: not a reference-point HMM (metadata.reference_point is missing)")
+        try:
+            if int(rp["version"]) > FORMAT_VERSION:
+                raise ModelFileError(f"{origin}: metadata.reference_point.version {rp['version']} is newer than "
+                                     f"this hmmotion reads ({FORMAT_VERSION}); upgrade hmmotion")
+            name = str(rp["frame_type"])
+            user = {t.name: t for t in frame_types}
+            if name in user:
+                ft = user[name]
+            elif name in BUILTIN_FRAME_TYPES:
+                ft = builtin_frame_type(name)
+            else:
+                raise ModelFileError(f"{origin}: frame type {name!r} is user-defined; pass it in frame_types=")
+            params = dict(rp.get("params") or {})
+            out = cls(**params)
+            dim, dt = int(rp["dim"]), float(rp["dt"])
+            if hmm.feature_layout_ is None or int(hmm.feature_layout_["static_dim"]) != dim or model.n_dims != 3 * dim:
+                raise ModelFileError(f"{origin}: metadata.feature_layout does not match a {dim}-D motion")
+            out.hmm_ = hmm
+            out._frame_type = ft
+            out.frame_type_ = name
+            out.n_states_ = int(rp["n_states"])
+            out.dim_, out.dt_ = dim, dt
+            out.type_scores_ = {str(k): float(v) for k, v in dict(rp.get("type_scores") or {}).items()}
+            out.cv_scores_ = {int(k): float(v) for k, v in dict(rp.get("cv_scores") or {}).items()}
+            out.landmarks_ = list(rp.get("training_landmarks") or [])
+            out.candidates_ = out.reference_weights_ = out.history_ = out.histories_ = None
+            out.converged_ = None
+        except ModelFileError:
+            raise
+        except (KeyError, TypeError, ValueError, InvalidArgumentError) as e:
+            raise ModelFileError(f"{origin}: metadata.reference_point: {e}") from None
+        return out
+
+    def __repr__(self) -> str:
+        if self.hmm_ is None:
+            return f"ReferencePointHMM(n_states={self.n_states}, unfitted)"
+        return f"ReferencePointHMM(frame_type={self.frame_type_!r}, n_states={self.n_states_}, dim={self.dim_})"
+
+
+class MotionRecognizer:
+    """One ReferencePointHMM per motion label; recognises (label, reference object) of an observation
+    (seed 000, eqs. 12-13). Keyword arguments are passed to every ReferencePointHMM."""
+
+    def __init__(self, n_jobs: int = 1, **kwargs):
+        self.n_jobs = check_int(n_jobs, "n_jobs", 1)
+        ReferencePointHMM(**kwargs)  # validates the arguments now
+        self.kwargs = kwargs
+        self.models_: Dict[str, ReferencePointHMM] = {}
+
+    def fit(self, demos: Sequence[Demonstration], labels: Optional[Sequence] = None) -> "MotionRecognizer":
+        demos = _check_demos(demos)
+        if labels is None:
+            labels = [d.label for d in demos]
+            if any(l is None for l in labels):
+                raise InvalidArgumentError("labels: give one label per demonstration, or set Demonstration.label")
+        labels = [str(l) for l in labels]
+        if len(labels) != len(demos):
+            raise InvalidArgumentError(f"labels: expected {len(demos)} labels, got {len(labels)}")
+        groups: Dict[str, List[Demonstration]] = {}
+        for d, l in zip(demos, labels):
+            groups.setdefault(l, []).append(d)
+
+        def one(label):
+            return label, ReferencePointHMM(**self.kwargs).fit(groups[label])
+
+        if self.n_jobs > 1:
+            with ThreadPoolExecutor(self.n_jobs) as ex:
+                self.models_ = dict(ex.map(one, sorted(groups)))
+        else:
+            self.models_ = dict(one(l) for l in sorted(groups))
+        return self
+
+    @property
+    def labels_(self) -> List[str]:
+        return sorted(self.models_)
+
+    def recognize(self, demo: Demonstration, top_k: Optional[int] = None) -> List[Tuple[str, Optional[int], float]]:
+        """[(label, reference object or None, log-likelihood)] over every learned motion and candidate
+        reference, best first (eqs. 12-13)."""
+        if not self.models_:
+            raise InvalidArgumentError("model: not fitted yet; call fit() first")
+        if not isinstance(demo, Demonstration):
+            raise InvalidArgumentError(f"demo: expected a Demonstration, got {type(demo).__name__}")
+        out = []
+        for label in self.labels_:
+            for ref, ll in self.models_[label].score_references(demo):
+                out.append((label, ref, ll))
+        out.sort(key=lambda t: -t[2])
+        if top_k is not None:
+            out = out[:check_int(top_k, "top_k", 1)]
+        return out
+
+    def predict(self, demo: Demonstration) -> Tuple[str, Optional[int]]:
+        """The best (label, reference)."""
+        label, ref, _ = self.recognize(demo, top_k=1)[0]
+        return label, ref
+
+    def save(self, path) -> None:
+        """One versioned JSON file holding every motion's model; written atomically."""
+        if not self.models_:
+            raise InvalidArgumentError("model: not fitted yet; call fit() first")
+        doc = {"format": "hmmotion", "type": "motion_recognizer", "version": FORMAT_VERSION,
+               "models": {l: m._document() for l, m in self.models_.items()}}
+        _atomic_write(str(path), json.dumps(doc))
+
+    @classmethod
+    def load(cls, path, frame_types: Sequence[FrameType] = ()) -> "MotionRecognizer":
+        path = str(path)
+        try:
+            with open(path, "rb") as f:
+                raw = f.read(256 * 1024 * 1024 + 1)
+        except OSError as e:
+            raise ModelFileError(f"{path}: cannot read ({e.strerror})") from None
+        if len(raw) > 256 * 1024 * 1024:
+            raise ModelFileError(f"{path}: larger than 256 MiB; refusing to parse")
+        try:
+            doc = json.loads(raw)
+        except (ValueError, RecursionError) as e:
+            raise ModelFileError(f"{path}: not valid JSON ({e})") from None
+        if not isinstance(doc, dict) or doc.get("format") != "hmmotion" or doc.get("type") != "motion_recognizer":
+            raise ModelFileError(f"{path}: not an hmmotion motion recognizer file")
+        if not isinstance(doc.get("version"), int) or doc["version"] > FORMAT_VERSION:
+            raise ModelFileError(f"{path}: version {doc.get('version')!r} is not one this hmmotion reads ({FORMAT_VERSION})")
+        models = doc.get("models")
+        if not isinstance(models, dict) or not models:
+            raise ModelFileError(f"{path}: expected a non-empty object 'models'")
+        out = cls.__new__(cls)
+        out.n_jobs, out.kwargs = 1, {}
+        out.models_ = {}
+        for label, sub in models.items():
+            try:
+                out.models_[str(label)] = ReferencePointHMM.from_json(json.dumps(sub), frame_types)
+            except ModelFileError as e:
+                raise ModelFileError(f"{path}: models[{label!r}]: {e}") from None
+        return out
+
+
+def _atomic_write(path: str, text: str) -> None:
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".hmmotion-", dir=folder)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+class _NoBar:
+    def update(self, n=1):
+        pass
+
+    def close(self):
+        pass
+
+
+def _progress(verbose: bool, total: int, desc: str):
+    if not verbose:
+        return _NoBar()
+    from tqdm.auto import tqdm
+    return tqdm(total=total, desc=desc, unit="fit")
