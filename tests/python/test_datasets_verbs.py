@@ -182,8 +182,9 @@ def test_lasa_scenes_place_the_real_demos_as_documented(lasa):
         kind = LS.SHAPE_KINDS[shape]
         assert len(demos) == 7
         for d in demos:
-            orig = _original(shape, d.meta["demo"])
-            assert d.positions.shape == (100, 2) and d.label == shape and d.meta["kind"] == kind
+            orig = _original(shape, d.meta["demo"], d.n_frames)
+            assert d.positions.shape == (d.n_frames, 2) and d.n_frames >= 20
+            assert d.label == shape and d.meta["kind"] == kind
             np.testing.assert_array_equal(d.positions[0], d.scene.objects[d.trajector])
             assert 2 + (kind != "C3") <= d.scene.n_objects <= 4 + (kind != "C3")
             objs = d.scene.objects
@@ -232,13 +233,17 @@ def test_lasa_scenes_are_random_but_seeded(lasa):
 def test_lasa_dt_gives_velocities_in_mm_per_s(lasa):
     from hmmotion.datasets import load_lasa
     raw = load_lasa(["CShape"])["CShape"]
-    d = lasa["CShape"][0]
-    assert d.dt == pytest.approx((raw.t[0, -1] - raw.t[0, 0]) / 99)
-    v = d.features()[:, 2:4]
-    # the same speed profile as the dataset's own velocities (rotation does not change speeds)
-    speed = np.linalg.norm(v, axis=1)
-    ref = np.linalg.norm(hmmotion.resample(raw.vel[0], 100), axis=1)
-    assert abs(np.median(speed) / np.median(ref) - 1) < 0.1
+    for d in lasa["CShape"]:
+        i = d.meta["demo"]
+        assert d.dt == 0.05
+        assert abs((d.n_frames - 1) * d.dt - (raw.t[i, -1] - raw.t[i, 0])) <= 0.5 * d.dt + 1e-9
+        # speeds like the dataset's own velocities (rotation does not change them)
+        speed = np.linalg.norm(d.features()[:, 2:4], axis=1)
+        ref = np.linalg.norm(hmmotion.resample(raw.vel[i], d.n_frames), axis=1)
+        assert abs(np.median(speed) / np.median(ref) - 1) < 0.1
+    fixed = LS.lasa_scene_demos("CShape", seed=1, n_frames=100)
+    assert all(d.n_frames == 100 for d in fixed)
+    assert fixed[0].dt == pytest.approx(np.mean(raw.t[:, -1] - raw.t[:, 0]) / 99)
 
 
 def test_lasa_bad_arguments():
@@ -248,3 +253,5 @@ def test_lasa_bad_arguments():
         LS.lasa_scene_demos("Angle", kind="C5")
     with pytest.raises(ValueError, match="n_frames"):
         LS.lasa_scene_demos("Angle", n_frames=2)
+    with pytest.raises(ValueError, match="dt"):
+        LS.lasa_scene_demos("Angle", dt=0.0)

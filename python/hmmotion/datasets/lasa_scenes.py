@@ -1,7 +1,7 @@
 """LASA handwriting shapes placed into scenes as reference-point-dependent motions (seed 000 on real data).
 
 Every demonstration of the 30 LASA shapes (7 real human demonstrations each, positions in mm, each ending at the
-origin) is resampled to ``n_frames`` frames (hmmotion.trajectory.resample) and placed into its own random scene in
+origin) is resampled (hmmotion.trajectory.resample; see Time below) and placed into its own random scene in
 one of three ways, fixed per shape by ``SHAPE_KINDS`` (10 shapes each):
 
 * "C1" (like place-on / jump-over): the shape's end point (the LASA attractor) is put on a landmark object; the
@@ -19,8 +19,12 @@ one of three ways, fixed per shape by ``SHAPE_KINDS`` (10 shapes each):
 Each scene has the trajector (the object at x(0)), for C1/C2 the landmark, and 1-3 distractor objects (uniform),
 placed uniformly at random in the workspace WORKSPACE (mm, centre (0, 0) = the scene centre of eq. 4) at least
 MIN_SEPARATION mm from every other object; the whole path stays inside the workspace (scenes are redrawn until
-it does). dt of a demonstration is its recorded duration divided by n_frames - 1, so the velocities and
-accelerations the features compute are in mm/s and mm/s^2 like the dataset's own.
+it does). Time: by default every demonstration is resampled at one frame period ``dt`` (0.05 s), i.e. to
+round(duration / dt) + 1 frames (LASA durations run from 1.3 to 8.7 s), so that velocities and accelerations
+computed from the positions are in mm/s and mm/s^2 like the dataset's own (to within the rounding of the
+length, under 4%), and every shape shares one sampling period (MotionRecognizer learns all labels at one dt).
+With ``n_frames``, every demonstration is resampled to that fixed length instead and the shape's demonstrations
+share dt = their mean recorded duration / (n_frames - 1) (a different dt per shape).
 """
 from __future__ import annotations
 
@@ -104,12 +108,14 @@ def _place(shape_xy: np.ndarray, kind: str, rng: np.random.Generator, max_tries:
     raise RuntimeError("lasa_scenes: could not place the shape in the workspace")
 
 
-def lasa_scene_demos(shape: str, seed=0, n_frames: int = 100, kind: Optional[str] = None) -> List[Demonstration]:
+def lasa_scene_demos(shape: str, seed=0, n_frames: Optional[int] = None, kind: Optional[str] = None,
+                     dt: float = 0.05) -> List[Demonstration]:
     """The 7 demonstrations of one LASA shape, each in its own random scene drawn from `seed`.
 
-    shape: a LASA shape name; kind: "C1", "C2" or "C3" (default SHAPE_KINDS[shape]); n_frames: frames per demo.
+    shape: a LASA shape name; kind: "C1", "C2" or "C3" (default SHAPE_KINDS[shape]); dt: the frame period (s)
+    every demo is resampled at; n_frames: a fixed length instead (see the module docstring, Time).
     Returns Demonstrations with label = shape, landmark = the landmark's index (None for C3) and meta
-    {"kind", "demo" (index 0-6 in the dataset), "dataset": "LASA"}.
+    {"kind", "demo" (index 0-6 in the dataset), "dataset": "LASA", "duration" (s, as recorded)}.
     """
     names = lasa_shape_names()
     if shape not in names:
@@ -117,26 +123,33 @@ def lasa_scene_demos(shape: str, seed=0, n_frames: int = 100, kind: Optional[str
     kind = SHAPE_KINDS[shape] if kind is None else kind
     if kind not in ("C1", "C2", "C3"):
         raise InvalidArgumentError(f"kind: expected 'C1', 'C2' or 'C3', got {kind!r}")
-    if isinstance(n_frames, (bool, np.bool_)) or not isinstance(n_frames, (int, np.integer)) or n_frames < 8:
-        raise InvalidArgumentError(f"n_frames: expected an integer >= 8, got {n_frames!r}")
+    if n_frames is not None and (isinstance(n_frames, (bool, np.bool_)) or not isinstance(n_frames, (int, np.integer))
+                                 or n_frames < 8):
+        raise InvalidArgumentError(f"n_frames: expected None or an integer >= 8, got {n_frames!r}")
+    if not (isinstance(dt, (int, float, np.floating)) and np.isfinite(dt) and 0 < dt <= 0.5):
+        raise InvalidArgumentError(f"dt: expected a frame period in (0, 0.5] s, got {dt!r}")
     data = load_lasa([shape])[shape]
     rng = _rng(seed)
+    durations = data.t[:, -1] - data.t[:, 0]
+    if n_frames is not None:
+        dt = float(np.mean(durations)) / (n_frames - 1)
     out = []
     for i in range(data.n_demos):
-        xy = resample(data.pos[i], int(n_frames))
+        n = int(n_frames) if n_frames is not None else max(int(round(durations[i] / dt)) + 1, 8)
+        xy = resample(data.pos[i], n)
         xy = xy - xy[-1]  # the attractor: every LASA demo ends at (0, 0) to within rounding
         path, objects, traj, land = _place(xy, kind, rng)
-        duration = float(data.t[i, -1] - data.t[i, 0])
         objects[traj] = path[0]
-        out.append(Demonstration(path, Scene(objects, centre=np.zeros(2)), traj, dt=duration / (n_frames - 1),
-                                 label=shape, landmark=land, meta={"kind": kind, "demo": i, "dataset": "LASA"}))
+        out.append(Demonstration(path, Scene(objects, centre=np.zeros(2)), traj, dt=float(dt), label=shape,
+                                 landmark=land, meta={"kind": kind, "demo": i, "dataset": "LASA",
+                                                      "duration": float(durations[i])}))
     return out
 
 
-def lasa_scene_dataset(shapes: Optional[Sequence[str]] = None, seed=0,
-                       n_frames: int = 100) -> Dict[str, List[Demonstration]]:
+def lasa_scene_dataset(shapes: Optional[Sequence[str]] = None, seed=0, n_frames: Optional[int] = None,
+                       dt: float = 0.05) -> Dict[str, List[Demonstration]]:
     """{shape: its 7 scene demonstrations} for `shapes` (default all 30), one independent random stream per shape
-    (so a subset of shapes gets the same scenes as the full set)."""
+    (so a subset of shapes gets the same scenes as the full set); dt, n_frames as in lasa_scene_demos."""
     if shapes is None:
         shapes = lasa_shape_names()
     if isinstance(shapes, str):
@@ -149,5 +162,5 @@ def lasa_scene_dataset(shapes: Optional[Sequence[str]] = None, seed=0,
     for s in shapes:
         if s not in names:
             raise InvalidArgumentError(f"shapes: unknown LASA shape {s!r}; expected one of {', '.join(names)}")
-        out[s] = lasa_scene_demos(s, np.random.default_rng([base, names.index(s)]), n_frames)
+        out[s] = lasa_scene_demos(s, np.random.default_rng([base, names.index(s)]), n_frames, dt=dt)
     return out

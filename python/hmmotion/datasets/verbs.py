@@ -16,7 +16,8 @@ The verbs and what a demonstrator does (the paper's Table 2 gives the intrinsic 
 =============  =====  ==========================================================================================
 verb           frame  path
 =============  =====  ==========================================================================================
-place-on       C1     an arch up from the start, over, and down onto the landmark's top (ON_TOP px above it)
+place-on       C1     an arch up from the start and over to 10-20 px above the landmark's top, then set down
+                      slowly onto it (ON_TOP px above its centre) in the last 25-35% of the time
 jump-over      C1     a hop whose top is over the landmark, landing 30-50 px beyond it on its far side (the side
                       opposite the start) at its height; so in C1 (x mirrored to the start's side) it always
                       lands at x < 0
@@ -76,10 +77,10 @@ IMAGE_SIZE = (320.0, 240.0)       # px (width, height)
 SCENE_CENTRE = (160.0, 120.0)     # px, x_center of eq. 4
 FPS = 30.0                        # frames/s
 MIN_SEPARATION = 45.0             # px between object centres (objects are ~30 px puppets and boxes)
-TABLE_Y = (30.0, 120.0)           # px: the desk's band of the image, where the objects stand
+TABLE_X = (20.0, 300.0)           # px: the desk's extent across the image, where the objects stand
+TABLE_Y = (30.0, 120.0)           # px: the desk's band of the image
 ON_TOP = 24.0                     # px: a placed-on trajector's centre above the landmark's centre
 STOP = 34.0                       # px: where move-closer stops short of the landmark (mean)
-_MARGIN = 20.0                    # px: object centres at least this far inside the image
 _PATH_CLEAR = 22.0                # px: a path keeps this far from objects it does not interact with
 _AWAY_ANGLE = 25.0                # deg: no other object this close to a move-away's line (seen from the start)
 
@@ -160,8 +161,8 @@ def random_scene(rng, n_objects: Optional[int] = None) -> np.ndarray:
     k = int(rng.integers(2, 5)) if n_objects is None else int(n_objects)
     if not 1 <= k <= 5:
         raise InvalidArgumentError(f"n_objects: expected 1..5 objects, got {n_objects!r}")
-    lo = np.array([_MARGIN, TABLE_Y[0]])
-    hi = np.array([IMAGE_SIZE[0] - _MARGIN, TABLE_Y[1]])
+    lo = np.array([TABLE_X[0], TABLE_Y[0]])
+    hi = np.array([TABLE_X[1], TABLE_Y[1]])
     for _ in range(1000):
         pts: List[np.ndarray] = []
         for _ in range(200 * k):
@@ -245,9 +246,16 @@ def _path(verb: str, start, landmark, style: DemonstratorStyle, rng: np.random.G
     err = style.end_error * rng.standard_normal(2)
     bow = style.bow * rng.standard_normal()
     if verb == "place-on":
+        # carry it over to just above the landmark, then set it down slowly (a precise placement: the last
+        # 25-35% of the time lowers it the final 10-20 px)
         end = landmark + np.array([0.0, ON_TOP]) + err
-        top = max(start[1], end[1]) + amp * rng.uniform(25.0, 45.0)
-        return _arch(start, end, top, s), end
+        hover = end + np.array([0.0, amp * rng.uniform(10.0, 20.0)])
+        top = max(start[1], hover[1]) + amp * rng.uniform(15.0, 35.0)
+        n = len(s)
+        n1 = int(round((1.0 - rng.uniform(0.25, 0.35)) * n))
+        s1 = np.interp(np.linspace(0.0, 1.0, n1), np.linspace(0.0, 1.0, n), s)
+        s2 = _min_jerk(np.linspace(0.0, 1.0, n - n1 + 1))[1:, None]
+        return np.concatenate([_arch(start, hover, top, s1), hover + s2 * (end - hover)]), end
     if verb == "jump-over":
         side = 1.0 if start[0] >= landmark[0] else -1.0
         end = landmark + np.array([-side * rng.uniform(30.0, 50.0), 0.0]) + err

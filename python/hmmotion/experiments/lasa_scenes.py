@@ -1,6 +1,7 @@
 """Experiment 2 of issue 5: real human motion (LASA) in scenes, learned as reference-point-dependent motions.
 
-Data: hmmotion.datasets.lasa_scenes: each of the 30 LASA shapes' 7 demonstrations in its own random scene, the
+Data: hmmotion.datasets.lasa_scenes: each of the 30 LASA shapes' 7 demonstrations (resampled at 20 frames/s)
+in its own random scene, the
 shape's end on a landmark (C1 kind: translated, randomly mirrored; C2 kind: rotated about the landmark) or
 translated to a random start (C3 kind), with 1-3 distractors (see that module for the fixed kind of each shape).
 
@@ -33,9 +34,8 @@ QUICK_SHAPES = ("Angle", "CShape", "RShape")
 
 def _config(quick: bool) -> dict:
     if quick:
-        return dict(shapes=QUICK_SHAPES, folds=(0, 3), n_states=(4, 6), n_iter=10, n_frames=50)
-    return dict(shapes=tuple(SHAPE_KINDS), folds=tuple(range(7)), n_states=(6, 10, 14, 18), n_iter=30,
-                n_frames=100)
+        return dict(shapes=QUICK_SHAPES, folds=(0, 3), n_states=(4, 6), n_iter=10, dt=0.1)
+    return dict(shapes=tuple(SHAPE_KINDS), folds=tuple(range(7)), n_states=(6, 10, 14, 18), n_iter=30, dt=0.05)
 
 
 def _hmmlearn_model(n_states: int, n_iter: int, seed: int):
@@ -53,8 +53,11 @@ def _hmmlearn_model(n_states: int, n_iter: int, seed: int):
 
 
 def _hmmlearn_classify(train, tests, n_states, n_iter, seed):
-    """{label: fitted GaussianHMM} on scene-frame features, then the best-scoring label of every test demo."""
+    """{label: fitted GaussianHMM} on scene-frame features, then the best-scoring label of every test demo;
+    also the number of labels whose fit failed (they score -inf)."""
+    import logging
     import warnings
+    logging.getLogger("hmmlearn").setLevel(logging.ERROR)  # "rows of transmat_ have zero sum": counted below
     models = {}
     for label, demos in train.items():
         x = [d.features() for d in demos]
@@ -78,7 +81,7 @@ def _hmmlearn_classify(train, tests, n_states, n_iter, seed):
             if not np.isfinite(scores[label]):
                 scores[label] = -np.inf
         out.append(max(scores, key=scores.get))
-    return out
+    return out, sum(int(m is None) for m in models.values())
 
 
 def _dtw_classify(train, tests):
@@ -92,7 +95,7 @@ def _dtw_classify(train, tests):
     return out
 
 
-def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) -> dict:
+def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True, jobs: int = 1) -> dict:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -105,13 +108,13 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
     out = Path(out)
     figs = out / "reference_figures"
     figs.mkdir(parents=True, exist_ok=True)
-    data = lasa_scene_dataset(shapes, seed=seed, n_frames=cfg["n_frames"])
+    data = lasa_scene_dataset(shapes, seed=seed, dt=cfg["dt"])
     kw = dict(frame_types=("C1", "C2", "C3", "C4"), n_states=cfg["n_states"], covariance_type="diag",
-              n_iter=cfg["n_iter"], tol=1e-3, random_state=seed)
+              n_iter=cfg["n_iter"], tol=1e-4, n_jobs=int(jobs))
 
     per_shape = {s: dict(type_ok=0, land_ok=0, land_n=0, rec_ok=0, label_ok=0, hmm_ok=0, dtw_ok=0, n=0,
                          types=[]) for s in shapes}
-    fit_times, mistakes = [], []
+    fit_times, mistakes, hmm_failed = [], [], 0
     for j in tqdm(cfg["folds"], desc="LASA scene folds", disable=not progress):
         train = {s: [d for d in data[s] if d.meta["demo"] != j] for s in shapes}
         tests = [d for s in shapes for d in data[s] if d.meta["demo"] == j]
@@ -127,8 +130,9 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
             if SHAPE_KINDS[s] in ("C1", "C2"):
                 r["land_n"] += len(train[s])
                 r["land_ok"] += sum(int(a == d.landmark) for a, d in zip(m.landmarks_, train[s]))
-        hmm_labels = _hmmlearn_classify(train, tests, {s: rec.models_[s].n_states_ for s in shapes},
-                                        cfg["n_iter"], seed)
+        hmm_labels, failed = _hmmlearn_classify(train, tests, {s: rec.models_[s].n_states_ for s in shapes},
+                                                cfg["n_iter"], seed)
+        hmm_failed += failed
         dtw_labels = _dtw_classify(train, tests)
         for d, hl, dl in zip(tests, hmm_labels, dtw_labels):
             label, ref, _ = rec.recognize(d, top_k=1)[0]
@@ -145,6 +149,7 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
                                 f"{label} (reference {ref})")
 
     nf = len(cfg["folds"])
+    lens = [d.n_frames for s in shapes for d in data[s]]
     rows = []
     for s in shapes:
         r = per_shape[s]
@@ -168,7 +173,8 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
                "hmmlearn": tot["hmm_ok"] / tot["n"], "dtw": tot["dtw_ok"] / tot["n"], "per_shape": per_shape}
     report = [f"# Reference-point-dependent HMMs, experiment 2: LASA shapes in scenes{' (quick)' if quick else ''}",
               "", provenance(module_argv("hmmotion.experiments.lasa_scenes")), "",
-              f"{len(shapes)} shapes x 7 real demonstrations, each resampled to {cfg['n_frames']} frames and placed "
+              f"{len(shapes)} shapes x 7 real demonstrations, each resampled at {cfg['dt']} s per frame "
+              f"({min(lens)}-{max(lens)} frames) and placed "
               f"in its own random scene (hmmotion.datasets.lasa_scenes); {nf} leave-one-out folds (train on 6 "
               f"demos per shape, test the held-out one). Ours: ReferencePointHMM per shape over C1-C4, states by "
               f"leave-one-out over {list(cfg['n_states'])}, {cfg['n_iter']} EM iterations at most; "
@@ -178,6 +184,7 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
               f"at about 5% on a plain rotate+translate version.", "",
               table(["shape", "kind", "chosen per fold", "type ok", "landmark ok (train)", "(label, landmark) ok",
                      "label ok", "hmmlearn label", "DTW-1NN label"], rows, numeric_from=3), ""]
+    report += [f"hmmlearn fits that raised (scored -inf): {hmm_failed} of {len(shapes) * nf}.", ""]
     if mistakes:
         report += ["Recognition mistakes:", ""] + [f"- {m}" for m in mistakes] + [""]
 
@@ -224,8 +231,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True, help="output folder (reference_lasa.md, reference_figures/)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--quick", action="store_true", help="3 shapes (one per kind), 2 folds, 2 state counts")
+    ap.add_argument("--jobs", type=int, default=1, help="threads for the cross-validation folds")
     a = ap.parse_args(argv)
-    run(Path(a.out), a.seed, a.quick)
+    run(Path(a.out), a.seed, a.quick, jobs=a.jobs)
     return 0
 
 

@@ -16,6 +16,8 @@ What it measures, each beside the paper's result:
   model generates the motion of its trajector relative to its true landmark in its scene; D against A's demo.
 - Table 3: (verb, landmark) recognition (eqs. 12-13) on RA-5, RB-5 and RC-5 with the TA-9 models (target >= 97%
   on each; paper 34, 31, 30 of 35).
+- Not in the paper: Tables 2 and 3 again over --repeats further data seeds (new training and test sets each), to
+  show how much one seed's 35 test demos per subject can be trusted.
 
     python -m hmmotion.experiments.verbs --out bench/results --seed 0 [--quick]
 
@@ -42,14 +44,15 @@ QUICK_VERBS = ("jump-over", "move-closer", "raise")  # one verb of each frame ty
 def _config(quick: bool) -> dict:
     if quick:
         return dict(verbs=QUICK_VERBS, n_train=7, sizes=(3, 7), n_test=2, subjects=("A", "C"), n_states=(6, 10),
-                    n_iter=15, fig6=False)
+                    n_iter=15, fig6=False, repeats=0)
     return dict(verbs=VERBS, n_train=9, sizes=tuple(range(2, 10)), n_test=5, subjects=("A", "B", "C"),
-                n_states=(6, 10, 14, 18), n_iter=30, fig6=True)
+                n_states=(6, 10, 14, 18), n_iter=30, fig6=True, repeats=10)
 
 
-def _model_kwargs(cfg, seed, frame_types=FRAME_TYPES, n_states=None):
+def _model_kwargs(cfg, frame_types=FRAME_TYPES, n_states=None):
+    # the learner is deterministic (HTK-style initialisation): the seed only draws the data
     return dict(frame_types=frame_types, n_states=n_states or cfg["n_states"], covariance_type="diag",
-                n_iter=cfg["n_iter"], tol=1e-3, random_state=seed)
+                n_iter=cfg["n_iter"], tol=1e-4, n_jobs=cfg.get("n_jobs", 1))
 
 
 def _needs_reference(frame_type) -> bool:
@@ -65,7 +68,49 @@ def correct(result, demo) -> bool:
     return reference == demo.landmark if _needs_reference(VERB_FRAMES[demo.label]) else True
 
 
-def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) -> dict:
+def _learn_and_recognise(cfg, seed):
+    """Table 2 and Table 3 for one data seed: (frame types right, landmarks right, landmarks, {subject: right},
+    per test set)."""
+    from hmmotion import MotionRecognizer
+    verbs = cfg["verbs"]
+    ta = training_set(cfg["n_train"], seed=seed, verbs=verbs)
+    demos = [d for v in verbs for d in ta[v]]
+    rec = MotionRecognizer(**_model_kwargs(cfg)).fit(demos, [d.label for d in demos])
+    types_ok = sum(int(rec.models_[v].frame_type_ == VERB_FRAMES[v]) for v in verbs)
+    land = [(a, d.landmark) for v in verbs if _needs_reference(VERB_FRAMES[v])
+            for a, d in zip(rec.models_[v].landmarks_, ta[v])]
+    rec_ok = {}
+    for s in cfg["subjects"]:
+        ts = test_set(s, cfg["n_test"], seed=seed, verbs=verbs)
+        rec_ok[s] = sum(int(correct(rec.recognize(d, top_k=1)[0], d)) for v in verbs for d in ts[v])
+    return types_ok, sum(int(a == b) for a, b in land), len(land), rec_ok
+
+
+def _repeats(cfg, seed, progress):
+    """The learning and recognition results over cfg["repeats"] further data seeds (robustness, not in the paper)."""
+    from tqdm.auto import tqdm
+    seeds = [seed + 1 + i for i in range(cfg["repeats"])]
+    rows, tot = [], {"types": 0, "land": 0, "land_n": 0, **{s: 0 for s in cfg["subjects"]}}
+    n_per = cfg["n_test"] * len(cfg["verbs"])
+    for sd in tqdm(seeds, desc="other data seeds", disable=not progress):
+        t, lo, ln, r = _learn_and_recognise(cfg, sd)
+        rows.append([sd, f"{t}/{len(cfg['verbs'])}", f"{lo}/{ln}"] + [f"{r[s]}/{n_per}" for s in cfg["subjects"]])
+        tot["types"] += t
+        tot["land"] += lo
+        tot["land_n"] += ln
+        for s in cfg["subjects"]:
+            tot[s] += r[s]
+    nt = len(seeds) * len(cfg["verbs"])
+    rows.append(["all", f"{tot['types']}/{nt}", f"{tot['land']}/{tot['land_n']} = {100 * tot['land'] / tot['land_n']:.1f}%"]
+                + [f"{tot[s]}/{n_per * len(seeds)} = {100 * tot[s] / (n_per * len(seeds)):.1f}%" for s in cfg["subjects"]])
+    return [f"## The same over {len(seeds)} other data seeds (new TA-{cfg['n_train']} and test sets each)", "",
+            "Frame types as the paper's Table 2, landmark argmax on the true object (training demos), "
+            "(verb, landmark) recognition per test set:", "",
+            table(["seed", "frame types", "landmarks"] + [f"R{s}-{cfg['n_test']}" for s in cfg["subjects"]], rows), ""]
+
+
+def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True, jobs: int = 1,
+        repeats=None) -> dict:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -74,6 +119,9 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
     from hmmotion import MotionRecognizer, ReferencePointHMM
 
     cfg = _config(quick)
+    cfg["n_jobs"] = int(jobs)
+    if repeats is not None:
+        cfg["repeats"] = int(repeats)
     verbs = cfg["verbs"]
     out = Path(out)
     figs = out / "reference_figures"
@@ -87,7 +135,7 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
     # ---- learning: Table 2, Fig. 8, Fig. 9 (TA-9) ----
     demos = [d for v in verbs for d in ta[v]]
     t0 = time.perf_counter()
-    rec = MotionRecognizer(**_model_kwargs(cfg, seed)).fit(demos, [d.label for d in demos])
+    rec = MotionRecognizer(**_model_kwargs(cfg)).fit(demos, [d.label for d in demos])
     fit_all = time.perf_counter() - t0
     models = rec.models_
     rows, n_land, n_land_ok, type_ok = [], 0, 0, 0
@@ -168,7 +216,7 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
     if cfg["fig6"] and "place-on" in verbs:
         cv = {}
         for n in tqdm(range(2, cfg["n_train"] + 1), desc="Fig. 6 place-on CV", disable=not progress):
-            m = ReferencePointHMM(**_model_kwargs(cfg, seed, frame_types=("C1",))).fit(ta["place-on"][:n])
+            m = ReferencePointHMM(**_model_kwargs(cfg, frame_types=("C1",))).fit(ta["place-on"][:n])
             cv[n] = dict(m.cv_scores_)
         fig, ax = plt.subplots(figsize=(5, 3.2))
         rows6 = []
@@ -193,9 +241,11 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
     # ---- Fig. 12: generation error against the training-set size, on RA-5's scenes ----
     ra = tests["A"]
     err = {v: [] for v in verbs}
+    types_n = {v: [] for v in verbs}
     for n in tqdm(cfg["sizes"], desc="Fig. 12 TA-n", disable=not progress):
         for v in verbs:
-            m = ReferencePointHMM(**_model_kwargs(cfg, seed)).fit(ta[v][:n])
+            m = ReferencePointHMM(**_model_kwargs(cfg)).fit(ta[v][:n])
+            types_n[v].append(m.frame_type_)
             ds = []
             for d in ra[v]:
                 ref = d.landmark if _needs_reference(m.frame_type_) else None
@@ -205,6 +255,7 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
                 ds.append(generation_error(d.positions, y))
             err[v].append(float(np.mean(ds)))
     results["generation_error"] = err
+    results["generation_types"] = types_n
     fig, ax = plt.subplots(figsize=(5.5, 3.5))
     for v in verbs:
         ax.plot(cfg["sizes"], err[v], marker="o", label=v)
@@ -220,8 +271,9 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
                "motion relative to the true landmark in that demo's scene (the model's own mean state durations); "
                "D against subject A's demo after resampling to its length. Paper (place-on, Fig. 10): 26.6, 23.5, "
                "5.41, 7.44 px for TA-2/4/6/8; all landmark verbs' D decrease and converge after seven samples.", "",
+               "In brackets: the frame type eq. 9 chose from that training set.", "",
                table(["verb"] + [f"TA-{n}" for n in cfg["sizes"]],
-                     [[v] + [f"{e:.1f}" for e in err[v]] for v in verbs]), ""]
+                     [[v] + [f"{e:.1f} ({k})" for e, k in zip(err[v], types_n[v])] for v in verbs]), ""]
 
     # ---- Table 3: recognition of (verb, landmark) ----
     counts = {s: {v: 0 for v in verbs} for s in tests}
@@ -259,6 +311,8 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True) ->
                table(["verb"] + [f"R{s}-{cfg['n_test']}" for s in subj], rows3), ""]
     if mistakes:
         report += ["Mistakes:", ""] + [f"- {m}" for m in mistakes] + [""]
+    if cfg["repeats"]:
+        report += _repeats(cfg, seed, progress)
     text = "\n".join(report)
     (out / "reference_verbs.md").write_text(text)
     print(text)
@@ -271,8 +325,11 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True, help="output folder (reference_verbs.md, reference_figures/)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--quick", action="store_true", help="3 verbs (one per frame type), 7 training demos, 2 state counts")
+    ap.add_argument("--jobs", type=int, default=1, help="threads for the cross-validation folds")
+    ap.add_argument("--repeats", type=int, default=None,
+                    help="further data seeds to repeat Tables 2-3 on (default 10, 0 with --quick)")
     a = ap.parse_args(argv)
-    run(Path(a.out), a.seed, a.quick)
+    run(Path(a.out), a.seed, a.quick, jobs=a.jobs, repeats=a.repeats)
     return 0
 
 
