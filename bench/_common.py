@@ -1,19 +1,10 @@
 """Helpers shared by the benchmark scripts: machine description and markdown tables."""
 from __future__ import annotations
 
-import platform
 from pathlib import Path
 from typing import List, Optional, Sequence
 
-
-def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+from hmmotion.experiments._report import cpu_name  # noqa: F401  (one copy, in the package: experiments use it too)
 
 
 def write_table(header: Sequence[str], rows: List[Sequence[str]], align: Optional[Sequence[str]] = None) -> str:

@@ -34,6 +34,7 @@ import numpy as np
 
 from hmmotion._core import InvalidArgumentError
 from hmmotion.datasets.lasa import load_lasa, lasa_shape_names
+from hmmotion.datasets.verbs import _rng
 from hmmotion.scenes import Demonstration, Scene
 from hmmotion.trajectory import resample
 
@@ -50,14 +51,6 @@ SHAPE_KINDS: Dict[str, str] = {
 }
 WORKSPACE = ((-120.0, 120.0), (-90.0, 90.0))  # mm, (x range, y range); the scene centre is (0, 0)
 MIN_SEPARATION = 15.0                          # mm between a distractor and any other object
-
-
-def _rng(seed) -> np.random.Generator:
-    if isinstance(seed, np.random.Generator):
-        return seed
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InvalidArgumentError(f"seed: expected a non-negative integer or a numpy Generator, got {seed!r}")
-    return np.random.default_rng(int(seed))
 
 
 def _uniform_point(rng, lo, hi):

@@ -8,7 +8,8 @@ from pathlib import Path
 from typing import List, Sequence
 
 
-def _cpu() -> str:
+def cpu_name() -> str:
+    """The CPU's model name (from /proc/cpuinfo), for result headers."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):
@@ -31,7 +32,7 @@ def provenance(argv: Sequence[str]) -> str:
             pass
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     cmd = " ".join([f"python -m {argv[0]}" if argv else "python"] + list(argv[1:]))
-    return f"`{cmd}` — {date}; {_cpu()} ({platform.machine()}, 2 cores shared); {', '.join(versions)}."
+    return f"`{cmd}` — {date}; {cpu_name()} ({platform.machine()}, 2 cores shared); {', '.join(versions)}."
 
 
 def table(header: Sequence[str], rows: List[Sequence], numeric_from: int = 1) -> str:

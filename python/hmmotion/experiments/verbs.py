@@ -68,6 +68,18 @@ def correct(result, demo) -> bool:
     return reference == demo.landmark if _needs_reference(VERB_FRAMES[demo.label]) else True
 
 
+def _save_curves(fig, ax, ylabel, title, path):
+    """Label a plot against the number of training samples, save it as a small PNG and close it."""
+    import matplotlib.pyplot as plt
+    ax.set_xlabel("number of training samples")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
 def _learn_and_recognise(cfg, seed):
     """Table 2 and Table 3 for one data seed: (frame types right, landmarks right, landmarks, {subject: right},
     per test set)."""
@@ -226,13 +238,8 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True, jo
         for n in cv:
             best = max(cv[n], key=lambda k: cv[n][k] if np.isfinite(cv[n][k]) else -np.inf)
             rows6.append([f"TA-{n}"] + [f"{cv[n].get(k, np.nan):.2f}" for k in cfg["n_states"]] + [best])
-        ax.set_xlabel("number of training samples")
-        ax.set_ylabel("held-out log-likelihood per frame")
-        ax.set_title("Fig. 6: place-on in C1, leave-one-out", fontsize=9)
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(figs / "verbs_fig6_states_cv.png", dpi=80)
-        plt.close(fig)
+        _save_curves(fig, ax, "held-out log-likelihood per frame", "Fig. 6: place-on in C1, leave-one-out",
+                     figs / "verbs_fig6_states_cv.png")
         results["fig6"] = cv
         report += ["## Fig. 6: leave-one-out log-likelihood per frame of n-state HMMs, place-on in C1", "",
                    "Paper: 6 states best below five samples, 18 states from then on (18 chosen at TA-9).", "",
@@ -259,13 +266,8 @@ def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True, jo
     fig, ax = plt.subplots(figsize=(5.5, 3.5))
     for v in verbs:
         ax.plot(cfg["sizes"], err[v], marker="o", label=v)
-    ax.set_xlabel("number of training samples")
-    ax.set_ylabel("D (eq. 14), px")
-    ax.set_title("Fig. 12: generation error on RA scenes", fontsize=9)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(figs / "verbs_fig12_generation_error.png", dpi=80)
-    plt.close(fig)
+    _save_curves(fig, ax, "D (eq. 14), px", "Fig. 12: generation error on RA scenes",
+                 figs / "verbs_fig12_generation_error.png")
     report += ["## Fig. 12: generation error D (eq. 14, px) against the training-set size", "",
                f"Each TA-n model generates, for each of the {cfg['n_test']} RA demos of its verb, the trajector's "
                "motion relative to the true landmark in that demo's scene (the model's own mean state durations); "
