@@ -16,7 +16,8 @@ Protocol: 7 leave-one-out folds; fold j trains on demonstrations i != j of every
 
     python -m hmmotion.experiments.lasa_scenes --out bench/results --seed 0 [--quick]
 
-writes OUT/reference_lasa.md and OUT/reference_figures/lasa_*.png. Target: >= 98% for ours.
+writes OUT/reference_lasa.md and OUT/reference_figures/lasa_*.png. Target: >= 98% for ours. The peers come with
+the test extras (pip install "hmmotion[test]": hmmlearn, dtaidistance).
 """
 from __future__ import annotations
 
