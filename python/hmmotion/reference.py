@@ -152,13 +152,17 @@ class ReferencePointHMM:
     var_floor : variance floor relative to the data's global variance (HTK's vFloor).
     prune : candidates whose weight falls below this are dropped for good (0 = exact EM over all).
     init_iter : Viterbi re-segmentation passes of the HTK-style initialisation.
+    n_starts : besides the paper's uniform initial weights, EM also starts from this many hard landmark
+        assignments that make the demonstrations most alike (a k-means search over time-normalised paths in
+        each candidate frame); the run with the largest objective wins. 0 = the paper's uniform start only.
     n_jobs : threads for the cross-validation folds (the C++ EM releases the GIL). Results do not depend on it.
     verbose : show progress (tqdm).
     """
 
     def __init__(self, frame_types=None, n_states=(6, 10, 14, 18), select_n_states: Optional[int] = None,
                  covariance_type: str = "diag", n_iter: int = 30, tol: float = 1e-4, var_floor: float = 1e-3,
-                 prune: float = 1e-20, init_iter: int = 20, n_jobs: int = 1, verbose: bool = False):
+                 prune: float = 1e-20, init_iter: int = 20, n_starts: int = 2, n_jobs: int = 1,
+                 verbose: bool = False):
         self.frame_types = None if frame_types is None else _frame_types(frame_types)
         grid = [n_states] if isinstance(n_states, (int, np.integer)) else list(n_states)
         if not grid:
@@ -173,6 +177,7 @@ class ReferencePointHMM:
         if self.prune >= 1e-3:
             raise InvalidArgumentError(f"prune: expected a weight threshold below 1e-3, got {self.prune}")
         self.init_iter = check_int(init_iter, "init_iter", 0)
+        self.n_starts = check_int(n_starts, "n_starts", 0)
         self.n_jobs = check_int(n_jobs, "n_jobs", 1)
         self.verbose = bool(verbose)
         self.hmm_: Optional[GaussianHMM] = None
@@ -182,15 +187,31 @@ class ReferencePointHMM:
         return {"frame_types": self.frame_types, "n_states": self.n_states, "select_n_states": self.select_n_states,
                 "covariance_type": self.covariance_type, "n_iter": self.n_iter, "tol": self.tol,
                 "var_floor": self.var_floor, "prune": self.prune, "init_iter": self.init_iter,
-                "n_jobs": self.n_jobs, "verbose": self.verbose}
+                "n_starts": self.n_starts, "n_jobs": self.n_jobs, "verbose": self.verbose}
 
-    def _em(self, ft_data, idx, n_states: int):
-        """Weighted EM for one frame type on the demonstrations `idx`; returns (model, result dict)."""
-        cands = [ft_data[i] for i in idx]
+    def _em_once(self, cands, n_states: int, weights):
         model = _core.HMMModel(n_states, cands[0][0].shape[1], self.covariance_type, "left-to-right", 0, True)
-        _learning.init_reference(model, cands, None, self.var_floor, self.init_iter)
-        res = _learning.reference_em(model, cands, None, self.n_iter, self.tol, self.prune)
+        _learning.init_reference(model, cands, weights, self.var_floor, self.init_iter)
+        res = _learning.reference_em(model, cands, weights, self.n_iter, self.tol, self.prune)
         return model, res
+
+    def _em(self, ft_data, idx, n_states: int, starts=None):
+        """Weighted EM for one frame type on the demonstrations `idx`; returns (model, result dict).
+
+        EM from the paper's uniform weights can settle in a local optimum where some demonstrations keep a
+        wrong landmark. So it also runs from the few most consistent hard assignments (`starts`, or those of
+        _assignment_starts) and keeps the run with the largest objective (eq. 8): never worse than uniform."""
+        cands = [ft_data[i] for i in idx]
+        best = self._em_once(cands, n_states, None)
+        if all(len(c) == 1 for c in cands):
+            return best
+        if starts is None:
+            starts = _assignment_starts(cands, self._dim, self.n_starts)
+        for a in starts:
+            run = self._em_once(cands, n_states, _soft_weights(cands, a))
+            if run[1]["history"][-1] > best[1]["history"][-1]:
+                best = run
+        return best
 
     def fit(self, demos: Sequence[Demonstration]) -> "ReferencePointHMM":
         """Learn from demonstrations of one motion (a list of Demonstration, all of the same dimension and dt)."""
@@ -214,6 +235,7 @@ class ReferencePointHMM:
             raise InvalidArgumentError(
                 f"n_states: every state count in {self.n_states} exceeds the shortest demonstration ({T_min} frames)")
         feats = [d.features() for d in demos]
+        self._dim = demos[0].dim
         data = {}
         for ft in types:
             refs, zs = [], []
@@ -240,13 +262,16 @@ class ReferencePointHMM:
             bar.update(1)
         best = max(types, key=lambda t: scores[t.name])
         refs, zs = data[best.name]
+        # the landmark assignment found with every demonstration: a start for the CV folds and the final fit
+        found = tuple(int(np.argmax(w)) for w in fits[best.name][1]["weights"])
 
         # 2. the state count by leave-one-out cross-validation (section 3.1)
         cv = {}
         if len(grid) > 1 and L > 1:
             def fold(args):
                 n, j = args
-                model, _ = self._em(zs, [i for i in everyone if i != j], n)
+                rest = [i for i in everyone if i != j]
+                model, _ = self._em(zs, rest, n, starts=[tuple(found[i] for i in rest)])
                 ll, _ = _learning.reference_log_likelihood(model, [zs[j]], None)
                 return n, float(ll) / demos[j].n_frames
 
@@ -269,7 +294,7 @@ class ReferencePointHMM:
         if n_best == n_sel:
             model, res = fits[best.name]
         else:
-            model, res = self._em(zs, everyone, n_best)
+            model, res = self._em(zs, everyone, n_best, starts=[found])
             histories[best.name] = {"weights": [[np.asarray(w) for w in it] for it in res["weight_history"]],
                                     "log_likelihood": [float(v) / frames_total for v in res["history"]]}
         bar.update(1)
@@ -537,6 +562,58 @@ class MotionRecognizer:
             except ModelFileError as e:
                 raise ModelFileError(f"{path}: models[{label!r}]: {e}") from None
         return out
+
+
+def _assignment_starts(cands, d: int, n_starts: int, n_points: int = 16) -> List[Tuple[int, ...]]:
+    """Up to n_starts hard assignments (one candidate per demonstration) under which the demonstrations are most
+    alike: each candidate's positions and velocities are time-normalised to n_points and scored under a Gaussian
+    template (a mean and a variance per point and dimension, like a left-to-right HMM with one state per point
+    and fixed timing); hard EM (classification EM) over the assignment is started from every candidate of the
+    demonstrations with the most candidates. Distinct results are returned best (highest likelihood) first."""
+    if n_starts <= 0:
+        return []
+    V = [np.stack([_resample_rows(z[:, :2 * d], n_points).ravel() for z in c]) for c in cands]
+    L = len(V)
+    allv = np.concatenate(V)
+    floor = 1e-3 * np.maximum(allv.var(axis=0), 1e-12) + 1e-12
+    found = {}
+    pivots = sorted(range(L), key=lambda l: -len(V[l]))[:4]
+    for p in pivots:
+        for c in range(len(V[p])):
+            # first pass: nearest to the pivot candidate; then alternate template <-> assignment
+            a = tuple(int(np.argmin(((v - V[p][c]) ** 2 / floor).sum(axis=1))) for v in V)
+            for _ in range(20):
+                X = np.stack([V[l][a[l]] for l in range(L)])
+                mu, var = X.mean(axis=0), np.maximum(X.var(axis=0), floor)
+                nll = [(((v - mu) ** 2) / var).sum(axis=1) for v in V]
+                new = tuple(int(np.argmin(n)) for n in nll)
+                if new == a:
+                    break
+                a = new
+            X = np.stack([V[l][a[l]] for l in range(L)])
+            var = np.maximum(X.var(axis=0), floor)
+            found[a] = float(L * np.log(var).sum())  # -2 log-likelihood at the ML mean and variance (+ const)
+    return sorted(found, key=found.get)[:n_starts]
+
+
+def _resample_rows(x: np.ndarray, n: int) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, x.shape[0])
+    u = np.linspace(0.0, 1.0, n)
+    return np.stack([np.interp(u, t, x[:, j]) for j in range(x.shape[1])], axis=1)
+
+
+def _soft_weights(cands, assignment, keep: float = 0.9):
+    """Initial weights: `keep` on the assigned candidate, the rest shared (EM must be able to move them)."""
+    out = []
+    for c, a in zip(cands, assignment):
+        n = len(c)
+        if n == 1:
+            out.append([1.0])
+            continue
+        w = [(1.0 - keep) / (n - 1)] * n
+        w[a] = keep
+        out.append(w)
+    return out
 
 
 def _atomic_write(path: str, text: str) -> None:
