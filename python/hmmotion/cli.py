@@ -152,7 +152,110 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--frames", type=int, default=None)
     e.add_argument("--features", default="pva")
     e.set_defaults(fn=cmd_export_lasa)
+    _add_reference_commands(sub)
     return p
+
+
+# ---- reference-point-dependent motions (seed 000): learn / recognize / generate ---------------------------------
+def _label_of(d):
+    return d.label if d.label is not None else "motion"
+
+
+def cmd_learn(args) -> int:
+    from hmmotion import MotionRecognizer
+    from hmmotion.scenes import load_demonstrations
+    demos = load_demonstrations(args.demos)
+    t0 = time.perf_counter()
+    rec = MotionRecognizer(n_states=tuple(args.states), frame_types=args.types, covariance_type=args.cov,
+                           n_jobs=args.jobs, verbose=args.progress).fit(demos, [_label_of(d) for d in demos])
+    dt = time.perf_counter() - t0
+    print(f"learned {len(rec.models_)} motion(s) from {len(demos)} demonstrations in {dt:.2f} s")
+    for label, m in rec.models_.items():
+        own = [d for d in demos if _label_of(d) == label]
+        truth = [d.landmark for d in own]
+        agree = "" if all(t is None for t in truth) or not m.uses_landmark else \
+            f", landmark = annotated in {sum(a == b for a, b in zip(m.landmarks_, truth))}/{len(own)}"
+        scores = "  ".join(f"{k} {v:.2f}" for k, v in m.type_scores_.items())
+        print(f"  {label}: frame {m.frame_type_}, {m.n_states_} states (per-frame log-likelihood: {scores}){agree}")
+    rec.save(args.out)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def cmd_recognize(args) -> int:
+    from hmmotion import MotionRecognizer
+    from hmmotion.scenes import load_demonstrations
+    rec = MotionRecognizer.load(args.model)
+    demos = load_demonstrations(args.demos)
+    right = known = 0
+    for i, d in enumerate(demos):
+        ranked = rec.recognize(d, top_k=args.top)
+        best = ranked[0]
+        mark = ""
+        if d.label is not None:
+            known += 1
+            ok = best[0] == d.label and (d.landmark is None or best[1] == d.landmark)
+            right += ok
+            mark = " correct" if ok else f" WRONG (annotated {d.label}, {d.landmark})"
+        print(f"demo {i}:{mark}")
+        for label, ref, ll in ranked:
+            print(f"    [{label}, {'-' if ref is None else ref}]: {ll:.2f}")
+    if known:
+        print(f"(label, reference) correct: {right}/{known} ({100.0 * right / known:.1f}%)")
+    return 0
+
+
+def _objects(text: str) -> np.ndarray:
+    try:
+        return np.array([[float(v) for v in p.split(",")] for p in text.split(";") if p.strip()])
+    except ValueError:
+        raise SystemExit(f"error: --objects: expected 'x,y;x,y;...', got {text!r}") from None
+
+
+def cmd_generate(args) -> int:
+    from hmmotion import MotionRecognizer, Scene
+    rec = MotionRecognizer.load(args.model)
+    if args.label not in rec.models_:
+        raise SystemExit(f"error: --label: {args.label!r} is not in the model ({', '.join(rec.labels_)})")
+    m = rec.models_[args.label]
+    scene = Scene(_objects(args.objects), centre=None if args.centre is None else [float(v) for v in args.centre.split(",")])
+    x = m.generate(scene, args.trajector, args.reference, n_frames=args.frames)
+    cols = ",".join("xyz"[: x.shape[1]])
+    if args.out:
+        np.savetxt(args.out, x, delimiter=",", header=cols, comments="")
+        print(f"{args.label} ({m.frame_type_}): {len(x)} frames from {x[0].round(2).tolist()} to "
+              f"{x[-1].round(2).tolist()}; wrote {args.out}")
+    else:
+        print(cols)
+        np.savetxt(sys.stdout, x, delimiter=",", fmt="%.4f")
+    return 0
+
+
+def _add_reference_commands(sub) -> None:
+    le = sub.add_parser("learn", help="learn reference-point-dependent motions (seed 000) from a demonstrations file")
+    le.add_argument("demos", help="JSON written by hmmotion.scenes.save_demonstrations")
+    le.add_argument("--out", required=True)
+    le.add_argument("--states", type=int, nargs="+", default=[6, 10, 14, 18])
+    le.add_argument("--types", nargs="+", default=None, help="frame types (default: every one that applies)")
+    le.add_argument("--cov", default="diag", choices=["diag", "full"])
+    le.add_argument("--jobs", type=int, default=1)
+    le.add_argument("--progress", action="store_true")
+    le.set_defaults(fn=cmd_learn)
+    rc = sub.add_parser("recognize", help="rank (motion, reference object) for each demonstration in a file")
+    rc.add_argument("model")
+    rc.add_argument("demos")
+    rc.add_argument("--top", type=int, default=3)
+    rc.set_defaults(fn=cmd_recognize)
+    ge = sub.add_parser("generate", help="generate a learned motion for a new scene (CSV to stdout or --out)")
+    ge.add_argument("model")
+    ge.add_argument("--label", required=True)
+    ge.add_argument("--objects", required=True, help="object positions 'x,y;x,y;...'")
+    ge.add_argument("--trajector", type=int, required=True)
+    ge.add_argument("--reference", type=int, default=None)
+    ge.add_argument("--centre", default=None, help="scene centre 'x,y'")
+    ge.add_argument("--frames", type=int, default=None)
+    ge.add_argument("--out", default=None)
+    ge.set_defaults(fn=cmd_generate)
 
 
 def main(argv=None) -> int:

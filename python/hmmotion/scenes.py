@@ -7,6 +7,7 @@ relative to object 1" as the paper's Fig. 11 does; the static objects O are the 
 """
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from typing import Optional
 
@@ -144,3 +145,62 @@ class Demonstration:
         from hmmotion.trajectory import dynamic_features
         return dynamic_features(self.positions, dt=float(self.dt),
                                 derivatives=[None, self.velocities, self.accelerations])
+
+
+# ---- files ----------------------------------------------------------------------------------------------------
+DEMO_FILE_VERSION = 1
+
+
+def save_demonstrations(path, demos) -> None:
+    """Write demonstrations as versioned JSON ({"format": "hmmotion", "type": "demonstrations", ...}), atomically."""
+    from hmmotion.reference import _atomic_write
+    items = []
+    for d in demos:
+        if not isinstance(d, Demonstration):
+            raise InvalidArgumentError(f"demos: expected Demonstration objects, got {type(d).__name__}")
+        item = {"positions": d.positions.tolist(), "objects": d.scene.objects.tolist(), "centre": d.scene.centre.tolist(),
+                "trajector": int(d.trajector), "dt": float(d.dt), "label": d.label, "landmark": d.landmark}
+        if d.velocities is not None:
+            item["velocities"] = d.velocities.tolist()
+        if d.accelerations is not None:
+            item["accelerations"] = d.accelerations.tolist()
+        items.append(item)
+    doc = {"format": "hmmotion", "type": "demonstrations", "version": DEMO_FILE_VERSION, "demonstrations": items}
+    _atomic_write(str(path), json.dumps(doc))
+
+
+def load_demonstrations(path) -> list:
+    """Read a file written by save_demonstrations; a malformed file raises ModelFileError naming the entry."""
+    from hmmotion._core import ModelFileError
+    path = str(path)
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(512 * 1024 * 1024 + 1)
+    except OSError as e:
+        raise ModelFileError(f"{path}: cannot read ({e.strerror})") from None
+    if len(raw) > 512 * 1024 * 1024:
+        raise ModelFileError(f"{path}: larger than 512 MiB; refusing to parse")
+    try:
+        doc = json.loads(raw)
+    except (ValueError, RecursionError) as e:
+        raise ModelFileError(f"{path}: not valid JSON ({e})") from None
+    if not isinstance(doc, dict) or doc.get("format") != "hmmotion" or doc.get("type") != "demonstrations":
+        raise ModelFileError(f"{path}: not an hmmotion demonstrations file")
+    if not isinstance(doc.get("version"), int) or doc["version"] > DEMO_FILE_VERSION:
+        raise ModelFileError(f"{path}: version {doc.get('version')!r} is not one this hmmotion reads ({DEMO_FILE_VERSION})")
+    items = doc.get("demonstrations")
+    if not isinstance(items, list) or not items:
+        raise ModelFileError(f"{path}: expected a non-empty list 'demonstrations'")
+    out = []
+    for i, it in enumerate(items):
+        try:
+            out.append(Demonstration(
+                np.asarray(it["positions"], dtype=np.float64), Scene(np.asarray(it["objects"], dtype=np.float64),
+                                                                     it.get("centre")),
+                int(it["trajector"]), dt=float(it.get("dt", 1.0 / 30.0)),
+                velocities=None if it.get("velocities") is None else np.asarray(it["velocities"], dtype=np.float64),
+                accelerations=None if it.get("accelerations") is None else np.asarray(it["accelerations"], dtype=np.float64),
+                label=it.get("label"), landmark=it.get("landmark")))
+        except (KeyError, TypeError, ValueError) as e:
+            raise ModelFileError(f"{path}: demonstrations[{i}]: {e}") from None
+    return out

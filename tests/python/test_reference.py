@@ -295,3 +295,36 @@ def test_bad_input_gives_named_errors(demos):
         m.generate(np.zeros((3, 3)), 0, 1)
     with pytest.raises(InvalidArgumentError, match="fit"):
         ReferencePointHMM().generate(d.scene, 0, 1)
+
+
+def test_cli_learn_recognize_generate(tmp_path, demos, capsys):
+    from hmmotion import cli
+    from hmmotion.scenes import load_demonstrations, save_demonstrations
+    train = demos["on"] + demos["raise"]
+    save_demonstrations(tmp_path / "train.json", train)
+    back = load_demonstrations(tmp_path / "train.json")
+    assert len(back) == len(train) and np.array_equal(back[3].positions, train[3].positions)
+    assert back[3].label == "on" and back[3].landmark == train[3].landmark
+    rng = np.random.default_rng(11)
+    test = [make_demo("on", rng) for _ in range(3)] + [make_demo("raise", rng) for _ in range(3)]
+    save_demonstrations(tmp_path / "test.json", test)
+    assert cli.main(["learn", str(tmp_path / "train.json"), "--out", str(tmp_path / "m.json"), "--states", "4", "6"]) == 0
+    out = capsys.readouterr().out
+    assert "on: frame C1" in out and "raise: frame C3" in out and "landmark = annotated in 7/7" in out
+    assert cli.main(["recognize", str(tmp_path / "m.json"), str(tmp_path / "test.json")]) == 0
+    out = capsys.readouterr().out
+    right = int(out.split("(label, reference) correct: ")[1].split("/")[0])
+    assert right >= 5, out
+    d = test[0]
+    objs = ";".join(f"{x},{y}" for x, y in d.scene.objects)
+    assert cli.main(["generate", str(tmp_path / "m.json"), "--label", "on", "--objects", objs, "--trajector",
+                     str(d.trajector), "--reference", str(d.landmark), "--out", str(tmp_path / "g.csv")]) == 0
+    g = np.loadtxt(tmp_path / "g.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(g[0], d.scene.objects[d.trajector], atol=1e-6)
+    assert cli.main(["generate", str(tmp_path / "m.json"), "--label", "on", "--objects", objs, "--trajector",
+                     str(d.trajector)]) == 1  # no reference for a C1 motion: a named error, exit code 1
+    assert "reference" in capsys.readouterr().err
+    (tmp_path / "bad.json").write_text('{"format": "hmmotion", "type": "demonstrations", "version": 1, '
+                                       '"demonstrations": [{"positions": [[1, 2]], "objects": [[1, 2]], "trajector": 0}]}')
+    assert cli.main(["recognize", str(tmp_path / "m.json"), str(tmp_path / "bad.json")]) == 1
+    assert "demonstrations[0]" in capsys.readouterr().err
