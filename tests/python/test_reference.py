@@ -328,3 +328,25 @@ def test_cli_learn_recognize_generate(tmp_path, demos, capsys):
                                        '"demonstrations": [{"positions": [[1, 2]], "objects": [[1, 2]], "trajector": 0}]}')
     assert cli.main(["recognize", str(tmp_path / "m.json"), str(tmp_path / "bad.json")]) == 1
     assert "demonstrations[0]" in capsys.readouterr().err
+
+
+def test_cpp_demo_learns_the_same_frame_types(tmp_path, demos):
+    """The standalone C++ demo (no Python) reads the same demonstrations file and picks the same frame types."""
+    import os
+    import subprocess
+    from pathlib import Path
+    from hmmotion.scenes import save_demonstrations
+    build = os.environ.get("HMMOTION_BUILD_DIR")
+    if not build:
+        pytest.skip("HMMOTION_BUILD_DIR not set (tools/test.sh sets it to the CMake build with the demos)")
+    exe = Path(build) / "hmmotion_reference_learn"
+    assert exe.exists(), f"{exe} was not built"
+    save_demonstrations(tmp_path / "d.json", [d for k in demos for d in demos[k]])
+    out = subprocess.run([str(exe), "--states", "6", str(tmp_path / "d.json")], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    chosen = dict(zip(["closer", "on", "raise"], [l.split(": ")[-1] for l in out.splitlines() if "chosen" in l]))
+    py = {k: ReferencePointHMM(n_states=6, n_iter=30).fit(demos[k]).frame_type_ for k in demos}
+    assert chosen == py == {"on": "C1", "closer": "C2", "raise": "C3"}, out
+    assert "landmark = annotated in 7/7" in out
+    bad = subprocess.run([str(exe), str(tmp_path / "missing.json")], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 1 and "missing.json" in bad.stderr
