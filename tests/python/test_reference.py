@@ -115,6 +115,36 @@ def test_weighted_em_is_monotone_and_weights_are_distributions(demos):
         assert np.isfinite(w).all() and abs(sum(w) - 1) < 1e-12
 
 
+@settings(max_examples=25, deadline=None)
+@given(L=st.integers(1, 5), n_cand=st.lists(st.integers(1, 4), min_size=5, max_size=5),
+       T=st.integers(6, 25), D=st.integers(1, 4), K=st.integers(1, 4), cov=st.sampled_from(["diag", "full"]),
+       scale=st.sampled_from([1e-3, 1.0, 1e3]), seed=st.integers(0, 2**32 - 1))
+def test_weighted_em_binding_properties(L, n_cand, T, D, K, cov, scale, seed):
+    """Any shapes: weights stay distributions, nothing is NaN, the objective never decreases."""
+    rng = np.random.default_rng(seed)
+    cands = [[scale * rng.normal(size=(T + l, D)) for _ in range(n_cand[l])] for l in range(L)]
+    model = _core.HMMModel(K, D, cov, "left-to-right", 0, True)
+    _core.learning.init_reference(model, cands, None, 1e-3, 5)
+    res = _core.learning.reference_em(model, cands, None, 8, float("-inf"), 0.0)
+    h = np.asarray(res["history"])
+    assert np.isfinite(h).all() and np.all(np.diff(h) >= -1e-7 * np.abs(h[:-1]) - 1e-9)
+    for l, w in enumerate(res["weights"]):
+        assert len(w) == n_cand[l] and np.isfinite(w).all() and abs(sum(w) - 1) < 1e-9
+    assert np.isfinite(model.means).all()
+
+
+def test_weighted_em_binding_rejects_bad_candidates():
+    good = [[np.zeros((10, 2)), np.ones((10, 2))]]
+    model = _core.HMMModel(3, 2, "diag", "left-to-right", 0, True)
+    for bad, match in [([], "candidates"), ([[]], r"candidates\[0\]"), ([[np.zeros((10, 2)), np.zeros((9, 2))]], "frames"),
+                       ([[np.zeros((10, 3))]], "columns"), ([[np.full((10, 2), np.nan)]], "finite"),
+                       ([[np.zeros((2, 2))]], "at least"), ("x", "candidates")]:
+        with pytest.raises(InvalidArgumentError, match=match):
+            _core.learning.reference_em(model, bad)
+    with pytest.raises(InvalidArgumentError, match="weights"):
+        _core.learning.reference_em(model, good, [[0.7, 0.7]])
+
+
 def test_weighted_em_with_one_candidate_is_baum_welch(demos):
     seqs = [d.features() for d in demos["raise"]]
     a = _core.HMMModel(5, 6, "diag", "left-to-right", 0, True)
