@@ -1,0 +1,110 @@
+// The particle controller of seed 001 closed around Pinocchio's forward dynamics (no Python, no MuJoCo): a robot from
+// URDF, an HMM over [angles, torques] from a model file, a whiteboard as a penalty contact (spring-damper along its
+// normal, Coulomb-free) at the pen tip, semi-implicit Euler at 1 kHz, references every 100 ms, eq. 11 every tick.
+//   hmmotion_particle_control model.json [board_x (m)] [duration (s)] [particles] [urdf]
+// The board is vertical with its face at x = board_x and its normal -x (towards the robot), as in
+// python/hmmotion/experiments/smc_drawing.py, whose hmm_<motion>.json files this reads. Prints the force and the tip
+// path every 0.5 s and a summary: contact force mean / std, fraction of contact time within 1 N of 10 N, first contact.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "hmmotion/control/smc_controller.hpp"
+#include "hmmotion/io/json.hpp"
+#include "hmmotion/robot/dynamics.hpp"
+#include "hmmotion/robot/kinematics.hpp"
+
+using namespace hmmotion;
+using namespace hmmotion::control;
+using namespace hmmotion::robot;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s model.json [board_x] [duration] [particles] [urdf]\n", argv[0]);
+    return 2;
+  }
+  const double board_x = argc > 2 ? std::atof(argv[2]) : 0.59;
+  const double duration = argc > 3 ? std::atof(argv[3]) : 8.0;
+  const Index n_particles = argc > 4 ? std::atol(argv[4]) : 500;
+  const std::string urdf = argc > 5 ? argv[5]
+                                    : std::string(HMMOTION_CMEEL_PREFIX) +
+                                          "/share/example-robot-data/robots/panda_description/urdf/panda.urdf";
+  try {
+    RobotOptions o;
+    o.locked_joints = {"panda_finger_joint1", "panda_finger_joint2"};
+    const Robot robot(urdf, o);
+    RobotWorkspace rws(robot);
+    const Index tip = robot.frame_id("panda_hand_tcp");
+    const io::HMMFile file = io::load_hmm(argv[1]);
+    const Index n = robot.nv();
+
+    // F_des: the board pushes back along its normal (-x) with 10 N
+    ParticleSettings s;
+    s.n_particles = n_particles;
+    s.dt = 0.1;
+    s.frame = tip;
+    s.wrench = Vector6::Zero();
+    s.wrench[0] = -10.0;
+    s.seed = 1;
+    CommandGains g;
+    g.kp = (Vector(7) << 120, 120, 120, 120, 50, 30, 10).finished();
+    g.kd = (Vector(7) << 8, 8, 8, 8, 3, 2, 0.7).finished();
+    g.w_theta = Vector::Constant(n, 0.15);
+    g.dt = 0.1;
+    SmcController ctl(file.model, robot, s, g);
+
+    // start at rest at the first state's mean angles
+    Vector q = file.model.means.row(0).head(n).transpose(), v = Vector::Zero(n);
+    ctl.reset(q, 1);
+    const double h = 1e-3, k_contact = 2e4, d_contact = 150.0;
+    const Vector& lo = robot.lower_position_limit();
+    const Vector& hi = robot.upper_position_limit();
+    const Vector& effort = robot.effort_limit();
+    std::vector<double> forces;
+    double first_contact = -1.0;
+    std::printf("board face at x = %.3f m, %ld particles, %.1f s at 1 kHz (Pinocchio ABA, penalty contact)\n", board_x,
+                static_cast<long>(n_particles), duration);
+    std::printf("%6s %9s %8s %8s %8s %6s\n", "t (s)", "force (N)", "x (m)", "y (m)", "z (m)", "ess");
+    const int ticks = static_cast<int>(std::lround(duration / h));
+    for (int k = 0; k < ticks; ++k) {
+      const double t = k * h;
+      Vector tau = ctl.command(t, q, v).cwiseMax(-effort).cwiseMin(effort);
+      // contact: penetration of the tip past the board face, force along the normal (-x) on the robot
+      const FramePose& pose = frame_pose(robot, rws, q, tip);
+      const double pen = pose.position.x() - board_x;
+      Vector6 w = Vector6::Zero();
+      double f = 0.0;
+      if (pen > 0) {
+        const Matrix& J = frame_jacobian(robot, rws, q, tip);
+        const double xdot = J.row(0).dot(v);
+        f = std::max(0.0, k_contact * pen + d_contact * xdot);
+        w[0] = -f;
+        if (first_contact < 0) first_contact = t;
+        forces.push_back(f);
+      }
+      const Vector& acc = forward_dynamics(robot, rws, q, v, tau, tip, w);
+      v += h * acc;
+      q += h * v;
+      q = q.cwiseMax(lo).cwiseMin(hi);
+      if (k % 500 == 0)
+        std::printf("%6.2f %9.2f %8.3f %8.3f %8.3f %6.1f\n", t, f, pose.position.x(), pose.position.y(),
+                    pose.position.z(), ctl.result().ess);
+    }
+    double mean = 0, sq = 0, within = 0;
+    for (double f : forces) {
+      mean += f;
+      within += std::abs(f - 10.0) <= 1.0;
+    }
+    const double nf = forces.empty() ? 1.0 : static_cast<double>(forces.size());
+    mean /= nf;
+    for (double f : forces) sq += (f - mean) * (f - mean);
+    std::printf("contact time %.2f s, first contact %.2f s, force mean %.2f N, std %.2f N, within 1 N of 10 N %.0f%%\n",
+                forces.size() * h, first_contact, mean, std::sqrt(sq / nf), 100.0 * within / nf);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

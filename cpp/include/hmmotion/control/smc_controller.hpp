@@ -1,0 +1,40 @@
+// The particle controller closed around a robot: the filter step (particle_controller.hpp) at the slow reference
+// rate 1/Δt and the command law of eq. 11 at every (fast) control tick, as on the paper's robot (references every
+// 100 ms, torques every 125 µs).
+#pragma once
+
+#include "hmmotion/control/particle_controller.hpp"
+
+namespace hmmotion::control {
+
+/// Owns a ParticleModel, its workspace and the eq. 11 gains; call it at every control tick.
+class SmcController {
+ public:
+  /// `hmm` (D = 2 nv, [angles; torques]) and `robot` as ParticleModel; the robot must outlive the controller.
+  SmcController(const hmm::GaussianHMM& hmm, const robot::Robot& robot, const ParticleSettings& settings,
+                const CommandGains& gains);
+
+  /// Start again at time 0 from the measured angles theta0 (nv), at rest; reseeds every RNG stream.
+  void reset(const Eigen::Ref<const Vector>& theta0, std::uint64_t seed);
+
+  /// The torque τ_in (nv) for the tick at time t (s, non-decreasing since reset) with measured angles theta and
+  /// velocities vel (nv). When t reaches the next reference instant n Δt, the filter steps first with
+  /// θ_{t-1} = theta, θ_{t-2} = the angles measured one period earlier, θd_{t-1} = vel. Allocation-free.
+  const Vector& command(double t, const Eigen::Ref<const Vector>& theta, const Eigen::Ref<const Vector>& vel);
+
+  const ParticleModel& model() const { return model_; }
+  ParticleWorkspace& workspace() { return ws_; }
+  const ParticleResult& result() const { return ws_.result; }
+  const CommandGains& gains() const { return gains_; }
+  Index n_updates() const { return n_updates_; }
+
+ private:
+  ParticleModel model_;
+  ParticleWorkspace ws_;
+  CommandGains gains_;
+  Vector theta_prev_, tau_in_;
+  double next_update_ = 0.0;
+  Index n_updates_ = 0;
+};
+
+}  // namespace hmmotion::control

@@ -1,0 +1,338 @@
+// The particle controller of seed 001 section 3.2 (eqs. 3-9, resampling) and the command law of eq. 11.
+#include "hmmotion/control/particle_controller.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "hmmotion/core/check.hpp"
+#include "hmmotion/core/error.hpp"
+#include "hmmotion/robot/dynamics.hpp"
+
+namespace hmmotion::control {
+
+namespace {
+constexpr double kLog2Pi = 1.8378770664093454836;
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+// splitmix64: decorrelated seeds for the per-chunk streams
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+void fill_cdf(const double* p, Index n, double* cdf) {
+  double s = 0.0;
+  for (Index j = 0; j < n; ++j) cdf[j] = (s += p[j]);
+  for (Index j = 0; j < n; ++j) cdf[j] /= s;
+  cdf[n - 1] = 1.0;
+}
+
+void check_vec(const Eigen::Ref<const Vector>& v, Index n, const char* arg) {
+  HMMOTION_CHECK_ARG(v.size() == n, arg, "expected ", n, " values, got ", v.size());
+  check_finite(v, arg);
+}
+}  // namespace
+
+// --- the model ---------------------------------------------------------------------------------------------
+
+ParticleModel::ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& robot) : hmm_(hmm), robot_(&robot) {
+  HMMOTION_CHECK_ARG(!robot.floating_base() && robot.nq() == robot.nv(), "robot",
+                     "expected a fixed-base robot with nq == nv, got nq ", robot.nq(), ", nv ", robot.nv());
+  nv_ = robot.nv();
+  d_ = 2 * nv_;
+  HMMOTION_CHECK_ARG(hmm.n_dims() == d_, "hmm", "expected ", d_, " dimensions ([angles (", nv_, "), torques (", nv_,
+                     ")]) for a robot with nv = ", nv_, ", got ", hmm.n_dims());
+  hmm.validate();
+  const Index k = hmm.n_states(), d = d_, n = nv_;
+  full_chol_.assign(static_cast<size_t>(k * d * d), 0.0);
+  angle_chol_.assign(static_cast<size_t>(k * n * n), 0.0);
+  log_norm_.resize(static_cast<size_t>(k));
+  for (Index s = 0; s < k; ++s) {
+    const Matrix cov = hmm.covariance(s);
+    Eigen::LLT<Matrix> full(cov);
+    if (full.info() != Eigen::Success)
+      throw NumericalError(detail::concat("hmm: state ", s, " has a covariance that is not positive definite"));
+    Eigen::LLT<Matrix> ang(cov.topLeftCorner(n, n));
+    if (ang.info() != Eigen::Success)
+      throw NumericalError(detail::concat("hmm: state ", s, " has an angle covariance that is not positive definite"));
+    const Matrix lf = full.matrixL(), la = ang.matrixL();
+    double log_det_half = 0.0;
+    for (Index i = 0; i < d; ++i) {
+      log_det_half += std::log(lf(i, i));
+      for (Index j = 0; j <= i; ++j) full_chol_[static_cast<size_t>((s * d + i) * d + j)] = lf(i, j);
+    }
+    for (Index i = 0; i < n; ++i)
+      for (Index j = 0; j <= i; ++j) angle_chol_[static_cast<size_t>((s * n + i) * n + j)] = la(i, j);
+    log_norm_[static_cast<size_t>(s)] = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
+  }
+  start_cdf_.resize(static_cast<size_t>(k));
+  fill_cdf(hmm.startprob.data(), k, start_cdf_.data());
+  trans_cdf_.resize(static_cast<size_t>(k * k));
+  const MatrixR trans = hmm.transmat;  // row-major copy so each row is contiguous
+  for (Index s = 0; s < k; ++s) fill_cdf(trans.row(s).data(), k, trans_cdf_.data() + s * k);
+}
+
+double ParticleModel::log_density(Index k, const double* x, double* y) const {
+  // forward substitution L y = x - μ, then log N = log_norm - 0.5 |y|^2
+  const Index d = d_;
+  const double* mu = hmm_.means.row(k).data();
+  const double* l = full_chol_.data() + k * d * d;
+  double q = 0.0;
+  for (Index i = 0; i < d; ++i) {
+    double r = x[i] - mu[i];
+    const double* li = l + i * d;
+    for (Index j = 0; j < i; ++j) r -= li[j] * y[j];
+    y[i] = r / li[i];
+    q += y[i] * y[i];
+  }
+  return log_norm_[static_cast<size_t>(k)] - 0.5 * q;
+}
+
+void ParticleModel::sample_angles(Index k, const double* z, double* theta) const {
+  const Index n = nv_;
+  const double* mu = hmm_.means.row(k).data();
+  const double* l = angle_chol_.data() + k * n * n;
+  for (Index i = 0; i < n; ++i) {
+    double s = mu[i];
+    const double* li = l + i * n;
+    for (Index j = 0; j <= i; ++j) s += li[j] * z[j];
+    theta[i] = s;
+  }
+}
+
+Index ParticleModel::draw_state(const double* cdf, double u) const {
+  // left-to-right rows are short: a linear scan from the first non-zero entry is fastest
+  const Index k = hmm_.n_states();
+  Index j = 0;
+  while (j < k - 1 && cdf[j] <= u) ++j;
+  return j;
+}
+
+// --- the workspace -------------------------------------------------------------------------------------------
+
+struct ParticleWorkspace::Chunk {
+  Chunk(const robot::Robot& robot, Index nv) : rws(robot), z(nv), vel(nv), acc(nv), x(2 * nv), y(2 * nv) {}
+  robot::RobotWorkspace rws;
+  Rng rng;
+  Vector z, vel, acc, x, y;
+  Index begin = 0, end = 0;
+};
+
+ParticleWorkspace::ParticleWorkspace(const ParticleModel& model, const ParticleSettings& settings)
+    : model_(&model), settings_(settings) {
+  const Index n = model.nv(), N = settings.n_particles;
+  HMMOTION_CHECK_ARG(N >= 1, "settings.n_particles", "expected at least one particle, got ", N);
+  HMMOTION_CHECK_ARG(std::isfinite(settings.dt) && settings.dt > 0, "settings.dt",
+                     "expected a positive reference period in s, got ", settings.dt);
+  HMMOTION_CHECK_ARG(settings.n_threads >= 1 && settings.n_threads <= 256, "settings.n_threads",
+                     "expected 1..256 threads, got ", settings.n_threads);
+  if (settings_.kp.size() == 0) settings_.kp = Vector::Zero(n);
+  if (settings_.kd.size() == 0) settings_.kd = Vector::Zero(n);
+  check_vec(settings_.kp, n, "settings.kp");
+  check_vec(settings_.kd, n, "settings.kd");
+  model.robot().check_frame(settings.frame);
+  HMMOTION_CHECK_ARG(settings.wrench.allFinite(), "settings.wrench", "expected finite values");
+  q_prev.assign(static_cast<size_t>(N), -1);
+  q.assign(static_cast<size_t>(N), -1);
+  survivors_.assign(static_cast<size_t>(N), 0);
+  theta = MatrixR::Zero(N, n);
+  tau = MatrixR::Zero(N, n);
+  log_w = Vector::Zero(N);
+  p = Vector::Constant(N, 1.0 / static_cast<double>(N));
+  result.theta_ref = Vector::Zero(n);
+  result.tau_ref = Vector::Zero(n);
+  state_weight_ = Vector::Zero(model.n_states());
+  theta1_ = theta2_ = vel1_ = vel_fd_ = Vector::Zero(n);
+  const int T = static_cast<int>(std::min<Index>(settings.n_threads, N));
+  settings_.n_threads = T;
+  for (int c = 0; c < T; ++c) {
+    chunks_.push_back(std::make_unique<Chunk>(model.robot(), n));
+    chunks_.back()->begin = N * c / T;
+    chunks_.back()->end = N * (c + 1) / T;
+  }
+  reset(settings.seed);
+  for (int c = 1; c < T; ++c) threads_.emplace_back([this, c] { worker(c); });
+}
+
+ParticleWorkspace::~ParticleWorkspace() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  start_cv_.notify_all();
+  for (auto& t : threads_) t.join();
+}
+
+void ParticleWorkspace::reset(std::uint64_t seed) {
+  settings_.seed = seed;
+  for (size_t c = 0; c < chunks_.size(); ++c) chunks_[c]->rng.seed(mix(seed ^ mix(c + 1)));
+  resample_rng_.seed(mix(seed));
+  std::fill(q_prev.begin(), q_prev.end(), -1);
+  std::fill(q.begin(), q.end(), -1);
+  first_step_ = true;
+  result.step = 0;
+}
+
+void ParticleWorkspace::worker(int c) {
+  std::uint64_t seen = 0;
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      start_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+    }
+    run_chunk(c);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (--pending_ == 0) done_cv_.notify_one();
+    }
+  }
+}
+
+void ParticleWorkspace::run_chunks() {
+  const int T = static_cast<int>(chunks_.size());
+  if (T > 1) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      pending_ = T - 1;
+      ++generation_;
+    }
+    start_cv_.notify_all();
+  }
+  run_chunk(0);
+  if (T > 1) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_cv_.wait(lock, [&] { return pending_ == 0; });
+  }
+}
+
+// steps 1-4 for the particles of chunk c: state, angles, eq. 3 accelerations, eq. 4 torques, eq. 5 log weight
+void ParticleWorkspace::run_chunk(int c) {
+  Chunk& ch = *chunks_[static_cast<size_t>(c)];
+  const ParticleModel& m = *model_;
+  const robot::Robot& robot = m.robot();
+  const Index n = m.nv();
+  const double dt = settings_.dt, inv_dt = 1.0 / dt;
+  for (Index k = ch.begin; k < ch.end; ++k) {
+    // q_t from the transition row of q_{t-1} (start probabilities on the first step)
+    const Index from = q_prev[static_cast<size_t>(k)];
+    const Index s = m.draw_state(from < 0 ? m.start_cdf() : m.transition_cdf(from), ch.rng.uniform());
+    q[static_cast<size_t>(k)] = s;
+    // θ^(k) from the state's angle marginal
+    for (Index i = 0; i < n; ++i) ch.z[i] = ch.rng.normal();
+    double* th = theta.row(k).data();
+    m.sample_angles(s, ch.z.data(), th);
+    // velocity and acceleration from the measured θ_{t-1}, θ_{t-2}, then eq. 3
+    for (Index i = 0; i < n; ++i) {
+      const double d1 = th[i] - theta1_[i];
+      ch.vel[i] = d1 * inv_dt;
+      ch.acc[i] = (ch.vel[i] - vel_fd_[i]) * inv_dt + settings_.kp[i] * d1 + settings_.kd[i] * (ch.vel[i] - vel1_[i]);
+    }
+    // eq. 4: inverse dynamics with the desired wrench
+    const Vector& t = robot::inverse_dynamics(robot, ch.rws, Eigen::Map<const Vector>(th, n), ch.vel, ch.acc,
+                                              settings_.frame, settings_.wrench);
+    double* ta = tau.row(k).data();
+    for (Index i = 0; i < n; ++i) {
+      ch.x[i] = th[i];
+      ch.x[n + i] = ta[i] = t[i];
+    }
+    // eq. 5 in the log domain
+    const double lw = m.log_density(s, ch.x.data(), ch.y.data());
+    log_w[k] = std::isnan(lw) ? kNegInf : lw;
+  }
+}
+
+const ParticleResult& particle_step(const ParticleModel& model, ParticleWorkspace& ws,
+                                    const Eigen::Ref<const Vector>& theta_prev,
+                                    const Eigen::Ref<const Vector>& theta_prev2,
+                                    const Eigen::Ref<const Vector>& vel_prev) {
+  HMMOTION_CHECK_ARG(ws.model_ == &model, "ws", "this ParticleWorkspace was built for another ParticleModel");
+  const Index n = model.nv(), N = ws.settings_.n_particles;
+  check_vec(theta_prev, n, "theta_prev");
+  check_vec(theta_prev2, n, "theta_prev2");
+  check_vec(vel_prev, n, "vel_prev");
+  ws.theta1_ = theta_prev;
+  ws.theta2_ = theta_prev2;
+  ws.vel1_ = vel_prev;
+  ws.vel_fd_ = (theta_prev - theta_prev2) / ws.settings_.dt;
+
+  ws.run_chunks();
+
+  // eq. 7 in the log domain (log-sum-exp); a step where no particle is finite falls back to uniform weights
+  ParticleResult& r = ws.result;
+  double mx = kNegInf;
+  for (Index k = 0; k < N; ++k) mx = std::max(mx, ws.log_w[k]);
+  r.max_log_weight = mx;
+  r.collapsed = !std::isfinite(mx);
+  double sum = 0.0;
+  if (r.collapsed) {
+    ws.p.setConstant(1.0 / static_cast<double>(N));
+    sum = 1.0;
+  } else {
+    for (Index k = 0; k < N; ++k) sum += (ws.p[k] = std::exp(ws.log_w[k] - mx));  // the best particle gives 1
+    ws.p /= sum;
+  }
+  // eqs. 8-9, the effective sample size and the state holding most weight
+  r.theta_ref.setZero();
+  r.tau_ref.setZero();
+  ws.state_weight_.setZero();
+  double sq = 0.0;
+  for (Index k = 0; k < N; ++k) {
+    const double pk = ws.p[k];
+    r.theta_ref.noalias() += pk * ws.theta.row(k).transpose();
+    r.tau_ref.noalias() += pk * ws.tau.row(k).transpose();
+    ws.state_weight_[ws.q[static_cast<size_t>(k)]] += pk;
+    sq += pk * pk;
+  }
+  r.ess = 1.0 / sq;
+  ws.state_weight_.maxCoeff(&r.map_state);
+
+  // systematic resampling: N evenly spaced points with one uniform offset through the CDF of p
+  const double step = 1.0 / static_cast<double>(N);
+  double u = ws.resample_rng_.uniform() * step, c = ws.p[0];
+  Index j = 0;
+  for (Index k = 0; k < N; ++k) {
+    while (u > c && j < N - 1) c += ws.p[++j];
+    ws.survivors_[static_cast<size_t>(k)] = j;
+    u += step;
+  }
+  for (Index k = 0; k < N; ++k) ws.q_prev[static_cast<size_t>(k)] = ws.q[static_cast<size_t>(ws.survivors_[static_cast<size_t>(k)])];
+  ws.first_step_ = false;
+  ++r.step;
+  return r;
+}
+
+// --- eq. 11 --------------------------------------------------------------------------------------------------
+
+void CommandGains::validate(Index nv) const {
+  check_vec(kp, nv, "gains.kp");
+  check_vec(kd, nv, "gains.kd");
+  check_vec(w_theta, nv, "gains.w_theta");
+  HMMOTION_CHECK_ARG((kp.array() >= 0).all(), "gains.kp", "expected non-negative gains");
+  HMMOTION_CHECK_ARG((kd.array() >= 0).all(), "gains.kd", "expected non-negative gains");
+  HMMOTION_CHECK_ARG((w_theta.array() >= 0).all() && (w_theta.array() <= 1).all(), "gains.w_theta",
+                     "expected weights in [0, 1] (W_tau = I - W_theta)");
+  HMMOTION_CHECK_ARG(std::isfinite(dt) && dt > 0, "gains.dt", "expected a positive reference period in s, got ", dt);
+}
+
+void command_torque(const CommandGains& gains, const Eigen::Ref<const Vector>& theta_ref,
+                    const Eigen::Ref<const Vector>& tau_ref, const Eigen::Ref<const Vector>& theta,
+                    const Eigen::Ref<const Vector>& vel, Eigen::Ref<Vector> tau_in) {
+  const Index n = gains.kp.size();
+  HMMOTION_CHECK_ARG(theta_ref.size() == n && tau_ref.size() == n && theta.size() == n && vel.size() == n &&
+                         tau_in.size() == n,
+                     "theta_ref", "expected theta_ref, tau_ref, theta, vel and tau_in of size ", n);
+  const double inv_dt = 1.0 / gains.dt;
+  for (Index i = 0; i < n; ++i) {
+    const double e = theta_ref[i] - theta[i];
+    const double pd = gains.kp[i] * e + gains.kd[i] * (e * inv_dt - vel[i]);
+    tau_in[i] = gains.w_theta[i] * pd + (1.0 - gains.w_theta[i]) * tau_ref[i];
+  }
+}
+
+}  // namespace hmmotion::control

@@ -1,0 +1,113 @@
+"""Seed 001's sequential Monte Carlo (particle) controller and its baseline, on the compiled core.
+
+>>> from hmmotion.control import ParticleController
+>>> ctl = ParticleController(hmm, robot="panda", wrench=[-10, 0, 0, 0, 0, 0], n_particles=500)
+>>> ctl.reset(q0, seed=1)
+>>> rec = hmmotion.sim.run(scene, ctl, duration=8.0, control_rate=1000.0, q0=q0)   # ctl(t, q, v) -> tau
+
+The HMM is over x = [joint angles (nv), joint torques (nv)] sampled every ``dt`` seconds. Every ``dt`` the filter
+(section 3.2) turns the measured angles into reference angles and torques; every call applies eq. 11,
+tau_in = W_theta {Kp (theta_ref - theta) + Kd (theta_ref_dot - theta_dot)} + (I - W_theta) tau_ref.
+The baseline of the paper (Monte Carlo sampling from the HMM without the equation of motion, then eq. 11) is
+:func:`monte_carlo_references` with :class:`ReferenceController`.
+"""
+from __future__ import annotations
+
+from typing import Optional, Sequence
+
+import numpy as np
+
+from hmmotion import robots
+from hmmotion._core import InvalidArgumentError
+from hmmotion._core import control as _control
+
+__all__ = ["ParticleController", "ReferenceController", "command_torque", "monte_carlo_references"]
+
+command_torque = _control.command_torque
+
+
+class ParticleController:
+    """The particle controller of seed 001 around an example-robot-data robot (see hmmotion.robots.ROBOTS).
+
+    hmm: a fitted hmmotion.GaussianHMM over [angles, torques] (2 nv columns). frame: the contact frame of the
+    desired wrench (default: the robot's end effector). wrench (6): F_des, what the environment should apply to
+    the robot there (world axes). kp_acc, kd_acc: eq. 3 gains (scalar or nv). kp, kd: eq. 10's PD gains used by
+    eq. 11; w_theta: the diagonal of W_theta (W_tau = I - W_theta). n_threads: threads per filter step (results
+    are identical for a given seed and thread count).
+    """
+
+    def __init__(self, hmm, robot: str = "panda", frame: Optional[str] = None, wrench=(0, 0, 0, 0, 0, 0),
+                 n_particles: int = 200, dt: float = 0.1, kp_acc=0.0, kd_acc=0.0, kp=100.0, kd=10.0,
+                 w_theta=0.5, n_threads: int = 1, seed: int = 0):
+        spec = robots.spec(robot)
+        if spec.floating_base:
+            raise InvalidArgumentError(f"robot: the particle controller needs a fixed-base arm, {robot!r} is floating")
+        self.robot_name = robot
+        self.frame = frame or spec.end_effector
+        self._c = _control.ParticleController(
+            hmm.to_json(), robots.urdf_path(robot), list(spec.locked_joints), self.frame,
+            np.asarray(wrench, dtype=float), int(n_particles), float(dt), _g(kp_acc), _g(kd_acc), _g(kp), _g(kd),
+            _g(w_theta), int(n_threads), int(seed))
+        self.seed = int(seed)
+
+    def reset(self, q0, seed: Optional[int] = None) -> "ParticleController":
+        """Start again at time 0 from the measured angles q0 (nv)."""
+        self._c.reset(np.asarray(q0, dtype=float), self.seed if seed is None else int(seed))
+        return self
+
+    def __call__(self, t, q, v) -> np.ndarray:
+        """tau_in (nv) at time t for measured q, v: a controller for hmmotion.sim.run."""
+        return self._c(float(t), q, v)
+
+    def step(self, theta_prev, theta_prev2, vel_prev):
+        """One filter step by itself; returns (theta_ref, tau_ref)."""
+        return self._c.step(theta_prev, theta_prev2, vel_prev)
+
+    def __getattr__(self, name):  # theta_ref, tau_ref, ess, collapsed, weights, particle_angles, ...
+        if name == "_c":
+            raise AttributeError(name)
+        return getattr(self._c, name)
+
+
+class ReferenceController:
+    """Eq. 11 around fixed reference sequences theta_ref, tau_ref (T x nv) sampled every dt seconds, held
+    (zero-order) over each period: the paper's baseline once the references come from
+    :func:`monte_carlo_references`."""
+
+    def __init__(self, theta_ref, tau_ref, dt: float = 0.1, kp=100.0, kd=10.0, w_theta=0.5):
+        self.theta_ref = np.ascontiguousarray(theta_ref, dtype=float)
+        self.tau_ref = np.ascontiguousarray(tau_ref, dtype=float)
+        if self.theta_ref.ndim != 2 or self.theta_ref.shape != self.tau_ref.shape:
+            raise InvalidArgumentError(f"tau_ref: expected the shape of theta_ref {self.theta_ref.shape}, got "
+                                       f"{self.tau_ref.shape}")
+        if not dt > 0:
+            raise InvalidArgumentError(f"dt: expected a positive period in s, got {dt}")
+        n = self.theta_ref.shape[1]
+        self.dt, self.kp, self.kd, self.w_theta = float(dt), _g(kp, n), _g(kd, n), _g(w_theta, n)
+
+    def __call__(self, t, q, v) -> np.ndarray:
+        i = min(int(t / self.dt + 1e-9) + 1, len(self.theta_ref) - 1)  # the reference for the end of this period
+        return command_torque(self.theta_ref[i], self.tau_ref[i], q, v, self.kp, self.kd, self.w_theta, self.dt)
+
+
+def monte_carlo_references(hmm, n_frames: int, n_sequences: int = 20, seed: int = 0):
+    """Section 3.1's generation without the equation of motion: ``n_sequences`` state and observation sequences
+    of ``n_frames`` frames sampled from the HMM and averaged frame by frame. Returns (theta_ref, tau_ref), each
+    (n_frames x nv)."""
+    if n_sequences < 1:
+        raise InvalidArgumentError(f"n_sequences: expected at least 1, got {n_sequences}")
+    rng = np.random.default_rng(seed)
+    acc = 0.0
+    for _ in range(int(n_sequences)):
+        x, _states = hmm.sample(int(n_frames), random_state=int(rng.integers(2**31)))
+        acc = acc + x
+    mean = acc / n_sequences
+    n = mean.shape[1] // 2
+    return np.ascontiguousarray(mean[:, :n]), np.ascontiguousarray(mean[:, n:])
+
+
+def _g(x, n: Optional[int] = None):
+    a = np.asarray(x, dtype=float)
+    if a.ndim == 0:
+        return float(a) if n is None else np.full(n, float(a))
+    return np.ascontiguousarray(a)

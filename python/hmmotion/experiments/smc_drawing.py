@@ -1,0 +1,557 @@
+"""Seed 001, section 4: the particle (sequential Monte Carlo) controller draws on a moved whiteboard.
+
+A 7-DOF Panda holds a pen (its tip is the tool frame panda_hand_tcp) and draws a horizontal, a vertical and a
+diagonal line and a circle on a whiteboard while pressing about 10 N. Demonstrations come from a scripted
+teleoperation-like operator (an operational-space impedance and force controller with human-like variability in
+speed, path offset, pen tilt and force), recorded at 1 ms; their angles and torques every 100 ms train one
+left-to-right 30-state full-covariance HMM per motion over x = [angles (7), torques (7)]. The board is then moved
+(along its normal and in its plane) and every motion is executed by
+
+* the proposed controller: the particle filter of section 3.2 (eq. 3 accelerations, eq. 4 torques with the desired
+  wrench F = [-10, 0, 0, 0, 0, 0] in the board frame, eqs. 5-9 weights and references) and eq. 11 at 1 kHz;
+* the paper's baseline: Monte Carlo sampling from the HMM without the equation of motion (section 3.1, sampled
+  sequences averaged), then the same eq. 11.
+
+Prints a table (contact force mean/std, fraction of contact time within 1 N of 10 N, time to first contact, path
+deviation, repeatability) and writes figures like the paper's Figs. 11-13 plus force over time.
+
+    python -m hmmotion.experiments.smc_drawing --out results/smc --seed 0 [--quick]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from hmmotion import GaussianHMM, robots  # noqa: E402
+from hmmotion.control import ParticleController, ReferenceController, monte_carlo_references  # noqa: E402
+from hmmotion.sim import Board, SceneOptions, robot_scene, run  # noqa: E402
+
+MOTIONS = ("horizontal", "vertical", "diagonal", "circle")
+TIP = "panda_hand_tcp"
+TIP_RADIUS = 0.005
+CONTROL_RATE = 1000.0  # Hz: demonstrations recorded at 1 ms, eq. 11 applied at 1 ms
+DT = 0.1               # s: training sampling interval and reference period (paper: 100 ms)
+F_DES = 10.0           # N
+
+# the training board: vertical, its face 11 cm in front of the start pose's pen tip, normal towards the robot (-x)
+NORMAL = np.array([-1.0, 0.0, 0.0])
+U_AXIS = np.array([0.0, 1.0, 0.0])  # board plane axes: u horizontal (world y), w vertical (world z)
+W_AXIS = np.array([0.0, 0.0, 1.0])
+TIP_START = np.array([0.55, 0.0, 0.50])
+BOARD_X = 0.66
+PEN_PITCH = np.deg2rad(30.0)
+
+
+@dataclass
+class Settings:
+    n_demos: int = 5
+    n_trials: int = 5
+    n_states: int = 30
+    n_particles: int = 500
+    n_threads: int = 1
+    board_shift_normal: float = 0.05   # m, the board moved away from the robot along its normal
+    board_shift_plane: Tuple[float, float] = (0.03, -0.02)  # m, (u, w) shift in its plane
+    motions: Sequence[str] = MOTIONS
+    mc_sequences: int = 20
+    # eq. 10 gains (the operator-side joint PD) reused by eq. 11; W_theta; eq. 3 gains
+    kp: Tuple[float, ...] = (120.0, 120.0, 120.0, 120.0, 50.0, 30.0, 10.0)
+    kd: Tuple[float, ...] = (8.0, 8.0, 8.0, 8.0, 3.0, 2.0, 0.7)
+    w_theta: float = 0.15
+    kp_acc: float = 0.0
+    kd_acc: float = 0.0
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the scripted operator
+# ---------------------------------------------------------------------------------------------------------------
+
+def min_jerk(s):
+    s = np.clip(s, 0.0, 1.0)
+    return s ** 3 * (10 - 15 * s + 6 * s * s)
+
+
+def shape_points(motion: str, s: np.ndarray, scale: float = 1.0) -> np.ndarray:
+    """(len(s) x 2) board-plane (u, w) points of the motion at path parameter s in [0, 1], around the centre."""
+    L = 0.09 * scale
+    if motion == "horizontal":
+        return np.stack([-L + 2 * L * s, 0 * s], axis=1)
+    if motion == "vertical":
+        return np.stack([0 * s, L - 2 * L * s], axis=1)  # drawn downwards
+    if motion == "diagonal":
+        d = L / np.sqrt(2) * 1.2
+        return np.stack([-d + 2 * d * s, -d + 2 * d * s], axis=1)
+    if motion == "circle":
+        r = 0.06 * scale
+        a = 2 * np.pi * s
+        return np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+    raise ValueError(f"motion: expected one of {MOTIONS}, got {motion!r}")
+
+
+def rot_tool_forward(tilt: Tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    """Tool rotation: the pen (its z axis) towards the board (-NORMAL, +x) pitched PEN_PITCH downwards, as one
+    holds a pen on a wall (the Panda's wrist cannot point it level at this height), tilted by small angles."""
+    c, s = np.cos(PEN_PITCH), np.sin(PEN_PITCH)
+    z = np.array([c, 0.0, -s])
+    x = np.array([s, 0.0, c])  # the hand's x axis up and forward (the Panda's natural forward-pointing wrist)
+    y = np.cross(z, x)
+    R = np.stack([x, y, z], axis=1)
+    a, b = tilt
+    Ry = np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
+    Rx = np.array([[1, 0, 0], [0, np.cos(b), -np.sin(b)], [0, np.sin(b), np.cos(b)]])
+    return R @ Ry @ Rx
+
+
+def ik(robot, target_pos, target_rot, q0, iters: int = 200) -> np.ndarray:
+    """Damped least-squares IK of the tool frame (start poses only)."""
+    q = np.array(q0, dtype=float)
+    lo, hi = robot.lower_position_limit, robot.upper_position_limit
+    for _ in range(iters):
+        p, R = robot.frame_pose(q, TIP)
+        e = np.concatenate([target_pos - p, 0.5 * sum(np.cross(R[:, i], target_rot[:, i]) for i in range(3))])
+        if np.linalg.norm(e) < 1e-10:
+            break
+        J = robot.frame_jacobian(q, TIP)
+        q = q + J.T @ np.linalg.solve(J @ J.T + 1e-6 * np.eye(6), e)
+        q = np.clip(q, lo + 0.05, hi - 0.05)
+    return q
+
+
+@dataclass
+class DemoPlan:
+    """One demonstration's human-like variability."""
+    motion: str
+    speed: float          # time scale (>1 is slower)
+    offset: np.ndarray    # (u, w) path offset on the board, m
+    scale: float          # path length scale
+    tilt: Tuple[float, float]
+    force: float          # mean pressing force, N
+    fluct: Tuple[float, float, float]  # force fluctuation amplitude (N), frequency (Hz), phase
+    wobble: Tuple[float, float, float]  # path wobble amplitude (m), frequency (Hz), phase
+    phases: Dict[str, float] = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        return sum(self.phases.values())
+
+
+def make_plan(motion: str, rng: np.random.Generator) -> DemoPlan:
+    speed = float(rng.uniform(0.85, 1.2))
+    base = {"approach": 1.5, "press": 0.6, "draw": 3.0 if motion != "circle" else 3.6, "lift": 0.5, "retract": 1.4}
+    phases = {k: v * speed * float(rng.uniform(0.93, 1.07)) for k, v in base.items()}
+    return DemoPlan(motion=motion, speed=speed, offset=rng.normal(0.0, 0.006, 2), scale=float(rng.uniform(0.93, 1.07)),
+                    tilt=(float(rng.normal(0, 0.03)), float(rng.normal(0, 0.03))),
+                    force=float(F_DES + rng.normal(0, 0.3)),
+                    fluct=(float(rng.uniform(0.4, 0.9)), float(rng.uniform(0.5, 1.5)), float(rng.uniform(0, 2 * np.pi))),
+                    wobble=(float(rng.uniform(0.0005, 0.0015)), float(rng.uniform(0.7, 1.6)),
+                            float(rng.uniform(0, 2 * np.pi))),
+                    phases=phases)
+
+
+class Operator:
+    """The scripted teleoperation-like demonstrator: an operational-space impedance controller on the pen tip
+    (position and orientation), pure force control along the board normal while pressing and drawing (the
+    operator feels the board), a joint-space posture in the null space, gravity compensation from the robot layer."""
+
+    def __init__(self, robot, plan: DemoPlan, board_center: np.ndarray, q_home: np.ndarray):
+        self.r, self.plan, self.c, self.q_home = robot, plan, board_center, q_home
+        self.R_d = rot_tool_forward(plan.tilt)
+        self.p_start = TIP_START.copy()
+        self.P_n = np.outer(NORMAL, NORMAL)
+        self.P_t = np.eye(3) - self.P_n
+        self.k_pos, self.d_pos = 1500.0, 60.0
+        self.k_rot, self.d_rot = 60.0, 4.0
+        self.d_normal = 120.0
+        ends = np.cumsum(list(plan.phases.values()))
+        self.t_end = dict(zip(plan.phases.keys(), ends))
+
+    def board_point(self, s: float, depth: float) -> np.ndarray:
+        uw = shape_points(self.plan.motion, np.array([s]), self.plan.scale)[0] + self.plan.offset
+        return self.c + uw[0] * U_AXIS + uw[1] * W_AXIS + depth * NORMAL
+
+    def target(self, t: float):
+        """(tip position target, normal force (N) to press with or None for position control along the normal)."""
+        P, te = self.plan, self.t_end
+        a = P.wobble[0] * np.sin(2 * np.pi * P.wobble[1] * t + P.wobble[2])
+        f = P.force + P.fluct[0] * np.sin(2 * np.pi * P.fluct[1] * t + P.fluct[2])
+        pre = self.board_point(0.0, 0.015)
+        if t < te["approach"]:
+            s = min_jerk(t / P.phases["approach"])
+            return self.p_start + s * (pre - self.p_start), None
+        if t < te["press"]:
+            s = (t - te["approach"]) / P.phases["press"]
+            return self.board_point(0.0, 0.0), f * min(1.0, 2.0 * s)
+        if t < te["draw"]:
+            s = min_jerk((t - te["press"]) / P.phases["draw"])
+            p = self.board_point(s, 0.0)
+            wob = U_AXIS if P.motion == "vertical" else W_AXIS
+            return p + a * wob, f
+        end = self.board_point(1.0, 0.0)
+        lifted = end + 0.02 * NORMAL
+        if t < te["lift"]:
+            s = (t - te["draw"]) / P.phases["lift"]
+            return end + min_jerk(s) * (lifted - end), None if s > 0.5 else f * (1 - 2 * s)
+        s = min_jerk((t - te["lift"]) / P.phases["retract"])
+        return lifted + s * (self.p_start - lifted), None
+
+    def __call__(self, t, q, v):
+        r = self.r
+        p, R = r.frame_pose(q, TIP)
+        J = r.frame_jacobian(q, TIP)
+        xd = J @ v
+        p_d, f_n = self.target(t)
+        e_pos = p_d - p
+        e_rot = 0.5 * np.cross(R.T, self.R_d.T).sum(axis=0)
+        if f_n is None:
+            f_lin = self.k_pos * e_pos - self.d_pos * xd[:3]
+        else:
+            # position control in the board plane, force control along the normal
+            f_lin = self.P_t @ (self.k_pos * e_pos - self.d_pos * xd[:3]) - self.P_n @ (self.d_normal * xd[:3]) \
+                - f_n * NORMAL
+        f_ang = self.k_rot * e_rot - self.d_rot * xd[3:]
+        tau = r.gravity_torques(q) + J.T @ np.concatenate([f_lin, f_ang])
+        # null-space posture and joint damping: N = I - J^T (J J^T)^-1 J
+        y = 5.0 * (self.q_home - q) - 1.0 * v
+        tau += y - J.T @ np.linalg.solve(J @ J.T + 1e-9 * np.eye(6), J @ y) - 0.3 * v
+        return tau
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# scenes, runs, metrics
+# ---------------------------------------------------------------------------------------------------------------
+
+def make_scene(board_center: np.ndarray):
+    board = Board(position=board_center + TIP_RADIUS * 0 * NORMAL, normal=NORMAL, size=(0.5, 0.5), thickness=0.02,
+                  friction=(0.15, 0.005, 0.0001))
+    robot, scene = robot_scene("panda", SceneOptions(board=board, tool_frame=TIP, tip_radius=TIP_RADIUS,
+                                                     timestep=0.001))
+    _add_pen_visual(scene)
+    return robot, scene
+
+
+def _add_pen_visual(scene) -> None:
+    """A pen (visual capsule, no contact) from the flange to the tip sphere, and a frictionless pen-board contact
+    (condim 1: a marker on a whiteboard slides almost freely; with MuJoCo's friction the operator's tangential
+    impedance made the pen stick and slip at ~100 Hz, the force chattering between 0 and 25 N)."""
+    import mujoco
+
+    body = scene.spec.body("panda_hand")
+    for g in scene.spec.geoms:
+        if g.name in ("tool_tip", "board"):
+            g.condim = 1
+    body.add_geom(name="pen", type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0.02, 0, 0, 0.1034 - TIP_RADIUS],
+                  size=[0.006, 0, 0], rgba=[0.1, 0.1, 0.1, 1], contype=0, conaffinity=0, density=0.0)
+    scene.model = scene.spec.compile()
+    scene.data = mujoco.MjData(scene.model)
+    scene._geom = {n: mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in ("tool_tip", "board", "table")}
+    scene._touch = mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_SENSOR, "tool_touch")
+
+
+def board_force(rec) -> np.ndarray:
+    """Normal contact force (N) the pen presses into the board with: -(board's force on the tip) . (-NORMAL)."""
+    return rec.contact_force @ NORMAL  # board pushes the tip along +NORMAL; positive when pressing
+
+
+def tip_positions(robot, rec) -> np.ndarray:
+    return np.array([robot.frame_pose(q, TIP)[0] for q in rec.q])
+
+
+def path_metrics(motion: str, tip: np.ndarray, force: np.ndarray, center: np.ndarray) -> Dict[str, float]:
+    """Contact force statistics, first contact, and deviation of the contact path from the intended shape."""
+    contact = force > 0.5
+    out = {"contact_fraction_of_run": float(contact.mean())}
+    if not contact.any():
+        out.update(force_mean=np.nan, force_std=np.nan, within_1N=0.0, first_contact=np.nan, path_dev_mean=np.nan,
+                   path_dev_max=np.nan, contact_time=0.0)
+        return out
+    f = force[contact]
+    out.update(force_mean=float(f.mean()), force_std=float(f.std()), within_1N=float(np.mean(np.abs(f - F_DES) <= 1.0)),
+               first_contact=float(np.argmax(contact) / CONTROL_RATE), contact_time=float(contact.sum() / CONTROL_RATE))
+    rel = tip[contact] - center
+    uw = np.stack([rel @ U_AXIS, rel @ W_AXIS], axis=1)
+    ref = shape_points(motion, np.linspace(0, 1, 400))
+    d = np.sqrt(((uw[:, None, :] - ref[None, :, :]) ** 2).sum(-1)).min(axis=1)
+    out.update(path_dev_mean=float(d.mean()), path_dev_max=float(np.percentile(d, 95)))
+    return out
+
+
+def repeatability(paths: List[np.ndarray]) -> float:
+    """Mean distance (m) of each trial's contact path (resampled by arc length to 50 points) to the trials' mean."""
+    rs = []
+    for p in paths:
+        if len(p) < 2:
+            continue
+        s = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+        if s[-1] <= 0:
+            continue
+        g = np.linspace(0, s[-1], 50)
+        rs.append(np.stack([np.interp(g, s, p[:, i]) for i in range(p.shape[1])], axis=1))
+    if len(rs) < 2:
+        return float("nan")
+    rs = np.array(rs)
+    return float(np.linalg.norm(rs - rs.mean(axis=0), axis=2).mean())
+
+
+def record_demos(motion: str, n: int, rng: np.random.Generator, q_home: np.ndarray, progress=None):
+    robot, scene = make_scene(np.array([BOARD_X, 0.0, TIP_START[2]]))
+    demos = []
+    for i in range(n):
+        plan = make_plan(motion, rng)
+        op = Operator(robot, plan, np.array([BOARD_X, 0.0, TIP_START[2]]), q_home)
+        rec = run(scene, op, duration=round(plan.duration, 1), control_rate=CONTROL_RATE, q0=q_home)
+        demos.append((plan, rec))
+        if progress is not None:
+            progress.update(1)
+    return robot, demos
+
+
+def training_sequences(demos) -> List[np.ndarray]:
+    """[angles, torques] every 100 ms (every 100th 1 ms sample)."""
+    step = int(round(DT * CONTROL_RATE))
+    return [np.ascontiguousarray(np.hstack([rec.q[::step], rec.tau[::step]])) for _, rec in demos]
+
+
+def train(seqs: List[np.ndarray], n_states: int, seed: int) -> GaussianHMM:
+    n_states = min(n_states, min(len(s) for s in seqs))
+    hmm = GaussianHMM(n_states=n_states, covariance_type="full", topology="left-to-right", n_iter=30,
+                      var_floor=1e-3, random_state=seed)
+    return hmm.fit(seqs)
+
+
+def run_trial(kind: str, hmm, q_home, duration: float, board_center, cfg: Settings, seed: int, dt_frames: int):
+    robot, scene = make_scene(board_center)
+    if kind == "proposed":
+        # F_des: the board pushes the pen back along its normal, [-10, 0, 0, 0, 0, 0] in the board frame
+        ctl = ParticleController(hmm, "panda", frame=TIP, wrench=np.concatenate([F_DES * NORMAL, np.zeros(3)]),
+                                 n_particles=cfg.n_particles, dt=DT, kp_acc=cfg.kp_acc, kd_acc=cfg.kd_acc,
+                                 kp=np.array(cfg.kp), kd=np.array(cfg.kd), w_theta=cfg.w_theta,
+                                 n_threads=cfg.n_threads, seed=seed)
+        ctl.reset(q_home, seed)
+    else:
+        th, tau = monte_carlo_references(hmm, dt_frames + 2, cfg.mc_sequences, seed)
+        ctl = ReferenceController(th, tau, dt=DT, kp=np.array(cfg.kp), kd=np.array(cfg.kd), w_theta=cfg.w_theta)
+    t0 = time.perf_counter()
+    rec = run(scene, ctl, duration=duration, control_rate=CONTROL_RATE, q0=q_home)
+    wall = time.perf_counter() - t0
+    return robot, rec, wall
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# figures
+# ---------------------------------------------------------------------------------------------------------------
+
+def plot_paths(out: Path, results, centers) -> str:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    motions = list(results)
+    fig, axes = plt.subplots(2, len(motions), figsize=(3.2 * len(motions), 6.2), squeeze=False)
+    for j, m in enumerate(motions):
+        for kind, color in (("proposed", "tab:blue"), ("baseline", "tab:red")):
+            for k, tr in enumerate(results[m][kind]):
+                tip, f = tr["tip"], tr["force"]
+                rel = tip - centers["train"]
+                lab = kind if k == 0 else None
+                axes[0, j].plot(rel @ U_AXIS * 100, rel @ W_AXIS * 100, color=color, lw=0.8, alpha=0.8, label=lab)
+                axes[1, j].plot(tip[:, 0] * 100, tip[:, 2] * 100, color=color, lw=0.8, alpha=0.8, label=lab)
+        ref = shape_points(m, np.linspace(0, 1, 200))
+        axes[0, j].plot(ref[:, 0] * 100, ref[:, 1] * 100, "k--", lw=1, label="intended")
+        axes[0, j].set_title(f"{m}: pen tip on the board plane")
+        axes[0, j].set_xlabel("u (world y), cm")
+        axes[0, j].set_ylabel("w (world z), cm")
+        axes[0, j].set_aspect("equal", "datalim")
+        for name, c, ls in (("training board", centers["train"], ":"), ("moved board", centers["moved"], "-")):
+            axes[1, j].axvline(c[0] * 100, color="gray", ls=ls, lw=1, label=name)
+        axes[1, j].set_title("side view")
+        axes[1, j].set_xlabel("x (towards the board), cm")
+        axes[1, j].set_ylabel("z, cm")
+    axes[0, 0].legend(fontsize=7)
+    axes[1, 0].legend(fontsize=7)
+    fig.tight_layout()
+    p = out / "fig11_paths.png"
+    fig.savefig(p, dpi=80)
+    plt.close(fig)
+    return str(p)
+
+
+def plot_profiles(out: Path, motion: str, demos, trials, which: str) -> str:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(7, 1, figsize=(7, 11), sharex=True)
+    col = "q" if which == "angles" else "tau"
+    for k, (_, rec) in enumerate(demos):
+        for i in range(7):
+            axes[i].plot(rec.t, getattr(rec, col)[:, i], color="gray", lw=0.8, label="training" if (k == 0) else None)
+    for k, tr in enumerate(trials):
+        rec = tr["rec"]
+        for i in range(7):
+            axes[i].plot(rec.t, getattr(rec, col)[:, i], color="tab:blue", lw=0.8,
+                         label="proposed (moved board)" if k == 0 else None)
+    unit = "rad" if which == "angles" else "N m"
+    sym = "theta" if which == "angles" else "tau"
+    for i in range(7):
+        axes[i].set_ylabel(f"{sym}{i + 1} ({unit})", fontsize=8)
+    axes[0].legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title(f"{motion}: joint {which}, training vs generated")
+    fig.tight_layout()
+    p = out / f"fig{12 if which == 'angles' else 13}_{motion}_{which}.png"
+    fig.savefig(p, dpi=70)
+    plt.close(fig)
+    return str(p)
+
+
+def plot_force(out: Path, results) -> str:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    motions = list(results)
+    fig, axes = plt.subplots(len(motions), 1, figsize=(7, 2.2 * len(motions)), sharex=True, squeeze=False)
+    for j, m in enumerate(motions):
+        ax = axes[j, 0]
+        for kind, color in (("proposed", "tab:blue"), ("baseline", "tab:red")):
+            for k, tr in enumerate(results[m][kind]):
+                ax.plot(tr["rec"].t, tr["force"], color=color, lw=0.6, alpha=0.8, label=kind if k == 0 else None)
+        ax.axhspan(F_DES - 1, F_DES + 1, color="green", alpha=0.15, label="10 +- 1 N")
+        ax.set_ylabel(f"{m}\nforce (N)", fontsize=8)
+        ax.set_ylim(-1, 25)
+    axes[0, 0].legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("time (s)")
+    axes[0, 0].set_title("pen force on the moved board")
+    fig.tight_layout()
+    p = out / "force.png"
+    fig.savefig(p, dpi=70)
+    plt.close(fig)
+    return str(p)
+
+
+# ---------------------------------------------------------------------------------------------------------------
+
+def q_home_pose(robot) -> np.ndarray:
+    return ik(robot, TIP_START, rot_tool_forward(), np.array([0.0, 0.3, 0.0, -1.8, 0.0, 3.0, 0.785]))
+
+
+def main(argv: Optional[Sequence[str]] = None) -> Dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default="results/smc_drawing")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--quick", action="store_true", help="one motion, 3 demos, 1+1 trials, fewer states and particles")
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--particles", type=int, default=None)
+    ap.add_argument("--motions", nargs="*", default=None)
+    args = ap.parse_args(argv)
+    from tqdm import tqdm
+
+    cfg = Settings(n_threads=args.threads)
+    if args.quick:
+        cfg = Settings(n_demos=3, n_trials=1, n_states=15, n_particles=200, motions=("horizontal",), mc_sequences=5,
+                       n_threads=args.threads)
+    if args.particles:
+        cfg.n_particles = args.particles
+    if args.motions:
+        cfg.motions = tuple(args.motions)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(args.seed)
+    robot = robots.load("panda")
+    q_home = q_home_pose(robot)
+    train_center = np.array([BOARD_X, 0.0, TIP_START[2]])
+    moved_center = train_center + cfg.board_shift_normal * (-NORMAL) + cfg.board_shift_plane[0] * U_AXIS + \
+        cfg.board_shift_plane[1] * W_AXIS
+    centers = {"train": train_center, "moved": moved_center}
+
+    results: Dict[str, Dict] = {}
+    rows = []
+    total = len(cfg.motions) * (cfg.n_demos + 2 * cfg.n_trials)
+    t_start = time.perf_counter()
+    with tqdm(total=total, desc="smc_drawing", disable=None) as bar:
+        for motion in cfg.motions:
+            robot, demos = record_demos(motion, cfg.n_demos, rng, q_home, bar)
+            seqs = training_sequences(demos)
+            hmm = train(seqs, cfg.n_states, args.seed)
+            hmm.save(out / f"hmm_{motion}.json")
+            duration = round(float(np.mean([p.duration for p, _ in demos])) + 0.5, 1)
+            n_frames = int(round(duration / DT))
+            demo_metrics = [path_metrics(motion, tip_positions(robot, rec), board_force(rec), train_center)
+                            for _, rec in demos]
+            results[motion] = {"demos": demo_metrics, "demo_recs": demos}
+            for kind in ("proposed", "baseline"):
+                trials = []
+                for k in range(cfg.n_trials):
+                    seed = args.seed * 1000 + k
+                    robot, rec, wall = run_trial(kind, hmm, q_home, duration, moved_center, cfg, seed, n_frames)
+                    tip, force = tip_positions(robot, rec), board_force(rec)
+                    # the intended shape is where the operator drew it (the robot is not told of the in-plane shift)
+                    m = path_metrics(motion, tip, force, train_center)
+                    contact = force > 0.5
+                    rel = tip[contact] - moved_center
+                    trials.append({"rec": rec, "tip": tip, "force": force, "metrics": m, "wall": wall,
+                                   "path": np.stack([rel @ U_AXIS, rel @ W_AXIS], axis=1)})
+                    bar.update(1)
+                results[motion][kind] = trials
+            for kind in ("demos", "proposed", "baseline"):
+                ms = results[motion]["demos"] if kind == "demos" else [t["metrics"] for t in results[motion][kind]]
+                rep = repeatability([t["path"] for t in results[motion][kind]]) if kind != "demos" else float("nan")
+                rows.append((motion, kind, ms, rep))
+    elapsed = time.perf_counter() - t_start
+
+    # the table
+    def agg(ms, key, scale=1.0):
+        v = np.array([m.get(key, np.nan) for m in ms], dtype=float) * scale
+        return f"{np.nanmean(v):.2f}" if np.isfinite(v).any() else "n/a"
+
+    header = ("motion", "controller", "board", "force mean (N)", "force std (N)", "within 1 N of 10 N",
+              "first contact (s)", "path dev mean (mm)", "path dev p95 (mm)", "repeatability (mm)", "contact (s)")
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    summary = {}
+    for motion, kind, ms, rep in rows:
+        board = "training" if kind == "demos" else "moved"
+        name = {"demos": "demonstrations", "proposed": "proposed (SMC + eq. 11)",
+                "baseline": "baseline (MC sampling + eq. 11)"}[kind]
+        within = np.array([m.get("within_1N", 0.0) for m in ms])
+        lines.append("| " + " | ".join([motion, name, board, agg(ms, "force_mean"), agg(ms, "force_std"),
+                                         f"{100 * within.mean():.0f}%", agg(ms, "first_contact"),
+                                         agg(ms, "path_dev_mean", 1000), agg(ms, "path_dev_max", 1000),
+                                         "" if kind == "demos" else f"{1000 * rep:.2f}", agg(ms, "contact_time")]) + " |")
+        summary[f"{motion}/{kind}"] = {"metrics": ms, "repeatability_m": rep}
+    table = "\n".join(lines)
+    paper = ("Paper (Takano et al. 2019, section 4): qualitative only. Figs. 9-11: the proposed controller draws on a "
+             "board moved from its training place, moves to it in straight lines with high repeatability over 5 trials; "
+             "Monte Carlo sampling without the equation of motion 'leads to wobbling'. No force numbers are given.")
+    print()
+    print(paper)
+    print()
+    print(table)
+    figs = [plot_paths(out, {m: results[m] for m in cfg.motions}, centers), plot_force(out, results)]
+    m0 = cfg.motions[0]
+    figs.append(plot_profiles(out, m0, results[m0]["demo_recs"], results[m0]["proposed"], "angles"))
+    figs.append(plot_profiles(out, m0, results[m0]["demo_recs"], results[m0]["proposed"], "torques"))
+    settings_text = (f"seed {args.seed}; {cfg.n_demos} demos and {cfg.n_trials}+{cfg.n_trials} trials per motion; "
+                     f"{cfg.n_states}-state left-to-right full-covariance HMM over [angles, torques] at {DT * 1000:.0f} ms; "
+                     f"{cfg.n_particles} particles, {cfg.n_threads} thread(s); board moved {cfg.board_shift_normal * 100:.0f} cm "
+                     f"away along its normal and ({cfg.board_shift_plane[0] * 100:.0f}, {cfg.board_shift_plane[1] * 100:.0f}) cm "
+                     f"in its plane; F_des = [-10, 0, 0, 0, 0, 0] in the board frame; eq. 11 Kp={list(cfg.kp)}, "
+                     f"Kd={list(cfg.kd)}, W_theta={cfg.w_theta} I; eq. 3 Kp={cfg.kp_acc}, Kd={cfg.kd_acc}; "
+                     f"MuJoCo at 1 ms; {elapsed:.0f} s wall")
+    print()
+    print(settings_text)
+    (out / "table.md").write_text(f"# Seed 001: particle controller on a moved whiteboard\n\n{paper}\n\n{table}\n\n"
+                                  f"{settings_text}\n")
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    return {"table": table, "summary": summary, "figures": figs, "elapsed": elapsed, "results": results}
+
+
+if __name__ == "__main__":
+    main()

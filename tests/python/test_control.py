@@ -1,0 +1,183 @@
+"""The particle controller of seed 001 from Python: the bindings against the robot layer (eq. 4) and against numpy
+(eqs. 7-9, eq. 11), seeded reproducibility, typed errors, hypothesis properties of eq. 11, the controller closing
+the loop in MuJoCo, and a smoke run of the experiment's --quick mode."""
+import os
+import time
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from hmmotion import GaussianHMM, InvalidArgumentError, robots
+from hmmotion.control import ParticleController, ReferenceController, command_torque, monte_carlo_references
+
+Q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785])
+F = np.array([-10.0, 0, 0, 0, 0, 0])
+TIP = "panda_hand_tcp"
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return robots.load("panda")
+
+
+def make_hmm(panda, k=4, var_theta=1e-4, var_tau=4.0, tau_shift=0.0):
+    """K left-to-right states over [angles, torques] around Q0 with torques from eq. 4 at rest."""
+    m = GaussianHMM(n_states=k, covariance_type="full")
+    means = []
+    for s in range(k):
+        th = Q0 + 0.02 * s
+        tau = panda.inverse_dynamics(th, np.zeros(7), np.zeros(7), frame=TIP, wrench=F) + tau_shift
+        means.append(np.concatenate([th, tau]))
+    m.means_ = np.array(means)
+    cov = np.diag(np.concatenate([np.full(7, var_theta), np.full(7, var_tau)]))
+    m.covars_ = np.repeat(cov[None], k, axis=0)
+    return m
+
+
+def test_one_particle_gives_the_inverse_dynamics_torque(panda):
+    hmm = make_hmm(panda, k=1, var_theta=1e-16, var_tau=1.0)
+    ctl = ParticleController(hmm, "panda", frame=TIP, wrench=F, n_particles=1, kp_acc=4.0, kd_acc=2.0)
+    th1, th2, v1 = Q0 - 0.01, Q0 - 0.03, np.full(7, 0.15)
+    th_ref, tau_ref = ctl.step(th1, th2, v1)
+    th = ctl.particle_angles[0]
+    np.testing.assert_allclose(th_ref, Q0, atol=1e-6)
+    vel = (th - th1) / 0.1
+    acc = (vel - (th1 - th2) / 0.1) / 0.1 + 4.0 * (th - th1) + 2.0 * (vel - v1)
+    np.testing.assert_allclose(tau_ref, panda.inverse_dynamics(th, vel, acc, frame=TIP, wrench=F), atol=1e-9)
+    assert ctl.weights[0] == 1.0 and ctl.ess == 1.0
+
+
+def test_weights_and_references_match_numpy(panda):
+    hmm = make_hmm(panda)
+    ctl = ParticleController(hmm, "panda", frame=TIP, wrench=F, n_particles=300, seed=3)
+    for _ in range(3):
+        th_ref, tau_ref = ctl.step(Q0, Q0, np.zeros(7))
+    p = ctl.weights
+    np.testing.assert_allclose(p.sum(), 1.0, atol=1e-12)
+    lw = ctl.log_weights
+    np.testing.assert_allclose(p, np.exp(lw - lw.max()) / np.exp(lw - lw.max()).sum(), atol=1e-12)
+    np.testing.assert_allclose(th_ref, p @ ctl.particle_angles, atol=1e-12)
+    np.testing.assert_allclose(tau_ref, p @ ctl.particle_torques, atol=1e-10)
+    assert 1.0 <= ctl.ess <= 300.0
+    states = ctl.particle_states
+    assert states.min() >= 0 and states.max() <= 3 and states.shape == (300,)
+
+
+def test_unlikely_particles_stay_finite_and_normalised(panda):
+    hmm = make_hmm(panda, var_tau=1e-2, tau_shift=1e5)
+    ctl = ParticleController(hmm, "panda", frame=TIP, wrench=F, n_particles=100)
+    th_ref, tau_ref = ctl.step(Q0, Q0, np.zeros(7))
+    assert ctl.log_weights.max() < -1e8
+    assert np.isfinite(th_ref).all() and np.isfinite(tau_ref).all() and not ctl.collapsed
+    np.testing.assert_allclose(ctl.weights.sum(), 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_same_seed_same_result(panda, threads):
+    hmm = make_hmm(panda)
+
+    def run(seed):
+        ctl = ParticleController(hmm, "panda", frame=TIP, wrench=F, n_particles=150, n_threads=threads, seed=seed)
+        ctl.reset(Q0)
+        return np.array([ctl(t * 0.01, Q0, np.zeros(7)) for t in range(35)])
+
+    a, b, c = run(4), run(4), run(5)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_bad_input_names_the_argument(panda):
+    hmm = make_hmm(panda)
+    with pytest.raises(InvalidArgumentError, match="settings.n_particles"):
+        ParticleController(hmm, "panda", n_particles=0)
+    with pytest.raises(InvalidArgumentError, match="wrench"):
+        ParticleController(hmm, "panda", wrench=[1, 2, 3])
+    with pytest.raises(InvalidArgumentError, match="gains.w_theta"):
+        ParticleController(hmm, "panda", w_theta=1.5)
+    with pytest.raises(InvalidArgumentError, match="frame"):
+        ParticleController(hmm, "panda", frame="no_such_frame")
+    with pytest.raises(InvalidArgumentError, match="floating"):
+        ParticleController(hmm, "g1")
+    small = GaussianHMM(n_states=2, covariance_type="full")
+    small.means_ = np.zeros((2, 6))
+    with pytest.raises(InvalidArgumentError, match="hmm"):
+        ParticleController(small, "panda")
+    ctl = ParticleController(hmm, "panda")
+    with pytest.raises(InvalidArgumentError, match="theta_prev"):
+        ctl.step(np.full(7, np.nan), Q0, np.zeros(7))
+    with pytest.raises(InvalidArgumentError, match="q"):
+        ctl(0.0, Q0[:5], np.zeros(7))
+    with pytest.raises(ValueError):
+        command_torque(Q0, Q0, Q0, Q0, 1.0, 1.0, -0.1, 0.1)
+
+
+SETTINGS = settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@SETTINGS
+@given(st.integers(0, 2**31 - 1), st.floats(0.0, 1.0), st.floats(1e-3, 1.0))
+def test_eq11_is_the_weighted_blend_of_pd_and_torque(seed, w, dt):
+    rng = np.random.default_rng(seed)
+    th_ref, tau_ref, th, v = (rng.normal(size=7) for _ in range(4))
+    kp, kd = rng.uniform(0, 500, 7), rng.uniform(0, 50, 7)
+    pd = kp * (th_ref - th) + kd * ((th_ref - th) / dt - v)
+    out = command_torque(th_ref, tau_ref, th, v, kp, kd, w, dt)
+    np.testing.assert_allclose(out, w * pd + (1 - w) * tau_ref, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(command_torque(th_ref, tau_ref, th, v, kp, kd, 1.0, dt), pd, rtol=1e-12, atol=1e-9)
+    np.testing.assert_array_equal(command_torque(th_ref, tau_ref, th, v, kp, kd, 0.0, dt), tau_ref)
+
+
+@SETTINGS
+@given(st.integers(0, 2**31 - 1), st.integers(1, 64), st.floats(-8, 2))
+def test_references_are_convex_combinations_of_the_particles(panda, seed, n, log_var):
+    hmm = make_hmm(panda, k=3, var_theta=10.0 ** log_var * 1e-3, var_tau=10.0 ** log_var)
+    ctl = ParticleController(hmm, "panda", frame=TIP, wrench=F, n_particles=n, seed=seed)
+    th_ref, tau_ref = ctl.step(Q0, Q0 + 0.01, np.zeros(7))
+    A, T = ctl.particle_angles, ctl.particle_torques
+    assert np.isfinite(th_ref).all() and np.isfinite(tau_ref).all()
+    assert np.all(th_ref >= A.min(0) - 1e-9) and np.all(th_ref <= A.max(0) + 1e-9)
+    assert np.all(tau_ref >= T.min(0) - 1e-9) and np.all(tau_ref <= T.max(0) + 1e-9)
+    assert 1.0 - 1e-9 <= ctl.ess <= n + 1e-9
+
+
+def test_monte_carlo_baseline_and_reference_controller(panda):
+    hmm = make_hmm(panda)
+    th, tau = monte_carlo_references(hmm, 12, n_sequences=5, seed=1)
+    assert th.shape == (12, 7) and tau.shape == (12, 7)
+    ctl = ReferenceController(th, tau, dt=0.1, kp=100.0, kd=10.0, w_theta=0.0)
+    np.testing.assert_array_equal(ctl(0.05, Q0, np.zeros(7)), tau[1])  # W_theta = 0: the torque reference of period 1
+    with pytest.raises(InvalidArgumentError, match="tau_ref"):
+        ReferenceController(th, tau[:, :3])
+
+
+def test_controller_closes_the_loop_in_mujoco(panda):
+    pytest.importorskip("mujoco")
+    from hmmotion.sim import SceneOptions, robot_scene, run
+
+    hmm = make_hmm(panda, k=3, var_theta=1e-5, var_tau=1.0)
+    # no board: the reference torques press against nothing, so ask for no force; the arm must hold its pose
+    ctl = ParticleController(hmm, "panda", frame=TIP, wrench=np.zeros(6), n_particles=100, kp=200.0, kd=5.0,
+                             w_theta=0.5, seed=2)
+    ctl.reset(Q0)
+    robot, scene = robot_scene("panda", SceneOptions(timestep=0.001))
+    rec = run(scene, ctl, duration=0.6, control_rate=1000.0, q0=Q0)
+    assert ctl.n_updates == 6
+    assert np.isfinite(rec.tau).all()
+    assert np.abs(rec.q[-1] - Q0).max() < 0.1
+
+
+def test_experiment_quick_mode_runs_in_under_a_minute(tmp_path):
+    pytest.importorskip("mujoco")
+    from hmmotion.experiments import smc_drawing
+
+    t0 = time.perf_counter()
+    res = smc_drawing.main(["--quick", "--out", str(tmp_path), "--seed", "0"])
+    wall = time.perf_counter() - t0
+    assert wall < 60.0, f"--quick took {wall:.0f} s"
+    assert "proposed" in res["table"] and "baseline" in res["table"]
+    for f in res["figures"]:
+        assert os.path.getsize(f) > 1000
+    assert (tmp_path / "table.md").exists() and (tmp_path / "hmm_horizontal.json").exists()
+    m = res["summary"]["horizontal/demos"]["metrics"][0]
+    assert m["contact_time"] > 1.0, "the demonstrator must draw in contact"
