@@ -65,7 +65,9 @@ void hmmotion_bind_control(py::module_& root) {
                        const std::vector<std::string>& locked_joints, const std::string& frame,
                        const py::handle& wrench, Index n_particles, double dt, const py::handle& kp_acc,
                        const py::handle& kd_acc, const py::handle& kp, const py::handle& kd,
-                       const py::handle& w_theta, int n_threads, std::uint64_t seed) {
+                       const py::handle& w_theta, int n_threads, std::uint64_t seed,
+                       const py::object& wrench_profile, const py::handle& torque_noise,
+                       const std::string& weighting, bool ramp_references) {
              robot::RobotOptions o;
              o.locked_joints = locked_joints;
              auto r = std::make_shared<const robot::Robot>(urdf_path, o);
@@ -83,12 +85,21 @@ void hmmotion_bind_control(py::module_& root) {
              s.wrench = w;
              s.n_threads = n_threads;
              s.seed = seed;
+             if (!wrench_profile.is_none())
+               s.wrench_profile = as_vec(wrench_profile, "wrench_profile", out->hmm.n_states());
+             s.torque_noise = gain(torque_noise, "torque_noise", n);
+             if (weighting == "joint")
+               s.weighting = Weighting::Joint;
+             else if (weighting == "conditional")
+               s.weighting = Weighting::Conditional;
+             else
+               throw InvalidArgument("weighting", "expected \"joint\" (eq. 5) or \"conditional\", got \"" + weighting + "\"");
              CommandGains g;
              g.kp = gain(kp, "kp", n);
              g.kd = gain(kd, "kd", n);
              g.w_theta = gain(w_theta, "w_theta", n);
              g.dt = dt;
-             out->ctl = std::make_unique<SmcController>(out->hmm, *r, s, g);
+             out->ctl = std::make_unique<SmcController>(out->hmm, *r, s, g, ramp_references);
              out->theta = Vector::Zero(n);
              out->vel = Vector::Zero(n);
              return out;
@@ -96,7 +107,9 @@ void hmmotion_bind_control(py::module_& root) {
            py::arg("hmm_json"), py::arg("urdf_path"), py::arg("locked_joints"), py::arg("frame"), py::arg("wrench"),
            py::arg("n_particles") = 200, py::arg("dt") = 0.1, py::arg("kp_acc") = 0.0, py::arg("kd_acc") = 0.0,
            py::arg("kp") = 100.0, py::arg("kd") = 10.0, py::arg("w_theta") = 0.5, py::arg("n_threads") = 1,
-           py::arg("seed") = 0)
+           py::arg("seed") = 0, py::arg("wrench_profile") = py::none(),
+           py::arg("torque_noise") = 0.0, py::arg("weighting") = "joint",
+           py::arg("ramp_references") = false)
       .def_property_readonly("nv", [](const PyController& c) { return c.robot->nv(); })
       .def_property_readonly("n_particles", [](const PyController& c) { return c.ctl->workspace().settings().n_particles; })
       .def_property_readonly("n_threads", [](const PyController& c) { return c.ctl->workspace().settings().n_threads; })

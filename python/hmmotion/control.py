@@ -33,12 +33,20 @@ class ParticleController:
     desired wrench (default: the robot's end effector). wrench (6): F_des, what the environment should apply to
     the robot there (world axes). kp_acc, kd_acc: eq. 3 gains (scalar or nv). kp, kd: eq. 10's PD gains used by
     eq. 11; w_theta: the diagonal of W_theta (W_tau = I - W_theta). n_threads: threads per filter step (results
-    are identical for a given seed and thread count).
+    are identical for a given seed and thread count). wrench_profile (K, in [0, 1]): the desired force per HMM
+    state, as a fraction of ``wrench`` (default: the full wrench in every state). torque_noise (scalar or nv,
+    N^2 m^2): a model-error variance added to the torque block of every state's covariance in the weights (eq. 5);
+    0 is the paper's weighting (see ParticleModel in particle_controller.hpp for why a simulation needs it).
+    weighting: "joint" (eq. 5 as printed, b_q([theta, tau])) or "conditional" (the importance weight
+    p(tau | theta, q): the angle marginal the particles were drawn from divided out). ramp_references: eq. 11 sees
+    the references ramp linearly from one filter step to the next instead of jumping (the paper does not say;
+    measured: the ramp's lag destabilises the drawing loop, so the default is the hold).
     """
 
     def __init__(self, hmm, robot: str = "panda", frame: Optional[str] = None, wrench=(0, 0, 0, 0, 0, 0),
                  n_particles: int = 200, dt: float = 0.1, kp_acc=0.0, kd_acc=0.0, kp=100.0, kd=10.0,
-                 w_theta=0.5, n_threads: int = 1, seed: int = 0):
+                 w_theta=0.5, n_threads: int = 1, seed: int = 0, wrench_profile=None,
+                 torque_noise=0.0, weighting: str = "joint", ramp_references: bool = False):
         spec = robots.spec(robot)
         if spec.floating_base:
             raise InvalidArgumentError(f"robot: the particle controller needs a fixed-base arm, {robot!r} is floating")
@@ -47,7 +55,9 @@ class ParticleController:
         self._c = _control.ParticleController(
             hmm.to_json(), robots.urdf_path(robot), list(spec.locked_joints), self.frame,
             np.asarray(wrench, dtype=float), int(n_particles), float(dt), _g(kp_acc), _g(kd_acc), _g(kp), _g(kd),
-            _g(w_theta), int(n_threads), int(seed))
+            _g(w_theta), int(n_threads), int(seed),
+            None if wrench_profile is None else np.ascontiguousarray(wrench_profile, dtype=float), _g(torque_noise),
+            str(weighting), bool(ramp_references))
         self.seed = int(seed)
 
     def reset(self, q0, seed: Optional[int] = None) -> "ParticleController":

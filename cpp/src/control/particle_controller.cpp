@@ -39,7 +39,8 @@ void check_vec(const Eigen::Ref<const Vector>& v, Index n, const char* arg) {
 
 // --- the model ---------------------------------------------------------------------------------------------
 
-ParticleModel::ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& robot) : hmm_(hmm), robot_(&robot) {
+ParticleModel::ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& robot, const Vector& torque_noise)
+    : hmm_(hmm), robot_(&robot) {
   HMMOTION_CHECK_ARG(!robot.floating_base() && robot.nq() == robot.nv(), "robot",
                      "expected a fixed-base robot with nq == nv, got nq ", robot.nq(), ", nv ", robot.nv());
   nv_ = robot.nv();
@@ -48,15 +49,20 @@ ParticleModel::ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& ro
                      ")]) for a robot with nv = ", nv_, ", got ", hmm.n_dims());
   hmm.validate();
   const Index k = hmm.n_states(), d = d_, n = nv_;
+  const Vector noise = torque_noise.size() ? torque_noise : Vector::Zero(n);
+  check_vec(noise, n, "torque_noise");
+  HMMOTION_CHECK_ARG((noise.array() >= 0).all(), "torque_noise", "expected non-negative variances");
   full_chol_.assign(static_cast<size_t>(k * d * d), 0.0);
   angle_chol_.assign(static_cast<size_t>(k * n * n), 0.0);
   log_norm_.resize(static_cast<size_t>(k));
+  angle_log_norm_.resize(static_cast<size_t>(k));
   for (Index s = 0; s < k; ++s) {
-    const Matrix cov = hmm.covariance(s);
+    Matrix cov = hmm.covariance(s);
+    Eigen::LLT<Matrix> ang(cov.topLeftCorner(n, n));
+    cov.bottomRightCorner(n, n).diagonal() += noise;
     Eigen::LLT<Matrix> full(cov);
     if (full.info() != Eigen::Success)
       throw NumericalError(detail::concat("hmm: state ", s, " has a covariance that is not positive definite"));
-    Eigen::LLT<Matrix> ang(cov.topLeftCorner(n, n));
     if (ang.info() != Eigen::Success)
       throw NumericalError(detail::concat("hmm: state ", s, " has an angle covariance that is not positive definite"));
     const Matrix lf = full.matrixL(), la = ang.matrixL();
@@ -65,8 +71,12 @@ ParticleModel::ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& ro
       log_det_half += std::log(lf(i, i));
       for (Index j = 0; j <= i; ++j) full_chol_[static_cast<size_t>((s * d + i) * d + j)] = lf(i, j);
     }
-    for (Index i = 0; i < n; ++i)
+    double angle_log_det_half = 0.0;
+    for (Index i = 0; i < n; ++i) {
+      angle_log_det_half += std::log(la(i, i));
       for (Index j = 0; j <= i; ++j) angle_chol_[static_cast<size_t>((s * n + i) * n + j)] = la(i, j);
+    }
+    angle_log_norm_[static_cast<size_t>(s)] = -0.5 * static_cast<double>(n) * kLog2Pi - angle_log_det_half;
     log_norm_[static_cast<size_t>(s)] = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
   }
   start_cdf_.resize(static_cast<size_t>(k));
@@ -117,6 +127,7 @@ Index ParticleModel::draw_state(const double* cdf, double u) const {
 struct ParticleWorkspace::Chunk {
   Chunk(const robot::Robot& robot, Index nv) : rws(robot), z(nv), vel(nv), acc(nv), x(2 * nv), y(2 * nv) {}
   robot::RobotWorkspace rws;
+  Vector6 wrench = Vector6::Zero();
   Rng rng;
   Vector z, vel, acc, x, y;
   Index begin = 0, end = 0;
@@ -136,6 +147,10 @@ ParticleWorkspace::ParticleWorkspace(const ParticleModel& model, const ParticleS
   check_vec(settings_.kd, n, "settings.kd");
   model.robot().check_frame(settings.frame);
   HMMOTION_CHECK_ARG(settings.wrench.allFinite(), "settings.wrench", "expected finite values");
+  if (settings_.wrench_profile.size() == 0) settings_.wrench_profile = Vector::Ones(model.n_states());
+  check_vec(settings_.wrench_profile, model.n_states(), "settings.wrench_profile");
+  HMMOTION_CHECK_ARG((settings_.wrench_profile.array() >= 0).all() && (settings_.wrench_profile.array() <= 1).all(),
+                     "settings.wrench_profile", "expected values in [0, 1] (one per HMM state)");
   q_prev.assign(static_cast<size_t>(N), -1);
   q.assign(static_cast<size_t>(N), -1);
   survivors_.assign(static_cast<size_t>(N), 0);
@@ -233,16 +248,18 @@ void ParticleWorkspace::run_chunk(int c) {
       ch.vel[i] = d1 * inv_dt;
       ch.acc[i] = (ch.vel[i] - vel_fd_[i]) * inv_dt + settings_.kp[i] * d1 + settings_.kd[i] * (ch.vel[i] - vel1_[i]);
     }
-    // eq. 4: inverse dynamics with the desired wrench
+    // eq. 4: inverse dynamics with the desired wrench of the particle's state
+    ch.wrench = settings_.wrench_profile[s] * settings_.wrench;
     const Vector& t = robot::inverse_dynamics(robot, ch.rws, Eigen::Map<const Vector>(th, n), ch.vel, ch.acc,
-                                              settings_.frame, settings_.wrench);
+                                              settings_.frame, ch.wrench);
     double* ta = tau.row(k).data();
     for (Index i = 0; i < n; ++i) {
       ch.x[i] = th[i];
       ch.x[n + i] = ta[i] = t[i];
     }
     // eq. 5 in the log domain
-    const double lw = m.log_density(s, ch.x.data(), ch.y.data());
+    double lw = m.log_density(s, ch.x.data(), ch.y.data());
+    if (settings_.weighting == Weighting::Conditional) lw -= m.angle_log_norm(s) - 0.5 * ch.z.squaredNorm();
     log_w[k] = std::isnan(lw) ? kNegInf : lw;
   }
 }

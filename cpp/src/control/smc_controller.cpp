@@ -1,16 +1,18 @@
 #include "hmmotion/control/smc_controller.hpp"
 
+#include <algorithm>
+
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
 
 namespace hmmotion::control {
 
 SmcController::SmcController(const hmm::GaussianHMM& hmm, const robot::Robot& robot, const ParticleSettings& settings,
-                             const CommandGains& gains)
-    : model_(hmm, robot), ws_(model_, settings), gains_(gains) {
+                             const CommandGains& gains, bool ramp_references)
+    : model_(hmm, robot, settings.torque_noise), ws_(model_, settings), gains_(gains), ramp_(ramp_references) {
   gains_.validate(model_.nv());
-  theta_prev_ = Vector::Zero(model_.nv());
-  tau_in_ = Vector::Zero(model_.nv());
+  theta_prev_ = tau_in_ = Vector::Zero(model_.nv());
+  theta_from_ = tau_from_ = theta_to_ = tau_to_ = theta_cmd_ = tau_cmd_ = Vector::Zero(model_.nv());
 }
 
 void SmcController::reset(const Eigen::Ref<const Vector>& theta0, std::uint64_t seed) {
@@ -30,11 +32,19 @@ const Vector& SmcController::command(double t, const Eigen::Ref<const Vector>& t
   if (t + 1e-9 >= next_update_) {
     particle_step(model_, ws_, theta, theta_prev_, vel);
     theta_prev_ = theta;
+    // the ramp starts where the last one was heading (at the first step: the first references)
+    theta_from_ = n_updates_ == 0 ? ws_.result.theta_ref : theta_to_;
+    tau_from_ = n_updates_ == 0 ? ws_.result.tau_ref : tau_to_;
+    theta_to_ = ws_.result.theta_ref;
+    tau_to_ = ws_.result.tau_ref;
     ++n_updates_;
     next_update_ = static_cast<double>(n_updates_) * dt;
   }
-  // fast rate: eq. 11
-  command_torque(gains_, ws_.result.theta_ref, ws_.result.tau_ref, theta, vel, tau_in_);
+  // fast rate: eq. 11 with the references held or ramped over the period
+  const double a = ramp_ ? std::min(1.0, std::max(0.0, 1.0 - (next_update_ - t) / dt)) : 1.0;
+  theta_cmd_ = theta_from_ + a * (theta_to_ - theta_from_);
+  tau_cmd_ = tau_from_ + a * (tau_to_ - tau_from_);
+  command_torque(gains_, theta_cmd_, tau_cmd_, theta, vel, tau_in_);
   return tau_in_;
 }
 

@@ -319,6 +319,21 @@ def training_sequences(demos) -> List[np.ndarray]:
     return [np.ascontiguousarray(np.hstack([rec.q[::step], rec.tau[::step]])) for _, rec in demos]
 
 
+def force_profile(hmm, seqs: List[np.ndarray], demos) -> np.ndarray:
+    """The desired-force profile over the HMM's states (K): the fraction of each state's (Viterbi-aligned)
+    demonstration frames in which the pen touched the board. F_des of eq. 4 is manually given in the paper; here it
+    is F_DES while drawing and zero while approaching or leaving, read off the demonstrations' phases."""
+    step = int(round(DT * CONTROL_RATE))
+    hit = np.zeros(hmm.n_states)
+    count = np.zeros(hmm.n_states)
+    for x, (_, rec) in zip(seqs, demos):
+        _, states = hmm.decode(x)
+        touch = board_force(rec)[::step] > 1.0
+        np.add.at(hit, states, touch[:len(states)].astype(float))
+        np.add.at(count, states, 1.0)
+    return np.where(count > 0, hit / np.maximum(count, 1), 0.0)
+
+
 def train(seqs: List[np.ndarray], n_states: int, seed: int) -> GaussianHMM:
     n_states = min(n_states, min(len(s) for s in seqs))
     hmm = GaussianHMM(n_states=n_states, covariance_type="full", topology="left-to-right", n_iter=30,
@@ -326,14 +341,15 @@ def train(seqs: List[np.ndarray], n_states: int, seed: int) -> GaussianHMM:
     return hmm.fit(seqs)
 
 
-def run_trial(kind: str, hmm, q_home, duration: float, board_center, cfg: Settings, seed: int, dt_frames: int):
+def run_trial(kind: str, hmm, q_home, duration: float, board_center, cfg: Settings, seed: int, dt_frames: int,
+              profile: Optional[np.ndarray] = None):
     robot, scene = make_scene(board_center)
     if kind == "proposed":
         # F_des: the board pushes the pen back along its normal, [-10, 0, 0, 0, 0, 0] in the board frame
         ctl = ParticleController(hmm, "panda", frame=TIP, wrench=np.concatenate([F_DES * NORMAL, np.zeros(3)]),
                                  n_particles=cfg.n_particles, dt=DT, kp_acc=cfg.kp_acc, kd_acc=cfg.kd_acc,
                                  kp=np.array(cfg.kp), kd=np.array(cfg.kd), w_theta=cfg.w_theta,
-                                 n_threads=cfg.n_threads, seed=seed)
+                                 n_threads=cfg.n_threads, seed=seed, wrench_profile=profile)
         ctl.reset(q_home, seed)
     else:
         th, tau = monte_carlo_references(hmm, dt_frames + 2, cfg.mc_sequences, seed)
@@ -482,6 +498,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
             seqs = training_sequences(demos)
             hmm = train(seqs, cfg.n_states, args.seed)
             hmm.save(out / f"hmm_{motion}.json")
+            profile = force_profile(hmm, seqs, demos)
             duration = round(float(np.mean([p.duration for p, _ in demos])) + 0.5, 1)
             n_frames = int(round(duration / DT))
             demo_metrics = [path_metrics(motion, tip_positions(robot, rec), board_force(rec), train_center)
@@ -491,7 +508,8 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
                 trials = []
                 for k in range(cfg.n_trials):
                     seed = args.seed * 1000 + k
-                    robot, rec, wall = run_trial(kind, hmm, q_home, duration, moved_center, cfg, seed, n_frames)
+                    robot, rec, wall = run_trial(kind, hmm, q_home, duration, moved_center, cfg, seed, n_frames,
+                                                   profile)
                     tip, force = tip_positions(robot, rec), board_force(rec)
                     # the intended shape is where the operator drew it (the robot is not told of the in-plane shift)
                     m = path_metrics(motion, tip, force, train_center)

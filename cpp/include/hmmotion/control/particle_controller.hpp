@@ -7,7 +7,8 @@
 //      start probabilities on the first step), then θ_t^(k) from the angle marginal N(μ_θ, Σ_θθ) of state q_t;
 //   2. θd^(k) = (θ^(k) - θ_{t-1}) / Δt and θdd^(k) = (θd^(k) - (θ_{t-1} - θ_{t-2}) / Δt) / Δt, then eq. 3:
 //      θdd^(k) += Kp (θ^(k) - θ_{t-1}) + Kd (θd^(k) - θd_{t-1});
-//   3. eq. 4: τ^(k) = M θdd + C + G - J^T F_des by the robot layer's RNEA with the desired wrench at the contact frame;
+//   3. eq. 4: τ^(k) = M θdd + C + G - J^T F_des by the robot layer's RNEA with the desired wrench at the contact frame
+//      (F_des scaled by the profile value of the particle's state, settings.wrench_profile);
 //   4. eqs. 5-7: log w_k = log b_{q^(k)}([θ^(k); τ^(k)]) under the state's full Gaussian, normalised by log-sum-exp;
 //   5. eqs. 8-9: θ_ref = Σ p_k θ^(k), τ_ref = Σ p_k τ^(k);
 //   6. systematic resampling of the q_t by p_k (the survivors' q_t become the next step's q_{t-1}).
@@ -35,6 +36,16 @@ namespace hmmotion::control {
 
 using robot::Vector6;
 
+/// How a particle is weighted.
+enum class Weighting {
+  /// eq. 5 as printed: the state's joint Gaussian b_q([θ; τ]). The angles were drawn from that state's angle
+  /// marginal, so the angle density counts twice and states with tight angle covariances win whatever the torques.
+  Joint,
+  /// the importance weight of the same target: b_q([θ; τ]) / N(θ; μ_θ, Σ_θθ) = p(τ | θ, q), the torque density given
+  /// the sampled angles (the proposal divided out).
+  Conditional,
+};
+
 /// Settings of the particle filter (seed 001 section 3.2).
 struct ParticleSettings {
   Index n_particles = 200;  ///< N
@@ -43,6 +54,12 @@ struct ParticleSettings {
   Vector kd;                ///< eq. 3 Kd (nv), 1/s, diagonal; empty = zeros
   Index frame = 0;          ///< contact frame of F_des (Robot::frame_id), e.g. the pen tip
   Vector6 wrench = Vector6::Zero();  ///< F_des (6): wrench the environment applies to the robot at `frame`, world axes
+  /// The desired-force profile over the HMM's states (K, each in [0, 1]): a particle in state q uses
+  /// wrench_profile[q] * wrench in eq. 4 (the paper's F_t^des is "manually given" and may vary over the motion,
+  /// e.g. zero while approaching the board, full while drawing). Empty = 1 in every state.
+  Vector wrench_profile;
+  Weighting weighting = Weighting::Joint;  ///< eq. 5 as printed, or its importance-corrected form
+  Vector torque_noise;      ///< model-error variance added to the torque block in eq. 5 (nv), see ParticleModel
   int n_threads = 1;        ///< threads (chunks) per step, >= 1; results depend on it (one RNG stream per chunk)
   std::uint64_t seed = 0;   ///< seeds every RNG stream
 };
@@ -51,9 +68,15 @@ struct ParticleSettings {
 class ParticleModel {
  public:
   /// `hmm` has D = 2 nv dimensions, angles first; `robot` is a fixed-base robot with nq == nv. Both must outlive
-  /// the model (the robot is referenced, the HMM copied). Throws InvalidArgument naming "hmm" or "robot";
-  /// NumericalError if a covariance is not positive definite.
-  ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& robot);
+  /// the model (the robot is referenced, the HMM copied). `torque_noise` (nv, N^2 m^2, or empty = zeros) is added
+  /// to the torque block of every state's covariance for the weights of eq. 5 only: a model-error variance for eq. 4
+  /// (its accelerations are finite differences over Δt = 100 ms, its desired force is a guess, the robot's
+  /// friction is not modelled). Zero is the paper's weighting; without it, a model trained on consistent simulated
+  /// demonstrations (torque spread ~0.2 N m) kills every particle that moves to the next state, whose angles need
+  /// accelerations of several rad/s^2 over one period, and the filter never leaves its first state.
+  /// Throws InvalidArgument naming "hmm", "robot" or "torque_noise"; NumericalError if a covariance is not
+  /// positive definite.
+  ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& robot, const Vector& torque_noise = Vector());
 
   Index nv() const { return nv_; }
   Index n_states() const { return hmm_.n_states(); }
@@ -66,6 +89,8 @@ class ParticleModel {
   void sample_angles(Index k, const double* z, double* theta) const;
   /// A state drawn from the CDF `cdf` (K) with a uniform u in [0, 1).
   Index draw_state(const double* cdf, double u) const;
+  /// log N(θ; μ_θ,k, Σ_θθ,k) of angles drawn by sample_angles from z: its normaliser minus 0.5 |z|^2.
+  double angle_log_norm(Index k) const { return angle_log_norm_[static_cast<size_t>(k)]; }
   const double* start_cdf() const { return start_cdf_.data(); }
   const double* transition_cdf(Index from) const { return trans_cdf_.data() + from * hmm_.n_states(); }
 
@@ -76,6 +101,7 @@ class ParticleModel {
   std::vector<double> full_chol_;   // K blocks of D x D lower Cholesky factors of Σ_k, row-major
   std::vector<double> angle_chol_;  // K blocks of nv x nv lower Cholesky factors of Σ_θθ,k, row-major
   std::vector<double> log_norm_;    // K: -0.5 (D log 2π + log det Σ_k)
+  std::vector<double> angle_log_norm_;  // K: -0.5 (nv log 2π + log det Σ_θθ,k)
   std::vector<double> start_cdf_;   // K
   std::vector<double> trans_cdf_;   // K x K, row-major, one CDF per row
 };

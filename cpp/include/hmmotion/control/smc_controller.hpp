@@ -11,8 +11,14 @@ namespace hmmotion::control {
 class SmcController {
  public:
   /// `hmm` (D = 2 nv, [angles; torques]) and `robot` as ParticleModel; the robot must outlive the controller.
+  /// `ramp_references`: between two filter steps, eq. 11 sees the references moving linearly from the previous
+  /// step's to the new one's over the period (first-order hold) instead of jumping at the step (zero-order hold);
+  /// the paper does not say which. Measured in the drawing experiment: the hold kicks the contact force at every
+  /// step (10 Hz spikes of a few N), the ramp's extra period of lag destabilises the loop (the eq. 4 torques pull
+  /// towards the sampled angles with a stiffness M / Δt^2 that assumes the angles measured at the step), so the
+  /// default is the hold.
   SmcController(const hmm::GaussianHMM& hmm, const robot::Robot& robot, const ParticleSettings& settings,
-                const CommandGains& gains);
+                const CommandGains& gains, bool ramp_references = false);
 
   /// Start again at time 0 from the measured angles theta0 (nv), at rest; reseeds every RNG stream.
   void reset(const Eigen::Ref<const Vector>& theta0, std::uint64_t seed);
@@ -33,6 +39,8 @@ class SmcController {
   ParticleWorkspace ws_;
   CommandGains gains_;
   Vector theta_prev_, tau_in_;
+  Vector theta_from_, tau_from_, theta_to_, tau_to_, theta_cmd_, tau_cmd_;  // (nv) the ramp's ends and value
+  bool ramp_ = false;
   double next_update_ = 0.0;
   Index n_updates_ = 0;
 };
