@@ -1,10 +1,11 @@
 // The particle controller of seed 001 closed around Pinocchio's forward dynamics (no Python, no MuJoCo): a robot from
 // URDF, an HMM over [angles, torques] from a model file, a whiteboard as a penalty contact (spring-damper along its
 // normal, Coulomb-free) at the pen tip, semi-implicit Euler at 1 kHz, references every 100 ms, eq. 11 every tick.
-//   hmmotion_particle_control model.json [board_x (m)] [duration (s)] [particles] [urdf]
-// The board is vertical with its face at x = board_x and its normal -x (towards the robot), as in
-// python/hmmotion/experiments/smc_drawing.py, whose hmm_<motion>.json files this reads. Prints the force and the tip
-// path every 0.5 s and a summary: contact force mean / std, fraction of contact time within 1 N of 10 N, first contact.
+//   hmmotion_particle_control hmm_<motion>.json controller_<motion>.json [board_x (m)] [duration (s)] [particles]
+// Both files are written by python/hmmotion/experiments/smc_drawing.py: the HMM, and the controller settings it used
+// (start pose, desired-force profile over the states, gains, weighting). The board is vertical with its face at
+// x = board_x (default: the experiment's moved board) and its normal -x (towards the robot). Prints the force and the
+// tip every 0.5 s and a summary: contact force mean / std, fraction of contact time within 1 N of 10 N, first contact.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,17 +22,18 @@ using namespace hmmotion::control;
 using namespace hmmotion::robot;
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s model.json [board_x] [duration] [particles] [urdf]\n", argv[0]);
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: %s hmm.json controller.json [board_x] [duration] [particles]\n", argv[0]);
     return 2;
   }
-  const double board_x = argc > 2 ? std::atof(argv[2]) : 0.59;
-  const double duration = argc > 3 ? std::atof(argv[3]) : 8.0;
-  const Index n_particles = argc > 4 ? std::atol(argv[4]) : 500;
-  const std::string urdf = argc > 5 ? argv[5]
-                                    : std::string(HMMOTION_CMEEL_PREFIX) +
-                                          "/share/example-robot-data/robots/panda_description/urdf/panda.urdf";
+  const std::string urdf =
+      std::string(HMMOTION_CMEEL_PREFIX) + "/share/example-robot-data/robots/panda_description/urdf/panda.urdf";
   try {
+    const io::json::object cfg = io::read_json_file(argv[2]).as_object();
+    const std::string origin = argv[2];
+    const double board_x = argc > 3 ? std::atof(argv[3]) : io::get_double(io::get(cfg, "moved_board_x", origin), "moved_board_x");
+    const double duration = argc > 4 ? std::atof(argv[4]) : 8.0;
+    const Index n_particles = argc > 5 ? std::atol(argv[5]) : 1000;
     RobotOptions o;
     o.locked_joints = {"panda_finger_joint1", "panda_finger_joint2"};
     const Robot robot(urdf, o);
@@ -48,17 +50,22 @@ int main(int argc, char** argv) {
     s.wrench = Vector6::Zero();
     s.wrench[0] = -10.0;
     s.seed = 1;
+    s.wrench_profile = io::get_vector(io::get(cfg, "wrench_profile", origin), "wrench_profile", file.model.n_states());
+    s.torque_noise = Vector::Constant(n, io::get_double(io::get(cfg, "torque_noise", origin), "torque_noise"));
+    s.weighting = io::get_string(io::get(cfg, "weighting", origin), "weighting") == "conditional" ? Weighting::Conditional
+                                                                                                  : Weighting::Joint;
     CommandGains g;
-    g.kp = (Vector(7) << 120, 120, 120, 120, 50, 30, 10).finished();
-    g.kd = (Vector(7) << 8, 8, 8, 8, 3, 2, 0.7).finished();
-    g.w_theta = Vector::Constant(n, 0.15);
+    g.kp = io::get_vector(io::get(cfg, "kp", origin), "kp", n);
+    g.kd = io::get_vector(io::get(cfg, "kd", origin), "kd", n);
+    g.w_theta = Vector::Constant(n, io::get_double(io::get(cfg, "w_theta", origin), "w_theta"));
     g.dt = 0.1;
     SmcController ctl(file.model, robot, s, g);
 
-    // start at rest at the first state's mean angles
-    Vector q = file.model.means.row(0).head(n).transpose(), v = Vector::Zero(n);
+    // start at rest at the demonstrations' start pose
+    Vector q = io::get_vector(io::get(cfg, "q_home", origin), "q_home", n), v = Vector::Zero(n);
     ctl.reset(q, 1);
     const double h = 1e-3, k_contact = 2e4, d_contact = 150.0;
+    constexpr double kTipRadius = 0.005;  // the pen tip is a 5 mm sphere around the tool frame, as in the experiment
     const Vector& lo = robot.lower_position_limit();
     const Vector& hi = robot.upper_position_limit();
     const Vector& effort = robot.effort_limit();
@@ -73,7 +80,7 @@ int main(int argc, char** argv) {
       Vector tau = ctl.command(t, q, v).cwiseMax(-effort).cwiseMin(effort);
       // contact: penetration of the tip past the board face, force along the normal (-x) on the robot
       const FramePose& pose = frame_pose(robot, rws, q, tip);
-      const double pen = pose.position.x() - board_x;
+      const double pen = pose.position.x() + kTipRadius - board_x;
       Vector6 w = Vector6::Zero();
       double f = 0.0;
       if (pen > 0) {

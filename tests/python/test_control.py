@@ -99,6 +99,12 @@ def test_bad_input_names_the_argument(panda):
         ParticleController(hmm, "panda", frame="no_such_frame")
     with pytest.raises(InvalidArgumentError, match="floating"):
         ParticleController(hmm, "g1")
+    with pytest.raises(InvalidArgumentError, match="weighting"):
+        ParticleController(hmm, "panda", weighting="both")
+    with pytest.raises(InvalidArgumentError, match="wrench_profile"):
+        ParticleController(hmm, "panda", wrench_profile=[0.5, 1.0])
+    with pytest.raises(InvalidArgumentError, match="torque_noise"):
+        ParticleController(hmm, "panda", torque_noise=-1.0)
     small = GaussianHMM(n_states=2, covariance_type="full")
     small.means_ = np.zeros((2, 6))
     with pytest.raises(InvalidArgumentError, match="hmm"):
@@ -179,5 +185,5 @@ def test_experiment_quick_mode_runs_in_under_a_minute(tmp_path):
     for f in res["figures"]:
         assert os.path.getsize(f) > 1000
     assert (tmp_path / "table.md").exists() and (tmp_path / "hmm_horizontal.json").exists()
-    m = res["summary"]["horizontal/demos"]["metrics"][0]
+    m = res["summary"]["horizontal/demos/training"]["metrics"][0]
     assert m["contact_time"] > 1.0, "the demonstrator must draw in contact"

@@ -56,18 +56,24 @@ class Settings:
     n_demos: int = 5
     n_trials: int = 5
     n_states: int = 30
-    n_particles: int = 500
+    n_particles: int = 1000
     n_threads: int = 1
     board_shift_normal: float = 0.05   # m, the board moved away from the robot along its normal
     board_shift_plane: Tuple[float, float] = (0.03, -0.02)  # m, (u, w) shift in its plane
     motions: Sequence[str] = MOTIONS
     mc_sequences: int = 20
-    # eq. 10 gains (the operator-side joint PD) reused by eq. 11; W_theta; eq. 3 gains
-    kp: Tuple[float, ...] = (120.0, 120.0, 120.0, 120.0, 50.0, 30.0, 10.0)
-    kd: Tuple[float, ...] = (8.0, 8.0, 8.0, 8.0, 3.0, 2.0, 0.7)
-    w_theta: float = 0.15
+    # eq. 10 gains (a joint PD, the operator side's) reused by eq. 11; W_theta; eq. 3 gains
+    kp: Tuple[float, ...] = (720.0, 720.0, 720.0, 720.0, 300.0, 180.0, 60.0)
+    kd: Tuple[float, ...] = (48.0, 48.0, 48.0, 48.0, 18.0, 12.0, 4.2)
+    w_theta: float = 0.1
     kp_acc: float = 0.0
     kd_acc: float = 0.0
+    # eq. 5: importance-corrected weights with a model-error torque variance (N^2 m^2); see control.py
+    weighting: str = "conditional"
+    torque_noise: float = 30.0
+    # boards the trials run on: the moved one (the test) and, for reference, the training pose shifted in
+    # its plane only
+    boards: Sequence[str] = ("moved", "in-plane only")
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -349,7 +355,8 @@ def run_trial(kind: str, hmm, q_home, duration: float, board_center, cfg: Settin
         ctl = ParticleController(hmm, "panda", frame=TIP, wrench=np.concatenate([F_DES * NORMAL, np.zeros(3)]),
                                  n_particles=cfg.n_particles, dt=DT, kp_acc=cfg.kp_acc, kd_acc=cfg.kd_acc,
                                  kp=np.array(cfg.kp), kd=np.array(cfg.kd), w_theta=cfg.w_theta,
-                                 n_threads=cfg.n_threads, seed=seed, wrench_profile=profile)
+                                 n_threads=cfg.n_threads, seed=seed, wrench_profile=profile,
+                                 torque_noise=cfg.torque_noise, weighting=cfg.weighting)
         ctl.reset(q_home, seed)
     else:
         th, tau = monte_carlo_references(hmm, dt_frames + 2, cfg.mc_sequences, seed)
@@ -364,7 +371,7 @@ def run_trial(kind: str, hmm, q_home, duration: float, board_center, cfg: Settin
 # figures
 # ---------------------------------------------------------------------------------------------------------------
 
-def plot_paths(out: Path, results, centers) -> str:
+def plot_paths(out: Path, results, centers, tag: str = "moved") -> str:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -385,7 +392,7 @@ def plot_paths(out: Path, results, centers) -> str:
         axes[0, j].set_xlabel("u (world y), cm")
         axes[0, j].set_ylabel("w (world z), cm")
         axes[0, j].set_aspect("equal", "datalim")
-        for name, c, ls in (("training board", centers["train"], ":"), ("moved board", centers["moved"], "-")):
+        for name, c, ls in (("training board", centers["train"], ":"), ("trial board", centers["moved"], "-")):
             axes[1, j].axvline(c[0] * 100, color="gray", ls=ls, lw=1, label=name)
         axes[1, j].set_title("side view")
         axes[1, j].set_xlabel("x (towards the board), cm")
@@ -393,7 +400,7 @@ def plot_paths(out: Path, results, centers) -> str:
     axes[0, 0].legend(fontsize=7)
     axes[1, 0].legend(fontsize=7)
     fig.tight_layout()
-    p = out / "fig11_paths.png"
+    p = out / f"fig11_paths_{tag}.png"
     fig.savefig(p, dpi=80)
     plt.close(fig)
     return str(p)
@@ -428,7 +435,7 @@ def plot_profiles(out: Path, motion: str, demos, trials, which: str) -> str:
     return str(p)
 
 
-def plot_force(out: Path, results) -> str:
+def plot_force(out: Path, results, tag: str = "moved") -> str:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -445,9 +452,9 @@ def plot_force(out: Path, results) -> str:
         ax.set_ylim(-1, 25)
     axes[0, 0].legend(fontsize=7, loc="upper right")
     axes[-1, 0].set_xlabel("time (s)")
-    axes[0, 0].set_title("pen force on the moved board")
+    axes[0, 0].set_title(f"pen force on the board ({tag})")
     fig.tight_layout()
-    p = out / "force.png"
+    p = out / f"force_{tag}.png"
     fig.savefig(p, dpi=70)
     plt.close(fig)
     return str(p)
@@ -473,7 +480,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
     cfg = Settings(n_threads=args.threads)
     if args.quick:
         cfg = Settings(n_demos=3, n_trials=1, n_states=15, n_particles=200, motions=("horizontal",), mc_sequences=5,
-                       n_threads=args.threads)
+                       n_threads=args.threads, boards=("moved",))
     if args.particles:
         cfg.n_particles = args.particles
     if args.motions:
@@ -486,43 +493,51 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
     train_center = np.array([BOARD_X, 0.0, TIP_START[2]])
     moved_center = train_center + cfg.board_shift_normal * (-NORMAL) + cfg.board_shift_plane[0] * U_AXIS + \
         cfg.board_shift_plane[1] * W_AXIS
-    centers = {"train": train_center, "moved": moved_center}
+    plane_center = train_center + cfg.board_shift_plane[0] * U_AXIS + cfg.board_shift_plane[1] * W_AXIS
+    board_centers = {"moved": moved_center, "in-plane only": plane_center}
 
-    results: Dict[str, Dict] = {}
+    results: Dict[str, Dict] = {}  # results[board][motion][kind]
     rows = []
-    total = len(cfg.motions) * (cfg.n_demos + 2 * cfg.n_trials)
+    total = len(cfg.motions) * (cfg.n_demos + 2 * cfg.n_trials * len(cfg.boards))
     t_start = time.perf_counter()
+    demo_recs = {}
     with tqdm(total=total, desc="smc_drawing", disable=None) as bar:
         for motion in cfg.motions:
             robot, demos = record_demos(motion, cfg.n_demos, rng, q_home, bar)
+            demo_recs[motion] = demos
             seqs = training_sequences(demos)
             hmm = train(seqs, cfg.n_states, args.seed)
             hmm.save(out / f"hmm_{motion}.json")
             profile = force_profile(hmm, seqs, demos)
+            # what the standalone C++ demo (cpp/demos/particle_control.cpp) needs besides the model
+            (out / f"controller_{motion}.json").write_text(json.dumps({
+                "wrench_profile": profile.tolist(), "q_home": q_home.tolist(), "training_board_x": BOARD_X,
+                "moved_board_x": float(moved_center[0]), "kp": list(cfg.kp), "kd": list(cfg.kd),
+                "w_theta": cfg.w_theta, "torque_noise": cfg.torque_noise, "weighting": cfg.weighting}))
             duration = round(float(np.mean([p.duration for p, _ in demos])) + 0.5, 1)
             n_frames = int(round(duration / DT))
             demo_metrics = [path_metrics(motion, tip_positions(robot, rec), board_force(rec), train_center)
                             for _, rec in demos]
-            results[motion] = {"demos": demo_metrics, "demo_recs": demos}
-            for kind in ("proposed", "baseline"):
-                trials = []
-                for k in range(cfg.n_trials):
-                    seed = args.seed * 1000 + k
-                    robot, rec, wall = run_trial(kind, hmm, q_home, duration, moved_center, cfg, seed, n_frames,
-                                                   profile)
-                    tip, force = tip_positions(robot, rec), board_force(rec)
-                    # the intended shape is where the operator drew it (the robot is not told of the in-plane shift)
-                    m = path_metrics(motion, tip, force, train_center)
-                    contact = force > 0.5
-                    rel = tip[contact] - moved_center
-                    trials.append({"rec": rec, "tip": tip, "force": force, "metrics": m, "wall": wall,
-                                   "path": np.stack([rel @ U_AXIS, rel @ W_AXIS], axis=1)})
-                    bar.update(1)
-                results[motion][kind] = trials
-            for kind in ("demos", "proposed", "baseline"):
-                ms = results[motion]["demos"] if kind == "demos" else [t["metrics"] for t in results[motion][kind]]
-                rep = repeatability([t["path"] for t in results[motion][kind]]) if kind != "demos" else float("nan")
-                rows.append((motion, kind, ms, rep))
+            rows.append((motion, "demos", "training", demo_metrics, float("nan")))
+            for board in cfg.boards:
+                center = board_centers[board]
+                res = results.setdefault(board, {}).setdefault(motion, {})
+                for kind in ("proposed", "baseline"):
+                    trials = []
+                    for k in range(cfg.n_trials):
+                        seed = args.seed * 1000 + k
+                        robot, rec, wall = run_trial(kind, hmm, q_home, duration, center, cfg, seed, n_frames, profile)
+                        tip, force = tip_positions(robot, rec), board_force(rec)
+                        # the intended shape is where the operator drew it (the robot is not told of the shift)
+                        m = path_metrics(motion, tip, force, train_center)
+                        contact = force > 0.5
+                        rel = tip[contact] - center
+                        trials.append({"rec": rec, "tip": tip, "force": force, "metrics": m, "wall": wall,
+                                       "path": np.stack([rel @ U_AXIS, rel @ W_AXIS], axis=1)})
+                        bar.update(1)
+                    res[kind] = trials
+                    rows.append((motion, kind, board, [t["metrics"] for t in trials],
+                                 repeatability([t["path"] for t in trials])))
     elapsed = time.perf_counter() - t_start
 
     # the table
@@ -534,8 +549,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
               "first contact (s)", "path dev mean (mm)", "path dev p95 (mm)", "repeatability (mm)", "contact (s)")
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     summary = {}
-    for motion, kind, ms, rep in rows:
-        board = "training" if kind == "demos" else "moved"
+    for motion, kind, board, ms, rep in rows:
         name = {"demos": "demonstrations", "proposed": "proposed (SMC + eq. 11)",
                 "baseline": "baseline (MC sampling + eq. 11)"}[kind]
         within = np.array([m.get("within_1N", 0.0) for m in ms])
@@ -543,7 +557,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
                                          f"{100 * within.mean():.0f}%", agg(ms, "first_contact"),
                                          agg(ms, "path_dev_mean", 1000), agg(ms, "path_dev_max", 1000),
                                          "" if kind == "demos" else f"{1000 * rep:.2f}", agg(ms, "contact_time")]) + " |")
-        summary[f"{motion}/{kind}"] = {"metrics": ms, "repeatability_m": rep}
+        summary[f"{motion}/{kind}/{board}"] = {"metrics": ms, "repeatability_m": rep}
     table = "\n".join(lines)
     paper = ("Paper (Takano et al. 2019, section 4): qualitative only. Figs. 9-11: the proposed controller draws on a "
              "board moved from its training place, moves to it in straight lines with high repeatability over 5 trials; "
@@ -552,13 +566,18 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
     print(paper)
     print()
     print(table)
-    figs = [plot_paths(out, {m: results[m] for m in cfg.motions}, centers), plot_force(out, results)]
+    figs = []
+    for board in cfg.boards:
+        tag = board.split()[0]
+        figs.append(plot_paths(out, results[board], {"train": train_center, "moved": board_centers[board]}, tag))
+        figs.append(plot_force(out, results[board], tag))
     m0 = cfg.motions[0]
-    figs.append(plot_profiles(out, m0, results[m0]["demo_recs"], results[m0]["proposed"], "angles"))
-    figs.append(plot_profiles(out, m0, results[m0]["demo_recs"], results[m0]["proposed"], "torques"))
+    figs.append(plot_profiles(out, m0, demo_recs[m0], results[cfg.boards[0]][m0]["proposed"], "angles"))
+    figs.append(plot_profiles(out, m0, demo_recs[m0], results[cfg.boards[0]][m0]["proposed"], "torques"))
     settings_text = (f"seed {args.seed}; {cfg.n_demos} demos and {cfg.n_trials}+{cfg.n_trials} trials per motion; "
                      f"{cfg.n_states}-state left-to-right full-covariance HMM over [angles, torques] at {DT * 1000:.0f} ms; "
-                     f"{cfg.n_particles} particles, {cfg.n_threads} thread(s); board moved {cfg.board_shift_normal * 100:.0f} cm "
+                     f"{cfg.n_particles} particles ({cfg.weighting} weights, torque model-error variance {cfg.torque_noise} N^2 m^2), "
+                     f"{cfg.n_threads} thread(s); board moved {cfg.board_shift_normal * 100:.0f} cm "
                      f"away along its normal and ({cfg.board_shift_plane[0] * 100:.0f}, {cfg.board_shift_plane[1] * 100:.0f}) cm "
                      f"in its plane; F_des = [-10, 0, 0, 0, 0, 0] in the board frame; eq. 11 Kp={list(cfg.kp)}, "
                      f"Kd={list(cfg.kd)}, W_theta={cfg.w_theta} I; eq. 3 Kp={cfg.kp_acc}, Kd={cfg.kd_acc}; "

@@ -129,6 +129,38 @@ BOOST_AUTO_TEST_CASE(weights_are_the_normalised_state_densities_and_references_t
   for (Index k = 0; k < 300; ++k) BOOST_TEST((ws.q[static_cast<size_t>(k)] >= 0 && ws.q[static_cast<size_t>(k)] <= 1));
 }
 
+BOOST_AUTO_TEST_CASE(conditional_weights_divide_out_the_angle_marginal_and_the_force_profile_scales_the_wrench) {
+  Panda p;
+  const hmm::GaussianHMM m = make_hmm(p, 2, 1e-4, 4.0, press());
+  const Vector noise = Vector::Constant(7, 2.0);
+  const ParticleModel model(m, p.robot, noise);
+  ParticleSettings s = settings_for(p, 200);
+  s.weighting = Weighting::Conditional;
+  s.wrench_profile = (Vector(2) << 0.0, 1.0).finished();  // no desired force in state 0
+  ParticleWorkspace ws(model, s);
+  const Vector th = q_ready();
+  particle_step(model, ws, th, th, Vector::Zero(7));  // every particle in state 0 (the start state)
+  Vector x(14), y(14);
+  for (Index k = 0; k < 200; ++k) {
+    const Index st = ws.q[static_cast<size_t>(k)];
+    BOOST_TEST(st == 0);
+    const Vector tk = ws.theta.row(k).transpose();
+    const Vector vel = (tk - th) / 0.1, acc = vel / 0.1 + 4.0 * (tk - th) + 2.0 * vel;
+    // profile 0: eq. 4 without the wrench
+    BOOST_TEST((ws.tau.row(k).transpose() - inverse_dynamics(p.robot, p.ws, tk, vel, acc)).cwiseAbs().maxCoeff() < 1e-9);
+    // log p(tau | theta) = log N([theta; tau]; mu, Sigma + diag(0, noise)) - log N(theta; mu_theta, Sigma_theta)
+    Matrix C = m.covariance(st);
+    C.bottomRightCorner(7, 7).diagonal() += noise;
+    x << tk, ws.tau.row(k).transpose();
+    const Vector d = x - m.means.row(st).transpose();
+    const Matrix Ca = C.topLeftCorner(7, 7);
+    const double joint = -0.5 * (14 * std::log(2 * M_PI) + std::log(C.determinant()) + d.dot(C.ldlt().solve(d)));
+    const Vector da = d.head(7);
+    const double marg = -0.5 * (7 * std::log(2 * M_PI) + std::log(Ca.determinant()) + da.dot(Ca.ldlt().solve(da)));
+    BOOST_TEST(std::abs(ws.log_w[k] - (joint - marg)) < 1e-7 * (1 + std::abs(joint)));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(weights_sum_to_one_and_never_nan_when_every_particle_is_unlikely) {
   Panda p;
   // torque means 1e5 N m away from anything eq. 4 gives: log weights ~ -1e9, still finite
