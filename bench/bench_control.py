@@ -51,24 +51,29 @@ def main():
         elif f[0] == "rnea_wrench_us":
             rnea_w = float(f[1])
         elif f[0] == "step":
-            n, threads, us, per = int(f[2]), int(f[4]), float(f[6]), float(f[8])
-            rows.append((n, threads, us, per))
+            n, threads, us, per, r_row = int(f[2]), int(f[4]), float(f[6]), float(f[8]), float(f[10])
+            rows.append((n, threads, us, per, r_row))
     table = []
-    for n, threads, us, per in rows:
-        table.append([str(n), str(threads), f"{us:.1f}", f"{per * 1000:.0f}", f"{per / rnea:.2f}", f"{per / rnea_w:.2f}",
-                      f"{1000.0 / per:.0f}"])
+    for n, threads, us, per, r_row in rows:
+        # threads share the work: the cost per particle per core is threads x the wall time per particle
+        table.append([str(n), str(threads), f"{us:.1f}", f"{per * 1000:.0f}", f"{r_row * 1000:.0f}",
+                      f"{per / r_row:.2f}", f"{per * threads / r_row:.2f}", f"{1000.0 / per:.0f}"])
     import hmmotion
 
     intro = (f"Machine: {cpu_name()}, {os.cpu_count()} cores (shared with other jobs), {platform.platform()}; "
              f"hmmotion {hmmotion.__version__}; {datetime.datetime.utcnow():%Y-%m-%d %H:%M} UTC. Program: `{os.path.relpath(exe)}` "
              f"(`python bench/bench_control.py`). Model: {model}, 7-DOF Panda, desired wrench at panda_hand_tcp.\n\n"
-             f"In the same run: one RNEA {rnea * 1000:.0f} ns, one RNEA with the wrench (forward kinematics + RNEA "
-             f"with f_ext, what eq. 4 calls) {rnea_w * 1000:.0f} ns. A particle costs: state draw, 7 normals, the angle "
+             f"At the start of the run: one RNEA {rnea * 1000:.0f} ns, one RNEA with the wrench (forward kinematics + "
+             f"RNEA with f_ext, what eq. 4 calls) {rnea_w * 1000:.0f} ns; each row's ratio uses a plain RNEA timed "
+             f"just before and after it (median of 5 batches each). A particle costs: state draw, 7 normals, the angle "
              f"Cholesky product, eq. 3, eq. 4 (RNEA with the wrench), a 14-dimensional full-covariance log density; "
              f"the step adds log-sum-exp, eqs. 8-9 and systematic resampling. Paper: 200 particles in 100 ms on 8 "
              f"processes. Target: >= 1000 particles per 1 ms on one core, within 2x of one RNEA per particle.")
-    header = ["particles", "threads", "step (us)", "per particle (ns)", "/ RNEA", "/ RNEA+wrench", "particles per ms"]
-    text = write_markdown(args.out, "Particle controller: filter step cost", intro, header, table,
+    header = ["particles", "threads", "step (us)", "wall per particle (ns)", "RNEA beside it (ns)",
+              "wall per particle / RNEA", "core time per particle / RNEA", "particles per ms"]
+    from pathlib import Path
+
+    text = write_markdown(Path(args.out), "Particle controller: filter step cost", intro, header, table,
                           align=["---:"] * len(header))
     print(text)
 

@@ -96,9 +96,12 @@ int main(int argc, char** argv) {
         g_sink = g_sink + particle_step(pm, ws, th, th, v).tau_ref[0];
       };
       const int r = std::max(2, static_cast<int>(reps * 2000 / n));
+      // the floor again right next to this row (the machine is shared: load drifts during a run)
+      const double r0 = median_us(5, 5000, [&] { g_sink = g_sink + inverse_dynamics(robot, rws, th, vv, a)[0]; });
       const double us = median_us(9, r, one);
-      std::printf("step particles %ld threads %d us %.2f per_particle_us %.4f\n", static_cast<long>(n), threads, us,
-                  us / static_cast<double>(n));
+      const double r1 = median_us(5, 5000, [&] { g_sink = g_sink + inverse_dynamics(robot, rws, th, vv, a)[0]; });
+      std::printf("step particles %ld threads %d us %.2f per_particle_us %.4f rnea_us %.4f\n", static_cast<long>(n),
+                  threads, us, us / static_cast<double>(n), 0.5 * (r0 + r1));
     }
   }
   return 0;

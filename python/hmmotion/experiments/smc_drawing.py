@@ -401,7 +401,7 @@ def plot_paths(out: Path, results, centers, tag: str = "moved") -> str:
     axes[1, 0].legend(fontsize=7)
     fig.tight_layout()
     p = out / f"fig11_paths_{tag}.png"
-    fig.savefig(p, dpi=80)
+    fig.savefig(p, dpi=60)
     plt.close(fig)
     return str(p)
 
@@ -556,7 +556,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
         lines.append("| " + " | ".join([motion, name, board, agg(ms, "force_mean"), agg(ms, "force_std"),
                                          f"{100 * within.mean():.0f}%", agg(ms, "first_contact"),
                                          agg(ms, "path_dev_mean", 1000), agg(ms, "path_dev_max", 1000),
-                                         "" if kind == "demos" else f"{1000 * rep:.2f}", agg(ms, "contact_time")]) + " |")
+                                         "" if kind == "demos" else (f"{1000 * rep:.2f}" if np.isfinite(rep) else "n/a"), agg(ms, "contact_time")]) + " |")
         summary[f"{motion}/{kind}/{board}"] = {"metrics": ms, "repeatability_m": rep}
     table = "\n".join(lines)
     paper = ("Paper (Takano et al. 2019, section 4): qualitative only. Figs. 9-11: the proposed controller draws on a "
