@@ -470,7 +470,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default="results/smc_drawing")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--quick", action="store_true", help="one motion, 3 demos, 1+1 trials, fewer states and particles")
+    ap.add_argument("--quick", action="store_true", help="one motion, 2 demos, 1+1 trials, fewer states and particles")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--particles", type=int, default=None)
     ap.add_argument("--motions", nargs="*", default=None)
@@ -479,7 +479,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
 
     cfg = Settings(n_threads=args.threads)
     if args.quick:
-        cfg = Settings(n_demos=3, n_trials=1, n_states=15, n_particles=200, motions=("horizontal",), mc_sequences=5,
+        cfg = Settings(n_demos=2, n_trials=1, n_states=12, n_particles=200, motions=("horizontal",), mc_sequences=5,
                        n_threads=args.threads, boards=("moved",))
     if args.particles:
         cfg.n_particles = args.particles
