@@ -462,6 +462,32 @@ def plot_force(out: Path, results, tag: str = "moved") -> str:
 
 # ---------------------------------------------------------------------------------------------------------------
 
+def offset_sweep(out: Path, motion: str, offsets: Sequence[float], seed: int) -> str:
+    """The trained model and controller settings of `motion` in `out` (from a full run) on boards moved by each of
+    `offsets` (m) along the normal, away from the robot for positive values; one proposed and one baseline trial
+    each. Writes out/normal_offsets_<motion>.md and returns the table."""
+    hmm = GaussianHMM.load(out / f"hmm_{motion}.json")
+    c = json.loads((out / f"controller_{motion}.json").read_text())
+    profile, q_home = np.array(c["wrench_profile"]), np.array(c["q_home"])
+    cfg = Settings()
+    center = np.array([BOARD_X, 0.0, TIP_START[2]])
+    lines = ["| normal offset (cm) | controller | contact (s) | force mean (N) | force std (N) | within 1 N of 10 N |",
+             "|---:|---|---:|---:|---:|---:|"]
+    for off in offsets:
+        for kind in ("proposed", "baseline"):
+            robot, rec, _ = run_trial(kind, hmm, q_home, 7.5, center + off * (-NORMAL), cfg, seed, 75, profile)
+            m = path_metrics(motion, tip_positions(robot, rec), board_force(rec), center)
+            fm = "n/a" if not np.isfinite(m["force_mean"]) else f"{m['force_mean']:.2f}"
+            fs = "n/a" if not np.isfinite(m["force_std"]) else f"{m['force_std']:.2f}"
+            lines.append(f"| {off * 100:+.1f} | {kind} | {m['contact_time']:.2f} | {fm} | {fs} | {100 * m['within_1N']:.0f}% |")
+    table = "\n".join(lines)
+    (out / f"normal_offsets_{motion}.md").write_text(
+        f"# {motion}: boards moved along their normal\n\n`python -m hmmotion.experiments.smc_drawing --out {out} "
+        f"--offsets {' '.join(str(o) for o in offsets)} --seed {seed}` (the models of the full run; one trial of each "
+        f"controller per offset; positive = away from the robot)\n\n{table}\n")
+    return table
+
+
 def q_home_pose(robot) -> np.ndarray:
     return ik(robot, TIP_START, rot_tool_forward(), np.array([0.0, 0.3, 0.0, -1.8, 0.0, 3.0, 0.785]))
 
@@ -474,7 +500,13 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--particles", type=int, default=None)
     ap.add_argument("--motions", nargs="*", default=None)
+    ap.add_argument("--offsets", nargs="*", type=float, default=None,
+                    help="only run the first motion's trained model (from --out) on boards moved by these normal offsets (m)")
     args = ap.parse_args(argv)
+    if args.offsets:
+        table = offset_sweep(Path(args.out), (args.motions or ["horizontal"])[0], args.offsets, args.seed)
+        print(table)
+        return {"table": table}
     from tqdm import tqdm
 
     cfg = Settings(n_threads=args.threads)
