@@ -187,3 +187,6 @@ def test_experiment_quick_mode(tmp_path):
     assert (tmp_path / "table.md").exists() and (tmp_path / "hmm_horizontal.json").exists()
     m = res["summary"]["horizontal/demos/training"]["metrics"][0]
     assert m["contact_time"] > 1.0, "the demonstrator must draw in contact"
+    # the offset sweep reads the files the run wrote
+    sweep = smc_drawing.main(["--out", str(tmp_path), "--offsets", "0.0"])
+    assert sweep["table"].count("| +0.0 |") == 2 and (tmp_path / "normal_offsets_horizontal.md").exists()
