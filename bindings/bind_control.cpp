@@ -16,14 +16,12 @@ using namespace hmmotion::control;
 
 namespace {
 
-using Vec = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
 Vector as_vec(const py::handle& obj, const char* arg, Index n) {
-  Vec a;
+  Array a;  // common.hpp's C-contiguous float64 array
   try {
-    a = Vec::ensure(obj);
+    a = Array::ensure(obj);
   } catch (const py::error_already_set&) {
-    a = Vec();
+    a = Array();
   }
   if (!a || a.ndim() != 1) throw InvalidArgument(arg, "expected a 1-D array of numbers");
   HMMOTION_CHECK_ARG(n < 0 || a.shape(0) == n, arg, "expected ", n, " values, got ", a.shape(0));
