@@ -29,29 +29,13 @@ Index total_frames(const CandidateSets& c) {
   return n;
 }
 
-// responsibilities rho_{l,r} = w_{l,r} P(z_{l,r}) / P_l from ws.loglik (A.5, A.7), pruned and renormalised
-void responsibilities(const std::vector<std::vector<double>>& w, const ReferenceEMWorkspace& ws, double prune,
-                      std::vector<std::vector<double>>& rho) {
-  rho.resize(w.size());
-  for (size_t l = 0; l < w.size(); ++l) {
-    const auto& ll = ws.loglik[l];
-    rho[l].assign(w[l].size(), 0.0);
-    double m = kNegInf;
-    for (size_t r = 0; r < w[l].size(); ++r)
-      if (w[l][r] > 0.0) m = std::max(m, std::log(w[l][r]) + ll[r]);
-    if (m == kNegInf)
-      throw NumericalError(detail::concat("candidates[", l, "]: every candidate has zero probability under the model"));
-    double s = 0.0;
-    for (size_t r = 0; r < w[l].size(); ++r)
-      if (w[l][r] > 0.0) s += (rho[l][r] = std::exp(std::log(w[l][r]) + ll[r] - m));
-    double kept = 0.0;
-    for (double& v : rho[l]) {
-      v /= s;
-      if (v < prune) v = 0.0;  // the largest is >= 1/|R_l| > prune, so at least one survives
-      kept += v;
-    }
-    for (double& v : rho[l]) v /= kept;
-  }
+void accumulate(hmm::Statistics& into, const hmm::Statistics& s, double w) {
+  into.start.noalias() += w * s.start;
+  into.trans.noalias() += w * s.trans;
+  into.occupancy.noalias() += w * s.occupancy;
+  into.first.noalias() += w * s.first;
+  if (s.second_diag.size()) into.second_diag.noalias() += w * s.second_diag;
+  for (size_t k = 0; k < s.second_full.size(); ++k) into.second_full[k].noalias() += w * s.second_full[k];
 }
 
 }  // namespace
@@ -141,38 +125,64 @@ ReferenceEMResult reference_em(hmm::GaussianHMM& model, const CandidateSets& can
                      settings.prune);
   model.validate();
   std::vector<std::vector<double>> w = weights.empty() ? uniform_weights(candidates) : weights;
-  std::vector<std::vector<double>> rho;
+  std::vector<std::vector<double>> rho(candidates.size());
   const double tol = settings.tol * static_cast<double>(total_frames(candidates));
-  hmm::TrainSettings ms;
+  const hmm::TrainSettings ms;
+  const std::vector<double> one_weight{1.0};
+  ws.loglik.resize(candidates.size());
   ReferenceEMResult out;
   for (int it = 0;; ++it) {
-    const double J = reference_log_likelihood(model, candidates, w, ws, settings.algorithm);
+    // E-step, one demonstration at a time: a forward-backward pass per candidate still in play gives
+    // log P(z_{l,r}) and its statistics; the responsibilities rho_{l,r} (A.5, A.7) then weigh the statistics
+    // into the totals (A.8-A.13). Each candidate is passed once per iteration.
+    ws.total.reset(model);
+    double J = 0.0;
+    for (size_t l = 0; l < candidates.size(); ++l) {
+      const size_t nr = candidates[l].size();
+      if (ws.cand.size() < nr) ws.cand.resize(nr);
+      auto& ll = ws.loglik[l];
+      ll.assign(nr, kNegInf);
+      double m = kNegInf;
+      for (size_t r = 0; r < nr; ++r) {
+        if (w[l][r] <= 0.0) continue;
+        ws.flat.clear();
+        ws.flat.push_back(candidates[l][r]);
+        ll[r] = hmm::e_step(model, ws.train, ws.flat, one_weight, settings.algorithm);
+        ws.cand[r] = ws.train.stats;
+        m = std::max(m, std::log(w[l][r]) + ll[r]);
+      }
+      double s = 0.0;
+      rho[l].assign(nr, 0.0);
+      for (size_t r = 0; r < nr; ++r)
+        if (w[l][r] > 0.0) s += (rho[l][r] = std::exp(std::log(w[l][r]) + ll[r] - m));
+      J += m + std::log(s);
+      double kept = 0.0;
+      for (double& v : rho[l]) {
+        v /= s;
+        if (v < settings.prune) v = 0.0;  // the largest is >= 1/|R_l| > prune, so one survives
+        kept += v;
+      }
+      for (size_t r = 0; r < nr; ++r) {
+        rho[l][r] /= kept;
+        if (rho[l][r] > 0.0) accumulate(ws.total, ws.cand[r], rho[l][r]);
+      }
+    }
     out.history.push_back(J);
     out.weight_history.push_back(w);
     if (!std::isfinite(J)) throw NumericalError("reference_em: the objective is not finite; check the data's scale");
     const size_t n = out.history.size();
-    if (n >= 2 && J - out.history[n - 2] < tol) {
-      out.converged = true;
+    const bool converged = n >= 2 && J - out.history[n - 2] < tol;
+    if (converged || it == settings.n_iter || (settings.progress && !settings.progress(it, J))) {
+      out.converged = converged;
       break;
     }
-    if (it == settings.n_iter) break;
-    if (settings.progress && !settings.progress(it, J)) break;
-    // E-step: responsibilities (A.5), then Baum-Welch statistics weighted by them (A.8-A.13)
-    responsibilities(w, ws, settings.prune, rho);
-    flatten(candidates, rho, ws);
-    hmm::e_step(model, ws.train, ws.flat, ws.flat_w, settings.algorithm);
     // M-step: lambda (A.8-A.12) and w (A.7)
-    hmm::m_step(model, ws.train.stats, ms);
+    hmm::m_step(model, ws.total, ms);
     if (settings.update_weights) w = rho;
     ++out.n_iter;
   }
-  // report the responsibilities under the final parameters (one more A.7 step; it cannot lower J)
-  if (settings.update_weights) {
-    responsibilities(w, ws, settings.prune, rho);
-    out.weights = rho;
-  } else {
-    out.weights = w;
-  }
+  // the responsibilities of the last E-step: under the final parameters
+  out.weights = settings.update_weights ? rho : w;
   return out;
 }
 

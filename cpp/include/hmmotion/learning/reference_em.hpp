@@ -47,9 +47,11 @@ struct ReferenceEMResult {
 /// Scratch reused across calls.
 struct ReferenceEMWorkspace {
   hmm::TrainWorkspace train;
-  SeqList flat;                 ///< active candidate sequences
-  std::vector<double> flat_w;   ///< their responsibilities
-  std::vector<std::vector<double>> loglik;  ///< log P(z_{l,r}) of the last E-step
+  SeqList flat;                 ///< candidate sequences of the current call
+  std::vector<double> flat_w;   ///< their weights
+  std::vector<hmm::Statistics> cand;  ///< statistics of each candidate of the current demonstration
+  hmm::Statistics total;        ///< responsibility-weighted totals of one E-step
+  std::vector<std::vector<double>> loglik;  ///< log P(z_{l,r}) of the last E-step (-inf: pruned)
 };
 
 /// Checks candidate sets: at least one demonstration, each with >= 1 candidate, all candidates of a
