@@ -1,5 +1,6 @@
 // Python bindings of the Gaussian HMM (cpp/include/hmmotion/hmm/). Thin: numpy in and out, sizes checked
 // here with errors naming the argument, the GIL released in training and batch scoring.
+#include <cmath>
 #include <memory>
 
 #include "common.hpp"
@@ -100,6 +101,29 @@ void covars_from_numpy(hmm::GaussianHMM& m, const py::object& obj) {
       m.covariances[static_cast<size_t>(i)] = c;
     }
   }
+}
+
+/// Training settings from the Python arguments; `callback` (may be None) must outlive the settings.
+hmm::TrainSettings settings_from(int n_iter, double tol, const std::string& algo, const std::string& params,
+                                 const py::object& callback) {
+  hmm::TrainSettings st;
+  st.n_iter = n_iter;
+  st.tol = tol;
+  st.algorithm = algorithm_from(algo);
+  for (char c : params)
+    HMMOTION_CHECK_ARG(std::string("stmc").find(c) != std::string::npos, "params",
+                       "expected letters from \"stmc\", got '", std::string(1, c), "'");
+  st.update_startprob = params.find('s') != std::string::npos;
+  st.update_transmat = params.find('t') != std::string::npos;
+  st.update_means = params.find('m') != std::string::npos;
+  st.update_covars = params.find('c') != std::string::npos;
+  if (!callback.is_none())
+    st.progress = [&callback](int it, double ll) {
+      py::gil_scoped_acquire acquire;
+      py::object r = callback(it, ll);
+      return r.is_none() || r.cast<bool>();
+    };
+  return st;
 }
 
 Index max_rows(const SeqList& s) {
@@ -233,23 +257,7 @@ void hmmotion_bind_hmm(py::module_& m) {
               const std::string& params, const py::object& callback) {
              SeqArgs s = as_seq_list(seqs, "sequences");
              auto weights = weights_from(w, s.views.size());
-             hmm::TrainSettings st;
-             st.n_iter = n_iter;
-             st.tol = tol;
-             st.algorithm = algorithm_from(algo);
-             for (char c : params)
-               HMMOTION_CHECK_ARG(std::string("stmc").find(c) != std::string::npos, "params",
-                                  "expected letters from \"stmc\", got '", std::string(1, c), "'");
-             st.update_startprob = params.find('s') != std::string::npos;
-             st.update_transmat = params.find('t') != std::string::npos;
-             st.update_means = params.find('m') != std::string::npos;
-             st.update_covars = params.find('c') != std::string::npos;
-             if (!callback.is_none())
-               st.progress = [&callback](int it, double ll) {
-                 py::gil_scoped_acquire acquire;
-                 py::object r = callback(it, ll);
-                 return r.is_none() || r.cast<bool>();
-               };
+             hmm::TrainSettings st = settings_from(n_iter, tol, algo, params, callback);
              hmm::TrainResult r;
              {
                py::gil_scoped_release release;
@@ -261,6 +269,44 @@ void hmmotion_bind_hmm(py::module_& m) {
            py::arg("sequences"), py::arg("weights") = py::none(), py::arg("n_iter") = 100, py::arg("tol") = 1e-2,
            py::arg("algorithm") = "scaling", py::arg("params") = "stmc", py::arg("callback") = py::none(),
            "Baum-Welch from the current parameters; returns (log-likelihood history, iterations, converged).")
+      .def("train",
+           [](PyHMM& p, const py::object& seqs, const py::object& w, double var_floor, const std::string& init,
+              int init_iter, std::uint64_t seed, int n_iter, double tol, const std::string& algo,
+              const std::string& params, const py::object& callback) {
+             // the whole of GaussianHMM.fit in one call (one check of the data, the GIL released throughout):
+             // variance floor relative to the global variance, initialisation, Baum-Welch, Viterbi durations
+             SeqArgs s = as_seq_list(seqs, "sequences");
+             auto weights = weights_from(w, s.views.size());
+             HMMOTION_CHECK_ARG(std::isfinite(var_floor) && var_floor >= 0.0, "var_floor",
+                                "expected a finite non-negative fraction of the global variance, got ", var_floor);
+             HMMOTION_CHECK_ARG(init == "htk" || init == "random" || init == "given", "init",
+                                "expected \"htk\", \"random\" or \"given\", got \"", init, "\"");
+             hmm::TrainSettings st = settings_from(n_iter, tol, algo, params, callback);
+             hmm::check_training_data(p.model, s.views, weights);
+             hmm::InitResult ir;
+             hmm::TrainResult r;
+             Vector durations;
+             {
+               py::gil_scoped_release release;
+               const Vector gv = hmm::global_variance(s.views, weights);
+               p.model.var_floor = var_floor * (gv.array() > 0.0).select(gv, 1.0);
+               p.dirty = true;
+               if (init == "htk")
+                 ir = hmm::init_segmental(p.model, s.views, weights, init_iter, p.ws);
+               else if (init == "random")
+                 hmm::init_random(p.model, s.views, weights, seed);
+               r = hmm::baum_welch(p.model, s.views, weights, st, p.ws);
+               durations = hmm::viterbi_durations(p.model, s.views, weights, p.ws.fb);
+               p.dirty = false;  // viterbi_durations prepared the workspace for the trained model
+             }
+             return py::make_tuple(r.history, r.n_iter, r.converged, ir.n_iter, ir.converged, to_numpy(durations));
+           },
+           py::arg("sequences"), py::arg("weights") = py::none(), py::arg("var_floor") = 1e-3,
+           py::arg("init") = "htk", py::arg("init_iter") = 20, py::arg("seed") = 0, py::arg("n_iter") = 100,
+           py::arg("tol") = 1e-2, py::arg("algorithm") = "scaling", py::arg("params") = "stmc",
+           py::arg("callback") = py::none(),
+           "var floor, initialisation, Baum-Welch and durations in one call; returns (history, iterations, "
+           "converged, init passes, init converged, durations).")
       .def("score",
            [](PyHMM& p, const py::object& x, const std::string& algo) {
              Array a = as_2d(x, "X");

@@ -194,13 +194,7 @@ class GaussianHMM:
                 raise InvalidArgumentError(f"X: expected {model.n_dims} columns for the given parameters, got {d}")
         else:
             model = self._new_model(d)
-        gv = model.global_variance(seqs, w)
-        model.var_floor = self.var_floor * np.where(gv > 0, gv, 1.0)
         monitor = ConvergenceMonitor(tol=self.tol, n_iter=self.n_iter)
-        if self.init == "htk":
-            monitor.init_passes, monitor.init_converged = model.init_segmental(seqs, w, self.init_iter)
-        elif self.init == "random":
-            model.init_random(seqs, w, seed_from(self.random_state))
         callback = None
         bar = None
         if self.verbose:
@@ -211,15 +205,21 @@ class GaussianHMM:
                 bar.update(1)
                 bar.set_postfix(loglik=f"{ll:.4g}")
                 return True
+        seed = seed_from(self.random_state) if self.init == "random" else 0
         try:
-            history, n_done, converged = model.fit(seqs, w, self.n_iter, self.tol, self.algorithm, self.params, callback)
+            # one compiled call: variance floor, initialisation, Baum-Welch, Viterbi durations
+            history, n_done, converged, passes, init_converged, durations = model.train(
+                seqs, w, self.var_floor, self.init, self.init_iter, seed, self.n_iter, self.tol, self.algorithm,
+                self.params, callback)
         finally:
             if bar is not None:
                 bar.close()
+        if self.init == "htk":
+            monitor.init_passes, monitor.init_converged = passes, init_converged
         monitor.history, monitor.iter, monitor.converged = list(history), n_done, converged
         self._model = model
         self.monitor_ = monitor
-        self.durations_ = model.viterbi_durations(seqs, w)
+        self.durations_ = durations
         if feature_layout is not None:
             self.feature_layout_ = _check_layout(feature_layout, d)
         return self

@@ -46,7 +46,17 @@ __attribute__((target("avx2,fma"))) void exp_inplace_avx2(double* x, Index n) {
         if (special & (1 << l)) x[i + l] = exp_scalar(v[l]);
     }
   }
-  for (; i < n; ++i) x[i] = exp_scalar(x[i]);
+  if (i < n) {
+    // the 1-3 remaining values through one padded vector (short runs are common: the banded
+    // forward-backward exponentiates a few states per frame), the padding lanes give e^0
+    alignas(32) double v[4] = {0.0, 0.0, 0.0, 0.0};
+    const Index r = n - i;
+    for (Index l = 0; l < r; ++l) v[l] = x[i + l];
+    const __m256d a = _mm256_load_pd(v);
+    const int special = _mm256_movemask_pd(_mm256_or_pd(_mm256_cmp_pd(a, hi, _CMP_GT_OQ), _mm256_cmp_pd(a, a, _CMP_UNORD_Q)));
+    _mm256_store_pd(v, exp_pd4(a));
+    for (Index l = 0; l < r; ++l) x[i + l] = (special & (1 << l)) ? exp_scalar(x[i + l]) : v[l];
+  }
 }
 
 bool cpu_has_avx2_fma() {

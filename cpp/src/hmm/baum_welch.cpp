@@ -7,7 +7,9 @@
 
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/fast_exp.hpp"
 #include "hmmotion/core/logsumexp.hpp"
+#include "kernels.hpp"
 
 namespace hmmotion::hmm {
 
@@ -43,14 +45,94 @@ void check_training_data(const GaussianHMM& model, const SeqList& sequences, con
   HMMOTION_CHECK_ARG(total > 0.0, "weights", "expected at least one positive weight");
 }
 
+namespace {
+// length of the frame features v_t: D first moments, then D squares (diagonal) or D(D+1)/2 products (full)
+Index moment_length(const GaussianHMM& model) {
+  const Index d = model.n_dims();
+  return d + (model.covariance_type == CovarianceType::Diagonal ? d : d * (d + 1) / 2);
+}
+
+// frame features v = [x, x^2] (diagonal) or [x, upper triangle of x x'] (full), zero-padded to the stride
+void frame_features(const double* x, Index d, bool diag, double* v) {
+  for (Index j = 0; j < d; ++j) v[j] = x[j];
+  double* s = v + d;
+  if (diag) {
+    for (Index j = 0; j < d; ++j) s[j] = x[j] * x[j];
+  } else {
+    for (Index p = 0; p < d; ++p)
+      for (Index q = p; q < d; ++q) *s++ = x[p] * x[q];
+  }
+}
+
+// occ and m point at the occupancy and moment row of state 0 of the range's numbering
+void accumulate(const GaussianHMM& model, TrainWorkspace& ws, const double* x, Index lo, Index hi, const double* g,
+                double w, double* occ, double* m) {
+  const Index ld = ws.moments.cols(), l = moment_length(model);
+  double* v = ws.frame.data();
+  frame_features(x, model.n_dims(), model.covariance_type == CovarianceType::Diagonal, v);
+  if (detail::cpu_has_avx2_fma()) {
+    kernels::moments_avx2(v, ld, lo, hi, g, w, occ, m);
+    return;
+  }
+  for (Index k = lo; k < hi; ++k) {
+    const double gk = w * g[k];
+    if (gk == 0.0) continue;
+    occ[k] += gk;
+    double* mk = m + k * ld;
+    for (Index j = 0; j < l; ++j) mk[j] += gk * v[j];
+  }
+}
+}  // namespace
+
+void begin_moments(const GaussianHMM& model, TrainWorkspace& ws) {
+  const Index k = model.n_states(), ld = kernels::padded(moment_length(model));
+  if (ws.moments.rows() != k || ws.moments.cols() != ld) ws.moments.resize(k, ld);
+  ws.moments.setZero();
+  ws.frame.setZero(ld);  // padding lanes stay zero
+}
+
+void add_frame_moments(const GaussianHMM& model, TrainWorkspace& ws, const double* x, Index lo, Index hi,
+                       const double* g, double w) {
+  accumulate(model, ws, x, lo, hi, g, w, ws.stats.occupancy.data(), ws.moments.data());
+}
+
+void add_frame_moments(const GaussianHMM& model, TrainWorkspace& ws, const double* x, Index state, double w) {
+  // the range [0, 1) of states numbered from `state`, with posterior 1
+  const double one = 1.0;
+  accumulate(model, ws, x, 0, 1, &one, w, ws.stats.occupancy.data() + state,
+             ws.moments.data() + state * ws.moments.cols());
+}
+
+void end_moments(const GaussianHMM& model, TrainWorkspace& ws) {
+  const Index k = model.n_states(), d = model.n_dims();
+  Statistics& st = ws.stats;
+  for (Index i = 0; i < k; ++i) {
+    const double* m = ws.moments.data() + i * ws.moments.cols();
+    for (Index j = 0; j < d; ++j) st.first(i, j) += m[j];
+    const double* s = m + d;
+    if (model.covariance_type == CovarianceType::Diagonal) {
+      for (Index j = 0; j < d; ++j) st.second_diag(i, j) += s[j];
+    } else {
+      Matrix& c = st.second_full[static_cast<size_t>(i)];
+      for (Index p = 0; p < d; ++p)
+        for (Index q = p; q < d; ++q) {
+          c(p, q) += *s;
+          if (q != p) c(q, p) += *s;
+          ++s;
+        }
+    }
+  }
+}
+
 double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,
               const std::vector<double>& weights, Algorithm algorithm) {
   Index max_len = 0;
   for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
   ws.fb.prepare(model, max_len);
   ws.stats.reset(model);
+  begin_moments(model, ws);
   Statistics& st = ws.stats;
-  const bool diag = model.covariance_type == CovarianceType::Diagonal;
+  const Index k = model.n_states();
   double total = 0.0;
   for (size_t n = 0; n < sequences.size(); ++n) {
     const double w = weights.empty() ? 1.0 : weights[n];
@@ -62,26 +144,16 @@ double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& seque
       throw NumericalError(detail::concat("sequences[", n, "] has zero probability under the model (",
                                           "its topology cannot emit it)"));
     total += w * r.log_likelihood;
-    const auto gamma = ws.fb.gamma.topRows(T);
-    // weighted sufficient statistics (seed 000 eqs. A.9-A.13 with the sequence weight w)
-    st.start.noalias() += w * gamma.row(0).transpose();
+    // weighted sufficient statistics (seed 000 eqs. A.9-A.13 with the sequence weight w), over each
+    // frame's window of states (gamma is exactly zero outside it)
+    const double* g = ws.fb.gamma.data();
+    for (Index j = 0; j < k; ++j) st.start(j) += w * g[j];
     st.trans.noalias() += w * ws.fb.xi_sum;
-    st.occupancy.noalias() += w * gamma.colwise().sum().transpose();
-    st.first.noalias() += w * (gamma.transpose() * x);
-    if (diag) {
-      if (ws.weighted.rows() < T || ws.weighted.cols() != x.cols()) ws.weighted.resize(std::max(T, ws.weighted.rows()), x.cols());
-      auto sq = ws.weighted.topRows(T);
-      sq = x.array().square().matrix();
-      st.second_diag.noalias() += w * (gamma.transpose() * sq);
-    } else {
-      if (ws.weighted.rows() < T || ws.weighted.cols() != x.cols()) ws.weighted.resize(std::max(T, ws.weighted.rows()), x.cols());
-      auto gx = ws.weighted.topRows(T);
-      for (Index k = 0; k < model.n_states(); ++k) {
-        gx = gamma.col(k).asDiagonal() * x;
-        st.second_full[static_cast<size_t>(k)].noalias() += w * (x.transpose() * gx);
-      }
-    }
+    for (Index t = 0; t < T; ++t)
+      add_frame_moments(model, ws, x.data() + t * x.outerStride(), ws.fb.win_lo(t), ws.fb.win_hi(t),
+                        g + t * ws.fb.gamma.cols(), w);
   }
+  end_moments(model, ws);
   return total;
 }
 
@@ -92,6 +164,13 @@ void floor_covariance(Matrix& cov, const Vector& floor) {
   thread_local Eigen::SelfAdjointEigenSolver<Matrix> solver;
   thread_local Matrix white, tmp;
   thread_local Vector f, lambda;
+  // Sigma - F positive definite <=> every whitened eigenvalue exceeds 1: nothing to clip (one 6x6 Cholesky
+  // instead of an eigen-decomposition in the common case)
+  thread_local Eigen::LLT<Matrix> llt;
+  thread_local Matrix shifted;
+  shifted = cov;
+  shifted.diagonal() -= floor;
+  if (llt.compute(shifted).info() == Eigen::Success) return;
   f = floor.array().sqrt().matrix();
   white = f.cwiseInverse().asDiagonal() * cov * f.cwiseInverse().asDiagonal();
   solver.compute(white);

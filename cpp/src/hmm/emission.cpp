@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/fast_exp.hpp"
+#include "kernels.hpp"
 
 namespace hmmotion::hmm {
 
@@ -12,13 +14,24 @@ constexpr double kLog2Pi = 1.8378770664093454836;
 void ensure(MatrixR& m, Index rows, Index cols) {
   if (m.rows() < rows || m.cols() != cols) m.resize(std::max(rows, m.rows()), cols);
 }
+void ensure_exact(MatrixR& m, Index rows, Index cols) {
+  if (m.rows() != rows || m.cols() != cols) m.resize(rows, cols);
+}
 }  // namespace
 
 void EmissionCache::prepare(const GaussianHMM& model) {
   const Index k = model.n_states(), d = model.n_dims();
-  log_norm.resize(k);
-  if (model.covariance_type == CovarianceType::Diagonal) {
-    precision_diag.resize(k, d);
+  full = model.covariance_type == CovarianceType::Full;
+  n_dims = d;
+  ld = kernels::padded(d);
+  if (log_norm.size() != k) log_norm.resize(k);
+  ensure_exact(mean, k, ld);
+  mean.setZero();
+  mean.leftCols(d) = model.means;
+  scratch.setZero(2 * ld);  // no allocation once sized; the padding lanes must be zero
+  if (!full) {
+    ensure_exact(half_precision, k, ld);
+    half_precision.setZero();
     for (Index i = 0; i < k; ++i) {
       double log_det = 0.0;
       for (Index j = 0; j < d; ++j) {
@@ -26,83 +39,134 @@ void EmissionCache::prepare(const GaussianHMM& model) {
         if (!(v > 0.0) || !std::isfinite(v) || !std::isfinite(1.0 / v))
           throw NumericalError(detail::concat("state ", i, " has variance ", v, " in dimension ", j,
                                               "; expected a positive finite variance (raise var_floor)"));
-        precision_diag(i, j) = 1.0 / v;
+        half_precision(i, j) = 0.5 / v;
         log_det += std::log(v);
       }
       log_norm(i) = -0.5 * (static_cast<double>(d) * kLog2Pi + log_det);
     }
-    // expanded quadratic around c (the mean of the means) so the GEMM form loses no precision far from 0:
-    // log N = log_norm - 0.5 sum_d (x'_d^2 - 2 x'_d mu'_d + mu'_d^2) / sigma_d^2 with x' = x - c, mu' = mu - c
-    center = model.means.colwise().mean();
-    neg_half_precision_t = (-0.5 * precision_diag).transpose();
-    mean_precision_t.resize(d, k);
-    offset.resize(k);
-    for (Index i = 0; i < k; ++i) {
-      const RowVector mu = model.means.row(i) - center;
-      mean_precision_t.col(i) = mu.cwiseProduct(precision_diag.row(i)).transpose();
-      offset(i) = log_norm(i) - 0.5 * mu.cwiseProduct(mu).dot(precision_diag.row(i));
-    }
   } else {
-    chol_inv_t.resize(static_cast<size_t>(k));
     llt.resize(static_cast<size_t>(k));
+    ensure_exact(whiten, k, d * ld);
+    whiten.setZero();
     for (Index i = 0; i < k; ++i) {
       const size_t s = static_cast<size_t>(i);
       const Matrix& c = model.covariances[s];
       if (!c.allFinite() || llt[s].compute(c).info() != Eigen::Success)
         throw NumericalError(detail::concat("state ", i,
                                             " has a covariance that is not positive definite (raise var_floor)"));
-      // L^{-T}: solve L Y = I in place, then transpose in place (no temporaries)
-      Matrix& inv = chol_inv_t[s];
+      // L^{-1}: solve L Y = I in place (no temporaries); U(p, q) = (L^{-T})(p, q) = (L^{-1})(q, p), q >= p
       if (inv.rows() != d || inv.cols() != d) inv.resize(d, d);
       inv.setIdentity();
       llt[s].matrixL().solveInPlace(inv);
-      inv.transposeInPlace();
+      double* u = whiten.data() + i * d * ld;
+      for (Index p = 0; p < d; ++p)
+        for (Index q = p; q < d; ++q) u[p * ld + q] = inv(q, p);
       double log_det_half = 0.0;
       for (Index j = 0; j < d; ++j) log_det_half += std::log(llt[s].matrixLLT()(j, j));
       log_norm(i) = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
     }
-    // all states' whitening in one D x KD matrix, so emissions are one GEMM
-    center = model.means.colwise().mean();
-    whiten.resize(d, k * d);
-    whiten_offset.resize(k * d);
-    for (Index i = 0; i < k; ++i) {
-      whiten.middleCols(i * d, d) = chol_inv_t[static_cast<size_t>(i)];
-      whiten_offset.segment(i * d, d) = (model.means.row(i) - center) * chol_inv_t[static_cast<size_t>(i)];
+  }
+}
+
+// the scalar kernels: tiny trip counts (a window of a few states, D dimensions), where the vectoriser's
+// prologues and epilogues cost more than they save (measured with callgrind)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC push_options
+#pragma GCC optimize("no-tree-vectorize", "no-tree-loop-distribute-patterns")
+#endif
+namespace {
+// D known at compile time (D > 0: loops unrolled) or not (D == 0)
+template <int D>
+void diag_kernel(const EmissionCache& c, Index d_rt, const double* x, Index k0, Index k1, double* out) {
+  const Index d = D > 0 ? D : d_rt, ld = c.ld;
+  const double* mu = c.mean.data();
+  const double* hp = c.half_precision.data();
+  for (Index i = k0; i < k1; ++i) {
+    // log N = log_norm - sum_d (x_d - mu_d)^2 / (2 sigma_d^2), two partial sums
+    const double* m = mu + i * ld;
+    const double* h = hp + i * ld;
+    double s0 = 0.0, s1 = 0.0;
+    Index j = 0;
+    for (; j + 1 < d; j += 2) {
+      const double e0 = x[j] - m[j], e1 = x[j + 1] - m[j + 1];
+      s0 += e0 * e0 * h[j];
+      s1 += e1 * e1 * h[j + 1];
     }
+    if (j < d) {
+      const double e = x[j] - m[j];
+      s0 += e * e * h[j];
+    }
+    out[i] = c.log_norm(i) - (s0 + s1);
+  }
+}
+
+template <int D>
+void full_kernel(EmissionCache& c, Index d_rt, const double* x, Index k0, Index k1, double* out) {
+  const Index d = D > 0 ? D : d_rt, ld = c.ld;
+  const double* mu = c.mean.data();
+  double local[D > 0 ? D : 1];
+  double* e = D > 0 ? local : c.scratch.data() + ld;
+  for (Index i = k0; i < k1; ++i) {
+    // z = (x - mu)' U, z_q = sum_{p <= q} (x_p - mu_p) U(p, q); log N = log_norm - |z|^2 / 2
+    const double* m = mu + i * ld;
+    const double* u = c.whiten.data() + i * d * ld;
+    for (Index j = 0; j < d; ++j) e[j] = x[j] - m[j];
+    double s = 0.0;
+    for (Index q = 0; q < d; ++q) {
+      double z = 0.0;
+      for (Index p = 0; p <= q; ++p) z += e[p] * u[p * ld + q];
+      s += z * z;
+    }
+    out[i] = c.log_norm(i) - 0.5 * s;
+  }
+}
+
+template <int D>
+void kernel(EmissionCache& c, Index d, const double* x, Index k0, Index k1, double* out) {
+  if (c.full)
+    full_kernel<D>(c, d, x, k0, k1, out);
+  else
+    diag_kernel<D>(c, d, x, k0, k1, out);
+}
+}  // namespace
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC pop_options
+#endif
+
+void log_emissions_frame(EmissionCache& cache, const double* x, Index k0, Index k1, double* out) {
+  if (k1 <= k0) return;
+  const Index d = cache.n_dims;
+  if (detail::cpu_has_avx2_fma() && cache.ld <= 16) {
+    // x into the zero-padded scratch row, then the AVX2 kernels
+    double* xp = cache.scratch.data();
+    for (Index j = 0; j < d; ++j) xp[j] = x[j];
+    if (cache.full)
+      kernels::full_emissions_avx2(xp, cache.mean.data(), cache.whiten.data(), cache.log_norm.data(), d, cache.ld, k0,
+                                   k1, out);
+    else
+      kernels::diag_emissions_avx2(xp, cache.mean.data(), cache.half_precision.data(), cache.log_norm.data(),
+                                   cache.ld, k0, k1, out);
+    return;
+  }
+  switch (d) {
+    case 1: return kernel<1>(cache, d, x, k0, k1, out);
+    case 2: return kernel<2>(cache, d, x, k0, k1, out);
+    case 3: return kernel<3>(cache, d, x, k0, k1, out);
+    case 4: return kernel<4>(cache, d, x, k0, k1, out);
+    case 5: return kernel<5>(cache, d, x, k0, k1, out);
+    case 6: return kernel<6>(cache, d, x, k0, k1, out);
+    case 7: return kernel<7>(cache, d, x, k0, k1, out);
+    case 8: return kernel<8>(cache, d, x, k0, k1, out);
+    default: return kernel<0>(cache, d, x, k0, k1, out);
   }
 }
 
 void log_emissions(const GaussianHMM& model, EmissionCache& cache, const Eigen::Ref<const MatrixR>& x,
                    MatrixR& log_b) {
-  const Index t = x.rows(), k = model.n_states(), d = model.n_dims();
+  const Index t = x.rows(), k = model.n_states();
   ensure(log_b, t, k);
-  ensure(cache.diff, t, d);
-  auto xc = cache.diff.topRows(t);
-  xc = x.rowwise() - cache.center;
-  auto out = log_b.topRows(t);
-  if (model.covariance_type == CovarianceType::Diagonal) {
-    // two GEMMs: -0.5 x'^2 P' + x' (mu' P)' + offset
-    ensure(cache.z, t, d);
-    auto sq = cache.z.topRows(t);
-    sq = xc.array().square().matrix();
-    out.noalias() = sq * cache.neg_half_precision_t;
-    out.noalias() += xc * cache.mean_precision_t;
-    out.rowwise() += cache.offset;
-  } else {
-    // one GEMM: Z = x' [L_k^{-T}] - [(mu_k - c) L_k^{-T}], then log N = log_norm - 0.5 |Z_k|^2
-    ensure(cache.z, t, k * d);
-    auto z = cache.z.topRows(t);
-    z.noalias() = xc * cache.whiten;
-    z.rowwise() -= cache.whiten_offset;
-    for (Index r = 0; r < t; ++r) {
-      const double* zr = z.row(r).data();
-      for (Index i = 0; i < k; ++i) {
-        double s = 0.0;
-        for (Index j = 0; j < d; ++j) s += zr[i * d + j] * zr[i * d + j];
-        out(r, i) = cache.log_norm(i) - 0.5 * s;
-      }
-    }
-  }
+  const Index stride = x.outerStride();
+  for (Index r = 0; r < t; ++r) log_emissions_frame(cache, x.data() + r * stride, 0, k, log_b.data() + r * k);
 }
 
 }  // namespace hmmotion::hmm

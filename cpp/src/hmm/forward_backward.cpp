@@ -1,6 +1,8 @@
 #include "hmmotion/hmm/forward_backward.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "hmmotion/core/check.hpp"
@@ -33,6 +35,15 @@ void Workspace::reserve(Index max_len, Index k) {
   if (xi_sum.rows() != k) xi_sum.resize(k, k);
   if (tmp.size() != k) tmp.resize(k);
   if (psi.rows() < max_len || psi.cols() != k) psi.resize(std::max(max_len, psi.rows()), k);
+  if (win_lo.size() < max_len) {
+    win_lo.resize(max_len);
+    win_hi.resize(max_len);
+  }
+}
+
+void full_windows(Workspace& ws, Index T, Index n_states) {
+  ws.win_lo.head(T).setZero();
+  ws.win_hi.head(T).setConstant(n_states);
 }
 
 void Workspace::check_prepared(const GaussianHMM& model) const {
@@ -95,6 +106,13 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
         if (i + o >= 0 && i + o < k) band_out(w, i) = a(i, i + o);
     }
   }
+  start_lo = k;
+  start_hi = 0;
+  for (Index j = 0; j < k; ++j)
+    if (model.startprob(j) > 0.0) {
+      start_lo = std::min(start_lo, j);
+      start_hi = j + 1;
+    }
   log_transmat = a.array().log().matrix();
   log_startprob = model.startprob.array().log().matrix();
   log_end = model.topology.end.array().log().matrix();
@@ -301,6 +319,173 @@ void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
   }
 }
 
+// ---- windowed scaled pass (banded topologies) -------------------------------------------------------
+// The scaled pass of above restricted to the states each frame can be in: alpha_t can only be non-zero on
+// [lo_{t-1} - band_lo, hi_{t-1} + band_hi), its emissions are computed there only (straight from x, scaled by
+// their maximum over that range), and the window is then trimmed to the hull of the non-zero alphas. Every
+// skipped term is an exact zero, so this is the same algorithm as the dense scaled pass, at O(T x window).
+// tiny trip counts (a window of a few states, D dimensions): the vectoriser's prologues and epilogues
+// cost more than they save here (measured with callgrind)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC push_options
+#pragma GCC optimize("no-tree-vectorize", "no-tree-loop-distribute-patterns")
+#endif
+// floor(log2 v) for positive normal v (-1023 for subnormals)
+inline double binary_exponent(double v) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  return static_cast<double>(static_cast<int>((bits >> 52) & 0x7ff) - 1023);
+}
+
+// exact frexp for normal numbers (the scaled products stay far above the subnormal range: c_t > 1e-290)
+inline double split_exponent(double v, int& e) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  e = static_cast<int>((bits >> 52) & 0x7ff) - 1022;
+  bits = (bits & ~(std::uint64_t(0x7ff) << 52)) | (std::uint64_t(1022) << 52);
+  std::memcpy(&v, &bits, sizeof v);
+  return v;  // in [0.5, 1)
+}
+
+bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, double& loglik) {
+  const Index k = model.n_states(), T = x.rows();
+  const Index ld = ws.alpha.cols();  // == k
+  const Index width = ws.band_in.rows(), blo = ws.band_lo, bhi = ws.band_hi;
+  const double* bin = ws.band_in.data();
+  const double* pi = model.startprob.data();
+  const Index xs = x.outerStride();
+  Index* wlo = ws.win_lo.data();
+  Index* whi = ws.win_hi.data();
+  double* scale = ws.scale.data();
+  double offset = 0.0, mantissa = 1.0;
+  long exponent = 0;
+  for (Index t = 0; t < T; ++t) {
+    double* an = ws.alpha.data() + t * ld;
+    double* bt = ws.b.data() + t * ld;
+    const Index plo = t == 0 ? ws.start_lo : std::max<Index>(0, wlo[t - 1] - blo);
+    const Index phi = t == 0 ? ws.start_hi : std::min<Index>(k, whi[t - 1] + bhi);
+    // pre_j = sum_i alpha_{t-1}(i) a_ij over the previous window (eq. 20), or pi_j (eq. 19), into an
+    if (t == 0) {
+      for (Index j = plo; j < phi; ++j) an[j] = pi[j];
+    } else {
+      // one contiguous loop per diagonal o: an[j] += alpha_{t-1}(j - o) a(j - o, j)
+      const double* ap = ws.alpha.data() + (t - 1) * ld;
+      const Index alo = wlo[t - 1], ahi = whi[t - 1];
+      for (Index j = plo; j < phi; ++j) an[j] = 0.0;
+      for (Index w = 0; w < width; ++w) {
+        const Index o = w - blo;
+        const double* bw = bin + w * ld;
+        const Index j0 = std::max(plo, alo + o), j1 = std::min(phi, ahi + o);
+        for (Index j = j0; j < j1; ++j) an[j] += ap[j - o] * bw[j];
+      }
+    }
+    // emissions over the reachable range, scaled by m = max_j (log b_j + log2(pre_j) ln 2) over pre_j > 0
+    // (binary exponents, exact enough): then 1 <= sum_j pre_j b_j <= 2 x window, so c_t never underflows
+    // however unlikely the frame (a dense pass scaled by max_j log b_j can: the best state may be far
+    // from where the mass is); states with pre_j = 0 get b_j = 0
+    log_emissions_frame(ws.emission, x.data() + t * xs, plo, phi, bt);
+    double m = -std::numeric_limits<double>::infinity();
+    for (Index j = plo; j < phi; ++j)
+      if (an[j] > 0.0) m = std::max(m, bt[j] + binary_exponent(an[j]) * 0.69314718055994530942);
+    if (!(m > -std::numeric_limits<double>::infinity())) return false;
+    for (Index j = plo; j < phi; ++j) bt[j] = an[j] > 0.0 ? bt[j] - m : -1e300;
+    exp_inplace(bt + plo, phi - plo);
+    offset += m;
+    double c = 0.0;
+    for (Index j = plo; j < phi; ++j) c += (an[j] *= bt[j]);
+    // trim to the non-zero hull, normalise (scaling eq. 91)
+    Index lo = plo, hi = phi;
+    while (lo < hi && an[lo] == 0.0) ++lo;
+    while (hi > lo && an[hi - 1] == 0.0) --hi;
+    if (!(c > kTiny) || !(c <= std::numeric_limits<double>::max())) return false;
+    const double inv = 1.0 / c;
+    for (Index j = lo; j < hi; ++j) an[j] *= inv;
+    wlo[t] = lo;
+    whi[t] = hi;
+    scale[t] = c;
+    int e = 0;
+    mantissa = split_exponent(mantissa * c, e);
+    exponent += e;
+  }
+  const double log_c = std::log(mantissa) + static_cast<double>(exponent) * 0.69314718055994530942;
+  const double* al = ws.alpha.data() + (T - 1) * ld;
+  double c_end = 0.0;
+  for (Index j = wlo[T - 1]; j < whi[T - 1]; ++j) c_end += al[j] * model.topology.end(j);
+  if (!(c_end > kTiny)) return false;
+  ws.c_end = c_end;
+  loglik = log_c + std::log(c_end) + offset;
+  return std::isfinite(loglik);
+}
+
+// gamma_t = alpha_t .* beta_t over window t, renormalised; zero elsewhere
+inline void windowed_gamma(Workspace& ws, Index t, Index k) {
+  const Index lo = ws.win_lo(t), hi = ws.win_hi(t);
+  const double* a = ws.alpha.data() + t * k;
+  const double* bb = ws.beta.data() + t * k;
+  double* g = ws.gamma.data() + t * k;
+  for (Index j = 0; j < lo; ++j) g[j] = 0.0;
+  for (Index j = hi; j < k; ++j) g[j] = 0.0;
+  double s = 0.0;
+  for (Index j = lo; j < hi; ++j) s += (g[j] = a[j] * bb[j]);
+  if (s > 0.0) {
+    const double inv = 1.0 / s;
+    for (Index j = lo; j < hi; ++j) g[j] *= inv;
+  }
+}
+
+// backward pass, state posteriors and transition posteriors in one sweep over the windows
+bool windowed_backward(const GaussianHMM& model, Workspace& ws, Index T) {
+  const Index k = model.n_states(), ld = ws.beta.cols();
+  const Index width = ws.band_out.rows(), blo = ws.band_lo;
+  const double* bout = ws.band_out.data();
+  const Index* wlo = ws.win_lo.data();
+  const Index* whi = ws.win_hi.data();
+  double* bl = ws.beta.data() + (T - 1) * ld;
+  for (Index j = wlo[T - 1]; j < whi[T - 1]; ++j) bl[j] = model.topology.end(j) / ws.c_end;
+  windowed_gamma(ws, T - 1, k);
+  ws.band_acc.setZero();
+  double* acc = ws.band_acc.data();
+  bool finite = true;
+  for (Index t = T - 2; t >= 0; --t) {
+    // w_{t+1} = b_{t+1} .* beta_{t+1} / c_{t+1} over window t+1 (overwrites b_{t+1})
+    const Index nlo = wlo[t + 1], nhi = whi[t + 1], lo = wlo[t], hi = whi[t];
+    double* w = ws.b.data() + (t + 1) * ld;
+    const double* bn = ws.beta.data() + (t + 1) * ld;
+    const double inv = 1.0 / ws.scale(t + 1);
+    for (Index j = nlo; j < nhi; ++j) w[j] *= bn[j] * inv;
+    // beta_t(i) = sum_j a_ij w_{t+1}(j) (eq. 25 with scaling); acc(d, i) += alpha_t(i) w_{t+1}(i + o) (eq. 37)
+    const double* at = ws.alpha.data() + t * ld;
+    double* bc = ws.beta.data() + t * ld;
+    for (Index i = lo; i < hi; ++i) bc[i] = 0.0;
+    for (Index d = 0; d < width; ++d) {
+      // one contiguous loop per diagonal o: j = i + o in [nlo, nhi)
+      const Index o = d - blo;
+      const double* bd = bout + d * ld;
+      double* ad = acc + d * ld;
+      const Index i0 = std::max(lo, nlo - o), i1 = std::min(hi, nhi - o);
+      for (Index i = i0; i < i1; ++i) {
+        const double wj = w[i + o];
+        bc[i] += bd[i] * wj;
+        ad[i] += at[i] * wj;
+      }
+    }
+    for (Index i = lo; i < hi; ++i) finite = finite && bc[i] <= std::numeric_limits<double>::max();
+    windowed_gamma(ws, t, k);
+  }
+  // xi(i, i + o) = a(i, i + o) acc(d, i)
+  ws.xi_sum.setZero();
+  for (Index d = 0; d < width; ++d) {
+    const Index o = d - blo;
+    for (Index i = std::max<Index>(0, -o); i < std::min<Index>(k, k - o); ++i)
+      ws.xi_sum(i, i + o) = bout[d * ld + i] * acc[d * ld + i];
+  }
+  return finite;
+}
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC pop_options
+#endif
+
 // ---- log-domain pass -------------------------------------------------------------------------------
 double log_forward(const GaussianHMM& model, Workspace& ws, Index T) {
   const Index k = model.n_states();
@@ -378,6 +563,8 @@ double forward_log_likelihood(const GaussianHMM& model, Workspace& ws, const Eig
                               Algorithm algorithm) {
   ws.check_prepared(model);
   ws.reserve(x.rows(), model.n_states());
+  double ll = 0.0;
+  if (algorithm == Algorithm::Scaled && ws.banded && windowed_forward(model, ws, x, ll)) return ll;
   log_emissions(model, ws.emission, x, ws.log_b);
   return forward_from_log_b(model, ws, x.rows(), algorithm);
 }
@@ -387,8 +574,18 @@ PassResult forward_backward(const GaussianHMM& model, Workspace& ws, const Eigen
   const Index T = x.rows();
   ws.check_prepared(model);
   ws.reserve(T, model.n_states());
-  log_emissions(model, ws.emission, x, ws.log_b);
   PassResult r;
+  if (algorithm == Algorithm::Scaled && ws.banded) {
+    double ll = 0.0;
+    if (windowed_forward(model, ws, x, ll) && windowed_backward(model, ws, T)) {
+      r.log_likelihood = ll;
+      return r;
+    }
+    algorithm = Algorithm::Log;  // the dense scaled pass would underflow too
+    r.used_log_domain = true;
+  }
+  full_windows(ws, T, model.n_states());
+  log_emissions(model, ws.emission, x, ws.log_b);
   if (algorithm == Algorithm::Scaled) {
     double ll = 0.0;
     if (scaled_forward(model, ws, T, ll) && scaled_backward(model, ws, T)) {

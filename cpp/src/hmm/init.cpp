@@ -53,7 +53,7 @@ void estimate_from_alignment(GaussianHMM& model, const SeqList& sequences, const
                              const std::vector<VectorI>& paths, TrainWorkspace& ws) {
   Statistics& st = ws.stats;
   st.reset(model);
-  const bool diag = model.covariance_type == CovarianceType::Diagonal;
+  begin_moments(model, ws);
   for (size_t n = 0; n < sequences.size(); ++n) {
     const double w = weights.empty() ? 1.0 : weights[n];
     if (w == 0.0) continue;
@@ -62,15 +62,11 @@ void estimate_from_alignment(GaussianHMM& model, const SeqList& sequences, const
     st.start(p(0)) += w;
     for (Index t = 0; t < x.rows(); ++t) {
       const Index s = p(t);
-      st.occupancy(s) += w;
-      st.first.row(s) += w * x.row(t);
-      if (diag)
-        st.second_diag.row(s) += w * x.row(t).array().square().matrix();
-      else
-        st.second_full[static_cast<size_t>(s)].noalias() += w * (x.row(t).transpose() * x.row(t));
+      add_frame_moments(model, ws, x.data() + t * x.outerStride(), s, w);
       if (t + 1 < x.rows() && model.topology.transitions(s, p(t + 1)) > 0) st.trans(s, p(t + 1)) += w;
     }
   }
+  end_moments(model, ws);
   // pseudo-counts keep every allowed transition and start state alive for Baum-Welch
   const double pseudo = 0.1 * mean_weight(weights, sequences.size());
   st.trans += pseudo * model.topology.transitions;

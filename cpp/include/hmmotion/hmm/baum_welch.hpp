@@ -44,11 +44,27 @@ struct TrainWorkspace {
   Workspace fb;
   Statistics stats;
   MatrixR weighted;  ///< scratch (T x D)
+  /// per-state sums of gamma_t(k) v_t with the frame features v_t = [x_t, x_t^2] (diagonal) or
+  /// [x_t, upper triangle of x_t x_t'] (full), accumulated over each frame's window only (K x L)
+  MatrixR moments;
+  Vector frame;  ///< scratch v_t (L)
 };
 
 /// Checks sequences for training/scoring: non-empty, D columns, finite, long enough for the topology, and
 /// weights (empty = all ones, else one finite non-negative weight per sequence, not all zero).
 void check_training_data(const GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights);
+
+/// Accumulation of the state occupancies and moments into ws.stats, frame by frame (used by e_step and
+/// by the hard-alignment estimate of the initialisation): begin_moments, then add_frame_moments for each
+/// frame, then end_moments adds the moments into ws.stats.first / second_diag / second_full.
+/// Statistics::reset must have been called first; allocation-free after the first call.
+void begin_moments(const GaussianHMM& model, TrainWorkspace& ws);
+/// Frame x (D values) with state posteriors g[k] for k in [lo, hi) (zero elsewhere), sequence weight w.
+void add_frame_moments(const GaussianHMM& model, TrainWorkspace& ws, const double* x, Index lo, Index hi,
+                       const double* g, double w);
+/// Frame x (D values) assigned to one state with weight w.
+void add_frame_moments(const GaussianHMM& model, TrainWorkspace& ws, const double* x, Index state, double w);
+void end_moments(const GaussianHMM& model, TrainWorkspace& ws);
 
 /// One E-step: accumulates statistics into ws.stats; returns the weighted total log-likelihood.
 double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,

@@ -9,26 +9,33 @@
 
 namespace hmmotion::hmm {
 
-/// Per-state factors derived from a model's covariances (recomputed by `prepare`, cheap: O(K D^3)).
+/// Per-state factors derived from a model's covariances (recomputed by `prepare`, cheap: O(K D^3)), one
+/// contiguous row per state for the per-frame kernel (which the banded forward-backward runs over the few
+/// states a frame can be in).
 struct EmissionCache {
-  MatrixR precision_diag;      ///< 1 / sigma^2 (K x D), diagonal models
-  Matrix neg_half_precision_t; ///< -0.5 / sigma^2, transposed (D x K), diagonal models
-  Matrix mean_precision_t;     ///< (mu - c) / sigma^2, transposed (D x K), diagonal models
-  RowVector offset;            ///< per-state constant of the expanded quadratic (K)
-  RowVector center;            ///< c: mean of the state means, subtracted from data and means (D)
-  Matrix whiten;               ///< [L_1^{-T} ... L_K^{-T}] (D x K D), full models
-  RowVector whiten_offset;     ///< [(mu_1 - c) L_1^{-T} ... ] (K D), full models
+  bool full = false;           ///< full covariances (else diagonal)
+  Index n_dims = 0;            ///< D
+  Index ld = 0;                ///< row stride: D rounded up to a multiple of 4 (rows are zero-padded)
+  MatrixR mean;                ///< state means (K x ld)
+  MatrixR half_precision;      ///< 0.5 / sigma^2 (K x ld), diagonal models
+  MatrixR whiten;              ///< U_k = L_k^{-T} (upper triangular, Sigma_k = L_k L_k^T) as D rows of stride ld,
+                               ///< one row of this matrix per state (K x D ld), full models
   Vector log_norm;             ///< -0.5 (D log 2 pi + log det Sigma_k) (K)
-  std::vector<Matrix> chol_inv_t;  ///< L_k^{-T} with Sigma_k = L_k L_k^T (K of D x D), full models
-  MatrixR diff, z;             ///< scratch (T x D) and (T x K D)
+  Vector scratch;              ///< per-frame scratch (2 ld)
   std::vector<Eigen::LLT<Matrix>> llt;  ///< Cholesky factorisations, kept to reuse their storage
+  Matrix inv;                  ///< scratch (D x D)
 
   /// Throws NumericalError if a covariance is not positive definite.
   void prepare(const GaussianHMM& model);
 };
 
+/// out[k] = log N(x; mu_k, Sigma_k) for one frame x (D values) and the states k in [k0, k1) (direct form:
+/// differences to the means, then the diagonal precision or the whitening triangle). `cache` must be
+/// prepared; allocation-free.
+void log_emissions_frame(EmissionCache& cache, const double* x, Index k0, Index k1, double* out);
+
 /// log_b(t, k) = log N(x_t; mu_k, Sigma_k) for a sequence x (T x D). Writes the top T rows of `log_b`
-/// (resized to at least T x K). Allocation-free once `log_b` and `cache.diff` are large enough.
+/// (resized to at least T x K). Allocation-free once `log_b` is large enough.
 void log_emissions(const GaussianHMM& model, EmissionCache& cache, const Eigen::Ref<const MatrixR>& x,
                    MatrixR& log_b);
 

@@ -42,6 +42,13 @@ struct Workspace {
   MatrixR band_in;   ///< band_in(w, j) = a(j - o, j), o = w - band_lo ((band_lo + band_hi + 1) x K)
   MatrixR band_out;  ///< band_out(w, i) = a(i, i + o) ((band_lo + band_hi + 1) x K)
   MatrixR band_acc;  ///< scratch for transition posteriors ((band_lo + band_hi + 1) x K)
+  // windows of the banded scaled pass: alpha_t and gamma_t are exactly zero outside the states
+  // [win_lo(t), win_hi(t)) (states whose scaled emission underflows against the frame's best state drop
+  // out, and a banded model can only move a band's width per frame), so emissions, exps, recursions and
+  // the statistics of e_step run over these windows only (beta_t is computed inside them only). After a pass that fell back to the log domain, or
+  // on a non-banded topology, every window is the whole range [0, K).
+  VectorI win_lo, win_hi;  ///< (T)
+  Index start_lo = 0, start_hi = 0;  ///< hull of the states with startprob > 0
   Matrix log_transmat;  ///< log a_ij (K x K)
   // Viterbi
   Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> psi;  ///< back pointers (T x K)
@@ -54,6 +61,9 @@ struct Workspace {
   /// Throws InvalidArgument("workspace") unless prepared for a model with this many states and dims.
   void check_prepared(const GaussianHMM& model) const;
 };
+
+/// Set every window of the first T frames to the whole range [0, K).
+void full_windows(Workspace& ws, Index T, Index n_states);
 
 /// Result of one forward-backward pass over one sequence; gamma and xi stay in the workspace.
 struct PassResult {
