@@ -12,11 +12,15 @@ B. Leave-one-out recognition over all 30 shapes: train on 6 demos of every shape
    covariances (init_params="mc"), its default priors. A fit fails if it raises, or leaves NaN/inf parameters
    or scores. DTW 1-NN (dtaidistance, C implementation) on the same features is the non-HMM reference.
 
+Times are CPU time of this process (time.process_time; every method runs on one thread), because the 2-core
+machine is shared and wall-clock times swing with its load; section B also gives the wall-clock time.
+
     python bench/bench_hmm.py [--out bench/results/hmm.md] [--frames 100] [--repeats 3] [--quick]
 """
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 import warnings
@@ -61,18 +65,18 @@ def time_per_iteration(shapes, frames, cov, repeats):
             m = hmmotion.GaussianHMM(K, covariance_type=cov, init="given", n_iter=N_ITER, tol=float("-inf"))
             m.means_ = start.means_
             m.startprob_, m.transmat_, m.covars_ = start.startprob_, start.transmat_, start.covars_
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             m.fit(X)
-            ours_t.append((time.perf_counter() - t0) / N_ITER)
+            ours_t.append((time.process_time() - t0) / N_ITER)
             assert m.monitor_.iter == N_ITER
             h = hmmlearn_model(cov)
             h.startprob_, h.transmat_, h.means_, h.covars_ = start.startprob_, start.transmat_, start.means_, start.covars_
             Xc, L = np.concatenate(X), [len(x) for x in X]
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 h.fit(Xc, L)
-                ref_t.append((time.perf_counter() - t0) / N_ITER)
+                ref_t.append((time.process_time() - t0) / N_ITER)
     return float(np.median(ours_t)), float(np.median(ref_t))
 
 
@@ -86,7 +90,7 @@ def loo_folds(frames):
 
 def loo_hmmotion(names, feats, cov):
     correct = failed = 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for fold in range(7):
         models = {}
         for n in names:
@@ -104,13 +108,13 @@ def loo_hmmotion(names, feats, cov):
         ll = np.stack([models[c].score_many(tests) for c in labels], axis=1)
         ll[~np.isfinite(ll)] = -np.inf
         correct += sum(labels[int(np.argmax(row))] == n for row, n in zip(ll, names))
-    return correct, failed, time.perf_counter() - t0
+    return correct, failed, time.process_time() - c0, time.perf_counter() - t0
 
 
 def loo_hmmlearn(names, feats, cov, bar):
     correct = failed = 0
     pi, a = lr_template()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for fold in range(7):
         models = {}
         for n in names:
@@ -142,13 +146,13 @@ def loo_hmmlearn(names, feats, cov, bar):
             finite = {c: s for c, s in scores.items() if np.isfinite(s)}
             if finite and max(finite, key=finite.get) == n:
                 correct += 1
-    return correct, failed, time.perf_counter() - t0
+    return correct, failed, time.process_time() - c0, time.perf_counter() - t0
 
 
 def loo_dtw(names, feats):
     from dtaidistance import dtw_ndim
     correct = 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for fold in range(7):
         train = [(n, x) for n in names for i, x in enumerate(feats[n]) if i != fold]
         for n in names:
@@ -156,7 +160,7 @@ def loo_dtw(names, feats):
             d = [dtw_ndim.distance_fast(x, y) for _, y in train]
             if train[int(np.argmin(d))][0] == n:
                 correct += 1
-    return correct, time.perf_counter() - t0
+    return correct, time.process_time() - c0, time.perf_counter() - t0
 
 
 def main():
@@ -176,25 +180,32 @@ def main():
             rows.append([f"7 x {frames}", cov, f"{ours * 1e3:.3f}", f"{ref * 1e3:.3f}", f"{ref / ours:.1f}x"])
         lines.append("### A. Fit time per EM iteration (18-state left-to-right, 20 iterations, one thread)\n")
         lines.append(write_table(["demos", "covariance", "hmmotion ms/iter", "hmmlearn ms/iter", "speed-up"], rows))
-        lines.append(f"\nMedian over shapes {', '.join(timing_shapes)} x {args.repeats} repeats; same initial "
-                     "parameters for both; hmmlearn implementation=\"scaling\".\n")
+        lines.append(f"\nMedian over shapes {', '.join(timing_shapes)} x {args.repeats} repeats of the CPU time of a "
+                     "whole fit() / 20; same initial parameters for both; hmmlearn implementation=\"scaling\".\n")
 
         names, feats = loo_folds(args.frames)
         rows = []
         for cov in ("diag", "full"):
-            c, f, t = loo_hmmotion(names, feats, cov)
-            rows.append(["hmmotion", cov, f"{100 * c / 210:.1f}% ({c}/210)", f"{f}/210", f"{t:.2f}"])
+            # the median of 3 runs (the accuracy and failures are the same in every run: deterministic)
+            runs = [loo_hmmotion(names, feats, cov) for _ in range(3)]
+            c, f = runs[0][0], runs[0][1]
+            t, w = float(np.median([r[2] for r in runs])), float(np.median([r[3] for r in runs]))
+            rows.append(["hmmotion", cov, f"{100 * c / 210:.1f}% ({c}/210)", f"{f}/210", f"{t:.2f}", f"{w:.2f}"])
         for cov in ("diag",) if args.quick else ("diag", "full"):
             with tqdm(total=210, desc=f"B: hmmlearn {cov} fits") as bar:
-                c, f, t = loo_hmmlearn(names, feats, cov, bar)
-            rows.append(["hmmlearn", cov, f"{100 * c / 210:.1f}% ({c}/210)", f"{f}/210", f"{t:.2f}"])
-        c, t = loo_dtw(names, feats)
-        rows.append(["DTW 1-NN (dtaidistance)", "-", f"{100 * c / 210:.1f}% ({c}/210)", "-", f"{t:.2f}"])
+                c, f, t, w = loo_hmmlearn(names, feats, cov, bar)
+            rows.append(["hmmlearn", cov, f"{100 * c / 210:.1f}% ({c}/210)", f"{f}/210", f"{t:.2f}", f"{w:.2f}"])
+        c, t, w = loo_dtw(names, feats)
+        rows.append(["DTW 1-NN (dtaidistance)", "-", f"{100 * c / 210:.1f}% ({c}/210)", "-", f"{t:.2f}", f"{w:.2f}"])
         lines.append(f"\n### B. Leave-one-out recognition, 30 LASA shapes x 7 folds = 210 tests, {args.frames} frames per demo\n")
-        lines.append(write_table(["method", "covariance", "accuracy", "failed fits", "whole run (s)"], rows))
+        lines.append(write_table(["method", "covariance", "accuracy", "failed fits", "whole run, CPU (s)",
+                                  "whole run, wall (s)"], rows))
+        lines.append("\nhmmotion: median of 3 runs. CPU time is the process's (one thread); wall-clock time includes "
+                     "waiting for the CPU on the shared machine (load average printed below).\n")
     header = (f"# Gaussian HMM benchmark (bench/bench_hmm.py)\n\nMachine: {cpu_name()}, hmmotion {hmmotion.__version__}. "
               f"Command: `python bench/bench_hmm.py{' --quick' if args.quick else ''} --frames {args.frames}`\n\n")
-    text = header + "\n".join(lines) + "\n"
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    text = header + "\n".join(lines) + f"\nLoad average (1, 5, 15 min) at the end of the run: {load} on 2 cores.\n"
     Path(args.out).write_text(text)
     print(text)
 

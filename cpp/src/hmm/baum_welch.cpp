@@ -7,7 +7,6 @@
 
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
-#include "hmmotion/core/fast_exp.hpp"
 #include "hmmotion/core/logsumexp.hpp"
 #include "kernels.hpp"
 
@@ -70,7 +69,7 @@ void accumulate(const GaussianHMM& model, TrainWorkspace& ws, const double* x, I
   const Index ld = ws.moments.cols(), l = moment_length(model);
   double* v = ws.frame.data();
   frame_features(x, model.n_dims(), model.covariance_type == CovarianceType::Diagonal, v);
-  if (detail::cpu_has_avx2_fma()) {
+  if (simd_kernels()) {
     kernels::moments_avx2(v, ld, lo, hi, g, w, occ, m);
     return;
   }

@@ -1,5 +1,6 @@
 #include "hmmotion/hmm/emission.hpp"
 
+#include <atomic>
 #include <cmath>
 
 #include "hmmotion/core/error.hpp"
@@ -18,6 +19,13 @@ void ensure_exact(MatrixR& m, Index rows, Index cols) {
   if (m.rows() != rows || m.cols() != cols) m.resize(rows, cols);
 }
 }  // namespace
+
+namespace {
+std::atomic<bool> g_simd{true};
+}  // namespace
+
+void set_simd_kernels(bool enabled) { g_simd.store(enabled); }
+bool simd_kernels() { return g_simd.load(std::memory_order_relaxed) && detail::cpu_has_avx2_fma(); }
 
 void EmissionCache::prepare(const GaussianHMM& model) {
   const Index k = model.n_states(), d = model.n_dims();
@@ -136,7 +144,7 @@ void kernel(EmissionCache& c, Index d, const double* x, Index k0, Index k1, doub
 void log_emissions_frame(EmissionCache& cache, const double* x, Index k0, Index k1, double* out) {
   if (k1 <= k0) return;
   const Index d = cache.n_dims;
-  if (detail::cpu_has_avx2_fma() && cache.ld <= 16) {
+  if (simd_kernels() && (!cache.full || cache.ld <= 16)) {
     // x into the zero-padded scratch row, then the AVX2 kernels
     double* xp = cache.scratch.data();
     for (Index j = 0; j < d; ++j) xp[j] = x[j];

@@ -330,13 +330,6 @@ void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
 #pragma GCC push_options
 #pragma GCC optimize("no-tree-vectorize", "no-tree-loop-distribute-patterns")
 #endif
-// floor(log2 v) for positive normal v (-1023 for subnormals)
-inline double binary_exponent(double v) {
-  std::uint64_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  return static_cast<double>(static_cast<int>((bits >> 52) & 0x7ff) - 1023);
-}
-
 // exact frexp for normal numbers (the scaled products stay far above the subnormal range: c_t > 1e-290)
 inline double split_exponent(double v, int& e) {
   std::uint64_t bits;
@@ -379,16 +372,15 @@ bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<
         for (Index j = j0; j < j1; ++j) an[j] += ap[j - o] * bw[j];
       }
     }
-    // emissions over the reachable range, scaled by m = max_j (log b_j + log2(pre_j) ln 2) over pre_j > 0
-    // (binary exponents, exact enough): then 1 <= sum_j pre_j b_j <= 2 x window, so c_t never underflows
-    // however unlikely the frame (a dense pass scaled by max_j log b_j can: the best state may be far
-    // from where the mass is); states with pre_j = 0 get b_j = 0
-    log_emissions_frame(ws.emission, x.data() + t * xs, plo, phi, bt);
-    double m = -std::numeric_limits<double>::infinity();
-    for (Index j = plo; j < phi; ++j)
-      if (an[j] > 0.0) m = std::max(m, bt[j] + binary_exponent(an[j]) * 0.69314718055994530942);
-    if (!(m > -std::numeric_limits<double>::infinity())) return false;
-    for (Index j = plo; j < phi; ++j) bt[j] = an[j] > 0.0 ? bt[j] - m : -1e300;
+    // emissions of every state, scaled by the frame's maximum over all of them exactly as the dense pass
+    // does (same exact zeros, same c_t): when the reachable states explain the frame far worse than some
+    // other state, c_t < kTiny is what tells that exact zeros from underflow may have dropped the paths
+    // that matter, and the sequence is redone in the log domain (a maximum over the reachable states only,
+    // or any scaling that keeps c_t near 1, would hide it: tested). The exps run over the window only.
+    log_emissions_frame(ws.emission, x.data() + t * xs, 0, k, bt);
+    double m = bt[0];
+    for (Index j = 1; j < k; ++j) m = std::max(m, bt[j]);
+    for (Index j = plo; j < phi; ++j) bt[j] -= m;
     exp_inplace(bt + plo, phi - plo);
     offset += m;
     double c = 0.0;

@@ -11,20 +11,48 @@ double viterbi_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, Vect
   // delta_0 = log pi + log b_0 (Rabiner eq. 32a)
   delta.row(0) = ws.log_startprob.transpose() + ws.log_b.row(0);
   ws.psi.row(0).setConstant(-1);
-  for (Index t = 1; t < T; ++t) {
-    // delta_t(j) = max_i [delta_{t-1}(i) + log a_ij] + log b_t(j) (eq. 33a); psi keeps the argmax (eq. 33b)
-    for (Index j = 0; j < k; ++j) {
-      double best = kNegInf;
-      Index arg = -1;
-      for (Index e = ws.in_offsets[j]; e < ws.in_offsets[j + 1]; ++e) {
-        const double v = delta(t - 1, ws.in_from[e]) + ws.in_logp[e];
-        if (v > best) {
-          best = v;
-          arg = ws.in_from[e];
+  if (ws.banded) {
+    // banded transitions: the candidates of state j are i = j - o for the band's diagonals o, visited in
+    // increasing i so that ties go to the smallest i as in the edge-list loop below
+    const Index width = ws.band_in.rows(), blo = ws.band_lo, ld = delta.cols();
+    const double* lt = ws.log_transmat.data();  // column-major: log a_ij at i + j k
+    for (Index t = 1; t < T; ++t) {
+      const double* dp = delta.data() + (t - 1) * ld;
+      double* dn = delta.data() + t * ld;
+      const double* lb = ws.log_b.data() + t * ws.log_b.cols();
+      int* ps = ws.psi.data() + t * ws.psi.cols();
+      for (Index j = 0; j < k; ++j) {
+        double best = kNegInf;
+        Index arg = -1;
+        for (Index w = width - 1; w >= 0; --w) {
+          const Index i = j - (w - blo);
+          if (i < 0 || i >= k) continue;
+          const double v = dp[i] + lt[i + j * k];
+          if (v > best) {
+            best = v;
+            arg = i;
+          }
         }
+        dn[j] = best + lb[j];
+        ps[j] = static_cast<int>(arg);
       }
-      delta(t, j) = best + ws.log_b(t, j);
-      ws.psi(t, j) = static_cast<int>(arg);
+    }
+  } else {
+    for (Index t = 1; t < T; ++t) {
+      // delta_t(j) = max_i [delta_{t-1}(i) + log a_ij] + log b_t(j) (eq. 33a); psi keeps the argmax (eq. 33b)
+      for (Index j = 0; j < k; ++j) {
+        double best = kNegInf;
+        Index arg = -1;
+        for (Index e = ws.in_offsets[j]; e < ws.in_offsets[j + 1]; ++e) {
+          const double v = delta(t - 1, ws.in_from[e]) + ws.in_logp[e];
+          if (v > best) {
+            best = v;
+            arg = ws.in_from[e];
+          }
+        }
+        delta(t, j) = best + ws.log_b(t, j);
+        ws.psi(t, j) = static_cast<int>(arg);
+      }
     }
   }
   // termination over the allowed end states (eq. 34), then backtracking (eq. 35)

@@ -51,3 +51,28 @@ BOOST_AUTO_TEST_CASE(fast_exp_special_values) {
   BOOST_TEST(x[8] == std::exp(-2.0), boost::test_tools::tolerance(1e-15));
   }
 }
+
+BOOST_AUTO_TEST_CASE(fast_exp_short_runs_and_tails) {
+  // runs of 1-9 values (the banded forward-backward exponentiates a few states per frame): the padded tail
+  // vector gives the same values as std::exp, with overflow and NaN in any lane
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (auto kernel : {&detail::exp_inplace_sse2, &detail::exp_inplace_avx2}) {
+    if (kernel == &detail::exp_inplace_avx2 && !detail::cpu_has_avx2_fma()) continue;
+    for (int n = 1; n <= 9; ++n) {
+      for (int special = -1; special < n; ++special) {
+        std::vector<double> x(static_cast<size_t>(n));
+        for (int i = 0; i < n; ++i) x[static_cast<size_t>(i)] = -3.0 + 0.7 * i;
+        if (special >= 0) x[static_cast<size_t>(special)] = special % 2 ? nan : 709.5;
+        std::vector<double> y = x;
+        kernel(y.data(), n);
+        for (int i = 0; i < n; ++i) {
+          const double e = std::exp(x[static_cast<size_t>(i)]);
+          if (std::isnan(e))
+            BOOST_TEST(std::isnan(y[static_cast<size_t>(i)]));
+          else
+            BOOST_TEST(y[static_cast<size_t>(i)] == e, boost::test_tools::tolerance(1e-15));
+        }
+      }
+    }
+  }
+}

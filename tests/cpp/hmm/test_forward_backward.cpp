@@ -6,6 +6,7 @@
 #include "fixtures.hpp"
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/core/logsumexp.hpp"
+#include "hmmotion/hmm/emission.hpp"
 #include "hmmotion/hmm/forward_backward.hpp"
 #include "hmmotion/hmm/viterbi.hpp"
 
@@ -155,4 +156,53 @@ BOOST_AUTO_TEST_CASE(bad_sequences_are_rejected_with_the_argument_named) {
   Workspace unprepared;
   MatrixR ok = test::random_data(10, 2, 2);
   BOOST_CHECK_THROW(forward_log_likelihood(m, unprepared, ok), InvalidArgument);
+}
+
+BOOST_AUTO_TEST_CASE(banded_pass_matches_the_log_domain_on_sequences_the_model_explains_badly) {
+  // left-to-right models scoring data far from their means, where exact zeros from underflow drop paths
+  // that matter later: the windowed scaled pass must notice and agree with the log domain (by falling back),
+  // and posteriors are zero outside each frame's window
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      const auto m = test::random_model(Topology::left_to_right(12, seed == 3 ? 1 : 0), 3, cov, seed);
+      const MatrixR x = test::random_data(150, 3, seed + 50, 20.0);
+      Workspace ws;
+      ws.prepare(m, 150);
+      BOOST_TEST(ws.banded);
+      const PassResult a = forward_backward(m, ws, x, Algorithm::Scaled);
+      const MatrixR g = ws.gamma.topRows(150);
+      const Matrix xi = ws.xi_sum;
+      for (Index t = 0; t < 150; ++t)
+        for (Index j = 0; j < m.n_states(); ++j)
+          if (j < ws.win_lo(t) || j >= ws.win_hi(t)) BOOST_TEST(g(t, j) == 0.0);
+      const double scored = forward_log_likelihood(m, ws, x, Algorithm::Scaled);
+      const PassResult b = forward_backward(m, ws, x, Algorithm::Log);
+      BOOST_TEST(a.log_likelihood == b.log_likelihood, tt::tolerance(1e-10));
+      BOOST_TEST(scored == b.log_likelihood, tt::tolerance(1e-10));
+      BOOST_TEST((g - ws.gamma.topRows(150)).cwiseAbs().maxCoeff() < 1e-8);
+      BOOST_TEST((xi - ws.xi_sum).cwiseAbs().maxCoeff() < 1e-6);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(emission_kernels_match_the_direct_density) {
+  // the AVX2 and the baseline kernels, for dimensions with compile-time kernels (<= 8), the generic one
+  // (9) and one beyond the AVX2 full-covariance kernel's reach (17)
+  for (Index d : {1, 2, 3, 5, 6, 8, 9, 17}) {
+    for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+      const auto m = test::random_model(Topology::left_to_right(5), d, cov, static_cast<std::uint64_t>(d));
+      const MatrixR x = test::random_data(7, d, static_cast<std::uint64_t>(d) + 9);
+      for (bool avx2 : {false, true}) {
+        set_simd_kernels(avx2);
+        EmissionCache cache;
+        cache.prepare(m);
+        MatrixR lb;
+        log_emissions(m, cache, x, lb);
+        for (Index t = 0; t < x.rows(); ++t)
+          for (Index k = 0; k < m.n_states(); ++k)
+            BOOST_TEST(lb(t, k) == test::log_gauss(x.row(t), m.means.row(k), m.covariance(k)), tt::tolerance(1e-10));
+      }
+      set_simd_kernels(true);
+    }
+  }
 }

@@ -29,6 +29,13 @@ struct EmissionCache {
   void prepare(const GaussianHMM& model);
 };
 
+/// Use the AVX2+FMA builds of the E-step kernels (emissions, moments) where the CPU has them (the default);
+/// false forces the baseline kernels everywhere (for tests comparing the two). Not thread-safe to change
+/// while other threads train.
+void set_simd_kernels(bool enabled);
+/// Whether the AVX2+FMA kernels run: enabled and supported by this CPU.
+bool simd_kernels();
+
 /// out[k] = log N(x; mu_k, Sigma_k) for one frame x (D values) and the states k in [k0, k1) (direct form:
 /// differences to the means, then the diagonal precision or the whitening triangle). `cache` must be
 /// prepared; allocation-free.
