@@ -9,3 +9,6 @@ from hmmotion import metrics, trajectory
 from hmmotion import robots
 
 __version__ = _core.__version__
+# reference-point-dependent motions (seed 000): scenes and demonstrations
+from hmmotion.scenes import Demonstration, Scene
+from hmmotion.reference import FrameType, MotionRecognizer, ReferencePointHMM
