@@ -172,6 +172,11 @@ def main():
     args = ap.parse_args()
     timing_shapes = ["Angle", "GShape", "Sshape"] if args.quick else ["Angle", "CShape", "GShape", "Sshape", "WShape"]
     lines = []
+    # load every peer's BLAS/OpenMP library first: threadpool_limits only limits the libraries already loaded
+    # (scipy's own OpenBLAS, which hmmlearn's full-covariance densities use, would otherwise run two threads)
+    import dtaidistance.dtw_ndim  # noqa: F401
+    import hmmlearn.hmm  # noqa: F401
+    import scipy.linalg  # noqa: F401
     with threadpool_limits(1):
         rows = []
         jobs = [(f, c) for f in (100, 1000) for c in ("diag", "full")]
