@@ -1,0 +1,51 @@
+#include "hmmotion/control/smc_controller.hpp"
+
+#include <algorithm>
+
+#include "hmmotion/core/check.hpp"
+#include "hmmotion/core/error.hpp"
+
+namespace hmmotion::control {
+
+SmcController::SmcController(const hmm::GaussianHMM& hmm, const robot::Robot& robot, const ParticleSettings& settings,
+                             const CommandGains& gains, bool ramp_references)
+    : model_(hmm, robot, settings.torque_noise), ws_(model_, settings), gains_(gains), ramp_(ramp_references) {
+  gains_.validate(model_.nv());
+  theta_prev_ = tau_in_ = Vector::Zero(model_.nv());
+  theta_from_ = tau_from_ = theta_to_ = tau_to_ = theta_cmd_ = tau_cmd_ = Vector::Zero(model_.nv());
+}
+
+void SmcController::reset(const Eigen::Ref<const Vector>& theta0, std::uint64_t seed) {
+  HMMOTION_CHECK_ARG(theta0.size() == model_.nv(), "theta0", "expected ", model_.nv(), " values, got ", theta0.size());
+  check_finite(theta0, "theta0");
+  ws_.reset(seed);
+  theta_prev_ = theta0;
+  next_update_ = 0.0;
+  n_updates_ = 0;
+}
+
+const Vector& SmcController::command(double t, const Eigen::Ref<const Vector>& theta,
+                                     const Eigen::Ref<const Vector>& vel) {
+  HMMOTION_CHECK_ARG(std::isfinite(t), "t", "expected a finite time, got ", t);
+  const double dt = ws_.settings().dt;
+  // slow rate: one filter step per reference period (a tick within 1e-9 s of the instant counts)
+  if (t + 1e-9 >= next_update_) {
+    particle_step(model_, ws_, theta, theta_prev_, vel);
+    theta_prev_ = theta;
+    // the ramp starts where the last one was heading (at the first step: the first references)
+    theta_from_ = n_updates_ == 0 ? ws_.result.theta_ref : theta_to_;
+    tau_from_ = n_updates_ == 0 ? ws_.result.tau_ref : tau_to_;
+    theta_to_ = ws_.result.theta_ref;
+    tau_to_ = ws_.result.tau_ref;
+    ++n_updates_;
+    next_update_ = static_cast<double>(n_updates_) * dt;
+  }
+  // fast rate: eq. 11 with the references held or ramped over the period
+  const double a = ramp_ ? std::min(1.0, std::max(0.0, 1.0 - (next_update_ - t) / dt)) : 1.0;
+  theta_cmd_ = theta_from_ + a * (theta_to_ - theta_from_);
+  tau_cmd_ = tau_from_ + a * (tau_to_ - tau_from_);
+  command_torque(gains_, theta_cmd_, tau_cmd_, theta, vel, tau_in_);
+  return tau_in_;
+}
+
+}  // namespace hmmotion::control
