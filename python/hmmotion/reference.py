@@ -20,8 +20,6 @@ for their exact definitions, 2-D and 3-D) or user-defined FrameType objects.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
@@ -30,6 +28,7 @@ import numpy as np
 
 from hmmotion import _core
 from hmmotion._core import InvalidArgumentError, ModelFileError
+from hmmotion._files import read_document, write_document
 from hmmotion._validation import check_choice, check_float, check_int
 from hmmotion.hmm import GaussianHMM
 from hmmotion.scenes import Demonstration, Scene, as_scene, check_index
@@ -528,28 +527,12 @@ class MotionRecognizer:
         """One versioned JSON file holding every motion's model; written atomically."""
         if not self.models_:
             raise InvalidArgumentError("model: not fitted yet; call fit() first")
-        doc = {"format": "hmmotion", "type": "motion_recognizer", "version": FORMAT_VERSION,
-               "models": {l: m._document() for l, m in self.models_.items()}}
-        _atomic_write(str(path), json.dumps(doc))
+        write_document(path, "motion_recognizer", FORMAT_VERSION,
+                       {"models": {l: m._document() for l, m in self.models_.items()}})
 
     @classmethod
     def load(cls, path, frame_types: Sequence[FrameType] = ()) -> "MotionRecognizer":
-        path = str(path)
-        try:
-            with open(path, "rb") as f:
-                raw = f.read(256 * 1024 * 1024 + 1)
-        except OSError as e:
-            raise ModelFileError(f"{path}: cannot read ({e.strerror})") from None
-        if len(raw) > 256 * 1024 * 1024:
-            raise ModelFileError(f"{path}: larger than 256 MiB; refusing to parse")
-        try:
-            doc = json.loads(raw)
-        except (ValueError, RecursionError) as e:
-            raise ModelFileError(f"{path}: not valid JSON ({e})") from None
-        if not isinstance(doc, dict) or doc.get("format") != "hmmotion" or doc.get("type") != "motion_recognizer":
-            raise ModelFileError(f"{path}: not an hmmotion motion recognizer file")
-        if not isinstance(doc.get("version"), int) or doc["version"] > FORMAT_VERSION:
-            raise ModelFileError(f"{path}: version {doc.get('version')!r} is not one this hmmotion reads ({FORMAT_VERSION})")
+        doc = read_document(path, "motion_recognizer", FORMAT_VERSION)
         models = doc.get("models")
         if not isinstance(models, dict) or not models:
             raise ModelFileError(f"{path}: expected a non-empty object 'models'")
@@ -614,23 +597,6 @@ def _soft_weights(cands, assignment, keep: float = 0.9):
         w[a] = keep
         out.append(w)
     return out
-
-
-def _atomic_write(path: str, text: str) -> None:
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".hmmotion-", dir=folder)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 class _NoBar:

@@ -7,7 +7,6 @@ relative to object 1" as the paper's Fig. 11 does; the static objects O are the 
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from typing import Optional
 
@@ -153,7 +152,7 @@ DEMO_FILE_VERSION = 1
 
 def save_demonstrations(path, demos) -> None:
     """Write demonstrations as versioned JSON ({"format": "hmmotion", "type": "demonstrations", ...}), atomically."""
-    from hmmotion.reference import _atomic_write
+    from hmmotion._files import write_document
     items = []
     for d in demos:
         if not isinstance(d, Demonstration):
@@ -165,29 +164,14 @@ def save_demonstrations(path, demos) -> None:
         if d.accelerations is not None:
             item["accelerations"] = d.accelerations.tolist()
         items.append(item)
-    doc = {"format": "hmmotion", "type": "demonstrations", "version": DEMO_FILE_VERSION, "demonstrations": items}
-    _atomic_write(str(path), json.dumps(doc))
+    write_document(path, "demonstrations", DEMO_FILE_VERSION, {"demonstrations": items})
 
 
 def load_demonstrations(path) -> list:
     """Read a file written by save_demonstrations; a malformed file raises ModelFileError naming the entry."""
     from hmmotion._core import ModelFileError
-    path = str(path)
-    try:
-        with open(path, "rb") as f:
-            raw = f.read(512 * 1024 * 1024 + 1)
-    except OSError as e:
-        raise ModelFileError(f"{path}: cannot read ({e.strerror})") from None
-    if len(raw) > 512 * 1024 * 1024:
-        raise ModelFileError(f"{path}: larger than 512 MiB; refusing to parse")
-    try:
-        doc = json.loads(raw)
-    except (ValueError, RecursionError) as e:
-        raise ModelFileError(f"{path}: not valid JSON ({e})") from None
-    if not isinstance(doc, dict) or doc.get("format") != "hmmotion" or doc.get("type") != "demonstrations":
-        raise ModelFileError(f"{path}: not an hmmotion demonstrations file")
-    if not isinstance(doc.get("version"), int) or doc["version"] > DEMO_FILE_VERSION:
-        raise ModelFileError(f"{path}: version {doc.get('version')!r} is not one this hmmotion reads ({DEMO_FILE_VERSION})")
+    from hmmotion._files import read_document
+    doc = read_document(path, "demonstrations", DEMO_FILE_VERSION, limit_mib=512)
     items = doc.get("demonstrations")
     if not isinstance(items, list) or not items:
         raise ModelFileError(f"{path}: expected a non-empty list 'demonstrations'")
