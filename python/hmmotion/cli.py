@@ -231,7 +231,29 @@ def cmd_generate(args) -> int:
     return 0
 
 
+def cmd_verbs(args) -> int:
+    from hmmotion.datasets import verbs
+    from hmmotion.scenes import save_demonstrations
+    name = args.set.upper()
+    if name.startswith("TA-"):
+        sets = verbs.training_set(int(name[3:]), seed=args.seed)
+    elif len(name) == 4 and name[0] == "R" and name[1] in "ABC" and name[2] == "-":
+        sets = verbs.test_set(name[1], int(name[3:]), seed=args.seed)
+    else:
+        raise SystemExit(f"error: --set: expected TA-n (training, subject A) or RA-n/RB-n/RC-n (tests), got {args.set!r}")
+    demos = [d for v in sets for d in sets[v]]
+    save_demonstrations(args.out, demos)
+    print(f"wrote {len(demos)} demonstrations ({len(sets)} verbs x {len(demos) // len(sets)}, {name}, seed {args.seed}) "
+          f"to {args.out}")
+    return 0
+
+
 def _add_reference_commands(sub) -> None:
+    vb = sub.add_parser("verbs", help="write the seed-000 verb demonstrations (TA-n, RA-n, RB-n, RC-n) to a file")
+    vb.add_argument("--set", default="TA-9")
+    vb.add_argument("--seed", type=int, default=0)
+    vb.add_argument("--out", required=True)
+    vb.set_defaults(fn=cmd_verbs)
     le = sub.add_parser("learn", help="learn reference-point-dependent motions (seed 000) from a demonstrations file")
     le.add_argument("demos", help="JSON written by hmmotion.scenes.save_demonstrations")
     le.add_argument("--out", required=True)

@@ -380,3 +380,15 @@ def test_cpp_demo_learns_the_same_frame_types(tmp_path, demos):
     assert "landmark = annotated in 7/7" in out
     bad = subprocess.run([str(exe), str(tmp_path / "missing.json")], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 1 and "missing.json" in bad.stderr
+
+
+def test_cli_verbs_writes_demonstration_sets(tmp_path, capsys):
+    from hmmotion import cli
+    from hmmotion.scenes import load_demonstrations
+    assert cli.main(["verbs", "--set", "RB-2", "--seed", "3", "--out", str(tmp_path / "rb.json")]) == 0
+    demos = load_demonstrations(tmp_path / "rb.json")
+    assert len(demos) == 14 and {d.label for d in demos} == {"place-on", "jump-over", "move-closer", "move-away",
+                                                              "raise", "put-down", "rotate"}
+    assert all(d.meta == {} for d in demos)  # meta is not part of the file
+    with pytest.raises(SystemExit, match="--set"):
+        cli.main(["verbs", "--set", "XY-3", "--out", str(tmp_path / "x.json")])
