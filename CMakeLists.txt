@@ -64,6 +64,9 @@ endif()
 find_package(Boost 1.80 REQUIRED CONFIG COMPONENTS ${_boost_components})
 find_package(pinocchio CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+# constrained IK (cpp/src/ik/): ProxQP, header-only from the libproxsuite wheel; its config also looks for SIMDe's
+# headers (cmeel-simde), used only by its vectorised target, which hmmotion does not link
+find_package(proxsuite 0.7 REQUIRED CONFIG)
 
 # --- the core library ------------------------------------------------------------------------------
 file(GLOB_RECURSE HMMOTION_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/cpp/src/*.cpp")
@@ -73,6 +76,7 @@ set_target_properties(hmmotion PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(hmmotion PUBLIC "${PROJECT_SOURCE_DIR}/cpp/include")
 target_link_libraries(hmmotion PUBLIC Eigen3::Eigen Boost::json Threads::Threads
                                       pinocchio::pinocchio_default pinocchio::pinocchio_parsers)
+target_link_libraries(hmmotion PRIVATE proxsuite::proxsuite)
 target_compile_definitions(hmmotion PUBLIC HMMOTION_VERSION="${PROJECT_VERSION}")
 
 # --- the Python module -------------------------------------------------------------------------------

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "common.hpp"
+#include "robot_handle.hpp"
 #include "hmmotion/robot/dynamics.hpp"
 #include "hmmotion/robot/kdl.hpp"
 #include "hmmotion/robot/kinematics.hpp"
@@ -16,42 +17,6 @@ using namespace hmmotion::bind;
 using namespace hmmotion::robot;
 
 namespace {
-
-using VecArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using ConstMap = Eigen::Map<const Vector>;
-
-// a 1-D float64 vector from any array-like, or InvalidArgument naming `arg`. A C-contiguous float64 ndarray is
-// viewed in place (no copy, ~0.1 us); anything else goes through numpy's conversion into `holder`.
-struct VecArg {
-  VecArray holder;
-  const double* data = nullptr;
-  Index n = 0;
-  ConstMap map() const { return ConstMap(data, n); }
-};
-
-VecArg as_1d(const py::handle& obj, const char* arg) {
-  VecArg out;
-  if (py::isinstance<py::array_t<double>>(obj)) {
-    const auto a = py::reinterpret_borrow<py::array>(obj);
-    if (a.ndim() == 1 && (a.strides(0) == sizeof(double) || a.shape(0) <= 1)) {
-      out.data = static_cast<const double*>(a.data());
-      out.n = a.shape(0);
-      return out;
-    }
-  }
-  try {
-    out.holder = VecArray::ensure(obj);
-  } catch (const py::error_already_set&) {
-    out.holder = VecArray();
-  }
-  if (!out.holder) throw InvalidArgument(arg, "expected a 1-D array of numbers");
-  if (out.holder.ndim() != 1)
-    throw InvalidArgument(arg, detail::concat("expected a 1-D array, got ", out.holder.ndim(), " dimensions"));
-  out.data = out.holder.data();
-  out.n = out.holder.shape(0);
-  return out;
-}
-ConstMap map(const VecArg& a) { return a.map(); }
 
 Vector6 as_wrench(const py::handle& obj) {
   const VecArg a = as_1d(obj, "wrench");
@@ -71,22 +36,6 @@ py::tuple pose_to_tuple(const FramePose& p) {
   Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rot.mutable_data()) = p.rotation;
   return py::make_tuple(pos, rot);
 }
-
-// Robot + the workspace its single-state calls use
-struct PyRobot {
-  std::shared_ptr<const Robot> robot;
-  std::unique_ptr<RobotWorkspace> ws;
-
-  Index frame(const py::handle& f) const {
-    if (py::isinstance<py::str>(f)) return robot->frame_id(f.cast<std::string>());
-    if (py::isinstance<py::int_>(f)) {
-      const Index i = f.cast<Index>();
-      robot->check_frame(i);
-      return i;
-    }
-    throw InvalidArgument("frame", "expected a frame name (str) or index (int)");
-  }
-};
 
 struct PyKdl {
   std::shared_ptr<const KdlChain> chain;
@@ -130,6 +79,10 @@ void hmmotion_bind_robot(py::module_& root) {
       .def_property_readonly("floating_base", [](const PyRobot& r) { return r.robot->floating_base(); })
       .def_property_readonly("joint_names", [](const PyRobot& r) { return r.robot->joint_names(); })
       .def_property_readonly("frame_names", [](const PyRobot& r) { return r.robot->frame_names(); })
+      .def_property_readonly("joint_q_index", [](const PyRobot& r) { return r.robot->joint_q_index(); },
+                             "where each joint of joint_names starts in q (nq)")
+      .def_property_readonly("joint_v_index", [](const PyRobot& r) { return r.robot->joint_v_index(); },
+                             "where each joint of joint_names starts in v (nv)")
       .def_property_readonly("lower_position_limit", [](const PyRobot& r) { return r.robot->lower_position_limit(); })
       .def_property_readonly("upper_position_limit", [](const PyRobot& r) { return r.robot->upper_position_limit(); })
       .def_property_readonly("velocity_limit", [](const PyRobot& r) { return r.robot->velocity_limit(); })

@@ -11,6 +11,8 @@
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolverpos_nr_jl.hpp>
+#include <kdl/chainiksolvervel_pinv.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/jacobian.hpp>
@@ -20,6 +22,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -285,6 +288,73 @@ const Vector& coriolis_torques(const KdlChain& chain, KdlWorkspace& ws, const Ei
 
 }  // namespace hmmotion::robot
 
+namespace hmmotion::robot {
+
+struct KdlPositionIk::Impl {
+  Impl(const KDL::Chain& chain, const KDL::JntArray& lo, const KDL::JntArray& hi, int max_iterations, double eps)
+      : fk(chain), vel(chain), ik(chain, lo, hi, fk, vel, static_cast<unsigned>(max_iterations), eps),
+        seed(chain.getNrOfJoints()), out(chain.getNrOfJoints()) {}
+  KDL::ChainFkSolverPos_recursive fk;
+  KDL::ChainIkSolverVel_pinv vel;
+  KDL::ChainIkSolverPos_NR_JL ik;
+  KDL::JntArray seed, out;
+  KDL::Frame target;
+};
+
+namespace {
+KDL::Frame to_kdl_frame(const FramePose& p) {
+  return KDL::Frame(KDL::Rotation(p.rotation(0, 0), p.rotation(0, 1), p.rotation(0, 2), p.rotation(1, 0), p.rotation(1, 1),
+                                  p.rotation(1, 2), p.rotation(2, 0), p.rotation(2, 1), p.rotation(2, 2)),
+                    KDL::Vector(p.position[0], p.position[1], p.position[2]));
+}
+}  // namespace
+
+KdlPositionIk::KdlPositionIk(const KdlChain& chain, const Eigen::Ref<const Vector>& lower,
+                             const Eigen::Ref<const Vector>& upper, int max_iterations, double eps) {
+  const Index n = chain.nq();
+  HMMOTION_CHECK_ARG(lower.size() == n, "lower", "expected ", n, " values, got ", lower.size());
+  HMMOTION_CHECK_ARG(upper.size() == n, "upper", "expected ", n, " values, got ", upper.size());
+  HMMOTION_CHECK_ARG(max_iterations > 0, "max_iterations", "expected > 0, got ", max_iterations);
+  HMMOTION_CHECK_ARG(eps > 0.0, "eps", "expected > 0, got ", eps);
+  KDL::JntArray lo(static_cast<unsigned>(n)), hi(static_cast<unsigned>(n));
+  lo.data = lower;
+  hi.data = upper;
+  impl_ = std::make_unique<Impl>(chain.impl().chain, lo, hi, max_iterations, eps);
+}
+KdlPositionIk::~KdlPositionIk() = default;
+KdlPositionIk::KdlPositionIk(KdlPositionIk&&) noexcept = default;
+KdlPositionIk& KdlPositionIk::operator=(KdlPositionIk&&) noexcept = default;
+
+int KdlPositionIk::solve(const FramePose& target, const Eigen::Ref<const Vector>& seed, Eigen::Ref<Vector> q_out) {
+  auto& w = *impl_;
+  HMMOTION_CHECK_ARG(seed.size() == w.seed.rows() && q_out.size() == w.seed.rows(), "seed",
+                     "expected ", w.seed.rows(), " values for seed and q_out");
+  w.seed.data = seed;
+  const int rc = w.ik.CartToJnt(w.seed, to_kdl_frame(target), w.out);
+  q_out = w.out.data;
+  return rc;
+}
+
+int KdlPositionIk::solve_timed(const FramePose& target, const Eigen::Ref<const Vector>& seed, double timeout_s,
+                               Eigen::Ref<Vector> q_out) {
+  auto& w = *impl_;
+  HMMOTION_CHECK_ARG(seed.size() == w.seed.rows() && q_out.size() == w.seed.rows(), "seed",
+                     "expected ", w.seed.rows(), " values for seed and q_out");
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const KDL::Frame f = to_kdl_frame(target);
+  w.out.data = seed;
+  int rc;
+  do {
+    w.seed.data = w.out.data;  // each call starts from the previous result
+    rc = w.ik.CartToJnt(w.seed, f, w.out);
+  } while (rc < 0 && std::chrono::duration<double>(Clock::now() - t0).count() < timeout_s);
+  q_out = w.out.data;
+  return rc;
+}
+
+}  // namespace hmmotion::robot
+
 #else  // no KDL: the interface links, and every entry point says how to get the backend
 
 namespace hmmotion::robot {
@@ -324,6 +394,13 @@ const Vector& inverse_dynamics(const KdlChain&, KdlWorkspace&, CRef, CRef, CRef,
 const Matrix& mass_matrix(const KdlChain&, KdlWorkspace&, CRef) { no_kdl(); }
 const Vector& gravity_torques(const KdlChain&, KdlWorkspace&, CRef) { no_kdl(); }
 const Vector& coriolis_torques(const KdlChain&, KdlWorkspace&, CRef, CRef) { no_kdl(); }
+struct KdlPositionIk::Impl {};
+KdlPositionIk::KdlPositionIk(const KdlChain&, CRef, CRef, int, double) { no_kdl(); }
+KdlPositionIk::~KdlPositionIk() = default;
+KdlPositionIk::KdlPositionIk(KdlPositionIk&&) noexcept = default;
+KdlPositionIk& KdlPositionIk::operator=(KdlPositionIk&&) noexcept = default;
+int KdlPositionIk::solve(const FramePose&, CRef, Eigen::Ref<Vector>) { no_kdl(); }
+int KdlPositionIk::solve_timed(const FramePose&, CRef, double, Eigen::Ref<Vector>) { no_kdl(); }
 
 }  // namespace hmmotion::robot
 

@@ -1,0 +1,397 @@
+// Python bindings of cpp/include/hmmotion/ik/ as the submodule hmmotion._core.ik. Thin: poses as a position (3)
+// and a rotation matrix (3 x 3), joint vectors as 1-D float64 arrays viewed in place, statuses as strings
+// ("solved", "budget_exhausted", "infeasible"), the GIL released in the batch and trajectory calls. Every solver
+// keeps a reference to its Python Robot. The user API is python/hmmotion/ik.py.
+#include <memory>
+
+#include "common.hpp"
+#include "hmmotion/ik/differential_ik.hpp"
+#include "hmmotion/ik/pose_ik.hpp"
+#include "robot_handle.hpp"
+
+namespace py = pybind11;
+using namespace hmmotion;
+using namespace hmmotion::bind;
+using namespace hmmotion::ik;
+
+namespace {
+
+using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+
+FramePose as_pose(const py::handle& position, const py::handle& rotation, const char* arg) {
+  const VecArg p = as_1d(position, arg);
+  HMMOTION_CHECK_ARG(p.n == 3, arg, "expected a position of 3 values, got ", p.n);
+  const Array r = as_2d(rotation, arg, 3);
+  HMMOTION_CHECK_ARG(r.shape(0) == 3, arg, "expected a 3 x 3 rotation matrix, got ", r.shape(0), " rows");
+  FramePose out;
+  out.position = map(p);
+  out.rotation = Eigen::Map<const RowMat3>(r.data());
+  return out;
+}
+
+std::vector<FramePose> as_path(const py::handle& positions, const py::handle& rotations) {
+  const Array P = as_2d(positions, "positions", 3);
+  Array R;
+  try {
+    R = Array::ensure(rotations);
+  } catch (const py::error_already_set&) {
+  }
+  HMMOTION_CHECK_ARG(R && R.ndim() == 3 && R.shape(1) == 3 && R.shape(2) == 3, "rotations",
+                     "expected an array of shape (T, 3, 3)");
+  HMMOTION_CHECK_ARG(R.shape(0) == P.shape(0), "rotations", "expected ", P.shape(0), " rotations like positions, got ",
+                     R.shape(0));
+  std::vector<FramePose> path(static_cast<std::size_t>(P.shape(0)));
+  for (std::size_t t = 0; t < path.size(); ++t) {
+    path[t].position = Eigen::Map<const Vector3>(P.data() + 3 * t);
+    path[t].rotation = Eigen::Map<const RowMat3>(R.data() + 9 * t);
+  }
+  return path;
+}
+
+Vector6 as_vec6(const py::handle& obj, const char* arg) {
+  const VecArg a = as_1d(obj, arg);
+  HMMOTION_CHECK_ARG(a.n == 6, arg, "expected 6 values (position x y z, rotation x y z), got ", a.n);
+  return Vector6(map(a));
+}
+
+struct PyPoseIk {
+  py::object robot_obj;  // keeps the Python Robot (and its C++ model) alive
+  std::shared_ptr<const robot::Robot> robot;
+  std::unique_ptr<PoseIk> ik;
+  std::unique_ptr<PoseIkWorkspace> ws;
+};
+
+struct PyDiffIk {
+  py::object robot_obj;
+  std::shared_ptr<const robot::Robot> robot;
+  std::unique_ptr<DifferentialIk> ik;
+};
+
+PoseIkSettings pose_settings(double tolerance, double budget_s, Index max_iterations, const py::object& weights,
+                             double damping, Index attempt_iterations, Index stall_iterations, std::uint64_t seed) {
+  PoseIkSettings s;
+  s.tolerance = tolerance;
+  s.budget_s = budget_s;
+  s.max_iterations = max_iterations;
+  if (!weights.is_none()) s.weights = as_vec6(weights, "weights");
+  s.damping = damping;
+  s.attempt_iterations = attempt_iterations;
+  s.stall_iterations = stall_iterations;
+  s.seed = seed;
+  return s;
+}
+
+py::dict track_to_dict(const TrackResult& r) {
+  py::dict d;
+  d["q"] = to_numpy(r.q);
+  d["position_error"] = to_numpy(r.position_error);
+  d["rotation_error"] = to_numpy(r.rotation_error);
+  d["constraint_error"] = to_numpy(r.constraint_error);
+  d["com_margin"] = to_numpy(r.com_margin);
+  py::array_t<long long> steps(r.steps.size()), status(r.status.size());
+  for (Index t = 0; t < r.steps.size(); ++t) {
+    steps.mutable_data()[t] = r.steps[t];
+    status.mutable_data()[t] = r.status[t];
+  }
+  d["steps"] = steps;
+  d["status"] = status;
+  d["max_joint_jump"] = r.max_joint_jump;
+  d["time_s"] = r.time_s;
+  return d;
+}
+
+Vector weights_or_empty(const py::object& w, const char* arg) {
+  if (w.is_none()) return Vector();
+  return Vector(map(as_1d(w, arg)));
+}
+
+}  // namespace
+
+void hmmotion_bind_ik(py::module_& root) {
+  py::module_ m = root.def_submodule("ik", "Constrained inverse kinematics (cpp/include/hmmotion/ik)");
+
+  py::class_<PoseIkResult>(m, "PoseIKResult", "The outcome of PoseIK.solve.")
+      .def_property_readonly("q", [](const PoseIkResult& r) { return to_numpy(r.q); }, "(nq) the solution or the best q found")
+      .def_property_readonly("status", [](const PoseIkResult& r) { return std::string(to_string(r.status)); },
+                             "'solved', 'budget_exhausted' or 'infeasible'")
+      .def_property_readonly("solved", [](const PoseIkResult& r) { return r.status == IkStatus::solved; })
+      .def_readonly("residual", &PoseIkResult::residual, "max |error component| (m, rad) over the weighted ones")
+      .def_property_readonly("error", [](const PoseIkResult& r) { return to_numpy(Vector(r.error)); },
+                             "(6) position error (m), rotation vector error (rad), world axes")
+      .def_readonly("iterations", &PoseIkResult::iterations)
+      .def_readonly("restarts", &PoseIkResult::restarts)
+      .def_readonly("time_s", &PoseIkResult::time_s)
+      .def("__repr__", [](const PoseIkResult& r) {
+        return detail::concat("PoseIKResult(status='", to_string(r.status), "', residual=", r.residual,
+                              ", iterations=", r.iterations, ", restarts=", r.restarts, ", time_s=", r.time_s, ")");
+      });
+
+  py::class_<PyPoseIk>(m, "PoseIK",
+                       "Pose IK for one frame with joint limits as hard bounds: Levenberg-Marquardt with a box active set "
+                       "and random restarts inside a time budget (cpp/include/hmmotion/ik/pose_ik.hpp).")
+      .def(py::init([](const py::object& robot_obj, const py::handle& frame, double tolerance, double budget_s,
+                       Index max_iterations, const py::object& weights, double damping, Index attempt_iterations,
+                       Index stall_iterations, std::uint64_t seed) {
+             const PyRobot& r = robot_obj.cast<const PyRobot&>();
+             auto out = std::make_unique<PyPoseIk>();
+             out->robot_obj = robot_obj;
+             out->robot = r.robot;
+             out->ik = std::make_unique<PoseIk>(*r.robot, r.frame(frame),
+                                                pose_settings(tolerance, budget_s, max_iterations, weights, damping,
+                                                              attempt_iterations, stall_iterations, seed));
+             out->ws = std::make_unique<PoseIkWorkspace>(*out->ik);
+             return out;
+           }),
+           py::arg("robot"), py::arg("frame"), py::arg("tolerance") = 1e-5, py::arg("budget_s") = 0.005,
+           py::arg("max_iterations") = 0, py::arg("weights") = py::none(), py::arg("damping") = 1e-10,
+           py::arg("attempt_iterations") = 60, py::arg("stall_iterations") = 6, py::arg("seed") = 0)
+      .def_property_readonly("nq", [](const PyPoseIk& p) { return p.robot->nq(); })
+      .def_property_readonly("frame", [](const PyPoseIk& p) { return p.ik->frame(); })
+      .def_property_readonly("lower", [](const PyPoseIk& p) { return to_numpy(p.ik->lower()); })
+      .def_property_readonly("upper", [](const PyPoseIk& p) { return to_numpy(p.ik->upper()); })
+      .def_property_readonly("midpoint", [](const PyPoseIk& p) { return to_numpy(p.ik->midpoint()); },
+                             "(nq) the middle of the joint ranges (TRAC-IK's benchmark seed)")
+      .def_property_readonly("reach", [](const PyPoseIk& p) {
+        return py::make_tuple(to_numpy(Vector(p.ik->reach().center)), p.ik->reach().radius);
+      }, "(centre (3), radius): a ball holding every reachable position of the frame")
+      .def_property_readonly("tolerance", [](const PyPoseIk& p) { return p.ik->settings().tolerance; })
+      .def_property_readonly("budget_s", [](const PyPoseIk& p) { return p.ik->settings().budget_s; })
+      .def(
+          "solve",
+          [](PyPoseIk& p, const py::handle& position, const py::handle& rotation, const py::object& seed) {
+            const FramePose target = as_pose(position, rotation, "target");
+            if (seed.is_none()) return solve(*p.ik, *p.ws, target, p.ik->midpoint());
+            const VecArg s = as_1d(seed, "seed");
+            return solve(*p.ik, *p.ws, target, map(s));
+          },
+          py::arg("position"), py::arg("rotation"), py::arg("seed") = py::none(), py::return_value_policy::copy,
+          "Solve for the frame at (position (3), rotation (3 x 3)) from seed (nq; default the range midpoint).")
+      .def(
+          "solve_batch",
+          [](PyPoseIk& p, const py::handle& positions, const py::handle& rotations, const py::object& seed) {
+            const std::vector<FramePose> path = as_path(positions, rotations);
+            const Index n = p.robot->nq(), T = static_cast<Index>(path.size());
+            Vector s0 = p.ik->midpoint();
+            if (!seed.is_none()) {
+              const VecArg s = as_1d(seed, "seed");
+              p.robot->check_size(map(s), n, "seed");
+              s0 = map(s);
+            }
+            MatrixR Q(T, n);
+            Vector residual(T), time_s(T);
+            std::vector<std::string> status(static_cast<std::size_t>(T));
+            {
+              py::gil_scoped_release release;
+              for (Index t = 0; t < T; ++t) {
+                const PoseIkResult& r = solve(*p.ik, *p.ws, path[static_cast<std::size_t>(t)], s0);
+                Q.row(t) = r.q.transpose();
+                residual[t] = r.residual;
+                time_s[t] = r.time_s;
+                status[static_cast<std::size_t>(t)] = to_string(r.status);
+              }
+            }
+            py::dict d;
+            d["q"] = to_numpy(Q);
+            d["residual"] = to_numpy(residual);
+            d["time_s"] = to_numpy(time_s);
+            d["status"] = status;
+            return d;
+          },
+          py::arg("positions"), py::arg("rotations"), py::arg("seed") = py::none(),
+          "Solve T independent targets (positions (T x 3), rotations (T x 3 x 3)) from one seed; returns a dict of "
+          "q (T x nq), residual (T), time_s (T), status (T strings). Releases the GIL.")
+      .def(
+          "track_path",
+          [](PyPoseIk& p, const py::handle& positions, const py::handle& rotations, const py::handle& q0) {
+            const std::vector<FramePose> path = as_path(positions, rotations);
+            const VecArg q = as_1d(q0, "q0");
+            p.robot->check_size(map(q), p.robot->nq(), "q0");
+            const Vector qv = map(q);
+            TrackResult r;
+            {
+              py::gil_scoped_release release;
+              r = track_path(*p.ik, *p.ws, path, qv);
+            }
+            return track_to_dict(r);
+          },
+          py::arg("positions"), py::arg("rotations"), py::arg("q0"),
+          "Trajectory IK: each frame of the path seeded with the previous solution (continuous in joint space).");
+
+  py::class_<StepResult>(m, "StepResult", "The outcome of DifferentialIK.step.")
+      .def_property_readonly("status", [](const StepResult& r) { return std::string(to_string(r.status)); })
+      .def_property_readonly("dq", [](const StepResult& r) { return to_numpy(r.dq); }, "(nv) the step")
+      .def_property_readonly("q", [](const StepResult& r) { return to_numpy(r.q); }, "(nq) q integrated by dq")
+      .def_readonly("equality_residual", &StepResult::equality_residual)
+      .def_readonly("inequality_violation", &StepResult::inequality_violation)
+      .def_readonly("task_errors", &StepResult::task_errors)
+      .def_readonly("constraint_errors", &StepResult::constraint_errors)
+      .def_readonly("qp_iterations", &StepResult::qp_iterations)
+      .def_readonly("time_s", &StepResult::time_s)
+      .def("__repr__", [](const StepResult& r) {
+        return detail::concat("StepResult(status='", to_string(r.status), "', equality_residual=", r.equality_residual,
+                              ", inequality_violation=", r.inequality_violation, ", qp_iterations=", r.qp_iterations, ")");
+      });
+
+  py::class_<PyDiffIk>(m, "DifferentialIK",
+                       "Differential IK: one prioritised QP per step (ProxQP) with tasks, hard equalities, joint "
+                       "position and velocity limits and the CoM over a support polygon "
+                       "(cpp/include/hmmotion/ik/differential_ik.hpp).")
+      .def(py::init([](const py::object& robot_obj, double dt, bool position_limits, bool velocity_limits,
+                       double velocity_scale, double damping, double qp_eps, int qp_max_iter) {
+             const PyRobot& r = robot_obj.cast<const PyRobot&>();
+             DifferentialIkSettings s;
+             s.dt = dt;
+             s.position_limits = position_limits;
+             s.velocity_limits = velocity_limits;
+             s.velocity_scale = velocity_scale;
+             s.damping = damping;
+             s.qp_eps = qp_eps;
+             s.qp_max_iter = qp_max_iter;
+             auto out = std::make_unique<PyDiffIk>();
+             out->robot_obj = robot_obj;
+             out->robot = r.robot;
+             out->ik = std::make_unique<DifferentialIk>(*r.robot, s);
+             return out;
+           }),
+           py::arg("robot"), py::arg("dt") = 0.01, py::arg("position_limits") = true, py::arg("velocity_limits") = true,
+           py::arg("velocity_scale") = 1.0, py::arg("damping") = 1e-8, py::arg("qp_eps") = 1e-10,
+           py::arg("qp_max_iter") = 2000)
+      .def_property_readonly("num_tasks", [](const PyDiffIk& d) { return d.ik->num_tasks(); })
+      .def_property_readonly("num_constraints", [](const PyDiffIk& d) { return d.ik->num_constraints(); })
+      .def(
+          "add_frame_task",
+          [](PyDiffIk& d, const py::handle& frame, const py::handle& position, const py::handle& rotation,
+             const py::object& weights, double gain, int priority) {
+            Task t;
+            t.type = TaskType::frame;
+            t.frame = d.robot_obj.cast<const PyRobot&>().frame(frame);
+            t.target = as_pose(position, rotation, "target");
+            t.weights = weights_or_empty(weights, "weights");
+            t.gain = gain;
+            t.priority = priority;
+            return d.ik->add_task(t);
+          },
+          py::arg("frame"), py::arg("position"), py::arg("rotation"), py::arg("weights") = py::none(),
+          py::arg("gain") = 1.0, py::arg("priority") = 0)
+      .def(
+          "add_relative_frame_task",
+          [](PyDiffIk& d, const py::handle& frame, const py::handle& reference, const py::handle& position,
+             const py::handle& rotation, const py::object& weights, double gain, int priority) {
+            Task t;
+            t.type = TaskType::relative_frame;
+            const PyRobot& r = d.robot_obj.cast<const PyRobot&>();
+            t.frame = r.frame(frame);
+            t.reference = r.frame(reference);
+            t.target = as_pose(position, rotation, "target");
+            t.weights = weights_or_empty(weights, "weights");
+            t.gain = gain;
+            t.priority = priority;
+            return d.ik->add_task(t);
+          },
+          py::arg("frame"), py::arg("reference"), py::arg("position"), py::arg("rotation"),
+          py::arg("weights") = py::none(), py::arg("gain") = 1.0, py::arg("priority") = 0)
+      .def(
+          "add_com_task",
+          [](PyDiffIk& d, const py::handle& target, const py::object& weights, double gain, int priority) {
+            Task t;
+            t.type = TaskType::com;
+            const VecArg c = as_1d(target, "target");
+            HMMOTION_CHECK_ARG(c.n == 3, "target", "expected 3 values, got ", c.n);
+            t.com_target = map(c);
+            t.weights = weights_or_empty(weights, "weights");
+            t.gain = gain;
+            t.priority = priority;
+            return d.ik->add_task(t);
+          },
+          py::arg("target"), py::arg("weights") = py::none(), py::arg("gain") = 1.0, py::arg("priority") = 0)
+      .def(
+          "add_posture_task",
+          [](PyDiffIk& d, const py::handle& target, const py::object& weights, double gain, int priority) {
+            Task t;
+            t.type = TaskType::posture;
+            t.posture_target = map(as_1d(target, "target"));
+            t.weights = weights_or_empty(weights, "weights");
+            t.gain = gain;
+            t.priority = priority;
+            return d.ik->add_task(t);
+          },
+          py::arg("target"), py::arg("weights") = py::none(), py::arg("gain") = 1.0, py::arg("priority") = 0)
+      .def("set_frame_target",
+           [](PyDiffIk& d, Index i, const py::handle& position, const py::handle& rotation) {
+             d.ik->set_frame_target(i, as_pose(position, rotation, "target"));
+           },
+           py::arg("task"), py::arg("position"), py::arg("rotation"))
+      .def("set_com_target",
+           [](PyDiffIk& d, Index i, const py::handle& target) {
+             const VecArg c = as_1d(target, "target");
+             HMMOTION_CHECK_ARG(c.n == 3, "target", "expected 3 values, got ", c.n);
+             d.ik->set_com_target(i, Vector3(map(c)));
+           },
+           py::arg("task"), py::arg("target"))
+      .def("set_posture_target",
+           [](PyDiffIk& d, Index i, const py::handle& target) { d.ik->set_posture_target(i, map(as_1d(target, "target"))); },
+           py::arg("task"), py::arg("target"))
+      .def("set_weights",
+           [](PyDiffIk& d, Index i, const py::handle& w) { d.ik->set_weights(i, map(as_1d(w, "weights"))); },
+           py::arg("task"), py::arg("weights"))
+      .def(
+          "add_frame_constraint",
+          [](PyDiffIk& d, const py::handle& frame, const py::handle& position, const py::handle& rotation,
+             const py::object& mask, double gain) {
+            FrameConstraint c;
+            c.frame = d.robot_obj.cast<const PyRobot&>().frame(frame);
+            c.target = as_pose(position, rotation, "target");
+            if (!mask.is_none()) c.mask = as_vec6(mask, "mask");
+            c.gain = gain;
+            return d.ik->add_constraint(c);
+          },
+          py::arg("frame"), py::arg("position"), py::arg("rotation"), py::arg("mask") = py::none(), py::arg("gain") = 1.0)
+      .def("set_constraint_target",
+           [](PyDiffIk& d, Index i, const py::handle& position, const py::handle& rotation) {
+             d.ik->set_constraint_target(i, as_pose(position, rotation, "target"));
+           },
+           py::arg("constraint"), py::arg("position"), py::arg("rotation"))
+      .def("set_support_polygon",
+           [](PyDiffIk& d, const py::handle& vertices, double margin) {
+             const Array v = as_2d(vertices, "vertices", 2);
+             const Eigen::MatrixX2d V = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>(v.data(), v.shape(0), 2);
+             d.ik->set_support_polygon(V, margin);
+           },
+           py::arg("vertices"), py::arg("margin") = 0.0)
+      .def_property_readonly("support_polygon", [](const PyDiffIk& d) { return to_numpy(MatrixR(d.ik->support_polygon())); })
+      .def(
+          "step",
+          [](PyDiffIk& d, const py::handle& q) { return d.ik->step(map(as_1d(q, "q"))); }, py::arg("q"),
+          py::return_value_policy::copy, "One QP step from q (nq).")
+      .def(
+          "track_path",
+          [](PyDiffIk& d, Index task, const py::handle& positions, const py::handle& rotations, const py::handle& q0,
+             int max_steps, double tol, const py::object& postures, Index posture_task) {
+            const std::vector<FramePose> path = as_path(positions, rotations);
+            const Vector qv = map(as_1d(q0, "q0"));
+            MatrixR P;
+            if (!postures.is_none()) {
+              const Array a = as_2d(postures, "postures");
+              P = Eigen::Map<const MatrixR>(a.data(), a.shape(0), a.shape(1));
+            }
+            TrackResult r;
+            {
+              py::gil_scoped_release release;
+              r = track_path(*d.ik, task, path, qv, max_steps, tol, postures.is_none() ? nullptr : &P, posture_task);
+            }
+            return track_to_dict(r);
+          },
+          py::arg("task"), py::arg("positions"), py::arg("rotations"), py::arg("q0"), py::arg("max_steps") = 20,
+          py::arg("tol") = 1e-6, py::arg("postures") = py::none(), py::arg("posture_task") = -1,
+          "Trajectory IK, whole body: moves frame task `task` along the path (positions T x 3, rotations T x 3 x 3) "
+          "from q0, up to max_steps QP steps per frame; returns q (T x nq) and per-frame errors.");
+
+  m.def(
+      "convex_hull",
+      [](const py::handle& points) {
+        const Array v = as_2d(points, "points", 2);
+        const Eigen::MatrixX2d P = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>(v.data(), v.shape(0), 2);
+        return to_numpy(MatrixR(convex_hull(P)));
+      },
+      py::arg("points"), "Convex hull (counter-clockwise, k x 2) of 2-D points (n x 2).");
+}

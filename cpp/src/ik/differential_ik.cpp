@@ -1,0 +1,650 @@
+// Differential IK: one prioritised QP per step, solved by ProxQP (differential_ik.hpp).
+#include "hmmotion/ik/differential_ik.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <proxsuite/proxqp/dense/dense.hpp>
+
+#include "hmmotion/core/error.hpp"
+
+namespace hmmotion::ik {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using QP = proxsuite::proxqp::dense::QP<double>;
+constexpr double kBig = 1e20;  // an absent bound (ProxQP takes finite bounds)
+
+bool finite_bound(double x) { return std::isfinite(x) && std::abs(x) < 1e300; }
+
+Eigen::Matrix3d skew(const Vector3& r) {
+  Eigen::Matrix3d S;
+  S << 0.0, -r.z(), r.y(), r.z(), 0.0, -r.x(), -r.y(), r.x(), 0.0;
+  return S;
+}
+
+void check_pose(const FramePose& p, const char* arg) {
+  HMMOTION_CHECK_ARG(p.position.allFinite() && p.rotation.allFinite(), arg, "expected a finite position and rotation");
+  HMMOTION_CHECK_ARG((p.rotation.transpose() * p.rotation - Matrix3::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
+                         p.rotation.determinant() > 0.0,
+                     arg, "the rotation must be a rotation matrix (orthonormal, det +1)");
+}
+
+void check_settings(const DifferentialIkSettings& s) {
+  HMMOTION_CHECK_ARG(std::isfinite(s.dt) && s.dt > 0.0, "settings.dt", "expected a positive step, got ", s.dt);
+  HMMOTION_CHECK_ARG(std::isfinite(s.velocity_scale) && s.velocity_scale > 0.0, "settings.velocity_scale",
+                     "expected > 0, got ", s.velocity_scale);
+  HMMOTION_CHECK_ARG(std::isfinite(s.damping) && s.damping > 0.0, "settings.damping", "expected > 0, got ", s.damping);
+  HMMOTION_CHECK_ARG(std::isfinite(s.qp_eps) && s.qp_eps > 0.0, "settings.qp_eps", "expected > 0, got ", s.qp_eps);
+  HMMOTION_CHECK_ARG(s.qp_max_iter > 0, "settings.qp_max_iter", "expected > 0, got ", s.qp_max_iter);
+}
+
+// one level's QP data, sized once per problem layout
+struct Level {
+  int priority = 0;
+  std::vector<Index> tasks;
+  Index n_eq = 0, n_in = 0;
+  Matrix H, A, C;
+  Vector g, b, l, u;
+  std::unique_ptr<QP> qp;
+};
+
+}  // namespace
+
+struct DifferentialIk::Impl {
+  const robot::Robot* robot;
+  DifferentialIkSettings settings;
+  robot::RobotWorkspace rws;
+  std::vector<Task> tasks;
+  std::vector<FrameConstraint> constraints;
+  Eigen::MatrixX2d hull;        // (k x 2) counter-clockwise
+  Eigen::MatrixX2d normals;     // (k x 2) outward unit normals
+  Vector offsets;               // (k) n_k' v_k - margin
+  double margin = 0.0;
+
+  // per-step linearisation
+  std::vector<Matrix> Jt;  // task Jacobians (m x nv), weighted rows only after build
+  std::vector<Vector> et;  // task errors (m)
+  std::vector<Matrix> Jc;  // constraint Jacobians (6 x nv)
+  std::vector<Vector> ec;
+  Matrix Jcom;             // (3 x nv)
+  Vector3 com = Vector3::Zero();
+
+  // joint limits in the tangent space: (v index, q index) of every 1-dof joint with a finite bound
+  std::vector<std::pair<Index, Index>> limited;
+
+  bool dirty = true;
+  std::vector<Level> levels;
+  Matrix A_hard;  // (n_hard x nv)
+  Vector b_hard;
+  Eigen::LDLT<Matrix> ldlt;
+  Vector x, r;
+  StepResult result;
+
+  Impl(const robot::Robot& rb, const DifferentialIkSettings& s) : robot(&rb), settings(s), rws(rb) {
+    check_settings(s);
+    const Index nv = rb.nv();
+    const auto& qi = rb.joint_q_index();
+    const auto& vi = rb.joint_v_index();
+    const std::size_t nj = qi.size();
+    for (std::size_t k = 0; k < nj; ++k) {
+      const Index nq_k = (k + 1 < nj ? qi[k + 1] : rb.nq()) - qi[k];
+      const Index nv_k = (k + 1 < nj ? vi[k + 1] : nv) - vi[k];
+      if (nq_k == 1 && nv_k == 1) limited.emplace_back(vi[k], qi[k]);
+    }
+    Jcom = Matrix::Zero(3, nv);
+    x = Vector::Zero(nv);
+    result.dq = Vector::Zero(nv);
+    result.q = rb.neutral();
+  }
+
+  Index rows_of(const Task& t) const { return t.weights.size(); }
+
+  void check_task_index(Index i) const {
+    HMMOTION_CHECK_ARG(i >= 0 && i < static_cast<Index>(tasks.size()), "task", "expected a task index in [0, ",
+                       tasks.size(), "), got ", i);
+  }
+  void check_constraint_index(Index i) const {
+    HMMOTION_CHECK_ARG(i >= 0 && i < static_cast<Index>(constraints.size()), "constraint",
+                       "expected a constraint index in [0, ", constraints.size(), "), got ", i);
+  }
+
+  // the levels and their QP sizes for the current tasks and constraints
+  void build() {
+    const Index nv = robot->nv();
+    std::vector<int> prios;
+    for (const auto& t : tasks) prios.push_back(t.priority);
+    std::sort(prios.begin(), prios.end());
+    prios.erase(std::unique(prios.begin(), prios.end()), prios.end());
+    Index n_hard = 0;
+    for (const auto& c : constraints) n_hard += static_cast<Index>((c.mask.array() > 0.0).count());
+    A_hard.resize(n_hard, nv);
+    b_hard.resize(n_hard);
+    const Index n_in = static_cast<Index>((settings.position_limits || settings.velocity_limits) ? limited.size() : 0) +
+                       hull.rows();
+    levels.clear();
+    levels.resize(prios.empty() ? 1 : prios.size());  // no task: one level that only keeps the constraints
+    Index kept = 0;
+    for (std::size_t L = 0; L < levels.size(); ++L) {
+      Level& lv = levels[L];
+      lv.priority = prios.empty() ? 0 : prios[L];
+      Index rows = 0;
+      for (std::size_t i = 0; i < tasks.size(); ++i)
+        if (tasks[i].priority == lv.priority) {
+          lv.tasks.push_back(static_cast<Index>(i));
+          rows += static_cast<Index>((tasks[i].weights.array() > 0.0).count());
+        }
+      lv.n_eq = n_hard + kept;
+      lv.n_in = n_in;
+      lv.H.resize(nv, nv);
+      lv.g.resize(nv);
+      lv.A.resize(lv.n_eq, nv);
+      lv.b.resize(lv.n_eq);
+      lv.C.resize(n_in, nv);
+      lv.l.resize(n_in);
+      lv.u.resize(n_in);
+      lv.qp = std::make_unique<QP>(nv, lv.n_eq, n_in);
+      lv.qp->settings.eps_abs = settings.qp_eps;
+      lv.qp->settings.eps_rel = 0.0;
+      lv.qp->settings.max_iter = settings.qp_max_iter;
+      lv.qp->settings.verbose = false;
+      lv.qp->settings.initial_guess = proxsuite::proxqp::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
+      kept += rows;
+    }
+    Jt.resize(tasks.size());
+    et.resize(tasks.size());
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      Jt[i].resize(rows_of(tasks[i]), nv);
+      et[i].resize(rows_of(tasks[i]));
+    }
+    Jc.assign(constraints.size(), Matrix::Zero(6, nv));
+    ec.assign(constraints.size(), Vector::Zero(6));
+    result.task_errors.assign(tasks.size(), 0.0);
+    result.constraint_errors.assign(constraints.size(), 0.0);
+    r.resize(n_hard);
+    dirty = false;
+  }
+
+  // the Jacobian and error of a frame task (or constraint) at q
+  void frame_rows(const robot::ConstVectorRef& q, Index frame, const FramePose& target, Matrix& J, Vector& e) {
+    FramePose p;
+    J = robot::frame_jacobian(*robot, rws, q, frame, p);
+    e = pose_error(target, p);
+  }
+
+  void linearise(const robot::ConstVectorRef& q) {
+    const Index nv = robot->nv();
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      const Task& t = tasks[i];
+      switch (t.type) {
+        case TaskType::frame: frame_rows(q, t.frame, t.target, Jt[i], et[i]); break;
+        case TaskType::relative_frame: {
+          // the target moves with the reference frame B: T_t = T_B T*, J = J_A - J_t
+          FramePose pb, pa;
+          const Matrix JB = robot::frame_jacobian(*robot, rws, q, t.reference, pb);
+          FramePose pt;
+          pt.position = pb.position + pb.rotation * t.target.position;
+          pt.rotation = pb.rotation * t.target.rotation;
+          Jt[i] = robot::frame_jacobian(*robot, rws, q, t.frame, pa);
+          Jt[i].topRows<3>() -= JB.topRows<3>() - skew(pt.position - pb.position) * JB.bottomRows<3>();
+          Jt[i].bottomRows<3>() -= JB.bottomRows<3>();
+          et[i] = pose_error(pt, pa);
+          break;
+        }
+        case TaskType::com:
+          Jt[i] = robot::center_of_mass_jacobian(*robot, rws, q);
+          et[i] = t.com_target - robot::center_of_mass(*robot, rws, q);
+          break;
+        case TaskType::posture:
+          Jt[i].setIdentity(nv, nv);
+          robot::difference(*robot, q, t.posture_target, et[i]);
+          break;
+      }
+      result.task_errors[i] = t.weights.cwiseProduct(et[i]).norm();
+    }
+    for (std::size_t c = 0; c < constraints.size(); ++c) {
+      frame_rows(q, constraints[c].frame, constraints[c].target, Jc[c], ec[c]);
+      double m = 0.0;
+      for (int k = 0; k < 6; ++k)
+        if (constraints[c].mask[k] > 0.0) m = std::max(m, std::abs(ec[c][k]));
+      result.constraint_errors[c] = m;
+    }
+    if (hull.rows() > 0) {
+      Jcom = robot::center_of_mass_jacobian(*robot, rws, q);
+      com = robot::center_of_mass(*robot, rws, q);
+    }
+  }
+
+  void fill_hard() {
+    Index row = 0;
+    for (std::size_t c = 0; c < constraints.size(); ++c)
+      for (int k = 0; k < 6; ++k)
+        if (constraints[c].mask[k] > 0.0) {
+          A_hard.row(row) = Jc[c].row(k);
+          b_hard[row] = constraints[c].gain * ec[c][k];
+          ++row;
+        }
+  }
+
+  void fill_inequalities(Level& lv, const robot::ConstVectorRef& q) {
+    const Index nv = robot->nv();
+    Index row = 0;
+    lv.C.setZero();
+    if (settings.position_limits || settings.velocity_limits) {
+      const Vector& lo = robot->lower_position_limit();
+      const Vector& hi = robot->upper_position_limit();
+      const Vector& vmax = robot->velocity_limit();
+      for (const auto& [jv, jq] : limited) {
+        double l = -kBig, u = kBig;
+        if (settings.position_limits) {
+          if (finite_bound(lo[jq])) l = lo[jq] - q[jq];
+          if (finite_bound(hi[jq])) u = hi[jq] - q[jq];
+        }
+        if (settings.velocity_limits && finite_bound(vmax[jv]) && vmax[jv] > 0.0) {
+          const double d = settings.velocity_scale * vmax[jv] * settings.dt;
+          l = std::max(l, -d);
+          u = std::min(u, d);
+        }
+        if (l > u) l = u;  // outside its limits already: move back as fast as allowed
+        lv.C(row, jv) = 1.0;
+        lv.l[row] = l;
+        lv.u[row] = u;
+        ++row;
+      }
+    }
+    for (Index k = 0; k < hull.rows(); ++k) {
+      lv.C.row(row) = normals.row(k) * Jcom.topRows<2>();
+      lv.l[row] = -kBig;
+      lv.u[row] = offsets[k] - normals.row(k).dot(com.head<2>());
+      ++row;
+    }
+    (void)nv;
+  }
+
+  // max violation of l <= C x <= u
+  static double violation(const Level& lv, const Vector& x) {
+    double v = 0.0;
+    for (Index k = 0; k < lv.n_in; ++k) {
+      const double cx = lv.C.row(k).dot(x);
+      v = std::max({v, lv.l[k] - cx, cx - lv.u[k]});
+    }
+    return v;
+  }
+};
+
+DifferentialIk::DifferentialIk(const robot::Robot& robot, const DifferentialIkSettings& settings)
+    : impl_(std::make_unique<Impl>(robot, settings)) {}
+DifferentialIk::~DifferentialIk() = default;
+DifferentialIk::DifferentialIk(DifferentialIk&&) noexcept = default;
+DifferentialIk& DifferentialIk::operator=(DifferentialIk&&) noexcept = default;
+
+const robot::Robot& DifferentialIk::robot() const { return *impl_->robot; }
+const DifferentialIkSettings& DifferentialIk::settings() const { return impl_->settings; }
+void DifferentialIk::set_settings(const DifferentialIkSettings& settings) {
+  check_settings(settings);
+  impl_->settings = settings;
+  impl_->dirty = true;
+}
+
+Index DifferentialIk::add_task(const Task& task) {
+  const robot::Robot& rb = *impl_->robot;
+  Task t = task;
+  Index m = 6;
+  switch (t.type) {
+    case TaskType::relative_frame:
+      rb.check_frame(t.reference);
+      [[fallthrough]];
+    case TaskType::frame:
+      rb.check_frame(t.frame);
+      check_pose(t.target, "task.target");
+      break;
+    case TaskType::com:
+      m = 3;
+      HMMOTION_CHECK_ARG(t.com_target.allFinite(), "task.com_target", "expected 3 finite values");
+      break;
+    case TaskType::posture:
+      m = rb.nv();
+      rb.check_size(t.posture_target, rb.nq(), "task.posture_target");
+      break;
+  }
+  if (t.weights.size() == 0) t.weights = Vector::Ones(m);
+  HMMOTION_CHECK_ARG(t.weights.size() == m, "task.weights", "expected ", m, " weights for this task, got ", t.weights.size());
+  HMMOTION_CHECK_ARG(t.weights.allFinite() && (t.weights.array() >= 0.0).all(), "task.weights",
+                     "expected finite non-negative weights");
+  HMMOTION_CHECK_ARG(std::isfinite(t.gain) && t.gain > 0.0 && t.gain <= 1.0, "task.gain", "expected a gain in (0, 1], got ",
+                     t.gain);
+  impl_->tasks.push_back(std::move(t));
+  impl_->dirty = true;
+  return static_cast<Index>(impl_->tasks.size()) - 1;
+}
+
+Index DifferentialIk::num_tasks() const { return static_cast<Index>(impl_->tasks.size()); }
+const Task& DifferentialIk::task(Index i) const {
+  impl_->check_task_index(i);
+  return impl_->tasks[static_cast<std::size_t>(i)];
+}
+
+void DifferentialIk::set_frame_target(Index i, const FramePose& target) {
+  impl_->check_task_index(i);
+  Task& t = impl_->tasks[static_cast<std::size_t>(i)];
+  HMMOTION_CHECK_ARG(t.type == TaskType::frame || t.type == TaskType::relative_frame, "task",
+                     "task ", i, " is not a frame task");
+  check_pose(target, "target");
+  t.target = target;
+}
+
+void DifferentialIk::set_com_target(Index i, const Vector3& target) {
+  impl_->check_task_index(i);
+  Task& t = impl_->tasks[static_cast<std::size_t>(i)];
+  HMMOTION_CHECK_ARG(t.type == TaskType::com, "task", "task ", i, " is not a CoM task");
+  HMMOTION_CHECK_ARG(target.allFinite(), "target", "expected 3 finite values");
+  t.com_target = target;
+}
+
+void DifferentialIk::set_posture_target(Index i, const robot::ConstVectorRef& target) {
+  impl_->check_task_index(i);
+  Task& t = impl_->tasks[static_cast<std::size_t>(i)];
+  HMMOTION_CHECK_ARG(t.type == TaskType::posture, "task", "task ", i, " is not a posture task");
+  impl_->robot->check_size(target, impl_->robot->nq(), "target");
+  t.posture_target = target;
+}
+
+void DifferentialIk::set_weights(Index i, const robot::ConstVectorRef& weights) {
+  impl_->check_task_index(i);
+  Task& t = impl_->tasks[static_cast<std::size_t>(i)];
+  HMMOTION_CHECK_ARG(weights.size() == t.weights.size(), "weights", "expected ", t.weights.size(), " weights, got ",
+                     weights.size());
+  HMMOTION_CHECK_ARG(weights.allFinite() && (weights.array() >= 0.0).all(), "weights", "expected finite non-negative weights");
+  // the QP sizes follow the number of positive weights
+  if (((weights.array() > 0.0) != (t.weights.array() > 0.0)).any()) impl_->dirty = true;
+  t.weights = weights;
+}
+
+Index DifferentialIk::add_constraint(const FrameConstraint& c) {
+  impl_->robot->check_frame(c.frame);
+  check_pose(c.target, "constraint.target");
+  HMMOTION_CHECK_ARG(c.mask.allFinite() && ((c.mask.array() == 0.0) || (c.mask.array() == 1.0)).all(), "constraint.mask",
+                     "expected 6 values, each 0 or 1");
+  HMMOTION_CHECK_ARG(std::isfinite(c.gain) && c.gain > 0.0 && c.gain <= 1.0, "constraint.gain",
+                     "expected a gain in (0, 1], got ", c.gain);
+  impl_->constraints.push_back(c);
+  impl_->dirty = true;
+  return static_cast<Index>(impl_->constraints.size()) - 1;
+}
+
+Index DifferentialIk::num_constraints() const { return static_cast<Index>(impl_->constraints.size()); }
+const FrameConstraint& DifferentialIk::constraint(Index i) const {
+  impl_->check_constraint_index(i);
+  return impl_->constraints[static_cast<std::size_t>(i)];
+}
+void DifferentialIk::set_constraint_target(Index i, const FramePose& target) {
+  impl_->check_constraint_index(i);
+  check_pose(target, "target");
+  impl_->constraints[static_cast<std::size_t>(i)].target = target;
+}
+
+Eigen::MatrixX2d convex_hull(const Eigen::Ref<const Eigen::MatrixX2d>& points) {
+  HMMOTION_CHECK_ARG(points.allFinite(), "points", "expected finite coordinates");
+  std::vector<Eigen::Vector2d> p;
+  for (Index i = 0; i < points.rows(); ++i) p.emplace_back(points(i, 0), points(i, 1));
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size() + 1);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {  // lower hull
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0.0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {  // upper hull
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i]) <= 0.0) --k;
+    h[k++] = p[i];
+  }
+  const std::size_t n = p.size() < 3 ? p.size() : k - 1;
+  Eigen::MatrixX2d out(n, 2);
+  for (std::size_t i = 0; i < n; ++i) out.row(static_cast<Index>(i)) = h[i].transpose();
+  return out;
+}
+
+void DifferentialIk::set_support_polygon(const Eigen::Ref<const Eigen::MatrixX2d>& vertices, double margin) {
+  HMMOTION_CHECK_ARG(std::isfinite(margin) && margin >= 0.0, "margin", "expected a finite margin >= 0, got ", margin);
+  Impl& m = *impl_;
+  if (vertices.rows() == 0) {
+    m.hull.resize(0, 2);
+    m.normals.resize(0, 2);
+    m.offsets.resize(0);
+    m.dirty = true;
+    return;
+  }
+  HMMOTION_CHECK_ARG(vertices.rows() >= 3, "vertices", "expected at least 3 points (k x 2), got ", vertices.rows());
+  Eigen::MatrixX2d hull = convex_hull(vertices);
+  HMMOTION_CHECK_ARG(hull.rows() >= 3, "vertices", "the points are collinear: their hull has no area");
+  const Index k = hull.rows();
+  m.normals.resize(k, 2);
+  m.offsets.resize(k);
+  for (Index i = 0; i < k; ++i) {
+    const Eigen::Vector2d a = hull.row(i).transpose(), b = hull.row((i + 1) % k).transpose();
+    const Eigen::Vector2d d = b - a;
+    const Eigen::Vector2d n = Eigen::Vector2d(d.y(), -d.x()).normalized();  // outward for a counter-clockwise hull
+    m.normals.row(i) = n.transpose();
+    m.offsets[i] = n.dot(a) - margin;
+  }
+  m.hull = std::move(hull);
+  m.margin = margin;
+  m.dirty = true;
+}
+
+const Eigen::MatrixX2d& DifferentialIk::support_polygon() const { return impl_->hull; }
+
+const StepResult& DifferentialIk::step(const robot::ConstVectorRef& q) {
+  const auto t0 = Clock::now();
+  Impl& m = *impl_;
+  const robot::Robot& rb = *m.robot;
+  rb.check_size(q, rb.nq(), "q");
+  if (rb.floating_base()) {
+    const double n = q.segment<4>(3).norm();
+    HMMOTION_CHECK_ARG(std::abs(n - 1.0) < 1e-6, "q", "the floating-base quaternion q[3:7] must have norm 1, got ", n);
+  }
+  if (m.dirty) m.build();
+  StepResult& res = m.result;
+  m.linearise(q);
+  m.fill_hard();
+  res.qp_iterations = 0;
+  res.status = IkStatus::solved;
+
+  for (std::size_t L = 0; L < m.levels.size(); ++L) {
+    Level& lv = m.levels[L];
+    // cost: Σ ||W (J dq - k e)||² + μ ||dq||²
+    lv.H.setIdentity();
+    lv.H *= m.settings.damping;
+    lv.g.setZero();
+    for (Index i : lv.tasks) {
+      const Task& t = m.tasks[static_cast<std::size_t>(i)];
+      const Vector w2 = t.weights.array().square().matrix();
+      lv.H.noalias() += m.Jt[i].transpose() * w2.asDiagonal() * m.Jt[i];
+      lv.g.noalias() -= m.Jt[i].transpose() * (w2.cwiseProduct(t.gain * m.et[i]));
+    }
+    // equalities: the hard constraints, then the rows of the levels above at their optimum
+    const Index nh = m.A_hard.rows();
+    lv.A.topRows(nh) = m.A_hard;
+    lv.b.head(nh) = m.b_hard;
+    Index row = nh;
+    for (std::size_t P = 0; P < L; ++P)
+      for (Index i : m.levels[P].tasks) {
+        const Task& t = m.tasks[static_cast<std::size_t>(i)];
+        for (Index k = 0; k < t.weights.size(); ++k)
+          if (t.weights[k] > 0.0) {
+            lv.A.row(row) = m.Jt[i].row(k);
+            lv.b[row] = m.Jt[i].row(k).dot(m.x);
+            ++row;
+          }
+      }
+    m.fill_inequalities(lv, q);
+    lv.qp->init(lv.H, lv.g, lv.A, lv.b, lv.C, lv.l, lv.u);
+    lv.qp->solve();
+    res.qp_iterations += lv.qp->results.info.iter;
+    const auto st = lv.qp->results.info.status;
+    if (st == proxsuite::proxqp::QPSolverOutput::PROXQP_PRIMAL_INFEASIBLE ||
+        st == proxsuite::proxqp::QPSolverOutput::PROXQP_DUAL_INFEASIBLE || !lv.qp->results.x.allFinite()) {
+      res.status = IkStatus::infeasible;
+      break;
+    }
+    if (st != proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED) res.status = IkStatus::budget_exhausted;
+    m.x = lv.qp->results.x;
+  }
+
+  if (res.status == IkStatus::infeasible) {
+    res.dq.setZero();
+    res.q = q;
+    res.equality_residual = m.A_hard.rows() ? (m.b_hard).cwiseAbs().maxCoeff() : 0.0;
+    res.inequality_violation = 0.0;
+  } else {
+    // restore the hard equalities to machine precision: dq -= A' (A A')^-1 (A dq - b)
+    if (m.A_hard.rows() > 0) {
+      m.r.noalias() = m.A_hard * m.x - m.b_hard;
+      Matrix AAt = m.A_hard * m.A_hard.transpose();
+      AAt.diagonal().array() += 1e-14;
+      m.ldlt.compute(AAt);
+      m.x.noalias() -= m.A_hard.transpose() * m.ldlt.solve(m.r);
+      res.equality_residual = (m.A_hard * m.x - m.b_hard).cwiseAbs().maxCoeff();
+    } else {
+      res.equality_residual = 0.0;
+    }
+    res.inequality_violation = Impl::violation(m.levels.back(), m.x);
+    res.dq = m.x;
+    robot::integrate(rb, q, res.dq, res.q);
+  }
+  res.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return res;
+}
+
+// --- trajectory IK ---------------------------------------------------------------------------------
+
+TrackResult track_path(DifferentialIk& ik, Index task, const std::vector<FramePose>& path,
+                       const robot::ConstVectorRef& q0, int max_steps, double tol, const MatrixR* postures,
+                       Index posture_task) {
+  const auto t0 = Clock::now();
+  const robot::Robot& rb = ik.robot();
+  HMMOTION_CHECK_ARG(ik.task(task).type == TaskType::frame, "task", "expected a frame task, task ", task, " is not");
+  HMMOTION_CHECK_ARG(max_steps > 0, "max_steps", "expected > 0, got ", max_steps);
+  HMMOTION_CHECK_ARG(std::isfinite(tol) && tol > 0.0, "tol", "expected a positive tolerance, got ", tol);
+  rb.check_size(q0, rb.nq(), "q0");
+  const Index T = static_cast<Index>(path.size());
+  if (postures) {
+    HMMOTION_CHECK_ARG(postures->rows() == T && postures->cols() == rb.nq(), "postures", "expected shape (", T, ", ",
+                       rb.nq(), "), got (", postures->rows(), ", ", postures->cols(), ")");
+    HMMOTION_CHECK_ARG(ik.task(posture_task).type == TaskType::posture, "posture_task", "expected a posture task");
+  }
+  for (const auto& p : path) check_pose(p, "path");
+  TrackResult out;
+  out.q.resize(T, rb.nq());
+  out.position_error.resize(T);
+  out.rotation_error.resize(T);
+  out.constraint_error.resize(T);
+  out.com_margin.resize(T);
+  out.steps.resize(T);
+  out.status.resize(T);
+  Vector q = q0, qprev = q0, dv(rb.nv());
+  robot::RobotWorkspace rws(rb);
+  const Eigen::MatrixX2d& hull = ik.support_polygon();
+  const Index frame = ik.task(task).frame;
+  for (Index t = 0; t < T; ++t) {
+    ik.set_frame_target(task, path[static_cast<std::size_t>(t)]);
+    if (postures) ik.set_posture_target(posture_task, postures->row(t).transpose());
+    int s = 0;
+    IkStatus st = IkStatus::solved;
+    for (; s < max_steps; ++s) {
+      const StepResult& r = ik.step(q);
+      st = r.status;
+      if (r.status == IkStatus::infeasible) break;
+      q = r.q;
+      // converged when the step is negligible and the tracked frame and the constraints are within tol
+      const Vector6 e = pose_error(path[static_cast<std::size_t>(t)], robot::frame_pose(rb, rws, q, frame));
+      double ce = 0.0;
+      for (Index c = 0; c < ik.num_constraints(); ++c) {
+        const auto& con = ik.constraint(c);
+        const Vector6 ec = pose_error(con.target, robot::frame_pose(rb, rws, q, con.frame));
+        for (int k = 0; k < 6; ++k)
+          if (con.mask[k] > 0.0) ce = std::max(ce, std::abs(ec[k]));
+      }
+      if (e.head<3>().norm() < tol && e.tail<3>().norm() < tol && ce < tol) {
+        ++s;
+        break;
+      }
+      if (r.dq.cwiseAbs().maxCoeff() < 1e-12) {  // stuck: the target is out of reach under the constraints
+        ++s;
+        break;
+      }
+    }
+    const Vector6 e = pose_error(path[static_cast<std::size_t>(t)], robot::frame_pose(rb, rws, q, frame));
+    out.position_error[t] = e.head<3>().norm();
+    out.rotation_error[t] = e.tail<3>().norm();
+    double ce = 0.0;
+    for (Index c = 0; c < ik.num_constraints(); ++c) {
+      const auto& con = ik.constraint(c);
+      const Vector6 ec = pose_error(con.target, robot::frame_pose(rb, rws, q, con.frame));
+      for (int k = 0; k < 6; ++k)
+        if (con.mask[k] > 0.0) ce = std::max(ce, std::abs(ec[k]));
+    }
+    out.constraint_error[t] = ce;
+    if (hull.rows() > 0) {
+      const Vector3 c = robot::center_of_mass(rb, rws, q);
+      double mg = std::numeric_limits<double>::infinity();
+      const Index k = hull.rows();
+      for (Index i = 0; i < k; ++i) {
+        const Eigen::Vector2d a = hull.row(i).transpose(), b = hull.row((i + 1) % k).transpose();
+        const Eigen::Vector2d n = Eigen::Vector2d((b - a).y(), -(b - a).x()).normalized();
+        mg = std::min(mg, n.dot(a) - n.dot(c.head<2>()));
+      }
+      out.com_margin[t] = mg;
+    } else {
+      out.com_margin[t] = std::numeric_limits<double>::quiet_NaN();
+    }
+    out.steps[t] = s;
+    out.status[t] = static_cast<Index>(st);
+    out.q.row(t) = q.transpose();
+    if (t > 0) {
+      robot::difference(rb, qprev, q, dv);
+      out.max_joint_jump = std::max(out.max_joint_jump, dv.cwiseAbs().maxCoeff());
+    }
+    qprev = q;
+  }
+  out.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+TrackResult track_path(const PoseIk& ik, PoseIkWorkspace& ws, const std::vector<FramePose>& path,
+                       const robot::ConstVectorRef& q0) {
+  const auto t0 = Clock::now();
+  const robot::Robot& rb = ik.robot();
+  rb.check_size(q0, rb.nq(), "q0");
+  for (const auto& p : path) check_pose(p, "path");
+  const Index T = static_cast<Index>(path.size());
+  TrackResult out;
+  out.q.resize(T, rb.nq());
+  out.position_error.resize(T);
+  out.rotation_error.resize(T);
+  out.constraint_error = Vector::Zero(T);
+  out.com_margin = Vector::Constant(T, std::numeric_limits<double>::quiet_NaN());
+  out.steps.resize(T);
+  out.status.resize(T);
+  Vector q = q0;
+  for (Index t = 0; t < T; ++t) {
+    const PoseIkResult& r = solve(ik, ws, path[static_cast<std::size_t>(t)], q);
+    out.position_error[t] = r.error.head<3>().norm();
+    out.rotation_error[t] = r.error.tail<3>().norm();
+    out.steps[t] = r.iterations;
+    out.status[t] = static_cast<Index>(r.status);
+    if (t > 0) out.max_joint_jump = std::max(out.max_joint_jump, (r.q - q).cwiseAbs().maxCoeff());
+    q = r.q;
+    out.q.row(t) = q.transpose();
+  }
+  out.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace hmmotion::ik

@@ -1,0 +1,325 @@
+"""Constrained inverse kinematics (seed 003 sec. IV-D; seed 002's joint-space redundancy resolution).
+
+Three tools over the robot layer (:mod:`hmmotion.robots`):
+
+* :class:`PoseIK`: the joint vector that puts one frame at a pose (position, orientation or both, weighted),
+  joint limits as hard bounds, Levenberg-Marquardt with random restarts inside a time budget::
+
+      panda = robots.load("panda")
+      ik = PoseIK(panda, "panda_hand_tcp")               # tolerance 1e-5, budget 5 ms
+      r = ik.solve((position, rotation))                 # r.q, r.status, r.residual, r.iterations
+
+* :class:`DifferentialIK`: one quadratic program per step (ProxQP) with tasks by priority and weight
+  (:class:`FrameTask`, :class:`RelativeFrameTask`, :class:`ComTask`, :class:`PostureTask`), hard equalities
+  (:class:`FrameConstraint`: feet fixed, a hand on a path), joint position and velocity limits and the CoM over a
+  support polygon (:func:`feet_support_polygon`)::
+
+      talos = load_talos(); q = talos_half_sitting(talos)
+      dik = DifferentialIK(talos, dt=0.01)
+      dik.add(FrameConstraint("left_sole_link", talos.frame_pose(q, "left_sole_link")))
+      hand = dik.add(FrameTask("arm_right_7_link", target, priority=0))
+      dik.add(PostureTask(q, weight=1e-2, priority=1))
+      q = dik.step(q).q
+
+* :func:`track_path`: trajectory IK, continuous in joint space, with the deviation per frame.
+
+Poses are ``(position (3), rotation (3 x 3))`` pairs or 4 x 4 homogeneous matrices, world axes. Statuses are
+``"solved"``, ``"budget_exhausted"`` and ``"infeasible"``: an unreachable target is a status, never an exception.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from hmmotion._core import ik as _ik
+
+PoseIKResult = _ik.PoseIKResult
+StepResult = _ik.StepResult
+convex_hull = _ik.convex_hull
+
+__all__ = ["PoseIK", "PoseIKResult", "DifferentialIK", "StepResult", "FrameTask", "RelativeFrameTask", "ComTask",
+           "PostureTask", "FrameConstraint", "track_path", "feet_support_polygon", "convex_hull", "as_pose",
+           "load_talos", "talos_half_sitting", "TALOS_SOLE_HALF_EXTENTS"]
+
+Pose = Union[Tuple[np.ndarray, np.ndarray], np.ndarray]
+
+
+def as_pose(pose: Pose, arg: str = "target") -> Tuple[np.ndarray, np.ndarray]:
+    """``(position (3), rotation (3 x 3))`` from such a pair or a 4 x 4 homogeneous matrix (float64, C order)."""
+    from hmmotion._core import InvalidArgumentError
+
+    if isinstance(pose, np.ndarray) and pose.shape == (4, 4):
+        return np.ascontiguousarray(pose[:3, 3], dtype=float), np.ascontiguousarray(pose[:3, :3], dtype=float)
+    try:
+        p, R = pose
+    except (TypeError, ValueError):
+        raise InvalidArgumentError(f"{arg}: expected (position (3), rotation (3 x 3)) or a 4 x 4 matrix") from None
+    return np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(R, dtype=float)
+
+
+class PoseIK:
+    """Pose IK for one frame with joint limits as hard bounds (``cpp/include/hmmotion/ik/pose_ik.hpp``).
+
+    robot: a :class:`hmmotion.robots.Robot` with nq == nv (an arm); frame: name or index; tolerance: largest
+    accepted |error| per component (m, rad); budget_s: wall-clock budget per solve (restarts included);
+    max_iterations: an iteration cap (0 = none; with budget_s=0 the solve is deterministic); weights (6): position
+    x y z, rotation x y z, 0 drops a component; seed: the restarts' random stream (reseeded every solve).
+    """
+
+    def __init__(self, robot, frame, tolerance: float = 1e-5, budget_s: float = 0.005, max_iterations: int = 0,
+                 weights=None, damping: float = 1e-10, attempt_iterations: int = 60, stall_iterations: int = 6,
+                 seed: int = 0):
+        self.robot = robot
+        self._s = _ik.PoseIK(robot, frame, tolerance=tolerance, budget_s=budget_s, max_iterations=max_iterations,
+                             weights=None if weights is None else np.asarray(weights, dtype=float), damping=damping,
+                             attempt_iterations=attempt_iterations, stall_iterations=stall_iterations, seed=seed)
+        # bound method: one attribute lookup less per call on the hot path
+        self._solve = self._s.solve
+
+    @property
+    def lower(self) -> np.ndarray:
+        return self._s.lower
+
+    @property
+    def upper(self) -> np.ndarray:
+        return self._s.upper
+
+    @property
+    def midpoint(self) -> np.ndarray:
+        """(nq) the middle of the joint ranges: TRAC-IK's benchmark seed, the default seed."""
+        return self._s.midpoint
+
+    @property
+    def reach(self) -> Tuple[np.ndarray, float]:
+        """(centre (3), radius): every position of the frame lies in this ball; targets outside are infeasible."""
+        return self._s.reach
+
+    def solve(self, target: Pose, seed=None) -> PoseIKResult:
+        """Solve for ``target`` (a (position, rotation) pair or a 4 x 4 matrix) from ``seed`` (nq, default the
+        midpoint). Returns a :class:`PoseIKResult` with q, status, residual, error, iterations, restarts, time_s."""
+        if type(target) is tuple and len(target) == 2:
+            return self._solve(target[0], target[1], seed)
+        p, R = as_pose(target)
+        return self._solve(p, R, seed)
+
+    def solve_batch(self, positions, rotations, seed=None) -> Dict[str, np.ndarray]:
+        """Independent targets (positions T x 3, rotations T x 3 x 3), each from ``seed``; the GIL is released."""
+        return self._s.solve_batch(np.asarray(positions, dtype=float), np.asarray(rotations, dtype=float), seed)
+
+    def track_path(self, positions, rotations, q0) -> Dict[str, np.ndarray]:
+        """Trajectory IK: frame t is seeded with frame t-1's solution. See :func:`track_path`."""
+        return self._s.track_path(np.asarray(positions, dtype=float), np.asarray(rotations, dtype=float),
+                                  np.asarray(q0, dtype=float))
+
+
+# --- differential IK: a small task API ------------------------------------------------------------------------
+
+@dataclass
+class FrameTask:
+    """Move ``frame`` to ``target`` (world pose). weights (6): position x y z, rotation x y z."""
+    frame: Union[str, int]
+    target: Pose
+    weights: Optional[Sequence[float]] = None
+    gain: float = 1.0
+    priority: int = 0
+
+
+@dataclass
+class RelativeFrameTask:
+    """Hold ``frame`` at ``target`` expressed in ``reference``'s frame (e.g. a hand relative to the other)."""
+    frame: Union[str, int]
+    reference: Union[str, int]
+    target: Pose
+    weights: Optional[Sequence[float]] = None
+    gain: float = 1.0
+    priority: int = 0
+
+
+@dataclass
+class ComTask:
+    """Move the centre of mass to ``target`` (3, world). weights (3)."""
+    target: Sequence[float]
+    weights: Optional[Sequence[float]] = None
+    gain: float = 1.0
+    priority: int = 0
+
+
+@dataclass
+class PostureTask:
+    """Move towards the configuration ``target`` (nq), e.g. an HMM-generated body posture (seed 003's B-HMM,
+    seed 002's joint-space trajectory). ``weight`` scales all joints; ``weights`` (nv) sets them one by one. The
+    floating base's 6 rows get weight 0 unless ``weights`` says otherwise."""
+    target: Sequence[float]
+    weight: float = 1.0
+    weights: Optional[Sequence[float]] = None
+    gain: float = 1.0
+    priority: int = 0
+
+
+@dataclass
+class FrameConstraint:
+    """Hard equality: ``frame`` at ``target`` (world pose) on the rows selected by ``mask`` (6, 0 or 1)."""
+    frame: Union[str, int]
+    target: Pose
+    mask: Optional[Sequence[float]] = None
+    gain: float = 1.0
+
+
+class DifferentialIK:
+    """Differential IK, one prioritised QP per step (``cpp/include/hmmotion/ik/differential_ik.hpp``).
+
+    dt: seconds per step (velocity limits allow v_max * velocity_scale * dt per step); position_limits and
+    velocity_limits toggle the joint bounds; damping: the Tikhonov term that keeps each QP strictly convex.
+    """
+
+    def __init__(self, robot, dt: float = 0.01, position_limits: bool = True, velocity_limits: bool = True,
+                 velocity_scale: float = 1.0, damping: float = 1e-8, qp_eps: float = 1e-10, qp_max_iter: int = 2000):
+        self.robot = robot
+        self._d = _ik.DifferentialIK(robot, dt=dt, position_limits=position_limits, velocity_limits=velocity_limits,
+                                     velocity_scale=velocity_scale, damping=damping, qp_eps=qp_eps,
+                                     qp_max_iter=qp_max_iter)
+        self.tasks: List[object] = []
+        self.constraints: List[FrameConstraint] = []
+
+    def add(self, item) -> int:
+        """Add a task or a :class:`FrameConstraint`; returns its index (tasks and constraints count separately)."""
+        d = self._d
+        w = lambda x: None if x is None else np.asarray(x, dtype=float)  # noqa: E731
+        if isinstance(item, FrameTask):
+            p, R = as_pose(item.target)
+            i = d.add_frame_task(item.frame, p, R, w(item.weights), item.gain, item.priority)
+        elif isinstance(item, RelativeFrameTask):
+            p, R = as_pose(item.target)
+            i = d.add_relative_frame_task(item.frame, item.reference, p, R, w(item.weights), item.gain, item.priority)
+        elif isinstance(item, ComTask):
+            i = d.add_com_task(np.asarray(item.target, dtype=float), w(item.weights), item.gain, item.priority)
+        elif isinstance(item, PostureTask):
+            weights = w(item.weights)
+            if weights is None:
+                weights = np.full(self.robot.nv, float(item.weight))
+                if self.robot.floating_base:
+                    weights[:6] = 0.0
+            i = d.add_posture_task(np.asarray(item.target, dtype=float), weights, item.gain, item.priority)
+        elif isinstance(item, FrameConstraint):
+            p, R = as_pose(item.target)
+            i = d.add_frame_constraint(item.frame, p, R, w(item.mask), item.gain)
+            self.constraints.append(item)
+            return i
+        else:
+            from hmmotion._core import InvalidArgumentError
+
+            raise InvalidArgumentError(f"item: expected a task or a FrameConstraint, got {type(item).__name__}")
+        self.tasks.append(item)
+        return i
+
+    def set_target(self, task: int, target) -> None:
+        """New target for task ``task``: a pose for frame tasks, 3 values for the CoM, nq for a posture."""
+        t = self.tasks[task]
+        if isinstance(t, (FrameTask, RelativeFrameTask)):
+            p, R = as_pose(target)
+            self._d.set_frame_target(task, p, R)
+        elif isinstance(t, ComTask):
+            self._d.set_com_target(task, np.asarray(target, dtype=float))
+        else:
+            self._d.set_posture_target(task, np.asarray(target, dtype=float))
+
+    def set_weights(self, task: int, weights) -> None:
+        self._d.set_weights(task, np.asarray(weights, dtype=float))
+
+    def set_constraint_target(self, constraint: int, target: Pose) -> None:
+        p, R = as_pose(target)
+        self._d.set_constraint_target(constraint, p, R)
+
+    def set_support_polygon(self, vertices, margin: float = 0.0) -> None:
+        """Keep the CoM's ground projection inside the convex hull of ``vertices`` (k x 2, world x y) less margin."""
+        self._d.set_support_polygon(np.asarray(vertices, dtype=float), margin)
+
+    @property
+    def support_polygon(self) -> np.ndarray:
+        return self._d.support_polygon
+
+    def step(self, q) -> StepResult:
+        """One QP step from q (nq): StepResult with q, dq, status, equality_residual, inequality_violation,
+        task_errors, constraint_errors, qp_iterations, time_s."""
+        return self._d.step(np.asarray(q, dtype=float))
+
+    def track_path(self, task: int, positions, rotations, q0, max_steps: int = 20, tol: float = 1e-6,
+                   postures=None, posture_task: int = -1) -> Dict[str, np.ndarray]:
+        return self._d.track_path(task, np.asarray(positions, dtype=float), np.asarray(rotations, dtype=float),
+                                  np.asarray(q0, dtype=float), max_steps, tol,
+                                  None if postures is None else np.asarray(postures, dtype=float), posture_task)
+
+
+def track_path(solver: Union[PoseIK, DifferentialIK], path, q0, task: int = 0, max_steps: int = 20,
+               tol: float = 1e-6, postures=None, posture_task: int = -1) -> Dict[str, np.ndarray]:
+    """Trajectory IK: track a Cartesian path frame by frame from the seed posture q0, continuous in joint space.
+
+    path: (positions T x 3, rotations T x 3 x 3) or a sequence of poses. With a :class:`PoseIK` each frame is
+    seeded with the previous solution; with a :class:`DifferentialIK` frame task ``task`` follows the path with up
+    to ``max_steps`` QP steps per frame (hard constraints and limits kept), optionally retargeting posture task
+    ``posture_task`` to ``postures`` (T x nq; seed 003's HMM-associated posture) frame by frame.
+    Returns a dict: q (T x nq), position_error and rotation_error (T; m, rad), constraint_error (T),
+    com_margin (T; m inside the support polygon, NaN without one), steps (T), status (T; 0 solved, 1 budget
+    exhausted, 2 infeasible), max_joint_jump (rad), time_s.
+    """
+    if isinstance(path, tuple) and len(path) == 2 and np.ndim(path[1]) == 3:
+        positions, rotations = path
+    else:
+        poses = [as_pose(p, "path") for p in path]
+        positions = np.array([p for p, _ in poses])
+        rotations = np.array([R for _, R in poses])
+    if isinstance(solver, PoseIK):
+        return solver.track_path(positions, rotations, q0)
+    return solver.track_path(task, positions, rotations, q0, max_steps, tol, postures, posture_task)
+
+
+# --- humanoid helpers -------------------------------------------------------------------------------------------
+
+#: Talos's sole rectangle around left_sole_link / right_sole_link: (back, front, half width) in m.
+TALOS_SOLE_HALF_EXTENTS = (0.10, 0.11, 0.065)
+
+
+def feet_support_polygon(robot, q, feet: Sequence[str] = ("left_sole_link", "right_sole_link"),
+                         extents: Tuple[float, float, float] = TALOS_SOLE_HALF_EXTENTS) -> np.ndarray:
+    """The support polygon of flat feet: the convex hull (k x 2, counter-clockwise, world x y) of every sole's
+    rectangle [-back, front] x [-half width, half width] around each foot frame at configuration q."""
+    back, front, half = extents
+    pts = []
+    for foot in feet:
+        p, R = robot.frame_pose(q, foot)
+        for dx in (-back, front):
+            for dy in (-half, half):
+                pts.append((p + R @ np.array([dx, dy, 0.0]))[:2])
+    return convex_hull(np.array(pts))
+
+
+def load_talos():
+    """Talos (example-robot-data's talos_reduced.urdf) on a free-flyer base: nq 39, nv 38."""
+    from hmmotion import robots
+
+    return robots.Robot(f"{robots.robots_dir()}/talos_data/robots/talos_reduced.urdf", floating_base=True)
+
+
+#: example-robot-data's half-sitting posture of Talos (talos.srdf), by joint name; the base at z = 1.01927 m.
+_TALOS_HALF_SITTING = {
+    "arm_left_1_joint": 0.25847, "arm_left_2_joint": 0.173046, "arm_left_3_joint": -0.0002,
+    "arm_left_4_joint": -0.525366, "arm_left_7_joint": 0.1, "arm_right_1_joint": -0.25847,
+    "arm_right_2_joint": -0.173046, "arm_right_3_joint": 0.0002, "arm_right_4_joint": -0.525366,
+    "arm_right_7_joint": 0.1, "leg_left_3_joint": -0.411354, "leg_left_4_joint": 0.859395,
+    "leg_left_5_joint": -0.448041, "leg_left_6_joint": -0.001708, "leg_right_3_joint": -0.411354,
+    "leg_right_4_joint": 0.859395, "leg_right_5_joint": -0.448041, "leg_right_6_joint": -0.001708,
+    "torso_2_joint": 0.006761,
+}
+
+
+def talos_half_sitting(robot) -> np.ndarray:
+    """Talos's half-sitting configuration (nq) for ``robot`` from :func:`load_talos`."""
+    q = robot.neutral()
+    q[2] = 1.01927
+    names = robot.joint_names
+    for k, name in enumerate(names):
+        if name in _TALOS_HALF_SITTING:
+            q[robot.joint_q_index[k]] = _TALOS_HALF_SITTING[name]
+    return q
