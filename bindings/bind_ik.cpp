@@ -68,12 +68,13 @@ struct PyDiffIk {
 };
 
 PoseIkSettings pose_settings(double tolerance, double budget_s, Index max_iterations, const py::object& weights,
-                             double damping, Index attempt_iterations, Index stall_iterations, std::uint64_t seed) {
+                             double error_damping, double damping, Index attempt_iterations, Index stall_iterations, std::uint64_t seed) {
   PoseIkSettings s;
   s.tolerance = tolerance;
   s.budget_s = budget_s;
   s.max_iterations = max_iterations;
   if (!weights.is_none()) s.weights = as_vec6(weights, "weights");
+  s.error_damping = error_damping;
   s.damping = damping;
   s.attempt_iterations = attempt_iterations;
   s.stall_iterations = stall_iterations;
@@ -130,20 +131,22 @@ void hmmotion_bind_ik(py::module_& root) {
                        "Pose IK for one frame with joint limits as hard bounds: Levenberg-Marquardt with a box active set "
                        "and random restarts inside a time budget (cpp/include/hmmotion/ik/pose_ik.hpp).")
       .def(py::init([](const py::object& robot_obj, const py::handle& frame, double tolerance, double budget_s,
-                       Index max_iterations, const py::object& weights, double damping, Index attempt_iterations,
+                       Index max_iterations, const py::object& weights, double error_damping, double damping,
+                       Index attempt_iterations,
                        Index stall_iterations, std::uint64_t seed) {
              const PyRobot& r = robot_obj.cast<const PyRobot&>();
              auto out = std::make_unique<PyPoseIk>();
              out->robot_obj = robot_obj;
              out->robot = r.robot;
              out->ik = std::make_unique<PoseIk>(*r.robot, r.frame(frame),
-                                                pose_settings(tolerance, budget_s, max_iterations, weights, damping,
+                                                pose_settings(tolerance, budget_s, max_iterations, weights, error_damping, damping,
                                                               attempt_iterations, stall_iterations, seed));
              out->ws = std::make_unique<PoseIkWorkspace>(*out->ik);
              return out;
            }),
            py::arg("robot"), py::arg("frame"), py::arg("tolerance") = 1e-5, py::arg("budget_s") = 0.005,
-           py::arg("max_iterations") = 0, py::arg("weights") = py::none(), py::arg("damping") = 1e-10,
+           py::arg("max_iterations") = 0, py::arg("weights") = py::none(), py::arg("error_damping") = 1.0,
+           py::arg("damping") = 1e-10,
            py::arg("attempt_iterations") = 60, py::arg("stall_iterations") = 6, py::arg("seed") = 0)
       .def_property_readonly("nq", [](const PyPoseIk& p) { return p.robot->nq(); })
       .def_property_readonly("frame", [](const PyPoseIk& p) { return p.ik->frame(); })
@@ -226,6 +229,7 @@ void hmmotion_bind_ik(py::module_& root) {
       .def_readonly("task_errors", &StepResult::task_errors)
       .def_readonly("constraint_errors", &StepResult::constraint_errors)
       .def_readonly("qp_iterations", &StepResult::qp_iterations)
+      .def_readonly("qp_status", &StepResult::qp_status, "ProxQP's status of the last level (0 solved, 1 max iter, 2 primal infeasible, 3 closest feasible, 4 dual infeasible)")
       .def_readonly("time_s", &StepResult::time_s)
       .def("__repr__", [](const StepResult& r) {
         return detail::concat("StepResult(status='", to_string(r.status), "', equality_residual=", r.equality_residual,
@@ -237,13 +241,16 @@ void hmmotion_bind_ik(py::module_& root) {
                        "position and velocity limits and the CoM over a support polygon "
                        "(cpp/include/hmmotion/ik/differential_ik.hpp).")
       .def(py::init([](const py::object& robot_obj, double dt, bool position_limits, bool velocity_limits,
-                       double velocity_scale, double damping, double qp_eps, int qp_max_iter) {
+                       double velocity_scale, double base_linear_velocity, double base_angular_velocity,
+                       double damping, double qp_eps, int qp_max_iter) {
              const PyRobot& r = robot_obj.cast<const PyRobot&>();
              DifferentialIkSettings s;
              s.dt = dt;
              s.position_limits = position_limits;
              s.velocity_limits = velocity_limits;
              s.velocity_scale = velocity_scale;
+             s.base_linear_velocity = base_linear_velocity;
+             s.base_angular_velocity = base_angular_velocity;
              s.damping = damping;
              s.qp_eps = qp_eps;
              s.qp_max_iter = qp_max_iter;
@@ -254,7 +261,8 @@ void hmmotion_bind_ik(py::module_& root) {
              return out;
            }),
            py::arg("robot"), py::arg("dt") = 0.01, py::arg("position_limits") = true, py::arg("velocity_limits") = true,
-           py::arg("velocity_scale") = 1.0, py::arg("damping") = 1e-8, py::arg("qp_eps") = 1e-10,
+           py::arg("velocity_scale") = 1.0, py::arg("base_linear_velocity") = 1.0,
+           py::arg("base_angular_velocity") = 2.0, py::arg("damping") = 1e-4, py::arg("qp_eps") = 1e-10,
            py::arg("qp_max_iter") = 2000)
       .def_property_readonly("num_tasks", [](const PyDiffIk& d) { return d.ik->num_tasks(); })
       .def_property_readonly("num_constraints", [](const PyDiffIk& d) { return d.ik->num_constraints(); })

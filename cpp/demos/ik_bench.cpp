@@ -4,7 +4,8 @@
 // timed loop (trac_ik_examples/ik_tests.cpp: one Newton iteration per call, repeated until solved or timeout).
 // Prints one line per (robot, solver): "robot solver n solved_pct median_us mean_us p99_us max_us"; bench/bench_ik.py
 // runs it beside the Python peers (TRAC-IK, mink).
-//   hmmotion_ik_bench [n=10000] [budget_s=0.005] [seed=1]
+//   hmmotion_ik_bench [n=10000] [budget_s=0.005] [seed=1] [error_damping damping attempt_iterations stall_iterations]
+// (the last four override PoseIkSettings' defaults, for tuning)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -41,9 +42,8 @@ void print(const char* robot, const char* solver, std::size_t n, const Stats& s)
 }
 
 void run(const char* name, const std::string& urdf, const RobotOptions& options, const std::string& root,
-         const std::string& tip, int n, double budget, std::uint64_t seed) {
+         const std::string& tip, int n, double budget, std::uint64_t seed, ik::PoseIkSettings s) {
   const Robot robot(urdf, options);
-  ik::PoseIkSettings s;
   s.budget_s = budget;
   s.tolerance = 1e-5;
   const ik::PoseIk solver(robot, robot.frame_id(tip), s);
@@ -98,10 +98,17 @@ int main(int argc, char** argv) {
   const int n = argc > 1 ? std::atoi(argv[1]) : 10000;
   const double budget = argc > 2 ? std::atof(argv[2]) : 0.005;
   const std::uint64_t seed = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 1;
+  ik::PoseIkSettings s;
+  if (argc > 7) {
+    s.error_damping = std::atof(argv[4]);
+    s.damping = std::atof(argv[5]);
+    s.attempt_iterations = std::atoi(argv[6]);
+    s.stall_iterations = std::atoi(argv[7]);
+  }
   const std::string robots = std::string(HMMOTION_CMEEL_PREFIX) + "/share/example-robot-data/robots/";
   RobotOptions panda;
   panda.locked_joints = {"panda_finger_joint1", "panda_finger_joint2"};
-  run("panda", robots + "panda_description/urdf/panda.urdf", panda, "panda_link0", "panda_hand_tcp", n, budget, seed);
-  run("xarm7", robots + "xarm_description/urdf/xarm7.urdf", RobotOptions(), "world", "link_eef", n, budget, seed);
+  run("panda", robots + "panda_description/urdf/panda.urdf", panda, "panda_link0", "panda_hand_tcp", n, budget, seed, s);
+  run("xarm7", robots + "xarm_description/urdf/xarm7.urdf", RobotOptions(), "world", "link_eef", n, budget, seed, s);
   return 0;
 }

@@ -69,11 +69,12 @@ class PoseIK:
     """
 
     def __init__(self, robot, frame, tolerance: float = 1e-5, budget_s: float = 0.005, max_iterations: int = 0,
-                 weights=None, damping: float = 1e-10, attempt_iterations: int = 60, stall_iterations: int = 6,
+                 weights=None, error_damping: float = 1.0, damping: float = 1e-10, attempt_iterations: int = 60, stall_iterations: int = 6,
                  seed: int = 0):
         self.robot = robot
         self._s = _ik.PoseIK(robot, frame, tolerance=tolerance, budget_s=budget_s, max_iterations=max_iterations,
-                             weights=None if weights is None else np.asarray(weights, dtype=float), damping=damping,
+                             weights=None if weights is None else np.asarray(weights, dtype=float),
+                             error_damping=error_damping, damping=damping,
                              attempt_iterations=attempt_iterations, stall_iterations=stall_iterations, seed=seed)
         # bound method: one attribute lookup less per call on the hot path
         self._solve = self._s.solve
@@ -171,14 +172,18 @@ class DifferentialIK:
     """Differential IK, one prioritised QP per step (``cpp/include/hmmotion/ik/differential_ik.hpp``).
 
     dt: seconds per step (velocity limits allow v_max * velocity_scale * dt per step); position_limits and
-    velocity_limits toggle the joint bounds; damping: the Tikhonov term that keeps each QP strictly convex.
+    velocity_limits toggle the joint bounds (and, for a floating base, the base step bounds base_linear_velocity
+    m/s and base_angular_velocity rad/s); damping: the Tikhonov term that keeps each QP strictly convex and fixes
+    the step's null-space part (ProxQP resolves it to about qp_eps / damping).
     """
 
     def __init__(self, robot, dt: float = 0.01, position_limits: bool = True, velocity_limits: bool = True,
-                 velocity_scale: float = 1.0, damping: float = 1e-8, qp_eps: float = 1e-10, qp_max_iter: int = 2000):
+                 velocity_scale: float = 1.0, base_linear_velocity: float = 1.0, base_angular_velocity: float = 2.0,
+                 damping: float = 1e-4, qp_eps: float = 1e-10, qp_max_iter: int = 2000):
         self.robot = robot
         self._d = _ik.DifferentialIK(robot, dt=dt, position_limits=position_limits, velocity_limits=velocity_limits,
-                                     velocity_scale=velocity_scale, damping=damping, qp_eps=qp_eps,
+                                     velocity_scale=velocity_scale, base_linear_velocity=base_linear_velocity,
+                                     base_angular_velocity=base_angular_velocity, damping=damping, qp_eps=qp_eps,
                                      qp_max_iter=qp_max_iter)
         self.tasks: List[object] = []
         self.constraints: List[FrameConstraint] = []

@@ -2,6 +2,7 @@
 #include "hmmotion/ik/differential_ik.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -38,19 +39,51 @@ void check_settings(const DifferentialIkSettings& s) {
   HMMOTION_CHECK_ARG(std::isfinite(s.velocity_scale) && s.velocity_scale > 0.0, "settings.velocity_scale",
                      "expected > 0, got ", s.velocity_scale);
   HMMOTION_CHECK_ARG(std::isfinite(s.damping) && s.damping > 0.0, "settings.damping", "expected > 0, got ", s.damping);
+  HMMOTION_CHECK_ARG(s.base_linear_velocity > 0.0 && s.base_angular_velocity > 0.0, "settings.base_linear_velocity",
+                     "expected positive base velocity bounds (use a large value for none)");
   HMMOTION_CHECK_ARG(std::isfinite(s.qp_eps) && s.qp_eps > 0.0, "settings.qp_eps", "expected > 0, got ", s.qp_eps);
   HMMOTION_CHECK_ARG(s.qp_max_iter > 0, "settings.qp_max_iter", "expected > 0, got ", s.qp_max_iter);
 }
 
 // one level's QP data, sized once per problem layout
+// one level's QP data. The level solves for z in dq = x_base + N z, N an orthonormal basis of the null space of
+// the hard rows and every higher level's task rows, so those hold exactly and the QP has inequalities only.
 struct Level {
   int priority = 0;
   std::vector<Index> tasks;
-  Index n_eq = 0, n_in = 0;
-  Matrix H, A, C;
-  Vector g, b, l, u;
+  Index rows = 0;         // task rows with a positive weight
+  Index n_in = 0;
+  Matrix H, C;            // (nv x nv) cost and (n_in x nv) inequality rows in dq
+  Vector g, l, u;
+  Matrix Hz, Cz;          // the same in z: N' H N (k x k), C N (n_in x k)
+  Vector gz, lz, uz;
+  Matrix M;               // (rows x nv) this level's weighted task rows, to extend the null space below
+  Index qp_dim = -1, qp_in = -1;  // dimensions the QP object was built for
   std::unique_ptr<QP> qp;
 };
+
+// rank-revealing QR of M' (M: m x n): an orthonormal basis of null(M) (n x (n - rank)) into N, and when b is given
+// the minimum-norm solution of M x = b into x; returns |M x - b|_inf (0 without b).
+double null_space(Eigen::ColPivHouseholderQR<Matrix>& qr, Matrix& Q, const Matrix& M, Matrix& N, const Vector* b,
+                  Vector* x) {
+  const Index n = M.cols();
+  if (M.rows() == 0) {
+    N.setIdentity(n, n);
+    if (x) x->setZero(n);
+    return 0.0;
+  }
+  qr.setThreshold(1e-10);
+  qr.compute(M.transpose());
+  const Index r = qr.rank();
+  Q = qr.householderQ();
+  N = Q.rightCols(n - r);
+  if (!b) return 0.0;
+  // M' P = Q R  =>  P' M x = R' Q' x: with y = Q' x, R11' y1 = (P' b)[0:r], y2 = 0 for the minimum norm
+  const Vector pb = qr.colsPermutation().transpose() * (*b);
+  const Vector y1 = qr.matrixR().topLeftCorner(r, r).triangularView<Eigen::Upper>().transpose().solve(pb.head(r));
+  *x = Q.leftCols(r) * y1;
+  return (M * (*x) - *b).cwiseAbs().maxCoeff();
+}
 
 }  // namespace
 
@@ -80,8 +113,9 @@ struct DifferentialIk::Impl {
   std::vector<Level> levels;
   Matrix A_hard;  // (n_hard x nv)
   Vector b_hard;
-  Eigen::LDLT<Matrix> ldlt;
-  Vector x, r;
+  Eigen::ColPivHouseholderQR<Matrix> qr;
+  Matrix Q, N, Nk;  // QR's Q, the current null-space basis (nv x k), the next one's coordinates
+  Vector x, x_base, z;
   StepResult result;
 
   Impl(const robot::Robot& rb, const DifferentialIkSettings& s) : robot(&rb), settings(s), rws(rb) {
@@ -102,6 +136,7 @@ struct DifferentialIk::Impl {
   }
 
   Index rows_of(const Task& t) const { return t.weights.size(); }
+  bool base_rows() const { return robot->floating_base() && settings.velocity_limits; }
 
   void check_task_index(Index i) const {
     HMMOTION_CHECK_ARG(i >= 0 && i < static_cast<Index>(tasks.size()), "task", "expected a task index in [0, ",
@@ -124,35 +159,24 @@ struct DifferentialIk::Impl {
     A_hard.resize(n_hard, nv);
     b_hard.resize(n_hard);
     const Index n_in = static_cast<Index>((settings.position_limits || settings.velocity_limits) ? limited.size() : 0) +
-                       hull.rows();
+                       (base_rows() ? 6 : 0) + hull.rows();
     levels.clear();
     levels.resize(prios.empty() ? 1 : prios.size());  // no task: one level that only keeps the constraints
-    Index kept = 0;
     for (std::size_t L = 0; L < levels.size(); ++L) {
       Level& lv = levels[L];
       lv.priority = prios.empty() ? 0 : prios[L];
-      Index rows = 0;
       for (std::size_t i = 0; i < tasks.size(); ++i)
         if (tasks[i].priority == lv.priority) {
           lv.tasks.push_back(static_cast<Index>(i));
-          rows += static_cast<Index>((tasks[i].weights.array() > 0.0).count());
+          lv.rows += static_cast<Index>((tasks[i].weights.array() > 0.0).count());
         }
-      lv.n_eq = n_hard + kept;
       lv.n_in = n_in;
       lv.H.resize(nv, nv);
       lv.g.resize(nv);
-      lv.A.resize(lv.n_eq, nv);
-      lv.b.resize(lv.n_eq);
       lv.C.resize(n_in, nv);
       lv.l.resize(n_in);
       lv.u.resize(n_in);
-      lv.qp = std::make_unique<QP>(nv, lv.n_eq, n_in);
-      lv.qp->settings.eps_abs = settings.qp_eps;
-      lv.qp->settings.eps_rel = 0.0;
-      lv.qp->settings.max_iter = settings.qp_max_iter;
-      lv.qp->settings.verbose = false;
-      lv.qp->settings.initial_guess = proxsuite::proxqp::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
-      kept += rows;
+      lv.M.resize(lv.rows, nv);
     }
     Jt.resize(tasks.size());
     et.resize(tasks.size());
@@ -164,7 +188,6 @@ struct DifferentialIk::Impl {
     ec.assign(constraints.size(), Vector::Zero(6));
     result.task_errors.assign(tasks.size(), 0.0);
     result.constraint_errors.assign(constraints.size(), 0.0);
-    r.resize(n_hard);
     dirty = false;
   }
 
@@ -252,6 +275,15 @@ struct DifferentialIk::Impl {
         lv.C(row, jv) = 1.0;
         lv.l[row] = l;
         lv.u[row] = u;
+        ++row;
+      }
+    }
+    if (base_rows()) {
+      for (Index k = 0; k < 6; ++k) {
+        const double d = (k < 3 ? settings.base_linear_velocity : settings.base_angular_velocity) * settings.dt;
+        lv.C(row, k) = 1.0;
+        lv.l[row] = -d;
+        lv.u[row] = d;
         ++row;
       }
     }
@@ -454,70 +486,115 @@ const StepResult& DifferentialIk::step(const robot::ConstVectorRef& q) {
   m.linearise(q);
   m.fill_hard();
   res.qp_iterations = 0;
+  res.qp_status = 0;
   res.status = IkStatus::solved;
+  const Index nv = rb.nv();
 
-  for (std::size_t L = 0; L < m.levels.size(); ++L) {
+  // the hard equalities: dq = x_base + N z covers every solution; conflicting ones have no solution at all
+  const double hard_res = null_space(m.qr, m.Q, m.A_hard, m.N, &m.b_hard, &m.x_base);
+  const double hard_tol = 1e-9 * (1.0 + (m.b_hard.size() ? m.b_hard.cwiseAbs().maxCoeff() : 0.0));
+  if (hard_res > hard_tol) res.status = IkStatus::infeasible;
+
+  for (std::size_t L = 0; L < m.levels.size() && res.status != IkStatus::infeasible; ++L) {
     Level& lv = m.levels[L];
-    // cost: Σ ||W (J dq - k e)||² + μ ||dq||²
+    const Index k = m.N.cols();
+    // cost in dq: Σ ||W (J dq - k e)||² + μ ||dq||², and this level's task rows for the levels below
     lv.H.setIdentity();
     lv.H *= m.settings.damping;
     lv.g.setZero();
+    Index row = 0;
     for (Index i : lv.tasks) {
       const Task& t = m.tasks[static_cast<std::size_t>(i)];
       const Vector w2 = t.weights.array().square().matrix();
       lv.H.noalias() += m.Jt[i].transpose() * w2.asDiagonal() * m.Jt[i];
       lv.g.noalias() -= m.Jt[i].transpose() * (w2.cwiseProduct(t.gain * m.et[i]));
+      for (Index r = 0; r < t.weights.size(); ++r)
+        if (t.weights[r] > 0.0) lv.M.row(row++) = t.weights[r] * m.Jt[i].row(r);
     }
-    // equalities: the hard constraints, then the rows of the levels above at their optimum
-    const Index nh = m.A_hard.rows();
-    lv.A.topRows(nh) = m.A_hard;
-    lv.b.head(nh) = m.b_hard;
-    Index row = nh;
-    for (std::size_t P = 0; P < L; ++P)
-      for (Index i : m.levels[P].tasks) {
-        const Task& t = m.tasks[static_cast<std::size_t>(i)];
-        for (Index k = 0; k < t.weights.size(); ++k)
-          if (t.weights[k] > 0.0) {
-            lv.A.row(row) = m.Jt[i].row(k);
-            lv.b[row] = m.Jt[i].row(k).dot(m.x);
-            ++row;
-          }
-      }
     m.fill_inequalities(lv, q);
-    lv.qp->init(lv.H, lv.g, lv.A, lv.b, lv.C, lv.l, lv.u);
+    if (k == 0) {  // the levels above fix dq entirely
+      m.x = m.x_base;
+      continue;
+    }
+    // the QP in z: min ½ z' N'HN z + (N'(H x_base + g))' z  s.t.  l - C x_base <= C N z <= u - C x_base
+    lv.Hz.noalias() = m.N.transpose() * lv.H * m.N;
+    lv.gz.noalias() = m.N.transpose() * (lv.H * m.x_base + lv.g);
+    // rows that z cannot move (C N = 0: the levels above fixed them) only need checking; ProxQP gets the rest
+    const Matrix CN = lv.C * m.N;
+    const Vector lo = lv.l - lv.C * m.x_base, hi = lv.u - lv.C * m.x_base;
+    Index kept = 0;
+    for (Index r = 0; r < lv.n_in; ++r) kept += CN.row(r).cwiseAbs().maxCoeff() > 1e-10;
+    lv.Cz.resize(kept, k);
+    lv.lz.resize(kept);
+    lv.uz.resize(kept);
+    double fixed_violation = 0.0;
+    for (Index r = 0, j = 0; r < lv.n_in; ++r) {
+      if (CN.row(r).cwiseAbs().maxCoeff() > 1e-10) {
+        lv.Cz.row(j) = CN.row(r);
+        lv.lz[j] = lo[r];
+        lv.uz[j] = hi[r];
+        ++j;
+      } else {
+        fixed_violation = std::max({fixed_violation, lo[r], -hi[r]});
+      }
+    }
+    if (L == 0 && fixed_violation > 1e-9) {  // the hard constraints alone break a limit this step
+      res.status = IkStatus::infeasible;
+      break;
+    }
+    if (L > 0) {  // z = 0 (the level above's optimum) is feasible: keep it so despite rounding
+      lv.lz = lv.lz.cwiseMin(0.0);
+      lv.uz = lv.uz.cwiseMax(0.0);
+    }
+    // ProxQP's tolerances are absolute: scale the cost to a unit Hessian diagonal (the minimiser is unchanged)
+    const double scale = 1.0 / std::max(1e-300, lv.Hz.diagonal().maxCoeff());
+    lv.Hz *= scale;
+    lv.gz *= scale;
+    if (lv.qp_dim != k || lv.qp_in != kept) {
+      lv.qp = std::make_unique<QP>(k, 0, kept);
+      lv.qp->settings.eps_abs = m.settings.qp_eps;
+      lv.qp->settings.eps_rel = 0.0;
+      lv.qp->settings.max_iter = m.settings.qp_max_iter;
+      lv.qp->settings.verbose = false;
+      lv.qp->settings.initial_guess = proxsuite::proxqp::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
+      lv.qp_dim = k;
+      lv.qp_in = kept;
+    }
+    lv.qp->init(lv.Hz, lv.gz, proxsuite::nullopt, proxsuite::nullopt, lv.Cz, lv.lz, lv.uz);
     lv.qp->solve();
     res.qp_iterations += lv.qp->results.info.iter;
     const auto st = lv.qp->results.info.status;
+    res.qp_status = static_cast<int>(st);
     if (st == proxsuite::proxqp::QPSolverOutput::PROXQP_PRIMAL_INFEASIBLE ||
         st == proxsuite::proxqp::QPSolverOutput::PROXQP_DUAL_INFEASIBLE || !lv.qp->results.x.allFinite()) {
       res.status = IkStatus::infeasible;
       break;
     }
     if (st != proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED) res.status = IkStatus::budget_exhausted;
-    m.x = lv.qp->results.x;
+    m.z = lv.qp->results.x;
+    m.x.noalias() = m.x_base + m.N * m.z;
+    // the levels below keep this level's task rows: restrict the null space to null(M N)
+    if (L + 1 < m.levels.size() && lv.rows > 0) {
+      const Matrix MN = lv.M * m.N;
+      null_space(m.qr, m.Q, MN, m.Nk, nullptr, nullptr);
+      m.N = m.N * m.Nk;
+    }
+    m.x_base = m.x;
   }
+  if (m.levels.empty() || (res.status != IkStatus::infeasible && m.N.cols() == 0)) m.x = m.x_base;
 
   if (res.status == IkStatus::infeasible) {
     res.dq.setZero();
     res.q = q;
-    res.equality_residual = m.A_hard.rows() ? (m.b_hard).cwiseAbs().maxCoeff() : 0.0;
+    res.equality_residual = hard_res;
     res.inequality_violation = 0.0;
   } else {
-    // restore the hard equalities to machine precision: dq -= A' (A A')^-1 (A dq - b)
-    if (m.A_hard.rows() > 0) {
-      m.r.noalias() = m.A_hard * m.x - m.b_hard;
-      Matrix AAt = m.A_hard * m.A_hard.transpose();
-      AAt.diagonal().array() += 1e-14;
-      m.ldlt.compute(AAt);
-      m.x.noalias() -= m.A_hard.transpose() * m.ldlt.solve(m.r);
-      res.equality_residual = (m.A_hard * m.x - m.b_hard).cwiseAbs().maxCoeff();
-    } else {
-      res.equality_residual = 0.0;
-    }
+    res.equality_residual = m.A_hard.rows() ? (m.A_hard * m.x - m.b_hard).cwiseAbs().maxCoeff() : 0.0;
     res.inequality_violation = Impl::violation(m.levels.back(), m.x);
     res.dq = m.x;
     robot::integrate(rb, q, res.dq, res.q);
   }
+  (void)nv;
   res.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return res;
 }

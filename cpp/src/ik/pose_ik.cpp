@@ -27,6 +27,8 @@ void check_settings(const PoseIkSettings& s) {
   HMMOTION_CHECK_ARG(s.max_iterations >= 0, "settings.max_iterations", "expected >= 0, got ", s.max_iterations);
   HMMOTION_CHECK_ARG(s.weights.allFinite() && (s.weights.array() >= 0.0).all() && s.weights.maxCoeff() > 0.0,
                      "settings.weights", "expected 6 finite non-negative weights, at least one positive");
+  HMMOTION_CHECK_ARG(std::isfinite(s.error_damping) && s.error_damping >= 0.0, "settings.error_damping",
+                     "expected a finite non-negative factor, got ", s.error_damping);
   HMMOTION_CHECK_ARG(std::isfinite(s.damping) && s.damping >= 0.0, "settings.damping",
                      "expected a finite non-negative damping, got ", s.damping);
   HMMOTION_CHECK_ARG(s.attempt_iterations > 0, "settings.attempt_iterations", "expected > 0, got ",
@@ -178,7 +180,7 @@ const PoseIkResult& solve(const PoseIk& ik, PoseIkWorkspace& ws, const FramePose
 
     // Levenberg-Marquardt step dq = Jw' (Jw Jw' + λ I)^-1 ew over the joints not frozen at a bound
     ws.Jw = sw.asDiagonal() * J;
-    const double lambda = cost + s.damping;
+    const double lambda = s.error_damping * cost + s.damping;
     ws.frozen.setConstant(false);
     for (int pass = 0; pass < 3; ++pass) {
       Matrix6 A = Matrix6::Zero();

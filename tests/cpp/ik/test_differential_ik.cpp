@@ -144,7 +144,8 @@ BOOST_AUTO_TEST_CASE(each_task_jacobian_gives_a_quadratic_newton_step) {
   ik::DifferentialIkSettings s;
   s.position_limits = false;
   s.velocity_limits = false;
-  s.damping = 1e-12;
+  s.damping = 1e-7;  // ProxQP fixes the null-space part of the step to ~qp_eps / damping
+  s.qp_eps = 1e-12;
   Rng rng(4);
   Vector d = random_vector(h.robot.nv(), rng, 1e-3);
   Vector q1(h.robot.nq());
@@ -174,36 +175,40 @@ BOOST_AUTO_TEST_CASE(each_task_jacobian_gives_a_quadratic_newton_step) {
 }
 
 BOOST_AUTO_TEST_CASE(priorities_are_strict) {
-  // Panda: the hand position (priority 0) against a posture far away (priority 1, heavy weight): the hand's
-  // linearised equation still holds, so its error converges quadratically
+  // Panda: the hand position (priority 0) against a far posture (priority 1, heavy weight). The step must solve
+  // the hand's linearised equation J dq = e exactly; with both at one priority the posture drags it off.
   const Robot panda(panda_urdf(), panda_options());
   RobotWorkspace ws(panda);
-  ik::DifferentialIkSettings s;
-  s.velocity_limits = false;
-  s.damping = 1e-12;
-  ik::DifferentialIk dik(panda, s);
   Vector q(7);
   q << 0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.7;
   const Index hand = panda.frame_id("panda_hand_tcp");
   FramePose goal = frame_pose(panda, ws, q, hand);
   goal.position += Vector3(0.002, -0.001, 0.001);
-  ik::Task t = frame_task(hand, goal, 0);
-  t.weights = Vector::Ones(6);
-  t.weights.tail<3>().setZero();
-  dik.add_task(t);
-  ik::Task p;
-  p.type = ik::TaskType::posture;
-  p.posture_target = Vector::Constant(7, 0.3);
-  p.posture_target[3] = -1.0;
-  p.weights = Vector::Constant(7, 100.0);
-  p.priority = 1;
-  dik.add_task(p);
-  const ik::StepResult& r0 = dik.step(q);
-  const double e0 = r0.task_errors[0];
-  const Vector q1 = r0.q;
-  const double e1 = dik.step(q1).task_errors[0];
-  BOOST_TEST(e1 < 1e-5 * e0 + 1e-12);
-  BOOST_TEST(dik.step(q1).task_errors[1] > 0.1);  // the posture is far from met
+  for (const int posture_priority : {1, 0}) {
+    ik::DifferentialIkSettings s;
+    s.damping = 1e-6;
+    s.qp_eps = 1e-12;
+    ik::DifferentialIk dik(panda, s);
+    ik::Task t = frame_task(hand, goal, 0);
+    t.weights = Vector::Ones(6);
+    t.weights.tail<3>().setZero();
+    dik.add_task(t);
+    ik::Task p;
+    p.type = ik::TaskType::posture;
+    p.posture_target = Vector::Constant(7, 0.3);
+    p.posture_target[3] = -1.0;
+    p.weights = Vector::Constant(7, 100.0);
+    p.priority = posture_priority;
+    dik.add_task(p);
+    const ik::StepResult& r = dik.step(q);
+    BOOST_TEST(ik::to_string(r.status) == std::string("solved"));
+    const Vector3 lin = frame_jacobian(panda, ws, q, hand).topRows<3>() * r.dq - (goal.position - frame_pose(panda, ws, q, hand).position);
+    BOOST_TEST_MESSAGE("posture priority " << posture_priority << ": |J dq - e| = " << lin.norm());
+    if (posture_priority == 1)
+      BOOST_TEST(lin.norm() < 1e-6);  // only the damping bias of the hand level itself (~1e-8)
+    else
+      BOOST_TEST(lin.norm() > 1e-4);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(conflicting_constraints_report_a_status_without_throwing) {
@@ -218,8 +223,9 @@ BOOST_AUTO_TEST_CASE(conflicting_constraints_report_a_status_without_throwing) {
   c.target.position.z() += 0.05;  // the same foot, 5 cm higher
   dik.add_constraint(c);
   const ik::StepResult& r = dik.step(h.q0);
-  BOOST_TEST(ik::to_string(r.status) != std::string("solved"));
+  BOOST_TEST(ik::to_string(r.status) == std::string("infeasible"));
   BOOST_TEST(r.q.allFinite());
+  BOOST_TEST((r.q - h.q0).cwiseAbs().maxCoeff() == 0.0);
   // a CoM that must leave the support polygon: the polygon wins or the step is infeasible, never a throw
   ik::DifferentialIk bal(h.robot, ik::DifferentialIkSettings());
   ik::Task com;

@@ -8,6 +8,7 @@
 //   subject to  hard equalities      J_c dq = k_c e_c                       (feet fixed, a hand on a path)
 //               higher levels kept   J_h dq = J_h dq*_h                     (strict priorities)
 //               joint limits         max(q_lo - q, -v_max dt) <= dq_j <= min(q_hi - q, v_max dt)
+//               base step bounds     |dq_base,k| <= v_base dt                (floating base)
 //               balance              a_k' (c_xy + J_com,xy dq) <= b_k - margin  (CoM over the support polygon)
 // with e_i the task error (frame pose error of ik/se3.hpp, CoM offset, posture difference) and J_i its Jacobian.
 // Each level's QP is solved by ProxQP (proxsuite, dense backend); the hard equalities are then restored to
@@ -51,7 +52,14 @@ struct DifferentialIkSettings {
   bool position_limits = true;   ///< keep q inside the URDF limits
   bool velocity_limits = true;   ///< |dq_j| <= velocity_scale * v_max,j * dt
   double velocity_scale = 1.0;
-  double damping = 1e-8;         ///< μ, at every level (keeps the QP strictly convex)
+  /// A floating base's step bounds (per axis): linear m/s and angular rad/s, times dt. The URDF has none, and an
+  /// unbounded base turns a large task error into a large step whose second-order error moves the feet.
+  double base_linear_velocity = 1.0;
+  double base_angular_velocity = 2.0;
+  /// μ, at every level: keeps each QP strictly convex and fixes the step's null-space part. ProxQP resolves that
+  /// part only to about qp_eps / μ, so μ must not be tiny; the bias it adds to a task, μ / σ² per step, vanishes
+  /// over repeated steps.
+  double damping = 1e-4;
   double qp_eps = 1e-10;         ///< ProxQP's absolute tolerance
   int qp_max_iter = 2000;
 };
@@ -66,6 +74,7 @@ struct StepResult {
   std::vector<double> task_errors;    ///< ||W_i e_i|| per task before the step
   std::vector<double> constraint_errors;  ///< max |e_c| over the selected rows per hard constraint before the step
   Index qp_iterations = 0;     ///< summed over the levels
+  int qp_status = 0;           ///< ProxQP's QPSolverOutput of the last level solved (0 solved, 1 max iter, 2 primal infeasible, ...)
   double time_s = 0.0;
 };
 

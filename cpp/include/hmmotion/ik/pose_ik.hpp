@@ -40,7 +40,9 @@ struct PoseIkSettings {
   /// only: (1,1,1,0,0,0)); the weights shape the least-squares step, the tolerance applies to the unweighted
   /// error of every component with a positive weight.
   Vector6 weights = Vector6::Ones();
-  /// λ_min of the damping λ = e'We + λ_min (units of the squared weighted error).
+  /// The damping λ = error_damping e'We + damping (units of the squared weighted error): Sugihara's
+  /// error-dependent term keeps far-away steps short, the constant one keeps the 6 x 6 system definite.
+  double error_damping = 1.0;
   double damping = 1e-10;
   /// An attempt restarts after this many iterations, or after `stall_iterations` in a row that reduce the
   /// weighted error by less than 1 %.
