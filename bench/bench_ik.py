@@ -123,8 +123,10 @@ def bench_arm(name, n, mink_n, seed):
 
         tr = TracIK(base, tip, robots.urdf_path(rname), timeout=BUDGET, epsilon=TOL, solver_type="Speed")
         assert tr.dof == robot.nq
+        # pytracik 0.0.3 reads the Panda URDF's limits as 0 (all but panda_joint4's upper): give it the URDF's
+        tr.joint_limits = (lo, hi)
         tl, tu = tr.joint_limits
-        assert np.allclose(tl, lo) and np.allclose(tu, hi), "TRAC-IK reads other joint limits"
+        assert np.allclose(tl, lo) and np.allclose(tu, hi), "TRAC-IK has other joint limits"
         quats = [quat_xyzw(R) for _, R in targets]
         h = tr._ik_solver
         times, ok = [], []

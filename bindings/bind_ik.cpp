@@ -145,9 +145,9 @@ void hmmotion_bind_ik(py::module_& root) {
              return out;
            }),
            py::arg("robot"), py::arg("frame"), py::arg("tolerance") = 1e-5, py::arg("budget_s") = 0.005,
-           py::arg("max_iterations") = 0, py::arg("weights") = py::none(), py::arg("error_damping") = 1.0,
+           py::arg("max_iterations") = 0, py::arg("weights") = py::none(), py::arg("error_damping") = 0.1,
            py::arg("damping") = 1e-10,
-           py::arg("attempt_iterations") = 60, py::arg("stall_iterations") = 6, py::arg("seed") = 0)
+           py::arg("attempt_iterations") = 30, py::arg("stall_iterations") = 4, py::arg("seed") = 0)
       .def_property_readonly("nq", [](const PyPoseIk& p) { return p.robot->nq(); })
       .def_property_readonly("frame", [](const PyPoseIk& p) { return p.ik->frame(); })
       .def_property_readonly("lower", [](const PyPoseIk& p) { return to_numpy(p.ik->lower()); })

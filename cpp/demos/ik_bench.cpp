@@ -4,7 +4,7 @@
 // timed loop (trac_ik_examples/ik_tests.cpp: one Newton iteration per call, repeated until solved or timeout).
 // Prints one line per (robot, solver): "robot solver n solved_pct median_us mean_us p99_us max_us"; bench/bench_ik.py
 // runs it beside the Python peers (TRAC-IK, mink).
-//   hmmotion_ik_bench [n=10000] [budget_s=0.005] [seed=1] [error_damping damping attempt_iterations stall_iterations]
+//   hmmotion_ik_bench [n=10000] [budget_s=0.005 (<= 0: 5000 iterations, no clock)] [seed=1] [error_damping damping attempt_iterations stall_iterations]
 // (the last four override PoseIkSettings' defaults, for tuning)
 #include <algorithm>
 #include <chrono>
@@ -44,7 +44,7 @@ void print(const char* robot, const char* solver, std::size_t n, const Stats& s)
 void run(const char* name, const std::string& urdf, const RobotOptions& options, const std::string& root,
          const std::string& tip, int n, double budget, std::uint64_t seed, ik::PoseIkSettings s) {
   const Robot robot(urdf, options);
-  s.budget_s = budget;
+  s.budget_s = std::max(budget, 0.0);
   s.tolerance = 1e-5;
   const ik::PoseIk solver(robot, robot.frame_id(tip), s);
   ik::PoseIkWorkspace ws(solver);
@@ -81,7 +81,7 @@ void run(const char* name, const std::string& urdf, const RobotOptions& options,
     solved = 0;
     for (const auto& t : targets) {
       const auto t0 = Clock::now();
-      const int rc = kdl.solve_timed(t, mid, budget, out);
+      const int rc = kdl.solve_timed(t, mid, std::max(budget, 0.0), out);
       us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
       // count a solution only if it reproduces the target pose to the tolerance (KDL's own test is the same bound)
       const FramePose& p = frame_pose(chain, kws, out, chain.num_frames() - 1);
@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
   const double budget = argc > 2 ? std::atof(argv[2]) : 0.005;
   const std::uint64_t seed = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 1;
   ik::PoseIkSettings s;
+  if (budget <= 0.0) s.max_iterations = 5000;  // deterministic: an iteration cap instead of the clock
   if (argc > 7) {
     s.error_damping = std::atof(argv[4]);
     s.damping = std::atof(argv[5]);

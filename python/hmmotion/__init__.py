@@ -7,7 +7,7 @@ from hmmotion.trajectory import dynamic_features, feature_layout, mlpg, resample
 from hmmotion import metrics, trajectory
 # robot layer: URDF robots (Pinocchio, optional KDL); MuJoCo scenes are `import hmmotion.sim` (imports mujoco)
 from hmmotion import robots
-# constrained IK: pose IK, differential (QP) IK with tasks and contacts, trajectory IK
-from hmmotion import ik
 
 __version__ = _core.__version__
+# constrained IK (seed 003 sec. IV-D): pose IK, differential (QP) IK with tasks and contacts, trajectory IK
+from hmmotion import ik

@@ -69,8 +69,8 @@ class PoseIK:
     """
 
     def __init__(self, robot, frame, tolerance: float = 1e-5, budget_s: float = 0.005, max_iterations: int = 0,
-                 weights=None, error_damping: float = 1.0, damping: float = 1e-10, attempt_iterations: int = 60, stall_iterations: int = 6,
-                 seed: int = 0):
+                 weights=None, error_damping: float = 0.1, damping: float = 1e-10, attempt_iterations: int = 30,
+                 stall_iterations: int = 4, seed: int = 0):
         self.robot = robot
         self._s = _ik.PoseIK(robot, frame, tolerance=tolerance, budget_s=budget_s, max_iterations=max_iterations,
                              weights=None if weights is None else np.asarray(weights, dtype=float),

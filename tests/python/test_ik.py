@@ -103,6 +103,8 @@ def test_property_any_reachable_pose_is_solved(panda, panda_ik, u, position_only
 def test_agrees_with_trac_ik(panda, panda_ik):
     trac_ik = pytest.importorskip("trac_ik")
     solver = trac_ik.TracIK("panda_link0", "panda_hand_tcp", robots.urdf_path("panda"), timeout=0.005, epsilon=1e-5)
+    # pytracik 0.0.3 reads this URDF's limits as 0 (only panda_joint4's upper survives): give it the URDF's
+    solver.joint_limits = (panda_ik.lower, panda_ik.upper)
     rng = np.random.default_rng(2)
     both = 0
     for _ in range(30):

@@ -648,7 +648,8 @@ TrackResult track_path(DifferentialIk& ik, Index task, const std::vector<FramePo
         for (int k = 0; k < 6; ++k)
           if (con.mask[k] > 0.0) ce = std::max(ce, std::abs(ec[k]));
       }
-      if (e.head<3>().norm() < tol && e.tail<3>().norm() < tol && ce < tol) {
+      // the hard constraints to 1e-9 (they converge quadratically: one more step is enough), the path to tol
+      if (e.head<3>().norm() < tol && e.tail<3>().norm() < tol && ce < std::min(tol, 1e-9)) {
         ++s;
         break;
       }

@@ -42,12 +42,12 @@ struct PoseIkSettings {
   Vector6 weights = Vector6::Ones();
   /// The damping λ = error_damping e'We + damping (units of the squared weighted error): Sugihara's
   /// error-dependent term keeps far-away steps short, the constant one keeps the 6 x 6 system definite.
-  double error_damping = 1.0;
+  double error_damping = 0.1;
   double damping = 1e-10;
   /// An attempt restarts after this many iterations, or after `stall_iterations` in a row that reduce the
   /// weighted error by less than 1 %.
-  Index attempt_iterations = 60;
-  Index stall_iterations = 6;
+  Index attempt_iterations = 30;
+  Index stall_iterations = 4;
   /// Seed of the restarts' random joint vectors; each solve() reseeds, so the same call gives the same sequence.
   std::uint64_t seed = 0;
 };
