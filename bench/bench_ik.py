@@ -268,7 +268,7 @@ def main():
     sections.append(f"## Whole body: Talos (nq {wb['nq']}, nv {wb['nv']}) tracks a right-hand path, both feet "
                     f"fixed, CoM over the support polygon\n\n{wb['frames']} frames (a 25 cm reach and a 10 cm circle "
                     "at 100 Hz); per frame up to 20 QP steps until the hand is within 1e-6 (m, rad) of the path and "
-                    "the feet within 1e-6 of their start; tasks: right hand (priority 0), posture to half-sitting "
+                    "the feet within 1e-9 of their start; tasks: right hand (priority 0), posture to half-sitting "
                     "(priority 1, weight 0.01); hard: both soles (6-D each); limits: joint positions and velocities "
                     "(dt 0.01 s); balance: CoM projection 2 cm inside the feet's convex hull.\n\n"
                     + write_table(["quantity", "hmmotion DifferentialIK"], wb_rows, ["---", "---:"]))

@@ -565,13 +565,22 @@ const StepResult& DifferentialIk::step(const robot::ConstVectorRef& q) {
     res.qp_iterations += lv.qp->results.info.iter;
     const auto st = lv.qp->results.info.status;
     res.qp_status = static_cast<int>(st);
-    if (st == proxsuite::proxqp::QPSolverOutput::PROXQP_PRIMAL_INFEASIBLE ||
-        st == proxsuite::proxqp::QPSolverOutput::PROXQP_DUAL_INFEASIBLE || !lv.qp->results.x.allFinite()) {
+    const bool failed = st == proxsuite::proxqp::QPSolverOutput::PROXQP_PRIMAL_INFEASIBLE ||
+                        st == proxsuite::proxqp::QPSolverOutput::PROXQP_DUAL_INFEASIBLE ||
+                        !lv.qp->results.x.allFinite();
+    if (failed && L == 0) {
       res.status = IkStatus::infeasible;
       break;
     }
-    if (st != proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED) res.status = IkStatus::budget_exhausted;
-    m.z = lv.qp->results.x;
+    if (failed) {
+      // below the first level z = 0 is feasible by construction, so this is ProxQP's infeasibility test firing
+      // on a thin feasible set: keep the level above's optimum and say the step is not optimal
+      m.z.setZero(k);
+      res.status = IkStatus::budget_exhausted;
+    } else {
+      if (st != proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED) res.status = IkStatus::budget_exhausted;
+      m.z = lv.qp->results.x;
+    }
     m.x.noalias() = m.x_base + m.N * m.z;
     // the levels below keep this level's task rows: restrict the null space to null(M N)
     if (L + 1 < m.levels.size() && lv.rows > 0) {

@@ -66,7 +66,10 @@ struct DifferentialIkSettings {
 
 /// The outcome of one step (owned by the solver, valid until its next step).
 struct StepResult {
-  IkStatus status = IkStatus::solved;  ///< solved, budget_exhausted (a QP hit its iteration cap), infeasible
+  /// solved; budget_exhausted: a QP hit its iteration cap, or a lower level's QP failed and that level kept the
+  /// higher levels' optimum (the hard constraints and limits still hold); infeasible: the hard constraints, limits
+  /// and balance cannot all hold this step (dq = 0)
+  IkStatus status = IkStatus::solved;
   Vector dq;                   ///< (nv) the step (zero when infeasible)
   Vector q;                    ///< (nq) q ⊕ dq (q itself when infeasible)
   double equality_residual = 0.0;     ///< max |J_c dq - k_c e_c| over the hard rows (the linearised constraint)
