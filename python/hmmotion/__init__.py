@@ -9,5 +9,8 @@ from hmmotion import metrics, trajectory
 from hmmotion import robots
 
 __version__ = _core.__version__
+# reference-point-dependent motions (seed 000): scenes and demonstrations
+from hmmotion.scenes import Demonstration, Scene
+from hmmotion.reference import FrameType, MotionRecognizer, ReferencePointHMM
 # constrained IK (seed 003 sec. IV-D): pose IK, differential (QP) IK with tasks and contacts, trajectory IK
 from hmmotion import ik
