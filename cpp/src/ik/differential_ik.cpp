@@ -27,13 +27,6 @@ Eigen::Matrix3d skew(const Vector3& r) {
   return S;
 }
 
-void check_pose(const FramePose& p, const char* arg) {
-  HMMOTION_CHECK_ARG(p.position.allFinite() && p.rotation.allFinite(), arg, "expected a finite position and rotation");
-  HMMOTION_CHECK_ARG((p.rotation.transpose() * p.rotation - Matrix3::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
-                         p.rotation.determinant() > 0.0,
-                     arg, "the rotation must be a rotation matrix (orthonormal, det +1)");
-}
-
 void check_settings(const DifferentialIkSettings& s) {
   HMMOTION_CHECK_ARG(std::isfinite(s.dt) && s.dt > 0.0, "settings.dt", "expected a positive step, got ", s.dt);
   HMMOTION_CHECK_ARG(std::isfinite(s.velocity_scale) && s.velocity_scale > 0.0, "settings.velocity_scale",
@@ -638,6 +631,17 @@ TrackResult track_path(DifferentialIk& ik, Index task, const std::vector<FramePo
   robot::RobotWorkspace rws(rb);
   const Eigen::MatrixX2d& hull = ik.support_polygon();
   const Index frame = ik.task(task).frame;
+  // max |error| over the selected rows of every hard constraint at q
+  const auto constraint_error = [&](const Vector& q) {
+    double ce = 0.0;
+    for (Index c = 0; c < ik.num_constraints(); ++c) {
+      const auto& con = ik.constraint(c);
+      const Vector6 ec = pose_error(con.target, robot::frame_pose(rb, rws, q, con.frame));
+      for (int k = 0; k < 6; ++k)
+        if (con.mask[k] > 0.0) ce = std::max(ce, std::abs(ec[k]));
+    }
+    return ce;
+  };
   for (Index t = 0; t < T; ++t) {
     ik.set_frame_target(task, path[static_cast<std::size_t>(t)]);
     if (postures) ik.set_posture_target(posture_task, postures->row(t).transpose());
@@ -650,13 +654,7 @@ TrackResult track_path(DifferentialIk& ik, Index task, const std::vector<FramePo
       q = r.q;
       // converged when the step is negligible and the tracked frame and the constraints are within tol
       const Vector6 e = pose_error(path[static_cast<std::size_t>(t)], robot::frame_pose(rb, rws, q, frame));
-      double ce = 0.0;
-      for (Index c = 0; c < ik.num_constraints(); ++c) {
-        const auto& con = ik.constraint(c);
-        const Vector6 ec = pose_error(con.target, robot::frame_pose(rb, rws, q, con.frame));
-        for (int k = 0; k < 6; ++k)
-          if (con.mask[k] > 0.0) ce = std::max(ce, std::abs(ec[k]));
-      }
+      const double ce = constraint_error(q);
       // the hard constraints to 1e-9 (they converge quadratically: one more step is enough), the path to tol
       if (e.head<3>().norm() < tol && e.tail<3>().norm() < tol && ce < std::min(tol, 1e-9)) {
         ++s;
@@ -670,14 +668,7 @@ TrackResult track_path(DifferentialIk& ik, Index task, const std::vector<FramePo
     const Vector6 e = pose_error(path[static_cast<std::size_t>(t)], robot::frame_pose(rb, rws, q, frame));
     out.position_error[t] = e.head<3>().norm();
     out.rotation_error[t] = e.tail<3>().norm();
-    double ce = 0.0;
-    for (Index c = 0; c < ik.num_constraints(); ++c) {
-      const auto& con = ik.constraint(c);
-      const Vector6 ec = pose_error(con.target, robot::frame_pose(rb, rws, q, con.frame));
-      for (int k = 0; k < 6; ++k)
-        if (con.mask[k] > 0.0) ce = std::max(ce, std::abs(ec[k]));
-    }
-    out.constraint_error[t] = ce;
+    out.constraint_error[t] = constraint_error(q);
     if (hull.rows() > 0) {
       const Vector3 c = robot::center_of_mass(rb, rws, q);
       double mg = std::numeric_limits<double>::infinity();

@@ -99,11 +99,7 @@ const PoseIkResult& solve(const PoseIk& ik, PoseIkWorkspace& ws, const FramePose
   const Index n = robot.nq();
   HMMOTION_CHECK_ARG(ws.q.size() == n && ws.robot_ws.built_for(robot), "ws", "this PoseIkWorkspace was built for another solver");
   robot.check_size(seed, n, "seed");
-  HMMOTION_CHECK_ARG(target.position.allFinite() && target.rotation.allFinite(), "target",
-                     "expected a finite position and rotation");
-  HMMOTION_CHECK_ARG((target.rotation.transpose() * target.rotation - Matrix3::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
-                         target.rotation.determinant() > 0.0,
-                     "target", "target.rotation must be a rotation matrix (orthonormal, det +1)");
+  check_pose(target, "target");
 
   PoseIkResult& res = ws.result;
   res.iterations = 0;

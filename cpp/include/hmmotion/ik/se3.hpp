@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "hmmotion/core/error.hpp"
 #include "hmmotion/robot/robot.hpp"
 
 namespace hmmotion::ik {
@@ -33,6 +34,15 @@ inline Vector6 pose_error(const FramePose& target, const FramePose& current) {
   e.head<3>() = target.position - current.position;
   e.tail<3>() = log3(target.rotation * current.rotation.transpose());
   return e;
+}
+
+/// Throws InvalidArgument naming `arg` unless `p` has a finite position and a rotation matrix (orthonormal to
+/// 1e-6, det +1).
+inline void check_pose(const FramePose& p, const char* arg) {
+  HMMOTION_CHECK_ARG(p.position.allFinite() && p.rotation.allFinite(), arg, "expected a finite position and rotation");
+  HMMOTION_CHECK_ARG((p.rotation.transpose() * p.rotation - Matrix3::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
+                         p.rotation.determinant() > 0.0,
+                     arg, "the rotation must be a rotation matrix (orthonormal, det +1)");
 }
 
 }  // namespace hmmotion::ik
