@@ -290,7 +290,7 @@ def main():
         f"{datetime.date.today().isoformat()} · {cpu_name()}, {os.cpu_count()} cores shared with other builds "
         f"(timings are noisy; every peer ran in this same process, one after the other) · Python "
         f"{platform.python_version()} · {', '.join(versions)} · C++ program: {cpp_note}.", "",
-        "Published (TRAC-IK paper, Panda in later TRAC-IK releases): TRAC-IK 99.70 % in 0.38 ms, KDL 61.8 % in "
+        "Published figures for the Panda, as quoted in hmmotion issue 7: TRAC-IK 99.70 % in 0.38 ms, KDL 61.8 % in "
         "2.14 ms. A pose counts as solved only if hmmotion's forward kinematics of the returned joints is within "
         "1e-5 of the target on each of the 6 components and the joints are inside the limits; times are per call, "
         "measured around the call (Python rows include the binding).", "",
