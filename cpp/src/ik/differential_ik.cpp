@@ -545,6 +545,10 @@ const StepResult& DifferentialIk::step(const robot::ConstVectorRef& q) {
     lv.gz *= scale;
     if (lv.qp_dim != k || lv.qp_in != kept) {
       lv.qp = std::make_unique<QP>(k, 0, kept);
+      // ProxQP 0.7.3 reads these flags (for its duality gap) before its first active-set update sets them, which
+      // UBSan reports as a load of an invalid bool: start them defined
+      lv.qp->work.active_set_up.setConstant(false);
+      lv.qp->work.active_set_low.setConstant(false);
       lv.qp->settings.eps_abs = m.settings.qp_eps;
       lv.qp->settings.eps_rel = 0.0;
       lv.qp->settings.max_iter = m.settings.qp_max_iter;
