@@ -287,8 +287,8 @@ def main():
     text = "\n".join([
         "# Constrained inverse kinematics", "",
         f"Command: `python bench/bench_ik.py --n {args.n} --mink-n {args.mink_n}` · "
-        f"{datetime.date.today().isoformat()} · {cpu_name()}, {os.cpu_count()} cores shared with other builds "
-        f"(timings are noisy; every peer ran in this same process, one after the other) · Python "
+        f"{datetime.date.today().isoformat()} · {cpu_name()}, {os.cpu_count()} cores, load average "
+        f"{os.getloadavg()[0]:.1f} at the start (every peer ran in this same process, one after the other) · Python "
         f"{platform.python_version()} · {', '.join(versions)} · C++ program: {cpp_note}.", "",
         "Published figures for the Panda, as quoted in hmmotion issue 7: TRAC-IK 99.70 % in 0.38 ms, KDL 61.8 % in "
         "2.14 ms. A pose counts as solved only if hmmotion's forward kinematics of the returned joints is within "
