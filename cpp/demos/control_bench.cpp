@@ -1,5 +1,6 @@
 // Cost of one particle-filter step (seed 001 section 3.2) against the number of particles, on one and two threads,
-// next to the cost of one RNEA measured in the same run (the floor: every particle needs one, eq. 4).
+// next to the cost of one RNEA measured in the same run (every particle needs one, eq. 4): Pinocchio's RNEA and the
+// specialised robot::ChainDynamics (one state per call, and per state of a kChainLanes batch, which the filter uses).
 //   hmmotion_control_bench [model.json] [repetitions]
 // Without a model file, a 30-state left-to-right model over [angles, torques] of the 7-DOF Panda is built from RNEA
 // along a joint-space path (the same sizes as a trained one). Prints "key value" lines; bench/bench_control.py runs
@@ -13,6 +14,7 @@
 
 #include "hmmotion/control/particle_controller.hpp"
 #include "hmmotion/io/json.hpp"
+#include "hmmotion/robot/chain_dynamics.hpp"
 #include "hmmotion/robot/dynamics.hpp"
 
 using namespace hmmotion;
@@ -72,13 +74,34 @@ int main(int argc, char** argv) {
 
   // the floor: one RNEA per particle, with and without the wrench (forward kinematics + RNEA)
   Vector a = Vector::Constant(7, 0.3), vv = Vector::Constant(7, 0.2);
-  const double rnea = median_us(15, 20000, [&] { g_sink = g_sink + inverse_dynamics(robot, rws, th, vv, a)[0]; });
+  auto pin_rnea = [&] { g_sink = g_sink + inverse_dynamics(robot, rws, th, vv, a)[0]; };
+  const double rnea = median_us(15, 20000, pin_rnea);
   const double rnea_w =
       median_us(15, 20000, [&] { g_sink = g_sink + inverse_dynamics(robot, rws, th, vv, a, tcp, F)[0]; });
-  std::printf("rnea_us %.4f\nrnea_wrench_us %.4f\n", rnea, rnea_w);
+  // the specialised inverse dynamics with the wrench: one state per call, and a batch of kChainLanes states
+  const ChainDynamics chain(robot, tcp);
+  Vector tau(7);
+  const double chain_one = median_us(15, 20000, [&] {
+    chain.inverse_dynamics(th, vv, a, F, tau);
+    g_sink = g_sink + tau[0];
+  });
+  constexpr int L = kChainLanes;
+  std::vector<double> bq(7 * L), bv(7 * L, 0.2), ba(7 * L, 0.3), bt(7 * L);
+  const double scale[L] = {1, 1, 1, 1};
+  for (Index j = 0; j < 7; ++j)
+    for (int l = 0; l < L; ++l) bq[static_cast<size_t>(j * L + l)] = th[j] + 0.01 * l;
+  auto chain_batch = [&] {
+    chain.inverse_dynamics_batch(bq.data(), bv.data(), ba.data(), scale, F.data(), bt.data());
+    g_sink = g_sink + bt[0];
+  };
+  const double chain_b = median_us(15, 20000, chain_batch) / L;
+  std::printf("rnea_us %.4f\nrnea_wrench_us %.4f\nchain_us %.4f\nchain_batch_us %.4f\nchain_avx2 %d\n", rnea, rnea_w,
+              chain_one, chain_b, ChainDynamics::uses_avx2() ? 1 : 0);
 
+  for (Dynamics dyn : {Dynamics::Pinocchio, Dynamics::Chain})
   for (int threads : {1, 2}) {
     for (Index n : {100, 200, 500, 1000, 2000, 5000, 10000}) {
+      if (dyn == Dynamics::Pinocchio && (threads != 1 || (n != 1000 && n != 10000))) continue;  // reference rows
       ParticleSettings s;
       s.n_particles = n;
       s.frame = tcp;
@@ -87,6 +110,7 @@ int main(int argc, char** argv) {
       s.kd = Vector::Constant(7, 2.0);
       s.n_threads = threads;
       s.seed = 1;
+      s.dynamics = dyn;
       ParticleWorkspace ws(pm, s);
       // walk through the model's states (resampling keeps the particles on the likely ones)
       Index step = 0;
@@ -96,12 +120,13 @@ int main(int argc, char** argv) {
         g_sink = g_sink + particle_step(pm, ws, th, th, v).tau_ref[0];
       };
       const int r = std::max(2, static_cast<int>(reps * 2000 / n));
-      // the floor again right next to this row (the machine is shared: load drifts during a run)
-      const double r0 = median_us(5, 5000, [&] { g_sink = g_sink + inverse_dynamics(robot, rws, th, vv, a)[0]; });
+      // both floors again right next to this row (the machine is shared: load drifts during a run)
+      const double r0 = median_us(5, 5000, pin_rnea), c0 = median_us(5, 5000, chain_batch) / L;
       const double us = median_us(9, r, one);
-      const double r1 = median_us(5, 5000, [&] { g_sink = g_sink + inverse_dynamics(robot, rws, th, vv, a)[0]; });
-      std::printf("step particles %ld threads %d us %.2f per_particle_us %.4f rnea_us %.4f\n", static_cast<long>(n),
-                  threads, us, us / static_cast<double>(n), 0.5 * (r0 + r1));
+      const double r1 = median_us(5, 5000, pin_rnea), c1 = median_us(5, 5000, chain_batch) / L;
+      std::printf("step dynamics %s particles %ld threads %d us %.2f per_particle_us %.4f rnea_us %.4f chain_us %.4f\n",
+                  dyn == Dynamics::Chain ? "chain" : "pinocchio", static_cast<long>(n), threads, us,
+                  us / static_cast<double>(n), 0.5 * (r0 + r1), 0.5 * (c0 + c1));
     }
   }
   return 0;

@@ -9,6 +9,7 @@
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/robot/dynamics.hpp"
+#include "../hmm/kernels.hpp"
 
 namespace hmmotion::control {
 
@@ -52,10 +53,9 @@ ParticleModel::ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& ro
   const Vector noise = torque_noise.size() ? torque_noise : Vector::Zero(n);
   check_vec(noise, n, "torque_noise");
   HMMOTION_CHECK_ARG((noise.array() >= 0).all(), "torque_noise", "expected non-negative variances");
-  full_chol_.assign(static_cast<size_t>(k * d * d), 0.0);
   angle_chol_.assign(static_cast<size_t>(k * n * n), 0.0);
-  log_norm_.resize(static_cast<size_t>(k));
   angle_log_norm_.resize(static_cast<size_t>(k));
+  hmm::GaussianHMM noisy = hmm;  // the covariances of eq. 5: torque block plus the model-error variance
   for (Index s = 0; s < k; ++s) {
     Matrix cov = hmm.covariance(s);
     Eigen::LLT<Matrix> ang(cov.topLeftCorner(n, n));
@@ -65,20 +65,16 @@ ParticleModel::ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& ro
       throw NumericalError(detail::concat("hmm: state ", s, " has a covariance that is not positive definite"));
     if (ang.info() != Eigen::Success)
       throw NumericalError(detail::concat("hmm: state ", s, " has an angle covariance that is not positive definite"));
-    const Matrix lf = full.matrixL(), la = ang.matrixL();
-    double log_det_half = 0.0;
-    for (Index i = 0; i < d; ++i) {
-      log_det_half += std::log(lf(i, i));
-      for (Index j = 0; j <= i; ++j) full_chol_[static_cast<size_t>((s * d + i) * d + j)] = lf(i, j);
-    }
+    noisy.covariances[static_cast<size_t>(s)] = cov;
+    const Matrix la = ang.matrixL();
     double angle_log_det_half = 0.0;
     for (Index i = 0; i < n; ++i) {
       angle_log_det_half += std::log(la(i, i));
       for (Index j = 0; j <= i; ++j) angle_chol_[static_cast<size_t>((s * n + i) * n + j)] = la(i, j);
     }
     angle_log_norm_[static_cast<size_t>(s)] = -0.5 * static_cast<double>(n) * kLog2Pi - angle_log_det_half;
-    log_norm_[static_cast<size_t>(s)] = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
   }
+  emission_.prepare(noisy);
   start_cdf_.resize(static_cast<size_t>(k));
   fill_cdf(hmm.startprob.data(), k, start_cdf_.data());
   trans_cdf_.resize(static_cast<size_t>(k * k));
@@ -86,20 +82,26 @@ ParticleModel::ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& ro
   for (Index s = 0; s < k; ++s) fill_cdf(trans.row(s).data(), k, trans_cdf_.data() + s * k);
 }
 
-double ParticleModel::log_density(Index k, const double* x, double* y) const {
-  // forward substitution L y = x - μ, then log N = log_norm - 0.5 |y|^2
-  const Index d = d_;
-  const double* mu = hmm_.means.row(k).data();
-  const double* l = full_chol_.data() + k * d * d;
-  double q = 0.0;
-  for (Index i = 0; i < d; ++i) {
-    double r = x[i] - mu[i];
-    const double* li = l + i * d;
-    for (Index j = 0; j < i; ++j) r -= li[j] * y[j];
-    y[i] = r / li[i];
-    q += y[i] * y[i];
+double ParticleModel::log_density(Index k, const double* x, double* z) const {
+  // y = L_k^{-1} (x - μ_k) by rows of U_k = L_k^{-T} (no division chain), then log N = log_norm - 0.5 |y|^2
+  const hmm::EmissionCache& e = emission_;
+  const Index d = d_, ld = e.ld;
+  const double* mu = e.mean.data() + k * ld;
+  const double* u = e.whiten.data() + k * d * ld;
+  double out;
+  if (hmm::simd_kernels() && ld <= 16) {
+    hmm::kernels::full_emissions_avx2(x, mu, u, e.log_norm.data() + k, d, ld, 0, 1, &out);
+    return out;
   }
-  return log_norm_[static_cast<size_t>(k)] - 0.5 * q;
+  for (Index q = 0; q < d; ++q) z[q] = 0.0;
+  for (Index p = 0; p < d; ++p) {
+    const double r = x[p] - mu[p];
+    const double* up = u + p * ld;
+    for (Index q = p; q < d; ++q) z[q] += r * up[q];
+  }
+  double sq = 0.0;
+  for (Index q = 0; q < d; ++q) sq += z[q] * z[q];
+  return e.log_norm[k] - 0.5 * sq;
 }
 
 void ParticleModel::sample_angles(Index k, const double* z, double* theta) const {
@@ -125,11 +127,18 @@ Index ParticleModel::draw_state(const double* cdf, double u) const {
 // --- the workspace -------------------------------------------------------------------------------------------
 
 struct ParticleWorkspace::Chunk {
-  Chunk(const robot::Robot& robot, Index nv) : rws(robot), z(nv), vel(nv), acc(nv), x(2 * nv), y(2 * nv) {}
+  Chunk(const robot::Robot& robot, Index nv)
+      : rws(robot), z(nv), vel(nv), acc(nv), x(2 * nv), y(2 * nv), bq(nv * kLanes), bv(nv * kLanes), ba(nv * kLanes),
+        bt(nv * kLanes) {}
+  static constexpr int kLanes = robot::kChainLanes;
   robot::RobotWorkspace rws;
   Vector6 wrench = Vector6::Zero();
   Rng rng;
   Vector z, vel, acc, x, y;
+  // one batch of kLanes particles for ChainDynamics, structure of arrays (nv x kLanes, row j = joint j)
+  std::vector<double> bq, bv, ba, bt;
+  double scale[kLanes] = {0, 0, 0, 0};
+  double zsq[kLanes] = {0, 0, 0, 0};
   Index begin = 0, end = 0;
 };
 
@@ -162,6 +171,13 @@ ParticleWorkspace::ParticleWorkspace(const ParticleModel& model, const ParticleS
   result.tau_ref = Vector::Zero(n);
   state_weight_ = Vector::Zero(model.n_states());
   theta1_ = theta2_ = vel1_ = vel_fd_ = Vector::Zero(n);
+  if (settings.dynamics != Dynamics::Pinocchio) {
+    try {
+      chain_ = std::make_unique<robot::ChainDynamics>(model.robot(), settings.frame);
+    } catch (const InvalidArgument&) {
+      if (settings.dynamics == Dynamics::Chain) throw;  // Auto falls back to Pinocchio's RNEA
+    }
+  }
   const int T = static_cast<int>(std::min<Index>(settings.n_threads, N));
   settings_.n_threads = T;
   for (int c = 0; c < T; ++c) {
@@ -226,41 +242,86 @@ void ParticleWorkspace::run_chunks() {
   }
 }
 
-// steps 1-4 for the particles of chunk c: state, angles, eq. 3 accelerations, eq. 4 torques, eq. 5 log weight
+// steps 1-4 for the particles of chunk c: state, angles, eq. 3 accelerations, eq. 4 torques, eq. 5 log weight.
+// With ChainDynamics the particles go through eq. 4 kChainLanes at a time (the lanes never mix, so a particle's
+// torque does not depend on its batch); the random draws are taken in the same order either way.
 void ParticleWorkspace::run_chunk(int c) {
   Chunk& ch = *chunks_[static_cast<size_t>(c)];
   const ParticleModel& m = *model_;
-  const robot::Robot& robot = m.robot();
   const Index n = m.nv();
-  const double dt = settings_.dt, inv_dt = 1.0 / dt;
-  for (Index k = ch.begin; k < ch.end; ++k) {
-    // q_t from the transition row of q_{t-1} (start probabilities on the first step)
+  const double inv_dt = 1.0 / settings_.dt;
+  // q_t, θ^(k) from the state's angle marginal, velocity and acceleration from θ_{t-1}, θ_{t-2}, then eq. 3;
+  // returns the state, writes θ^(k) into theta, θd into ch.vel and θdd into ch.acc
+  auto draw = [&](Index k) {
     const Index from = q_prev[static_cast<size_t>(k)];
     const Index s = m.draw_state(from < 0 ? m.start_cdf() : m.transition_cdf(from), ch.rng.uniform());
     q[static_cast<size_t>(k)] = s;
-    // θ^(k) from the state's angle marginal
     for (Index i = 0; i < n; ++i) ch.z[i] = ch.rng.normal();
     double* th = theta.row(k).data();
     m.sample_angles(s, ch.z.data(), th);
-    // velocity and acceleration from the measured θ_{t-1}, θ_{t-2}, then eq. 3
     for (Index i = 0; i < n; ++i) {
       const double d1 = th[i] - theta1_[i];
       ch.vel[i] = d1 * inv_dt;
       ch.acc[i] = (ch.vel[i] - vel_fd_[i]) * inv_dt + settings_.kp[i] * d1 + settings_.kd[i] * (ch.vel[i] - vel1_[i]);
     }
-    // eq. 4: inverse dynamics with the desired wrench of the particle's state
-    ch.wrench = settings_.wrench_profile[s] * settings_.wrench;
-    const Vector& t = robot::inverse_dynamics(robot, ch.rws, Eigen::Map<const Vector>(th, n), ch.vel, ch.acc,
-                                              settings_.frame, ch.wrench);
-    double* ta = tau.row(k).data();
+    return s;
+  };
+  // eq. 5 in the log domain, with the torques already in tau
+  auto weigh = [&](Index k, Index s, double zsq) {
+    const double* th = theta.row(k).data();
+    const double* ta = tau.row(k).data();
     for (Index i = 0; i < n; ++i) {
       ch.x[i] = th[i];
-      ch.x[n + i] = ta[i] = t[i];
+      ch.x[n + i] = ta[i];
     }
-    // eq. 5 in the log domain
     double lw = m.log_density(s, ch.x.data(), ch.y.data());
-    if (settings_.weighting == Weighting::Conditional) lw -= m.angle_log_norm(s) - 0.5 * ch.z.squaredNorm();
+    if (settings_.weighting == Weighting::Conditional) lw -= m.angle_log_norm(s) - 0.5 * zsq;
     log_w[k] = std::isnan(lw) ? kNegInf : lw;
+  };
+  if (!chain_) {
+    // Pinocchio's RNEA with the wrench of the particle's state, one particle at a time
+    for (Index k = ch.begin; k < ch.end; ++k) {
+      const Index s = draw(k);
+      ch.wrench = settings_.wrench_profile[s] * settings_.wrench;
+      const Vector& t = robot::inverse_dynamics(m.robot(), ch.rws, Eigen::Map<const Vector>(theta.row(k).data(), n),
+                                                ch.vel, ch.acc, settings_.frame, ch.wrench);
+      Eigen::Map<Vector>(tau.row(k).data(), n) = t;
+      weigh(k, s, ch.z.squaredNorm());
+    }
+    return;
+  }
+  constexpr int L = Chunk::kLanes;
+  Index states[L];
+  for (Index k0 = ch.begin; k0 < ch.end; k0 += L) {
+    const int cnt = static_cast<int>(std::min<Index>(L, ch.end - k0));
+    for (int l = 0; l < cnt; ++l) {
+      const Index s = states[l] = draw(k0 + l);
+      const double* th = theta.row(k0 + l).data();
+      for (Index i = 0; i < n; ++i) {
+        ch.bq[static_cast<size_t>(i * L + l)] = th[i];
+        ch.bv[static_cast<size_t>(i * L + l)] = ch.vel[i];
+        ch.ba[static_cast<size_t>(i * L + l)] = ch.acc[i];
+      }
+      ch.scale[l] = settings_.wrench_profile[s];
+      ch.zsq[l] = ch.z.squaredNorm();
+    }
+    // a short last batch repeats its first particle in the spare lanes
+    for (int l = cnt; l < L; ++l) {
+      for (Index i = 0; i < n; ++i) {
+        ch.bq[static_cast<size_t>(i * L + l)] = ch.bq[static_cast<size_t>(i * L)];
+        ch.bv[static_cast<size_t>(i * L + l)] = ch.bv[static_cast<size_t>(i * L)];
+        ch.ba[static_cast<size_t>(i * L + l)] = ch.ba[static_cast<size_t>(i * L)];
+      }
+      ch.scale[l] = ch.scale[0];
+    }
+    // eq. 4 for the batch
+    chain_->inverse_dynamics_batch(ch.bq.data(), ch.bv.data(), ch.ba.data(), ch.scale, settings_.wrench.data(),
+                                   ch.bt.data());
+    for (int l = 0; l < cnt; ++l) {
+      double* ta = tau.row(k0 + l).data();
+      for (Index i = 0; i < n; ++i) ta[i] = ch.bt[static_cast<size_t>(i * L + l)];
+      weigh(k0 + l, states[l], ch.zsq[l]);
+    }
   }
 }
 

@@ -3,6 +3,9 @@
 #include "hmmotion/robot/dynamics.hpp"
 
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+
+#include "hmmotion/robot/chain_dynamics.hpp"
 
 #include "pinocchio_impl.hpp"
 
@@ -129,6 +132,61 @@ const Vector& wrench_torques(const Robot& robot, RobotWorkspace& ws, const Const
   auto& w = ws.impl();
   w.wrench_tau.noalias() = J.transpose() * wrench;
   return w.wrench_tau;
+}
+
+// --- the robot as plain data for the specialised inverse dynamics (chain_dynamics.hpp) -------------------------
+// Here because this file already pays for Pinocchio's headers; chain_dynamics.cpp itself does not include them.
+
+std::vector<ChainJoint> chain_joints(const Robot& robot) {
+  const auto& model = robot.impl().model;
+  HMMOTION_CHECK_ARG(!robot.floating_base(), "robot",
+                     "the specialised inverse dynamics needs a fixed-base robot; '", robot.name(),
+                     "' has a floating base (use robot::inverse_dynamics)");
+  // the motion subspace S of each joint (constant for revolute and prismatic joints) from a data at q = neutral
+  pinocchio::Data data(model);
+  pinocchio::forwardKinematics(model, data, pinocchio::neutral(model));
+  std::vector<ChainJoint> out;
+  for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i) {
+    const auto& jm = model.joints[i];
+    const std::string& name = model.names[i];
+    HMMOTION_CHECK_ARG(jm.nq() == 1 && jm.nv() == 1 && jm.idx_v() == static_cast<int>(i) - 1, "robot",
+                       "the specialised inverse dynamics supports one-dimensional revolute and prismatic joints; joint '",
+                       name, "' of '", robot.name(), "' is a ", jm.shortname(), " with nq ", jm.nq(), ", nv ", jm.nv(),
+                       " (use robot::inverse_dynamics)");
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> S = data.joints[i].S().matrix();
+    const Vector3 lin = S.col(0).head<3>(), ang = S.col(0).tail<3>();
+    ChainJoint j;
+    if (lin.norm() < 1e-12 && std::abs(ang.norm() - 1.0) < 1e-9) {
+      j.prismatic = false;
+      j.axis = ang.normalized();
+    } else if (ang.norm() < 1e-12 && std::abs(lin.norm() - 1.0) < 1e-9) {
+      j.prismatic = true;
+      j.axis = lin.normalized();
+    } else {
+      throw InvalidArgument("robot", ::hmmotion::detail::concat("joint '", name, "' of '", robot.name(), "' (", jm.shortname(),
+                                                    ") is neither a pure rotation nor a pure translation"));
+    }
+    j.parent = static_cast<Index>(model.parents[i]) - 1;
+    j.rotation = model.jointPlacements[i].rotation();
+    j.translation = model.jointPlacements[i].translation();
+    const auto& in = model.inertias[i];
+    j.mass = in.mass();
+    j.com = in.lever();
+    j.inertia = in.inertia().matrix();
+    j.armature = model.armature.size() == model.nv ? model.armature[static_cast<Index>(i) - 1] : 0.0;
+    out.push_back(j);
+  }
+  return out;
+}
+
+ChainFrame chain_frame(const Robot& robot, Index frame) {
+  robot.check_frame(frame);
+  const auto& f = robot.impl().model.frames[static_cast<std::size_t>(frame)];
+  ChainFrame out;
+  out.joint = static_cast<Index>(f.parentJoint) - 1;
+  out.rotation = f.placement.rotation();
+  out.translation = f.placement.translation();
+  return out;
 }
 
 }  // namespace hmmotion::robot

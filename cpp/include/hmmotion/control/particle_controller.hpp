@@ -8,7 +8,9 @@
 //   2. θd^(k) = (θ^(k) - θ_{t-1}) / Δt and θdd^(k) = (θd^(k) - (θ_{t-1} - θ_{t-2}) / Δt) / Δt, then eq. 3:
 //      θdd^(k) += Kp (θ^(k) - θ_{t-1}) + Kd (θd^(k) - θd_{t-1});
 //   3. eq. 4: τ^(k) = M θdd + C + G - J^T F_des by the robot layer's RNEA with the desired wrench at the contact frame
-//      (F_des scaled by the profile value of the particle's state, settings.wrench_profile);
+//      (F_des scaled by the profile value of the particle's state, settings.wrench_profile): the specialised
+//      robot::ChainDynamics, kChainLanes particles per call, where the robot allows it, else Pinocchio's RNEA
+//      (settings.dynamics);
 //   4. eqs. 5-7: log w_k = log b_{q^(k)}([θ^(k); τ^(k)]) under the state's full Gaussian, normalised by log-sum-exp;
 //   5. eqs. 8-9: θ_ref = Σ p_k θ^(k), τ_ref = Σ p_k τ^(k);
 //   6. systematic resampling of the q_t by p_k (the survivors' q_t become the next step's q_{t-1}).
@@ -29,7 +31,9 @@
 
 #include "hmmotion/core/rng.hpp"
 #include "hmmotion/core/types.hpp"
+#include "hmmotion/hmm/emission.hpp"
 #include "hmmotion/hmm/model.hpp"
+#include "hmmotion/robot/chain_dynamics.hpp"
 #include "hmmotion/robot/robot.hpp"
 
 namespace hmmotion::control {
@@ -46,6 +50,17 @@ enum class Weighting {
   Conditional,
 };
 
+/// Which inverse dynamics eq. 4 uses.
+enum class Dynamics {
+  /// robot::ChainDynamics (fixed-base revolute/prismatic robots of up to kChainMaxJoints joints, several particles
+  /// per call) when the robot allows it, else Pinocchio's RNEA with the wrench (robot::inverse_dynamics).
+  Auto,
+  /// robot::ChainDynamics; the workspace throws InvalidArgument("robot", ...) if the robot does not allow it.
+  Chain,
+  /// robot::inverse_dynamics (Pinocchio) one particle at a time.
+  Pinocchio,
+};
+
 /// Settings of the particle filter (seed 001 section 3.2).
 struct ParticleSettings {
   Index n_particles = 200;  ///< N
@@ -60,6 +75,7 @@ struct ParticleSettings {
   Vector wrench_profile;
   Weighting weighting = Weighting::Joint;  ///< eq. 5 as printed, or its importance-corrected form
   Vector torque_noise;      ///< model-error variance added to the torque block in eq. 5 (nv), see ParticleModel
+  Dynamics dynamics = Dynamics::Auto;  ///< eq. 4's inverse dynamics (the two agree up to rounding, ~1e-12)
   int n_threads = 1;        ///< threads (chunks) per step, >= 1; results depend on it (one RNG stream per chunk)
   std::uint64_t seed = 0;   ///< seeds every RNG stream
 };
@@ -83,7 +99,8 @@ class ParticleModel {
   const hmm::GaussianHMM& hmm() const { return hmm_; }
   const robot::Robot& robot() const { return *robot_; }
 
-  /// log b_k(x) (eq. 5) for x (2 nv) under state k's full Gaussian.
+  /// log b_k(x) (eq. 5) for x (2 nv) under state k's full Gaussian (torque_noise added): whitened by the inverse
+  /// Cholesky factor, the HMM E-step's kernel (AVX2+FMA where the CPU has it). scratch: 2 nv values.
   double log_density(Index k, const double* x, double* scratch) const;
   /// θ = μ_θ,k + L_θ,k z: a draw from state k's angle marginal given z ~ N(0, I) (nv).
   void sample_angles(Index k, const double* z, double* theta) const;
@@ -98,9 +115,8 @@ class ParticleModel {
   hmm::GaussianHMM hmm_;
   const robot::Robot* robot_;
   Index nv_ = 0, d_ = 0;
-  std::vector<double> full_chol_;   // K blocks of D x D lower Cholesky factors of Σ_k, row-major
+  hmm::EmissionCache emission_;     // means, whitening triangles L_k^{-T} and normalisers of the Σ_k (+ noise)
   std::vector<double> angle_chol_;  // K blocks of nv x nv lower Cholesky factors of Σ_θθ,k, row-major
-  std::vector<double> log_norm_;    // K: -0.5 (D log 2π + log det Σ_k)
   std::vector<double> angle_log_norm_;  // K: -0.5 (nv log 2π + log det Σ_θθ,k)
   std::vector<double> start_cdf_;   // K
   std::vector<double> trans_cdf_;   // K x K, row-major, one CDF per row
@@ -129,6 +145,8 @@ class ParticleWorkspace {
   /// Back to the first step (states from the start probabilities), RNG streams reseeded from `seed`.
   void reset(std::uint64_t seed);
   const ParticleSettings& settings() const { return settings_; }
+  /// Whether eq. 4 runs on robot::ChainDynamics (settings.dynamics, and whether the robot allows it).
+  bool uses_chain_dynamics() const { return chain_ != nullptr; }
 
   // particle arrays (N rows); valid after a step
   std::vector<Index> q_prev, q;  ///< q_{t-1}^(k) (-1 before the first step) and q_t^(k) (N)
@@ -147,6 +165,7 @@ class ParticleWorkspace {
   const ParticleModel* model_;
   ParticleSettings settings_;
   std::vector<std::unique_ptr<Chunk>> chunks_;
+  std::unique_ptr<robot::ChainDynamics> chain_;  // null: Pinocchio's RNEA
   Rng resample_rng_;
   std::vector<Index> survivors_;
   Vector state_weight_;
