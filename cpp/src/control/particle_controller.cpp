@@ -32,6 +32,88 @@ void fill_cdf(const double* p, Index n, double* cdf) {
   cdf[n - 1] = 1.0;
 }
 
+// The per-chunk random stream: xoshiro256++ (Blackman and Vigna), fully specified like mt19937_64 but several times
+// cheaper per draw and with 32 bytes of state; seeded through splitmix64 as its authors recommend.
+class Xoshiro {
+ public:
+  void seed(std::uint64_t s) {
+    for (auto& w : s_) {  // the splitmix64 sequence from s
+      w = mix(s);
+      s += 0x9E3779B97F4A7C15ull;
+    }
+  }
+  std::uint64_t next_u64() {
+    const std::uint64_t out = rotl(s_[0] + s_[3], 23) + s_[0];
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return out;
+  }
+  /// Uniform on [0, 1) with 53 random bits.
+  double uniform() { return static_cast<double>(next_u64() >> 11) * (1.0 / 9007199254740992.0); }
+
+ private:
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::uint64_t s_[4] = {1, 2, 3, 4};
+};
+
+// Standard normals by Marsaglia and Tsang's ziggurat in Doornik's formulation (ZIGNOR, 128 blocks): one 64-bit
+// draw per normal on the fast path (98.8 % of draws: 7 bits pick the block, the top 53 bits the uniform), about a
+// fifth of the polar method's cost (two uniforms per attempt, a log, a square root and a division per pair), with
+// the same seeded determinism (the tables are computed once from exp/log/sqrt of fixed constants).
+class Ziggurat {
+ public:
+  static const Ziggurat& get() {
+    static const Ziggurat z;
+    return z;
+  }
+  double operator()(Xoshiro& rng) const {
+    for (;;) {
+      const std::uint64_t bits = rng.next_u64();
+      const double u = 2.0 * (static_cast<double>(bits >> 11) * (1.0 / 9007199254740992.0)) - 1.0;
+      const int i = static_cast<int>(bits & 0x7F);
+      // inside the rectangle of block i
+      if (std::abs(u) < r_[i]) return u * x_[i];
+      // the bottom block: the tail beyond R (Marsaglia's exponential rejection)
+      if (i == 0) {
+        double x, y;
+        do {
+          x = std::log(1.0 - rng.uniform()) / kR;
+          y = std::log(1.0 - rng.uniform());
+        } while (-2.0 * y < x * x);
+        return u < 0 ? x - kR : kR - x;
+      }
+      // the wedge of block i
+      const double x = u * x_[i];
+      const double f0 = std::exp(-0.5 * (x_[i] * x_[i] - x * x));
+      const double f1 = std::exp(-0.5 * (x_[i + 1] * x_[i + 1] - x * x));
+      if (f1 + rng.uniform() * (f0 - f1) < 1.0) return x;
+    }
+  }
+
+ private:
+  static constexpr int kC = 128;
+  static constexpr double kR = 3.442619855899;       // start of the tail
+  static constexpr double kV = 9.91256303526217e-3;  // area of each block
+  Ziggurat() {
+    double f = std::exp(-0.5 * kR * kR);
+    x_[0] = kV / f;
+    x_[1] = kR;
+    x_[kC] = 0.0;
+    for (int i = 2; i < kC; ++i) {
+      x_[i] = std::sqrt(-2.0 * std::log(kV / x_[i - 1] + f));
+      f = std::exp(-0.5 * x_[i] * x_[i]);
+    }
+    for (int i = 0; i < kC; ++i) r_[i] = x_[i + 1] / x_[i];
+  }
+  double x_[kC + 1];
+  double r_[kC];
+};
+
 void check_vec(const Eigen::Ref<const Vector>& v, Index n, const char* arg) {
   HMMOTION_CHECK_ARG(v.size() == n, arg, "expected ", n, " values, got ", v.size());
   check_finite(v, arg);
@@ -49,7 +131,7 @@ ParticleModel::ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& ro
   HMMOTION_CHECK_ARG(hmm.n_dims() == d_, "hmm", "expected ", d_, " dimensions ([angles (", nv_, "), torques (", nv_,
                      ")]) for a robot with nv = ", nv_, ", got ", hmm.n_dims());
   hmm.validate();
-  const Index k = hmm.n_states(), d = d_, n = nv_;
+  const Index k = hmm.n_states(), n = nv_;
   const Vector noise = torque_noise.size() ? torque_noise : Vector::Zero(n);
   check_vec(noise, n, "torque_noise");
   HMMOTION_CHECK_ARG((noise.array() >= 0).all(), "torque_noise", "expected non-negative variances");
@@ -133,7 +215,7 @@ struct ParticleWorkspace::Chunk {
   static constexpr int kLanes = robot::kChainLanes;
   robot::RobotWorkspace rws;
   Vector6 wrench = Vector6::Zero();
-  Rng rng;
+  Xoshiro rng;
   Vector z, vel, acc, x, y;
   // one batch of kLanes particles for ChainDynamics, structure of arrays (nv x kLanes, row j = joint j)
   std::vector<double> bq, bv, ba, bt;
@@ -250,13 +332,14 @@ void ParticleWorkspace::run_chunk(int c) {
   const ParticleModel& m = *model_;
   const Index n = m.nv();
   const double inv_dt = 1.0 / settings_.dt;
+  const Ziggurat& zig = Ziggurat::get();
   // q_t, θ^(k) from the state's angle marginal, velocity and acceleration from θ_{t-1}, θ_{t-2}, then eq. 3;
   // returns the state, writes θ^(k) into theta, θd into ch.vel and θdd into ch.acc
   auto draw = [&](Index k) {
     const Index from = q_prev[static_cast<size_t>(k)];
     const Index s = m.draw_state(from < 0 ? m.start_cdf() : m.transition_cdf(from), ch.rng.uniform());
     q[static_cast<size_t>(k)] = s;
-    for (Index i = 0; i < n; ++i) ch.z[i] = ch.rng.normal();
+    for (Index i = 0; i < n; ++i) ch.z[i] = zig(ch.rng);
     double* th = theta.row(k).data();
     m.sample_angles(s, ch.z.data(), th);
     for (Index i = 0; i < n; ++i) {

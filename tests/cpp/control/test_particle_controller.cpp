@@ -7,7 +7,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "../robot/fixtures.hpp"
 #include "hmmotion/control/particle_controller.hpp"
@@ -158,6 +160,65 @@ BOOST_AUTO_TEST_CASE(conditional_weights_divide_out_the_angle_marginal_and_the_f
     const Vector da = d.head(7);
     const double marg = -0.5 * (7 * std::log(2 * M_PI) + std::log(Ca.determinant()) + da.dot(Ca.ldlt().solve(da)));
     BOOST_TEST(std::abs(ws.log_w[k] - (joint - marg)) < 1e-7 * (1 + std::abs(joint)));
+  }
+}
+
+BOOST_AUTO_TEST_CASE(sampled_angles_follow_the_state_marginal) {
+  // the ziggurat normals through the angle factor: 20000 particles x 7 angles of a single state with Σ_θθ = 1e-4 I,
+  // whitened, against N(0, 1): Kolmogorov-Smirnov, the first four moments and the tail beyond the ziggurat's base
+  // strip (x > 3.4426, drawn by its separate tail sampler)
+  Panda p;
+  const hmm::GaussianHMM m = make_hmm(p, 1, 1e-4, 1.0, press());
+  const ParticleModel model(m, p.robot);
+  ParticleWorkspace ws(model, settings_for(p, 20000, 2, 3));
+  particle_step(model, ws, q_ready(), q_ready(), Vector::Zero(7));
+  std::vector<double> z;
+  for (Index k = 0; k < 20000; ++k)
+    for (Index i = 0; i < 7; ++i) z.push_back((ws.theta(k, i) - m.means(0, i)) / 1e-2);
+  const double n = static_cast<double>(z.size());
+  double m1 = 0, m2 = 0, m4 = 0, tail = 0;
+  for (double v : z) {
+    m1 += v / n;
+    m2 += v * v / n;
+    m4 += v * v * v * v / n;
+    tail += std::abs(v) > 3.442619855899 ? 1.0 / n : 0.0;
+  }
+  BOOST_TEST(std::abs(m1) < 4.0 / std::sqrt(n));
+  BOOST_TEST(std::abs(m2 - 1.0) < 4.0 * std::sqrt(2.0 / n));
+  BOOST_TEST(std::abs(m4 - 3.0) < 4.0 * std::sqrt(96.0 / n));
+  const double p_tail = std::erfc(3.442619855899 / std::sqrt(2.0));  // 5.76e-4
+  BOOST_TEST(std::abs(tail - p_tail) < 4.0 * std::sqrt(p_tail / n));
+  std::sort(z.begin(), z.end());
+  double ks = 0.0;
+  for (size_t i = 0; i < z.size(); ++i) {
+    const double cdf = 0.5 * std::erfc(-z[i] / std::sqrt(2.0));
+    ks = std::max({ks, std::abs(cdf - static_cast<double>(i) / n), std::abs(cdf - static_cast<double>(i + 1) / n)});
+  }
+  BOOST_TEST(ks < 1.95 / std::sqrt(n));  // the 0.1 % critical value
+}
+
+BOOST_AUTO_TEST_CASE(chain_and_pinocchio_dynamics_give_the_same_filter) {
+  // eq. 4 by ChainDynamics (4 particles per call) or by Pinocchio: the same draws, torques equal up to rounding
+  Panda p;
+  const hmm::GaussianHMM m = make_hmm(p, 5, 1e-3, 2.0, press());
+  const ParticleModel model(m, p.robot);
+  ParticleSettings a = settings_for(p, 203, 2, 4), b = a;
+  a.dynamics = Dynamics::Chain;
+  b.dynamics = Dynamics::Pinocchio;
+  ParticleWorkspace wa(model, a), wb(model, b);
+  BOOST_TEST(wa.uses_chain_dynamics());
+  BOOST_TEST(!wb.uses_chain_dynamics());
+  Vector th1 = q_ready(), th2 = q_ready();
+  for (int t = 0; t < 4; ++t) {
+    const ParticleResult& ra = particle_step(model, wa, th1, th2, (th1 - th2) / 0.1);
+    const ParticleResult& rb = particle_step(model, wb, th1, th2, (th1 - th2) / 0.1);
+    BOOST_TEST((wa.theta - wb.theta).cwiseAbs().maxCoeff() == 0.0);
+    BOOST_TEST((wa.tau - wb.tau).cwiseAbs().maxCoeff() < 1e-10 * (1.0 + wb.tau.cwiseAbs().maxCoeff()));
+    BOOST_TEST((ra.tau_ref - rb.tau_ref).cwiseAbs().maxCoeff() < 1e-9);
+    BOOST_TEST((ra.theta_ref - rb.theta_ref).cwiseAbs().maxCoeff() < 1e-9);
+    BOOST_TEST(wa.q == wb.q);
+    th2 = th1;
+    th1 = 0.5 * (th1 + ra.theta_ref);
   }
 }
 
