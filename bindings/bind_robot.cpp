@@ -7,6 +7,7 @@
 
 #include "common.hpp"
 #include "robot_handle.hpp"
+#include "hmmotion/robot/chain_dynamics.hpp"
 #include "hmmotion/robot/dynamics.hpp"
 #include "hmmotion/robot/kdl.hpp"
 #include "hmmotion/robot/kinematics.hpp"
@@ -219,7 +220,53 @@ void hmmotion_bind_robot(py::module_& root) {
           },
           py::arg("Q"), py::arg("V"), py::arg("A"), py::arg("frame") = py::none(), py::arg("wrenches") = py::none(),
           "Seed 001 eq. 4 for T states: Q (T x nq), V, A (T x nv), optional wrenches (T x 6) at `frame`; returns "
-          "tau (T x nv). Releases the GIL.");
+          "tau (T x nv). Releases the GIL.")
+      .def(
+          "inverse_dynamics_chain",
+          [](PyRobot& r, const py::handle& Q, const py::handle& V, const py::handle& A, const py::handle& frame,
+             const py::object& wrench) {
+            const Robot& robot = *r.robot;
+            const ChainDynamics chain(robot, r.frame(frame));
+            const Index n = robot.nv();
+            const Array q = as_2d(Q, "Q", n), v = as_2d(V, "V", n), a = as_2d(A, "A", n);
+            const Index T = q.shape(0);
+            HMMOTION_CHECK_ARG(v.shape(0) == T, "V", "expected ", T, " rows like Q, got ", v.shape(0));
+            HMMOTION_CHECK_ARG(a.shape(0) == T, "A", "expected ", T, " rows like Q, got ", a.shape(0));
+            const Vector6 F = wrench.is_none() ? Vector6::Zero() : as_wrench(wrench);
+            for (const Array* x : {&q, &v, &a})
+              for (Index i = 0; i < T * n; ++i)
+                HMMOTION_CHECK_ARG(std::isfinite(x->data()[i]), x == &q ? "Q" : x == &v ? "V" : "A",
+                                   "expected finite values");
+            py::array_t<double> out({T, n});
+            double* o = out.mutable_data();
+            {
+              // kChainLanes states per call in structure-of-arrays form, the last batch padded with its first state
+              py::gil_scoped_release release;
+              constexpr int L = kChainLanes;
+              std::vector<double> bq(static_cast<size_t>(n * L)), bv(bq.size()), ba(bq.size()), bt(bq.size());
+              double scale[L];
+              for (int l = 0; l < L; ++l) scale[l] = 1.0;
+              for (Index t0 = 0; t0 < T; t0 += L) {
+                for (int l = 0; l < L; ++l) {
+                  const Index t = std::min(t0 + l, T - 1);
+                  for (Index j = 0; j < n; ++j) {
+                    bq[static_cast<size_t>(j * L + l)] = q.data()[t * n + j];
+                    bv[static_cast<size_t>(j * L + l)] = v.data()[t * n + j];
+                    ba[static_cast<size_t>(j * L + l)] = a.data()[t * n + j];
+                  }
+                }
+                chain.inverse_dynamics_batch(bq.data(), bv.data(), ba.data(), scale, F.data(), bt.data());
+                for (int l = 0; l < L && t0 + l < T; ++l)
+                  for (Index j = 0; j < n; ++j) o[(t0 + l) * n + j] = bt[static_cast<size_t>(j * L + l)];
+              }
+            }
+            return out;
+          },
+          py::arg("Q"), py::arg("V"), py::arg("A"), py::arg("frame"), py::arg("wrench") = py::none(),
+          "Seed 001 eq. 4 by the specialised fixed-base RNEA (robot::ChainDynamics, what the particle controller "
+          "uses): Q, V, A (T x nv), one wrench (6, world axes) at `frame`; returns tau (T x nv), equal to "
+          "inverse_dynamics_batch up to rounding. Raises InvalidArgumentError('robot') for a robot it does not take "
+          "(floating base, continuous or multi-dof joints, more than 32 joints). Releases the GIL.");
 
   py::class_<PyKdl>(m, "KdlChain",
                     "The optional KDL backend for a serial chain root_link -> tip_link (axes of root_link). "

@@ -75,3 +75,29 @@ def test_arbitrary_floats_never_crash(x):
     except ArithmeticError:
         return  # NumericalError is an allowed, typed outcome for absurd scales
     assert np.isfinite(m.score(x)) or m.score(x) == -np.inf
+
+
+@SETTINGS
+@given(st.integers(1, 9), st.integers(0, 2**31 - 1), st.sampled_from([1e-3, 1.0, 30.0]))
+def test_chain_dynamics_equals_pinocchio_for_any_batch(T, seed, scale):
+    # the specialised RNEA (4 states per call, padded) against Pinocchio's for any batch length and magnitudes
+    robot = _panda()
+    rng = np.random.default_rng(seed)
+    Q = rng.uniform(-3, 3, size=(T, robot.nv))
+    V, A = scale * rng.normal(size=(2, T, robot.nv))
+    F = scale * rng.normal(size=6)
+    tau = robot.inverse_dynamics_chain(Q, V, A, "panda_hand_tcp", F)
+    pin = robot.inverse_dynamics_batch(Q, V, A, frame="panda_hand_tcp", wrenches=np.tile(F, (T, 1)))
+    assert tau.shape == (T, robot.nv) and np.isfinite(tau).all()
+    assert np.abs(tau - pin).max() <= 1e-10 * (1 + np.abs(pin).max())
+
+
+_PANDA = []
+
+
+def _panda():
+    from hmmotion import robots
+
+    if not _PANDA:
+        _PANDA.append(robots.load("panda"))
+    return _PANDA[0]

@@ -92,6 +92,42 @@ def test_wrench_torques_match_mj_applyFT(arm):
         assert np.abs(tau - (robot.inverse_dynamics(q, v, a) - qfrc[scene.dof_index])).max() < 1e-9
 
 
+def test_chain_dynamics_matches_mj_inverse_with_the_wrench(arm):
+    # the specialised RNEA the particle controller uses (robot::ChainDynamics, 4 states per call): eq. 4 against
+    # MuJoCo's mj_inverse minus the joint forces mj_applyFT gives for the wrench at the tool, and against Pinocchio
+    name, robot, scene = arm
+    m, d = scene.model, scene.data
+    tool = robots.spec(name).end_effector
+    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, tool)
+    rng = np.random.default_rng(5)
+    T = 21  # not a multiple of the batch width: the last batch is padded
+    Q, V, A = (np.array(x) for x in zip(*(random_state(robot, rng) for _ in range(T))))
+    F = 10 * rng.normal(size=6)
+    tau = robot.inverse_dynamics_chain(Q, V, A, tool, F)
+    for t in range(T):
+        d.qpos[scene.qpos_index], d.qvel[scene.dof_index], d.qacc[scene.dof_index] = Q[t], V[t], A[t]
+        mujoco.mj_inverse(m, d)
+        qfrc = np.zeros(m.nv)
+        mujoco.mj_applyFT(m, d, F[:3], F[3:], d.xpos[bid].copy(), bid, qfrc)
+        expected = d.qfrc_inverse[scene.dof_index] - qfrc[scene.dof_index]
+        assert np.abs(tau[t] - expected).max() < 1e-8 * (1 + np.abs(expected).max())
+    pin = robot.inverse_dynamics_batch(Q, V, A, frame=tool, wrenches=np.tile(F, (T, 1)))
+    assert np.abs(tau - pin).max() < 1e-10 * (1 + np.abs(pin).max())
+
+
+def test_chain_dynamics_refuses_what_it_cannot_take():
+    g1 = robots.load("g1")
+    z = np.zeros((1, g1.nv))
+    with pytest.raises(InvalidArgumentError, match="^robot: .*floating base"):
+        g1.inverse_dynamics_chain(z, z, z, 0)
+    panda = robots.load("panda")
+    z = np.zeros((2, panda.nv))
+    with pytest.raises(InvalidArgumentError, match="^V: "):
+        panda.inverse_dynamics_chain(z, np.zeros((2, 3)), z, "panda_hand")
+    with pytest.raises(InvalidArgumentError, match="^Q: "):
+        panda.inverse_dynamics_chain(np.full((2, panda.nv), np.nan), z, z, "panda_hand")
+
+
 def test_forward_dynamics_matches_mujoco(arm):
     name, robot, scene = arm
     m, d = scene.model, scene.data
