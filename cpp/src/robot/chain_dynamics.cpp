@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/core/fast_exp.hpp"
@@ -84,6 +85,35 @@ HM_INLINE V3<P> rz(const P& c, const P& s, const V3<P>& a) {
   return {c * a.x - s * a.y, s * a.x + c * a.y, a.z};
 }
 
+// the shape of a joint's fixed rotation R (parent <- joint at q = 0), found at construction: URDFs written in
+// DH-like conventions (the Panda's) turn each frame by +-90 degrees about x, where R x and R^T x are a swap and a
+// sign change; the kernel is instantiated per shape and picks it per joint (the same branch for every lane)
+enum RotationShape : unsigned char { kGeneric = 0, kIdentity = 1, kRxPlus90 = 2, kRxMinus90 = 3 };
+template <int S, class P>
+HM_INLINE V3<P> rot(const double* R, const V3<P>& a) {
+  if constexpr (S == kIdentity) return a;
+  if constexpr (S == kRxPlus90) return {a.x, -a.z, a.y};
+  if constexpr (S == kRxMinus90) return {a.x, a.z, -a.y};
+  if constexpr (S == kGeneric) return mul(R, a);
+}
+template <int S, class P>
+HM_INLINE V3<P> rot_t(const double* R, const V3<P>& a) {
+  if constexpr (S == kIdentity) return a;
+  if constexpr (S == kRxPlus90) return {a.x, a.z, -a.y};
+  if constexpr (S == kRxMinus90) return {a.x, -a.z, a.y};
+  if constexpr (S == kGeneric) return mul_t(R, a);
+}
+// calls f(std::integral_constant<int, shape>) for the runtime shape
+template <class Fn>
+HM_INLINE void with_shape(unsigned char shape, Fn&& f) {
+  switch (shape) {
+    case kIdentity: return f(std::integral_constant<int, kIdentity>());
+    case kRxPlus90: return f(std::integral_constant<int, kRxPlus90>());
+    case kRxMinus90: return f(std::integral_constant<int, kRxMinus90>());
+    default: return f(std::integral_constant<int, kGeneric>());
+  }
+}
+
 template <class P>
 HM_INLINE P load(const double* p);
 template <>
@@ -140,6 +170,7 @@ struct View {
   const int* parent;
   const unsigned char* prismatic;
   const unsigned char* on_path;
+  const unsigned char* shape;  // RotationShape of each joint's R
   int contact;
   const double* gravity;
   const double* frame_offset;
@@ -175,21 +206,24 @@ HM_INLINE void rnea(const View& m, const double* q, const double* v, const doubl
       sin_cos(qj, s, c);
       cs[j] = c;
       sn[j] = s;
-      V3<P> wj = rz_t(c, s, mul_t(R, wp));
-      wj.z = wj.z + vj;
-      const V3<P> vj3 = rz_t(c, s, mul_t(R, vp + cross(wp, k + kP)));
-      V3<P> alj = rz_t(c, s, mul_t(R, alp));
-      alj = {alj.x + vj * wj.y, alj.y - vj * wj.x, alj.z + aj};
-      V3<P> laj = rz_t(c, s, mul_t(R, ap + cross(alp, k + kP)));
-      laj = {laj.x + vj * vj3.y, laj.y - vj * vj3.x, laj.z};
-      w[j] = wj;
-      lv[j] = vj3;
-      al[j] = alj;
-      la[j] = laj;
-      if (m.on_path[j]) {
-        Ff = rz_t(c, s, mul_t(R, Ff));
-        Ft = rz_t(c, s, mul_t(R, Ft));
-      }
+      with_shape(m.shape[j], [&](auto tag) __attribute__((always_inline)) {
+        constexpr int S = decltype(tag)::value;
+        V3<P> wj = rz_t(c, s, rot_t<S>(R, wp));
+        wj.z = wj.z + vj;
+        const V3<P> vj3 = rz_t(c, s, rot_t<S>(R, vp + cross(wp, k + kP)));
+        V3<P> alj = rz_t(c, s, rot_t<S>(R, alp));
+        alj = {alj.x + vj * wj.y, alj.y - vj * wj.x, alj.z + aj};
+        V3<P> laj = rz_t(c, s, rot_t<S>(R, ap + cross(alp, k + kP)));
+        laj = {laj.x + vj * vj3.y, laj.y - vj * vj3.x, laj.z};
+        w[j] = wj;
+        lv[j] = vj3;
+        al[j] = alj;
+        la[j] = laj;
+        if (m.on_path[j]) {
+          Ff = rz_t(c, s, rot_t<S>(R, Ff));
+          Ft = rz_t(c, s, rot_t<S>(R, Ft));
+        }
+      });
     } else {
       // prismatic along local z: X = (R, p + q R e_z)
       const V3<P> r{k[kP] + qj * R[2], k[kP + 1] + qj * R[5], k[kP + 2] + qj * R[8]};
@@ -234,9 +268,12 @@ HM_INLINE void rnea(const View& m, const double* q, const double* v, const doubl
     const int p = m.parent[j];
     if (p < 0) continue;
     if (!m.prismatic[j]) {
-      const V3<P> f = mul(R, rz(cs[j], sn[j], fl[j]));
-      fl[p] = fl[p] + f;
-      fn[p] = fn[p] + mul(R, rz(cs[j], sn[j], fn[j])) + cross(k + kP, f);
+      with_shape(m.shape[j], [&](auto tag) __attribute__((always_inline)) {
+        constexpr int S = decltype(tag)::value;
+        const V3<P> f = rot<S>(R, rz(cs[j], sn[j], fl[j]));
+        fl[p] = fl[p] + f;
+        fn[p] = fn[p] + rot<S>(R, rz(cs[j], sn[j], fn[j])) + cross(k + kP, f);
+      });
     } else {
       const P qj = load<P>(q + j * W);
       const V3<P> rr{k[kP] + qj * R[2], k[kP + 1] + qj * R[5], k[kP + 2] + qj * R[8]};
@@ -290,6 +327,7 @@ ChainDynamics::ChainDynamics(const Robot& robot, Index frame) : frame_(frame) {
   params_.assign(static_cast<size_t>(nv_ * kStride), 0.0);
   parent_.resize(static_cast<size_t>(nv_));
   prismatic_.resize(static_cast<size_t>(nv_));
+  shape_.resize(static_cast<size_t>(nv_));
   on_path_.assign(static_cast<size_t>(nv_), 0);
   std::vector<Matrix3> A(static_cast<size_t>(nv_));
   for (Index j = 0; j < nv_; ++j) {
@@ -318,6 +356,16 @@ ChainDynamics::ChainDynamics(const Robot& robot, Index frame) : frame_(frame) {
     k[kM] = cj.mass;
     k[kArm] = cj.armature;
     parent_[static_cast<size_t>(j)] = static_cast<int>(cj.parent);
+    // the rotation's shape, within 1e-14 (a URDF's 1.5707963267948966 leaves cos = 6e-17 entries)
+    auto near = [&](const Matrix3& X) { return (R - X).cwiseAbs().maxCoeff() < 1e-14; };
+    Matrix3 rx = Matrix3::Zero();
+    rx(0, 0) = 1.0;
+    rx(1, 2) = -1.0;
+    rx(2, 1) = 1.0;  // Rx(+90)
+    shape_[static_cast<size_t>(j)] = near(Matrix3::Identity()) ? kIdentity
+                                     : near(rx)                 ? kRxPlus90
+                                     : near(rx.transpose())     ? kRxMinus90
+                                                                : kGeneric;
     prismatic_[static_cast<size_t>(j)] = cj.prismatic ? 1 : 0;
   }
   contact_joint_ = cf.joint;
@@ -345,7 +393,7 @@ void ChainDynamics::inverse_dynamics(const Eigen::Ref<const Vector>& q, const Ei
   HMMOTION_CHECK_ARG(wrench.allFinite(), "wrench", "expected finite values");
   HMMOTION_CHECK_ARG(tau.size() == nv_, "tau", "expected ", nv_, " values, got ", tau.size());
   const View m{static_cast<int>(nv_), params_.data(), parent_.data(), prismatic_.data(), on_path_.data(),
-               static_cast<int>(contact_joint_), gravity_, frame_offset_};
+               shape_.data(), static_cast<int>(contact_joint_), gravity_, frame_offset_};
   // a world-fixed contact frame: its wrench reaches no joint
   const double F0[6] = {0, 0, 0, 0, 0, 0};
   const double* F = contact_joint_ < 0 ? F0 : wrench.data();
@@ -363,7 +411,7 @@ void ChainDynamics::inverse_dynamics(const Eigen::Ref<const Vector>& q, const Ei
 void ChainDynamics::inverse_dynamics_batch(const double* q, const double* v, const double* a, const double* scale,
                                            const double* wrench, double* tau) const {
   const View m{static_cast<int>(nv_), params_.data(), parent_.data(), prismatic_.data(), on_path_.data(),
-               static_cast<int>(contact_joint_), gravity_, frame_offset_};
+               shape_.data(), static_cast<int>(contact_joint_), gravity_, frame_offset_};
   const double F0[6] = {0, 0, 0, 0, 0, 0};
   const double* F = contact_joint_ < 0 ? F0 : wrench;
   if (uses_avx2())

@@ -86,6 +86,7 @@ class ChainDynamics {
   std::vector<double> params_;          // nv blocks of per-joint constants (layout in chain_dynamics.cpp)
   std::vector<int> parent_;             // nv
   std::vector<unsigned char> prismatic_, on_path_;  // nv: joint kind; ancestor of (or) the contact joint
+  std::vector<unsigned char> shape_;    // nv: shape of each joint's fixed rotation (identity, +-90 deg about x, other)
   double gravity_[3] = {0, 0, 0};
   double frame_offset_[3] = {0, 0, 0};  // contact frame origin in the contact joint's (axis-aligned) frame
 };
