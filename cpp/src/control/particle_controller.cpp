@@ -8,6 +8,7 @@
 
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/fast_exp.hpp"
 #include "hmmotion/robot/dynamics.hpp"
 #include "../hmm/kernels.hpp"
 
@@ -186,15 +187,28 @@ double ParticleModel::log_density(Index k, const double* x, double* z) const {
   return e.log_norm[k] - 0.5 * sq;
 }
 
-void ParticleModel::sample_angles(Index k, const double* z, double* theta) const {
-  const Index n = nv_;
-  const double* mu = hmm_.means.row(k).data();
-  const double* l = angle_chol_.data() + k * n * n;
+namespace {
+// θ = μ + L z for a lower-triangular row-major L (n x n); N > 0 fixes n at compile time (unrolled, no loop overhead)
+template <int N>
+inline void lower_product(Index n, const double* mu, const double* l, const double* z, double* theta) {
+  if constexpr (N > 0) n = N;
   for (Index i = 0; i < n; ++i) {
     double s = mu[i];
     const double* li = l + i * n;
     for (Index j = 0; j <= i; ++j) s += li[j] * z[j];
     theta[i] = s;
+  }
+}
+}  // namespace
+
+void ParticleModel::sample_angles(Index k, const double* z, double* theta) const {
+  const Index n = nv_;
+  const double* mu = hmm_.means.row(k).data();
+  const double* l = angle_chol_.data() + k * n * n;
+  switch (n) {  // the common arms
+    case 6: return lower_product<6>(n, mu, l, z, theta);
+    case 7: return lower_product<7>(n, mu, l, z, theta);
+    default: return lower_product<0>(n, mu, l, z, theta);
   }
 }
 
@@ -435,7 +449,9 @@ const ParticleResult& particle_step(const ParticleModel& model, ParticleWorkspac
     ws.p.setConstant(1.0 / static_cast<double>(N));
     sum = 1.0;
   } else {
-    for (Index k = 0; k < N; ++k) sum += (ws.p[k] = std::exp(ws.log_w[k] - mx));  // the best particle gives 1
+    ws.p = ws.log_w.array() - mx;  // the best particle gives exp(0) = 1
+    exp_inplace(ws.p.data(), N);    // vectorised (core/fast_exp.hpp): a few ulp of std::exp
+    sum = ws.p.sum();
     ws.p /= sum;
   }
   // eqs. 8-9, the effective sample size and the state holding most weight
