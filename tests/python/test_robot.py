@@ -72,33 +72,42 @@ def test_mass_matrix_poses_and_jacobians_match_mujoco(arm):
             assert np.abs(jacr[:, scene.dof_index] - J[3:]).max() < 1e-9, b
 
 
+def tool_of(arm):
+    """The arm's robot, scene, end-effector frame name and its MuJoCo body id."""
+    name, robot, scene = arm
+    tool = robots.spec(name).end_effector
+    return robot, scene, tool, mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, tool)
+
+
+def applied_torques(scene, bid, F):
+    """MuJoCo's joint forces (the arm's dofs) for the wrench F at body `bid`'s origin; needs d's kinematics."""
+    m, d = scene.model, scene.data
+    qfrc = np.zeros(m.nv)
+    mujoco.mj_applyFT(m, d, F[:3], F[3:], d.xpos[bid].copy(), bid, qfrc)
+    return qfrc[scene.dof_index]
+
+
 def test_wrench_torques_match_mj_applyFT(arm):
     # seed 001 eq. 4's J^T F: MuJoCo maps a force and torque at a point on a body to joint space by itself
-    name, robot, scene = arm
-    m, d = scene.model, scene.data
-    tool = robots.spec(name).end_effector
-    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, tool)
+    robot, scene, tool, bid = tool_of(arm)
     rng = np.random.default_rng(2)
     for _ in range(20):
         q, v, a = random_state(robot, rng)
         F = 10 * rng.normal(size=6)
-        d.qpos[scene.qpos_index] = q
-        mujoco.mj_forward(m, d)
-        qfrc = np.zeros(m.nv)
-        mujoco.mj_applyFT(m, d, F[:3], F[3:], d.xpos[bid].copy(), bid, qfrc)
-        assert np.abs(qfrc[scene.dof_index] - robot.wrench_torques(q, tool, F)).max() < 1e-9
+        scene.data.qpos[scene.qpos_index] = q
+        mujoco.mj_forward(scene.model, scene.data)
+        jtf = applied_torques(scene, bid, F)
+        assert np.abs(jtf - robot.wrench_torques(q, tool, F)).max() < 1e-9
         # and eq. 4 as a whole
         tau = robot.inverse_dynamics(q, v, a, frame=tool, wrench=F)
-        assert np.abs(tau - (robot.inverse_dynamics(q, v, a) - qfrc[scene.dof_index])).max() < 1e-9
+        assert np.abs(tau - (robot.inverse_dynamics(q, v, a) - jtf)).max() < 1e-9
 
 
 def test_chain_dynamics_matches_mj_inverse_with_the_wrench(arm):
     # the specialised RNEA the particle controller uses (robot::ChainDynamics, 4 states per call): eq. 4 against
     # MuJoCo's mj_inverse minus the joint forces mj_applyFT gives for the wrench at the tool, and against Pinocchio
-    name, robot, scene = arm
+    robot, scene, tool, bid = tool_of(arm)
     m, d = scene.model, scene.data
-    tool = robots.spec(name).end_effector
-    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, tool)
     rng = np.random.default_rng(5)
     T = 21  # not a multiple of the batch width: the last batch is padded
     Q, V, A = (np.array(x) for x in zip(*(random_state(robot, rng) for _ in range(T))))
@@ -107,9 +116,7 @@ def test_chain_dynamics_matches_mj_inverse_with_the_wrench(arm):
     for t in range(T):
         d.qpos[scene.qpos_index], d.qvel[scene.dof_index], d.qacc[scene.dof_index] = Q[t], V[t], A[t]
         mujoco.mj_inverse(m, d)
-        qfrc = np.zeros(m.nv)
-        mujoco.mj_applyFT(m, d, F[:3], F[3:], d.xpos[bid].copy(), bid, qfrc)
-        expected = d.qfrc_inverse[scene.dof_index] - qfrc[scene.dof_index]
+        expected = d.qfrc_inverse[scene.dof_index] - applied_torques(scene, bid, F)
         assert np.abs(tau[t] - expected).max() < 1e-8 * (1 + np.abs(expected).max())
     pin = robot.inverse_dynamics_batch(Q, V, A, frame=tool, wrenches=np.tile(F, (T, 1)))
     assert np.abs(tau - pin).max() < 1e-10 * (1 + np.abs(pin).max())

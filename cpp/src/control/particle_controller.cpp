@@ -192,9 +192,11 @@ namespace {
 template <int N>
 inline void lower_product(Index n, const double* mu, const double* l, const double* z, double* theta) {
   if constexpr (N > 0) n = N;
+#pragma GCC unroll 8
   for (Index i = 0; i < n; ++i) {
     double s = mu[i];
     const double* li = l + i * n;
+#pragma GCC unroll 8
     for (Index j = 0; j <= i; ++j) s += li[j] * z[j];
     theta[i] = s;
   }
@@ -348,18 +350,22 @@ void ParticleWorkspace::run_chunk(int c) {
   const double inv_dt = 1.0 / settings_.dt;
   const Ziggurat& zig = Ziggurat::get();
   // q_t, θ^(k) from the state's angle marginal, velocity and acceleration from θ_{t-1}, θ_{t-2}, then eq. 3;
-  // returns the state, writes θ^(k) into theta, θd into ch.vel and θdd into ch.acc
-  auto draw = [&](Index k) {
+  // returns the state, writes θ^(k) into theta and into th_out, θd into vel_out and θdd into acc_out (each with the
+  // stride `st`: 1 for ch.vel / ch.acc, kLanes for a lane of the batch arrays)
+  auto draw = [&](Index k, double* th_out, double* vel_out, double* acc_out, Index st) {
     const Index from = q_prev[static_cast<size_t>(k)];
     const Index s = m.draw_state(from < 0 ? m.start_cdf() : m.transition_cdf(from), ch.rng.uniform());
     q[static_cast<size_t>(k)] = s;
     for (Index i = 0; i < n; ++i) ch.z[i] = zig(ch.rng);
     double* th = theta.row(k).data();
     m.sample_angles(s, ch.z.data(), th);
+    const double *t1 = theta1_.data(), *vfd = vel_fd_.data(), *v1 = vel1_.data();
+    const double *kp = settings_.kp.data(), *kd = settings_.kd.data();
     for (Index i = 0; i < n; ++i) {
-      const double d1 = th[i] - theta1_[i];
-      ch.vel[i] = d1 * inv_dt;
-      ch.acc[i] = (ch.vel[i] - vel_fd_[i]) * inv_dt + settings_.kp[i] * d1 + settings_.kd[i] * (ch.vel[i] - vel1_[i]);
+      const double d1 = th[i] - t1[i], vel = d1 * inv_dt;
+      th_out[i * st] = th[i];
+      vel_out[i * st] = vel;
+      acc_out[i * st] = (vel - vfd[i]) * inv_dt + kp[i] * d1 + kd[i] * (vel - v1[i]);
     }
     return s;
   };
@@ -378,7 +384,7 @@ void ParticleWorkspace::run_chunk(int c) {
   if (!chain_) {
     // Pinocchio's RNEA with the wrench of the particle's state, one particle at a time
     for (Index k = ch.begin; k < ch.end; ++k) {
-      const Index s = draw(k);
+      const Index s = draw(k, ch.x.data(), ch.vel.data(), ch.acc.data(), 1);
       ch.wrench = settings_.wrench_profile[s] * settings_.wrench;
       const Vector& t = robot::inverse_dynamics(m.robot(), ch.rws, Eigen::Map<const Vector>(theta.row(k).data(), n),
                                                 ch.vel, ch.acc, settings_.frame, ch.wrench);
@@ -392,13 +398,7 @@ void ParticleWorkspace::run_chunk(int c) {
   for (Index k0 = ch.begin; k0 < ch.end; k0 += L) {
     const int cnt = static_cast<int>(std::min<Index>(L, ch.end - k0));
     for (int l = 0; l < cnt; ++l) {
-      const Index s = states[l] = draw(k0 + l);
-      const double* th = theta.row(k0 + l).data();
-      for (Index i = 0; i < n; ++i) {
-        ch.bq[static_cast<size_t>(i * L + l)] = th[i];
-        ch.bv[static_cast<size_t>(i * L + l)] = ch.vel[i];
-        ch.ba[static_cast<size_t>(i * L + l)] = ch.acc[i];
-      }
+      const Index s = states[l] = draw(k0 + l, ch.bq.data() + l, ch.bv.data() + l, ch.ba.data() + l, L);
       ch.scale[l] = settings_.wrench_profile[s];
       ch.zsq[l] = ch.z.squaredNorm();
     }
