@@ -49,6 +49,11 @@ struct PyController {
   Vector theta, vel;  // input buffers
 };
 
+struct PySelection {
+  std::shared_ptr<const robot::Robot> robot;
+  std::unique_ptr<ContactSelection> sel;
+};
+
 }  // namespace
 
 void hmmotion_bind_control(py::module_& root) {
@@ -65,7 +70,8 @@ void hmmotion_bind_control(py::module_& root) {
                        const py::handle& kd_acc, const py::handle& kp, const py::handle& kd,
                        const py::handle& w_theta, int n_threads, std::uint64_t seed,
                        const py::object& wrench_profile, const py::handle& torque_noise,
-                       const std::string& weighting, bool ramp_references) {
+                       const std::string& weighting, bool ramp_references, bool contact_selection,
+                       double normal_damping, double switch_time) {
              robot::RobotOptions o;
              o.locked_joints = locked_joints;
              auto r = std::make_shared<const robot::Robot>(urdf_path, o);
@@ -98,6 +104,12 @@ void hmmotion_bind_control(py::module_& root) {
              g.w_theta = gain(w_theta, "w_theta", n);
              g.dt = dt;
              out->ctl = std::make_unique<SmcController>(out->hmm, *r, s, g, ramp_references);
+             if (contact_selection) {
+               ContactSelectionSettings cs;
+               cs.damping = normal_damping;
+               cs.switch_time = switch_time;
+               out->ctl->enable_contact_selection(cs);
+             }
              out->theta = Vector::Zero(n);
              out->vel = Vector::Zero(n);
              return out;
@@ -107,7 +119,8 @@ void hmmotion_bind_control(py::module_& root) {
            py::arg("kp") = 100.0, py::arg("kd") = 10.0, py::arg("w_theta") = 0.5, py::arg("n_threads") = 1,
            py::arg("seed") = 0, py::arg("wrench_profile") = py::none(),
            py::arg("torque_noise") = 0.0, py::arg("weighting") = "joint",
-           py::arg("ramp_references") = false)
+           py::arg("ramp_references") = false, py::arg("contact_selection") = false,
+           py::arg("normal_damping") = 100.0, py::arg("switch_time") = 0.05)
       .def_property_readonly("nv", [](const PyController& c) { return c.robot->nv(); })
       .def_property_readonly("n_particles", [](const PyController& c) { return c.ctl->workspace().settings().n_particles; })
       .def_property_readonly("n_threads", [](const PyController& c) { return c.ctl->workspace().settings().n_threads; })
@@ -156,6 +169,10 @@ void hmmotion_bind_control(py::module_& root) {
       .def_property_readonly("collapsed", [](const PyController& c) { return c.ctl->result().collapsed; })
       .def_property_readonly("max_log_weight", [](const PyController& c) { return c.ctl->result().max_log_weight; })
       .def_property_readonly("map_state", [](const PyController& c) { return c.ctl->result().map_state; })
+      .def_property_readonly("contact_phase", [](const PyController& c) { return c.ctl->contact_phase(); })
+      .def_property_readonly("selection_weight", [](const PyController& c) {
+        return c.ctl->contact_selection() ? c.ctl->contact_selection()->sigma() : 0.0;
+      })
       .def_property_readonly("n_updates", [](const PyController& c) { return c.ctl->n_updates(); })
       .def_property_readonly("particle_states", [](PyController& c) {
         const auto& q = c.ctl->workspace().q;
@@ -167,6 +184,49 @@ void hmmotion_bind_control(py::module_& root) {
       .def_property_readonly("particle_torques", [](PyController& c) { return rows_to_numpy(c.ctl->workspace().tau); })
       .def_property_readonly("weights", [](PyController& c) { return to_numpy(c.ctl->workspace().p); })
       .def_property_readonly("log_weights", [](PyController& c) { return to_numpy(c.ctl->workspace().log_w); });
+
+  py::class_<PySelection>(
+      m, "ContactSelection",
+      "The contact-normal selection of eq. 11 (cpp/include/hmmotion/control/contact_selection.hpp) around any "
+      "eq. 11 controller: correct() the measurement, compute tau_11 on it, then apply().")
+      .def(py::init([](const std::string& urdf_path, const std::vector<std::string>& locked_joints,
+                       const std::string& frame, const py::handle& normal, double damping, double switch_time) {
+             robot::RobotOptions o;
+             o.locked_joints = locked_joints;
+             auto out = std::make_unique<PySelection>();
+             out->robot = std::make_shared<const robot::Robot>(urdf_path, o);
+             const Vector n = as_vec(normal, "normal", 3);
+             ContactSelectionSettings cs;
+             cs.damping = damping;
+             cs.switch_time = switch_time;
+             out->sel = std::make_unique<ContactSelection>(*out->robot, out->robot->frame_id(frame), Vector3(n), cs);
+             return out;
+           }),
+           py::arg("urdf_path"), py::arg("locked_joints"), py::arg("frame"), py::arg("normal"),
+           py::arg("damping") = 100.0, py::arg("switch_time") = 0.05)
+      .def("reset", [](PySelection& s, double t0) { s.sel->reset(t0); }, py::arg("t0") = 0.0)
+      .def(
+          "correct",
+          [](PySelection& s, double t, double phase, const py::handle& q, const py::handle& v) {
+            const Index n = s.robot->nv();
+            s.sel->correct(t, phase, as_vec(q, "theta", n), as_vec(v, "vel", n));
+            return py::make_tuple(to_numpy(s.sel->corrected_theta()), to_numpy(s.sel->corrected_velocity()));
+          },
+          py::arg("t"), py::arg("phase"), py::arg("theta"), py::arg("vel"),
+          "Step the selection weight to t from the contact-phase estimate and return the corrected (theta, vel).")
+      .def(
+          "set_anchor",
+          [](PySelection& s, const py::handle& q) { s.sel->set_anchor(as_vec(q, "theta_ref", s.robot->nv())); },
+          py::arg("theta_ref"))
+      .def(
+          "apply",
+          [](PySelection& s, const py::handle& q, const py::handle& v, const py::handle& tau, double force) {
+            const Index n = s.robot->nv();
+            return to_numpy(s.sel->apply(as_vec(q, "theta", n), as_vec(v, "vel", n), as_vec(tau, "tau_11", n), force));
+          },
+          py::arg("theta"), py::arg("vel"), py::arg("tau_11"), py::arg("force"))
+      .def_property_readonly("sigma", [](const PySelection& s) { return s.sel->sigma(); })
+      .def_property_readonly("effective_mass", [](const PySelection& s) { return s.sel->effective_mass(); });
 
   m.def(
       "command_torque",

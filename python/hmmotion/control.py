@@ -21,7 +21,10 @@ from hmmotion import robots
 from hmmotion._core import InvalidArgumentError
 from hmmotion._core import control as _control
 
-__all__ = ["ParticleController", "ReferenceController", "command_torque", "monte_carlo_references"]
+__all__ = ["ContactSelection", "ParticleController", "ReferenceController", "command_torque",
+           "monte_carlo_references"]
+
+ContactSelection = _control.ContactSelection
 
 command_torque = _control.command_torque
 
@@ -41,12 +44,19 @@ class ParticleController:
     p(tau | theta, q): the angle marginal the particles were drawn from divided out). ramp_references: eq. 11 sees
     the references ramp linearly from one filter step to the next instead of jumping (the paper does not say;
     measured: the ramp's lag destabilises the drawing loop, so the default is the hold).
+    contact_selection: an hmmotion extension of eq. 11 for a contact surface that is not where it was during
+    training (hybrid position/force control, see cpp/include/hmmotion/control/contact_selection.hpp): while the
+    filter's contact-phase estimate sum_k p_k wrench_profile(q_k) is at least 1/2, the measurement the filter and
+    the PD see is moved back to the reference's depth along the force direction, the PD acts only where it does not
+    accelerate the contact frame along it, and the wrench's force is applied there with the damping
+    ``normal_damping`` (N s/m) against the approach speed; ``switch_time`` (s) ramps the selection on and off.
     """
 
     def __init__(self, hmm, robot: str = "panda", frame: Optional[str] = None, wrench=(0, 0, 0, 0, 0, 0),
                  n_particles: int = 200, dt: float = 0.1, kp_acc=0.0, kd_acc=0.0, kp=100.0, kd=10.0,
                  w_theta=0.5, n_threads: int = 1, seed: int = 0, wrench_profile=None,
-                 torque_noise=0.0, weighting: str = "joint", ramp_references: bool = False):
+                 torque_noise=0.0, weighting: str = "joint", ramp_references: bool = False,
+                 contact_selection: bool = False, normal_damping: float = 100.0, switch_time: float = 0.05):
         spec = robots.spec(robot)
         if spec.floating_base:
             raise InvalidArgumentError(f"robot: the particle controller needs a fixed-base arm, {robot!r} is floating")
@@ -57,7 +67,8 @@ class ParticleController:
             np.asarray(wrench, dtype=float), int(n_particles), float(dt), _g(kp_acc), _g(kd_acc), _g(kp), _g(kd),
             _g(w_theta), int(n_threads), int(seed),
             None if wrench_profile is None else np.ascontiguousarray(wrench_profile, dtype=float), _g(torque_noise),
-            str(weighting), bool(ramp_references))
+            str(weighting), bool(ramp_references), bool(contact_selection), float(normal_damping),
+            float(switch_time))
         self.seed = int(seed)
 
     def reset(self, q0, seed: Optional[int] = None) -> "ParticleController":
@@ -82,9 +93,17 @@ class ParticleController:
 class ReferenceController:
     """Eq. 11 around fixed reference sequences theta_ref, tau_ref (T x nv) sampled every dt seconds, held
     (zero-order) over each period: the paper's baseline once the references come from
-    :func:`monte_carlo_references`."""
+    :func:`monte_carlo_references`.
 
-    def __init__(self, theta_ref, tau_ref, dt: float = 0.1, kp=100.0, kd=10.0, w_theta=0.5):
+    With ``selection`` (a dict: robot, frame, normal (3, the direction to press in), phase (T, the contact
+    fraction of each reference frame), and optionally damping, switch_time) the contact-normal selection of
+    :class:`ParticleController` is applied the same way; the force pressed with along the normal is then what the
+    reference torque holds beyond gravity, the dynamically consistent normal share of tau_ref - G(theta_ref) (the
+    baseline has no F_des: it samples torques without the equation of motion).
+    """
+
+    def __init__(self, theta_ref, tau_ref, dt: float = 0.1, kp=100.0, kd=10.0, w_theta=0.5,
+                 selection: Optional[dict] = None):
         self.theta_ref = np.ascontiguousarray(theta_ref, dtype=float)
         self.tau_ref = np.ascontiguousarray(tau_ref, dtype=float)
         if self.theta_ref.ndim != 2 or self.theta_ref.shape != self.tau_ref.shape:
@@ -94,26 +113,72 @@ class ReferenceController:
             raise InvalidArgumentError(f"dt: expected a positive period in s, got {dt}")
         n = self.theta_ref.shape[1]
         self.dt, self.kp, self.kd, self.w_theta = float(dt), _g(kp, n), _g(kd, n), _g(w_theta, n)
+        self._sel = None
+        if selection is not None:
+            unknown = set(selection) - {"robot", "frame", "normal", "phase", "damping", "switch_time"}
+            if unknown:
+                raise InvalidArgumentError(f"selection: unknown keys {sorted(unknown)}")
+            name = selection["robot"]
+            spec = robots.spec(name)
+            self._robot = robots.load(name)
+            self._frame = selection.get("frame") or spec.end_effector
+            self._normal = np.asarray(selection["normal"], dtype=float)
+            self._phase = np.asarray(selection["phase"], dtype=float)
+            if self._phase.shape != (len(self.theta_ref),):
+                raise InvalidArgumentError(f"selection: expected 'phase' of shape ({len(self.theta_ref)},), got "
+                                           f"{self._phase.shape}")
+            self._sel = _control.ContactSelection(robots.urdf_path(name), list(spec.locked_joints), self._frame,
+                                                  self._normal, float(selection.get("damping", 100.0)),
+                                                  float(selection.get("switch_time", 0.05)))
+            self._anchored = -1
+
+    @property
+    def selection_weight(self) -> float:
+        return 0.0 if self._sel is None else self._sel.sigma
 
     def __call__(self, t, q, v) -> np.ndarray:
         i = min(int(t / self.dt + 1e-9) + 1, len(self.theta_ref) - 1)  # the reference for the end of this period
-        return command_torque(self.theta_ref[i], self.tau_ref[i], q, v, self.kp, self.kd, self.w_theta, self.dt)
+        if self._sel is None:
+            return command_torque(self.theta_ref[i], self.tau_ref[i], q, v, self.kp, self.kd, self.w_theta, self.dt)
+        if i != self._anchored:
+            self._sel.set_anchor(self.theta_ref[i])
+            self._anchored = i
+        qc, vc = self._sel.correct(float(t), float(self._phase[i]), q, v)
+        tau = command_torque(self.theta_ref[i], self.tau_ref[i], qc, vc, self.kp, self.kd, self.w_theta, self.dt)
+        if self._sel.sigma <= 0:
+            return tau
+        # the force the reference torque holds beyond gravity, along the normal: J̄_n^T (tau_ref - G(theta_ref))
+        r, th = self._robot, self.theta_ref[i]
+        ext = self.tau_ref[i] - r.gravity_torques(th)
+        jn = self._normal / np.linalg.norm(self._normal) @ r.frame_jacobian(q, self._frame)[:3]
+        mi_jn = np.linalg.solve(r.mass_matrix(q), jn)
+        force = float(mi_jn @ ext / (jn @ mi_jn))
+        return self._sel.apply(q, v, tau, force)
 
 
-def monte_carlo_references(hmm, n_frames: int, n_sequences: int = 20, seed: int = 0):
+def monte_carlo_references(hmm, n_frames: int, n_sequences: int = 20, seed: int = 0, state_profile=None):
     """Section 3.1's generation without the equation of motion: ``n_sequences`` state and observation sequences
     of ``n_frames`` frames sampled from the HMM and averaged frame by frame. Returns (theta_ref, tau_ref), each
-    (n_frames x nv)."""
+    (n_frames x nv); with ``state_profile`` (K values, e.g. the contact fraction of each state) also the frame-by-
+    frame mean of state_profile over the sampled state sequences (n_frames), the baseline's contact phase."""
     if n_sequences < 1:
         raise InvalidArgumentError(f"n_sequences: expected at least 1, got {n_sequences}")
+    prof = None
+    if state_profile is not None:
+        prof = np.asarray(state_profile, dtype=float)
+        if prof.shape != (hmm.n_states,) or not np.isfinite(prof).all():
+            raise InvalidArgumentError(f"state_profile: expected {hmm.n_states} finite values, got shape {prof.shape}")
     rng = np.random.default_rng(seed)
-    acc = 0.0
+    acc, phase = 0.0, 0.0
     for _ in range(int(n_sequences)):
-        x, _states = hmm.sample(int(n_frames), random_state=int(rng.integers(2**31)))
+        x, states = hmm.sample(int(n_frames), random_state=int(rng.integers(2**31)))
         acc = acc + x
+        if prof is not None:
+            phase = phase + prof[np.asarray(states)]
     mean = acc / n_sequences
     n = mean.shape[1] // 2
-    return np.ascontiguousarray(mean[:, :n]), np.ascontiguousarray(mean[:, n:])
+    out = (np.ascontiguousarray(mean[:, :n]), np.ascontiguousarray(mean[:, n:]))
+    return out if prof is None else out + (np.asarray(phase, dtype=float) / n_sequences,)
 
 
 def _g(x, n: Optional[int] = None):

@@ -9,7 +9,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from hmmotion import GaussianHMM, InvalidArgumentError, robots
-from hmmotion.control import ParticleController, ReferenceController, command_torque, monte_carlo_references
+from hmmotion.control import (ContactSelection, ParticleController, ReferenceController, command_torque,
+                              monte_carlo_references)
 
 Q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785])
 F = np.array([-10.0, 0, 0, 0, 0, 0])
@@ -189,4 +190,88 @@ def test_experiment_quick_mode(tmp_path):
     assert m["contact_time"] > 1.0, "the demonstrator must draw in contact"
     # the offset sweep reads the files the run wrote
     sweep = smc_drawing.main(["--out", str(tmp_path), "--offsets", "0.0"])
-    assert sweep["table"].count("| +0.0 |") == 2 and (tmp_path / "normal_offsets_horizontal.md").exists()
+    assert sweep["table"].count("| +0.0 |") == 4 and (tmp_path / "normal_offsets_horizontal.md").exists()
+    # the moved board (5 cm further along its normal): the selection presses, eq. 11 as printed does not reach it
+    sel = res["summary"]["horizontal/proposed+selection/moved"]["metrics"][0]
+    lit = res["summary"]["horizontal/proposed/moved"]["metrics"][0]
+    assert sel["contact_time"] > 1.0 and abs(sel["force_mean"] - 10.0) < 1.5, sel
+    assert lit["contact_time"] < 0.5, lit
+
+
+def _board_scene(panda, depth):
+    """The Panda at Q0 with a board facing it `depth` m beyond the tool tip along +x (its normal -x)."""
+    from hmmotion.sim import Board, SceneOptions, robot_scene
+
+    tip, _ = panda.frame_pose(Q0, TIP)
+    board = Board(position=tip + np.array([depth + 0.01, 0.0, 0.0]), normal=(-1.0, 0.0, 0.0), size=(0.3, 0.3),
+                  friction=(0.2, 0.005, 0.0001))
+    return robot_scene("panda", SceneOptions(board=board, tip_radius=0.01, timestep=0.001))
+
+
+@pytest.mark.parametrize("depth", [0.0, 0.04])
+def test_contact_selection_presses_with_f_des_where_the_model_never_was(panda, depth):
+    """The HMM holds the pen at Q0 (tip at the board for depth 0, 4 cm short of it for depth 0.04). With the
+    selection the pen moves to the board and presses with |F_des| = 10 N; eq. 11 as printed holds it at Q0."""
+    pytest.importorskip("mujoco")
+    from hmmotion.sim import run
+
+    hmm = make_hmm(panda, k=2, var_theta=1e-5, var_tau=4.0)
+    forces = {}
+    for sel in (False, True):
+        ctl = ParticleController(hmm, "panda", frame=TIP, wrench=F, n_particles=100, kp=300.0, kd=20.0,
+                                 w_theta=0.2, seed=1, torque_noise=10.0, weighting="conditional",
+                                 contact_selection=sel, normal_damping=100.0, switch_time=0.05)
+        ctl.reset(Q0)
+        robot, scene = _board_scene(panda, depth)
+        rec = run(scene, ctl, duration=1.5, control_rate=1000.0, q0=Q0)
+        assert np.isfinite(rec.tau).all()
+        forces[sel] = -rec.contact_force[-300:, 0].mean()  # the board pushes the tip along -x
+        if sel:
+            assert ctl.selection_weight == 1.0 and ctl.contact_phase == pytest.approx(1.0)
+    # within the issue's 1 N band: with friction 0.2 the PD's tangential push (up to 6 N here) leaks into the normal
+    # through the tangential motion of the dynamically consistent normal direction (measured 10.7 N at depth 0,
+    # 10.0 N at 4 cm)
+    assert abs(forces[True] - 10.0) < 1.0, forces
+    if depth > 0:
+        assert forces[False] < 1.0, forces  # the PD holds the pen 4 cm short of the board
+
+
+def test_reference_controller_selection_and_bad_input(panda):
+    hmm = make_hmm(panda)
+    th, tau, phase = monte_carlo_references(hmm, 12, n_sequences=3, seed=1, state_profile=np.ones(4))
+    np.testing.assert_array_equal(phase, np.ones(12))
+    ctl = ReferenceController(th, tau, dt=0.1, kp=100.0, kd=10.0, w_theta=0.2,
+                              selection=dict(robot="panda", frame=TIP, normal=(1.0, 0, 0), phase=phase,
+                                             switch_time=0.0))
+    out = ctl(0.0, Q0, np.zeros(7))
+    assert np.isfinite(out).all() and ctl.selection_weight == 1.0
+    with pytest.raises(InvalidArgumentError, match="selection"):
+        ReferenceController(th, tau, selection=dict(robot="panda", normal=(1, 0, 0), phase=phase, gain=3))
+    with pytest.raises(InvalidArgumentError, match="phase"):
+        ReferenceController(th, tau, selection=dict(robot="panda", normal=(1, 0, 0), phase=phase[:5]))
+    with pytest.raises(InvalidArgumentError, match="state_profile"):
+        monte_carlo_references(hmm, 12, state_profile=np.ones(3))
+    with pytest.raises(InvalidArgumentError, match="normal"):
+        ContactSelection(robots.urdf_path("panda"), list(robots.spec("panda").locked_joints), TIP, np.zeros(3))
+
+
+@SETTINGS
+@given(st.integers(0, 2**31 - 1), st.floats(0.0, 1.0), st.floats(0.0, 0.2), st.floats(-50.0, 50.0))
+def test_contact_selection_binding_properties(seed, phase, switch_time, force):
+    """Finite out for finite in; sigma in [0, 1]; sigma = 0 leaves tau_11 and the measurement untouched."""
+    rng = np.random.default_rng(seed)
+    spec = robots.spec("panda")
+    sel = ContactSelection(robots.urdf_path("panda"), list(spec.locked_joints), TIP, rng.normal(size=3) + 1e-3,
+                           damping=float(rng.uniform(0, 200)), switch_time=switch_time)
+    q, v, tau = Q0 + rng.normal(0, 0.2, 7), rng.normal(0, 0.5, 7), rng.normal(0, 10, 7)
+    sel.set_anchor(Q0)
+    for k in range(3):
+        qc, vc = sel.correct(0.01 * k, phase, q, v)
+        out = sel.apply(q, v, tau, force)
+        assert 0.0 <= sel.sigma <= 1.0
+        assert np.isfinite(qc).all() and np.isfinite(vc).all() and np.isfinite(out).all()
+        if sel.sigma == 0.0:
+            np.testing.assert_array_equal(out, tau)
+            np.testing.assert_array_equal(qc, q)
+    if phase < 0.5:
+        assert sel.sigma == 0.0

@@ -15,6 +15,15 @@ SmcController::SmcController(const hmm::GaussianHMM& hmm, const robot::Robot& ro
   theta_from_ = tau_from_ = theta_to_ = tau_to_ = theta_cmd_ = tau_cmd_ = Vector::Zero(model_.nv());
 }
 
+void SmcController::enable_contact_selection(const ContactSelectionSettings& selection) {
+  const Vector3 f = ws_.settings().wrench.head<3>();
+  HMMOTION_CHECK_ARG(f.allFinite() && f.norm() > 0, "settings.wrench",
+                     "the contact-normal selection needs a desired force (F_des's first three values), got zero");
+  selection_ = std::make_unique<ContactSelection>(model_.robot(), ws_.settings().frame, Vector3(-f), selection);
+  press_force_ = f.norm();
+  selection_->reset(0.0);
+}
+
 void SmcController::reset(const Eigen::Ref<const Vector>& theta0, std::uint64_t seed) {
   HMMOTION_CHECK_ARG(theta0.size() == model_.nv(), "theta0", "expected ", model_.nv(), " values, got ", theta0.size());
   check_finite(theta0, "theta0");
@@ -22,16 +31,24 @@ void SmcController::reset(const Eigen::Ref<const Vector>& theta0, std::uint64_t 
   theta_prev_ = theta0;
   next_update_ = 0.0;
   n_updates_ = 0;
+  phase_ = 0.0;
+  if (selection_) selection_->reset(0.0);
 }
 
 const Vector& SmcController::command(double t, const Eigen::Ref<const Vector>& theta,
                                      const Eigen::Ref<const Vector>& vel) {
   HMMOTION_CHECK_ARG(std::isfinite(t), "t", "expected a finite time, got ", t);
   const double dt = ws_.settings().dt;
+  // the contact-normal selection moves the measurement back to the reference depth along the normal
+  const bool sel = selection_ != nullptr;
+  if (sel) selection_->correct(t, phase_, theta, vel);
+  using CRef = Eigen::Ref<const Vector>;
+  const CRef th = sel ? CRef(selection_->corrected_theta()) : theta;
+  const CRef vl = sel ? CRef(selection_->corrected_velocity()) : vel;
   // slow rate: one filter step per reference period (a tick within 1e-9 s of the instant counts)
   if (t + 1e-9 >= next_update_) {
-    particle_step(model_, ws_, theta, theta_prev_, vel);
-    theta_prev_ = theta;
+    particle_step(model_, ws_, th, theta_prev_, vl);
+    theta_prev_ = th;
     // the ramp starts where the last one was heading (at the first step: the first references)
     theta_from_ = n_updates_ == 0 ? ws_.result.theta_ref : theta_to_;
     tau_from_ = n_updates_ == 0 ? ws_.result.tau_ref : tau_to_;
@@ -39,12 +56,17 @@ const Vector& SmcController::command(double t, const Eigen::Ref<const Vector>& t
     tau_to_ = ws_.result.tau_ref;
     ++n_updates_;
     next_update_ = static_cast<double>(n_updates_) * dt;
+    const Vector& prof = ws_.settings().wrench_profile;
+    phase_ = 0.0;
+    for (Index k = 0; k < ws_.settings().n_particles; ++k) phase_ += ws_.p[k] * prof[ws_.q[static_cast<size_t>(k)]];
+    if (sel) selection_->set_anchor(ws_.result.theta_ref);
   }
   // fast rate: eq. 11 with the references held or ramped over the period
   const double a = ramp_ ? std::min(1.0, std::max(0.0, 1.0 - (next_update_ - t) / dt)) : 1.0;
   theta_cmd_ = theta_from_ + a * (theta_to_ - theta_from_);
   tau_cmd_ = tau_from_ + a * (tau_to_ - tau_from_);
-  command_torque(gains_, theta_cmd_, tau_cmd_, theta, vel, tau_in_);
+  command_torque(gains_, theta_cmd_, tau_cmd_, th, vl, tau_in_);
+  if (sel) tau_in_ = selection_->apply(theta, vel, tau_in_, press_force_);
   return tau_in_;
 }
 

@@ -3,6 +3,9 @@
 // 100 ms, torques every 125 µs).
 #pragma once
 
+#include <memory>
+
+#include "hmmotion/control/contact_selection.hpp"
 #include "hmmotion/control/particle_controller.hpp"
 
 namespace hmmotion::control {
@@ -19,6 +22,16 @@ class SmcController {
   /// default is the hold.
   SmcController(const hmm::GaussianHMM& hmm, const robot::Robot& robot, const ParticleSettings& settings,
                 const CommandGains& gains, bool ramp_references = false);
+
+  /// Turn on the contact-normal selection of eq. 11 (contact_selection.hpp, an hmmotion extension): the normal
+  /// is the direction of -F_des's force part at settings.frame, the pressing force its magnitude, and the phase
+  /// estimate the weighted fraction of particles in contact states, Σ_k p_k wrench_profile(q_k). Throws
+  /// InvalidArgument naming "settings.wrench" if F_des has no force part.
+  void enable_contact_selection(const ContactSelectionSettings& selection);
+  /// The selection, or nullptr when it is off.
+  const ContactSelection* contact_selection() const { return selection_.get(); }
+  /// Σ_k p_k wrench_profile(q_k) after the last filter step: the filter's estimate of being in contact.
+  double contact_phase() const { return phase_; }
 
   /// Start again at time 0 from the measured angles theta0 (nv), at rest; reseeds every RNG stream.
   void reset(const Eigen::Ref<const Vector>& theta0, std::uint64_t seed);
@@ -41,6 +54,8 @@ class SmcController {
   Vector theta_prev_, tau_in_;
   Vector theta_from_, tau_from_, theta_to_, tau_to_, theta_cmd_, tau_cmd_;  // (nv) the ramp's ends and value
   bool ramp_ = false;
+  std::unique_ptr<ContactSelection> selection_;
+  double phase_ = 0.0, press_force_ = 0.0;
   double next_update_ = 0.0;
   Index n_updates_ = 0;
 };

@@ -1,0 +1,125 @@
+// Contact-normal selection for eq. 11 (see contact_selection.hpp for the law and why).
+#include "hmmotion/control/contact_selection.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "hmmotion/core/check.hpp"
+#include "hmmotion/core/error.hpp"
+#include "hmmotion/robot/dynamics.hpp"
+#include "hmmotion/robot/kinematics.hpp"
+
+namespace hmmotion::control {
+
+void ContactSelectionSettings::validate() const {
+  HMMOTION_CHECK_ARG(std::isfinite(damping) && damping >= 0, "settings.damping",
+                     "expected a finite damping >= 0 in N s/m, got ", damping);
+  HMMOTION_CHECK_ARG(std::isfinite(switch_time) && switch_time >= 0, "settings.switch_time",
+                     "expected a finite time >= 0 in s, got ", switch_time);
+}
+
+ContactSelection::ContactSelection(const robot::Robot& robot, Index frame, const Vector3& normal,
+                                   const ContactSelectionSettings& settings)
+    : robot_(&robot), frame_(frame), settings_(settings), rws_(robot) {
+  HMMOTION_CHECK_ARG(!robot.floating_base() && robot.nq() == robot.nv(), "robot",
+                     "expected a fixed-base robot with nq == nv, got nq ", robot.nq(), ", nv ", robot.nv());
+  robot.check_frame(frame);
+  HMMOTION_CHECK_ARG(normal.allFinite() && normal.norm() > 1e-12, "normal",
+                     "expected a finite non-zero direction (3), got norm ", normal.norm());
+  settings_.validate();
+  n_ = normal.normalized();
+  nv_ = robot.nv();
+  j6_ = Matrix::Zero(6, nv_);
+  minv_j6t_ = Matrix::Zero(nv_, 6);
+  m_llt_ = Eigen::LLT<Matrix>(nv_);
+  jn_ = jbar_ = dir_ = theta_c_ = vel_c_ = tmp_ = theta_eps_ = tau_ = Vector::Zero(nv_);
+  e6_.setZero();
+}
+
+void ContactSelection::reset(double t0) {
+  sigma_ = 0.0;
+  t_ = t0;
+  has_anchor_ = false;
+  fresh_ = false;
+}
+
+void ContactSelection::set_anchor(const Eigen::Ref<const Vector>& theta_ref) {
+  HMMOTION_CHECK_ARG(theta_ref.size() == nv_, "theta_ref", "expected ", nv_, " values, got ", theta_ref.size());
+  check_finite(theta_ref, "theta_ref");
+  anchor_ = robot::frame_pose(*robot_, rws_, theta_ref, frame_).position;
+  has_anchor_ = true;
+}
+
+void ContactSelection::kinematics(const Eigen::Ref<const Vector>& theta, const Eigen::Ref<const Vector>& vel) {
+  // J (6 x nv), M^-1 J^T, J_n, J̄_n, Λ_n and d = J^# [n; 0] at the measured state
+  j6_ = robot::frame_jacobian(*robot_, rws_, theta, frame_);
+  m_llt_.compute(robot::mass_matrix(*robot_, rws_, theta));
+  if (m_llt_.info() != Eigen::Success)
+    throw NumericalError("ContactSelection: the inertia matrix is not positive definite");
+  minv_j6t_ = m_llt_.solve(j6_.transpose());
+  jn_.noalias() = j6_.topRows<3>().transpose() * n_;  // J_n^T (nv)
+  jbar_.noalias() = minv_j6t_.leftCols<3>() * n_;     // M^-1 J_n^T
+  const double inv_lambda = jn_.dot(jbar_);
+  lambda_ = inv_lambda > 1e-12 ? 1.0 / inv_lambda : 0.0;  // a singular direction: no selection along it
+  jbar_ *= lambda_;
+  op_.noalias() = j6_ * minv_j6t_;
+  op_ldlt_.compute(op_);
+  e6_.head<3>() = n_;
+  e6_.tail<3>().setZero();
+  e6_ = op_ldlt_.solve(e6_);
+  dir_.noalias() = minv_j6t_ * e6_;
+  if (!dir_.allFinite()) dir_.setZero();
+  (void)vel;
+  fresh_ = true;
+}
+
+void ContactSelection::correct(double t, double phase, const Eigen::Ref<const Vector>& theta,
+                               const Eigen::Ref<const Vector>& vel) {
+  HMMOTION_CHECK_ARG(theta.size() == nv_ && vel.size() == nv_, "theta", "expected theta and vel of size ", nv_);
+  HMMOTION_CHECK_ARG(std::isfinite(t), "t", "expected a finite time, got ", t);
+  HMMOTION_CHECK_ARG(std::isfinite(phase), "phase", "expected a finite contact-phase estimate, got ", phase);
+  const double target = phase >= 0.5 ? 1.0 : 0.0;
+  const double elapsed = std::max(0.0, t - t_);
+  t_ = t;
+  if (settings_.switch_time <= 0)
+    sigma_ = target;
+  else if (target > sigma_)
+    sigma_ = std::min(target, sigma_ + elapsed / settings_.switch_time);
+  else
+    sigma_ = std::max(target, sigma_ - elapsed / settings_.switch_time);
+  fresh_ = false;
+  theta_c_ = theta;
+  vel_c_ = vel;
+  if (sigma_ <= 0) return;
+  kinematics(theta, vel);
+  if (!has_anchor_) return;
+  const double delta = n_.dot(robot::frame_pose(*robot_, rws_, theta, frame_).position - anchor_);
+  theta_c_.noalias() -= (sigma_ * delta) * dir_;
+  vel_c_.noalias() -= (sigma_ * jn_.dot(vel)) * dir_;
+}
+
+const Vector& ContactSelection::apply(const Eigen::Ref<const Vector>& theta, const Eigen::Ref<const Vector>& vel,
+                                      const Eigen::Ref<const Vector>& tau_11, double force) {
+  HMMOTION_CHECK_ARG(tau_11.size() == nv_, "tau_11", "expected ", nv_, " values, got ", tau_11.size());
+  HMMOTION_CHECK_ARG(std::isfinite(force), "force", "expected a finite force in N, got ", force);
+  tau_ = tau_11;
+  if (sigma_ <= 0) return tau_;
+  if (!fresh_) kinematics(theta, vel);
+  if (lambda_ <= 0) return tau_;
+  // dJ_n θd by a forward difference of J_n along θd (exact to O(eps |θd|^2))
+  const double vn = vel.norm();
+  double jdot_v = 0.0;
+  if (vn > 0) {
+    const double eps = 1e-6 / std::max(1.0, vn);
+    theta_eps_ = theta + eps * vel;
+    const Matrix& j2 = robot::frame_jacobian(*robot_, rws_, theta_eps_, frame_);
+    tmp_.noalias() = j2.topRows<3>().transpose() * n_;
+    jdot_v = (tmp_ - jn_).dot(vel) / eps;
+  }
+  const Vector& h = robot::nonlinear_effects(*robot_, rws_, theta, vel);
+  const double f = jbar_.dot(h - tau_11) + force - settings_.damping * jn_.dot(vel) - lambda_ * jdot_v;
+  tau_.noalias() += (sigma_ * f) * jn_;
+  return tau_;
+}
+
+}  // namespace hmmotion::control

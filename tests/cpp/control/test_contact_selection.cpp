@@ -1,0 +1,217 @@
+// The contact-normal selection of eq. 11 (contact_selection.hpp) on the 7-DOF Panda, checked against Pinocchio's
+// forward dynamics: with the selection on, the contact frame accelerates along the normal as (F - b ẋ_n) / Λ_n
+// whatever the eq. 11 torque (free space); on a rigid frictionless contact at rest the contact force is F; the
+// corrected measurement sits at the anchor's depth without moving the frame tangentially or rotating it; the
+// selection ramps with the phase estimate; σ = 0 leaves eq. 11 alone; bad input names the argument; the
+// SmcController with the selection allocates nothing per tick.
+#define BOOST_TEST_MODULE control_contact_selection
+#include <boost/test/unit_test.hpp>
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <random>
+
+#include "../robot/fixtures.hpp"
+#include "hmmotion/control/contact_selection.hpp"
+#include "hmmotion/control/smc_controller.hpp"
+#include "hmmotion/robot/dynamics.hpp"
+#include "hmmotion/robot/kinematics.hpp"
+
+using namespace hmmotion;
+using namespace hmmotion::control;
+using namespace hmmotion::robot;
+using namespace hmmotion::robot::test;
+
+#include "../robot/alloc_counter.hpp"
+
+namespace {
+
+const Vector& q_ready() {
+  static const Vector q = (Vector(7) << 0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785).finished();
+  return q;
+}
+
+struct Panda {
+  Robot robot{panda_urdf(), panda_options()};
+  RobotWorkspace ws{robot};
+  Index tcp = robot.frame_id("panda_hand_tcp");
+};
+
+Vector random_vec(std::mt19937& g, Index n, double s) {
+  std::normal_distribution<double> d(0.0, s);
+  Vector v(n);
+  for (Index i = 0; i < n; ++i) v[i] = d(g);
+  return v;
+}
+
+// J_n(θ) (nv): the normal row of the contact frame's linear Jacobian
+Vector normal_row(Panda& p, const Vector& q, const Vector3& n) {
+  return frame_jacobian(p.robot, p.ws, q, p.tcp).topRows<3>().transpose() * n;
+}
+
+ContactSelectionSettings instant(double damping) {
+  ContactSelectionSettings s;
+  s.damping = damping;
+  s.switch_time = 0.0;
+  return s;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(free_space_normal_acceleration_is_the_commanded_force_over_the_effective_mass) {
+  Panda p;
+  std::mt19937 g(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vector3 n = random_vec(g, 3, 1.0).normalized();
+    const Vector q = q_ready() + random_vec(g, 7, 0.2), v = random_vec(g, 7, 0.5), tau11 = random_vec(g, 7, 5.0);
+    const double F = 10.0, b = 80.0;
+    ContactSelection sel(p.robot, p.tcp, n, instant(b));
+    sel.correct(0.0, 1.0, q, v);
+    BOOST_TEST(sel.sigma() == 1.0);
+    const Vector tau = sel.apply(q, v, tau11, F);
+    const Vector a = forward_dynamics(p.robot, p.ws, q, v, tau);
+    // the normal acceleration of the frame: J_n a + dJ_n v (central difference)
+    const double eps = 1e-6;
+    const Vector jn = normal_row(p, q, n);
+    const double jdot_v = (normal_row(p, q + eps * v, n) - normal_row(p, q - eps * v, n)).dot(v) / (2 * eps);
+    const double acc = jn.dot(a) + jdot_v;
+    const Eigen::LLT<Matrix> llt(mass_matrix(p.robot, p.ws, q));
+    const double lambda = 1.0 / jn.dot(llt.solve(jn));
+    const double expected = (F - b * jn.dot(v)) / lambda;
+    BOOST_TEST(std::abs(sel.effective_mass() - lambda) < 1e-9 * lambda);
+    BOOST_TEST(std::abs(acc - expected) < 1e-4 * (1.0 + std::abs(expected)), "acc " << acc << " expected " << expected);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(rigid_contact_at_rest_presses_with_the_commanded_force_whatever_tau_11) {
+  Panda p;
+  std::mt19937 g(5);
+  const Vector3 n(1.0, 0.0, 0.0);
+  const Vector v = Vector::Zero(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vector q = q_ready() + random_vec(g, 7, 0.2), tau11 = random_vec(g, 7, 20.0);
+    ContactSelection sel(p.robot, p.tcp, n, instant(100.0));
+    sel.correct(0.0, 0.9, q, v);
+    const Vector tau = sel.apply(q, v, tau11, 10.0);
+    // a rigid contact along n keeps J_n a = 0: M a = τ - h - J_n^T λ gives λ = Λ_n J_n M^-1 (τ - h)
+    const Vector jn = normal_row(p, q, n);
+    const Vector h = nonlinear_effects(p.robot, p.ws, q, v);
+    const Eigen::LLT<Matrix> llt(mass_matrix(p.robot, p.ws, q));
+    const double lambda = 1.0 / jn.dot(llt.solve(jn));
+    const double pressing = lambda * jn.dot(llt.solve(tau - h));
+    BOOST_TEST(std::abs(pressing - 10.0) < 1e-8, "pressing " << pressing);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(the_corrected_measurement_sits_at_the_anchor_depth_without_tangential_motion) {
+  Panda p;
+  const Vector3 n(1.0, 0.0, 0.0);
+  ContactSelection sel(p.robot, p.tcp, n, instant(100.0));
+  const Vector q_ref = q_ready();
+  sel.set_anchor(q_ref);
+  const FramePose ref = frame_pose(p.robot, p.ws, q_ref, p.tcp);
+  // the measurement: the reference moved 1 mm along the normal and 2 mm sideways
+  Matrix j = frame_jacobian(p.robot, p.ws, q_ref, p.tcp);
+  Vector6 dx = Vector6::Zero();
+  dx << 0.001, 0.002, 0.0, 0.0, 0.0, 0.0;
+  const Vector q = q_ref + j.transpose() * (j * j.transpose()).ldlt().solve(dx);
+  const FramePose meas = frame_pose(p.robot, p.ws, q, p.tcp);
+  sel.correct(0.0, 1.0, q, Vector::Zero(7));
+  const FramePose corr = frame_pose(p.robot, p.ws, sel.corrected_theta(), p.tcp);
+  // depth back at the anchor's, the sideways offset and the orientation of the measurement kept (to second order)
+  BOOST_TEST(std::abs(n.dot(corr.position - ref.position)) < 2e-6);
+  BOOST_TEST(std::abs((corr.position - meas.position)[1]) < 2e-6);
+  BOOST_TEST(std::abs((corr.position - meas.position)[2]) < 2e-6);
+  BOOST_TEST((corr.rotation - meas.rotation).cwiseAbs().maxCoeff() < 1e-5);
+  // the corrected velocity has no normal component
+  const Vector v = (Vector(7) << 0.1, -0.2, 0.3, 0.1, 0.0, -0.1, 0.2).finished();
+  sel.correct(0.001, 1.0, q, v);
+  BOOST_TEST(std::abs(normal_row(p, q, n).dot(sel.corrected_velocity())) < 1e-10);
+}
+
+BOOST_AUTO_TEST_CASE(sigma_ramps_with_the_phase_and_zero_leaves_eq11_alone) {
+  Panda p;
+  ContactSelectionSettings s;
+  s.switch_time = 0.05;
+  ContactSelection sel(p.robot, p.tcp, Vector3(1, 0, 0), s);
+  const Vector q = q_ready(), v = Vector::Constant(7, 0.1), tau11 = Vector::Constant(7, 3.0);
+  sel.correct(0.0, 0.2, q, v);
+  BOOST_TEST(sel.sigma() == 0.0);
+  BOOST_TEST((sel.apply(q, v, tau11, 10.0) - tau11).cwiseAbs().maxCoeff() == 0.0);
+  BOOST_TEST((sel.corrected_theta() - q).cwiseAbs().maxCoeff() == 0.0);
+  for (int k = 1; k <= 10; ++k) sel.correct(k * 0.001, 0.7, q, v);
+  BOOST_TEST(std::abs(sel.sigma() - 0.2) < 1e-12);
+  for (int k = 11; k <= 100; ++k) sel.correct(k * 0.001, 0.7, q, v);
+  BOOST_TEST(sel.sigma() == 1.0);
+  for (int k = 101; k <= 120; ++k) sel.correct(k * 0.001, 0.3, q, v);
+  BOOST_TEST(std::abs(sel.sigma() - 0.6) < 1e-9);
+  sel.reset(0.0);
+  BOOST_TEST(sel.sigma() == 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_names_the_argument) {
+  Panda p;
+  BOOST_TEST(arg_of([&] { ContactSelection s(p.robot, p.tcp, Vector3::Zero()); }) == "normal");
+  ContactSelectionSettings bad;
+  bad.damping = -1;
+  BOOST_TEST(arg_of([&] { ContactSelection s(p.robot, p.tcp, Vector3(1, 0, 0), bad); }) == "settings.damping");
+  bad = ContactSelectionSettings();
+  bad.switch_time = std::nan("");
+  BOOST_TEST(arg_of([&] { ContactSelection s(p.robot, p.tcp, Vector3(1, 0, 0), bad); }) == "settings.switch_time");
+  BOOST_TEST(arg_of([&] { ContactSelection s(p.robot, 100000, Vector3(1, 0, 0)); }) == "frame");
+  ContactSelection sel(p.robot, p.tcp, Vector3(1, 0, 0));
+  BOOST_TEST(arg_of([&] { sel.correct(0.0, std::nan(""), q_ready(), Vector::Zero(7)); }) == "phase");
+  BOOST_TEST(arg_of([&] { sel.correct(0.0, 1.0, Vector::Zero(6), Vector::Zero(7)); }) == "theta");
+  BOOST_TEST(arg_of([&] { sel.apply(q_ready(), Vector::Zero(7), Vector::Zero(7), std::nan("")); }) == "force");
+  Vector nan = q_ready();
+  nan[2] = std::nan("");
+  BOOST_TEST(arg_of([&] { sel.set_anchor(nan); }) == "theta_ref");
+  // the SmcController needs a desired force to select along
+  hmm::GaussianHMM m = hmm::GaussianHMM::make(hmm::Topology::left_to_right(2), 14, hmm::CovarianceType::Full);
+  for (Index s = 0; s < 2; ++s) {
+    m.means.row(s).head(7) = q_ready().transpose();
+    m.covariances[static_cast<size_t>(s)] = Matrix::Identity(14, 14);
+  }
+  ParticleSettings ps;
+  ps.n_particles = 10;
+  ps.frame = p.tcp;
+  CommandGains gains;
+  gains.kp = gains.kd = Vector::Constant(7, 10.0);
+  gains.w_theta = Vector::Constant(7, 0.5);
+  SmcController ctl(m, p.robot, ps, gains);
+  BOOST_TEST(arg_of([&] { ctl.enable_contact_selection(ContactSelectionSettings()); }) == "settings.wrench");
+}
+
+#ifdef HMMOTION_COUNT_MALLOC
+BOOST_AUTO_TEST_CASE(the_controller_with_the_selection_allocates_nothing_per_tick) {
+  Panda p;
+  hmm::GaussianHMM m = hmm::GaussianHMM::make(hmm::Topology::left_to_right(3), 14, hmm::CovarianceType::Full);
+  const Vector z = Vector::Zero(7);
+  for (Index s = 0; s < 3; ++s) {
+    m.means.row(s).head(7) = q_ready().transpose();
+    m.means.row(s).tail(7) = gravity_torques(p.robot, p.ws, q_ready()).transpose();
+    Matrix c = Matrix::Identity(14, 14);
+    c.topLeftCorner(7, 7) *= 1e-4;
+    m.covariances[static_cast<size_t>(s)] = c;
+  }
+  ParticleSettings ps;
+  ps.n_particles = 50;
+  ps.frame = p.tcp;
+  ps.wrench[0] = -10.0;
+  CommandGains gains;
+  gains.kp = Vector::Constant(7, 100.0);
+  gains.kd = Vector::Constant(7, 10.0);
+  gains.w_theta = Vector::Constant(7, 0.1);
+  SmcController ctl(m, p.robot, ps, gains);
+  ctl.enable_contact_selection(ContactSelectionSettings());
+  ctl.reset(q_ready(), 1);
+  const Vector v = Vector::Constant(7, 0.05);
+  ctl.command(0.0, q_ready(), v);
+  const long n = count_allocations([&] {
+    for (int tick = 1; tick < 300; ++tick) ctl.command(tick * 1e-3, q_ready(), v);
+  });
+  BOOST_TEST(n == 0);
+  BOOST_TEST(std::abs(ctl.contact_phase() - 1.0) < 1e-12);  // the default profile: every state in contact
+  BOOST_TEST(ctl.contact_selection()->sigma() == 1.0);
+}
+#endif
