@@ -2,6 +2,7 @@
 // URDF, an HMM over [angles, torques] from a model file, a whiteboard as a penalty contact (spring-damper along its
 // normal, Coulomb-free) at the pen tip, semi-implicit Euler at 1 kHz, references every 100 ms, eq. 11 every tick.
 //   hmmotion_particle_control hmm_<motion>.json controller_<motion>.json [board_x (m)] [duration (s)] [particles]
+//                             [selection|literal]
 // Both files are written by python/hmmotion/experiments/smc_drawing.py: the HMM, and the controller settings it used
 // (start pose, desired-force profile over the states, gains, weighting). The board is vertical with its face at
 // x = board_x (default: the experiment's moved board) and its normal -x (towards the robot). Prints the force and the
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "hmmotion/control/smc_controller.hpp"
+#include "hmmotion/core/error.hpp"
 #include "hmmotion/io/json.hpp"
 #include "hmmotion/robot/dynamics.hpp"
 #include "hmmotion/robot/kinematics.hpp"
@@ -23,7 +25,8 @@ using namespace hmmotion::robot;
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s hmm.json controller.json [board_x] [duration] [particles]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s hmm.json controller.json [board_x] [duration] [particles] [selection|literal]\n",
+                 argv[0]);
     return 2;
   }
   const std::string urdf =
@@ -60,6 +63,25 @@ int main(int argc, char** argv) {
     g.w_theta = Vector::Constant(n, io::get_double(io::get(cfg, "w_theta", origin), "w_theta"));
     g.dt = 0.1;
     SmcController ctl(file.model, robot, s, g);
+    // eq. 11 with the contact-normal selection (contact_selection.hpp) when the controller file asks for it, unless
+    // the 6th argument says "literal"
+    const std::string mode = argc > 6 ? argv[6] : (cfg.contains("normal_selection") ? "selection" : "literal");
+    if (mode != "selection" && mode != "literal") {
+      std::fprintf(stderr, "mode: expected \"selection\" or \"literal\", got \"%s\"\n", mode.c_str());
+      return 2;
+    }
+    if (mode == "selection") {
+      ContactSelectionSettings cs;
+      if (cfg.contains("normal_selection")) {
+        const io::json::value& selv = io::get(cfg, "normal_selection", origin);
+        if (!selv.is_object()) throw hmmotion::InvalidArgument("normal_selection", "expected an object {damping, switch_time}");
+        const io::json::object& sel = selv.as_object();
+        cs.damping = io::get_double(io::get(sel, "damping", origin), "normal_selection.damping");
+        cs.switch_time = io::get_double(io::get(sel, "switch_time", origin), "normal_selection.switch_time");
+      }
+      ctl.enable_contact_selection(cs);
+    }
+    std::printf("eq. 11 %s\n", mode == "selection" ? "with the contact-normal selection" : "as printed");
 
     // start at rest at the demonstrations' start pose
     Vector q = io::get_vector(io::get(cfg, "q_home", origin), "q_home", n), v = Vector::Zero(n);

@@ -10,7 +10,13 @@ left-to-right 30-state full-covariance HMM per motion over x = [angles (7), torq
 * the proposed controller: the particle filter of section 3.2 (eq. 3 accelerations, eq. 4 torques with the desired
   wrench F = [-10, 0, 0, 0, 0, 0] in the board frame, eqs. 5-9 weights and references) and eq. 11 at 1 kHz;
 * the paper's baseline: Monte Carlo sampling from the HMM without the equation of motion (section 3.1, sampled
-  sequences averaged), then the same eq. 11.
+  sequences averaged), then the same eq. 11;
+* both again with hmmotion's contact-normal selection of eq. 11 (hybrid position/force control, see
+  cpp/include/hmmotion/control/contact_selection.hpp): eq. 11 as printed holds the pen at the training board's
+  depth with a stiff joint PD, so on a board moved along its normal the force is set by that spring (measured: no
+  contact 5 mm further away, 20 N 5 mm closer); the selection frees the pen along the normal while the filter's
+  contact-phase estimate says "drawing" and presses there with the desired force (proposed) or with what the
+  reference torque holds beyond gravity (baseline, which has no F_des).
 
 Prints a table (contact force mean/std, fraction of contact time within 1 N of 10 N, time to first contact, path
 deviation, repeatability) and writes figures like the paper's Figs. 11-13 plus force over time.
@@ -48,7 +54,7 @@ U_AXIS = np.array([0.0, 1.0, 0.0])  # board plane axes: u horizontal (world y), 
 W_AXIS = np.array([0.0, 0.0, 1.0])
 TIP_START = np.array([0.55, 0.0, 0.50])
 BOARD_X = 0.66
-PEN_PITCH = np.deg2rad(30.0)
+PEN_PITCH = np.deg2rad(45.0)
 
 
 @dataclass
@@ -74,6 +80,10 @@ class Settings:
     # boards the trials run on: the moved one (the test) and, for reference, the training pose shifted in
     # its plane only
     boards: Sequence[str] = ("moved", "in-plane only")
+    # controllers: eq. 11 as printed, and with the contact-normal selection (damping N s/m, switch time s)
+    kinds: Sequence[str] = ("proposed", "baseline", "proposed+selection", "baseline+selection")
+    normal_damping: float = 100.0
+    switch_time: float = 0.05
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -176,6 +186,10 @@ class Operator:
         self.k_pos, self.d_pos = 1500.0, 60.0
         self.k_rot, self.d_rot = 60.0, 4.0
         self.d_normal = 120.0
+        # null-space posture: a human operator of a 7-DOF master keeps the elbow where it was; a weak posture term
+        # (5 N m/rad, as first written) let the diagonal's demos drift along the shoulder-elbow redundancy by up to
+        # 2 rad between demos (joint 1 from -0.5 to 1.5 rad for the same pen path), which no 30-state HMM can model
+        self.k_null, self.d_null = 40.0, 4.0
         ends = np.cumsum(list(plan.phases.values()))
         self.t_end = dict(zip(plan.phases.keys(), ends))
 
@@ -215,18 +229,23 @@ class Operator:
         xd = J @ v
         p_d, f_n = self.target(t)
         e_pos = p_d - p
-        e_rot = 0.5 * np.cross(R.T, self.R_d.T).sum(axis=0)
+        # a pen is symmetric about its axis: the operator aligns the pen axis (the tool z) and leaves its roll free
+        z, z_d = R[:, 2], self.R_d[:, 2]
+        e_rot = np.cross(z, z_d)
         if f_n is None:
             f_lin = self.k_pos * e_pos - self.d_pos * xd[:3]
         else:
             # position control in the board plane, force control along the normal
             f_lin = self.P_t @ (self.k_pos * e_pos - self.d_pos * xd[:3]) - self.P_n @ (self.d_normal * xd[:3]) \
                 - f_n * NORMAL
-        f_ang = self.k_rot * e_rot - self.d_rot * xd[3:]
+        P_axis = np.eye(3) - np.outer(z, z)
+        f_ang = P_axis @ (self.k_rot * e_rot - self.d_rot * xd[3:])
         tau = r.gravity_torques(q) + J.T @ np.concatenate([f_lin, f_ang])
-        # null-space posture and joint damping: N = I - J^T (J J^T)^-1 J
-        y = 5.0 * (self.q_home - q) - 1.0 * v
-        tau += y - J.T @ np.linalg.solve(J @ J.T + 1e-9 * np.eye(6), J @ y) - 0.3 * v
+        # null-space posture and joint damping in the 2-D null space of the 5-D task (position, pen axis):
+        # N = I - J5^T (J5 J5^T)^-1 J5 with J5 = [J_v; x^T J_w; y^T J_w]
+        J5 = np.vstack([J[:3], R[:, 0] @ J[3:], R[:, 1] @ J[3:]])
+        y = self.k_null * (self.q_home - q) - self.d_null * v
+        tau += y - J5.T @ np.linalg.solve(J5 @ J5.T + 1e-9 * np.eye(5), J5 @ y) - 0.3 * v
         return tau
 
 
@@ -347,20 +366,37 @@ def train(seqs: List[np.ndarray], n_states: int, seed: int) -> GaussianHMM:
     return hmm.fit(seqs)
 
 
+KIND_NAMES = {"demos": "demonstrations", "proposed": "proposed (SMC + eq. 11)",
+              "baseline": "baseline (MC sampling + eq. 11)",
+              "proposed+selection": "proposed + normal selection",
+              "baseline+selection": "baseline + normal selection"}
+KIND_STYLE = {"proposed": ("tab:blue", ":"), "baseline": ("tab:red", ":"),
+              "proposed+selection": ("tab:blue", "-"), "baseline+selection": ("tab:red", "-")}
+
+
 def run_trial(kind: str, hmm, q_home, duration: float, board_center, cfg: Settings, seed: int, dt_frames: int,
               profile: Optional[np.ndarray] = None):
+    if kind not in KIND_STYLE:
+        raise ValueError(f"kind: expected one of {tuple(KIND_STYLE)}, got {kind!r}")
     robot, scene = make_scene(board_center)
-    if kind == "proposed":
+    selection = kind.endswith("+selection")
+    if kind.startswith("proposed"):
         # F_des: the board pushes the pen back along its normal, [-10, 0, 0, 0, 0, 0] in the board frame
         ctl = ParticleController(hmm, "panda", frame=TIP, wrench=np.concatenate([F_DES * NORMAL, np.zeros(3)]),
                                  n_particles=cfg.n_particles, dt=DT, kp_acc=cfg.kp_acc, kd_acc=cfg.kd_acc,
                                  kp=np.array(cfg.kp), kd=np.array(cfg.kd), w_theta=cfg.w_theta,
                                  n_threads=cfg.n_threads, seed=seed, wrench_profile=profile,
-                                 torque_noise=cfg.torque_noise, weighting=cfg.weighting)
+                                 torque_noise=cfg.torque_noise, weighting=cfg.weighting,
+                                 contact_selection=selection, normal_damping=cfg.normal_damping,
+                                 switch_time=cfg.switch_time)
         ctl.reset(q_home, seed)
     else:
-        th, tau = monte_carlo_references(hmm, dt_frames + 2, cfg.mc_sequences, seed)
-        ctl = ReferenceController(th, tau, dt=DT, kp=np.array(cfg.kp), kd=np.array(cfg.kd), w_theta=cfg.w_theta)
+        th, tau, phase = monte_carlo_references(hmm, dt_frames + 2, cfg.mc_sequences, seed,
+                                                state_profile=np.zeros(hmm.n_states) if profile is None else profile)
+        sel = dict(robot="panda", frame=TIP, normal=-NORMAL, phase=phase, damping=cfg.normal_damping,
+                   switch_time=cfg.switch_time) if selection else None
+        ctl = ReferenceController(th, tau, dt=DT, kp=np.array(cfg.kp), kd=np.array(cfg.kd), w_theta=cfg.w_theta,
+                                  selection=sel)
     t0 = time.perf_counter()
     rec = run(scene, ctl, duration=duration, control_rate=CONTROL_RATE, q0=q_home)
     wall = time.perf_counter() - t0
@@ -379,13 +415,15 @@ def plot_paths(out: Path, results, centers, tag: str = "moved") -> str:
     motions = list(results)
     fig, axes = plt.subplots(2, len(motions), figsize=(3.2 * len(motions), 6.2), squeeze=False)
     for j, m in enumerate(motions):
-        for kind, color in (("proposed", "tab:blue"), ("baseline", "tab:red")):
-            for k, tr in enumerate(results[m][kind]):
+        for kind, trials in results[m].items():
+            color, ls = KIND_STYLE[kind]
+            for k, tr in enumerate(trials):
                 tip, f = tr["tip"], tr["force"]
                 rel = tip - centers["train"]
                 lab = kind if k == 0 else None
-                axes[0, j].plot(rel @ U_AXIS * 100, rel @ W_AXIS * 100, color=color, lw=0.8, alpha=0.8, label=lab)
-                axes[1, j].plot(tip[:, 0] * 100, tip[:, 2] * 100, color=color, lw=0.8, alpha=0.8, label=lab)
+                axes[0, j].plot(rel @ U_AXIS * 100, rel @ W_AXIS * 100, color=color, ls=ls, lw=0.8, alpha=0.8,
+                                label=lab)
+                axes[1, j].plot(tip[:, 0] * 100, tip[:, 2] * 100, color=color, ls=ls, lw=0.8, alpha=0.8, label=lab)
         ref = shape_points(m, np.linspace(0, 1, 200))
         axes[0, j].plot(ref[:, 0] * 100, ref[:, 1] * 100, "k--", lw=1, label="intended")
         axes[0, j].set_title(f"{m}: pen tip on the board plane")
@@ -406,7 +444,7 @@ def plot_paths(out: Path, results, centers, tag: str = "moved") -> str:
     return str(p)
 
 
-def plot_profiles(out: Path, motion: str, demos, trials, which: str) -> str:
+def plot_profiles(out: Path, motion: str, demos, trials, which: str, label: str = "proposed (moved board)") -> str:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -420,7 +458,7 @@ def plot_profiles(out: Path, motion: str, demos, trials, which: str) -> str:
         rec = tr["rec"]
         for i in range(7):
             axes[i].plot(rec.t, getattr(rec, col)[:, i], color="tab:blue", lw=0.8,
-                         label="proposed (moved board)" if k == 0 else None)
+                         label=label if k == 0 else None)
     unit = "rad" if which == "angles" else "N m"
     sym = "theta" if which == "angles" else "tau"
     for i in range(7):
@@ -444,9 +482,10 @@ def plot_force(out: Path, results, tag: str = "moved") -> str:
     fig, axes = plt.subplots(len(motions), 1, figsize=(7, 2.2 * len(motions)), sharex=True, squeeze=False)
     for j, m in enumerate(motions):
         ax = axes[j, 0]
-        for kind, color in (("proposed", "tab:blue"), ("baseline", "tab:red")):
-            for k, tr in enumerate(results[m][kind]):
-                ax.plot(tr["rec"].t, tr["force"], color=color, lw=0.6, alpha=0.8, label=kind if k == 0 else None)
+        for kind, trials in results[m].items():
+            color, ls = KIND_STYLE[kind]
+            for k, tr in enumerate(trials):
+                ax.plot(tr["rec"].t, tr["force"], color=color, ls=ls, lw=0.6, alpha=0.8, label=kind if k == 0 else None)
         ax.axhspan(F_DES - 1, F_DES + 1, color="green", alpha=0.15, label="10 +- 1 N")
         ax.set_ylabel(f"{m}\nforce (N)", fontsize=8)
         ax.set_ylim(-1, 25)
@@ -474,7 +513,7 @@ def offset_sweep(out: Path, motion: str, offsets: Sequence[float], seed: int) ->
     lines = ["| normal offset (cm) | controller | contact (s) | force mean (N) | force std (N) | within 1 N of 10 N |",
              "|---:|---|---:|---:|---:|---:|"]
     for off in offsets:
-        for kind in ("proposed", "baseline"):
+        for kind in cfg.kinds:
             robot, rec, _ = run_trial(kind, hmm, q_home, 7.5, center + off * (-NORMAL), cfg, seed, 75, profile)
             m = path_metrics(motion, tip_positions(robot, rec), board_force(rec), center)
             fm = "n/a" if not np.isfinite(m["force_mean"]) else f"{m['force_mean']:.2f}"
@@ -511,7 +550,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
 
     cfg = Settings(n_threads=args.threads)
     if args.quick:
-        cfg = Settings(n_demos=2, n_trials=1, n_states=12, n_particles=200, motions=("horizontal",), mc_sequences=5,
+        cfg = Settings(n_demos=2, n_trials=1, n_states=20, n_particles=200, motions=("horizontal",), mc_sequences=5,
                        n_threads=args.threads, boards=("moved",))
     if args.particles:
         cfg.n_particles = args.particles
@@ -530,7 +569,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
 
     results: Dict[str, Dict] = {}  # results[board][motion][kind]
     rows = []
-    total = len(cfg.motions) * (cfg.n_demos + 2 * cfg.n_trials * len(cfg.boards))
+    total = len(cfg.motions) * (cfg.n_demos + len(cfg.kinds) * cfg.n_trials * len(cfg.boards))
     t_start = time.perf_counter()
     demo_recs = {}
     with tqdm(total=total, desc="smc_drawing", disable=None) as bar:
@@ -545,7 +584,8 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
             (out / f"controller_{motion}.json").write_text(json.dumps({
                 "wrench_profile": profile.tolist(), "q_home": q_home.tolist(), "training_board_x": BOARD_X,
                 "moved_board_x": float(moved_center[0]), "kp": list(cfg.kp), "kd": list(cfg.kd),
-                "w_theta": cfg.w_theta, "torque_noise": cfg.torque_noise, "weighting": cfg.weighting}))
+                "w_theta": cfg.w_theta, "torque_noise": cfg.torque_noise, "weighting": cfg.weighting,
+                "normal_selection": {"damping": cfg.normal_damping, "switch_time": cfg.switch_time}}))
             duration = round(float(np.mean([p.duration for p, _ in demos])) + 0.5, 1)
             n_frames = int(round(duration / DT))
             demo_metrics = [path_metrics(motion, tip_positions(robot, rec), board_force(rec), train_center)
@@ -554,7 +594,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
             for board in cfg.boards:
                 center = board_centers[board]
                 res = results.setdefault(board, {}).setdefault(motion, {})
-                for kind in ("proposed", "baseline"):
+                for kind in cfg.kinds:
                     trials = []
                     for k in range(cfg.n_trials):
                         seed = args.seed * 1000 + k
@@ -582,8 +622,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     summary = {}
     for motion, kind, board, ms, rep in rows:
-        name = {"demos": "demonstrations", "proposed": "proposed (SMC + eq. 11)",
-                "baseline": "baseline (MC sampling + eq. 11)"}[kind]
+        name = KIND_NAMES[kind]
         within = np.array([m.get("within_1N", 0.0) for m in ms])
         lines.append("| " + " | ".join([motion, name, board, agg(ms, "force_mean"), agg(ms, "force_std"),
                                          f"{100 * within.mean():.0f}%", agg(ms, "first_contact"),
@@ -604,8 +643,10 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
         figs.append(plot_paths(out, results[board], {"train": train_center, "moved": board_centers[board]}, tag))
         figs.append(plot_force(out, results[board], tag))
     m0 = cfg.motions[0]
-    figs.append(plot_profiles(out, m0, demo_recs[m0], results[cfg.boards[0]][m0]["proposed"], "angles"))
-    figs.append(plot_profiles(out, m0, demo_recs[m0], results[cfg.boards[0]][m0]["proposed"], "torques"))
+    shown = "proposed+selection" if "proposed+selection" in cfg.kinds else "proposed"
+    label = f"{KIND_NAMES[shown]} ({cfg.boards[0]} board)"
+    figs.append(plot_profiles(out, m0, demo_recs[m0], results[cfg.boards[0]][m0][shown], "angles", label))
+    figs.append(plot_profiles(out, m0, demo_recs[m0], results[cfg.boards[0]][m0][shown], "torques", label))
     settings_text = (f"seed {args.seed}; {cfg.n_demos} demos and {cfg.n_trials}+{cfg.n_trials} trials per motion; "
                      f"{cfg.n_states}-state left-to-right full-covariance HMM over [angles, torques] at {DT * 1000:.0f} ms; "
                      f"{cfg.n_particles} particles ({cfg.weighting} weights, torque model-error variance {cfg.torque_noise} N^2 m^2), "
@@ -613,6 +654,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
                      f"away along its normal and ({cfg.board_shift_plane[0] * 100:.0f}, {cfg.board_shift_plane[1] * 100:.0f}) cm "
                      f"in its plane; F_des = [-10, 0, 0, 0, 0, 0] in the board frame; eq. 11 Kp={list(cfg.kp)}, "
                      f"Kd={list(cfg.kd)}, W_theta={cfg.w_theta} I; eq. 3 Kp={cfg.kp_acc}, Kd={cfg.kd_acc}; "
+                     f"normal selection: damping {cfg.normal_damping} N s/m, switch time {cfg.switch_time} s; "
                      f"MuJoCo at 1 ms; {elapsed:.0f} s wall")
     print()
     print(settings_text)
