@@ -138,7 +138,10 @@ ParticleModel::ParticleModel(const hmm::GaussianHMM& hmm, const robot::Robot& ro
   HMMOTION_CHECK_ARG((noise.array() >= 0).all(), "torque_noise", "expected non-negative variances");
   angle_chol_.assign(static_cast<size_t>(k * n * n), 0.0);
   angle_log_norm_.resize(static_cast<size_t>(k));
-  hmm::GaussianHMM noisy = hmm;  // the covariances of eq. 5: torque block plus the model-error variance
+  // the covariances of eq. 5 (torque block plus the model-error variance), always as full matrices
+  hmm::GaussianHMM noisy = hmm;
+  noisy.covariance_type = hmm::CovarianceType::Full;
+  noisy.covariances.resize(static_cast<size_t>(k));
   for (Index s = 0; s < k; ++s) {
     Matrix cov = hmm.covariance(s);
     Eigen::LLT<Matrix> ang(cov.topLeftCorner(n, n));

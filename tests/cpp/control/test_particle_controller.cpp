@@ -197,6 +197,29 @@ BOOST_AUTO_TEST_CASE(sampled_angles_follow_the_state_marginal) {
   BOOST_TEST(ks < 1.95 / std::sqrt(n));  // the 0.1 % critical value
 }
 
+BOOST_AUTO_TEST_CASE(a_diagonal_covariance_hmm_is_scored_like_its_full_form) {
+  Panda p;
+  const hmm::GaussianHMM full = make_hmm(p, 3, 1e-3, 2.0, press());
+  hmm::GaussianHMM diag = hmm::GaussianHMM::make(hmm::Topology::left_to_right(3), 14, hmm::CovarianceType::Diagonal);
+  diag.means = full.means;
+  hmm::GaussianHMM full_of_diag = full;
+  for (Index s = 0; s < 3; ++s) {
+    diag.variances.row(s) = full.covariance(s).diagonal().transpose();
+    full_of_diag.covariances[static_cast<size_t>(s)] = full.covariance(s).diagonal().asDiagonal();
+  }
+  const Vector noise = Vector::Constant(7, 0.5);
+  const ParticleModel md(diag, p.robot, noise), mf(full_of_diag, p.robot, noise);
+  Rng rng(8);
+  Vector x(14), scratch(14);
+  for (int t = 0; t < 20; ++t) {
+    const Index s = t % 3;
+    x = full.means.row(s).transpose() + random_vector(14, rng, 0.05);
+    const double a = md.log_density(s, x.data(), scratch.data()), b = mf.log_density(s, x.data(), scratch.data());
+    BOOST_TEST(std::isfinite(a));
+    BOOST_TEST(std::abs(a - b) < 1e-10 * (1 + std::abs(b)));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(chain_and_pinocchio_dynamics_give_the_same_filter) {
   // eq. 4 by ChainDynamics (4 particles per call) or by Pinocchio: the same draws, torques equal up to rounding
   Panda p;
