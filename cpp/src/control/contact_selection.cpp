@@ -31,7 +31,7 @@ ContactSelection::ContactSelection(const robot::Robot& robot, Index frame, const
   nv_ = robot.nv();
   j6_ = Matrix::Zero(6, nv_);
   minv_j6t_ = Matrix::Zero(nv_, 6);
-  m_llt_ = Eigen::LLT<Matrix>(nv_);
+  m_llt_.compute(Matrix::Identity(nv_, nv_));  // sizes the factor and sets its info (LLT(n) leaves info unset: UBSan)
   jn_ = jbar_ = dir_ = theta_c_ = vel_c_ = tmp_ = theta_eps_ = tau_ = Vector::Zero(nv_);
   e6_.setZero();
 }
