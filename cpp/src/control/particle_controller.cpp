@@ -458,14 +458,12 @@ const ParticleResult& particle_step(const ParticleModel& model, ParticleWorkspac
     ws.p /= sum;
   }
   // eqs. 8-9, the effective sample size and the state holding most weight
-  r.theta_ref.setZero();
-  r.tau_ref.setZero();
+  r.theta_ref.noalias() = ws.theta.transpose() * ws.p;  // matrix-vector products over the particle arrays
+  r.tau_ref.noalias() = ws.tau.transpose() * ws.p;
   ws.state_weight_.setZero();
   double sq = 0.0;
   for (Index k = 0; k < N; ++k) {
     const double pk = ws.p[k];
-    r.theta_ref.noalias() += pk * ws.theta.row(k).transpose();
-    r.tau_ref.noalias() += pk * ws.tau.row(k).transpose();
     ws.state_weight_[ws.q[static_cast<size_t>(k)]] += pk;
     sq += pk * pk;
   }
