@@ -16,8 +16,9 @@
 //   6. systematic resampling of the q_t by p_k (the survivors' q_t become the next step's q_{t-1}).
 //
 // Model / workspace: ParticleModel is read-only (per-state Cholesky factors and transition CDFs, built once) and
-// may be shared; ParticleWorkspace holds every particle in preallocated arrays, one RobotWorkspace, RNG stream and
-// scratch set per thread, and a persistent thread pool, so particle_step() allocates nothing. Particle k always
+// may be shared; ParticleWorkspace holds every particle in preallocated arrays, one RobotWorkspace, RNG stream
+// (xoshiro256++, normals by a ziggurat) and scratch set per thread, and a persistent thread pool, so particle_step()
+// allocates nothing. Particle k always
 // belongs to chunk floor(k T / N) of T = n_threads chunks, each with its own RNG stream seeded from (seed, chunk):
 // the result is identical for a given seed and thread count, whatever the scheduling.
 #pragma once

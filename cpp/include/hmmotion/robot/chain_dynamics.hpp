@@ -6,9 +6,12 @@
 //
 // Why: the particle controller (control/particle_controller.hpp) needs one eq. 4 per particle, and Pinocchio's
 // generic RNEA from the pip wheel (dynamic sizes, variant joints, baseline ISA) costs ~1.4 us on a 7-DOF arm. Here
-// every joint axis is turned into the local z axis at construction (so a joint rotation is one cos/sin pair) and
-// states are computed W = kChainLanes at a time in structure-of-arrays form: the AVX2+FMA build (chosen at run time,
-// a target attribute only, no -mavx2 for the build) runs the W states in the lanes of one register.
+// every joint axis is turned into the local z axis at construction (so a joint rotation is one cos/sin pair), a
+// fixed rotation that is the identity or +-90 degrees about x (DH-like URDFs such as the Panda's) becomes a swap
+// and a sign change, and states are computed W = kChainLanes at a time in structure-of-arrays form: the AVX2+FMA
+// build (chosen at run time, a target attribute only, no -mavx2 for the build) runs the W states in the lanes of one
+// register (Panda: ~165 ns per state of a batch, 0.8 us for one state; bench/results/control.md).
+// Python: Robot.inverse_dynamics_chain (bindings/bind_robot.cpp).
 //
 // The model is read from the Robot once (its Pinocchio model, in cpp/src/robot/dynamics.cpp) and is read-only; the
 // algorithms keep their scratch on the stack (at most kChainMaxJoints joints) and allocate nothing.
