@@ -76,22 +76,25 @@ def main():
     for key in runs[0][2]:
         dyn, n, threads = key
         us, per, rnea, chain = (med([r[key][i] for _, _, r in runs]) for i in range(4))
-        # threads share the work: the cost per particle per core is threads x the wall time per particle
+        # threads share the work: the cost per particle per core is threads x the wall time per particle; each
+        # ratio is taken within a run (against the RNEAs timed beside that row), then the median over the runs
         core = per * threads
+        r_pin = med([r[key][1] * threads / r[key][2] for _, _, r in runs])
+        r_chain = med([r[key][1] * threads / r[key][3] for _, _, r in runs])
         table.append([dyn, str(n), str(threads), f"{us:.1f}", f"{per * 1000:.0f}", f"{rnea * 1000:.0f}",
-                      f"{chain * 1000:.0f}", f"{core / rnea:.2f}", f"{core / chain:.2f}", f"{1000.0 / per:.0f}"])
-        summary[key] = (per, core / rnea, core / chain)
+                      f"{chain * 1000:.0f}", f"{r_pin:.2f}", f"{r_chain:.2f}", f"{1000.0 / per:.0f}"])
+        summary[key] = (per, r_pin, r_chain)
     import hmmotion
 
     load = lambda t: ", ".join(f"{v:.1f}" for v in t)  # noqa: E731
     avx2 = "AVX2+FMA" if floors.get("chain_avx2", 0) else "baseline SSE2"
     one = [v for (d, n, t), v in summary.items() if d == "chain" and t == 1]
-    best_ratio = min(v[2] for v in one) if one else float("nan")
     intro = (
         f"Machine: {cpu_name()}, {os.cpu_count()} cores (shared with other jobs; load average {load(load0)} at the "
         f"start, {load(load1)} at the end), {platform.platform()}; hmmotion {hmmotion.__version__}; "
         f"{datetime.datetime.utcnow():%Y-%m-%d %H:%M} UTC. Program: `{os.path.relpath(exe)}` "
-        f"(`python bench/bench_control.py --runs {args.runs}`), every cell the median of {args.runs} runs. "
+        f"(`python bench/bench_control.py --runs {args.runs}`), every cell the median of {args.runs} runs (the ratios: "
+        f"taken within each run, then the median). "
         f"Model: {model}, 7-DOF Panda, desired wrench at panda_hand_tcp.\n\n"
         f"Floors (medians over the runs): one Pinocchio RNEA {floors['rnea_us'] * 1000:.0f} ns, Pinocchio RNEA with "
         f"the wrench (forward kinematics + RNEA with f_ext, the old eq. 4) {floors['rnea_wrench_us'] * 1000:.0f} ns; "
@@ -107,10 +110,13 @@ def main():
     header = ["eq. 4 by", "particles", "threads", "step (us)", "wall per particle (ns)",
               "Pinocchio RNEA beside it (ns)", "chain RNEA beside it (ns)", "core time per particle / Pinocchio RNEA",
               "core time per particle / chain RNEA", "particles per ms"]
-    footer = (f"One core, chain dynamics: {min(1000.0 / v[0] for v in one):.0f} to "
-              f"{max(1000.0 / v[0] for v in one):.0f} particles per ms; a particle costs "
-              f"{min(v[1] for v in one):.2f}-{max(v[1] for v in one):.2f}x a Pinocchio RNEA and "
-              f"{best_ratio:.2f}-{max(v[2] for v in one):.2f}x a chain RNEA (per state of a batch).") if one else ""
+    def span(xs, fmt):
+        lo, hi = fmt.format(min(xs)), fmt.format(max(xs))
+        return lo if lo == hi else f"{lo}-{hi}"
+
+    footer = (f"One core, chain dynamics: {span([1000.0 / v[0] for v in one], '{:.0f}')} particles per ms; a particle "
+              f"costs {span([v[1] for v in one], '{:.2f}')}x a Pinocchio RNEA and {span([v[2] for v in one], '{:.2f}')}x "
+              f"a chain RNEA (per state of a batch), each ratio against the RNEAs timed beside its row.") if one else ""
     from pathlib import Path
 
     text = write_markdown(Path(args.out), "Particle controller: filter step cost", intro, header, table,
