@@ -106,7 +106,7 @@ def main():
         f"log-sum-exp, eqs. 8-9 and systematic resampling. Rows `pinocchio` run the same filter with "
         f"settings.dynamics = Pinocchio (eq. 4 by Pinocchio, one particle at a time) for reference. Paper: 200 "
         f"particles in 100 ms on 8 processes. Target: >= 1000 particles per 1 ms on one core, within 2x of one RNEA "
-        f"per particle.")
+        f"per particle. The two-thread rows gain only when the second core is free (see the load average).")
     header = ["eq. 4 by", "particles", "threads", "step (us)", "wall per particle (ns)",
               "Pinocchio RNEA beside it (ns)", "chain RNEA beside it (ns)", "core time per particle / Pinocchio RNEA",
               "core time per particle / chain RNEA", "particles per ms"]

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   const int reps = argc > 2 ? std::atoi(argv[2]) : 20;
   hmm::GaussianHMM model = argc > 1 && std::string(argv[1]) != "-" ? io::load_hmm(argv[1]).model
                                                                   : synthetic_model(robot, rws, tcp, F);
-  std::printf("model %s states %ld dims %ld\n", argc > 1 ? argv[1] : "synthetic", static_cast<long>(model.n_states()),
+  std::printf("model %s states %ld dims %ld\n", argc > 1 && std::string(argv[1]) != "-" ? argv[1] : "synthetic", static_cast<long>(model.n_states()),
               static_cast<long>(model.n_dims()));
   const ParticleModel pm(model, robot);
   const Vector th = model.means.row(0).head(7).transpose(), v = Vector::Zero(7);
