@@ -7,6 +7,7 @@
 #include "hmmotion/robot/chain_dynamics.hpp"
 
 #include <Eigen/Geometry>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <type_traits>
@@ -136,31 +137,65 @@ HM_INLINE void sin_cos(double x, double& s, double& c) {
 
 // sin and cos of 4 angles: x = n pi/2 + r with |r| <= pi/4 (Cody-Waite, exact for |n| < 2^20), fdlibm's kernel
 // polynomials on r (error below 1 ulp on r), then the quadrant n mod 4 from the low bits of the rounding constant.
-HM_INLINE void sin_cos(d4 x, d4& s, d4& c) {
+template <class V, class I>
+HM_INLINE void sin_cos_v(V x, V& s, V& c) {
   const double round = 6755399441055744.0;  // 1.5 * 2^52: adding it rounds to an integer kept in the low bits
-  const d4 t = x * 0.63661977236758134308 + round;
-  const d4 n = t - round;
-  const d4 r = (x - n * 1.57079632673412561417e+00) - n * 6.07710050650619224932e-11;
-  const d4 z = r * r;
-  const d4 ps = -1.66666666666666324348e-01 +
+  const V t = x * 0.63661977236758134308 + round;
+  const V n = t - round;
+  const V r = (x - n * 1.57079632673412561417e+00) - n * 6.07710050650619224932e-11;
+  const V z = r * r;
+  const V ps = -1.66666666666666324348e-01 +
                 z * (8.33333333332248946124e-03 +
                      z * (-1.98412698298579493134e-04 +
                           z * (2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10))));
-  const d4 pc = 4.16666666666666019037e-02 +
+  const V pc = 4.16666666666666019037e-02 +
                 z * (-1.38888888888741095749e-03 +
                      z * (2.48015872894767294178e-05 +
                           z * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11))));
-  const d4 sr = r + r * z * ps;
-  const d4 cr = (1.0 - 0.5 * z) + z * z * pc;
-  i4 k;
+  const V sr = r + r * z * ps;
+  const V cr = (1.0 - 0.5 * z) + z * z * pc;
+  I k;
   std::memcpy(&k, &t, sizeof k);
-  const i4 one = {1, 1, 1, 1}, two = {2, 2, 2, 2}, zero = {0, 0, 0, 0};
-  const i4 swap = (k & one) != zero;
-  const i4 neg_s = (k & two) != zero;
-  const i4 neg_c = ((k + one) & two) != zero;
-  const d4 s0 = swap ? cr : sr, c0 = swap ? sr : cr;
+  const I zero{}, one = zero + 1, two = zero + 2;
+  const I swap = (k & one) != zero;
+  const I neg_s = (k & two) != zero;
+  const I neg_c = ((k + one) & two) != zero;
+  const V s0 = swap ? cr : sr, c0 = swap ? sr : cr;
   s = neg_s ? -s0 : s0;
   c = neg_c ? -c0 : c0;
+}
+HM_INLINE void sin_cos(d4 x, d4& s, d4& c) { sin_cos_v<d4, i4>(x, s, c); }
+
+// the baseline build's lane type: 4 lanes as two SSE2 registers of 2 (GCC lowers a 32-byte vector to memory
+// round trips on the baseline ISA, ~7x slower than this)
+typedef double d2 __attribute__((vector_size(16)));
+typedef long long i2 __attribute__((vector_size(16)));
+struct p4 {
+  d2 a, b;
+};
+HM_INLINE p4 operator+(const p4& x, const p4& y) { return {x.a + y.a, x.b + y.b}; }
+HM_INLINE p4 operator-(const p4& x, const p4& y) { return {x.a - y.a, x.b - y.b}; }
+HM_INLINE p4 operator*(const p4& x, const p4& y) { return {x.a * y.a, x.b * y.b}; }
+HM_INLINE p4 operator-(const p4& x) { return {-x.a, -x.b}; }
+HM_INLINE p4 operator+(const p4& x, double y) { return {x.a + y, x.b + y}; }
+HM_INLINE p4 operator+(double y, const p4& x) { return {y + x.a, y + x.b}; }
+HM_INLINE p4 operator-(const p4& x, double y) { return {x.a - y, x.b - y}; }
+HM_INLINE p4 operator*(double y, const p4& x) { return {y * x.a, y * x.b}; }
+HM_INLINE p4 operator*(const p4& x, double y) { return {x.a * y, x.b * y}; }
+template <>
+HM_INLINE p4 load<p4>(const double* p) {
+  p4 r;
+  std::memcpy(&r.a, p, sizeof r.a);
+  std::memcpy(&r.b, p + 2, sizeof r.b);
+  return r;
+}
+HM_INLINE void store(double* p, const p4& x) {
+  std::memcpy(p, &x.a, sizeof x.a);
+  std::memcpy(p + 2, &x.b, sizeof x.b);
+}
+HM_INLINE void sin_cos(const p4& x, p4& s, p4& c) {
+  sin_cos_v<d2, i2>(x.a, s.a, c.a);
+  sin_cos_v<d2, i2>(x.b, s.b, c.b);
 }
 
 // what the kernel reads from the model
@@ -286,7 +321,7 @@ HM_INLINE void rnea(const View& m, const double* q, const double* v, const doubl
 
 void batch_baseline(const View& m, const double* q, const double* v, const double* a, const double* scale,
                     const double* F, double* tau) {
-  rnea<d4, kChainLanes>(m, q, v, a, load<d4>(scale), F, tau);
+  rnea<p4, kChainLanes>(m, q, v, a, load<p4>(scale), F, tau);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -378,7 +413,14 @@ ChainDynamics::ChainDynamics(const Robot& robot, Index frame) : frame_(frame) {
   }
 }
 
-bool ChainDynamics::uses_avx2() { return hmmotion::detail::cpu_has_avx2_fma(); }
+namespace {
+std::atomic<bool> g_avx2{true};
+}  // namespace
+
+bool ChainDynamics::uses_avx2() {
+  return g_avx2.load(std::memory_order_relaxed) && hmmotion::detail::cpu_has_avx2_fma();
+}
+void ChainDynamics::set_avx2(bool enabled) { g_avx2.store(enabled); }
 
 void ChainDynamics::inverse_dynamics(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
                                      const Eigen::Ref<const Vector>& a, const Vector6& wrench,

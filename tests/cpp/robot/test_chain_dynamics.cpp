@@ -82,6 +82,17 @@ BOOST_AUTO_TEST_CASE(seven_dof_arms_match_pinocchio_rnea_with_the_wrench) {
   check_against_pinocchio(xarm, {xarm.frame_names().back(), "link4"}, 60, 2);
 }
 
+BOOST_AUTO_TEST_CASE(the_baseline_batch_kernel_matches_pinocchio_too) {
+  // the SSE2 build that CPUs without AVX2 run, forced here
+  ChainDynamics::set_avx2(false);
+  BOOST_TEST(!ChainDynamics::uses_avx2());
+  const Robot panda(panda_urdf(), panda_options());
+  check_against_pinocchio(panda, {"panda_hand_tcp", "panda_link4"}, 30, 6);
+  const Robot ur5(robots_dir() + "/ur_description/urdf/ur5_robot.urdf");
+  check_against_pinocchio(ur5, {"tool0"}, 30, 7);
+  ChainDynamics::set_avx2(true);
+}
+
 BOOST_AUTO_TEST_CASE(y_axes_prismatic_fingers_and_trees_match_pinocchio) {
   // UR5: four of six axes along y
   const Robot ur5(robots_dir() + "/ur_description/urdf/ur5_robot.urdf");

@@ -68,8 +68,12 @@ class ChainDynamics {
 
   Index nv() const { return nv_; }
   Index frame() const { return frame_; }
-  /// Whether this CPU runs the AVX2+FMA build of the batch kernel (else the baseline SSE2 build).
+  /// Whether the batch kernel runs its AVX2+FMA build: this CPU has it and it is enabled (else the baseline SSE2
+  /// build, the same arithmetic on two-lane registers).
   static bool uses_avx2();
+  /// Enable (the default) or disable the AVX2+FMA build everywhere, for tests comparing the two. Not thread-safe to
+  /// change while other threads compute.
+  static void set_avx2(bool enabled);
 
   /// τ (nv) = M(q) a + C(q, v) + G(q) - J_f(q)^T F for one state: q, v, a (nv each), F = `wrench` (6).
   /// Sizes and finiteness are checked (InvalidArgument naming "q", "v", "a", "wrench", "tau"). Allocation-free.
