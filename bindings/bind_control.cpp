@@ -71,7 +71,7 @@ void hmmotion_bind_control(py::module_& root) {
                        const py::handle& w_theta, int n_threads, std::uint64_t seed,
                        const py::object& wrench_profile, const py::handle& torque_noise,
                        const std::string& weighting, bool ramp_references, bool contact_selection,
-                       double normal_damping, double switch_time) {
+                       double normal_damping, double switch_time, bool pd_gravity, double release_time) {
              robot::RobotOptions o;
              o.locked_joints = locked_joints;
              auto r = std::make_shared<const robot::Robot>(urdf_path, o);
@@ -104,10 +104,12 @@ void hmmotion_bind_control(py::module_& root) {
              g.w_theta = gain(w_theta, "w_theta", n);
              g.dt = dt;
              out->ctl = std::make_unique<SmcController>(out->hmm, *r, s, g, ramp_references);
+             out->ctl->set_pd_gravity(pd_gravity);
              if (contact_selection) {
                ContactSelectionSettings cs;
                cs.damping = normal_damping;
                cs.switch_time = switch_time;
+               cs.release_time = release_time;
                out->ctl->enable_contact_selection(cs);
              }
              out->theta = Vector::Zero(n);
@@ -120,7 +122,8 @@ void hmmotion_bind_control(py::module_& root) {
            py::arg("seed") = 0, py::arg("wrench_profile") = py::none(),
            py::arg("torque_noise") = 0.0, py::arg("weighting") = "joint",
            py::arg("ramp_references") = false, py::arg("contact_selection") = false,
-           py::arg("normal_damping") = 100.0, py::arg("switch_time") = 0.05)
+           py::arg("normal_damping") = 100.0, py::arg("switch_time") = 0.05, py::arg("pd_gravity") = false,
+           py::arg("release_time") = 2.0)
       .def_property_readonly("nv", [](const PyController& c) { return c.robot->nv(); })
       .def_property_readonly("n_particles", [](const PyController& c) { return c.ctl->workspace().settings().n_particles; })
       .def_property_readonly("n_threads", [](const PyController& c) { return c.ctl->workspace().settings().n_threads; })
@@ -190,7 +193,8 @@ void hmmotion_bind_control(py::module_& root) {
       "The contact-normal selection of eq. 11 (cpp/include/hmmotion/control/contact_selection.hpp) around any "
       "eq. 11 controller: correct() the measurement, compute tau_11 on it, then apply().")
       .def(py::init([](const std::string& urdf_path, const std::vector<std::string>& locked_joints,
-                       const std::string& frame, const py::handle& normal, double damping, double switch_time) {
+                       const std::string& frame, const py::handle& normal, double damping, double switch_time,
+                       double release_time) {
              robot::RobotOptions o;
              o.locked_joints = locked_joints;
              auto out = std::make_unique<PySelection>();
@@ -199,11 +203,12 @@ void hmmotion_bind_control(py::module_& root) {
              ContactSelectionSettings cs;
              cs.damping = damping;
              cs.switch_time = switch_time;
+             cs.release_time = release_time;
              out->sel = std::make_unique<ContactSelection>(*out->robot, out->robot->frame_id(frame), Vector3(n), cs);
              return out;
            }),
            py::arg("urdf_path"), py::arg("locked_joints"), py::arg("frame"), py::arg("normal"),
-           py::arg("damping") = 100.0, py::arg("switch_time") = 0.05)
+           py::arg("damping") = 100.0, py::arg("switch_time") = 0.05, py::arg("release_time") = 2.0)
       .def("reset", [](PySelection& s, double t0) { s.sel->reset(t0); }, py::arg("t0") = 0.0)
       .def(
           "correct",
@@ -226,6 +231,7 @@ void hmmotion_bind_control(py::module_& root) {
           },
           py::arg("theta"), py::arg("vel"), py::arg("tau_11"), py::arg("force"))
       .def_property_readonly("sigma", [](const PySelection& s) { return s.sel->sigma(); })
+      .def_property_readonly("correction_weight", [](const PySelection& s) { return s.sel->correction_weight(); })
       .def_property_readonly("effective_mass", [](const PySelection& s) { return s.sel->effective_mass(); });
 
   m.def(

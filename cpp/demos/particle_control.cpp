@@ -78,8 +78,12 @@ int main(int argc, char** argv) {
         const io::json::object& sel = selv.as_object();
         cs.damping = io::get_double(io::get(sel, "damping", origin), "normal_selection.damping");
         cs.switch_time = io::get_double(io::get(sel, "switch_time", origin), "normal_selection.switch_time");
+        if (sel.contains("release_time"))
+          cs.release_time = io::get_double(sel.at("release_time"), "normal_selection.release_time");
       }
       ctl.enable_contact_selection(cs);
+      // the extended eq. 11 of the experiment also compensates gravity in the PD term
+      ctl.set_pd_gravity(cfg.contains("pd_gravity") && cfg.at("pd_gravity").is_bool() && cfg.at("pd_gravity").as_bool());
     }
     std::printf("eq. 11 %s\n", mode == "selection" ? "with the contact-normal selection" : "as printed");
 

@@ -49,14 +49,19 @@ class ParticleController:
     filter's contact-phase estimate sum_k p_k wrench_profile(q_k) is at least 1/2, the measurement the filter and
     the PD see is moved back to the reference's depth along the force direction, the PD acts only where it does not
     accelerate the contact frame along it, and the wrench's force is applied there with the damping
-    ``normal_damping`` (N s/m) against the approach speed; ``switch_time`` (s) ramps the selection on and off.
+    ``normal_damping`` (N s/m) against the approach speed; ``switch_time`` (s) ramps the selection on and off;
+    after contact the depth correction fades out over ``release_time`` (s).
+    pd_gravity: eq. 11's PD term with gravity compensation at the measured angles, W_theta {PD + G(theta)} +
+    W_tau tau_ref (an option; eq. 11 as printed leaves the PD to hold W_theta G through its error, a sag of
+    G / (Kp + Kd / dt) whatever W_theta).
     """
 
     def __init__(self, hmm, robot: str = "panda", frame: Optional[str] = None, wrench=(0, 0, 0, 0, 0, 0),
                  n_particles: int = 200, dt: float = 0.1, kp_acc=0.0, kd_acc=0.0, kp=100.0, kd=10.0,
                  w_theta=0.5, n_threads: int = 1, seed: int = 0, wrench_profile=None,
                  torque_noise=0.0, weighting: str = "joint", ramp_references: bool = False,
-                 contact_selection: bool = False, normal_damping: float = 100.0, switch_time: float = 0.05):
+                 contact_selection: bool = False, normal_damping: float = 100.0, switch_time: float = 0.05,
+                 pd_gravity: bool = False, release_time: float = 2.0):
         spec = robots.spec(robot)
         if spec.floating_base:
             raise InvalidArgumentError(f"robot: the particle controller needs a fixed-base arm, {robot!r} is floating")
@@ -68,7 +73,7 @@ class ParticleController:
             _g(w_theta), int(n_threads), int(seed),
             None if wrench_profile is None else np.ascontiguousarray(wrench_profile, dtype=float), _g(torque_noise),
             str(weighting), bool(ramp_references), bool(contact_selection), float(normal_damping),
-            float(switch_time))
+            float(switch_time), bool(pd_gravity), float(release_time))
         self.seed = int(seed)
 
     def reset(self, q0, seed: Optional[int] = None) -> "ParticleController":
@@ -96,14 +101,15 @@ class ReferenceController:
     :func:`monte_carlo_references`.
 
     With ``selection`` (a dict: robot, frame, normal (3, the direction to press in), phase (T, the contact
-    fraction of each reference frame), and optionally damping, switch_time) the contact-normal selection of
+    fraction of each reference frame), and optionally damping, switch_time, release_time) the contact-normal selection of
     :class:`ParticleController` is applied the same way; the force pressed with along the normal is then what the
     reference torque holds beyond gravity, the dynamically consistent normal share of tau_ref - G(theta_ref) (the
-    baseline has no F_des: it samples torques without the equation of motion).
+    baseline has no F_des: it samples torques without the equation of motion). ``pd_gravity`` (a robot name)
+    adds W_theta G(theta) at the measured angles, as :class:`ParticleController`'s option of the same name.
     """
 
     def __init__(self, theta_ref, tau_ref, dt: float = 0.1, kp=100.0, kd=10.0, w_theta=0.5,
-                 selection: Optional[dict] = None):
+                 selection: Optional[dict] = None, pd_gravity: Optional[str] = None):
         self.theta_ref = np.ascontiguousarray(theta_ref, dtype=float)
         self.tau_ref = np.ascontiguousarray(tau_ref, dtype=float)
         if self.theta_ref.ndim != 2 or self.theta_ref.shape != self.tau_ref.shape:
@@ -114,8 +120,9 @@ class ReferenceController:
         n = self.theta_ref.shape[1]
         self.dt, self.kp, self.kd, self.w_theta = float(dt), _g(kp, n), _g(kd, n), _g(w_theta, n)
         self._sel = None
+        self._grav = None if pd_gravity is None else robots.load(pd_gravity)
         if selection is not None:
-            unknown = set(selection) - {"robot", "frame", "normal", "phase", "damping", "switch_time"}
+            unknown = set(selection) - {"robot", "frame", "normal", "phase", "damping", "switch_time", "release_time"}
             if unknown:
                 raise InvalidArgumentError(f"selection: unknown keys {sorted(unknown)}")
             name = selection["robot"]
@@ -129,7 +136,8 @@ class ReferenceController:
                                            f"{self._phase.shape}")
             self._sel = _control.ContactSelection(robots.urdf_path(name), list(spec.locked_joints), self._frame,
                                                   self._normal, float(selection.get("damping", 100.0)),
-                                                  float(selection.get("switch_time", 0.05)))
+                                                  float(selection.get("switch_time", 0.05)),
+                                                  float(selection.get("release_time", 2.0)))
             self._anchored = -1
 
     @property
@@ -139,12 +147,15 @@ class ReferenceController:
     def __call__(self, t, q, v) -> np.ndarray:
         i = min(int(t / self.dt + 1e-9) + 1, len(self.theta_ref) - 1)  # the reference for the end of this period
         if self._sel is None:
-            return command_torque(self.theta_ref[i], self.tau_ref[i], q, v, self.kp, self.kd, self.w_theta, self.dt)
+            tau = command_torque(self.theta_ref[i], self.tau_ref[i], q, v, self.kp, self.kd, self.w_theta, self.dt)
+            return tau if self._grav is None else tau + self.w_theta * self._grav.gravity_torques(q)
         if i != self._anchored:
             self._sel.set_anchor(self.theta_ref[i])
             self._anchored = i
         qc, vc = self._sel.correct(float(t), float(self._phase[i]), q, v)
         tau = command_torque(self.theta_ref[i], self.tau_ref[i], qc, vc, self.kp, self.kd, self.w_theta, self.dt)
+        if self._grav is not None:
+            tau = tau + self.w_theta * self._grav.gravity_torques(q)
         if self._sel.sigma <= 0:
             return tau
         # the force the reference torque holds beyond gravity, along the normal: J̄_n^T (tau_ref - G(theta_ref))

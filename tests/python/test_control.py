@@ -245,6 +245,12 @@ def test_reference_controller_selection_and_bad_input(panda):
                                              switch_time=0.0))
     out = ctl(0.0, Q0, np.zeros(7))
     assert np.isfinite(out).all() and ctl.selection_weight == 1.0
+    # pd_gravity adds W_theta G(theta) at the measured angles
+    plain = ReferenceController(th, tau, dt=0.1, kp=100.0, kd=10.0, w_theta=0.3)
+    grav = ReferenceController(th, tau, dt=0.1, kp=100.0, kd=10.0, w_theta=0.3, pd_gravity="panda")
+    q = Q0 + 0.05
+    np.testing.assert_allclose(grav(0.05, q, np.zeros(7)) - plain(0.05, q, np.zeros(7)), 0.3 * panda.gravity_torques(q),
+                               atol=1e-10)
     with pytest.raises(InvalidArgumentError, match="selection"):
         ReferenceController(th, tau, selection=dict(robot="panda", normal=(1, 0, 0), phase=phase, gain=3))
     with pytest.raises(InvalidArgumentError, match="phase"):

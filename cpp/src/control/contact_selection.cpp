@@ -16,6 +16,8 @@ void ContactSelectionSettings::validate() const {
                      "expected a finite damping >= 0 in N s/m, got ", damping);
   HMMOTION_CHECK_ARG(std::isfinite(switch_time) && switch_time >= 0, "settings.switch_time",
                      "expected a finite time >= 0 in s, got ", switch_time);
+  HMMOTION_CHECK_ARG(std::isfinite(release_time) && release_time >= 0, "settings.release_time",
+                     "expected a finite time >= 0 in s, got ", release_time);
 }
 
 ContactSelection::ContactSelection(const robot::Robot& robot, Index frame, const Vector3& normal,
@@ -37,7 +39,7 @@ ContactSelection::ContactSelection(const robot::Robot& robot, Index frame, const
 }
 
 void ContactSelection::reset(double t0) {
-  sigma_ = 0.0;
+  sigma_ = sigma_c_ = 0.0;
   t_ = t0;
   has_anchor_ = false;
   fresh_ = false;
@@ -87,14 +89,18 @@ void ContactSelection::correct(double t, double phase, const Eigen::Ref<const Ve
     sigma_ = std::min(target, sigma_ + elapsed / settings_.switch_time);
   else
     sigma_ = std::max(target, sigma_ - elapsed / settings_.switch_time);
+  if (sigma_ >= sigma_c_ || settings_.release_time <= 0)
+    sigma_c_ = sigma_;
+  else
+    sigma_c_ = std::max(sigma_, sigma_c_ - elapsed / settings_.release_time);
   fresh_ = false;
   theta_c_ = theta;
   vel_c_ = vel;
-  if (sigma_ <= 0) return;
+  if (sigma_c_ <= 0) return;
   kinematics(theta, vel);
   if (!has_anchor_) return;
   const double delta = n_.dot(robot::frame_pose(*robot_, rws_, theta, frame_).position - anchor_);
-  theta_c_.noalias() -= (sigma_ * delta) * dir_;
+  theta_c_.noalias() -= (sigma_c_ * delta) * dir_;
   vel_c_.noalias() -= (sigma_ * jn_.dot(vel)) * dir_;
 }
 

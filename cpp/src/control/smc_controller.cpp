@@ -4,12 +4,14 @@
 
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/robot/dynamics.hpp"
 
 namespace hmmotion::control {
 
 SmcController::SmcController(const hmm::GaussianHMM& hmm, const robot::Robot& robot, const ParticleSettings& settings,
                              const CommandGains& gains, bool ramp_references)
-    : model_(hmm, robot, settings.torque_noise), ws_(model_, settings), gains_(gains), ramp_(ramp_references) {
+    : model_(hmm, robot, settings.torque_noise), ws_(model_, settings), gains_(gains), ramp_(ramp_references),
+      rws_(robot) {
   gains_.validate(model_.nv());
   theta_prev_ = tau_in_ = Vector::Zero(model_.nv());
   theta_from_ = tau_from_ = theta_to_ = tau_to_ = theta_cmd_ = tau_cmd_ = Vector::Zero(model_.nv());
@@ -66,6 +68,7 @@ const Vector& SmcController::command(double t, const Eigen::Ref<const Vector>& t
   theta_cmd_ = theta_from_ + a * (theta_to_ - theta_from_);
   tau_cmd_ = tau_from_ + a * (tau_to_ - tau_from_);
   command_torque(gains_, theta_cmd_, tau_cmd_, th, vl, tau_in_);
+  if (pd_gravity_) tau_in_.array() += gains_.w_theta.array() * robot::gravity_torques(model_.robot(), rws_, theta).array();
   if (sel) tau_in_ = selection_->apply(theta, vel, tau_in_, press_force_);
   return tau_in_;
 }

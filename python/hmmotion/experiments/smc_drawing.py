@@ -47,6 +47,7 @@ TIP_RADIUS = 0.005
 CONTROL_RATE = 1000.0  # Hz: demonstrations recorded at 1 ms, eq. 11 applied at 1 ms
 DT = 0.1               # s: training sampling interval and reference period (paper: 100 ms)
 F_DES = 10.0           # N
+COVER_RADIUS = 0.01    # m: a point of the intended shape counts as drawn if the contact path passed this close
 
 # the training board: vertical, its face 11 cm in front of the start pose's pen tip, normal towards the robot (-x)
 NORMAL = np.array([-1.0, 0.0, 0.0])
@@ -71,12 +72,12 @@ class Settings:
     # eq. 10 gains (a joint PD, the operator side's) reused by eq. 11; W_theta; eq. 3 gains
     kp: Tuple[float, ...] = (720.0, 720.0, 720.0, 720.0, 300.0, 180.0, 60.0)
     kd: Tuple[float, ...] = (48.0, 48.0, 48.0, 48.0, 18.0, 12.0, 4.2)
-    w_theta: float = 0.1
+    w_theta: float = 0.3
     kp_acc: float = 0.0
     kd_acc: float = 0.0
     # eq. 5: importance-corrected weights with a model-error torque variance (N^2 m^2); see control.py
     weighting: str = "conditional"
-    torque_noise: float = 30.0
+    torque_noise: float = 200.0
     # boards the trials run on: the moved one (the issue's test) and, for reference, the training pose shifted in
     # its plane only
     boards: Sequence[str] = ("moved", "in-plane only")
@@ -84,6 +85,12 @@ class Settings:
     kinds: Sequence[str] = ("proposed", "baseline", "proposed+selection", "baseline+selection")
     normal_damping: float = 100.0
     switch_time: float = 0.05
+    release_time: float = 2.0
+    # the extended eq. 11 also compensates gravity in its PD term (see SmcController::set_pd_gravity)
+    pd_gravity: bool = True
+    # trials run for this multiple of the demonstrations' mean duration (plus 0.5 s): the controllers set their own
+    # pace, and a trial cut at the demonstrations' duration would stop a slower one mid-shape
+    duration_factor: float = 1.5
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -295,7 +302,7 @@ def path_metrics(motion: str, tip: np.ndarray, force: np.ndarray, center: np.nda
     out = {"contact_fraction_of_run": float(contact.mean())}
     if not contact.any():
         out.update(force_mean=np.nan, force_std=np.nan, within_1N=0.0, first_contact=np.nan, path_dev_mean=np.nan,
-                   path_dev_max=np.nan, contact_time=0.0)
+                   path_dev_max=np.nan, contact_time=0.0, coverage=0.0)
         return out
     f = force[contact]
     out.update(force_mean=float(f.mean()), force_std=float(f.std()), within_1N=float(np.mean(np.abs(f - F_DES) <= 1.0)),
@@ -303,8 +310,12 @@ def path_metrics(motion: str, tip: np.ndarray, force: np.ndarray, center: np.nda
     rel = tip[contact] - center
     uw = np.stack([rel @ U_AXIS, rel @ W_AXIS], axis=1)
     ref = shape_points(motion, np.linspace(0, 1, 400))
-    d = np.sqrt(((uw[:, None, :] - ref[None, :, :]) ** 2).sum(-1)).min(axis=1)
-    out.update(path_dev_mean=float(d.mean()), path_dev_max=float(np.percentile(d, 95)))
+    d2 = ((uw[:, None, :] - ref[None, :, :]) ** 2).sum(-1)
+    d = np.sqrt(d2.min(axis=1))
+    # coverage: the fraction of the intended shape (400 points) that the contact path passed within 1 cm of; the
+    # deviation alone cannot tell a pen that drew the shape from one that pressed on a single point of it
+    cover = float(np.mean(np.sqrt(d2.min(axis=0)) <= COVER_RADIUS))
+    out.update(path_dev_mean=float(d.mean()), path_dev_max=float(np.percentile(d, 95)), coverage=cover)
     return out
 
 
@@ -368,8 +379,8 @@ def train(seqs: List[np.ndarray], n_states: int, seed: int) -> GaussianHMM:
 
 KIND_NAMES = {"demos": "demonstrations", "proposed": "proposed (SMC + eq. 11)",
               "baseline": "baseline (MC sampling + eq. 11)",
-              "proposed+selection": "proposed + normal selection",
-              "baseline+selection": "baseline + normal selection"}
+              "proposed+selection": "proposed, extended eq. 11",
+              "baseline+selection": "baseline, extended eq. 11"}
 KIND_STYLE = {"proposed": ("tab:blue", ":"), "baseline": ("tab:red", ":"),
               "proposed+selection": ("tab:blue", "-"), "baseline+selection": ("tab:red", "-")}
 
@@ -388,15 +399,16 @@ def run_trial(kind: str, hmm, q_home, duration: float, board_center, cfg: Settin
                                  n_threads=cfg.n_threads, seed=seed, wrench_profile=profile,
                                  torque_noise=cfg.torque_noise, weighting=cfg.weighting,
                                  contact_selection=selection, normal_damping=cfg.normal_damping,
-                                 switch_time=cfg.switch_time)
+                                 switch_time=cfg.switch_time, pd_gravity=selection and cfg.pd_gravity,
+                                 release_time=cfg.release_time)
         ctl.reset(q_home, seed)
     else:
         th, tau, phase = monte_carlo_references(hmm, dt_frames + 2, cfg.mc_sequences, seed,
                                                 state_profile=np.zeros(hmm.n_states) if profile is None else profile)
         sel = dict(robot="panda", frame=TIP, normal=-NORMAL, phase=phase, damping=cfg.normal_damping,
-                   switch_time=cfg.switch_time) if selection else None
+                   switch_time=cfg.switch_time, release_time=cfg.release_time) if selection else None
         ctl = ReferenceController(th, tau, dt=DT, kp=np.array(cfg.kp), kd=np.array(cfg.kd), w_theta=cfg.w_theta,
-                                  selection=sel)
+                                  selection=sel, pd_gravity="panda" if selection and cfg.pd_gravity else None)
     t0 = time.perf_counter()
     rec = run(scene, ctl, duration=duration, control_rate=CONTROL_RATE, q0=q_home)
     wall = time.perf_counter() - t0
@@ -420,7 +432,7 @@ def plot_paths(out: Path, results, centers, tag: str = "moved") -> str:
             for k, tr in enumerate(trials):
                 tip, f = tr["tip"], tr["force"]
                 rel = tip - centers["train"]
-                lab = kind if k == 0 else None
+                lab = KIND_NAMES[kind] if k == 0 else None
                 axes[0, j].plot(rel @ U_AXIS * 100, rel @ W_AXIS * 100, color=color, ls=ls, lw=0.8, alpha=0.8,
                                 label=lab)
                 axes[1, j].plot(tip[:, 0] * 100, tip[:, 2] * 100, color=color, ls=ls, lw=0.8, alpha=0.8, label=lab)
@@ -485,7 +497,8 @@ def plot_force(out: Path, results, tag: str = "moved") -> str:
         for kind, trials in results[m].items():
             color, ls = KIND_STYLE[kind]
             for k, tr in enumerate(trials):
-                ax.plot(tr["rec"].t, tr["force"], color=color, ls=ls, lw=0.6, alpha=0.8, label=kind if k == 0 else None)
+                ax.plot(tr["rec"].t, tr["force"], color=color, ls=ls, lw=0.6, alpha=0.8,
+                        label=KIND_NAMES[kind] if k == 0 else None)
         ax.axhspan(F_DES - 1, F_DES + 1, color="green", alpha=0.15, label="10 +- 1 N")
         ax.set_ylabel(f"{m}\nforce (N)", fontsize=8)
         ax.set_ylim(-1, 25)
@@ -514,7 +527,7 @@ def offset_sweep(out: Path, motion: str, offsets: Sequence[float], seed: int) ->
              "|---:|---|---:|---:|---:|---:|"]
     for off in offsets:
         for kind in cfg.kinds:
-            robot, rec, _ = run_trial(kind, hmm, q_home, 7.5, center + off * (-NORMAL), cfg, seed, 75, profile)
+            robot, rec, _ = run_trial(kind, hmm, q_home, 11.0, center + off * (-NORMAL), cfg, seed, 110, profile)
             m = path_metrics(motion, tip_positions(robot, rec), board_force(rec), center)
             fm = "n/a" if not np.isfinite(m["force_mean"]) else f"{m['force_mean']:.2f}"
             fs = "n/a" if not np.isfinite(m["force_std"]) else f"{m['force_std']:.2f}"
@@ -585,8 +598,9 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
                 "wrench_profile": profile.tolist(), "q_home": q_home.tolist(), "training_board_x": BOARD_X,
                 "moved_board_x": float(moved_center[0]), "kp": list(cfg.kp), "kd": list(cfg.kd),
                 "w_theta": cfg.w_theta, "torque_noise": cfg.torque_noise, "weighting": cfg.weighting,
-                "normal_selection": {"damping": cfg.normal_damping, "switch_time": cfg.switch_time}}))
-            duration = round(float(np.mean([p.duration for p, _ in demos])) + 0.5, 1)
+                "normal_selection": {"damping": cfg.normal_damping, "switch_time": cfg.switch_time,
+                                     "release_time": cfg.release_time}, "pd_gravity": cfg.pd_gravity}))
+            duration = round(cfg.duration_factor * float(np.mean([p.duration for p, _ in demos])) + 0.5, 1)
             n_frames = int(round(duration / DT))
             demo_metrics = [path_metrics(motion, tip_positions(robot, rec), board_force(rec), train_center)
                             for _, rec in demos]
@@ -618,7 +632,8 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
         return f"{np.nanmean(v):.2f}" if np.isfinite(v).any() else "n/a"
 
     header = ("motion", "controller", "board", "force mean (N)", "force std (N)", "within 1 N of 10 N",
-              "first contact (s)", "path dev mean (mm)", "path dev p95 (mm)", "repeatability (mm)", "contact (s)")
+              "first contact (s)", "path dev mean (mm)", "path dev p95 (mm)", "shape drawn", "repeatability (mm)",
+              "contact (s)")
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     summary = {}
     for motion, kind, board, ms, rep in rows:
@@ -627,6 +642,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
         lines.append("| " + " | ".join([motion, name, board, agg(ms, "force_mean"), agg(ms, "force_std"),
                                          f"{100 * within.mean():.0f}%", agg(ms, "first_contact"),
                                          agg(ms, "path_dev_mean", 1000), agg(ms, "path_dev_max", 1000),
+                                         f"{100 * np.mean([m.get('coverage', 0.0) for m in ms]):.0f}%",
                                          "" if kind == "demos" else (f"{1000 * rep:.2f}" if np.isfinite(rep) else "n/a"), agg(ms, "contact_time")]) + " |")
         summary[f"{motion}/{kind}/{board}"] = {"metrics": ms, "repeatability_m": rep}
     table = "\n".join(lines)
@@ -654,7 +670,9 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
                      f"away along its normal and ({cfg.board_shift_plane[0] * 100:.0f}, {cfg.board_shift_plane[1] * 100:.0f}) cm "
                      f"in its plane; F_des = [-10, 0, 0, 0, 0, 0] in the board frame; eq. 11 Kp={list(cfg.kp)}, "
                      f"Kd={list(cfg.kd)}, W_theta={cfg.w_theta} I; eq. 3 Kp={cfg.kp_acc}, Kd={cfg.kd_acc}; "
-                     f"normal selection: damping {cfg.normal_damping} N s/m, switch time {cfg.switch_time} s; "
+                     f"extended eq. 11: normal selection (damping {cfg.normal_damping} N s/m, switch {cfg.switch_time} s, "
+                     f"release {cfg.release_time} s) and PD gravity compensation {cfg.pd_gravity}; "
+                     f"trials {cfg.duration_factor}x the demonstrations' duration; "
                      f"MuJoCo at 1 ms; {elapsed:.0f} s wall")
     print()
     print(settings_text)

@@ -143,8 +143,14 @@ BOOST_AUTO_TEST_CASE(sigma_ramps_with_the_phase_and_zero_leaves_eq11_alone) {
   BOOST_TEST(std::abs(sel.sigma() - 0.2) < 1e-12);
   for (int k = 11; k <= 100; ++k) sel.correct(k * 0.001, 0.7, q, v);
   BOOST_TEST(sel.sigma() == 1.0);
+  BOOST_TEST(sel.correction_weight() == 1.0);
   for (int k = 101; k <= 120; ++k) sel.correct(k * 0.001, 0.3, q, v);
   BOOST_TEST(std::abs(sel.sigma() - 0.6) < 1e-9);
+  // the depth correction fades over release_time (2 s by default), not with σ
+  BOOST_TEST(std::abs(sel.correction_weight() - (1.0 - 0.02 / s.release_time)) < 1e-9);
+  for (int k = 121; k <= 1120; ++k) sel.correct(k * 0.001, 0.3, q, v);
+  BOOST_TEST(sel.sigma() == 0.0);
+  BOOST_TEST(std::abs(sel.correction_weight() - (1.0 - 1.02 / s.release_time)) < 1e-9);
   sel.reset(0.0);
   BOOST_TEST(sel.sigma() == 0.0);
 }
@@ -158,6 +164,9 @@ BOOST_AUTO_TEST_CASE(bad_input_names_the_argument) {
   bad = ContactSelectionSettings();
   bad.switch_time = std::nan("");
   BOOST_TEST(arg_of([&] { ContactSelection s(p.robot, p.tcp, Vector3(1, 0, 0), bad); }) == "settings.switch_time");
+  bad = ContactSelectionSettings();
+  bad.release_time = -0.1;
+  BOOST_TEST(arg_of([&] { ContactSelection s(p.robot, p.tcp, Vector3(1, 0, 0), bad); }) == "settings.release_time");
   BOOST_TEST(arg_of([&] { ContactSelection s(p.robot, 100000, Vector3(1, 0, 0)); }) == "frame");
   ContactSelection sel(p.robot, p.tcp, Vector3(1, 0, 0));
   BOOST_TEST(arg_of([&] { sel.correct(0.0, std::nan(""), q_ready(), Vector::Zero(7)); }) == "phase");
@@ -215,3 +224,31 @@ BOOST_AUTO_TEST_CASE(the_controller_with_the_selection_allocates_nothing_per_tic
   BOOST_TEST(ctl.contact_selection()->sigma() == 1.0);
 }
 #endif
+
+BOOST_AUTO_TEST_CASE(pd_gravity_adds_w_theta_times_gravity_at_the_measured_angles) {
+  Panda p;
+  hmm::GaussianHMM m = hmm::GaussianHMM::make(hmm::Topology::left_to_right(2), 14, hmm::CovarianceType::Full);
+  for (Index s = 0; s < 2; ++s) {
+    m.means.row(s).head(7) = q_ready().transpose();
+    m.means.row(s).tail(7) = gravity_torques(p.robot, p.ws, q_ready()).transpose();
+    m.covariances[static_cast<size_t>(s)] = Matrix::Identity(14, 14) * 1e-2;
+  }
+  ParticleSettings ps;
+  ps.n_particles = 20;
+  ps.frame = p.tcp;
+  CommandGains gains;
+  gains.kp = Vector::Constant(7, 100.0);
+  gains.kd = Vector::Constant(7, 10.0);
+  gains.w_theta = (Vector(7) << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7).finished();
+  SmcController plain(m, p.robot, ps, gains), grav(m, p.robot, ps, gains);
+  grav.set_pd_gravity(true);
+  BOOST_TEST(grav.pd_gravity());
+  plain.reset(q_ready(), 4);
+  grav.reset(q_ready(), 4);
+  const Vector q = q_ready().array() + 0.05, v = Vector::Constant(7, 0.1);
+  for (int tick = 0; tick < 150; ++tick) {
+    const Vector a = plain.command(tick * 1e-3, q, v), b = grav.command(tick * 1e-3, q, v);
+    const Vector expected = gains.w_theta.cwiseProduct(gravity_torques(p.robot, p.ws, q));
+    BOOST_TEST(((b - a) - expected).cwiseAbs().maxCoeff() < 1e-10);
+  }
+}

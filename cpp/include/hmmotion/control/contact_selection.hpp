@@ -44,7 +44,12 @@ using robot::Vector3;
 struct ContactSelectionSettings {
   double damping = 100.0;     ///< b (N s / m) along the normal while selected: approach speed F / b
   double switch_time = 0.05;  ///< s: σ ramps between 0 and 1 over this time; 0 switches at once
-  /// Throws InvalidArgument naming the field unless both are finite and >= 0.
+  /// s: after the contact phase the depth correction of step 1 fades out over this time (the force channel stops
+  /// within switch_time), so the PD pulls the pen back to the reference depth smoothly instead of at once (measured:
+  /// fading it over 0.5 s still let the torque reference yank the arm off a board 5 cm away at 1.5 rad/s and left it
+  /// oscillating in the final state; 2 s returns it calmly).
+  double release_time = 2.0;
+  /// Throws InvalidArgument naming the field unless all are finite and >= 0.
   void validate() const;
 };
 
@@ -72,6 +77,8 @@ class ContactSelection {
                       const Eigen::Ref<const Vector>& tau_11, double force);
 
   double sigma() const { return sigma_; }
+  /// The weight of the depth correction: σ while it rises, then fading over settings.release_time.
+  double correction_weight() const { return sigma_c_; }
   const Vector& corrected_theta() const { return theta_c_; }
   const Vector& corrected_velocity() const { return vel_c_; }
   const Vector3& normal() const { return n_; }
@@ -87,7 +94,7 @@ class ContactSelection {
   Vector3 n_;
   ContactSelectionSettings settings_;
   robot::RobotWorkspace rws_;
-  double sigma_ = 0.0, t_ = 0.0, lambda_ = 0.0;
+  double sigma_ = 0.0, sigma_c_ = 0.0, t_ = 0.0, lambda_ = 0.0;
   bool has_anchor_ = false, fresh_ = false;
   Vector3 anchor_ = Vector3::Zero();
   Index nv_;

@@ -30,6 +30,13 @@ class SmcController {
   void enable_contact_selection(const ContactSelectionSettings& selection);
   /// The selection, or nullptr when it is off.
   const ContactSelection* contact_selection() const { return selection_.get(); }
+  /// Gravity compensation of eq. 11's PD term (an hmmotion option, off by default): τ_in = W_θ {PD + G(θ)} +
+  /// W_τ τ_ref with G at the measured angles. Eq. 11 as printed applies only W_τ G(θ_ref) of the gravity torque, so
+  /// the PD has to hold W_θ G(θ) through its error: a sag of G / (Kp + Kd / Δt) whatever W_θ (measured: ~2 cm at the
+  /// pen of the drawing experiment), which also stalls the filter (the arm never reaches the reference, so every
+  /// particle needs an acceleration). A PD with gravity compensation is the usual joint PD of a torque-controlled arm.
+  void set_pd_gravity(bool on) { pd_gravity_ = on; }
+  bool pd_gravity() const { return pd_gravity_; }
   /// Σ_k p_k wrench_profile(q_k) after the last filter step: the filter's estimate of being in contact.
   double contact_phase() const { return phase_; }
 
@@ -55,6 +62,8 @@ class SmcController {
   Vector theta_from_, tau_from_, theta_to_, tau_to_, theta_cmd_, tau_cmd_;  // (nv) the ramp's ends and value
   bool ramp_ = false;
   std::unique_ptr<ContactSelection> selection_;
+  robot::RobotWorkspace rws_;
+  bool pd_gravity_ = false;
   double phase_ = 0.0, press_force_ = 0.0;
   double next_update_ = 0.0;
   Index n_updates_ = 0;
