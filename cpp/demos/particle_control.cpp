@@ -85,7 +85,9 @@ int main(int argc, char** argv) {
       // the extended eq. 11 of the experiment also compensates gravity in the PD term
       ctl.set_pd_gravity(cfg.contains("pd_gravity") && cfg.at("pd_gravity").is_bool() && cfg.at("pd_gravity").as_bool());
     }
-    std::printf("eq. 11 %s\n", mode == "selection" ? "with the contact-normal selection" : "as printed");
+    std::printf("eq. 11 %s\n", mode != "selection" ? "as printed"
+                                : ctl.pd_gravity() ? "extended: contact-normal selection, PD gravity compensation"
+                                                   : "with the contact-normal selection");
 
     // start at rest at the demonstrations' start pose
     Vector q = io::get_vector(io::get(cfg, "q_home", origin), "q_home", n), v = Vector::Zero(n);

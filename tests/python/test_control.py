@@ -281,3 +281,28 @@ def test_contact_selection_binding_properties(seed, phase, switch_time, force):
             np.testing.assert_array_equal(qc, q)
     if phase < 0.5:
         assert sel.sigma == 0.0
+
+
+def test_standalone_demo_presses_on_the_moved_board():
+    """cpp/demos/particle_control.cpp on the experiment's committed model files, closing the loop around
+    Pinocchio's forward dynamics: the extended eq. 11 presses within 1 N most of the contact time, as printed it
+    never reaches the board."""
+    import re
+    import subprocess
+    from pathlib import Path
+
+    build = os.environ.get("HMMOTION_BUILD_DIR")
+    if not build:
+        pytest.skip("HMMOTION_BUILD_DIR not set (tools/test.sh sets it to the CMake build with the demos)")
+    exe = Path(build) / "hmmotion_particle_control"
+    assert exe.exists(), f"{exe} was not built"
+    res = Path(__file__).resolve().parents[2] / "bench" / "results" / "smc_drawing"
+    out = {}
+    for mode in ("selection", "literal"):
+        text = subprocess.run([str(exe), str(res / "hmm_horizontal.json"), str(res / "controller_horizontal.json"),
+                               "0.71", "6", "300", mode], capture_output=True, text=True, timeout=300, check=True).stdout
+        m = re.search(r"contact time ([0-9.]+) s.*within 1 N of 10 N ([0-9]+)%", text)
+        assert m, text
+        out[mode] = (float(m.group(1)), int(m.group(2)))
+    assert out["selection"][0] > 1.0 and out["selection"][1] >= 80, out
+    assert out["literal"][0] == 0.0, out
