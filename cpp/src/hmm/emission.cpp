@@ -74,6 +74,29 @@ void EmissionCache::prepare(const GaussianHMM& model) {
       log_norm(i) = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
     }
   }
+  // state-major copies for the kernels vectorised over states
+  kp = (k + 3 + 3) / 4 * 4;
+  ensure_exact(mean_t, d, kp);
+  mean_t.setZero();
+  mean_t.leftCols(k) = model.means.transpose();
+  if (log_norm_t.size() != kp) log_norm_t.resize(kp);
+  log_norm_t.setZero();
+  log_norm_t.head(k) = log_norm;
+  if (!full) {
+    ensure_exact(half_precision_t, d, kp);
+    half_precision_t.setZero();
+    for (Index i = 0; i < k; ++i)
+      for (Index j = 0; j < d; ++j) half_precision_t(j, i) = half_precision(i, j);
+  } else {
+    ensure_exact(whiten_t, d * (d + 1) / 2, kp);
+    whiten_t.setZero();
+    for (Index i = 0; i < k; ++i) {
+      const double* u = whiten.data() + i * d * ld;
+      Index r = 0;
+      for (Index q = 0; q < d; ++q)
+        for (Index p = 0; p <= q; ++p) whiten_t(r++, i) = u[p * ld + q];
+    }
+  }
 }
 
 // the scalar kernels: tiny trip counts (a window of a few states, D dimensions), where the vectoriser's
@@ -144,16 +167,14 @@ void kernel(EmissionCache& c, Index d, const double* x, Index k0, Index k1, doub
 void log_emissions_frame(EmissionCache& cache, const double* x, Index k0, Index k1, double* out) {
   if (k1 <= k0) return;
   const Index d = cache.n_dims;
-  if (simd_kernels() && (!cache.full || cache.ld <= 16)) {
-    // x into the zero-padded scratch row, then the AVX2 kernels
-    double* xp = cache.scratch.data();
-    for (Index j = 0; j < d; ++j) xp[j] = x[j];
+  if (simd_kernels() && (!cache.full || d <= 16)) {
+    // four states per vector from the state-major layouts
     if (cache.full)
-      kernels::full_emissions_avx2(xp, cache.mean.data(), cache.whiten.data(), cache.log_norm.data(), d, cache.ld, k0,
-                                   k1, out);
+      kernels::full_emissions_states_avx2(x, d, cache.mean_t.data(), cache.whiten_t.data(), cache.log_norm_t.data(),
+                                          cache.kp, k0, k1, out);
     else
-      kernels::diag_emissions_avx2(xp, cache.mean.data(), cache.half_precision.data(), cache.log_norm.data(),
-                                   cache.ld, k0, k1, out);
+      kernels::diag_emissions_states_avx2(x, d, cache.mean_t.data(), cache.half_precision_t.data(),
+                                          cache.log_norm_t.data(), cache.kp, k0, k1, out);
     return;
   }
   switch (d) {

@@ -1,5 +1,6 @@
 #include "hmmotion/hmm/forward_backward.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -9,6 +10,7 @@
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/core/fast_exp.hpp"
 #include "hmmotion/core/logsumexp.hpp"
+#include "kernels.hpp"
 
 namespace hmmotion::hmm {
 
@@ -105,6 +107,16 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
       for (Index i = 0; i < k; ++i)
         if (i + o >= 0 && i + o < k) band_out(w, i) = a(i, i + o);
     }
+  }
+  if (banded) {
+    // log a(j - o, j) by diagonal for the banded log-domain forward, -inf outside the matrix and the padding
+    const Index kp = kernels::padded(k);
+    log_band.setConstant(width, kp, kNegInf);
+    for (Index w = 0; w < width; ++w)
+      for (Index j = 0; j < k; ++j)
+        if (band_in(w, j) > 0.0) log_band(w, j) = std::log(band_in(w, j));
+    const Index n = kernels::banded_log_forward_work(width, band_lo, kp);
+    if (log_work.size() < n) log_work.resize(n);
   }
   start_lo = k;
   start_hi = 0;
@@ -479,6 +491,40 @@ bool windowed_backward(const GaussianHMM& model, Workspace& ws, Index T) {
 #endif
 
 // ---- log-domain pass -------------------------------------------------------------------------------
+// the baseline twin of kernels::banded_log_forward_avx2 (same recursion, std::exp and std::log)
+double banded_log_forward_scalar(const double* lb, Index ldb, Index T, Index K, const double* log_pi,
+                                 const double* log_end, const double* log_band, Index width, Index blo, Index kp,
+                                 double* work) {
+  const double ninf = -std::numeric_limits<double>::infinity();
+  const Index bhi = width - 1 - blo;
+  const Index mg = kernels::padded(std::max(blo, bhi)), row = kp + 2 * mg;
+  double* prev = work;
+  double* cur = work + row;
+  std::fill(work, work + 2 * row, ninf);
+  for (Index j = 0; j < K; ++j) cur[mg + j] = log_pi[j] + lb[j];
+  for (Index t = 1; t < T; ++t) {
+    std::swap(prev, cur);
+    const double* lbt = lb + t * ldb;
+    for (Index j = 0; j < K; ++j) {
+      double mx = ninf;
+      for (Index w = 0; w < width; ++w) mx = std::max(mx, prev[mg + j - (w - blo)] + log_band[w * kp + j]);
+      if (!(mx > ninf)) {
+        cur[mg + j] = ninf;
+        continue;
+      }
+      double s = 0.0;
+      for (Index w = 0; w < width; ++w) s += std::exp(prev[mg + j - (w - blo)] + log_band[w * kp + j] - mx);
+      cur[mg + j] = lbt[j] + mx + std::log(s);
+    }
+  }
+  double mx = ninf;
+  for (Index j = 0; j < K; ++j) mx = std::max(mx, cur[mg + j] + log_end[j]);
+  if (!(mx > ninf)) return mx;
+  double s = 0.0;
+  for (Index j = 0; j < K; ++j) s += std::exp(cur[mg + j] + log_end[j] - mx);
+  return mx + std::log(s);
+}
+
 double log_forward(const GaussianHMM& model, Workspace& ws, Index T) {
   const Index k = model.n_states();
   ws.alpha.row(0) = ws.log_startprob.transpose() + ws.log_b.row(0);
@@ -555,8 +601,17 @@ double forward_log_likelihood(const GaussianHMM& model, Workspace& ws, const Eig
                               Algorithm algorithm) {
   ws.check_prepared(model);
   ws.reserve(x.rows(), model.n_states());
+  if (ws.banded) {
+    // the banded log-domain forward, vectorised over states, for either algorithm: no scaling to underflow, so
+    // no second pass for sequences far from the model (the common case when a classifier scores a sequence
+    // under every other label's model), and about as fast as the scaled pass for the rest
+    log_emissions(model, ws.emission, x, ws.log_b);
+    const Index k = model.n_states();
+    const auto run = simd_kernels() ? kernels::banded_log_forward_avx2 : banded_log_forward_scalar;
+    return checked(run(ws.log_b.data(), ws.log_b.cols(), x.rows(), k, ws.log_startprob.data(), ws.log_end.data(),
+                       ws.log_band.data(), ws.log_band.rows(), ws.band_lo, ws.log_band.cols(), ws.log_work.data()));
+  }
   double ll = 0.0;
-  if (algorithm == Algorithm::Scaled && ws.banded && windowed_forward(model, ws, x, ll)) return ll;
   log_emissions(model, ws.emission, x, ws.log_b);
   return forward_from_log_b(model, ws, x.rows(), algorithm);
 }

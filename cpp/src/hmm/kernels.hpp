@@ -1,4 +1,5 @@
-// Raw-array kernels of the banded E-step (emissions of a range of states, posterior-weighted moments), in
+// Raw-array kernels of the banded E-step (emissions of a range of states, posterior-weighted moments) and of
+// the banded log-domain forward pass, in
 // an AVX2+FMA build chosen at run time (cpp/src/hmm/kernels_avx2.cpp, compiled for AVX2 by target
 // attributes only, no Eigen types: the pattern of core/fast_exp.cpp, so the Eigen alignment ABI shared
 // with Pinocchio's wheel is unaffected). Rows are padded with zeros to a stride `ld`, a multiple of 4.
@@ -11,15 +12,32 @@ namespace hmmotion::hmm::kernels {
 /// Row stride padded to a multiple of 4 doubles.
 constexpr Index padded(Index n) { return (n + 3) / 4 * 4; }
 
-/// out[i] = ln[i] - sum_j (x_j - mu(i, j))^2 hp(i, j) for i in [k0, k1); x, and rows of mu and hp (stride
-/// ld), zero-padded.
-void diag_emissions_avx2(const double* x, const double* mu, const double* hp, const double* ln, Index ld, Index k0,
-                         Index k1, double* out);
+/// Gaussian log-densities out[i] = log N(x; mu_i, Sigma_i) of one frame x (d values), vectorised over states (4 per
+/// vector), from state-major ("transposed") parameter layouts
+/// of stride kp (a multiple of 4, at least K + 3, zero-padded): mu_t[j kp + i] = mu(i, j), and for diagonal
+/// models hp_t[j kp + i] = 0.5 / sigma_i(j)^2, for full models u_t[r kp + i] = U_i(p, q) for the r-th pair
+/// p <= q in the order q = 0..d-1, p = 0..q. Writes out[i] for i in [k0, k1) only. Full: needs d <= 16.
+void diag_emissions_states_avx2(const double* x, Index d, const double* mu_t, const double* hp_t, const double* ln,
+                                Index kp, Index k0, Index k1, double* out);
+void full_emissions_states_avx2(const double* x, Index d, const double* mu_t, const double* u_t, const double* ln,
+                                Index kp, Index k0, Index k1, double* out);
 
-/// out[i] = ln[i] - |z|^2 / 2 with z_q = sum_{p <= q} (x_p - mu(i, p)) U_i(p, q), U_i stored as d rows of stride
-/// ld at u + i d ld (zero below the diagonal and in the padding). Needs ld <= 16.
-void full_emissions_avx2(const double* x, const double* mu, const double* u, const double* ln, Index d, Index ld,
-                         Index k0, Index k1, double* out);
+/// log p(x) by the log-domain forward pass over a banded transition matrix (seed 000 eq. A.1-A.2 in logs),
+/// vectorised over states: la_t(j) = lb_t(j) + log sum_o exp(la_{t-1}(j - o) + log a(j - o, j)) for the
+/// diagonals o = w - blo, w < width, then log sum_j exp(la_T(j) + log e(j)). Nothing is scaled, so nothing
+/// underflows whatever the range of the alphas within a frame (a sequence scored under another shape's model
+/// spans thousands of nats). lb: T rows of K log densities (stride ldb); log_pi, log_end: (K); log_band:
+/// width rows of stride kp (kp >= K, a multiple of 4) with log a(j - o, j) and -inf outside the matrix and for
+/// j >= K; work: 2 (kp + 2 mg) doubles with mg = max(blo, width - 1 - blo) rounded up to 4. Returns -inf when no
+/// path can emit x.
+double banded_log_forward_avx2(const double* lb, Index ldb, Index T, Index K, const double* log_pi,
+                               const double* log_end, const double* log_band, Index width, Index blo, Index kp,
+                               double* work);
+/// Doubles of `work` banded_log_forward_avx2 (and its baseline twin in forward_backward.cpp) needs.
+inline Index banded_log_forward_work(Index width, Index blo, Index kp) {
+  const Index mg = padded(blo > width - 1 - blo ? blo : width - 1 - blo);
+  return 2 * (kp + 2 * mg);
+}
 
 /// For k in [lo, hi) with w g[k] != 0: occ[k] += w g[k], m(k, :) += w g[k] v (rows of stride ld, v padded).
 void moments_avx2(const double* v, Index ld, Index lo, Index hi, const double* g, double w, double* occ, double* m);

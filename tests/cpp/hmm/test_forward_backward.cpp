@@ -206,3 +206,48 @@ BOOST_AUTO_TEST_CASE(emission_kernels_match_the_direct_density) {
     }
   }
 }
+
+BOOST_AUTO_TEST_CASE(banded_log_domain_forward_matches_the_dense_log_domain_pass) {
+  // forward_log_likelihood on a banded topology runs the banded log-domain forward (AVX2 or baseline): it must
+  // agree with the dense (edge-list) log-domain pass of forward_backward, also on sequences so far from the
+  // model that the alphas of one frame span thousands of nats (where a scaled pass underflows), for bands of
+  // width 2, 3 and 4 (the kernel's compile-time widths and its generic one) and a free start and end
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+    for (Index skip : {0, 1, 2}) {
+      for (double scale : {3.0, 20.0}) {
+        const auto topo = Topology::left_to_right(13, skip, skip != 1);
+        auto m = test::random_model(topo, 3, cov, 10 + static_cast<std::uint64_t>(skip));
+        if (skip == 1) m.startprob.setConstant(1.0 / 13);  // any start state
+        const MatrixR x = test::random_data(120, 3, 60 + static_cast<std::uint64_t>(skip), scale);
+        Workspace ws;
+        ws.prepare(m, 120);
+        BOOST_TEST(ws.banded);
+        const double dense = forward_backward(m, ws, x, Algorithm::Log).log_likelihood;
+        BOOST_TEST(std::isfinite(dense));
+        // the far sequences are ones where the scaled forward-backward underflows (and falls back)
+        if (scale > 10.0) BOOST_TEST(forward_backward(m, ws, x, Algorithm::Scaled).used_log_domain);
+        for (bool avx2 : {true, false}) {
+          set_simd_kernels(avx2);
+          ws.prepare(m, 120);
+          for (Algorithm a : {Algorithm::Scaled, Algorithm::Log})
+            BOOST_TEST(forward_log_likelihood(m, ws, x, a) == dense, tt::tolerance(1e-12));
+        }
+        set_simd_kernels(true);
+      }
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(banded_log_domain_forward_gives_minus_infinity_when_no_path_emits_the_sequence) {
+  // 11 frames cannot reach the last of 12 left-to-right states: -inf, not NaN, from both kernels
+  const auto m = test::random_model(Topology::left_to_right(12, 0, true), 2, CovarianceType::Diagonal, 4);
+  const MatrixR x = test::random_data(12, 2, 5);
+  Workspace ws;
+  ws.prepare(m, 12);
+  for (bool avx2 : {true, false}) {
+    set_simd_kernels(avx2);
+    BOOST_TEST(std::isfinite(forward_log_likelihood(m, ws, x)));
+    BOOST_TEST(forward_log_likelihood(m, ws, x.topRows(11)) == kNegInf);
+  }
+  set_simd_kernels(true);
+}

@@ -21,6 +21,14 @@ struct EmissionCache {
   MatrixR whiten;              ///< U_k = L_k^{-T} (upper triangular, Sigma_k = L_k L_k^T) as D rows of stride ld,
                                ///< one row of this matrix per state (K x D ld), full models
   Vector log_norm;             ///< -0.5 (D log 2 pi + log det Sigma_k) (K)
+  // the same parameters state-major for the kernels vectorised over states (stride kp = K + 3 rounded up to a
+  // multiple of 4, zero-padded): row j of mean_t holds mu(:, j); rows of half_precision_t 0.5 / sigma^2(:, j);
+  // row r of whiten_t the r-th pair p <= q (q = 0..D-1, p = 0..q) of every U_k; log_norm_t is log_norm padded
+  Index kp = 0;
+  MatrixR mean_t;              ///< (D x kp)
+  MatrixR half_precision_t;    ///< (D x kp), diagonal models
+  MatrixR whiten_t;            ///< (D (D + 1) / 2 x kp), full models
+  Vector log_norm_t;           ///< (kp)
   Vector scratch;              ///< per-frame scratch (2 ld)
   std::vector<Eigen::LLT<Matrix>> llt;  ///< Cholesky factorisations, kept to reuse their storage
   Matrix inv;                  ///< scratch (D x D)

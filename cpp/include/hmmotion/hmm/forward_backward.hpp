@@ -42,6 +42,8 @@ struct Workspace {
   MatrixR band_in;   ///< band_in(w, j) = a(j - o, j), o = w - band_lo ((band_lo + band_hi + 1) x K)
   MatrixR band_out;  ///< band_out(w, i) = a(i, i + o) ((band_lo + band_hi + 1) x K)
   MatrixR band_acc;  ///< scratch for transition posteriors ((band_lo + band_hi + 1) x K)
+  MatrixR log_band;  ///< log band_in padded with -inf to a multiple of 4 columns, for the banded log-domain forward
+  Vector log_work;   ///< two padded rows of log alphas for the banded log-domain forward
   // windows of the banded scaled pass: alpha_t and gamma_t are exactly zero outside the states
   // [win_lo(t), win_hi(t)) (states whose scaled emission underflows against the frame's best state drop
   // out, and a banded model can only move a band's width per frame), so emissions, exps, recursions and
