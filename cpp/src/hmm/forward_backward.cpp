@@ -37,6 +37,11 @@ void Workspace::reserve(Index max_len, Index k) {
   if (xi_sum.rows() != k) xi_sum.resize(k, k);
   if (tmp.size() != k) tmp.resize(k);
   if (psi.rows() < max_len || psi.cols() != k) psi.resize(std::max(max_len, psi.rows()), k);
+  if (banded && v_row > 0 && v_alpha.rows() < max_len) {
+    v_alpha.resize(max_len, v_row);
+    v_b.resize(max_len, v_row);
+    v_beta.resize(max_len, v_row);
+  }
   if (win_lo.size() < max_len) {
     win_lo.resize(max_len);
     win_hi.resize(max_len);
@@ -58,7 +63,6 @@ void Workspace::check_prepared(const GaussianHMM& model) const {
 void Workspace::prepare(const GaussianHMM& model, Index max_len) {
   const Index k = model.n_states();
   emission.prepare(model);
-  reserve(max_len, k);
 
   // edge lists of the non-zero transitions
   const Matrix& a = model.transmat;
@@ -117,6 +121,27 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
         if (band_in(w, j) > 0.0) log_band(w, j) = std::log(band_in(w, j));
     const Index n = kernels::banded_log_forward_work(width, band_lo, kp);
     if (log_work.size() < n) log_work.resize(n);
+    // the vectorised scaled pass
+    v_kp = kp;
+    v_mg = kernels::padded(std::max(band_lo, band_hi));
+    v_row = kp + 2 * v_mg;
+    v_band_in.setZero(width, kp);
+    v_band_in.leftCols(k) = band_in;
+    v_band_out.setZero(width, kp);
+    v_band_out.leftCols(k) = band_out;
+    if (v_acc.rows() != width || v_acc.cols() != kp) v_acc.resize(width, kp);
+    v_pi.setZero(kp);
+    v_pi.head(k) = model.startprob;
+    v_end.setZero(kp);
+    v_end.head(k) = model.topology.end;
+    if (v_lb.size() != kp + 4) v_lb.resize(kp + 4);
+    if (v_alpha.cols() != v_row) {
+      v_alpha.resize(0, v_row);
+      v_b.resize(0, v_row);
+      v_beta.resize(0, v_row);
+    }
+  } else {
+    v_row = 0;
   }
   start_lo = k;
   start_hi = 0;
@@ -125,6 +150,7 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
       start_lo = std::min(start_lo, j);
       start_hi = j + 1;
     }
+  reserve(max_len, k);
   log_transmat = a.array().log().matrix();
   log_startprob = model.startprob.array().log().matrix();
   log_end = model.topology.end.array().log().matrix();
@@ -583,6 +609,52 @@ void log_posteriors(const GaussianHMM& model, Workspace& ws, Index T, double log
 }  // namespace
 
 namespace {
+// the windowed scaled pass, vectorised over whole rows of states (kernels::banded_forward/backward_avx2)
+bool vector_pass(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, double& loglik) {
+  const Index T = x.rows(), k = model.n_states();
+  kernels::BandedPass p;
+  p.T = T;
+  p.K = k;
+  p.kp = ws.v_kp;
+  p.mg = ws.v_mg;
+  p.row = ws.v_row;
+  p.width = ws.band_in.rows();
+  p.blo = ws.band_lo;
+  p.x = x.data();
+  p.xs = x.outerStride();
+  p.d = x.cols();
+  const EmissionCache& e = ws.emission;
+  p.full = e.full;
+  p.mu_t = e.mean_t.data();
+  p.cov_t = e.full ? e.whiten_t.data() : e.half_precision_t.data();
+  p.log_norm_t = e.log_norm_t.data();
+  p.ekp = e.kp;
+  p.pi = ws.v_pi.data();
+  p.end = ws.v_end.data();
+  p.band_in = ws.v_band_in.data();
+  p.band_out = ws.v_band_out.data();
+  p.alpha = ws.v_alpha.data();
+  p.b = ws.v_b.data();
+  p.beta = ws.v_beta.data();
+  p.scale = ws.scale.data();
+  p.win_lo = ws.win_lo.data();
+  p.win_hi = ws.win_hi.data();
+  p.gamma = ws.gamma.data();
+  p.acc = ws.v_acc.data();
+  p.lb = ws.v_lb.data();
+  if (!kernels::banded_forward_avx2(p) || !kernels::banded_backward_avx2(p)) return false;
+  // xi(i, i + o) = a(i, i + o) acc(o, i) (eq. 37)
+  ws.xi_sum.setZero();
+  const Index width = p.width;
+  for (Index d = 0; d < width; ++d) {
+    const Index o = d - p.blo;
+    for (Index i = std::max<Index>(0, -o); i < std::min<Index>(k, k - o); ++i)
+      ws.xi_sum(i, i + o) = ws.v_band_out(d, i) * ws.v_acc(d, i);
+  }
+  loglik = p.loglik;
+  return true;
+}
+
 double checked(double ll) {
   if (std::isnan(ll))
     throw NumericalError("the log-likelihood is NaN: the model's variances or the data's scale are outside the "
@@ -622,6 +694,11 @@ PassResult forward_backward(const GaussianHMM& model, Workspace& ws, const Eigen
   ws.check_prepared(model);
   ws.reserve(T, model.n_states());
   PassResult r;
+  if (algorithm == Algorithm::Scaled && ws.banded && simd_kernels() && (!ws.emission.full || x.cols() <= 16)) {
+    if (vector_pass(model, ws, x, r.log_likelihood)) return r;
+    algorithm = Algorithm::Log;  // the scalar windowed pass would underflow too
+    r.used_log_domain = true;
+  }
   if (algorithm == Algorithm::Scaled && ws.banded) {
     double ll = 0.0;
     if (windowed_forward(model, ws, x, ll) && windowed_backward(model, ws, T)) {

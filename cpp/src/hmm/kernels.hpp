@@ -39,6 +39,35 @@ inline Index banded_log_forward_work(Index width, Index blo, Index kp) {
   return 2 * (kp + 2 * mg);
 }
 
+/// The scaled forward-backward pass over a banded transition matrix (the windowed pass of forward_backward.cpp,
+/// vectorised over whole rows of states): raw pointers to the workspace's padded buffers. Rows of alpha, b and
+/// beta have stride `row` = kp + 2 mg, state j at offset mg + j (the margins are kept zero: diagonals read
+/// across them); kp = K rounded up to 4; mg = max(blo, width - 1 - blo) rounded up to 4.
+struct BandedPass {
+  Index T = 0, K = 0, kp = 0, mg = 0, row = 0, width = 0, blo = 0;
+  // emissions: frames x (T x d, stride xs) under the state-major parameters of diag/full_emissions_states_avx2
+  const double* x = nullptr;
+  Index xs = 0, d = 0;
+  bool full = false;
+  const double *mu_t = nullptr, *cov_t = nullptr, *log_norm_t = nullptr;
+  Index ekp = 0;  ///< stride of the state-major emission parameters
+  const double *pi = nullptr, *end = nullptr;            ///< (kp), zero-padded
+  const double *band_in = nullptr, *band_out = nullptr;  ///< (width x kp), zero-padded, as Workspace::band_in/out
+  double *alpha = nullptr, *b = nullptr, *beta = nullptr;  ///< (T x row)
+  double* scale = nullptr;                                ///< c_t (T)
+  Index *win_lo = nullptr, *win_hi = nullptr;             ///< non-zero hull of alpha_t (T)
+  double* gamma = nullptr;                                ///< (T x K), stride K
+  double* acc = nullptr;                                  ///< (width x kp) transition posterior sums
+  double* lb = nullptr;                                   ///< scratch (kp + 4)
+  double loglik = 0.0, c_end = 1.0;
+};
+/// Forward: alpha, b (= exp(log b - frame max over all states), zero where alpha's predecessor mass is zero),
+/// scale, windows, loglik; false when a scaling factor underflows (the caller then uses the log domain).
+bool banded_forward_avx2(BandedPass& p);
+/// Backward after a successful forward: beta, b overwritten with w_t = b_t beta_t / c_t, gamma, acc; false
+/// when beta overflows.
+bool banded_backward_avx2(BandedPass& p);
+
 /// For k in [lo, hi) with w g[k] != 0: occ[k] += w g[k], m(k, :) += w g[k] v (rows of stride ld, v padded).
 void moments_avx2(const double* v, Index ld, Index lo, Index hi, const double* g, double w, double* occ, double* m);
 

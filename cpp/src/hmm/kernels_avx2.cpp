@@ -1,7 +1,10 @@
 // AVX2+FMA builds of the kernels in kernels.hpp; callers check detail::cpu_has_avx2_fma() first.
 #include "kernels.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "hmmotion/core/fast_exp.hpp"
@@ -235,6 +238,356 @@ __attribute__((target("avx2,fma"))) double banded_log_forward_avx2(const double*
     default: return banded_log_forward<0>(lb, ldb, T, K, log_pi, log_end, log_band, width, blo, kp, work);
   }
 }
+namespace {
+__attribute__((target("avx2,fma"))) inline double hsum4(__m256d a) {
+  const __m128d s = _mm_add_pd(_mm256_castpd256_pd128(a), _mm256_extractf128_pd(a, 1));
+  return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
+}
+__attribute__((target("avx2,fma"))) inline double hmax4(__m256d a) {
+  const __m128d s = _mm_max_pd(_mm256_castpd256_pd128(a), _mm256_extractf128_pd(a, 1));
+  return _mm_cvtsd_f64(_mm_max_sd(s, _mm_unpackhi_pd(s, s)));
+}
+// exact frexp for normal numbers
+inline double split_exponent(double v, int& e) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  e = static_cast<int>((bits >> 52) & 0x7ff) - 1022;
+  bits = (bits & ~(std::uint64_t(0x7ff) << 52)) | (std::uint64_t(1022) << 52);
+  std::memcpy(&v, &bits, sizeof v);
+  return v;
+}
+constexpr double kTinyScale = 1e-290;  // as forward_backward.cpp's kTiny
+}  // namespace
+
+static __attribute__((target("avx2,fma"))) bool banded_forward_generic(BandedPass& p) {
+  const Index K = p.K, kp = p.kp, mg = p.mg, row = p.row, width = p.width, blo = p.blo;
+  const __m256d zero = _mm256_setzero_pd();
+  double offset = 0.0, mantissa = 1.0;
+  long exponent = 0;
+  for (Index j = K; j < kp + 4; ++j) p.lb[j] = -std::numeric_limits<double>::infinity();  // never written below
+  for (Index t = 0; t < p.T; ++t) {
+    double* an = p.alpha + t * row + mg;
+    double* bt = p.b + t * row + mg;
+    // the margins stay zero (the diagonals of the next frames read across them)
+    for (Index j = -mg; j < 0; j += 4) {
+      _mm256_storeu_pd(an + j, zero);
+      _mm256_storeu_pd(bt + j, zero);
+    }
+    for (Index j = kp; j < kp + mg; j += 4) {
+      _mm256_storeu_pd(an + j, zero);
+      _mm256_storeu_pd(bt + j, zero);
+    }
+    // emissions of every state and their maximum m (the scale of the dense and windowed passes)
+    if (p.full)
+      full_emissions_states_avx2(p.x + t * p.xs, p.d, p.mu_t, p.cov_t, p.log_norm_t, p.ekp, 0, K, p.lb);
+    else
+      diag_emissions_states_avx2(p.x + t * p.xs, p.d, p.mu_t, p.cov_t, p.log_norm_t, p.ekp, 0, K, p.lb);
+    __m256d mv = _mm256_loadu_pd(p.lb);
+    for (Index j = 4; j < kp; j += 4) mv = _mm256_max_pd(mv, _mm256_loadu_pd(p.lb + j));
+    const double m = hmax4(mv);
+    offset += m;
+    const __m256d vm = _mm256_set1_pd(m);
+    // pre_j = sum_i alpha_{t-1}(i) a_ij by diagonals (eq. 20), or pi_j (eq. 19); alpha_t = pre .* b_t
+    __m256d cs = zero;
+    const double* ap = t > 0 ? p.alpha + (t - 1) * row + mg : nullptr;
+    for (Index j = 0; j < kp; j += 4) {
+      __m256d pre;
+      if (t == 0) {
+        pre = _mm256_loadu_pd(p.pi + j);
+      } else {
+        pre = zero;
+        for (Index w = 0; w < width; ++w)
+          pre = _mm256_fmadd_pd(_mm256_loadu_pd(ap + j - (w - blo)), _mm256_loadu_pd(p.band_in + w * kp + j), pre);
+      }
+      const __m256d live = _mm256_cmp_pd(pre, zero, _CMP_GT_OQ);
+      const __m256d bv = _mm256_and_pd(exp_nonpositive(_mm256_sub_pd(_mm256_loadu_pd(p.lb + j), vm)), live);
+      const __m256d av = _mm256_mul_pd(pre, bv);
+      _mm256_storeu_pd(bt + j, bv);
+      _mm256_storeu_pd(an + j, av);
+      cs = _mm256_add_pd(cs, av);
+    }
+    const double c = hsum4(cs);
+    if (!(c > kTinyScale) || !(c <= std::numeric_limits<double>::max())) return false;
+    // normalise (scaling eq. 91) and find the non-zero hull
+    const __m256d inv = _mm256_set1_pd(1.0 / c);
+    Index lo = -1, hi = 0;
+    for (Index j = 0; j < kp; j += 4) {
+      const __m256d av = _mm256_mul_pd(_mm256_loadu_pd(an + j), inv);
+      _mm256_storeu_pd(an + j, av);
+      const int bits = _mm256_movemask_pd(_mm256_cmp_pd(av, zero, _CMP_NEQ_OQ));
+      if (bits) {
+        if (lo < 0) lo = j + __builtin_ctz(static_cast<unsigned>(bits));
+        hi = j + 32 - __builtin_clz(static_cast<unsigned>(bits));
+      }
+    }
+    p.win_lo[t] = lo < 0 ? 0 : lo;
+    p.win_hi[t] = hi;
+    p.scale[t] = c;
+    int e = 0;
+    mantissa = split_exponent(mantissa * c, e);
+    exponent += e;
+  }
+  const double log_c = std::log(mantissa) + static_cast<double>(exponent) * 0.69314718055994530942;
+  const double* al = p.alpha + (p.T - 1) * row + mg;
+  double c_end = 0.0;
+  for (Index j = 0; j < K; ++j) c_end += al[j] * p.end[j];
+  if (!(c_end > kTinyScale)) return false;
+  p.c_end = c_end;
+  p.loglik = log_c + std::log(c_end) + offset;
+  return std::isfinite(p.loglik);
+}
+
+namespace {
+// gamma_t = alpha_t .* beta_t, renormalised, into row t of gamma (K values)
+__attribute__((target("avx2,fma"))) inline void gamma_row(const double* at, const double* bc, Index K, Index kp,
+                                                         double* g) {
+  __m256d s = _mm256_setzero_pd();
+  for (Index j = 0; j < kp; j += 4) s = _mm256_fmadd_pd(_mm256_loadu_pd(at + j), _mm256_loadu_pd(bc + j), s);
+  const double total = hsum4(s);
+  const __m256d inv = _mm256_set1_pd(total > 0.0 ? 1.0 / total : 1.0);
+  for (Index j = 0; j < kp; j += 4) {
+    const __m256d v = _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(at + j), _mm256_loadu_pd(bc + j)), inv);
+    store_head(g + j, v, K - j);
+  }
+}
+}  // namespace
+
+static __attribute__((target("avx2,fma"))) bool banded_backward_generic(BandedPass& p) {
+  const Index K = p.K, kp = p.kp, mg = p.mg, row = p.row, width = p.width, blo = p.blo, T = p.T;
+  const __m256d zero = _mm256_setzero_pd();
+  double* bl = p.beta + (T - 1) * row + mg;
+  const __m256d ic = _mm256_set1_pd(1.0 / p.c_end);
+  for (Index j = 0; j < kp; j += 4) _mm256_storeu_pd(bl + j, _mm256_mul_pd(_mm256_loadu_pd(p.end + j), ic));
+  gamma_row(p.alpha + (T - 1) * row + mg, bl, K, kp, p.gamma + (T - 1) * K);
+  for (Index j = 0; j < width * kp; ++j) p.acc[j] = 0.0;
+  const __m256d dmax = _mm256_set1_pd(std::numeric_limits<double>::max());
+  __m256d ok = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  for (Index t = T - 2; t >= 0; --t) {
+    // w_{t+1} = b_{t+1} .* beta_{t+1} / c_{t+1} (overwrites b_{t+1}; its margins stay zero)
+    double* wn = p.b + (t + 1) * row + mg;
+    const double* bn = p.beta + (t + 1) * row + mg;
+    const __m256d inv = _mm256_set1_pd(1.0 / p.scale[t + 1]);
+    for (Index j = 0; j < kp; j += 4)
+      _mm256_storeu_pd(wn + j, _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(wn + j), _mm256_loadu_pd(bn + j)), inv));
+    // beta_t(i) = sum_o a(i, i + o) w_{t+1}(i + o) (eq. 25 with scaling); acc(o, i) += alpha_t(i) w_{t+1}(i + o)
+    const double* at = p.alpha + t * row + mg;
+    double* bc = p.beta + t * row + mg;
+    for (Index j = 0; j < kp; j += 4) {
+      const __m256d av = _mm256_loadu_pd(at + j);
+      __m256d bs = zero;
+      for (Index w = 0; w < width; ++w) {
+        const __m256d wv = _mm256_loadu_pd(wn + j + (w - blo));
+        bs = _mm256_fmadd_pd(_mm256_loadu_pd(p.band_out + w * kp + j), wv, bs);
+        double* ac = p.acc + w * kp + j;
+        _mm256_storeu_pd(ac, _mm256_fmadd_pd(av, wv, _mm256_loadu_pd(ac)));
+      }
+      ok = _mm256_and_pd(ok, _mm256_cmp_pd(bs, dmax, _CMP_LE_OQ));
+      _mm256_storeu_pd(bc + j, bs);
+    }
+    gamma_row(at, bc, K, kp, p.gamma + t * K);
+  }
+  return _mm256_movemask_pd(ok) == 0xf;
+}
+
+namespace {
+// [x_{j-o}, ..., x_{j+3-o}] from the chunks prev = x[j-4..j-1] and cur = x[j..j+3], o in 0..3 (in registers: a
+// load across two earlier stores would miss store-to-load forwarding)
+template <int O>
+__attribute__((target("avx2,fma"))) inline __m256d from_below(__m256d prev, __m256d cur) {
+  if (O == 0) return cur;
+  const __m256d t = _mm256_permute2f128_pd(prev, cur, 0x21);  // p2 p3 c0 c1
+  if (O == 1) return _mm256_shuffle_pd(t, cur, 5);            // p3 c0 c1 c2
+  if (O == 2) return t;
+  return _mm256_shuffle_pd(prev, t, 5);                       // p1 p2 p3 c0
+}
+// [x_{j+o}, ..., x_{j+3+o}] from cur = x[j..j+3] and next = x[j+4..j+7], o in 0..3
+template <int O>
+__attribute__((target("avx2,fma"))) inline __m256d from_above(__m256d cur, __m256d next) {
+  if (O == 0) return cur;
+  const __m256d t = _mm256_permute2f128_pd(cur, next, 0x21);  // c2 c3 n0 n1
+  if (O == 1) return _mm256_shuffle_pd(cur, t, 5);            // c1 c2 c3 n0
+  if (O == 2) return t;
+  return _mm256_shuffle_pd(t, next, 5);                       // c3 n0 n1 n2
+}
+
+constexpr Index kMaxChunks = 16;  // states held in registers: K <= 64
+
+// left-to-right bands (blo == 0, width BH + 1 <= 4) with K <= 64: the recursions on whole rows held in registers
+template <int BH>
+__attribute__((target("avx2,fma"))) bool forward_ltr(BandedPass& p) {
+  const Index K = p.K, kp = p.kp, mg = p.mg, row = p.row, nc = kp / 4;
+  const __m256d zero = _mm256_setzero_pd();
+  double offset = 0.0, mantissa = 1.0;
+  long exponent = 0;
+  for (Index j = K; j < kp + 4; ++j) p.lb[j] = -std::numeric_limits<double>::infinity();
+  // sweep 1, no dependence between frames: log b_t - m_t into b, m_t the frame's maximum over every state
+  for (Index t = 0; t < p.T; ++t) {
+    if (p.full)
+      full_emissions_states_avx2(p.x + t * p.xs, p.d, p.mu_t, p.cov_t, p.log_norm_t, p.ekp, 0, K, p.lb);
+    else
+      diag_emissions_states_avx2(p.x + t * p.xs, p.d, p.mu_t, p.cov_t, p.log_norm_t, p.ekp, 0, K, p.lb);
+    __m256d mv = _mm256_loadu_pd(p.lb);
+    for (Index j = 4; j < kp; j += 4) mv = _mm256_max_pd(mv, _mm256_loadu_pd(p.lb + j));
+    const double m = hmax4(mv);
+    offset += m;
+    const __m256d vm = _mm256_set1_pd(m);
+    double* bt = p.b + t * row + mg;
+    for (Index j = 0; j < kp; j += 4) _mm256_storeu_pd(bt + j, _mm256_sub_pd(_mm256_loadu_pd(p.lb + j), vm));
+  }
+  // sweep 2: alpha_t = (alpha_{t-1} A) .* b_t / c_t (eqs. 19-20, 91)
+  __m256d a[kMaxChunks], bin[BH + 1][kMaxChunks];
+  for (Index c = 0; c < nc; ++c) {
+    a[c] = _mm256_loadu_pd(p.pi + 4 * c);
+    for (int w = 0; w <= BH; ++w) bin[w][c] = _mm256_loadu_pd(p.band_in + w * kp + 4 * c);
+  }
+  for (Index t = 0; t < p.T; ++t) {
+    double* an = p.alpha + t * row + mg;
+    double* bt = p.b + t * row + mg;
+    for (Index j = -mg; j < 0; j += 4) _mm256_storeu_pd(bt + j, zero);
+    for (Index j = kp; j < kp + mg; j += 4) _mm256_storeu_pd(bt + j, zero);
+    // the chunks that can hold mass: the previous window widened by the band (b_t = exp(.) there only)
+    const Index c0 = t == 0 ? 0 : p.win_lo[t - 1] / 4;
+    const Index c1 = t == 0 ? nc : std::min<Index>(nc, (p.win_hi[t - 1] + BH + 3) / 4);
+    __m256d cs = zero, prev = c0 > 0 ? a[c0 - 1] : zero;
+    for (Index c = 0; c < c0; ++c) _mm256_storeu_pd(bt + 4 * c, zero);
+    for (Index c = c1; c < nc; ++c) {
+      _mm256_storeu_pd(bt + 4 * c, zero);
+      a[c] = zero;
+    }
+    for (Index c = c0; c < c1; ++c) {
+      __m256d pre;
+      if (t == 0) {
+        pre = a[c];
+      } else {
+        pre = _mm256_mul_pd(a[c], bin[0][c]);
+        if (BH >= 1) pre = _mm256_fmadd_pd(from_below<1>(prev, a[c]), bin[1][c], pre);
+        if (BH >= 2) pre = _mm256_fmadd_pd(from_below<2>(prev, a[c]), bin[2][c], pre);
+        if (BH >= 3) pre = _mm256_fmadd_pd(from_below<3>(prev, a[c]), bin[3][c], pre);
+      }
+      prev = a[c];
+      const __m256d bv = _mm256_and_pd(exp_nonpositive(_mm256_loadu_pd(bt + 4 * c)), _mm256_cmp_pd(pre, zero, _CMP_GT_OQ));
+      _mm256_storeu_pd(bt + 4 * c, bv);
+      a[c] = _mm256_mul_pd(pre, bv);  // becomes alpha_t below
+      cs = _mm256_add_pd(cs, a[c]);
+    }
+    for (Index c = 0; c < c0; ++c) a[c] = zero;
+    const double c = hsum4(cs);
+    if (!(c > kTinyScale) || !(c <= std::numeric_limits<double>::max())) return false;
+    const __m256d inv = _mm256_set1_pd(1.0 / c);
+    Index lo = -1, hi = 0;
+    for (Index q = 0; q < nc; ++q) {
+      a[q] = _mm256_mul_pd(a[q], inv);
+      _mm256_storeu_pd(an + 4 * q, a[q]);
+      const int bits = _mm256_movemask_pd(_mm256_cmp_pd(a[q], zero, _CMP_NEQ_OQ));
+      if (bits) {
+        if (lo < 0) lo = 4 * q + __builtin_ctz(static_cast<unsigned>(bits));
+        hi = 4 * q + 32 - __builtin_clz(static_cast<unsigned>(bits));
+      }
+    }
+    p.win_lo[t] = lo < 0 ? 0 : lo;
+    p.win_hi[t] = hi;
+    p.scale[t] = c;
+    int e = 0;
+    mantissa = split_exponent(mantissa * c, e);
+    exponent += e;
+  }
+  const double log_c = std::log(mantissa) + static_cast<double>(exponent) * 0.69314718055994530942;
+  const double* al = p.alpha + (p.T - 1) * row + mg;
+  double c_end = 0.0;
+  for (Index j = 0; j < K; ++j) c_end += al[j] * p.end[j];
+  if (!(c_end > kTinyScale)) return false;
+  p.c_end = c_end;
+  p.loglik = log_c + std::log(c_end) + offset;
+  return std::isfinite(p.loglik);
+}
+
+template <int BH>
+__attribute__((target("avx2,fma"))) bool backward_ltr(BandedPass& p) {
+  const Index K = p.K, kp = p.kp, mg = p.mg, row = p.row, T = p.T, nc = kp / 4;
+  const __m256d zero = _mm256_setzero_pd();
+  __m256d beta[kMaxChunks], bout[BH + 1][kMaxChunks], acc[BH + 1][kMaxChunks];
+  const __m256d ic = _mm256_set1_pd(1.0 / p.c_end);
+  for (Index c = 0; c < nc; ++c) {
+    beta[c] = _mm256_mul_pd(_mm256_loadu_pd(p.end + 4 * c), ic);
+    for (int w = 0; w <= BH; ++w) {
+      bout[w][c] = _mm256_loadu_pd(p.band_out + w * kp + 4 * c);
+      acc[w][c] = zero;
+    }
+  }
+  const __m256d dmax = _mm256_set1_pd(std::numeric_limits<double>::max());
+  __m256d ok = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  for (Index t = T - 1; t >= 0; --t) {
+    const double* at = p.alpha + t * row + mg;
+    // gamma_t = alpha_t .* beta_t, renormalised
+    __m256d gs = zero;
+    for (Index c = 0; c < nc; ++c) gs = _mm256_fmadd_pd(_mm256_loadu_pd(at + 4 * c), beta[c], gs);
+    const double total = hsum4(gs);
+    const __m256d ginv = _mm256_set1_pd(total > 0.0 ? 1.0 / total : 1.0);
+    double* g = p.gamma + t * K;
+    for (Index c = 0; c < nc; ++c)
+      store_head(g + 4 * c, _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(at + 4 * c), beta[c]), ginv), K - 4 * c);
+    if (t == 0) break;
+    // w_t = b_t .* beta_t / c_t; beta_{t-1}(i) = sum_o a(i, i + o) w_t(i + o) (eq. 25 with scaling);
+    // acc(o, i) += alpha_{t-1}(i) w_t(i + o) (eq. 37)
+    const double* bt = p.b + t * row + mg;
+    const __m256d inv = _mm256_set1_pd(1.0 / p.scale[t]);
+    __m256d w[kMaxChunks + 1];
+    for (Index c = 0; c < nc; ++c) w[c] = _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(bt + 4 * c), beta[c]), inv);
+    w[nc] = zero;
+    const double* ap = p.alpha + (t - 1) * row + mg;
+    for (Index c = 0; c < nc; ++c) {
+      const __m256d av = _mm256_loadu_pd(ap + 4 * c);
+      __m256d bs = _mm256_mul_pd(bout[0][c], w[c]);
+      acc[0][c] = _mm256_fmadd_pd(av, w[c], acc[0][c]);
+      if (BH >= 1) {
+        const __m256d s1 = from_above<1>(w[c], w[c + 1]);
+        bs = _mm256_fmadd_pd(bout[1][c], s1, bs);
+        acc[1][c] = _mm256_fmadd_pd(av, s1, acc[1][c]);
+      }
+      if (BH >= 2) {
+        const __m256d s2 = from_above<2>(w[c], w[c + 1]);
+        bs = _mm256_fmadd_pd(bout[2][c], s2, bs);
+        acc[2][c] = _mm256_fmadd_pd(av, s2, acc[2][c]);
+      }
+      if (BH >= 3) {
+        const __m256d s3 = from_above<3>(w[c], w[c + 1]);
+        bs = _mm256_fmadd_pd(bout[3][c], s3, bs);
+        acc[3][c] = _mm256_fmadd_pd(av, s3, acc[3][c]);
+      }
+      ok = _mm256_and_pd(ok, _mm256_cmp_pd(bs, dmax, _CMP_LE_OQ));
+      beta[c] = bs;
+    }
+  }
+  for (int w = 0; w <= BH; ++w)
+    for (Index c = 0; c < nc; ++c) _mm256_storeu_pd(p.acc + w * kp + 4 * c, acc[w][c]);
+  return _mm256_movemask_pd(ok) == 0xf;
+}
+}  // namespace
+
+__attribute__((target("avx2,fma"))) bool banded_forward_avx2(BandedPass& p) {
+  if (p.blo == 0 && p.kp <= 4 * kMaxChunks) {
+    switch (p.width) {
+      case 2: return forward_ltr<1>(p);
+      case 3: return forward_ltr<2>(p);
+      case 4: return forward_ltr<3>(p);
+      default: break;
+    }
+  }
+  return banded_forward_generic(p);
+}
+
+__attribute__((target("avx2,fma"))) bool banded_backward_avx2(BandedPass& p) {
+  if (p.blo == 0 && p.kp <= 4 * kMaxChunks) {
+    switch (p.width) {
+      case 2: return backward_ltr<1>(p);
+      case 3: return backward_ltr<2>(p);
+      case 4: return backward_ltr<3>(p);
+      default: break;
+    }
+  }
+  return banded_backward_generic(p);
+}
+
 }  // namespace hmmotion::hmm::kernels
 
 #else
@@ -256,5 +609,7 @@ double banded_log_forward_avx2(const double*, Index, Index, Index, const double*
                                Index, Index, double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
+bool banded_forward_avx2(BandedPass&) { throw std::logic_error("AVX2 kernel called on a non-x86 build"); }
+bool banded_backward_avx2(BandedPass&) { throw std::logic_error("AVX2 kernel called on a non-x86 build"); }
 }  // namespace hmmotion::hmm::kernels
 #endif

@@ -251,3 +251,41 @@ BOOST_AUTO_TEST_CASE(banded_log_domain_forward_gives_minus_infinity_when_no_path
   }
   set_simd_kernels(true);
 }
+
+BOOST_AUTO_TEST_CASE(vectorised_banded_pass_matches_the_scalar_windowed_pass) {
+  // forward_backward on a banded topology runs the AVX2 pass over whole rows of states (registers for
+  // left-to-right bands of width <= 4, a generic loop otherwise) or, without AVX2, the scalar windowed pass:
+  // the same log-likelihood, posteriors, transition posteriors and windows, for skips 0-3 and a tridiagonal
+  // mask (backward moves: the generic loop), diag and full
+  Matrix tri = Matrix::Zero(14, 14);
+  for (Index i = 0; i < 14; ++i)
+    for (Index j = std::max<Index>(0, i - 1); j <= std::min<Index>(13, i + 1); ++j) tri(i, j) = 1.0;
+  std::vector<Topology> topos;
+  for (Index skip : {0, 1, 2, 3}) topos.push_back(Topology::left_to_right(14, skip, skip % 2 == 0));
+  topos.push_back(Topology::from_mask(tri));
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+    for (size_t n = 0; n < topos.size(); ++n) {
+      const auto m = test::random_model(topos[n], 3, cov, 30 + n);
+      const MatrixR x = test::random_data(90, 3, 40 + n);
+      Workspace ws;
+      ws.prepare(m, 90);
+      BOOST_TEST(ws.banded);
+      set_simd_kernels(false);
+      const PassResult a = forward_backward(m, ws, x);
+      const MatrixR g = ws.gamma.topRows(90);
+      const Matrix xi = ws.xi_sum;
+      const VectorI lo = ws.win_lo.head(90), hi = ws.win_hi.head(90);
+      set_simd_kernels(true);
+      const PassResult b = forward_backward(m, ws, x);
+      BOOST_TEST(!a.used_log_domain);
+      BOOST_TEST(!b.used_log_domain);
+      BOOST_TEST(a.log_likelihood == b.log_likelihood, tt::tolerance(1e-12));
+      BOOST_TEST((g - ws.gamma.topRows(90)).cwiseAbs().maxCoeff() < 1e-12);
+      BOOST_TEST((xi - ws.xi_sum).cwiseAbs().maxCoeff() < 1e-10);
+      BOOST_TEST((lo == ws.win_lo.head(90)));
+      BOOST_TEST((hi == ws.win_hi.head(90)));
+      const PassResult c = forward_backward(m, ws, x, Algorithm::Log);
+      BOOST_TEST(b.log_likelihood == c.log_likelihood, tt::tolerance(1e-11));
+    }
+  }
+}

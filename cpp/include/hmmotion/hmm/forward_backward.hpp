@@ -4,6 +4,11 @@
 // scaled by their per-frame maximum) that is fast, and a log-domain one. The scaled pass falls back to the
 // log domain by itself for a sequence whose scaled probabilities underflow, so callers always get a
 // finite answer for any sequence the model can emit, at any length (tested at 10^5 frames).
+// On banded topologies (left-to-right with skips) forward_log_likelihood always runs a banded log-domain
+// forward vectorised over states (no scaling, so no underflow and no second pass: sequences far from the
+// model are the common case when a classifier scores under every label's model), and forward_backward's
+// scaled pass runs vectorised over whole rows of states where the CPU has AVX2 (the scalar windowed pass
+// otherwise; the two agree to rounding, tested).
 #pragma once
 
 #include <vector>
@@ -42,6 +47,11 @@ struct Workspace {
   MatrixR band_in;   ///< band_in(w, j) = a(j - o, j), o = w - band_lo ((band_lo + band_hi + 1) x K)
   MatrixR band_out;  ///< band_out(w, i) = a(i, i + o) ((band_lo + band_hi + 1) x K)
   MatrixR band_acc;  ///< scratch for transition posteriors ((band_lo + band_hi + 1) x K)
+  // the vectorised banded scaled pass (AVX2): rows of whole padded state vectors (kernels.hpp, BandedPass)
+  Index v_kp = 0, v_mg = 0, v_row = 0;  ///< K rounded up to 4, margin, row stride (v_kp + 2 v_mg)
+  MatrixR v_band_in, v_band_out, v_acc;  ///< band_in, band_out padded to v_kp columns; scratch ((width) x v_kp)
+  Vector v_pi, v_end, v_lb;              ///< startprob, topology.end padded (v_kp); emission scratch (v_kp + 4)
+  MatrixR v_alpha, v_b, v_beta;          ///< (T x v_row)
   MatrixR log_band;  ///< log band_in padded with -inf to a multiple of 4 columns, for the banded log-domain forward
   Vector log_work;   ///< two padded rows of log alphas for the banded log-domain forward
   // windows of the banded scaled pass: alpha_t and gamma_t are exactly zero outside the states
