@@ -68,6 +68,14 @@ bool banded_forward_avx2(BandedPass& p);
 /// when beta overflows.
 bool banded_backward_avx2(BandedPass& p);
 
+/// Viterbi recursion (Rabiner eqs. 32-33 in logs) for a left-to-right band of width 2 (a(i, j) = 0 unless j is i
+/// or i + 1) and K <= 64, vectorised over states: delta_t(j) = max(delta_{t-1}(j - 1) + log a(j - 1, j),
+/// delta_{t-1}(j) + log a(j, j)) + lb_t(j), psi_t(j) the argmax, ties to the smaller i, -1 where both are -inf
+/// (as the scalar loop). lb: T rows of K (stride ldb); delta0: delta_0 (K); log_band: as for
+/// banded_log_forward_avx2; psi: rows 1..T-1 written (stride psi_ld); last: delta_{T-1} (K).
+void viterbi_ltr2_avx2(const double* lb, Index ldb, Index T, Index K, const double* delta0, const double* log_band,
+                       Index kp, int* psi, Index psi_ld, double* last);
+
 /// For k in [lo, hi) with w g[k] != 0: occ[k] += w g[k], m(k, :) += w g[k] v (rows of stride ld, v padded).
 void moments_avx2(const double* v, Index ld, Index lo, Index hi, const double* g, double w, double* occ, double* m);
 

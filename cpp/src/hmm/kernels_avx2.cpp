@@ -16,15 +16,19 @@ namespace hmmotion::hmm::kernels {
 
 
 namespace {
-// lanes [0, n) of v into out (n in 1..4)
+// lanes [0, n) of v into out (n in 1..4), by 128- and 64-bit stores (a masked store is slow on AMD cores)
 __attribute__((target("avx2,fma"))) inline void store_head(double* out, __m256d v, Index n) {
   if (n >= 4) {
     _mm256_storeu_pd(out, v);
     return;
   }
-  const __m256i lane = _mm256_set_epi64x(3, 2, 1, 0);
-  const __m256i mask = _mm256_cmpgt_epi64(_mm256_set1_epi64x(n), lane);
-  _mm256_maskstore_pd(out, mask, v);
+  const __m128d lo = _mm256_castpd256_pd128(v);
+  if (n == 1) {
+    _mm_store_sd(out, lo);
+    return;
+  }
+  _mm_storeu_pd(out, lo);
+  if (n == 3) _mm_store_sd(out + 2, _mm256_extractf128_pd(v, 1));
 }
 }  // namespace
 
@@ -588,6 +592,53 @@ __attribute__((target("avx2,fma"))) bool banded_backward_avx2(BandedPass& p) {
   return banded_backward_generic(p);
 }
 
+__attribute__((target("avx2,fma"))) void viterbi_ltr2_avx2(const double* lb, Index ldb, Index T, Index K,
+                                                           const double* delta0, const double* log_band, Index kp,
+                                                           int* psi, Index psi_ld, double* last) {
+  const Index nc = kp / 4;
+  const double ninf = -std::numeric_limits<double>::infinity();
+  const __m256d vninf = _mm256_set1_pd(ninf), minus1 = _mm256_set1_pd(-1.0);
+  const __m256i lane = _mm256_set_epi64x(3, 2, 1, 0);
+  const __m256i tail = _mm256_cmpgt_epi64(_mm256_set1_epi64x(K % 4 == 0 ? 4 : K % 4), lane);
+  __m256d d[kMaxChunks], stay[kMaxChunks], move[kMaxChunks];
+  for (Index c = 0; c < nc; ++c) {
+    const Index j = 4 * c;
+    d[c] = j + 4 <= K ? _mm256_loadu_pd(delta0 + j) : _mm256_blendv_pd(vninf, _mm256_maskload_pd(delta0 + j, tail),
+                                                                         _mm256_castsi256_pd(tail));
+    stay[c] = _mm256_loadu_pd(log_band + j);       // log a(j, j)
+    move[c] = _mm256_loadu_pd(log_band + kp + j);  // log a(j - 1, j)
+  }
+  for (Index t = 1; t < T; ++t) {
+    const double* lbt = lb + t * ldb;
+    int* ps = psi + t * psi_ld;
+    __m256d prev = vninf;
+    for (Index c = 0; c < nc; ++c) {
+      const Index j = 4 * c;
+      const __m256d jv = _mm256_add_pd(_mm256_set1_pd(static_cast<double>(j)), _mm256_set_pd(3.0, 2.0, 1.0, 0.0));
+      // candidates i = j - 1 (first: ties go to the smaller i) and i = j
+      __m256d best = _mm256_add_pd(from_below<1>(prev, d[c]), move[c]);
+      __m256d arg = _mm256_sub_pd(jv, _mm256_set1_pd(1.0));
+      const __m256d v = _mm256_add_pd(d[c], stay[c]);
+      const __m256d better = _mm256_cmp_pd(v, best, _CMP_GT_OQ);
+      best = _mm256_blendv_pd(best, v, better);
+      arg = _mm256_blendv_pd(arg, jv, better);
+      arg = _mm256_blendv_pd(minus1, arg, _mm256_cmp_pd(best, vninf, _CMP_GT_OQ));
+      prev = d[c];
+      const __m256d lbv = j + 4 <= K ? _mm256_loadu_pd(lbt + j) : _mm256_maskload_pd(lbt + j, tail);
+      d[c] = _mm256_add_pd(best, lbv);
+      const __m128i ai = _mm256_cvtpd_epi32(arg);
+      if (j + 4 <= K) {
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(ps + j), ai);
+      } else {
+        alignas(16) int tmp[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(tmp), ai);
+        for (Index l = 0; j + l < K; ++l) ps[j + l] = tmp[l];
+      }
+    }
+  }
+  for (Index c = 0; c < nc; ++c) store_head(last + 4 * c, d[c], K - 4 * c);
+}
+
 }  // namespace hmmotion::hmm::kernels
 
 #else
@@ -607,6 +658,9 @@ void moments_avx2(const double*, Index, Index, Index, const double*, double, dou
 }
 double banded_log_forward_avx2(const double*, Index, Index, Index, const double*, const double*, const double*, Index,
                                Index, Index, double*) {
+  throw std::logic_error("AVX2 kernel called on a non-x86 build");
+}
+void viterbi_ltr2_avx2(const double*, Index, Index, Index, const double*, const double*, Index, int*, Index, double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 bool banded_forward_avx2(BandedPass&) { throw std::logic_error("AVX2 kernel called on a non-x86 build"); }

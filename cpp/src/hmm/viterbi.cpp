@@ -1,6 +1,8 @@
 #include "hmmotion/hmm/viterbi.hpp"
 
 #include "hmmotion/core/logsumexp.hpp"
+#include "hmmotion/hmm/emission.hpp"
+#include "kernels.hpp"
 
 namespace hmmotion::hmm {
 
@@ -11,7 +13,11 @@ double viterbi_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, Vect
   // delta_0 = log pi + log b_0 (Rabiner eq. 32a)
   delta.row(0) = ws.log_startprob.transpose() + ws.log_b.row(0);
   ws.psi.row(0).setConstant(-1);
-  if (ws.banded) {
+  if (ws.banded && ws.band_lo == 0 && ws.band_in.rows() == 2 && k <= 64 && T > 1 && simd_kernels()) {
+    // left-to-right without skips: the recursion vectorised over states (same maxima, same tie rule)
+    kernels::viterbi_ltr2_avx2(ws.log_b.data(), ws.log_b.cols(), T, k, delta.data(), ws.log_band.data(),
+                               ws.log_band.cols(), ws.psi.data(), ws.psi.cols(), delta.data() + (T - 1) * delta.cols());
+  } else if (ws.banded) {
     // banded transitions: the candidates of state j are i = j - o for the band's diagonals o, visited in
     // increasing i so that ties go to the smallest i as in the edge-list loop below
     const Index width = ws.band_in.rows(), blo = ws.band_lo, ld = delta.cols();

@@ -289,3 +289,26 @@ BOOST_AUTO_TEST_CASE(vectorised_banded_pass_matches_the_scalar_windowed_pass) {
     }
   }
 }
+
+BOOST_AUTO_TEST_CASE(vectorised_viterbi_matches_the_scalar_viterbi) {
+  // left-to-right without skips runs the AVX2 recursion over states: the same best path and log-probability as
+  // the scalar banded loop, on data near and far from the model, with and without a required end state
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+    for (double scale : {3.0, 20.0}) {
+      for (bool end : {true, false}) {
+        const auto m = test::random_model(Topology::left_to_right(18, 0, end), 3, cov, 70);
+        const MatrixR x = test::random_data(80, 3, 71, scale);
+        Workspace ws;
+        ws.prepare(m, 80);
+        VectorI p_scalar, p_simd;
+        set_simd_kernels(false);
+        const double a = viterbi(m, ws, x, p_scalar);
+        set_simd_kernels(true);
+        const double b = viterbi(m, ws, x, p_simd);
+        BOOST_TEST(std::isfinite(a));
+        BOOST_TEST(a == b, tt::tolerance(1e-12));
+        BOOST_TEST((p_scalar == p_simd));
+      }
+    }
+  }
+}
