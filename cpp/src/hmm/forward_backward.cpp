@@ -151,7 +151,10 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
       start_hi = j + 1;
     }
   reserve(max_len, k);
-  log_transmat = a.array().log().matrix();
+  // log a_ij on the edges only (the rest is -inf): a left-to-right model has 2K edges of K^2 entries
+  log_transmat.setConstant(k, k, kNegInf);
+  for (Index j = 0; j < k; ++j)
+    for (Index e = in_offsets[j]; e < in_offsets[j + 1]; ++e) log_transmat(in_from[e], j) = in_logp[e];
   log_startprob = model.startprob.array().log().matrix();
   log_end = model.topology.end.array().log().matrix();
 }

@@ -419,24 +419,31 @@ constexpr Index kMaxChunks = 16;  // states held in registers: K <= 64
 // left-to-right bands (blo == 0, width BH + 1 <= 4) with K <= 64: the recursions on whole rows held in registers
 template <int BH>
 __attribute__((target("avx2,fma"))) bool forward_ltr(BandedPass& p) {
-  const Index K = p.K, kp = p.kp, mg = p.mg, row = p.row, nc = kp / 4;
+  // locals, not members of p: the stores below could alias p as far as the compiler knows
+  const Index K = p.K, kp = p.kp, mg = p.mg, row = p.row, nc = kp / 4, T = p.T;
+  double* const alpha = p.alpha;
+  double* const b = p.b;
+  double* const lb = p.lb;
+  double* const scale = p.scale;
+  Index* const win_lo = p.win_lo;
+  Index* const win_hi = p.win_hi;
   const __m256d zero = _mm256_setzero_pd();
   double offset = 0.0, mantissa = 1.0;
   long exponent = 0;
-  for (Index j = K; j < kp + 4; ++j) p.lb[j] = -std::numeric_limits<double>::infinity();
+  for (Index j = K; j < kp + 4; ++j) lb[j] = -std::numeric_limits<double>::infinity();
   // sweep 1, no dependence between frames: log b_t - m_t into b, m_t the frame's maximum over every state
-  for (Index t = 0; t < p.T; ++t) {
+  for (Index t = 0; t < T; ++t) {
     if (p.full)
-      full_emissions_states_avx2(p.x + t * p.xs, p.d, p.mu_t, p.cov_t, p.log_norm_t, p.ekp, 0, K, p.lb);
+      full_emissions_states_avx2(p.x + t * p.xs, p.d, p.mu_t, p.cov_t, p.log_norm_t, p.ekp, 0, K, lb);
     else
-      diag_emissions_states_avx2(p.x + t * p.xs, p.d, p.mu_t, p.cov_t, p.log_norm_t, p.ekp, 0, K, p.lb);
-    __m256d mv = _mm256_loadu_pd(p.lb);
-    for (Index j = 4; j < kp; j += 4) mv = _mm256_max_pd(mv, _mm256_loadu_pd(p.lb + j));
+      diag_emissions_states_avx2(p.x + t * p.xs, p.d, p.mu_t, p.cov_t, p.log_norm_t, p.ekp, 0, K, lb);
+    __m256d mv = _mm256_loadu_pd(lb);
+    for (Index j = 4; j < kp; j += 4) mv = _mm256_max_pd(mv, _mm256_loadu_pd(lb + j));
     const double m = hmax4(mv);
     offset += m;
     const __m256d vm = _mm256_set1_pd(m);
-    double* bt = p.b + t * row + mg;
-    for (Index j = 0; j < kp; j += 4) _mm256_storeu_pd(bt + j, _mm256_sub_pd(_mm256_loadu_pd(p.lb + j), vm));
+    double* bt = b + t * row + mg;
+    for (Index j = 0; j < kp; j += 4) _mm256_storeu_pd(bt + j, _mm256_sub_pd(_mm256_loadu_pd(lb + j), vm));
   }
   // sweep 2: alpha_t = (alpha_{t-1} A) .* b_t / c_t (eqs. 19-20, 91)
   __m256d a[kMaxChunks], bin[BH + 1][kMaxChunks];
@@ -444,14 +451,14 @@ __attribute__((target("avx2,fma"))) bool forward_ltr(BandedPass& p) {
     a[c] = _mm256_loadu_pd(p.pi + 4 * c);
     for (int w = 0; w <= BH; ++w) bin[w][c] = _mm256_loadu_pd(p.band_in + w * kp + 4 * c);
   }
-  for (Index t = 0; t < p.T; ++t) {
-    double* an = p.alpha + t * row + mg;
-    double* bt = p.b + t * row + mg;
+  for (Index t = 0; t < T; ++t) {
+    double* an = alpha + t * row + mg;
+    double* bt = b + t * row + mg;
     for (Index j = -mg; j < 0; j += 4) _mm256_storeu_pd(bt + j, zero);
     for (Index j = kp; j < kp + mg; j += 4) _mm256_storeu_pd(bt + j, zero);
     // the chunks that can hold mass: the previous window widened by the band (b_t = exp(.) there only)
-    const Index c0 = t == 0 ? 0 : p.win_lo[t - 1] / 4;
-    const Index c1 = t == 0 ? nc : std::min<Index>(nc, (p.win_hi[t - 1] + BH + 3) / 4);
+    const Index c0 = t == 0 ? 0 : win_lo[t - 1] / 4;
+    const Index c1 = t == 0 ? nc : std::min<Index>(nc, (win_hi[t - 1] + BH + 3) / 4);
     __m256d cs = zero, prev = c0 > 0 ? a[c0 - 1] : zero;
     for (Index c = 0; c < c0; ++c) _mm256_storeu_pd(bt + 4 * c, zero);
     for (Index c = c1; c < nc; ++c) {
@@ -488,15 +495,15 @@ __attribute__((target("avx2,fma"))) bool forward_ltr(BandedPass& p) {
         hi = 4 * q + 32 - __builtin_clz(static_cast<unsigned>(bits));
       }
     }
-    p.win_lo[t] = lo < 0 ? 0 : lo;
-    p.win_hi[t] = hi;
-    p.scale[t] = c;
+    win_lo[t] = lo < 0 ? 0 : lo;
+    win_hi[t] = hi;
+    scale[t] = c;
     int e = 0;
     mantissa = split_exponent(mantissa * c, e);
     exponent += e;
   }
   const double log_c = std::log(mantissa) + static_cast<double>(exponent) * 0.69314718055994530942;
-  const double* al = p.alpha + (p.T - 1) * row + mg;
+  const double* al = alpha + (T - 1) * row + mg;
   double c_end = 0.0;
   for (Index j = 0; j < K; ++j) c_end += al[j] * p.end[j];
   if (!(c_end > kTinyScale)) return false;
@@ -508,6 +515,10 @@ __attribute__((target("avx2,fma"))) bool forward_ltr(BandedPass& p) {
 template <int BH>
 __attribute__((target("avx2,fma"))) bool backward_ltr(BandedPass& p) {
   const Index K = p.K, kp = p.kp, mg = p.mg, row = p.row, T = p.T, nc = kp / 4;
+  const double* const alpha = p.alpha;
+  const double* const b = p.b;
+  const double* const scale = p.scale;
+  double* const gamma = p.gamma;
   const __m256d zero = _mm256_setzero_pd();
   __m256d beta[kMaxChunks], bout[BH + 1][kMaxChunks], acc[BH + 1][kMaxChunks];
   const __m256d ic = _mm256_set1_pd(1.0 / p.c_end);
@@ -521,24 +532,24 @@ __attribute__((target("avx2,fma"))) bool backward_ltr(BandedPass& p) {
   const __m256d dmax = _mm256_set1_pd(std::numeric_limits<double>::max());
   __m256d ok = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   for (Index t = T - 1; t >= 0; --t) {
-    const double* at = p.alpha + t * row + mg;
+    const double* at = alpha + t * row + mg;
     // gamma_t = alpha_t .* beta_t, renormalised
     __m256d gs = zero;
     for (Index c = 0; c < nc; ++c) gs = _mm256_fmadd_pd(_mm256_loadu_pd(at + 4 * c), beta[c], gs);
     const double total = hsum4(gs);
     const __m256d ginv = _mm256_set1_pd(total > 0.0 ? 1.0 / total : 1.0);
-    double* g = p.gamma + t * K;
+    double* g = gamma + t * K;
     for (Index c = 0; c < nc; ++c)
       store_head(g + 4 * c, _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(at + 4 * c), beta[c]), ginv), K - 4 * c);
     if (t == 0) break;
     // w_t = b_t .* beta_t / c_t; beta_{t-1}(i) = sum_o a(i, i + o) w_t(i + o) (eq. 25 with scaling);
     // acc(o, i) += alpha_{t-1}(i) w_t(i + o) (eq. 37)
-    const double* bt = p.b + t * row + mg;
-    const __m256d inv = _mm256_set1_pd(1.0 / p.scale[t]);
+    const double* bt = b + t * row + mg;
+    const __m256d inv = _mm256_set1_pd(1.0 / scale[t]);
     __m256d w[kMaxChunks + 1];
     for (Index c = 0; c < nc; ++c) w[c] = _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(bt + 4 * c), beta[c]), inv);
     w[nc] = zero;
-    const double* ap = p.alpha + (t - 1) * row + mg;
+    const double* ap = alpha + (t - 1) * row + mg;
     for (Index c = 0; c < nc; ++c) {
       const __m256d av = _mm256_loadu_pd(ap + 4 * c);
       __m256d bs = _mm256_mul_pd(bout[0][c], w[c]);
