@@ -371,16 +371,6 @@ void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
 #pragma GCC push_options
 #pragma GCC optimize("no-tree-vectorize", "no-tree-loop-distribute-patterns")
 #endif
-// exact frexp for normal numbers (the scaled products stay far above the subnormal range: c_t > 1e-290)
-inline double split_exponent(double v, int& e) {
-  std::uint64_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  e = static_cast<int>((bits >> 52) & 0x7ff) - 1022;
-  bits = (bits & ~(std::uint64_t(0x7ff) << 52)) | (std::uint64_t(1022) << 52);
-  std::memcpy(&v, &bits, sizeof v);
-  return v;  // in [0.5, 1)
-}
-
 bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, double& loglik) {
   const Index k = model.n_states(), T = x.rows();
   const Index ld = ws.alpha.cols();  // == k
@@ -437,7 +427,7 @@ bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<
     whi[t] = hi;
     scale[t] = c;
     int e = 0;
-    mantissa = split_exponent(mantissa * c, e);
+    mantissa = kernels::split_exponent(mantissa * c, e);
     exponent += e;
   }
   const double log_c = std::log(mantissa) + static_cast<double>(exponent) * 0.69314718055994530942;

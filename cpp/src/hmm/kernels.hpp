@@ -5,12 +5,26 @@
 // with Pinocchio's wheel is unaffected). Rows are padded with zeros to a stride `ld`, a multiple of 4.
 #pragma once
 
+#include <cstdint>
+#include <cstring>
+
 #include "hmmotion/core/types.hpp"
 
 namespace hmmotion::hmm::kernels {
 
 /// Row stride padded to a multiple of 4 doubles.
 constexpr Index padded(Index n) { return (n + 3) / 4 * 4; }
+
+/// Exact frexp for positive normal numbers: returns the mantissa in [0.5, 1) and sets e (v = mantissa 2^e). The
+/// scaled passes keep prod_t c_t as mantissa * 2^exponent with it (no log per frame; c_t > 1e-290 stays normal).
+inline double split_exponent(double v, int& e) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  e = static_cast<int>((bits >> 52) & 0x7ff) - 1022;
+  bits = (bits & ~(std::uint64_t(0x7ff) << 52)) | (std::uint64_t(1022) << 52);
+  std::memcpy(&v, &bits, sizeof v);
+  return v;
+}
 
 /// Gaussian log-densities out[i] = log N(x; mu_i, Sigma_i) of one frame x (d values), vectorised over states (4 per
 /// vector), from state-major ("transposed") parameter layouts

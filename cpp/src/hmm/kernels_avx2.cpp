@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "hmmotion/core/fast_exp.hpp"
+#include "../core/exp_avx2.hpp"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -117,29 +118,6 @@ __attribute__((target("avx2,fma"))) void moments_avx2(const double* v, Index ld,
 }
 
 namespace {
-__attribute__((target("avx2,fma"))) inline __m256d exp_pair(int c, __m256d r) {
-  return _mm256_fmadd_pd(_mm256_set1_pd(hmmotion::detail::kExpC[c + 1]), r, _mm256_set1_pd(hmmotion::detail::kExpC[c]));
-}
-// e^x for x <= 0 (the kernel of core/fast_exp.cpp): 0 below -708 and for -inf
-__attribute__((target("avx2,fma"))) inline __m256d exp_nonpositive(__m256d x0) {
-  using namespace hmmotion::detail;
-  const __m256d lo = _mm256_set1_pd(-708.0);
-  const __m256d magic = _mm256_set1_pd(kMagic);
-  const __m256d keep = _mm256_cmp_pd(x0, lo, _CMP_GT_OQ);
-  const __m256d xc = _mm256_max_pd(x0, lo);
-  const __m256d t = _mm256_fmadd_pd(xc, _mm256_set1_pd(kLog2e), magic);
-  const __m256d nn = _mm256_sub_pd(t, magic);
-  const __m256d r = _mm256_fnmadd_pd(nn, _mm256_set1_pd(kLn2Lo), _mm256_fnmadd_pd(nn, _mm256_set1_pd(kLn2Hi), xc));
-  const __m256d r2 = _mm256_mul_pd(r, r), r4 = _mm256_mul_pd(r2, r2), r8 = _mm256_mul_pd(r4, r4);
-  const __m256d q0 = _mm256_fmadd_pd(exp_pair(2, r), r2, exp_pair(0, r));
-  const __m256d q1 = _mm256_fmadd_pd(exp_pair(6, r), r2, exp_pair(4, r));
-  const __m256d q2 = _mm256_fmadd_pd(exp_pair(10, r), r2, exp_pair(8, r));
-  const __m256d s0 = _mm256_fmadd_pd(q1, r4, q0), s1 = _mm256_fmadd_pd(exp_pair(12, r), r4, q2);
-  const __m256d p = _mm256_fmadd_pd(s1, r8, s0);
-  const __m256i ni = _mm256_sub_epi64(_mm256_castpd_si256(t), _mm256_castpd_si256(magic));
-  const __m256d scale = _mm256_castsi256_pd(_mm256_slli_epi64(_mm256_add_epi64(ni, _mm256_set1_epi64x(1023)), 52));
-  return _mm256_and_pd(_mm256_mul_pd(p, scale), keep);
-}
 // ln x for positive normal x: x = 2^e f with f in [sqrt(1/2), sqrt(2)), ln f = 2 atanh(z), z = (f - 1) / (f + 1),
 // |z| <= 0.1716, by its series to z^21 (truncation below 1e-19 relative); ln 2 in two parts
 __attribute__((target("avx2,fma"))) inline __m256d log_positive(__m256d x) {
@@ -205,13 +183,13 @@ __attribute__((target("avx2,fma"))) double banded_log_forward(const double* lb, 
         mx = _mm256_max_pd(v0, v1);
         const __m256d mn = _mm256_min_pd(v0, v1);
         const __m256d live = _mm256_cmp_pd(mx, vninf, _CMP_GT_OQ);
-        s = _mm256_add_pd(one, exp_nonpositive(_mm256_sub_pd(mn, _mm256_and_pd(mx, live))));
+        s = _mm256_add_pd(one, hmmotion::detail::exp_pd4(_mm256_sub_pd(mn, _mm256_and_pd(mx, live))));
       } else {
         mx = vninf;
         for (Index w = 0; w < width; ++w) mx = _mm256_max_pd(mx, v(w));
         const __m256d ms = _mm256_and_pd(mx, _mm256_cmp_pd(mx, vninf, _CMP_GT_OQ));  // 0 where no mass
         s = _mm256_setzero_pd();
-        for (Index w = 0; w < width; ++w) s = _mm256_add_pd(s, exp_nonpositive(_mm256_sub_pd(v(w), ms)));
+        for (Index w = 0; w < width; ++w) s = _mm256_add_pd(s, hmmotion::detail::exp_pd4(_mm256_sub_pd(v(w), ms)));
       }
       // la_t(j) = lb_t(j) + m + log s (eq. A.2), s >= 1; -inf where no predecessor has mass
       const __m256d live = _mm256_cmp_pd(mx, vninf, _CMP_GT_OQ);
@@ -251,16 +229,20 @@ __attribute__((target("avx2,fma"))) inline double hmax4(__m256d a) {
   const __m128d s = _mm_max_pd(_mm256_castpd256_pd128(a), _mm256_extractf128_pd(a, 1));
   return _mm_cvtsd_f64(_mm_max_sd(s, _mm_unpackhi_pd(s, s)));
 }
-// exact frexp for normal numbers
-inline double split_exponent(double v, int& e) {
-  std::uint64_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  e = static_cast<int>((bits >> 52) & 0x7ff) - 1022;
-  bits = (bits & ~(std::uint64_t(0x7ff) << 52)) | (std::uint64_t(1022) << 52);
-  std::memcpy(&v, &bits, sizeof v);
-  return v;
-}
 constexpr double kTinyScale = 1e-290;  // as forward_backward.cpp's kTiny
+
+// the end of a forward pass: p(x) = prod_t c_t * sum_i alpha_T(i) e(i) (end-state constraint), with
+// prod_t c_t = mantissa 2^exponent and the frames' emission scales summing to offset
+inline bool finish_forward(BandedPass& p, double offset, double mantissa, long exponent) {
+  const double log_c = std::log(mantissa) + static_cast<double>(exponent) * 0.69314718055994530942;
+  const double* al = p.alpha + (p.T - 1) * p.row + p.mg;
+  double c_end = 0.0;
+  for (Index j = 0; j < p.K; ++j) c_end += al[j] * p.end[j];
+  if (!(c_end > kTinyScale)) return false;
+  p.c_end = c_end;
+  p.loglik = log_c + std::log(c_end) + offset;
+  return std::isfinite(p.loglik);
+}
 }  // namespace
 
 static __attribute__((target("avx2,fma"))) bool banded_forward_generic(BandedPass& p) {
@@ -304,7 +286,7 @@ static __attribute__((target("avx2,fma"))) bool banded_forward_generic(BandedPas
           pre = _mm256_fmadd_pd(_mm256_loadu_pd(ap + j - (w - blo)), _mm256_loadu_pd(p.band_in + w * kp + j), pre);
       }
       const __m256d live = _mm256_cmp_pd(pre, zero, _CMP_GT_OQ);
-      const __m256d bv = _mm256_and_pd(exp_nonpositive(_mm256_sub_pd(_mm256_loadu_pd(p.lb + j), vm)), live);
+      const __m256d bv = _mm256_and_pd(hmmotion::detail::exp_pd4(_mm256_sub_pd(_mm256_loadu_pd(p.lb + j), vm)), live);
       const __m256d av = _mm256_mul_pd(pre, bv);
       _mm256_storeu_pd(bt + j, bv);
       _mm256_storeu_pd(an + j, av);
@@ -331,14 +313,7 @@ static __attribute__((target("avx2,fma"))) bool banded_forward_generic(BandedPas
     mantissa = split_exponent(mantissa * c, e);
     exponent += e;
   }
-  const double log_c = std::log(mantissa) + static_cast<double>(exponent) * 0.69314718055994530942;
-  const double* al = p.alpha + (p.T - 1) * row + mg;
-  double c_end = 0.0;
-  for (Index j = 0; j < K; ++j) c_end += al[j] * p.end[j];
-  if (!(c_end > kTinyScale)) return false;
-  p.c_end = c_end;
-  p.loglik = log_c + std::log(c_end) + offset;
-  return std::isfinite(p.loglik);
+  return finish_forward(p, offset, mantissa, exponent);
 }
 
 namespace {
@@ -476,7 +451,7 @@ __attribute__((target("avx2,fma"))) bool forward_ltr(BandedPass& p) {
         if (BH >= 3) pre = _mm256_fmadd_pd(from_below<3>(prev, a[c]), bin[3][c], pre);
       }
       prev = a[c];
-      const __m256d bv = _mm256_and_pd(exp_nonpositive(_mm256_loadu_pd(bt + 4 * c)), _mm256_cmp_pd(pre, zero, _CMP_GT_OQ));
+      const __m256d bv = _mm256_and_pd(hmmotion::detail::exp_pd4(_mm256_loadu_pd(bt + 4 * c)), _mm256_cmp_pd(pre, zero, _CMP_GT_OQ));
       _mm256_storeu_pd(bt + 4 * c, bv);
       a[c] = _mm256_mul_pd(pre, bv);  // becomes alpha_t below
       cs = _mm256_add_pd(cs, a[c]);
@@ -502,14 +477,7 @@ __attribute__((target("avx2,fma"))) bool forward_ltr(BandedPass& p) {
     mantissa = split_exponent(mantissa * c, e);
     exponent += e;
   }
-  const double log_c = std::log(mantissa) + static_cast<double>(exponent) * 0.69314718055994530942;
-  const double* al = alpha + (T - 1) * row + mg;
-  double c_end = 0.0;
-  for (Index j = 0; j < K; ++j) c_end += al[j] * p.end[j];
-  if (!(c_end > kTinyScale)) return false;
-  p.c_end = c_end;
-  p.loglik = log_c + std::log(c_end) + offset;
-  return std::isfinite(p.loglik);
+  return finish_forward(p, offset, mantissa, exponent);
 }
 
 template <int BH>
