@@ -90,6 +90,7 @@ def loo_folds(frames):
 
 def loo_hmmotion(names, feats, cov):
     correct = failed = 0
+    t_score = 0.0  # CPU time of the scoring alone (a detail of the whole run)
     t0, c0 = time.perf_counter(), time.process_time()
     for fold in range(7):
         models = {}
@@ -102,13 +103,15 @@ def loo_hmmotion(names, feats, cov):
                 models[n] = m
             except Exception:  # noqa: BLE001 - counting failures is the point
                 failed += 1
-        # score the 30 held-out demos under each model in one call (as HMMClassifier does)
+        # score the 30 held-out demos under every model in one call (as HMMClassifier does)
+        s0 = time.process_time()
         tests = [feats[n][fold] for n in names]
         labels = list(models)
-        ll = np.stack([models[c].score_many(tests) for c in labels], axis=1)
+        ll = hmmotion.GaussianHMM.score_models([models[c] for c in labels], tests)
+        t_score += time.process_time() - s0
         ll[~np.isfinite(ll)] = -np.inf
         correct += sum(labels[int(np.argmax(row))] == n for row, n in zip(ll, names))
-    return correct, failed, time.process_time() - c0, time.perf_counter() - t0
+    return correct, failed, time.process_time() - c0, time.perf_counter() - t0, t_score
 
 
 def loo_hmmlearn(names, feats, cov, bar):
@@ -190,12 +193,14 @@ def main():
 
         names, feats = loo_folds(args.frames)
         rows = []
+        score_cpu = {}
         for cov in ("diag", "full"):
             # the median of 3 runs (the accuracy and failures are the same in every run: deterministic)
             runs = [loo_hmmotion(names, feats, cov) for _ in range(3)]
             c, f = runs[0][0], runs[0][1]
             t, w = float(np.median([r[2] for r in runs])), float(np.median([r[3] for r in runs]))
             rows.append(["hmmotion", cov, f"{100 * c / 210:.1f}% ({c}/210)", f"{f}/210", f"{t:.2f}", f"{w:.2f}"])
+            score_cpu[cov] = float(np.median([r[4] for r in runs]))
         for cov in ("diag",) if args.quick else ("diag", "full"):
             with tqdm(total=210, desc=f"B: hmmlearn {cov} fits") as bar:
                 c, f, t, w = loo_hmmlearn(names, feats, cov, bar)
@@ -206,7 +211,9 @@ def main():
         lines.append(write_table(["method", "covariance", "accuracy", "failed fits", "whole run, CPU (s)",
                                   "whole run, wall (s)"], rows))
         lines.append("\nhmmotion: median of 3 runs. CPU time is the process's (one thread); wall-clock time includes "
-                     "waiting for the CPU on the shared machine (load average printed below).\n")
+                     "waiting for the CPU on the shared machine (load average printed below). Of hmmotion's CPU time, "
+                     "the 7 x 30 x 30 scorings take " + " / ".join(f"{score_cpu[c]:.2f} s ({c})" for c in score_cpu)
+                     + ", the 210 fits (HTK initialisation, 20 EM iterations, durations) the rest.\n")
     header = (f"# Gaussian HMM benchmark (bench/bench_hmm.py)\n\nMachine: {cpu_name()}, hmmotion {hmmotion.__version__}. "
               f"Command: `python bench/bench_hmm.py{' --quick' if args.quick else ''} --frames {args.frames}`\n\n")
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())

@@ -301,6 +301,34 @@ void hmmotion_bind_hmm(py::module_& m) {
              return to_numpy(out);
            },
            py::arg("sequences"), py::arg("algorithm") = "scaling")
+      .def_static("score_models",
+                  [](const std::vector<std::shared_ptr<PyHMM>>& models, const py::object& seqs,
+                     const std::string& algo) {
+                    // a classifier's scoring in one call: every sequence under every model, each model with its
+                    // own reused workspace
+                    HMMOTION_CHECK_ARG(!models.empty(), "models", "expected at least one model");
+                    SeqArgs s = as_seq_list(seqs, "sequences");
+                    const hmm::Algorithm a = algorithm_from(algo);
+                    for (size_t c = 0; c < models.size(); ++c) {
+                      HMMOTION_CHECK_ARG(models[c] != nullptr, "models", "expected a model at ", c, ", got None");
+                      for (size_t n = 0; n < s.views.size(); ++n)
+                        hmm::check_sequence(models[c]->model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str());
+                    }
+                    MatrixR out(static_cast<Index>(s.views.size()), static_cast<Index>(models.size()));
+                    {
+                      py::gil_scoped_release release;
+                      const Index max_len = max_rows(s.views);
+                      for (size_t c = 0; c < models.size(); ++c) {
+                        auto& ws = models[c]->fb(max_len);
+                        for (size_t n = 0; n < s.views.size(); ++n)
+                          out(static_cast<Index>(n), static_cast<Index>(c)) =
+                              hmm::forward_log_likelihood(models[c]->model, ws, s.views[n], a);
+                      }
+                    }
+                    return to_numpy(out);
+                  },
+                  py::arg("models"), py::arg("sequences"), py::arg("algorithm") = "scaling",
+                  "Log-likelihood of every sequence under every model, shape (N sequences, M models).")
       .def("posteriors",
            [](PyHMM& p, const py::object& x, const std::string& algo) {
              Array a = as_2d(x, "X");

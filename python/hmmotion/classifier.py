@@ -84,6 +84,8 @@ class HMMClassifier:
         `classes_` order. With `dims`, the sequences hold only those dimensions (partial observation)."""
         self._require()
         seqs = as_sequences(sequences, arg="sequences")
+        if self.n_jobs == 1 and not self.verbose:  # one compiled call for every label's model
+            return GaussianHMM.score_models([self.models_[c] for c in self.classes_], seqs, dims=dims)
         cols = self._map(lambda c: self.models_[c].score_many(seqs, dims=dims), list(self.classes_), desc="scoring")
         return np.stack(cols, axis=1)
 

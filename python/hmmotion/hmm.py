@@ -243,6 +243,21 @@ class GaussianHMM:
         model = self._scoring_model(dims)
         return model.score_many(as_sequences(sequences), self.algorithm)
 
+    @staticmethod
+    def score_models(models: Sequence["GaussianHMM"], sequences, dims: Optional[Sequence[int]] = None) -> np.ndarray:
+        """Log-likelihood of each sequence under each model, shape (N sequences, M models), in one compiled call
+        (a classifier's scoring). Equal to stacking `m.score_many(sequences, dims)` for the models m."""
+        models = list(models)
+        if not models:
+            raise InvalidArgumentError("models: expected at least one GaussianHMM, got an empty list")
+        for i, m in enumerate(models):
+            if not isinstance(m, GaussianHMM):
+                raise InvalidArgumentError(f"models[{i}]: expected a GaussianHMM, got {type(m).__name__}")
+        seqs = as_sequences(sequences, arg="sequences")
+        if len({m.algorithm for m in models}) > 1:  # one algorithm per call: score model by model
+            return np.stack([m.score_many(seqs, dims=dims) for m in models], axis=1)
+        return _core.HMMModel.score_models([m._scoring_model(dims) for m in models], seqs, models[0].algorithm)
+
     def score_samples(self, X, lengths=None) -> Tuple[float, np.ndarray]:
         """(total log-likelihood, state posteriors of shape (sum T_i, K)) as hmmlearn."""
         model = self._require()

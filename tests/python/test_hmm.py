@@ -72,6 +72,44 @@ def test_baum_welch_matches_hmmlearn(rng, cov, topology):
     np.testing.assert_allclose(ours.predict_proba(seqs[1]), ref.predict_proba(seqs[1]), atol=1e-8)
 
 
+@pytest.mark.parametrize("cov", ["diag", "full"])
+def test_baum_welch_matches_hmmlearn_on_lasa_with_18_states(cov):
+    # the benchmark's setting: 18-state left-to-right (the vectorised banded passes, whole rows of states in
+    # registers), LASA features, the same initial parameters, 20 iterations
+    from threadpoolctl import threadpool_limits
+
+    from hmmotion.datasets import lasa_features, load_lasa
+    with threadpool_limits(1):  # hmmlearn's full-covariance densities on one BLAS thread (seconds otherwise)
+        _lasa_18_states(cov, lasa_features, load_lasa)
+
+
+def _lasa_18_states(cov, lasa_features, load_lasa):
+    X = lasa_features(load_lasa("GShape")["GShape"], n_frames=100)
+    start = GaussianHMM(18, covariance_type=cov, n_iter=0).fit(X)
+    ours = GaussianHMM(18, covariance_type=cov, init="given", n_iter=20, tol=float("-inf"), var_floor=0.0,
+                       require_end=False)  # hmmlearn has no end state
+    ours.means_ = start.means_
+    ours.startprob_, ours.transmat_, ours.covars_ = start.startprob_, start.transmat_, start.covars_
+    ours.fit(X)
+    ref = hl.GaussianHMM(18, covariance_type=cov, n_iter=20, tol=-np.inf, init_params="", params="stmc",
+                         implementation="scaling", covars_prior=0.0, min_covar=0.0)
+    ref.startprob_, ref.transmat_, ref.means_, ref.covars_ = start.startprob_, start.transmat_, start.means_, start.covars_
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref.fit(np.concatenate(X), [len(x) for x in X])
+    np.testing.assert_allclose(ours.monitor_.history, ref.monitor_.history, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(ours.transmat_, ref.transmat_, atol=1e-6)
+    np.testing.assert_allclose(ours.means_, ref.means_, atol=1e-6)
+    # scoring (the banded log-domain forward) against hmmlearn's log-domain forward, on a training demo and on
+    # another shape's demo (alphas spanning thousands of nats in a frame)
+    ref_log = hl.GaussianHMM(18, covariance_type=cov, implementation="log", init_params="")
+    ref_log.startprob_, ref_log.transmat_, ref_log.means_ = ours.startprob_, ours.transmat_, ours.means_
+    ref_log.covars_ = ours.covars_
+    other = lasa_features(load_lasa("Angle")["Angle"], n_frames=100)[0]
+    for x in (X[0], other):
+        assert ours.score(x) == pytest.approx(ref_log.score(x), rel=1e-9)
+
+
 def test_log_likelihood_history_never_decreases(rng):
     seqs = _data(rng, n=6, d=2)
     for cov in ("diag", "full"):

@@ -75,3 +75,25 @@ def test_arbitrary_floats_never_crash(x):
     except ArithmeticError:
         return  # NumericalError is an allowed, typed outcome for absurd scales
     assert np.isfinite(m.score(x)) or m.score(x) == -np.inf
+
+
+@SETTINGS
+@given(problems(), st.integers(1, 3))
+def test_score_models_equals_scoring_model_by_model(problem, n_models):
+    # the one-call scoring of every sequence under every model (HMMClassifier's path) against score_many,
+    # on models of different sizes and topologies fitted to the same data, and with a subset of dimensions
+    k, topology, cov, seqs = problem
+    models = [GaussianHMM(max(1, k - i), topology=topology, covariance_type=cov, n_iter=3).fit(seqs)
+              for i in range(n_models)]
+    ll = GaussianHMM.score_models(models, seqs)
+    assert ll.shape == (len(seqs), n_models)
+    np.testing.assert_allclose(ll, np.stack([m.score_many(seqs) for m in models], axis=1), rtol=1e-12, atol=1e-9)
+    part = [x[:, :1] for x in seqs]
+    np.testing.assert_allclose(GaussianHMM.score_models(models, part, dims=[0]),
+                               np.stack([m.score_many(part, dims=[0]) for m in models], axis=1), rtol=1e-12, atol=1e-9)
+    with pytest.raises(InvalidArgumentError, match="models"):
+        GaussianHMM.score_models([], seqs)
+    with pytest.raises(InvalidArgumentError, match=r"models\[1\]"):
+        GaussianHMM.score_models([models[0], "not a model"], seqs)
+    with pytest.raises(InvalidArgumentError, match="columns"):
+        GaussianHMM.score_models(models, [np.zeros((40, seqs[0].shape[1] + 1))])
