@@ -22,7 +22,7 @@ void ContactSelectionSettings::validate() const {
 
 ContactSelection::ContactSelection(const robot::Robot& robot, Index frame, const Vector3& normal,
                                    const ContactSelectionSettings& settings)
-    : robot_(&robot), frame_(frame), settings_(settings), rws_(robot) {
+    : robot_(&robot), frame_(frame), settings_(settings), rws_(robot), m_llt_(robot.nv()) {
   HMMOTION_CHECK_ARG(!robot.floating_base() && robot.nq() == robot.nv(), "robot",
                      "expected a fixed-base robot with nq == nv, got nq ", robot.nq(), ", nv ", robot.nv());
   robot.check_frame(frame);
@@ -33,7 +33,6 @@ ContactSelection::ContactSelection(const robot::Robot& robot, Index frame, const
   nv_ = robot.nv();
   j6_ = Matrix::Zero(6, nv_);
   minv_j6t_ = Matrix::Zero(nv_, 6);
-  m_llt_ = Eigen::LLT<Matrix>(nv_);
   jn_ = jbar_ = dir_ = theta_c_ = vel_c_ = tmp_ = theta_eps_ = tau_ = Vector::Zero(nv_);
   e6_.setZero();
 }
