@@ -26,6 +26,13 @@ inline double split_exponent(double v, int& e) {
   return v;
 }
 
+/// out[i] = ln[i] - |z|^2 / 2 with z_q = sum_{p <= q} (x_p - mu(i, p)) U_i(p, q), one state per vector, U_i stored as
+/// d rows of stride ld at u + i d ld (EmissionCache::whiten; zero below the diagonal and in the padding), x and the
+/// rows of mu (EmissionCache::mean) zero-padded to ld. Needs ld <= 16. (The particle controller's per-particle
+/// densities; the forward-backward passes use the kernels below.)
+void full_emissions_avx2(const double* x, const double* mu, const double* u, const double* ln, Index d, Index ld,
+                         Index k0, Index k1, double* out);
+
 /// Gaussian log-densities out[i] = log N(x; mu_i, Sigma_i) of one frame x (d values), vectorised over states (4 per
 /// vector), from state-major ("transposed") parameter layouts
 /// of stride kp (a multiple of 4, at least K + 3, zero-padded): mu_t[j kp + i] = mu(i, j), and for diagonal

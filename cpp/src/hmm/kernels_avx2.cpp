@@ -245,6 +245,42 @@ inline bool finish_forward(BandedPass& p, double offset, double mantissa, long e
 }
 }  // namespace
 
+namespace {
+// NC chunks of 4 columns, kept in registers (the chunk loop is unrolled)
+template <int NC>
+__attribute__((target("avx2,fma"))) inline void full_rows(const double* x, const double* mu, const double* u,
+                                                         const double* ln, Index d, Index ld, Index k0, Index k1,
+                                                         double* out) {
+  for (Index i = k0; i < k1; ++i) {
+    const double* m = mu + i * ld;
+    const double* ui = u + i * d * ld;
+    __m256d z[NC];
+    for (int c = 0; c < NC; ++c) z[c] = _mm256_setzero_pd();
+    for (Index p = 0; p < d; ++p) {
+      const __m256d e = _mm256_set1_pd(x[p] - m[p]);
+      const double* row = ui + p * ld;
+      for (int c = 0; c < NC; ++c) z[c] = _mm256_fmadd_pd(e, _mm256_loadu_pd(row + 4 * c), z[c]);
+    }
+    __m256d s = _mm256_mul_pd(z[0], z[0]);
+    for (int c = 1; c < NC; ++c) s = _mm256_fmadd_pd(z[c], z[c], s);
+    out[i] = ln[i] - 0.5 * hsum4(s);
+  }
+}
+}  // namespace
+
+__attribute__((target("avx2,fma"))) void full_emissions_avx2(const double* x, const double* mu, const double* u,
+                                                             const double* ln, Index d, Index ld, Index k0, Index k1,
+                                                             double* out) {
+  // z = (x - mu)' U: row p of U scaled by (x_p - mu_p), summed (zeros below the diagonal cost a few FMAs)
+  switch (ld / 4) {
+    case 1: return full_rows<1>(x, mu, u, ln, d, ld, k0, k1, out);
+    case 2: return full_rows<2>(x, mu, u, ln, d, ld, k0, k1, out);
+    case 3: return full_rows<3>(x, mu, u, ln, d, ld, k0, k1, out);
+    default: return full_rows<4>(x, mu, u, ln, d, ld, k0, k1, out);
+  }
+}
+
+
 static __attribute__((target("avx2,fma"))) bool banded_forward_generic(BandedPass& p) {
   const Index K = p.K, kp = p.kp, mg = p.mg, row = p.row, width = p.width, blo = p.blo;
   const __m256d zero = _mm256_setzero_pd();
@@ -640,6 +676,10 @@ double banded_log_forward_avx2(const double*, Index, Index, Index, const double*
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 void viterbi_ltr2_avx2(const double*, Index, Index, Index, const double*, const double*, Index, int*, Index, double*) {
+  throw std::logic_error("AVX2 kernel called on a non-x86 build");
+}
+void full_emissions_avx2(const double*, const double*, const double*, const double*, Index, Index, Index, Index,
+                         double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 bool banded_forward_avx2(BandedPass&) { throw std::logic_error("AVX2 kernel called on a non-x86 build"); }
