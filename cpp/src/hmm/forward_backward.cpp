@@ -1,5 +1,6 @@
 #include "hmmotion/hmm/forward_backward.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -9,6 +10,7 @@
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/core/fast_exp.hpp"
 #include "hmmotion/core/logsumexp.hpp"
+#include "kernels.hpp"
 
 namespace hmmotion::hmm {
 
@@ -35,6 +37,11 @@ void Workspace::reserve(Index max_len, Index k) {
   if (xi_sum.rows() != k) xi_sum.resize(k, k);
   if (tmp.size() != k) tmp.resize(k);
   if (psi.rows() < max_len || psi.cols() != k) psi.resize(std::max(max_len, psi.rows()), k);
+  if (banded && v_row > 0 && v_alpha.rows() < max_len) {
+    v_alpha.resize(max_len, v_row);
+    v_b.resize(max_len, v_row);
+    v_beta.resize(max_len, v_row);
+  }
   if (win_lo.size() < max_len) {
     win_lo.resize(max_len);
     win_hi.resize(max_len);
@@ -56,7 +63,6 @@ void Workspace::check_prepared(const GaussianHMM& model) const {
 void Workspace::prepare(const GaussianHMM& model, Index max_len) {
   const Index k = model.n_states();
   emission.prepare(model);
-  reserve(max_len, k);
 
   // edge lists of the non-zero transitions
   const Matrix& a = model.transmat;
@@ -106,6 +112,37 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
         if (i + o >= 0 && i + o < k) band_out(w, i) = a(i, i + o);
     }
   }
+  if (banded) {
+    // log a(j - o, j) by diagonal for the banded log-domain forward, -inf outside the matrix and the padding
+    const Index kp = kernels::padded(k);
+    log_band.setConstant(width, kp, kNegInf);
+    for (Index w = 0; w < width; ++w)
+      for (Index j = 0; j < k; ++j)
+        if (band_in(w, j) > 0.0) log_band(w, j) = std::log(band_in(w, j));
+    const Index n = kernels::banded_log_forward_work(width, band_lo, kp);
+    if (log_work.size() < n) log_work.resize(n);
+    // the vectorised scaled pass
+    v_kp = kp;
+    v_mg = kernels::padded(std::max(band_lo, band_hi));
+    v_row = kp + 2 * v_mg;
+    v_band_in.setZero(width, kp);
+    v_band_in.leftCols(k) = band_in;
+    v_band_out.setZero(width, kp);
+    v_band_out.leftCols(k) = band_out;
+    if (v_acc.rows() != width || v_acc.cols() != kp) v_acc.resize(width, kp);
+    v_pi.setZero(kp);
+    v_pi.head(k) = model.startprob;
+    v_end.setZero(kp);
+    v_end.head(k) = model.topology.end;
+    if (v_lb.size() != kp + 4) v_lb.resize(kp + 4);
+    if (v_alpha.cols() != v_row) {
+      v_alpha.resize(0, v_row);
+      v_b.resize(0, v_row);
+      v_beta.resize(0, v_row);
+    }
+  } else {
+    v_row = 0;
+  }
   start_lo = k;
   start_hi = 0;
   for (Index j = 0; j < k; ++j)
@@ -113,7 +150,11 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
       start_lo = std::min(start_lo, j);
       start_hi = j + 1;
     }
-  log_transmat = a.array().log().matrix();
+  reserve(max_len, k);
+  // log a_ij on the edges only (the rest is -inf): a left-to-right model has 2K edges of K^2 entries
+  log_transmat.setConstant(k, k, kNegInf);
+  for (Index j = 0; j < k; ++j)
+    for (Index e = in_offsets[j]; e < in_offsets[j + 1]; ++e) log_transmat(in_from[e], j) = in_logp[e];
   log_startprob = model.startprob.array().log().matrix();
   log_end = model.topology.end.array().log().matrix();
 }
@@ -330,16 +371,6 @@ void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
 #pragma GCC push_options
 #pragma GCC optimize("no-tree-vectorize", "no-tree-loop-distribute-patterns")
 #endif
-// exact frexp for normal numbers (the scaled products stay far above the subnormal range: c_t > 1e-290)
-inline double split_exponent(double v, int& e) {
-  std::uint64_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  e = static_cast<int>((bits >> 52) & 0x7ff) - 1022;
-  bits = (bits & ~(std::uint64_t(0x7ff) << 52)) | (std::uint64_t(1022) << 52);
-  std::memcpy(&v, &bits, sizeof v);
-  return v;  // in [0.5, 1)
-}
-
 bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, double& loglik) {
   const Index k = model.n_states(), T = x.rows();
   const Index ld = ws.alpha.cols();  // == k
@@ -396,7 +427,7 @@ bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<
     whi[t] = hi;
     scale[t] = c;
     int e = 0;
-    mantissa = split_exponent(mantissa * c, e);
+    mantissa = kernels::split_exponent(mantissa * c, e);
     exponent += e;
   }
   const double log_c = std::log(mantissa) + static_cast<double>(exponent) * 0.69314718055994530942;
@@ -479,6 +510,40 @@ bool windowed_backward(const GaussianHMM& model, Workspace& ws, Index T) {
 #endif
 
 // ---- log-domain pass -------------------------------------------------------------------------------
+// the baseline twin of kernels::banded_log_forward_avx2 (same recursion, std::exp and std::log)
+double banded_log_forward_scalar(const double* lb, Index ldb, Index T, Index K, const double* log_pi,
+                                 const double* log_end, const double* log_band, Index width, Index blo, Index kp,
+                                 double* work) {
+  const double ninf = -std::numeric_limits<double>::infinity();
+  const Index bhi = width - 1 - blo;
+  const Index mg = kernels::padded(std::max(blo, bhi)), row = kp + 2 * mg;
+  double* prev = work;
+  double* cur = work + row;
+  std::fill(work, work + 2 * row, ninf);
+  for (Index j = 0; j < K; ++j) cur[mg + j] = log_pi[j] + lb[j];
+  for (Index t = 1; t < T; ++t) {
+    std::swap(prev, cur);
+    const double* lbt = lb + t * ldb;
+    for (Index j = 0; j < K; ++j) {
+      double mx = ninf;
+      for (Index w = 0; w < width; ++w) mx = std::max(mx, prev[mg + j - (w - blo)] + log_band[w * kp + j]);
+      if (!(mx > ninf)) {
+        cur[mg + j] = ninf;
+        continue;
+      }
+      double s = 0.0;
+      for (Index w = 0; w < width; ++w) s += std::exp(prev[mg + j - (w - blo)] + log_band[w * kp + j] - mx);
+      cur[mg + j] = lbt[j] + mx + std::log(s);
+    }
+  }
+  double mx = ninf;
+  for (Index j = 0; j < K; ++j) mx = std::max(mx, cur[mg + j] + log_end[j]);
+  if (!(mx > ninf)) return mx;
+  double s = 0.0;
+  for (Index j = 0; j < K; ++j) s += std::exp(cur[mg + j] + log_end[j] - mx);
+  return mx + std::log(s);
+}
+
 double log_forward(const GaussianHMM& model, Workspace& ws, Index T) {
   const Index k = model.n_states();
   ws.alpha.row(0) = ws.log_startprob.transpose() + ws.log_b.row(0);
@@ -537,6 +602,52 @@ void log_posteriors(const GaussianHMM& model, Workspace& ws, Index T, double log
 }  // namespace
 
 namespace {
+// the windowed scaled pass, vectorised over whole rows of states (kernels::banded_forward/backward_avx2)
+bool vector_pass(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, double& loglik) {
+  const Index T = x.rows(), k = model.n_states();
+  kernels::BandedPass p;
+  p.T = T;
+  p.K = k;
+  p.kp = ws.v_kp;
+  p.mg = ws.v_mg;
+  p.row = ws.v_row;
+  p.width = ws.band_in.rows();
+  p.blo = ws.band_lo;
+  p.x = x.data();
+  p.xs = x.outerStride();
+  p.d = x.cols();
+  const EmissionCache& e = ws.emission;
+  p.full = e.full;
+  p.mu_t = e.mean_t.data();
+  p.cov_t = e.full ? e.whiten_t.data() : e.half_precision_t.data();
+  p.log_norm_t = e.log_norm_t.data();
+  p.ekp = e.kp;
+  p.pi = ws.v_pi.data();
+  p.end = ws.v_end.data();
+  p.band_in = ws.v_band_in.data();
+  p.band_out = ws.v_band_out.data();
+  p.alpha = ws.v_alpha.data();
+  p.b = ws.v_b.data();
+  p.beta = ws.v_beta.data();
+  p.scale = ws.scale.data();
+  p.win_lo = ws.win_lo.data();
+  p.win_hi = ws.win_hi.data();
+  p.gamma = ws.gamma.data();
+  p.acc = ws.v_acc.data();
+  p.lb = ws.v_lb.data();
+  if (!kernels::banded_forward_avx2(p) || !kernels::banded_backward_avx2(p)) return false;
+  // xi(i, i + o) = a(i, i + o) acc(o, i) (eq. 37)
+  ws.xi_sum.setZero();
+  const Index width = p.width;
+  for (Index d = 0; d < width; ++d) {
+    const Index o = d - p.blo;
+    for (Index i = std::max<Index>(0, -o); i < std::min<Index>(k, k - o); ++i)
+      ws.xi_sum(i, i + o) = ws.v_band_out(d, i) * ws.v_acc(d, i);
+  }
+  loglik = p.loglik;
+  return true;
+}
+
 double checked(double ll) {
   if (std::isnan(ll))
     throw NumericalError("the log-likelihood is NaN: the model's variances or the data's scale are outside the "
@@ -555,8 +666,17 @@ double forward_log_likelihood(const GaussianHMM& model, Workspace& ws, const Eig
                               Algorithm algorithm) {
   ws.check_prepared(model);
   ws.reserve(x.rows(), model.n_states());
+  if (ws.banded) {
+    // the banded log-domain forward, vectorised over states, for either algorithm: no scaling to underflow, so
+    // no second pass for sequences far from the model (the common case when a classifier scores a sequence
+    // under every other label's model), and about as fast as the scaled pass for the rest
+    log_emissions(model, ws.emission, x, ws.log_b);
+    const Index k = model.n_states();
+    const auto run = simd_kernels() ? kernels::banded_log_forward_avx2 : banded_log_forward_scalar;
+    return checked(run(ws.log_b.data(), ws.log_b.cols(), x.rows(), k, ws.log_startprob.data(), ws.log_end.data(),
+                       ws.log_band.data(), ws.log_band.rows(), ws.band_lo, ws.log_band.cols(), ws.log_work.data()));
+  }
   double ll = 0.0;
-  if (algorithm == Algorithm::Scaled && ws.banded && windowed_forward(model, ws, x, ll)) return ll;
   log_emissions(model, ws.emission, x, ws.log_b);
   return forward_from_log_b(model, ws, x.rows(), algorithm);
 }
@@ -567,6 +687,11 @@ PassResult forward_backward(const GaussianHMM& model, Workspace& ws, const Eigen
   ws.check_prepared(model);
   ws.reserve(T, model.n_states());
   PassResult r;
+  if (algorithm == Algorithm::Scaled && ws.banded && simd_kernels() && (!ws.emission.full || x.cols() <= 16)) {
+    if (vector_pass(model, ws, x, r.log_likelihood)) return r;
+    algorithm = Algorithm::Log;  // the scalar windowed pass would underflow too
+    r.used_log_domain = true;
+  }
   if (algorithm == Algorithm::Scaled && ws.banded) {
     double ll = 0.0;
     if (windowed_forward(model, ws, x, ll) && windowed_backward(model, ws, T)) {

@@ -1,8 +1,12 @@
-// Raw-array kernels of the banded E-step (emissions of a range of states, posterior-weighted moments), in
+// Raw-array kernels of the banded E-step (emissions of a range of states, posterior-weighted moments) and of
+// the banded log-domain forward pass, in
 // an AVX2+FMA build chosen at run time (cpp/src/hmm/kernels_avx2.cpp, compiled for AVX2 by target
 // attributes only, no Eigen types: the pattern of core/fast_exp.cpp, so the Eigen alignment ABI shared
 // with Pinocchio's wheel is unaffected). Rows are padded with zeros to a stride `ld`, a multiple of 4.
 #pragma once
+
+#include <cstdint>
+#include <cstring>
 
 #include "hmmotion/core/types.hpp"
 
@@ -11,15 +15,87 @@ namespace hmmotion::hmm::kernels {
 /// Row stride padded to a multiple of 4 doubles.
 constexpr Index padded(Index n) { return (n + 3) / 4 * 4; }
 
-/// out[i] = ln[i] - sum_j (x_j - mu(i, j))^2 hp(i, j) for i in [k0, k1); x, and rows of mu and hp (stride
-/// ld), zero-padded.
-void diag_emissions_avx2(const double* x, const double* mu, const double* hp, const double* ln, Index ld, Index k0,
-                         Index k1, double* out);
+/// Exact frexp for positive normal numbers: returns the mantissa in [0.5, 1) and sets e (v = mantissa 2^e). The
+/// scaled passes keep prod_t c_t as mantissa * 2^exponent with it (no log per frame; c_t > 1e-290 stays normal).
+inline double split_exponent(double v, int& e) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  e = static_cast<int>((bits >> 52) & 0x7ff) - 1022;
+  bits = (bits & ~(std::uint64_t(0x7ff) << 52)) | (std::uint64_t(1022) << 52);
+  std::memcpy(&v, &bits, sizeof v);
+  return v;
+}
 
-/// out[i] = ln[i] - |z|^2 / 2 with z_q = sum_{p <= q} (x_p - mu(i, p)) U_i(p, q), U_i stored as d rows of stride
-/// ld at u + i d ld (zero below the diagonal and in the padding). Needs ld <= 16.
+/// out[i] = ln[i] - |z|^2 / 2 with z_q = sum_{p <= q} (x_p - mu(i, p)) U_i(p, q), one state per vector, U_i stored as
+/// d rows of stride ld at u + i d ld (EmissionCache::whiten; zero below the diagonal and in the padding), x and the
+/// rows of mu (EmissionCache::mean) zero-padded to ld. Needs ld <= 16. (The particle controller's per-particle
+/// densities; the forward-backward passes use the kernels below.)
 void full_emissions_avx2(const double* x, const double* mu, const double* u, const double* ln, Index d, Index ld,
                          Index k0, Index k1, double* out);
+
+/// Gaussian log-densities out[i] = log N(x; mu_i, Sigma_i) of one frame x (d values), vectorised over states (4 per
+/// vector), from state-major ("transposed") parameter layouts
+/// of stride kp (a multiple of 4, at least K + 3, zero-padded): mu_t[j kp + i] = mu(i, j), and for diagonal
+/// models hp_t[j kp + i] = 0.5 / sigma_i(j)^2, for full models u_t[r kp + i] = U_i(p, q) for the r-th pair
+/// p <= q in the order q = 0..d-1, p = 0..q. Writes out[i] for i in [k0, k1) only. Full: needs d <= 16.
+void diag_emissions_states_avx2(const double* x, Index d, const double* mu_t, const double* hp_t, const double* ln,
+                                Index kp, Index k0, Index k1, double* out);
+void full_emissions_states_avx2(const double* x, Index d, const double* mu_t, const double* u_t, const double* ln,
+                                Index kp, Index k0, Index k1, double* out);
+
+/// log p(x) by the log-domain forward pass over a banded transition matrix (seed 000 eq. A.1-A.2 in logs),
+/// vectorised over states: la_t(j) = lb_t(j) + log sum_o exp(la_{t-1}(j - o) + log a(j - o, j)) for the
+/// diagonals o = w - blo, w < width, then log sum_j exp(la_T(j) + log e(j)). Nothing is scaled, so nothing
+/// underflows whatever the range of the alphas within a frame (a sequence scored under another shape's model
+/// spans thousands of nats). lb: T rows of K log densities (stride ldb); log_pi, log_end: (K); log_band:
+/// width rows of stride kp (kp >= K, a multiple of 4) with log a(j - o, j) and -inf outside the matrix and for
+/// j >= K; work: 2 (kp + 2 mg) doubles with mg = max(blo, width - 1 - blo) rounded up to 4. Returns -inf when no
+/// path can emit x.
+double banded_log_forward_avx2(const double* lb, Index ldb, Index T, Index K, const double* log_pi,
+                               const double* log_end, const double* log_band, Index width, Index blo, Index kp,
+                               double* work);
+/// Doubles of `work` banded_log_forward_avx2 (and its baseline twin in forward_backward.cpp) needs.
+inline Index banded_log_forward_work(Index width, Index blo, Index kp) {
+  const Index mg = padded(blo > width - 1 - blo ? blo : width - 1 - blo);
+  return 2 * (kp + 2 * mg);
+}
+
+/// The scaled forward-backward pass over a banded transition matrix (the windowed pass of forward_backward.cpp,
+/// vectorised over whole rows of states): raw pointers to the workspace's padded buffers. Rows of alpha, b and
+/// beta have stride `row` = kp + 2 mg, state j at offset mg + j (the margins are kept zero: diagonals read
+/// across them); kp = K rounded up to 4; mg = max(blo, width - 1 - blo) rounded up to 4.
+struct BandedPass {
+  Index T = 0, K = 0, kp = 0, mg = 0, row = 0, width = 0, blo = 0;
+  // emissions: frames x (T x d, stride xs) under the state-major parameters of diag/full_emissions_states_avx2
+  const double* x = nullptr;
+  Index xs = 0, d = 0;
+  bool full = false;
+  const double *mu_t = nullptr, *cov_t = nullptr, *log_norm_t = nullptr;
+  Index ekp = 0;  ///< stride of the state-major emission parameters
+  const double *pi = nullptr, *end = nullptr;            ///< (kp), zero-padded
+  const double *band_in = nullptr, *band_out = nullptr;  ///< (width x kp), zero-padded, as Workspace::band_in/out
+  double *alpha = nullptr, *b = nullptr, *beta = nullptr;  ///< (T x row)
+  double* scale = nullptr;                                ///< c_t (T)
+  Index *win_lo = nullptr, *win_hi = nullptr;             ///< non-zero hull of alpha_t (T)
+  double* gamma = nullptr;                                ///< (T x K), stride K
+  double* acc = nullptr;                                  ///< (width x kp) transition posterior sums
+  double* lb = nullptr;                                   ///< scratch (kp + 4)
+  double loglik = 0.0, c_end = 1.0;
+};
+/// Forward: alpha, b (= exp(log b - frame max over all states), zero where alpha's predecessor mass is zero),
+/// scale, windows, loglik; false when a scaling factor underflows (the caller then uses the log domain).
+bool banded_forward_avx2(BandedPass& p);
+/// Backward after a successful forward: beta, b overwritten with w_t = b_t beta_t / c_t, gamma, acc; false
+/// when beta overflows.
+bool banded_backward_avx2(BandedPass& p);
+
+/// Viterbi recursion (Rabiner eqs. 32-33 in logs) for a left-to-right band of width 2 (a(i, j) = 0 unless j is i
+/// or i + 1) and K <= 64, vectorised over states: delta_t(j) = max(delta_{t-1}(j - 1) + log a(j - 1, j),
+/// delta_{t-1}(j) + log a(j, j)) + lb_t(j), psi_t(j) the argmax, ties to the smaller i, -1 where both are -inf
+/// (as the scalar loop). lb: T rows of K (stride ldb); delta0: delta_0 (K); log_band: as for
+/// banded_log_forward_avx2; psi: rows 1..T-1 written (stride psi_ld); last: delta_{T-1} (K).
+void viterbi_ltr2_avx2(const double* lb, Index ldb, Index T, Index K, const double* delta0, const double* log_band,
+                       Index kp, int* psi, Index psi_ld, double* last);
 
 /// For k in [lo, hi) with w g[k] != 0: occ[k] += w g[k], m(k, :) += w g[k] v (rows of stride ld, v padded).
 void moments_avx2(const double* v, Index ld, Index lo, Index hi, const double* g, double w, double* occ, double* m);

@@ -206,3 +206,109 @@ BOOST_AUTO_TEST_CASE(emission_kernels_match_the_direct_density) {
     }
   }
 }
+
+BOOST_AUTO_TEST_CASE(banded_log_domain_forward_matches_the_dense_log_domain_pass) {
+  // forward_log_likelihood on a banded topology runs the banded log-domain forward (AVX2 or baseline): it must
+  // agree with the dense (edge-list) log-domain pass of forward_backward, also on sequences so far from the
+  // model that the alphas of one frame span thousands of nats (where a scaled pass underflows), for bands of
+  // width 2, 3 and 4 (the kernel's compile-time widths and its generic one) and a free start and end
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+    for (Index skip : {0, 1, 2}) {
+      for (double scale : {3.0, 20.0}) {
+        const auto topo = Topology::left_to_right(13, skip, skip != 1);
+        auto m = test::random_model(topo, 3, cov, 10 + static_cast<std::uint64_t>(skip));
+        if (skip == 1) m.startprob.setConstant(1.0 / 13);  // any start state
+        const MatrixR x = test::random_data(120, 3, 60 + static_cast<std::uint64_t>(skip), scale);
+        Workspace ws;
+        ws.prepare(m, 120);
+        BOOST_TEST(ws.banded);
+        const double dense = forward_backward(m, ws, x, Algorithm::Log).log_likelihood;
+        BOOST_TEST(std::isfinite(dense));
+        // the far sequences are ones where the scaled forward-backward underflows (and falls back)
+        if (scale > 10.0) BOOST_TEST(forward_backward(m, ws, x, Algorithm::Scaled).used_log_domain);
+        for (bool avx2 : {true, false}) {
+          set_simd_kernels(avx2);
+          ws.prepare(m, 120);
+          for (Algorithm a : {Algorithm::Scaled, Algorithm::Log})
+            BOOST_TEST(forward_log_likelihood(m, ws, x, a) == dense, tt::tolerance(1e-12));
+        }
+        set_simd_kernels(true);
+      }
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(banded_log_domain_forward_gives_minus_infinity_when_no_path_emits_the_sequence) {
+  // 11 frames cannot reach the last of 12 left-to-right states: -inf, not NaN, from both kernels
+  const auto m = test::random_model(Topology::left_to_right(12, 0, true), 2, CovarianceType::Diagonal, 4);
+  const MatrixR x = test::random_data(12, 2, 5);
+  Workspace ws;
+  ws.prepare(m, 12);
+  for (bool avx2 : {true, false}) {
+    set_simd_kernels(avx2);
+    BOOST_TEST(std::isfinite(forward_log_likelihood(m, ws, x)));
+    BOOST_TEST(forward_log_likelihood(m, ws, x.topRows(11)) == kNegInf);
+  }
+  set_simd_kernels(true);
+}
+
+BOOST_AUTO_TEST_CASE(vectorised_banded_pass_matches_the_scalar_windowed_pass) {
+  // forward_backward on a banded topology runs the AVX2 pass over whole rows of states (registers for
+  // left-to-right bands of width <= 4, a generic loop otherwise) or, without AVX2, the scalar windowed pass:
+  // the same log-likelihood, posteriors, transition posteriors and windows, for skips 0-3 and a tridiagonal
+  // mask (backward moves: the generic loop), diag and full
+  Matrix tri = Matrix::Zero(14, 14);
+  for (Index i = 0; i < 14; ++i)
+    for (Index j = std::max<Index>(0, i - 1); j <= std::min<Index>(13, i + 1); ++j) tri(i, j) = 1.0;
+  std::vector<Topology> topos;
+  for (Index skip : {0, 1, 2, 3}) topos.push_back(Topology::left_to_right(14, skip, skip % 2 == 0));
+  topos.push_back(Topology::from_mask(tri));
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+    for (size_t n = 0; n < topos.size(); ++n) {
+      const auto m = test::random_model(topos[n], 3, cov, 30 + n);
+      const MatrixR x = test::random_data(90, 3, 40 + n);
+      Workspace ws;
+      ws.prepare(m, 90);
+      BOOST_TEST(ws.banded);
+      set_simd_kernels(false);
+      const PassResult a = forward_backward(m, ws, x);
+      const MatrixR g = ws.gamma.topRows(90);
+      const Matrix xi = ws.xi_sum;
+      const VectorI lo = ws.win_lo.head(90), hi = ws.win_hi.head(90);
+      set_simd_kernels(true);
+      const PassResult b = forward_backward(m, ws, x);
+      BOOST_TEST(!a.used_log_domain);
+      BOOST_TEST(!b.used_log_domain);
+      BOOST_TEST(a.log_likelihood == b.log_likelihood, tt::tolerance(1e-12));
+      BOOST_TEST((g - ws.gamma.topRows(90)).cwiseAbs().maxCoeff() < 1e-12);
+      BOOST_TEST((xi - ws.xi_sum).cwiseAbs().maxCoeff() < 1e-10);
+      BOOST_TEST((lo == ws.win_lo.head(90)));
+      BOOST_TEST((hi == ws.win_hi.head(90)));
+      const PassResult c = forward_backward(m, ws, x, Algorithm::Log);
+      BOOST_TEST(b.log_likelihood == c.log_likelihood, tt::tolerance(1e-11));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(vectorised_viterbi_matches_the_scalar_viterbi) {
+  // left-to-right without skips runs the AVX2 recursion over states: the same best path and log-probability as
+  // the scalar banded loop, on data near and far from the model, with and without a required end state
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+    for (double scale : {3.0, 20.0}) {
+      for (bool end : {true, false}) {
+        const auto m = test::random_model(Topology::left_to_right(18, 0, end), 3, cov, 70);
+        const MatrixR x = test::random_data(80, 3, 71, scale);
+        Workspace ws;
+        ws.prepare(m, 80);
+        VectorI p_scalar, p_simd;
+        set_simd_kernels(false);
+        const double a = viterbi(m, ws, x, p_scalar);
+        set_simd_kernels(true);
+        const double b = viterbi(m, ws, x, p_simd);
+        BOOST_TEST(std::isfinite(a));
+        BOOST_TEST(a == b, tt::tolerance(1e-12));
+        BOOST_TEST((p_scalar == p_simd));
+      }
+    }
+  }
+}
