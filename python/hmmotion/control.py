@@ -127,7 +127,8 @@ class ReferenceController:
                 raise InvalidArgumentError(f"selection: unknown keys {sorted(unknown)}")
             name = selection["robot"]
             spec = robots.spec(name)
-            self._robot = robots.load(name)
+            # one robot model for both options when they name the same robot
+            self._robot = self._grav if pd_gravity == name else robots.load(name)
             self._frame = selection.get("frame") or spec.end_effector
             self._normal = np.asarray(selection["normal"], dtype=float)
             self._phase = np.asarray(selection["phase"], dtype=float)

@@ -11,7 +11,7 @@
 #include <cmath>
 #include <random>
 
-#include "../robot/fixtures.hpp"
+#include "fixtures.hpp"
 #include "hmmotion/control/contact_selection.hpp"
 #include "hmmotion/control/smc_controller.hpp"
 #include "hmmotion/robot/dynamics.hpp"
@@ -21,21 +21,11 @@ using namespace hmmotion;
 using namespace hmmotion::control;
 using namespace hmmotion::robot;
 using namespace hmmotion::robot::test;
+using namespace hmmotion::control::test;
 
 #include "../robot/alloc_counter.hpp"
 
 namespace {
-
-const Vector& q_ready() {
-  static const Vector q = (Vector(7) << 0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785).finished();
-  return q;
-}
-
-struct Panda {
-  Robot robot{panda_urdf(), panda_options()};
-  RobotWorkspace ws{robot};
-  Index tcp = robot.frame_id("panda_hand_tcp");
-};
 
 Vector random_vec(std::mt19937& g, Index n, double s) {
   std::normal_distribution<double> d(0.0, s);

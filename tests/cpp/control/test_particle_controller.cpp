@@ -11,7 +11,7 @@
 #include <cmath>
 #include <vector>
 
-#include "../robot/fixtures.hpp"
+#include "fixtures.hpp"
 #include "hmmotion/control/particle_controller.hpp"
 #include "hmmotion/control/smc_controller.hpp"
 #include "hmmotion/robot/dynamics.hpp"
@@ -21,21 +21,11 @@ using namespace hmmotion;
 using namespace hmmotion::control;
 using namespace hmmotion::robot;
 using namespace hmmotion::robot::test;
+using namespace hmmotion::control::test;
 
 #include "../robot/alloc_counter.hpp"
 
 namespace {
-
-const Vector& q_ready() {
-  static const Vector q = (Vector(7) << 0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785).finished();
-  return q;
-}
-
-struct Panda {
-  Robot robot{panda_urdf(), panda_options()};
-  RobotWorkspace ws{robot};
-  Index tcp = robot.frame_id("panda_hand_tcp");
-};
 
 // K left-to-right states over [θ; τ]: angles around q_ready (state s shifted by 0.02 s rad), torques around the
 // gravity torque minus J^T F, covariance diag(var_theta, var_tau) plus a small angle-torque correlation
