@@ -110,6 +110,26 @@ def _lasa_18_states(cov, lasa_features, load_lasa):
         assert ours.score(x) == pytest.approx(ref_log.score(x), rel=1e-9)
 
 
+def test_training_e_step_is_exact_on_other_shapes_demos():
+    # the E-step's log-likelihood (the first history entry of a fit from given parameters) of one LASA shape's
+    # model on every other shape's demos equals the exact log-domain score: the lockstep scaled pass (four demos
+    # per pass) must notice the sequences whose scaled probabilities would drop the path that matters (up to
+    # 1.8e4 nats off before) and re-run them in the log domain
+    from hmmotion.datasets import lasa_features, lasa_shape_names, load_lasa
+    data = load_lasa()
+    names = list(lasa_shape_names())[::5]  # 6 shapes: 30 ordered pairs
+    feats = {n: lasa_features(data[n], n_frames=100) for n in names}
+    for a in names:
+        trained = GaussianHMM(18, n_iter=10).fit(feats[a])
+        for b in names:
+            m = GaussianHMM(18, init="given", n_iter=1, tol=float("-inf"))
+            m.means_, m.covars_ = trained.means_, trained.covars_
+            m.startprob_, m.transmat_ = trained.startprob_, trained.transmat_
+            m.fit(feats[b])
+            exact = float(np.sum(trained.score_many(feats[b])))
+            assert m.monitor_.history[0] == pytest.approx(exact, rel=1e-9, abs=1e-6), (a, b)
+
+
 def test_log_likelihood_history_never_decreases(rng):
     seqs = _data(rng, n=6, d=2)
     for cov in ("diag", "full"):

@@ -1,6 +1,9 @@
 #include "hmmotion/hmm/baum_welch.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -123,6 +126,162 @@ void end_moments(const GaussianHMM& model, TrainWorkspace& ws) {
   }
 }
 
+namespace {
+std::atomic<bool> g_lockstep{true};
+
+// statistics of one sequence from the pass in ws.fb (gamma, xi_sum) with weight w
+void add_sequence(const GaussianHMM& model, TrainWorkspace& ws, const SeqView& x, double w) {
+  Statistics& st = ws.stats;
+  const double* g = ws.fb.gamma.data();
+  for (Index j = 0; j < model.n_states(); ++j) st.start(j) += w * g[j];
+  st.trans.noalias() += w * ws.fb.xi_sum;
+  for (Index t = 0; t < x.rows(); ++t)
+    add_frame_moments(model, ws, x.data() + t * x.outerStride(), ws.fb.win_lo(t), ws.fb.win_hi(t),
+                      g + t * ws.fb.gamma.cols(), w);
+}
+
+double sequence_pass(const GaussianHMM& model, TrainWorkspace& ws, const SeqView& x, size_t n, double w,
+                     Algorithm algorithm) {
+  const PassResult r = forward_backward(model, ws.fb, x, algorithm);
+  if (r.log_likelihood == kNegInf)
+    throw NumericalError(detail::concat("sequences[", n, "] has zero probability under the model (",
+                                        "its topology cannot emit it)"));
+  // weighted sufficient statistics (seed 000 eqs. A.9-A.13 with the sequence weight w), over each frame's
+  // window of states (gamma is exactly zero outside it)
+  add_sequence(model, ws, x, w);
+  return w * r.log_likelihood;
+}
+
+template <class V>
+void grow(V& v, size_t n) {
+  if (v.size() < n) v.resize(n);
+}
+
+// the sequences four at a time through kernels::lockstep_pass_avx2, longest first (lanes of a group differ
+// little in length); a lane that fails the pass's exactness check is re-run alone in the log domain
+double lockstep_e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,
+                       const std::vector<double>& weights) {
+  const Index K = model.n_states(), D = model.n_dims();
+  const bool diag = model.covariance_type == CovarianceType::Diagonal;
+  const Index n_feat = moment_length(model), F = kernels::padded(n_feat);
+  const Workspace& fb = ws.fb;
+  const EmissionCache& e = fb.emission;
+  auto& ls = ws.lockstep;
+  ls.order.clear();
+  for (size_t n = 0; n < sequences.size(); ++n)
+    if (weights.empty() || weights[n] != 0.0) ls.order.push_back(static_cast<Index>(n));
+  std::stable_sort(ls.order.begin(), ls.order.end(),
+                   [&](Index a, Index b) { return sequences[a].rows() > sequences[b].rows(); });
+  const Index width = fb.band_in.rows();
+  Statistics& st = ws.stats;
+  double total = 0.0;
+  double* v = ws.frame.data();
+  // the lane-interleaved frame features of every group, built once per baum_welch call (its sequences do not
+  // change between iterations) or per call outside one
+  const bool reuse = ls.fit_id != 0 && ls.features_for == ls.fit_id;
+  Index v_off = 0;
+  for (size_t g0 = 0; g0 < ls.order.size(); g0 += 4) {
+    const int lanes = static_cast<int>(std::min<size_t>(4, ls.order.size() - g0));
+    const Index T = sequences[ls.order[g0]].rows();
+    grow(ls.b, static_cast<size_t>(T * K * 4));
+    grow(ls.alpha, static_cast<size_t>(T * K * 4));
+    grow(ls.inv_c, static_cast<size_t>(T * 4));
+    grow(ls.beta, static_cast<size_t>(2 * K * 4));
+    grow(ls.acc, static_cast<size_t>(width * K * 4));
+    grow(ls.hull, static_cast<size_t>(2 * T));
+    grow(ls.rep, static_cast<size_t>(kernels::lockstep_rep_size(K, D, !diag, width)));
+    kernels::LockstepPass p;
+    p.K = K;
+    p.D = D;
+    p.T = T;
+    p.F = F;
+    p.full = !diag;
+    p.ld = e.ld;
+    p.mean = e.mean.data();
+    p.half_precision = diag ? e.half_precision.data() : nullptr;
+    p.whiten = diag ? nullptr : e.whiten.data();
+    p.log_norm = e.log_norm.data();
+    p.pi = model.startprob.data();
+    p.end = model.topology.end.data();
+    p.band_in = fb.band_in.data();
+    p.band_out = fb.band_out.data();
+    p.width = width;
+    p.blo = fb.band_lo;
+    p.start_lo = fb.start_lo;
+    p.start_hi = fb.start_hi;
+    const Index v_size = T * F * 4;
+    if (!reuse) grow(ls.v, static_cast<size_t>(v_off + v_size));
+    p.v = ls.v.data() + v_off;
+    p.b = ls.b.data();
+    p.alpha = ls.alpha.data();
+    p.inv_c = ls.inv_c.data();
+    p.beta = ls.beta.data();
+    p.acc = ls.acc.data();
+    p.hull = ls.hull.data();
+    p.rep = ls.rep.data();
+    // the frame features [x, x^2] or [x, x x'] of the four lanes, interleaved, zero past each lane's end
+    double* lv = ls.v.data() + v_off;
+    if (!reuse) std::fill(lv, lv + v_size, 0.0);
+    for (int l = 0; l < lanes; ++l) {
+      const SeqView& x = sequences[ls.order[g0 + l]];
+      p.len[l] = x.rows();
+      if (reuse) continue;
+      for (Index t = 0; t < x.rows(); ++t) {
+        frame_features(x.data() + t * x.outerStride(), D, diag, v);
+        double* out = lv + kernels::lane_at(t, 0, F) + l;
+        for (Index f = 0; f < n_feat; ++f) out[4 * f] = v[f];
+      }
+    }
+    // unused lanes run a copy of lane 0 with weight 0 (so that every frame has four live lanes and no lane-end
+    // blends or exp-skipping exceptions apply)
+    for (int l = lanes; l < 4; ++l) {
+      p.len[l] = p.len[0];
+      if (reuse) continue;
+      for (Index t = 0; t < p.len[0]; ++t) {
+        double* out = lv + kernels::lane_at(t, 0, F);
+        for (Index f = 0; f < n_feat; ++f) out[4 * f + l] = out[4 * f];
+      }
+    }
+    v_off += v_size;
+    kernels::lockstep_pass_avx2(p);
+    double w[4] = {0.0, 0.0, 0.0, 0.0};
+    for (int l = 0; l < lanes; ++l) {
+      const double wl = weights.empty() ? 1.0 : weights[static_cast<size_t>(ls.order[g0 + l])];
+      if (p.ok[l]) {
+        w[l] = wl;
+        total += wl * p.loglik[l];
+      }
+    }
+    kernels::lockstep_moments_avx2(p.alpha, p.v, T, K, F, w, st.occupancy.data(), ws.moments.data(),
+                                   ws.moments.cols(), n_feat);
+    for (Index j = 0; j < K; ++j)
+      for (int l = 0; l < 4; ++l)
+        if (w[l] != 0.0) st.start(j) += w[l] * p.alpha[kernels::lane_at(0, j, K) + l];  // 0 * NaN: skip
+    for (Index d = 0; d < width; ++d) {
+      const Index o = d - fb.band_lo;
+      for (Index i = std::max<Index>(0, -o); i < std::min<Index>(K, K - o); ++i) {
+        const double* a = p.acc + kernels::lane_at(d, i, K);
+        double s = 0.0;
+        for (int l = 0; l < 4; ++l)
+          if (w[l] != 0.0) s += w[l] * a[l];
+        st.trans(i, i + o) += fb.band_out(d, i) * s;
+      }
+    }
+    for (int l = 0; l < lanes; ++l)
+      if (!p.ok[l]) {
+        const size_t n = static_cast<size_t>(ls.order[g0 + l]);
+        ++ws.log_domain_reruns;
+        total += sequence_pass(model, ws, sequences[n], n, weights.empty() ? 1.0 : weights[n], Algorithm::Log);
+      }
+  }
+  ls.features_for = ls.fit_id;
+  return total;
+}
+}  // namespace
+
+void set_lockstep_e_step(bool enabled) { g_lockstep.store(enabled); }
+bool lockstep_e_step_enabled() { return g_lockstep.load(std::memory_order_relaxed); }
+
 double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,
               const std::vector<double>& weights, Algorithm algorithm) {
   Index max_len = 0;
@@ -130,27 +289,17 @@ double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& seque
   ws.fb.prepare(model, max_len);
   ws.stats.reset(model);
   begin_moments(model, ws);
-  Statistics& st = ws.stats;
-  const Index k = model.n_states();
+  ws.log_domain_reruns = 0;
   double total = 0.0;
-  for (size_t n = 0; n < sequences.size(); ++n) {
-    const double w = weights.empty() ? 1.0 : weights[n];
-    if (w == 0.0) continue;
-    const SeqView& x = sequences[n];
-    const Index T = x.rows();
-    const PassResult r = forward_backward(model, ws.fb, x, algorithm);
-    if (r.log_likelihood == kNegInf)
-      throw NumericalError(detail::concat("sequences[", n, "] has zero probability under the model (",
-                                          "its topology cannot emit it)"));
-    total += w * r.log_likelihood;
-    // weighted sufficient statistics (seed 000 eqs. A.9-A.13 with the sequence weight w), over each
-    // frame's window of states (gamma is exactly zero outside it)
-    const double* g = ws.fb.gamma.data();
-    for (Index j = 0; j < k; ++j) st.start(j) += w * g[j];
-    st.trans.noalias() += w * ws.fb.xi_sum;
-    for (Index t = 0; t < T; ++t)
-      add_frame_moments(model, ws, x.data() + t * x.outerStride(), ws.fb.win_lo(t), ws.fb.win_hi(t),
-                        g + t * ws.fb.gamma.cols(), w);
+  if (algorithm == Algorithm::Scaled && sequences.size() >= 2 && ws.fb.banded && simd_kernels() &&
+      lockstep_e_step_enabled() && (model.covariance_type == CovarianceType::Diagonal || model.n_dims() <= 16)) {
+    total = lockstep_e_step(model, ws, sequences, weights);
+  } else {
+    for (size_t n = 0; n < sequences.size(); ++n) {
+      const double w = weights.empty() ? 1.0 : weights[n];
+      if (w == 0.0) continue;
+      total += sequence_pass(model, ws, sequences[n], n, w, algorithm);
+    }
   }
   end_moments(model, ws);
   return total;
@@ -235,6 +384,13 @@ TrainResult baum_welch(GaussianHMM& model, const SeqList& sequences, const std::
   check_training_data(model, sequences, weights);
   TrainResult result;
   double prev = kNegInf;
+  // the lockstep E-step may keep its interleaved copy of the sequences for the iterations of this call only
+  static std::atomic<std::uint64_t> fits{0};
+  struct FitScope {
+    TrainWorkspace::Lockstep& ls;
+    ~FitScope() { ls.fit_id = 0; }
+  } scope{ws.lockstep};
+  ws.lockstep.fit_id = ++fits;
   for (int it = 0; it < settings.n_iter; ++it) {
     // E-step at the current parameters, then M-step; convergence is judged on the E-step values (hmmlearn's
     // order, so histories compare one to one)

@@ -100,4 +100,58 @@ void viterbi_ltr2_avx2(const double* lb, Index ldb, Index T, Index K, const doub
 /// For k in [lo, hi) with w g[k] != 0: occ[k] += w g[k], m(k, :) += w g[k] v (rows of stride ld, v padded).
 void moments_avx2(const double* v, Index ld, Index lo, Index hi, const double* g, double w, double* occ, double* m);
 
+// ---- the lockstep E-step: up to four sequences at once, one per AVX2 lane (cpp/src/hmm/lockstep_avx2.cpp) ----
+// The recursions over frames are latency-bound when vectorised over states (each frame waits for the previous
+// frame's normalisation); with one sequence per lane and the states looped as scalars, the four sequences'
+// recursions run side by side and a frame's work is vertical (no horizontal sums, one division for four frames).
+// Buffers are lane-interleaved: element (t, j) of lane l at ((t * n + j) * 4 + l) for a row length n.
+
+/// Lane offset of element (t, j) in a lane-interleaved T x n buffer.
+constexpr Index lane_at(Index t, Index j, Index n) { return (t * n + j) * 4; }
+
+/// The scaled forward-backward pass of up to four sequences in lockstep over a banded transition matrix
+/// (a(i, j) = 0 unless -blo <= j - i <= width - 1 - blo). Seed 000 eqs. A.1-A.6 with Rabiner's scaling (eq. 91):
+/// per lane, alpha_t = (alpha_{t-1} A) .* b_t / c_t with b_t = exp(log b_t - m_t), m_t the frame's maximum over the
+/// states reachable at t (the band's hull from the start states), beta by the same c_t.
+/// Exactness is checked per lane rather than assumed: in exact arithmetic sum_j alpha_t(j) beta_t(j) = 1 at every
+/// frame, and a path whose mass the scaled pass drops (an alpha or a b below the double range, i.e. a within-frame
+/// dynamic range beyond 1e308: sequences the model explains extremely badly) breaks that identity at the frames
+/// before the drop, or leaves a b_t(j) = 0 whose beta_t(j) / c_t is big enough for the dropped mass to matter.
+/// A lane fails (ok[l] = false: the caller re-runs that sequence in the log domain) when |sum alpha beta - 1| >
+/// 1e-8 at some frame, on such a b, when a c_t leaves [1e-290, max], or when beta overflows.
+struct LockstepPass {
+  Index K = 0, D = 0, T = 0;     ///< states, dims, frames of the longest lane
+  Index F = 0;                   ///< features per frame in `v` (the first D are x_t), a multiple of 4
+  Index len[4] = {0, 0, 0, 0};   ///< lane lengths (0: unused lane)
+  bool full = false;
+  Index ld = 0;                  ///< row stride of the emission parameters below (EmissionCache::ld)
+  const double *mean = nullptr, *half_precision = nullptr, *whiten = nullptr, *log_norm = nullptr;
+  const double *pi = nullptr, *end = nullptr;              ///< (K)
+  const double *band_in = nullptr, *band_out = nullptr;    ///< (width x K), Workspace::band_in / band_out
+  Index width = 0, blo = 0;
+  Index start_lo = 0, start_hi = 0;                        ///< hull of the states with pi > 0
+  const double* v = nullptr;     ///< T x F lanes: frame features (lockstep_features)
+  double* b = nullptr;           ///< T x K lanes: scratch (scaled emissions)
+  double* alpha = nullptr;       ///< T x K lanes: alpha_t, then gamma_t (unweighted; zero past a lane's end)
+  double* inv_c = nullptr;       ///< T lanes: 1 / c_t
+  double* beta = nullptr;        ///< 2 x K lanes: scratch
+  double* acc = nullptr;         ///< width x K lanes: sum_t alpha_t(i) b_{t+1}(i + o) beta_{t+1}(i + o) / c_{t+1}
+  Index* hull = nullptr;         ///< 2 T: the reachable states [hull[2t], hull[2t + 1]) of frame t
+  double* rep = nullptr;         ///< lockstep_rep_size doubles: scratch (the parameters replicated per lane)
+  double loglik[4] = {0, 0, 0, 0};
+  bool ok[4] = {false, false, false, false};
+};
+/// Doubles of LockstepPass::rep.
+inline Index lockstep_rep_size(Index K, Index D, bool full, Index width) {
+  return 4 * K * (D + (full ? D * (D + 1) / 2 : D) + 1) + 8 * width * K;
+}
+/// Forward and backward passes of p (AVX2+FMA): alpha ends up holding gamma_t = alpha^_t .* beta_t (not
+/// renormalised: its sum is checked to be 1 within 1e-8). Returns true when every used lane is ok.
+bool lockstep_pass_avx2(LockstepPass& p);
+/// occ[j] += sum_{t, l} w_l g_t(j), m(j, f) += sum_{t, l} w_l g_t(j) v_t(f) for f < n_out, for the
+/// lane-interleaved gamma g (T x K) and features v (T x F, F a multiple of 4, zero-padded); m has rows of stride
+/// ldm. Lanes with w_l = 0 are skipped whatever they hold (NaN included).
+void lockstep_moments_avx2(const double* g, const double* v, Index T, Index K, Index F, const double w[4], double* occ,
+                           double* m, Index ldm, Index n_out);
+
 }  // namespace hmmotion::hmm::kernels

@@ -224,3 +224,97 @@ BOOST_AUTO_TEST_CASE(marginal_model_scores_the_chosen_dimensions) {
   BOOST_CHECK_THROW(m.marginal({0, 0}), InvalidArgument);
   BOOST_CHECK_THROW(m.marginal({3}), InvalidArgument);
 }
+
+namespace {
+struct EStep {
+  Statistics st;
+  double total = 0.0;
+  Index reruns = 0;
+};
+EStep run_e_step(const GaussianHMM& m, const SeqList& seqs, const std::vector<double>& w, Algorithm algo,
+                 bool lockstep) {
+  set_lockstep_e_step(lockstep);
+  TrainWorkspace ws;
+  EStep r;
+  r.total = e_step(m, ws, seqs, w, algo);
+  set_lockstep_e_step(true);
+  r.st = ws.stats;
+  r.reruns = ws.log_domain_reruns;
+  return r;
+}
+double rel_diff(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<const Matrix>& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+void check_same_statistics(const EStep& a, const EStep& b, double tol) {
+  BOOST_TEST(a.total == b.total, tt::tolerance(tol));
+  BOOST_TEST(rel_diff(a.st.start, b.st.start) < tol);
+  BOOST_TEST(rel_diff(a.st.trans, b.st.trans) < tol);
+  BOOST_TEST(rel_diff(a.st.occupancy, b.st.occupancy) < tol);
+  BOOST_TEST(rel_diff(a.st.first, b.st.first) < tol);
+  if (a.st.second_full.empty()) {
+    BOOST_TEST(rel_diff(a.st.second_diag, b.st.second_diag) < tol);
+  } else {
+    for (size_t k = 0; k < a.st.second_full.size(); ++k)
+      BOOST_TEST(rel_diff(a.st.second_full[k], b.st.second_full[k]) < tol);
+  }
+}
+// banded topologies the lockstep pass covers: left-to-right with skips 0-2, with and without a required end
+// state, and a band reaching backwards (i -> i - 1, i, i + 1) that may start and end anywhere
+std::vector<Topology> banded_topologies(Index k) {
+  Matrix mask = Matrix::Zero(k, k);
+  for (Index i = 0; i < k; ++i)
+    for (Index j = std::max<Index>(0, i - 1); j <= std::min<Index>(k - 1, i + 1); ++j) mask(i, j) = 1.0;
+  return {Topology::left_to_right(k), Topology::left_to_right(k, 1), Topology::left_to_right(k, 2),
+          Topology::left_to_right(k, 0, false), Topology::from_mask(mask)};
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(lockstep_e_step_matches_the_per_sequence_passes) {
+  // four sequences per pass, one per vector lane: the same statistics as one sequence at a time, for group
+  // sizes 2, 3, 5 and 9 (partial groups, lanes of different lengths), weights with a zero, diagonal and full
+  // covariances, dimensions with compile-time kernels (2, 3, 6) and without (1, 7), every banded topology
+  if (!simd_kernels()) return;  // the lockstep pass needs AVX2; the per-sequence passes are tested elsewhere
+  std::uint64_t seed = 100;
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full})
+    for (Index d : {1, 2, 3, 6, 7})
+      for (const Topology& topo : banded_topologies(12))
+        for (int n : {2, 3, 5, 9}) {
+          ++seed;
+          const auto m = test::random_model(topo, d, cov, seed);
+          const auto data = sample_sequences(m, n, 40, seed + 1);
+          const SeqList seqs = views(data);
+          std::vector<double> w;
+          for (int i = 0; i < n; ++i) w.push_back(i == 1 ? 0.0 : 0.5 + 0.25 * i);
+          const EStep a = run_e_step(m, seqs, w, Algorithm::Scaled, true);
+          const EStep b = run_e_step(m, seqs, w, Algorithm::Scaled, false);
+          BOOST_TEST_CONTEXT("cov " << static_cast<int>(cov) << " d " << d << " n " << n << " seed " << seed) {
+            check_same_statistics(a, b, 1e-9);
+            BOOST_TEST(a.reruns == 0);  // data the model generated: the lockstep pass is exact as it is
+          }
+        }
+}
+
+BOOST_AUTO_TEST_CASE(lockstep_e_step_is_exact_on_sequences_the_model_explains_extremely_badly) {
+  // data far from every mean: a scaled pass can drop, by underflow, a path that dominates later. The lockstep
+  // pass's checks (sum_j alpha_t beta_t = 1 at every frame, no dropped emission with a large beta / c) must
+  // catch every such sequence and re-run it in the log domain: the statistics equal the log-domain E-step's
+  if (!simd_kernels()) return;
+  Index reruns = 0;
+  std::uint64_t seed = 900;
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full})
+    for (const Topology& topo : banded_topologies(12))
+      for (double scale : {8.0, 20.0, 60.0}) {
+        ++seed;
+        const auto m = test::random_model(topo, 3, cov, seed);
+        std::vector<MatrixR> data;
+        for (int i = 0; i < 6; ++i) data.push_back(test::random_data(120 + 7 * i, 3, seed * 10 + i, scale));
+        const SeqList seqs = views(data);
+        const EStep a = run_e_step(m, seqs, {}, Algorithm::Scaled, true);
+        const EStep b = run_e_step(m, seqs, {}, Algorithm::Log, true);
+        BOOST_TEST_CONTEXT("cov " << static_cast<int>(cov) << " scale " << scale << " seed " << seed) {
+          check_same_statistics(a, b, 1e-7);
+        }
+        reruns += a.reruns;
+      }
+  BOOST_TEST(reruns > 0);  // the checks fire on such data (else this test would not exercise them)
+}

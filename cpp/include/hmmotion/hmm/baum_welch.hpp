@@ -3,6 +3,7 @@
 // are multiplied by its weight).
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -48,6 +49,14 @@ struct TrainWorkspace {
   /// [x_t, upper triangle of x_t x_t'] (full), accumulated over each frame's window only (K x L)
   MatrixR moments;
   Vector frame;  ///< scratch v_t (L)
+  /// buffers of the lockstep E-step (four sequences per pass, lane-interleaved; cpp/src/hmm/kernels.hpp)
+  struct Lockstep {
+    std::vector<double> v, b, alpha, inv_c, beta, acc, rep;
+    std::vector<Index> hull, order;
+    std::uint64_t fit_id = 0;        ///< non-zero inside baum_welch: the sequences are fixed, v may be reused
+    std::uint64_t features_for = 0;  ///< the fit_id v was built for
+  } lockstep;
+  Index log_domain_reruns = 0;  ///< sequences the last e_step re-ran in the log domain (failed lockstep checks)
 };
 
 /// Checks sequences for training/scoring: non-empty, D columns, finite, long enough for the topology, and
@@ -67,8 +76,17 @@ void add_frame_moments(const GaussianHMM& model, TrainWorkspace& ws, const doubl
 void end_moments(const GaussianHMM& model, TrainWorkspace& ws);
 
 /// One E-step: accumulates statistics into ws.stats; returns the weighted total log-likelihood.
+/// With the scaled algorithm on a banded topology (left-to-right with skips) and an AVX2 CPU, the sequences run
+/// four at a time through a lockstep pass (one sequence per vector lane), whose exactness is checked per
+/// sequence; a sequence that fails the check (one the model explains so badly that the scaled pass would drop a
+/// path that matters) is re-run in the log domain. Otherwise each sequence runs through forward_backward.
 double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,
               const std::vector<double>& weights, Algorithm algorithm);
+
+/// Use the lockstep E-step where it applies (the default); false forces the per-sequence passes (for tests
+/// comparing the two). Not thread-safe to change while other threads train.
+void set_lockstep_e_step(bool enabled);
+bool lockstep_e_step_enabled();
 
 /// One M-step from ws.stats (updates the parameters selected in settings). States that received no
 /// occupancy keep their parameters; rows of the transition matrix with no counts keep their values; the
