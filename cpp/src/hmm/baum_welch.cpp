@@ -157,27 +157,29 @@ void grow(V& v, size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
-// the sequences four at a time through kernels::lockstep_pass_avx2, longest first (lanes of a group differ
-// little in length); a lane that fails the pass's exactness check is re-run alone in the log domain
-double lockstep_e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,
-                       const std::vector<double>& weights) {
+bool lockstep_applies(const GaussianHMM& model, const TrainWorkspace& ws, Algorithm algorithm) {
+  return algorithm == Algorithm::Scaled && ws.fb.banded && simd_kernels() && g_lockstep.load(std::memory_order_relaxed) &&
+         (model.covariance_type == CovarianceType::Diagonal || model.n_dims() <= 16);
+}
+
+// The sequences four at a time through kernels::lockstep_pass_avx2, longest first (lanes of a group differ
+// little in length). `ls.order` lists the sequences to run; for each group, `visit(p, g0, lanes)` reads the
+// pass's results (p.ok, p.loglik, gamma in p.alpha, transition sums in p.acc) before the next group overwrites
+// them. The lane-interleaved frame features of every group are built once per baum_welch call (its sequences
+// do not change between iterations), or per call outside one.
+template <class Visit>
+void lockstep_groups(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences, Visit&& visit) {
   const Index K = model.n_states(), D = model.n_dims();
   const bool diag = model.covariance_type == CovarianceType::Diagonal;
   const Index n_feat = moment_length(model), F = kernels::padded(n_feat);
   const Workspace& fb = ws.fb;
   const EmissionCache& e = fb.emission;
   auto& ls = ws.lockstep;
-  ls.order.clear();
-  for (size_t n = 0; n < sequences.size(); ++n)
-    if (weights.empty() || weights[n] != 0.0) ls.order.push_back(static_cast<Index>(n));
-  std::stable_sort(ls.order.begin(), ls.order.end(),
-                   [&](Index a, Index b) { return sequences[a].rows() > sequences[b].rows(); });
+  std::sort(ls.order.begin(), ls.order.end(), [&](Index a, Index b) {  // (std::stable_sort allocates)
+    return sequences[a].rows() != sequences[b].rows() ? sequences[a].rows() > sequences[b].rows() : a < b;
+  });
   const Index width = fb.band_in.rows();
-  Statistics& st = ws.stats;
-  double total = 0.0;
   double* v = ws.frame.data();
-  // the lane-interleaved frame features of every group, built once per baum_welch call (its sequences do not
-  // change between iterations) or per call outside one
   const bool reuse = ls.fit_id != 0 && ls.features_for == ls.fit_id;
   Index v_off = 0;
   for (size_t g0 = 0; g0 < ls.order.size(); g0 += 4) {
@@ -244,6 +246,42 @@ double lockstep_e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqLi
     }
     v_off += v_size;
     kernels::lockstep_pass_avx2(p);
+    visit(p, g0, lanes);
+  }
+  ls.features_for = ls.fit_id;
+}
+
+// adds the lanes' statistics with weights w (0: lane left out, whatever it holds) into ws.stats / ws.moments
+void add_lanes(const GaussianHMM& model, TrainWorkspace& ws, const kernels::LockstepPass& p, const double w[4]) {
+  const Index K = model.n_states(), width = p.width;
+  Statistics& st = ws.stats;
+  kernels::lockstep_moments_avx2(p.alpha, p.v, p.T, K, p.F, w, st.occupancy.data(), ws.moments.data(),
+                                 ws.moments.cols(), moment_length(model));
+  for (Index j = 0; j < K; ++j)
+    for (int l = 0; l < 4; ++l)
+      if (w[l] != 0.0) st.start(j) += w[l] * p.alpha[kernels::lane_at(0, j, K) + l];  // 0 * NaN: skip
+  for (Index d = 0; d < width; ++d) {
+    const Index o = d - p.blo;
+    for (Index i = std::max<Index>(0, -o); i < std::min<Index>(K, K - o); ++i) {
+      const double* a = p.acc + kernels::lane_at(d, i, K);
+      double s = 0.0;
+      for (int l = 0; l < 4; ++l)
+        if (w[l] != 0.0) s += w[l] * a[l];
+      st.trans(i, i + o) += ws.fb.band_out(d, i) * s;
+    }
+  }
+}
+
+// the weighted E-step through the lockstep pass; a lane that fails the pass's exactness check is re-run alone
+// in the log domain
+double lockstep_e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,
+                       const std::vector<double>& weights) {
+  auto& ls = ws.lockstep;
+  ls.order.clear();
+  for (size_t n = 0; n < sequences.size(); ++n)
+    if (weights.empty() || weights[n] != 0.0) ls.order.push_back(static_cast<Index>(n));
+  double total = 0.0;
+  lockstep_groups(model, ws, sequences, [&](const kernels::LockstepPass& p, size_t g0, int lanes) {
     double w[4] = {0.0, 0.0, 0.0, 0.0};
     for (int l = 0; l < lanes; ++l) {
       const double wl = weights.empty() ? 1.0 : weights[static_cast<size_t>(ls.order[g0 + l])];
@@ -252,29 +290,14 @@ double lockstep_e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqLi
         total += wl * p.loglik[l];
       }
     }
-    kernels::lockstep_moments_avx2(p.alpha, p.v, T, K, F, w, st.occupancy.data(), ws.moments.data(),
-                                   ws.moments.cols(), n_feat);
-    for (Index j = 0; j < K; ++j)
-      for (int l = 0; l < 4; ++l)
-        if (w[l] != 0.0) st.start(j) += w[l] * p.alpha[kernels::lane_at(0, j, K) + l];  // 0 * NaN: skip
-    for (Index d = 0; d < width; ++d) {
-      const Index o = d - fb.band_lo;
-      for (Index i = std::max<Index>(0, -o); i < std::min<Index>(K, K - o); ++i) {
-        const double* a = p.acc + kernels::lane_at(d, i, K);
-        double s = 0.0;
-        for (int l = 0; l < 4; ++l)
-          if (w[l] != 0.0) s += w[l] * a[l];
-        st.trans(i, i + o) += fb.band_out(d, i) * s;
-      }
-    }
+    add_lanes(model, ws, p, w);
     for (int l = 0; l < lanes; ++l)
       if (!p.ok[l]) {
         const size_t n = static_cast<size_t>(ls.order[g0 + l]);
         ++ws.log_domain_reruns;
         total += sequence_pass(model, ws, sequences[n], n, weights.empty() ? 1.0 : weights[n], Algorithm::Log);
       }
-  }
-  ls.features_for = ls.fit_id;
+  });
   return total;
 }
 }  // namespace
@@ -291,8 +314,7 @@ double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& seque
   begin_moments(model, ws);
   ws.log_domain_reruns = 0;
   double total = 0.0;
-  if (algorithm == Algorithm::Scaled && sequences.size() >= 2 && ws.fb.banded && simd_kernels() &&
-      lockstep_e_step_enabled() && (model.covariance_type == CovarianceType::Diagonal || model.n_dims() <= 16)) {
+  if (lockstep_applies(model, ws, algorithm)) {
     total = lockstep_e_step(model, ws, sequences, weights);
   } else {
     for (size_t n = 0; n < sequences.size(); ++n) {
@@ -303,6 +325,51 @@ double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& seque
   }
   end_moments(model, ws);
   return total;
+}
+
+void e_step_each(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences, Algorithm algorithm,
+                 std::vector<Statistics>& stats, std::vector<double>& loglik) {
+  if (stats.size() < sequences.size()) stats.resize(sequences.size());
+  loglik.assign(sequences.size(), kNegInf);
+  Index max_len = 0;
+  for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
+  ws.fb.prepare(model, max_len);
+  ws.log_domain_reruns = 0;
+  ws.stats.reset(model);
+  begin_moments(model, ws);  // sizes ws.frame and ws.moments before the groups use them
+  // one sequence's statistics from ws.fb's pass or none, into stats[n]
+  auto single = [&](size_t n, Algorithm algo) {
+    ws.stats.reset(model);
+    begin_moments(model, ws);
+    loglik[n] = sequence_pass(model, ws, sequences[n], n, 1.0, algo);
+    end_moments(model, ws);
+    stats[n] = ws.stats;
+  };
+  if (!lockstep_applies(model, ws, algorithm)) {
+    for (size_t n = 0; n < sequences.size(); ++n) single(n, algorithm);
+    return;
+  }
+  auto& ls = ws.lockstep;
+  ls.order.resize(sequences.size());
+  for (size_t n = 0; n < sequences.size(); ++n) ls.order[n] = static_cast<Index>(n);
+  lockstep_groups(model, ws, sequences, [&](const kernels::LockstepPass& p, size_t g0, int lanes) {
+    for (int l = 0; l < lanes; ++l) {
+      const size_t n = static_cast<size_t>(ls.order[g0 + l]);
+      if (!p.ok[l]) {
+        ++ws.log_domain_reruns;
+        single(n, Algorithm::Log);
+        continue;
+      }
+      double w[4] = {0.0, 0.0, 0.0, 0.0};
+      w[l] = 1.0;
+      ws.stats.reset(model);
+      begin_moments(model, ws);
+      add_lanes(model, ws, p, w);
+      end_moments(model, ws);
+      stats[n] = ws.stats;
+      loglik[n] = p.loglik[l];
+    }
+  });
 }
 
 void floor_covariance(Matrix& cov, const Vector& floor) {

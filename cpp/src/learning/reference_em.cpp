@@ -128,7 +128,6 @@ ReferenceEMResult reference_em(hmm::GaussianHMM& model, const CandidateSets& can
   std::vector<std::vector<double>> rho(candidates.size());
   const double tol = settings.tol * static_cast<double>(total_frames(candidates));
   const hmm::TrainSettings ms;
-  const std::vector<double> one_weight{1.0};
   ws.loglik.resize(candidates.size());
   ReferenceEMResult out;
   for (int it = 0;; ++it) {
@@ -143,12 +142,19 @@ ReferenceEMResult reference_em(hmm::GaussianHMM& model, const CandidateSets& can
       auto& ll = ws.loglik[l];
       ll.assign(nr, kNegInf);
       double m = kNegInf;
-      for (size_t r = 0; r < nr; ++r) {
-        if (w[l][r] <= 0.0) continue;
-        ws.flat.clear();
-        ws.flat.push_back(candidates[l][r]);
-        ll[r] = hmm::e_step(model, ws.train, ws.flat, one_weight, settings.algorithm);
-        ws.cand[r] = ws.train.stats;
+      // the candidates still in play, each on its own (four per lockstep pass: hmm::e_step_each)
+      ws.flat.clear();
+      ws.flat_index.clear();
+      for (size_t r = 0; r < nr; ++r)
+        if (w[l][r] > 0.0) {
+          ws.flat.push_back(candidates[l][r]);
+          ws.flat_index.push_back(r);
+        }
+      hmm::e_step_each(model, ws.train, ws.flat, settings.algorithm, ws.flat_stats, ws.flat_ll);
+      for (size_t i = 0; i < ws.flat.size(); ++i) {
+        const size_t r = ws.flat_index[i];
+        ll[r] = ws.flat_ll[i];
+        std::swap(ws.cand[r], ws.flat_stats[i]);
         m = std::max(m, std::log(w[l][r]) + ll[r]);
       }
       double s = 0.0;

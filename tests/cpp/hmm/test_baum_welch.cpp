@@ -318,3 +318,27 @@ BOOST_AUTO_TEST_CASE(lockstep_e_step_is_exact_on_sequences_the_model_explains_ex
       }
   BOOST_TEST(reruns > 0);  // the checks fire on such data (else this test would not exercise them)
 }
+
+BOOST_AUTO_TEST_CASE(e_step_each_equals_one_exact_e_step_per_sequence) {
+  // the reference-point-weighted EM's per-candidate E-step: four candidates per lockstep pass, each with its own
+  // statistics; candidates the model explains well and extremely badly (far data: log-domain re-runs) mixed
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+    const auto m = test::random_model(Topology::left_to_right(10), 3, cov, 77);
+    std::vector<MatrixR> data = sample_sequences(m, 5, 30, 78);
+    for (int i = 0; i < 4; ++i) data.push_back(test::random_data(40 + 9 * i, 3, 79 + i, 30.0));
+    const SeqList seqs = views(data);
+    TrainWorkspace ws;
+    std::vector<Statistics> stats;
+    std::vector<double> ll;
+    e_step_each(m, ws, seqs, Algorithm::Scaled, stats, ll);
+    BOOST_TEST(stats.size() >= seqs.size());
+    BOOST_TEST(ll.size() == seqs.size());
+    for (size_t n = 0; n < seqs.size(); ++n) {
+      EStep exact = run_e_step(m, {seqs[n]}, {}, Algorithm::Log, false);
+      EStep got;
+      got.st = stats[n];
+      got.total = ll[n];
+      BOOST_TEST_CONTEXT("cov " << static_cast<int>(cov) << " sequence " << n) { check_same_statistics(got, exact, 1e-7); }
+    }
+  }
+}

@@ -83,6 +83,12 @@ void end_moments(const GaussianHMM& model, TrainWorkspace& ws);
 double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,
               const std::vector<double>& weights, Algorithm algorithm);
 
+/// The E-step of every sequence on its own (weight 1): stats[n] (resized to at least N) and loglik[n] (N) get
+/// sequence n's statistics and log-likelihood. The reference-point-weighted EM's candidates, four per lockstep
+/// pass where the lockstep pass applies (as e_step, with the same checks and log-domain re-runs).
+void e_step_each(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences, Algorithm algorithm,
+                 std::vector<Statistics>& stats, std::vector<double>& loglik);
+
 /// Use the lockstep E-step where it applies (the default); false forces the per-sequence passes (for tests
 /// comparing the two). Not thread-safe to change while other threads train.
 void set_lockstep_e_step(bool enabled);
