@@ -372,9 +372,11 @@ void e_step_each(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& se
   });
 }
 
-void floor_covariance(Matrix& cov, const Vector& floor) {
+namespace {
+// floor_covariance; returns true when it has shown the result positive definite (Sigma - F is, F > 0)
+bool floor_covariance_checked(Matrix& cov, const Vector& floor) {
   const Index d = cov.rows();
-  if (floor.size() != d || !(floor.array() > 0.0).all()) return;
+  if (floor.size() != d || !(floor.array() > 0.0).all()) return false;
   // constrained ML: Sigma >= F. Whiten by F^{-1/2}, clip eigenvalues at 1, unwhiten.
   thread_local Eigen::SelfAdjointEigenSolver<Matrix> solver;
   thread_local Matrix white, tmp;
@@ -385,19 +387,23 @@ void floor_covariance(Matrix& cov, const Vector& floor) {
   thread_local Matrix shifted;
   shifted = cov;
   shifted.diagonal() -= floor;
-  if (llt.compute(shifted).info() == Eigen::Success) return;
+  if (llt.compute(shifted).info() == Eigen::Success) return true;
   f = floor.array().sqrt().matrix();
   white = f.cwiseInverse().asDiagonal() * cov * f.cwiseInverse().asDiagonal();
   solver.compute(white);
-  if (solver.info() != Eigen::Success) return;
-  if (solver.eigenvalues().minCoeff() >= 1.0) return;
+  if (solver.info() != Eigen::Success) return false;
+  if (solver.eigenvalues().minCoeff() >= 1.0) return false;
   lambda = solver.eigenvalues().cwiseMax(1.0);
   tmp.noalias() = solver.eigenvectors() * lambda.asDiagonal();
   white.noalias() = tmp * solver.eigenvectors().transpose();
   cov.noalias() = f.asDiagonal() * white * f.asDiagonal();
   for (Index p = 0; p < d; ++p)
     for (Index q = p + 1; q < d; ++q) cov(p, q) = cov(q, p) = 0.5 * (cov(p, q) + cov(q, p));
+  return false;
 }
+}  // namespace
+
+void floor_covariance(Matrix& cov, const Vector& floor) { floor_covariance_checked(cov, floor); }
 
 void m_step(GaussianHMM& model, const Statistics& st, const TrainSettings& settings) {
   const Index k = model.n_states(), d = model.n_dims();
@@ -434,8 +440,9 @@ void m_step(GaussianHMM& model, const Statistics& st, const TrainSettings& setti
       c.noalias() += mu.transpose() * mu;
       for (Index p = 0; p < d; ++p)
         for (Index q = p + 1; q < d; ++q) c(p, q) = c(q, p) = 0.5 * (c(p, q) + c(q, p));
-      floor_covariance(c, model.var_floor);
-      if (c.allFinite() && llt.compute(c).info() == Eigen::Success) model.covariances[static_cast<size_t>(i)] = c;
+      // Sigma - F positive definite (floor_covariance's check) implies Sigma is: no second factorisation
+      const bool pd = floor_covariance_checked(c, model.var_floor);
+      if (c.allFinite() && (pd || llt.compute(c).info() == Eigen::Success)) model.covariances[static_cast<size_t>(i)] = c;
     }
   }
   if (!model.means.allFinite() || !model.transmat.allFinite() || !model.startprob.allFinite())

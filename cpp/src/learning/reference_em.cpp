@@ -131,32 +131,33 @@ ReferenceEMResult reference_em(hmm::GaussianHMM& model, const CandidateSets& can
   ws.loglik.resize(candidates.size());
   ReferenceEMResult out;
   for (int it = 0;; ++it) {
-    // E-step, one demonstration at a time: a forward-backward pass per candidate still in play gives
-    // log P(z_{l,r}) and its statistics; the responsibilities rho_{l,r} (A.5, A.7) then weigh the statistics
-    // into the totals (A.8-A.13). Each candidate is passed once per iteration.
+    // E-step: a forward-backward pass per candidate still in play gives log P(z_{l,r}) and its statistics
+    // (every demonstration's candidates in one hmm::e_step_each call: four per lockstep pass); the
+    // responsibilities rho_{l,r} (A.5, A.7) then weigh the statistics into the totals (A.8-A.13). Each candidate
+    // is passed once per iteration.
     ws.total.reset(model);
-    double J = 0.0;
-    for (size_t l = 0; l < candidates.size(); ++l) {
-      const size_t nr = candidates[l].size();
-      if (ws.cand.size() < nr) ws.cand.resize(nr);
-      auto& ll = ws.loglik[l];
-      ll.assign(nr, kNegInf);
-      double m = kNegInf;
-      // the candidates still in play, each on its own (four per lockstep pass: hmm::e_step_each)
-      ws.flat.clear();
-      ws.flat_index.clear();
-      for (size_t r = 0; r < nr; ++r)
+    ws.flat.clear();
+    ws.flat_index.clear();
+    for (size_t l = 0; l < candidates.size(); ++l)
+      for (size_t r = 0; r < candidates[l].size(); ++r)
         if (w[l][r] > 0.0) {
           ws.flat.push_back(candidates[l][r]);
           ws.flat_index.push_back(r);
         }
-      hmm::e_step_each(model, ws.train, ws.flat, settings.algorithm, ws.flat_stats, ws.flat_ll);
-      for (size_t i = 0; i < ws.flat.size(); ++i) {
-        const size_t r = ws.flat_index[i];
-        ll[r] = ws.flat_ll[i];
-        std::swap(ws.cand[r], ws.flat_stats[i]);
-        m = std::max(m, std::log(w[l][r]) + ll[r]);
-      }
+    hmm::e_step_each(model, ws.train, ws.flat, settings.algorithm, ws.flat_stats, ws.flat_ll);
+    double J = 0.0;
+    size_t first = 0;  // demo l's candidates in play are flat[first, first + their count)
+    for (size_t l = 0; l < candidates.size(); ++l) {
+      const size_t nr = candidates[l].size();
+      auto& ll = ws.loglik[l];
+      ll.assign(nr, kNegInf);
+      size_t count = 0;
+      double m = kNegInf;
+      for (size_t r = 0; r < nr; ++r)
+        if (w[l][r] > 0.0) {
+          ll[r] = ws.flat_ll[first + count++];
+          m = std::max(m, std::log(w[l][r]) + ll[r]);
+        }
       double s = 0.0;
       rho[l].assign(nr, 0.0);
       for (size_t r = 0; r < nr; ++r)
@@ -168,10 +169,12 @@ ReferenceEMResult reference_em(hmm::GaussianHMM& model, const CandidateSets& can
         if (v < settings.prune) v = 0.0;  // the largest is >= 1/|R_l| > prune, so one survives
         kept += v;
       }
-      for (size_t r = 0; r < nr; ++r) {
+      for (size_t i = first; i < first + count; ++i) {
+        const size_t r = ws.flat_index[i];
         rho[l][r] /= kept;
-        if (rho[l][r] > 0.0) accumulate(ws.total, ws.cand[r], rho[l][r]);
+        if (rho[l][r] > 0.0) accumulate(ws.total, ws.flat_stats[i], rho[l][r]);
       }
+      first += count;
     }
     out.history.push_back(J);
     out.weight_history.push_back(w);

@@ -49,9 +49,8 @@ struct ReferenceEMWorkspace {
   hmm::TrainWorkspace train;
   SeqList flat;                 ///< candidate sequences of the current call
   std::vector<double> flat_w;   ///< their weights
-  std::vector<hmm::Statistics> cand;  ///< statistics of each candidate of the current demonstration
-  std::vector<size_t> flat_index;     ///< the candidate index of each sequence in `flat`
-  std::vector<hmm::Statistics> flat_stats;  ///< hmm::e_step_each's output
+  std::vector<size_t> flat_index;     ///< the candidate index r of each sequence in `flat`
+  std::vector<hmm::Statistics> flat_stats;  ///< hmm::e_step_each's output: each candidate's statistics
   std::vector<double> flat_ll;
   hmm::Statistics total;        ///< responsibility-weighted totals of one E-step
   std::vector<std::vector<double>> loglik;  ///< log P(z_{l,r}) of the last E-step (-inf: pruned)
