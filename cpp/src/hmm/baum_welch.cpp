@@ -373,10 +373,41 @@ void e_step_each(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& se
 }
 
 namespace {
+// floor_covariance for a dimension known at compile time (fixed-size Eigen types: the factorisations of a 6 x 6
+// covariance unrolled, several times faster than the dynamic-size ones); the same algorithm as below
+template <int N>
+bool floor_covariance_fixed(Matrix& cov, const Vector& floor) {
+  using M = Eigen::Matrix<double, N, N>;
+  const Eigen::Matrix<double, N, 1> fl = floor;
+  const M c = cov;
+  M shifted = c;
+  shifted.diagonal() -= fl;
+  if (Eigen::LLT<M>(shifted).info() == Eigen::Success) return true;
+  const Eigen::Matrix<double, N, 1> f = fl.array().sqrt().matrix();
+  const M white = f.cwiseInverse().asDiagonal() * c * f.cwiseInverse().asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<M> solver(white);
+  if (solver.info() != Eigen::Success) return false;
+  if (solver.eigenvalues().minCoeff() >= 1.0) return false;
+  const M clipped = solver.eigenvectors() * solver.eigenvalues().cwiseMax(1.0).asDiagonal() *
+                    solver.eigenvectors().transpose();
+  M out = f.asDiagonal() * clipped * f.asDiagonal();
+  for (Index p = 0; p < N; ++p)
+    for (Index q = p + 1; q < N; ++q) out(p, q) = out(q, p) = 0.5 * (out(p, q) + out(q, p));
+  cov = out;
+  return false;
+}
+
 // floor_covariance; returns true when it has shown the result positive definite (Sigma - F is, F > 0)
 bool floor_covariance_checked(Matrix& cov, const Vector& floor) {
   const Index d = cov.rows();
   if (floor.size() != d || !(floor.array() > 0.0).all()) return false;
+  switch (d) {
+    case 2: return floor_covariance_fixed<2>(cov, floor);
+    case 3: return floor_covariance_fixed<3>(cov, floor);
+    case 4: return floor_covariance_fixed<4>(cov, floor);
+    case 6: return floor_covariance_fixed<6>(cov, floor);
+    default: break;
+  }
   // constrained ML: Sigma >= F. Whiten by F^{-1/2}, clip eigenvalues at 1, unwhiten.
   thread_local Eigen::SelfAdjointEigenSolver<Matrix> solver;
   thread_local Matrix white, tmp;

@@ -27,6 +27,27 @@ std::atomic<bool> g_simd{true};
 void set_simd_kernels(bool enabled) { g_simd.store(enabled); }
 bool simd_kernels() { return g_simd.load(std::memory_order_relaxed) && detail::cpu_has_avx2_fma(); }
 
+namespace {
+// U = L^{-T} of one covariance (Sigma = L L') into u (rows of stride ld, upper triangle) and sum log L_jj, for
+// a dimension known at compile time; false when Sigma is not finite and positive definite (the caller then
+// takes the dynamic-size path, which reports it)
+template <int N>
+bool whiten_fixed(const Matrix& c, double* u, Index ld, double& log_det_half) {
+  using M = Eigen::Matrix<double, N, N>;
+  const M cf = c;
+  if (!cf.allFinite()) return false;
+  const Eigen::LLT<M> f(cf);
+  if (f.info() != Eigen::Success) return false;
+  M inv = M::Identity();
+  f.matrixL().solveInPlace(inv);
+  for (Index p = 0; p < N; ++p)
+    for (Index q = p; q < N; ++q) u[p * ld + q] = inv(q, p);
+  log_det_half = 0.0;
+  for (Index j = 0; j < N; ++j) log_det_half += std::log(f.matrixLLT()(j, j));
+  return true;
+}
+}  // namespace
+
 void EmissionCache::prepare(const GaussianHMM& model) {
   const Index k = model.n_states(), d = model.n_dims();
   full = model.covariance_type == CovarianceType::Full;
@@ -59,6 +80,20 @@ void EmissionCache::prepare(const GaussianHMM& model) {
     for (Index i = 0; i < k; ++i) {
       const size_t s = static_cast<size_t>(i);
       const Matrix& c = model.covariances[s];
+      double* u = whiten.data() + i * d * ld;
+      double log_det_half = 0.0;
+      bool done = false;
+      switch (d) {  // fixed-size factorisations for the common dimensions (unrolled; the same values)
+        case 2: done = whiten_fixed<2>(c, u, ld, log_det_half); break;
+        case 3: done = whiten_fixed<3>(c, u, ld, log_det_half); break;
+        case 4: done = whiten_fixed<4>(c, u, ld, log_det_half); break;
+        case 6: done = whiten_fixed<6>(c, u, ld, log_det_half); break;
+        default: break;
+      }
+      if (done) {
+        log_norm(i) = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
+        continue;
+      }
       if (!c.allFinite() || llt[s].compute(c).info() != Eigen::Success)
         throw NumericalError(detail::concat("state ", i,
                                             " has a covariance that is not positive definite (raise var_floor)"));
@@ -66,10 +101,8 @@ void EmissionCache::prepare(const GaussianHMM& model) {
       if (inv.rows() != d || inv.cols() != d) inv.resize(d, d);
       inv.setIdentity();
       llt[s].matrixL().solveInPlace(inv);
-      double* u = whiten.data() + i * d * ld;
       for (Index p = 0; p < d; ++p)
         for (Index q = p; q < d; ++q) u[p * ld + q] = inv(q, p);
-      double log_det_half = 0.0;
       for (Index j = 0; j < d; ++j) log_det_half += std::log(llt[s].matrixLLT()(j, j));
       log_norm(i) = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
     }

@@ -180,6 +180,27 @@ BOOST_AUTO_TEST_CASE(floor_covariance_is_the_constrained_maximiser) {
   Matrix ok = Matrix::Identity(2, 2);
   floor_covariance(ok, f);
   BOOST_TEST((ok - Matrix::Identity(2, 2)).norm() == 0.0);
+  // the fixed-size paths (d = 2, 3, 4, 6) and the dynamic one (5, 7): whitened eigenvalues clipped at exactly 1,
+  // the directions above the floor kept (F^{-1/2} Sigma F^{-1/2} has the same eigenvectors before and after)
+  Rng rng(3);
+  for (Index d : {2, 3, 4, 5, 6, 7}) {
+    Matrix a(d, d);
+    for (Index p = 0; p < d; ++p)
+      for (Index q = 0; q < d; ++q) a(p, q) = rng.normal();
+    a.col(0) *= 1e-3;  // a thin direction, below the floor
+    const Matrix cov = a * a.transpose() + 1e-4 * Matrix::Identity(d, d);
+    Vector fl(d);
+    for (Index p = 0; p < d; ++p) fl(p) = 0.05 + 0.1 * rng.uniform();
+    Matrix got = cov;
+    floor_covariance(got, fl);
+    const Vector is = fl.array().rsqrt().matrix();
+    const Matrix w0 = is.asDiagonal() * cov * is.asDiagonal(), w1 = is.asDiagonal() * got * is.asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Matrix> e0(w0), e1(w1);
+    BOOST_TEST(e1.eigenvalues().minCoeff() == 1.0, tt::tolerance(1e-9));
+    for (Index p = 0; p < d; ++p)
+      BOOST_TEST(e1.eigenvalues()(p) == std::max(1.0, e0.eigenvalues()(p)), tt::tolerance(1e-9));
+    BOOST_TEST((got - got.transpose()).norm() == 0.0);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(bad_training_input_throws_naming_the_argument) {
