@@ -128,6 +128,11 @@ void end_moments(const GaussianHMM& model, TrainWorkspace& ws) {
 
 namespace {
 std::atomic<bool> g_lockstep{true};
+std::atomic<std::uint64_t> g_fits{0};  // ids of baum_welch calls (TrainWorkspace::Lockstep::fit_id)
+struct FitScope {
+  TrainWorkspace::Lockstep& ls;
+  ~FitScope() { ls.fit_id = 0; }
+};
 
 // statistics of one sequence from the pass in ws.fb (gamma, xi_sum) with weight w
 void add_sequence(const GaussianHMM& model, TrainWorkspace& ws, const SeqView& x, double w) {
@@ -162,29 +167,42 @@ bool lockstep_applies(const GaussianHMM& model, const TrainWorkspace& ws, Algori
          (model.covariance_type == CovarianceType::Diagonal || model.n_dims() <= 16);
 }
 
-// The sequences four at a time through kernels::lockstep_pass_avx2, longest first (lanes of a group differ
-// little in length). `ls.order` lists the sequences to run; for each group, `visit(p, g0, lanes)` reads the
-// pass's results (p.ok, p.loglik, gamma in p.alpha, transition sums in p.acc) before the next group overwrites
-// them. The lane-interleaved frame features of every group are built once per baum_welch call (its sequences
-// do not change between iterations), or per call outside one.
+// The jobs in `ls.order` four at a time through kernels::lockstep_pass_avx2, longest first (lanes of a group
+// differ little in length). A job is a sequence of one of M models: job = m * S + n for sequence n of model m
+// (S > every n; with one model, job = n). All M models have the same K, D, covariance type and band. For each
+// group, `visit(p, g0, lanes)` reads the pass's results (p.ok, p.loglik, gamma in p.alpha, transition sums in
+// p.acc) before the next group overwrites them. The lane-interleaved frame features of every group are built
+// once per baum_welch call (its sequences do not change between iterations), or per call outside one.
+struct Models {
+  const GaussianHMM* const* model;
+  TrainWorkspace* const* ws;
+  const SeqList* const* seqs;
+  Index M, S;
+  const SeqView& x(Index job) const { return (*seqs[job / S])[static_cast<size_t>(job % S)]; }
+};
+
 template <class Visit>
-void lockstep_groups(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences, Visit&& visit) {
+void lockstep_groups(const Models& mm, TrainWorkspace::Lockstep& ls, double* v, Visit&& visit) {
+  const GaussianHMM& model = *mm.model[0];
   const Index K = model.n_states(), D = model.n_dims();
   const bool diag = model.covariance_type == CovarianceType::Diagonal;
   const Index n_feat = moment_length(model), F = kernels::padded(n_feat);
-  const Workspace& fb = ws.fb;
-  const EmissionCache& e = fb.emission;
-  auto& ls = ws.lockstep;
+  const Workspace& fb0 = mm.ws[0]->fb;
   std::sort(ls.order.begin(), ls.order.end(), [&](Index a, Index b) {  // (std::stable_sort allocates)
-    return sequences[a].rows() != sequences[b].rows() ? sequences[a].rows() > sequences[b].rows() : a < b;
+    const Index ra = mm.x(a).rows(), rb = mm.x(b).rows();
+    return ra != rb ? ra > rb : a < b;
   });
-  const Index width = fb.band_in.rows();
-  double* v = ws.frame.data();
+  const Index width = fb0.band_in.rows();
+  Index start_lo = K, start_hi = 0;
+  for (Index m = 0; m < mm.M; ++m) {
+    start_lo = std::min(start_lo, mm.ws[m]->fb.start_lo);
+    start_hi = std::max(start_hi, mm.ws[m]->fb.start_hi);
+  }
   const bool reuse = ls.fit_id != 0 && ls.features_for == ls.fit_id;
   Index v_off = 0;
   for (size_t g0 = 0; g0 < ls.order.size(); g0 += 4) {
     const int lanes = static_cast<int>(std::min<size_t>(4, ls.order.size() - g0));
-    const Index T = sequences[ls.order[g0]].rows();
+    const Index T = mm.x(ls.order[g0]).rows();
     grow(ls.b, static_cast<size_t>(T * K * 4));
     grow(ls.alpha, static_cast<size_t>(T * K * 4));
     grow(ls.inv_c, static_cast<size_t>(T * 4));
@@ -198,19 +216,27 @@ void lockstep_groups(const GaussianHMM& model, TrainWorkspace& ws, const SeqList
     p.T = T;
     p.F = F;
     p.full = !diag;
-    p.ld = e.ld;
-    p.mean = e.mean.data();
-    p.half_precision = diag ? e.half_precision.data() : nullptr;
-    p.whiten = diag ? nullptr : e.whiten.data();
-    p.log_norm = e.log_norm.data();
-    p.pi = model.startprob.data();
-    p.end = model.topology.end.data();
-    p.band_in = fb.band_in.data();
-    p.band_out = fb.band_out.data();
+    p.ld = fb0.emission.ld;
+    for (int l = 0; l < 4; ++l) {
+      // unused lanes run a copy of lane 0 (same model, same data) with weight 0, so that every frame has four
+      // live lanes and no lane-end blends or exp-skipping exceptions apply
+      const Index m = ls.order[g0 + static_cast<size_t>(l < lanes ? l : 0)] / mm.S;
+      const Workspace& fb = mm.ws[m]->fb;
+      const EmissionCache& e = fb.emission;
+      kernels::LockstepParams& q = p.params[l];
+      q.mean = e.mean.data();
+      q.half_precision = diag ? e.half_precision.data() : nullptr;
+      q.whiten = diag ? nullptr : e.whiten.data();
+      q.log_norm = e.log_norm.data();
+      q.pi = mm.model[m]->startprob.data();
+      q.end = mm.model[m]->topology.end.data();
+      q.band_in = fb.band_in.data();
+      q.band_out = fb.band_out.data();
+    }
     p.width = width;
-    p.blo = fb.band_lo;
-    p.start_lo = fb.start_lo;
-    p.start_hi = fb.start_hi;
+    p.blo = fb0.band_lo;
+    p.start_lo = start_lo;
+    p.start_hi = start_hi;
     const Index v_size = T * F * 4;
     if (!reuse) grow(ls.v, static_cast<size_t>(v_off + v_size));
     p.v = ls.v.data() + v_off;
@@ -225,7 +251,7 @@ void lockstep_groups(const GaussianHMM& model, TrainWorkspace& ws, const SeqList
     double* lv = ls.v.data() + v_off;
     if (!reuse) std::fill(lv, lv + v_size, 0.0);
     for (int l = 0; l < lanes; ++l) {
-      const SeqView& x = sequences[ls.order[g0 + l]];
+      const SeqView& x = mm.x(ls.order[g0 + l]);
       p.len[l] = x.rows();
       if (reuse) continue;
       for (Index t = 0; t < x.rows(); ++t) {
@@ -234,8 +260,6 @@ void lockstep_groups(const GaussianHMM& model, TrainWorkspace& ws, const SeqList
         for (Index f = 0; f < n_feat; ++f) out[4 * f] = v[f];
       }
     }
-    // unused lanes run a copy of lane 0 with weight 0 (so that every frame has four live lanes and no lane-end
-    // blends or exp-skipping exceptions apply)
     for (int l = lanes; l < 4; ++l) {
       p.len[l] = p.len[0];
       if (reuse) continue;
@@ -249,6 +273,15 @@ void lockstep_groups(const GaussianHMM& model, TrainWorkspace& ws, const SeqList
     visit(p, g0, lanes);
   }
   ls.features_for = ls.fit_id;
+}
+
+template <class Visit>
+void lockstep_groups(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences, Visit&& visit) {
+  const GaussianHMM* m = &model;
+  TrainWorkspace* w = &ws;
+  const SeqList* s = &sequences;
+  const Models mm{&m, &w, &s, 1, std::max<Index>(1, static_cast<Index>(sequences.size()))};
+  lockstep_groups(mm, ws.lockstep, ws.frame.data(), std::forward<Visit>(visit));
 }
 
 // adds the lanes' statistics with weights w (0: lane left out, whatever it holds) into ws.stats / ws.moments
@@ -490,12 +523,8 @@ TrainResult baum_welch(GaussianHMM& model, const SeqList& sequences, const std::
   TrainResult result;
   double prev = kNegInf;
   // the lockstep E-step may keep its interleaved copy of the sequences for the iterations of this call only
-  static std::atomic<std::uint64_t> fits{0};
-  struct FitScope {
-    TrainWorkspace::Lockstep& ls;
-    ~FitScope() { ls.fit_id = 0; }
-  } scope{ws.lockstep};
-  ws.lockstep.fit_id = ++fits;
+  FitScope scope{ws.lockstep};
+  ws.lockstep.fit_id = ++g_fits;
   for (int it = 0; it < settings.n_iter; ++it) {
     // E-step at the current parameters, then M-step; convergence is judged on the E-step values (hmmlearn's
     // order, so histories compare one to one)
@@ -511,6 +540,112 @@ TrainResult baum_welch(GaussianHMM& model, const SeqList& sequences, const std::
     prev = ll;
   }
   return result;
+}
+
+std::vector<TrainResult> baum_welch_many(const std::vector<GaussianHMM*>& models,
+                                         const std::vector<SeqList>& sequences, const TrainSettings& settings,
+                                         std::vector<TrainWorkspace>& ws) {
+  HMMOTION_CHECK_ARG(sequences.size() == models.size(), "sequences", "expected one list of sequences per model (",
+                     models.size(), "), got ", sequences.size());
+  HMMOTION_CHECK_ARG(settings.n_iter >= 0, "n_iter", "expected a non-negative number of iterations, got ",
+                     settings.n_iter);
+  HMMOTION_CHECK_ARG(!std::isnan(settings.tol), "tol", "expected a number (-inf runs every iteration), got NaN");
+  const size_t M = models.size();
+  if (ws.size() < M) ws.resize(M);
+  std::vector<TrainResult> results(M);
+  if (M == 0) return results;
+  Index S = 1;
+  for (size_t m = 0; m < M; ++m) {
+    HMMOTION_CHECK_ARG(models[m] != nullptr, "models", "expected a model, got a null pointer at ", m);
+    models[m]->validate();
+    check_training_data(*models[m], sequences[m], {});
+    S = std::max(S, static_cast<Index>(sequences[m].size()));
+    Index max_len = 0;
+    for (const auto& x : sequences[m]) max_len = std::max(max_len, x.rows());
+    ws[m].fb.prepare(*models[m], max_len);
+  }
+  // the lanes can mix models that share K, D, the covariance type and the band, all taking the lockstep pass
+  const GaussianHMM& m0 = *models[0];
+  bool together = M > 1 && !settings.progress;
+  for (size_t m = 0; m < M && together; ++m) {
+    const GaussianHMM& a = *models[m];
+    together = lockstep_applies(a, ws[m], settings.algorithm) && a.n_states() == m0.n_states() &&
+               a.n_dims() == m0.n_dims() && a.covariance_type == m0.covariance_type &&
+               ws[m].fb.band_lo == ws[0].fb.band_lo && ws[m].fb.band_in.rows() == ws[0].fb.band_in.rows();
+  }
+  if (!together) {
+    for (size_t m = 0; m < M; ++m) results[m] = baum_welch(*models[m], sequences[m], {}, settings, ws[m]);
+    return results;
+  }
+  std::vector<const GaussianHMM*> cmodels(models.begin(), models.end());
+  std::vector<TrainWorkspace*> wss(M);
+  std::vector<const SeqList*> seqs(M);
+  for (size_t m = 0; m < M; ++m) {
+    wss[m] = &ws[m];
+    seqs[m] = &sequences[m];
+  }
+  const Models mm{cmodels.data(), wss.data(), seqs.data(), static_cast<Index>(M), S};
+  TrainWorkspace::Lockstep& ls = ws[0].lockstep;
+  FitScope scope{ls};
+  std::vector<double> prev(M, kNegInf), total(M, 0.0);
+  std::vector<char> active(M, 1);
+  std::vector<Index> present;
+  size_t n_active = M;
+  for (int it = 0; it < settings.n_iter && n_active > 0; ++it) {
+    if (it == 0 || ls.fit_id == 0) ls.fit_id = ++g_fits;  // a new set of jobs: rebuild the interleaved features
+    ls.order.clear();
+    for (size_t m = 0; m < M; ++m) {
+      if (!active[m]) continue;
+      if (it > 0) {
+        Index max_len = 0;
+        for (const auto& x : sequences[m]) max_len = std::max(max_len, x.rows());
+        ws[m].fb.prepare(*models[m], max_len);
+      }
+      ws[m].stats.reset(*models[m]);
+      begin_moments(*models[m], ws[m]);
+      ws[m].log_domain_reruns = 0;
+      total[m] = 0.0;
+      for (size_t n = 0; n < sequences[m].size(); ++n) ls.order.push_back(static_cast<Index>(m) * S + static_cast<Index>(n));
+    }
+    lockstep_groups(mm, ls, ws[0].frame.data(), [&](const kernels::LockstepPass& p, size_t g0, int lanes) {
+      present.clear();
+      for (int l = 0; l < lanes; ++l) {
+        const Index m = ls.order[g0 + l] / S;
+        if (std::find(present.begin(), present.end(), m) == present.end()) present.push_back(m);
+      }
+      for (const Index m : present) {
+        double w[4] = {0.0, 0.0, 0.0, 0.0};
+        for (int l = 0; l < lanes; ++l)
+          if (ls.order[g0 + l] / S == m && p.ok[l]) {
+            w[l] = 1.0;
+            total[m] += p.loglik[l];
+          }
+        add_lanes(*models[m], ws[m], p, w);
+      }
+      for (int l = 0; l < lanes; ++l)
+        if (!p.ok[l]) {
+          const Index job = ls.order[g0 + l], m = job / S, n = job % S;
+          ++ws[m].log_domain_reruns;
+          total[m] += sequence_pass(*models[m], ws[m], sequences[m][n], n, 1.0, Algorithm::Log);
+        }
+    });
+    for (size_t m = 0; m < M; ++m) {
+      if (!active[m]) continue;
+      end_moments(*models[m], ws[m]);
+      m_step(*models[m], ws[m].stats, settings);
+      TrainResult& r = results[m];
+      ++r.n_iter;
+      r.history.push_back(total[m]);
+      if (std::isfinite(prev[m]) && total[m] - prev[m] < settings.tol) {
+        r.converged = true;
+        active[m] = 0;
+        --n_active;
+        ls.fit_id = 0;  // the jobs change
+      }
+      prev[m] = total[m];
+    }
+  }
+  return results;
 }
 
 Vector global_variance(const SeqList& sequences, const std::vector<double>& weights) {

@@ -119,17 +119,22 @@ constexpr Index lane_at(Index t, Index j, Index n) { return (t * n + j) * 4; }
 /// before the drop, or leaves a b_t(j) = 0 whose beta_t(j) / c_t is big enough for the dropped mass to matter.
 /// A lane fails (ok[l] = false: the caller re-runs that sequence in the log domain) when |sum alpha beta - 1| >
 /// 1e-8 at some frame, on such a b, when a c_t leaves [1e-290, max], or when beta overflows.
+/// One lane's model (EmissionCache and Workspace arrays; every lane's model has the same K, D, covariance type
+/// and band).
+struct LockstepParams {
+  const double *mean = nullptr, *half_precision = nullptr, *whiten = nullptr, *log_norm = nullptr;
+  const double *pi = nullptr, *end = nullptr;              ///< (K)
+  const double *band_in = nullptr, *band_out = nullptr;    ///< (width x K), Workspace::band_in / band_out
+};
 struct LockstepPass {
   Index K = 0, D = 0, T = 0;     ///< states, dims, frames of the longest lane
   Index F = 0;                   ///< features per frame in `v` (the first D are x_t), a multiple of 4
   Index len[4] = {0, 0, 0, 0};   ///< lane lengths (0: unused lane)
   bool full = false;
-  Index ld = 0;                  ///< row stride of the emission parameters below (EmissionCache::ld)
-  const double *mean = nullptr, *half_precision = nullptr, *whiten = nullptr, *log_norm = nullptr;
-  const double *pi = nullptr, *end = nullptr;              ///< (K)
-  const double *band_in = nullptr, *band_out = nullptr;    ///< (width x K), Workspace::band_in / band_out
+  Index ld = 0;                  ///< row stride of the emission parameters (EmissionCache::ld)
+  LockstepParams params[4];      ///< each lane's model
   Index width = 0, blo = 0;
-  Index start_lo = 0, start_hi = 0;                        ///< hull of the states with pi > 0
+  Index start_lo = 0, start_hi = 0;                        ///< hull of the states with pi > 0 in any lane's model
   const double* v = nullptr;     ///< T x F lanes: frame features (lockstep_features)
   double* b = nullptr;           ///< T x K lanes: scratch (scaled emissions)
   double* alpha = nullptr;       ///< T x K lanes: alpha_t, then gamma_t (unweighted; zero past a lane's end)
@@ -143,7 +148,7 @@ struct LockstepPass {
 };
 /// Doubles of LockstepPass::rep.
 inline Index lockstep_rep_size(Index K, Index D, bool full, Index width) {
-  return 4 * K * (D + (full ? D * (D + 1) / 2 : D) + 1) + 8 * width * K;
+  return 4 * K * (D + (full ? D * (D + 1) / 2 : D) + 1) + 8 * width * K + 8 * K;
 }
 /// Forward and backward passes of p (AVX2+FMA): alpha ends up holding gamma_t = alpha^_t .* beta_t (not
 /// renormalised: its sum is checked to be 1 within 1e-8). Returns true when every used lane is ok.

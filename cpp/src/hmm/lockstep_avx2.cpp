@@ -36,33 +36,45 @@ HMMOTION_AVX2 inline double hsum4(__m256d a) {
   return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
 }
 
-// Per-state parameters replicated into four lanes, so that the per-state loops take them as memory operands
-// (no broadcast per use): for state j, rows of 4 at rep + j * stride: mu (D), then 0.5 / sigma^2 (D, diagonal)
-// or the pairs U(p, q), p <= q, in the order q = 0..D-1, p = 0..q (full), then log_norm; after the K states the
-// band's a(j - o, j) and a(i, i + o) (width x K each).
+// Per-state parameters of each lane's model (the same model in every lane for one model's E-step, four models
+// for several trained at once) interleaved by lane, so that the per-state loops take them as memory operands:
+// for state j, rows of 4 at rep + j * stride: mu (D), then 0.5 / sigma^2 (D, diagonal) or the pairs U(p, q),
+// p <= q, in the order q = 0..D-1, p = 0..q (full), then log_norm; after the K states the band's a(j - o, j) and
+// a(i, i + o) (width x K each), then pi (K) and the end states (K).
 inline Index rep_stride(const LockstepPass& p) { return 4 * (p.D + (p.full ? p.D * (p.D + 1) / 2 : p.D) + 1); }
+inline const double* rep_pi(const LockstepPass& p, const double* rep) {
+  return rep + p.K * rep_stride(p) + 8 * p.width * p.K;
+}
+inline const double* rep_end(const LockstepPass& p, const double* rep) { return rep_pi(p, rep) + 4 * p.K; }
 
 HMMOTION_AVX2 void replicate(const LockstepPass& p, double* rep) {
-  const Index K = p.K, D = p.D, sj = rep_stride(p);
-  auto put = [](double* out, double v) { out[0] = out[1] = out[2] = out[3] = v; };
-  for (Index j = 0; j < K; ++j) {
-    double* r = rep + j * sj;
-    const double* mu = p.mean + j * p.ld;
-    for (Index d = 0; d < D; ++d) put(r + 4 * d, mu[d]);
-    r += 4 * D;
-    if (p.full) {
-      const double* u = p.whiten + j * D * p.ld;
-      for (Index q = 0; q < D; ++q)
-        for (Index pp = 0; pp <= q; ++pp, r += 4) put(r, u[pp * p.ld + q]);
-    } else {
-      for (Index d = 0; d < D; ++d, r += 4) put(r, p.half_precision[j * p.ld + d]);
+  const Index K = p.K, D = p.D, sj = rep_stride(p), ld = p.ld;
+  for (int l = 0; l < 4; ++l) {
+    const LockstepParams& m = p.params[l];
+    for (Index j = 0; j < K; ++j) {
+      double* r = rep + j * sj + l;
+      const double* mu = m.mean + j * ld;
+      for (Index d = 0; d < D; ++d) r[4 * d] = mu[d];
+      r += 4 * D;
+      if (p.full) {
+        const double* u = m.whiten + j * D * ld;
+        for (Index q = 0; q < D; ++q)
+          for (Index pp = 0; pp <= q; ++pp, r += 4) *r = u[pp * ld + q];
+      } else {
+        for (Index d = 0; d < D; ++d, r += 4) *r = m.half_precision[j * ld + d];
+      }
+      *r = m.log_norm[j];
     }
-    put(r, p.log_norm[j]);
-  }
-  double* band = rep + K * sj;
-  for (Index i = 0; i < p.width * K; ++i) {
-    put(band + 4 * i, p.band_in[i]);
-    put(band + 4 * (p.width * K + i), p.band_out[i]);
+    double* band = rep + K * sj + l;
+    for (Index i = 0; i < p.width * K; ++i) {
+      band[4 * i] = m.band_in[i];
+      band[4 * (p.width * K + i)] = m.band_out[i];
+    }
+    double* pe = rep + K * sj + 8 * p.width * K + l;
+    for (Index j = 0; j < K; ++j) {
+      pe[4 * j] = m.pi[j];
+      pe[4 * (K + j)] = m.end[j];
+    }
   }
 }
 
@@ -119,7 +131,8 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
   const Index K = p.K, F = p.F, T = p.T, D = p.D, width = p.width, blo = p.blo, bhi = p.width - 1 - p.blo;
   const Index sj = rep_stride(p);
   const double* band_in = rep + K * sj;
-  const double* const pi = p.pi;
+  const double* const pi = rep_pi(p, rep);
+  const double* const end = rep_end(p, rep);
   double* const alpha = p.alpha;
   double* const b = p.b;
   double* const inv_c = p.inv_c;
@@ -174,7 +187,7 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
       _mm256_storeu_pd(bt + 4 * j, bv);
       __m256d pre;
       if (t == 0) {
-        pre = _mm256_set1_pd(pi[j]);
+        pre = _mm256_loadu_pd(pi + 4 * j);
       } else {
         pre = zero;
         for (Index w = 0; w < width; ++w) {
@@ -209,7 +222,7 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
   // the end factor c_end = sum_j alpha^_T(j) e(j) of each lane (its frozen last frame)
   const double* al = alpha + lane_at(T - 1, 0, K);
   __m256d ce = zero;
-  for (Index j = 0; j < K; ++j) ce = _mm256_fmadd_pd(_mm256_loadu_pd(al + 4 * j), _mm256_set1_pd(p.end[j]), ce);
+  for (Index j = 0; j < K; ++j) ce = _mm256_fmadd_pd(_mm256_loadu_pd(al + 4 * j), _mm256_loadu_pd(end + 4 * j), ce);
   ce = _mm256_mul_pd(ce, ic_prev);
   ok = _mm256_and_pd(ok, _mm256_and_pd(_mm256_cmp_pd(ce, tiny, _CMP_GT_OQ), _mm256_cmp_pd(ce, dmax, _CMP_LE_OQ)));
   c_end = _mm256_blendv_pd(one, ce, ok);
@@ -225,6 +238,8 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
 // returns the lanes' ok mask
 HMMOTION_AVX2 __m256d backward(LockstepPass& p, const double* rep, __m256d c_end, __m256d ok) {
   const Index K = p.K, T = p.T, width = p.width, blo = p.blo;
+  const double* const pi = rep_pi(p, rep);
+  const double* const end = rep_end(p, rep);
   const double* band_out = rep + K * rep_stride(p) + lane_at(width, 0, K);
   double* const alpha = p.alpha;
   double* const b = p.b;
@@ -287,7 +302,7 @@ HMMOTION_AVX2 __m256d backward(LockstepPass& p, const double* rep, __m256d c_end
       continue;
     }
     if (t == T - 1) {
-      for (Index j = 0; j < K; ++j) _mm256_storeu_pd(cur + 4 * j, _mm256_mul_pd(_mm256_set1_pd(p.end[j]), inv_end));
+      for (Index j = 0; j < K; ++j) _mm256_storeu_pd(cur + 4 * j, _mm256_mul_pd(_mm256_loadu_pd(end + 4 * j), inv_end));
     } else {
       // w_{t+1}(j) = b_{t+1}(j) beta_{t+1}(j) / c_{t+1} into b_{t+1}, zero for lanes past their end; a dropped
       // b_{t+1}(j) (zero inside the reachable hull) must not carry a beta / c that could matter
@@ -316,7 +331,7 @@ HMMOTION_AVX2 __m256d backward(LockstepPass& p, const double* rep, __m256d c_end
           double* ac = acc + lane_at(w, i, K);
           _mm256_storeu_pd(ac, _mm256_fmadd_pd(av, wv, _mm256_loadu_pd(ac)));
         }
-        if (!every) bs = _mm256_blendv_pd(_mm256_mul_pd(_mm256_set1_pd(p.end[i]), inv_end), bs, act1);
+        if (!every) bs = _mm256_blendv_pd(_mm256_mul_pd(_mm256_loadu_pd(end + 4 * i), inv_end), bs, act1);
         bad = _mm256_or_pd(bad, _mm256_and_pd(act, _mm256_cmp_pd(bs, dmax, _CMP_GT_OQ)));
         _mm256_storeu_pd(cur + 4 * i, bs);
       }
@@ -325,11 +340,11 @@ HMMOTION_AVX2 __m256d backward(LockstepPass& p, const double* rep, __m256d c_end
       // a start state whose alpha_0 was dropped must not carry a beta_0 / c_0 that could matter either
       const __m256d ic0 = _mm256_max_pd(ic, one);
       for (Index j = 0; j < K; ++j) {
-        if (!(p.pi[j] > 0.0)) continue;
+        const __m256d start = _mm256_and_pd(act, _mm256_cmp_pd(_mm256_loadu_pd(pi + 4 * j), zero, _CMP_GT_OQ));
         const __m256d r = _mm256_mul_pd(_mm256_loadu_pd(cur + 4 * j), ic0);
-        bad = _mm256_or_pd(bad, _mm256_and_pd(act, _mm256_and_pd(_mm256_cmp_pd(_mm256_loadu_pd(at + 4 * j), zero,
-                                                                                _CMP_EQ_OQ),
-                                                                  _mm256_cmp_pd(r, big, _CMP_GT_OQ))));
+        bad = _mm256_or_pd(bad, _mm256_and_pd(start, _mm256_and_pd(_mm256_cmp_pd(_mm256_loadu_pd(at + 4 * j), zero,
+                                                                                  _CMP_EQ_OQ),
+                                                                    _mm256_cmp_pd(r, big, _CMP_GT_OQ))));
       }
     }
     // gamma_t = alpha^_t .* beta_t (0 * inf = 0 where alpha is zero), whose sum is 1 in exact arithmetic: checked,

@@ -363,3 +363,63 @@ BOOST_AUTO_TEST_CASE(e_step_each_equals_one_exact_e_step_per_sequence) {
     }
   }
 }
+
+BOOST_AUTO_TEST_CASE(baum_welch_many_equals_baum_welch_model_by_model) {
+  // a classifier's models trained together (their sequences share the lockstep lanes) against one at a time:
+  // 4 models with 6, 5, 3 and 1 sequences, with a tolerance that stops them at different iterations, and a set
+  // that cannot share lanes (different state counts), which trains model by model
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full})
+    for (double tol : {-std::numeric_limits<double>::infinity(), 1.0}) {
+      std::vector<GaussianHMM> start;
+      std::vector<std::vector<MatrixR>> data;
+      const int counts[4] = {6, 5, 3, 1};
+      for (int m = 0; m < 4; ++m) {
+        start.push_back(test::random_model(Topology::left_to_right(9), 3, cov, 300 + m));
+        data.push_back(sample_sequences(start.back(), counts[m], 35, 400 + m));
+        start.back().var_floor = Vector::Constant(3, 1e-3);
+      }
+      std::vector<SeqList> seqs;
+      for (const auto& d : data) seqs.push_back(views(d));
+      TrainSettings st;
+      st.n_iter = 8;
+      st.tol = tol;
+      std::vector<GaussianHMM> together = start;
+      std::vector<GaussianHMM*> ptrs;
+      for (auto& m : together) ptrs.push_back(&m);
+      std::vector<TrainWorkspace> ws;
+      const std::vector<TrainResult> rs = baum_welch_many(ptrs, seqs, st, ws);
+      BOOST_TEST(rs.size() == 4u);
+      for (int m = 0; m < 4; ++m) {
+        GaussianHMM alone = start[m];
+        TrainWorkspace w1;
+        const TrainResult r1 = baum_welch(alone, seqs[m], {}, st, w1);
+        BOOST_TEST_CONTEXT("cov " << static_cast<int>(cov) << " tol " << tol << " model " << m) {
+          BOOST_TEST(rs[m].n_iter == r1.n_iter);
+          BOOST_TEST(rs[m].converged == r1.converged);
+          BOOST_TEST(rs[m].history.size() == r1.history.size());
+          for (size_t i = 0; i < std::min(rs[m].history.size(), r1.history.size()); ++i)
+            BOOST_TEST(rs[m].history[i] == r1.history[i], tt::tolerance(1e-10));
+          BOOST_TEST(rel_diff(together[m].means, alone.means) < 1e-9);
+          BOOST_TEST(rel_diff(together[m].transmat, alone.transmat) < 1e-9);
+        }
+      }
+      if (tol > 0) BOOST_TEST(rs[3].n_iter < 8);  // stopped early while others went on (else not exercised)
+    }
+  // models that cannot share lanes
+  std::vector<GaussianHMM> mixed = {test::random_model(Topology::left_to_right(8), 2, CovarianceType::Diagonal, 5),
+                                    test::random_model(Topology::left_to_right(10), 2, CovarianceType::Diagonal, 6)};
+  std::vector<std::vector<MatrixR>> data = {sample_sequences(mixed[0], 3, 30, 7), sample_sequences(mixed[1], 3, 30, 8)};
+  const std::vector<SeqList> seqs = {views(data[0]), views(data[1])};
+  std::vector<GaussianHMM> alone = mixed;
+  std::vector<GaussianHMM*> ptrs = {&mixed[0], &mixed[1]};
+  std::vector<TrainWorkspace> ws;
+  TrainSettings st;
+  st.n_iter = 5;
+  const auto rs = baum_welch_many(ptrs, seqs, st, ws);
+  for (int m = 0; m < 2; ++m) {
+    TrainWorkspace w1;
+    const TrainResult r1 = baum_welch(alone[m], seqs[m], {}, st, w1);
+    BOOST_TEST(rs[m].history == r1.history, tt::per_element());
+  }
+  BOOST_CHECK_THROW(baum_welch_many(ptrs, {seqs[0]}, st, ws), InvalidArgument);
+}

@@ -104,6 +104,16 @@ void m_step(GaussianHMM& model, const Statistics& stats, const TrainSettings& se
 TrainResult baum_welch(GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
                        const TrainSettings& settings, TrainWorkspace& ws);
 
+/// Baum-Welch for several models at once, model m from its current parameters on sequences[m] (weights all
+/// one), e.g. the models of a classifier, one per label. Where the models share K, D, the covariance type and
+/// the band and all take the lockstep E-step, the sequences of every model fill the lockstep passes together
+/// (one model with 6 sequences alone leaves 2 of 8 lanes idle); otherwise, or with a progress callback, each
+/// model trains on its own. Each model stops at its own tolerance; the results equal baum_welch's model by
+/// model to rounding. `ws` is resized to at least one workspace per model.
+std::vector<TrainResult> baum_welch_many(const std::vector<GaussianHMM*>& models,
+                                         const std::vector<SeqList>& sequences, const TrainSettings& settings,
+                                         std::vector<TrainWorkspace>& ws);
+
 /// Weighted global variance of the data per dimension (D), the reference for relative variance floors.
 Vector global_variance(const SeqList& sequences, const std::vector<double>& weights);
 
