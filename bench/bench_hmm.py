@@ -89,28 +89,30 @@ def loo_folds(frames):
 
 
 def loo_hmmotion(names, feats, cov):
+    """As users classify: an HMMClassifier per fold (all 30 labels' models trained in one compiled call, their
+    demos sharing the lockstep E-step's lanes), then its scores of the 30 held-out demos (one compiled call)."""
     correct = failed = 0
     t_score = 0.0  # CPU time of the scoring alone (a detail of the whole run)
     t0, c0 = time.perf_counter(), time.process_time()
     for fold in range(7):
-        models = {}
-        for n in names:
-            train = [x for i, x in enumerate(feats[n]) if i != fold]
-            try:
-                m = hmmotion.GaussianHMM(K, covariance_type=cov, n_iter=N_ITER, tol=float("-inf")).fit(train)
-                if not (np.isfinite(m.means_).all() and np.isfinite(m.covars_).all()):
-                    raise ArithmeticError("non-finite parameters")
-                models[n] = m
-            except Exception:  # noqa: BLE001 - counting failures is the point
+        train = [x for n in names for i, x in enumerate(feats[n]) if i != fold]
+        labels = [n for n in names for i in range(len(feats[n])) if i != fold]
+        clf = hmmotion.HMMClassifier(n_states=K, covariance_type=cov, n_iter=N_ITER, tol=float("-inf"))
+        try:
+            clf.fit(train, labels)
+        except Exception:  # noqa: BLE001 - counting failures is the point (one failure fails the fold's fit)
+            failed += len(names)
+            continue
+        for m in clf.models_.values():
+            if not (np.isfinite(m.means_).all() and np.isfinite(m.covars_).all()):
                 failed += 1
-        # score the 30 held-out demos under every model in one call (as HMMClassifier does)
         s0 = time.process_time()
         tests = [feats[n][fold] for n in names]
-        labels = list(models)
-        ll = hmmotion.GaussianHMM.score_models([models[c] for c in labels], tests)
+        ll = clf.score_per_label(tests)
         t_score += time.process_time() - s0
         ll[~np.isfinite(ll)] = -np.inf
-        correct += sum(labels[int(np.argmax(row))] == n for row, n in zip(ll, names))
+        classes = list(clf.classes_)
+        correct += sum(classes[int(np.argmax(row))] == n for row, n in zip(ll, names))
     return correct, failed, time.process_time() - c0, time.perf_counter() - t0, t_score
 
 

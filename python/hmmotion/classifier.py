@@ -6,9 +6,10 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from hmmotion import _core
 from hmmotion._core import InvalidArgumentError
 from hmmotion._validation import as_sequences, check_int
-from hmmotion.hmm import GaussianHMM
+from hmmotion.hmm import ConvergenceMonitor, GaussianHMM
 
 __all__ = ["HMMClassifier"]
 
@@ -20,7 +21,9 @@ class HMMClassifier:
     ----------
     n_jobs : int
         Labels are trained (and sequences scored) on this many threads; the compiled core releases the GIL,
-        so threads run in parallel. Results do not depend on n_jobs.
+        so threads run in parallel. With 1 (and no progress bar, HTK initialisation) every label's model trains
+        in one compiled call whose E-steps run the sequences of all labels together, four per vector pass.
+        Results do not depend on n_jobs (to rounding).
     verbose : bool
         Show a progress bar over labels.
     **hmm_params
@@ -43,13 +46,32 @@ class HMMClassifier:
         classes = sorted(set(labels), key=lambda c: (str(type(c)), c))
         groups = {c: [s for s, l in zip(seqs, labels) if l == c] for c in classes}
 
-        def train(c):
-            return c, GaussianHMM(**self.hmm_params).fit(groups[c])
+        if self.n_jobs == 1 and not self.verbose and GaussianHMM(**self.hmm_params).init == "htk":
+            # every label's model in one compiled call, their sequences sharing the lockstep E-step's lanes
+            self.models_ = dict(zip(classes, self._fit_together([groups[c] for c in classes])))
+        else:
+            def train(c):
+                return c, GaussianHMM(**self.hmm_params).fit(groups[c])
 
-        items = self._map(train, classes, desc="training HMMs")
-        self.models_ = dict(items)
+            self.models_ = dict(self._map(train, classes, desc="training HMMs"))
         self.classes_ = np.array(classes, dtype=object)
         return self
+
+    def _fit_together(self, groups: List[List[np.ndarray]]) -> List[GaussianHMM]:
+        """GaussianHMM.fit for every group at once (hmmotion._core.train_many): the same models as fitting each
+        group on its own, to rounding."""
+        ests = [GaussianHMM(**self.hmm_params) for _ in groups]
+        e = ests[0]
+        d = groups[0][0].shape[1]
+        models = [est._new_model(d) for est in ests]
+        results = _core.train_many(models, groups, e.var_floor, e.init, e.init_iter, e.n_iter, e.tol, e.algorithm,
+                                   e.params)
+        for est, model, (history, n_done, converged, passes, init_converged, durations) in zip(ests, models, results):
+            monitor = ConvergenceMonitor(tol=est.tol, n_iter=est.n_iter)
+            monitor.init_passes, monitor.init_converged = passes, init_converged
+            monitor.history, monitor.iter, monitor.converged = list(history), n_done, converged
+            est._model, est.monitor_, est.durations_ = model, monitor, durations
+        return ests
 
     def _map(self, fn, items, desc):
         bar = None

@@ -544,14 +544,21 @@ TrainResult baum_welch(GaussianHMM& model, const SeqList& sequences, const std::
 
 std::vector<TrainResult> baum_welch_many(const std::vector<GaussianHMM*>& models,
                                          const std::vector<SeqList>& sequences, const TrainSettings& settings,
-                                         std::vector<TrainWorkspace>& ws) {
+                                         const std::vector<TrainWorkspace*>& workspaces) {
   HMMOTION_CHECK_ARG(sequences.size() == models.size(), "sequences", "expected one list of sequences per model (",
                      models.size(), "), got ", sequences.size());
+  HMMOTION_CHECK_ARG(workspaces.size() == models.size(), "workspaces", "expected one workspace per model (",
+                     models.size(), "), got ", workspaces.size());
+  for (size_t m = 0; m < workspaces.size(); ++m)
+    HMMOTION_CHECK_ARG(workspaces[m] != nullptr, "workspaces", "expected a workspace, got a null pointer at ", m);
   HMMOTION_CHECK_ARG(settings.n_iter >= 0, "n_iter", "expected a non-negative number of iterations, got ",
                      settings.n_iter);
   HMMOTION_CHECK_ARG(!std::isnan(settings.tol), "tol", "expected a number (-inf runs every iteration), got NaN");
   const size_t M = models.size();
-  if (ws.size() < M) ws.resize(M);
+  struct Refs {  // ws[m] for workspaces[m]
+    const std::vector<TrainWorkspace*>& w;
+    TrainWorkspace& operator[](size_t m) const { return *w[m]; }
+  } ws{workspaces};
   std::vector<TrainResult> results(M);
   if (M == 0) return results;
   Index S = 1;
@@ -578,13 +585,9 @@ std::vector<TrainResult> baum_welch_many(const std::vector<GaussianHMM*>& models
     return results;
   }
   std::vector<const GaussianHMM*> cmodels(models.begin(), models.end());
-  std::vector<TrainWorkspace*> wss(M);
   std::vector<const SeqList*> seqs(M);
-  for (size_t m = 0; m < M; ++m) {
-    wss[m] = &ws[m];
-    seqs[m] = &sequences[m];
-  }
-  const Models mm{cmodels.data(), wss.data(), seqs.data(), static_cast<Index>(M), S};
+  for (size_t m = 0; m < M; ++m) seqs[m] = &sequences[m];
+  const Models mm{cmodels.data(), workspaces.data(), seqs.data(), static_cast<Index>(M), S};
   TrainWorkspace::Lockstep& ls = ws[0].lockstep;
   FitScope scope{ls};
   std::vector<double> prev(M, kNegInf), total(M, 0.0);

@@ -386,8 +386,8 @@ BOOST_AUTO_TEST_CASE(baum_welch_many_equals_baum_welch_model_by_model) {
       std::vector<GaussianHMM> together = start;
       std::vector<GaussianHMM*> ptrs;
       for (auto& m : together) ptrs.push_back(&m);
-      std::vector<TrainWorkspace> ws;
-      const std::vector<TrainResult> rs = baum_welch_many(ptrs, seqs, st, ws);
+      std::vector<TrainWorkspace> ws(4);
+      const std::vector<TrainResult> rs = baum_welch_many(ptrs, seqs, st, {&ws[0], &ws[1], &ws[2], &ws[3]});
       BOOST_TEST(rs.size() == 4u);
       for (int m = 0; m < 4; ++m) {
         GaussianHMM alone = start[m];
@@ -412,14 +412,15 @@ BOOST_AUTO_TEST_CASE(baum_welch_many_equals_baum_welch_model_by_model) {
   const std::vector<SeqList> seqs = {views(data[0]), views(data[1])};
   std::vector<GaussianHMM> alone = mixed;
   std::vector<GaussianHMM*> ptrs = {&mixed[0], &mixed[1]};
-  std::vector<TrainWorkspace> ws;
+  std::vector<TrainWorkspace> ws(2);
   TrainSettings st;
   st.n_iter = 5;
-  const auto rs = baum_welch_many(ptrs, seqs, st, ws);
+  const auto rs = baum_welch_many(ptrs, seqs, st, {&ws[0], &ws[1]});
   for (int m = 0; m < 2; ++m) {
     TrainWorkspace w1;
     const TrainResult r1 = baum_welch(alone[m], seqs[m], {}, st, w1);
     BOOST_TEST(rs[m].history == r1.history, tt::per_element());
   }
-  BOOST_CHECK_THROW(baum_welch_many(ptrs, {seqs[0]}, st, ws), InvalidArgument);
+  BOOST_CHECK_THROW(baum_welch_many(ptrs, {seqs[0]}, st, {&ws[0], &ws[1]}), InvalidArgument);
+  BOOST_CHECK_THROW(baum_welch_many(ptrs, seqs, st, {&ws[0]}), InvalidArgument);
 }

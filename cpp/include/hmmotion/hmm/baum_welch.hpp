@@ -109,10 +109,10 @@ TrainResult baum_welch(GaussianHMM& model, const SeqList& sequences, const std::
 /// the band and all take the lockstep E-step, the sequences of every model fill the lockstep passes together
 /// (one model with 6 sequences alone leaves 2 of 8 lanes idle); otherwise, or with a progress callback, each
 /// model trains on its own. Each model stops at its own tolerance; the results equal baum_welch's model by
-/// model to rounding. `ws` is resized to at least one workspace per model.
+/// model to rounding. `workspaces`: one per model (distinct).
 std::vector<TrainResult> baum_welch_many(const std::vector<GaussianHMM*>& models,
                                          const std::vector<SeqList>& sequences, const TrainSettings& settings,
-                                         std::vector<TrainWorkspace>& ws);
+                                         const std::vector<TrainWorkspace*>& workspaces);
 
 /// Weighted global variance of the data per dimension (D), the reference for relative variance floors.
 Vector global_variance(const SeqList& sequences, const std::vector<double>& weights);

@@ -1,0 +1,82 @@
+// HMMModel.train for several models at once (hmm::baum_welch_many): the models of a classifier, one per label,
+// whose sequences share the lockstep E-step's lanes.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "common.hpp"
+#include "hmmotion/hmm/durations.hpp"
+#include "hmmotion/hmm/init.hpp"
+#include "py_hmm.hpp"
+
+namespace py = pybind11;
+using namespace hmmotion;
+using bind::PyHMM;
+
+void hmmotion_bind_hmm_many(py::module_& m) {
+  m.def(
+      "train_many",
+      [](const py::list& models, const py::list& sequences, double var_floor, const std::string& init, int init_iter,
+         int n_iter, double tol, const std::string& algo, const std::string& params) {
+        const size_t M = models.size();
+        HMMOTION_CHECK_ARG(M > 0, "models", "expected at least one model");
+        HMMOTION_CHECK_ARG(sequences.size() == M, "sequences", "expected one list of sequences per model (", M,
+                           "), got ", sequences.size());
+        HMMOTION_CHECK_ARG(std::isfinite(var_floor) && var_floor >= 0.0, "var_floor",
+                           "expected a finite non-negative fraction of the global variance, got ", var_floor);
+        HMMOTION_CHECK_ARG(init == "htk" || init == "given", "init", "expected \"htk\" or \"given\", got \"", init,
+                           "\"");
+        hmm::TrainSettings st;
+        st.n_iter = n_iter;
+        st.tol = tol;
+        st.algorithm = bind::algorithm_from(algo);
+        for (char c : params)
+          HMMOTION_CHECK_ARG(std::string("stmc").find(c) != std::string::npos, "params",
+                             "expected letters from \"stmc\", got '", std::string(1, c), "'");
+        st.update_startprob = params.find('s') != std::string::npos;
+        st.update_transmat = params.find('t') != std::string::npos;
+        st.update_means = params.find('m') != std::string::npos;
+        st.update_covars = params.find('c') != std::string::npos;
+        std::vector<PyHMM*> ps;
+        std::vector<bind::SeqArgs> args;
+        std::vector<SeqList> views;
+        for (size_t i = 0; i < M; ++i) {
+          ps.push_back(&models[i].cast<PyHMM&>());
+          args.push_back(bind::as_seq_list(sequences[i], ("sequences[" + std::to_string(i) + "]").c_str()));
+          hmm::check_training_data(ps.back()->model, args.back().views, {});
+          views.push_back(args.back().views);
+        }
+        std::vector<hmm::GaussianHMM*> ms;
+        std::vector<hmm::TrainWorkspace*> ws;
+        std::vector<hmm::InitResult> ir(M);
+        std::vector<Vector> durations(M);
+        std::vector<hmm::TrainResult> rs;
+        {
+          py::gil_scoped_release release;
+          for (size_t i = 0; i < M; ++i) {
+            PyHMM& p = *ps[i];
+            const Vector gv = hmm::global_variance(views[i], {});
+            p.model.var_floor = var_floor * (gv.array() > 0.0).select(gv, 1.0);
+            p.dirty = true;
+            if (init == "htk") ir[i] = hmm::init_segmental(p.model, views[i], {}, init_iter, p.ws);
+            ms.push_back(&p.model);
+            ws.push_back(&p.ws);
+          }
+          rs = hmm::baum_welch_many(ms, views, st, ws);
+          for (size_t i = 0; i < M; ++i) {
+            durations[i] = hmm::viterbi_durations(ps[i]->model, views[i], {}, ps[i]->ws.fb);
+            ps[i]->dirty = false;  // viterbi_durations prepared the workspace for the trained model
+          }
+        }
+        py::list out;
+        for (size_t i = 0; i < M; ++i)
+          out.append(py::make_tuple(rs[i].history, rs[i].n_iter, rs[i].converged, ir[i].n_iter, ir[i].converged,
+                                    bind::to_numpy(durations[i])));
+        return out;
+      },
+      py::arg("models"), py::arg("sequences"), py::arg("var_floor") = 1e-3, py::arg("init") = "htk",
+      py::arg("init_iter") = 20, py::arg("n_iter") = 100, py::arg("tol") = 1e-2, py::arg("algorithm") = "scaling",
+      py::arg("params") = "stmc",
+      "HMMModel.train for several models at once (models[i] on sequences[i], weights one): variance floor and "
+      "initialisation per model, then Baum-Welch with every model's sequences sharing the lockstep passes, then "
+      "durations; returns one (history, iterations, converged, init passes, init converged, durations) per model.");
+}
