@@ -40,7 +40,11 @@ void hmmotion_bind_hmm_many(py::module_& m) {
         std::vector<bind::SeqArgs> args;
         std::vector<SeqList> views;
         for (size_t i = 0; i < M; ++i) {
+          const std::string arg = "models[" + std::to_string(i) + "]";
+          if (!py::isinstance<PyHMM>(models[i])) throw InvalidArgument(arg, "expected an HMMModel");
           ps.push_back(&models[i].cast<PyHMM&>());
+          for (size_t j = 0; j < i; ++j)
+            HMMOTION_CHECK_ARG(ps[j] != ps[i], arg.c_str(), "is models[", j, "] again; expected distinct models");
           args.push_back(bind::as_seq_list(sequences[i], ("sequences[" + std::to_string(i) + "]").c_str()));
           hmm::check_training_data(ps.back()->model, args.back().views, {});
           views.push_back(args.back().views);

@@ -80,5 +80,10 @@ def test_classifier_trains_its_models_together_as_if_one_by_one(cov):
     np.testing.assert_array_equal(together.predict(X), alone.predict(X))
     # the compiled call checks its arguments
     from hmmotion import _core
+    one = together.models_["Angle"]._model
     with pytest.raises(InvalidArgumentError, match="sequences"):
-        _core.train_many([together.models_["Angle"]._model], [])
+        _core.train_many([one], [])
+    with pytest.raises(InvalidArgumentError, match=r"models\[1\]"):
+        _core.train_many([one, one], [X[:3], X[:3]])
+    with pytest.raises(InvalidArgumentError, match=r"models\[0\]"):
+        _core.train_many(["not a model"], [X[:3]])
