@@ -100,6 +100,26 @@ def test_score_models_equals_scoring_model_by_model(problem, n_models):
 
 
 @SETTINGS
+@given(problems(), st.integers(1, 4), st.integers(0, 2**31 - 1))
+def test_training_labels_together_equals_one_by_one(problem, n_labels, seed):
+    # HMMClassifier's one-call training (every label's sequences sharing the lockstep lanes, where the models
+    # allow it) against one GaussianHMM.fit per label, for any topology, covariance, scale and length
+    from hmmotion import HMMClassifier
+    k, topology, cov, seqs = problem
+    rng = np.random.default_rng(seed)
+    X = [x + rng.normal() for x in seqs for _ in range(n_labels)]
+    y = [i for _ in seqs for i in range(n_labels)]
+    clf = HMMClassifier(n_states=k, topology=topology, covariance_type=cov, n_iter=6).fit(X, y)
+    for label in range(n_labels):
+        alone = GaussianHMM(k, topology=topology, covariance_type=cov, n_iter=6).fit(
+            [x for x, l in zip(X, y) if l == label])
+        got = clf.models_[label]
+        assert got.monitor_.iter == alone.monitor_.iter
+        np.testing.assert_allclose(got.monitor_.history, alone.monitor_.history, rtol=1e-9, atol=1e-8)
+        np.testing.assert_allclose(got.means_, alone.means_, rtol=1e-7, atol=1e-9 * max(1.0, np.abs(alone.means_).max()))
+
+
+@SETTINGS
 @given(st.integers(1, 9), st.integers(0, 2**31 - 1), st.sampled_from([1e-3, 1.0, 30.0]))
 def test_chain_dynamics_equals_pinocchio_for_any_batch(T, seed, scale):
     # the specialised RNEA (4 states per call, padded) against Pinocchio's for any batch length and magnitudes
