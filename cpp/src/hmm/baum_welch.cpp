@@ -210,6 +210,7 @@ void lockstep_groups(const Models& mm, TrainWorkspace::Lockstep& ls, double* v, 
     grow(ls.acc, static_cast<size_t>(width * K * 4));
     grow(ls.hull, static_cast<size_t>(2 * T));
     grow(ls.rep, static_cast<size_t>(kernels::lockstep_rep_size(K, D, !diag, width)));
+    grow(ls.reach, static_cast<size_t>(3 * K + 2));
     kernels::LockstepPass p;
     p.K = K;
     p.D = D;
@@ -247,6 +248,7 @@ void lockstep_groups(const Models& mm, TrainWorkspace::Lockstep& ls, double* v, 
     p.acc = ls.acc.data();
     p.hull = ls.hull.data();
     p.rep = ls.rep.data();
+    p.reach = ls.reach.data();
     // the frame features [x, x^2] or [x, x x'] of the four lanes, interleaved, zero past each lane's end
     double* lv = ls.v.data() + v_off;
     if (!reuse) std::fill(lv, lv + v_size, 0.0);

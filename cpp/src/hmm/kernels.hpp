@@ -143,6 +143,7 @@ struct LockstepPass {
   double* acc = nullptr;         ///< width x K lanes: sum_t alpha_t(i) b_{t+1}(i + o) beta_{t+1}(i + o) / c_{t+1}
   Index* hull = nullptr;         ///< 2 T: the reachable states [hull[2t], hull[2t + 1]) of frame t
   double* rep = nullptr;         ///< lockstep_rep_size doubles: scratch (the parameters replicated per lane)
+  Index* reach = nullptr;        ///< 3 K + 2: scratch (which states can still reach an end state)
   double loglik[4] = {0, 0, 0, 0};
   bool ok[4] = {false, false, false, false};
 };

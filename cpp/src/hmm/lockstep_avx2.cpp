@@ -148,34 +148,76 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
   const __m256i half_bits = _mm256_set1_epi64x(1022LL << 52);
   __m256d offset = zero, mantissa = one, ok = all, ic_prev = one;
   __m256i exponent = _mm256_setzero_si256();
+  // states that can still finish: dist[j] = fewest transitions from j to an end state (over the edges and end
+  // states of any lane's model), and for r remaining transitions the hull [lo_r[r], hi_r[r]) of the states with
+  // dist <= r (r >= K - 1: every state that can finish at all). A state outside it at frame t has beta_t = 0 in
+  // exact arithmetic, so leaving its alpha out changes no complete path (the last K frames of a left-to-right
+  // model skip up to half their states).
+  Index* const dist = p.reach;
+  Index* const lo_r = p.reach + K;
+  Index* const hi_r = p.reach + 2 * K + 1;
+  {
+    const double* band_out = rep + K * sj + lane_at(width, 0, K);
+    const double* end = rep_end(p, rep);
+    const Index unreachable = std::numeric_limits<Index>::max() / 2;
+    for (Index j = 0; j < K; ++j) {
+      const double* e = end + 4 * j;
+      dist[j] = (e[0] > 0.0 || e[1] > 0.0 || e[2] > 0.0 || e[3] > 0.0) ? 0 : unreachable;
+    }
+    for (bool changed = true; changed;) {  // Bellman-Ford over the band (at most K rounds)
+      changed = false;
+      for (Index i = 0; i < K; ++i)
+        for (Index w = 0; w < width; ++w) {
+          const Index j = i + (w - blo);
+          if (j < 0 || j >= K || dist[j] + 1 >= dist[i]) continue;
+          const double* a = band_out + lane_at(w, i, K);
+          if (a[0] > 0.0 || a[1] > 0.0 || a[2] > 0.0 || a[3] > 0.0) {
+            dist[i] = dist[j] + 1;
+            changed = true;
+          }
+        }
+    }
+    for (Index r = 0; r <= K; ++r) {
+      lo_r[r] = K;
+      hi_r[r] = 0;
+      for (Index j = 0; j < K; ++j)
+        if (dist[j] <= r) {
+          lo_r[r] = std::min(lo_r[r], j);
+          hi_r[r] = j + 1;
+        }
+    }
+  }
   Index rlo = p.start_lo, rhi = p.start_hi;
   for (Index t = 0; t < T; ++t) {
+    // the states reachable from a start state at t and able to finish in the T - 1 - t transitions left
+    const Index rem = std::min<Index>(T - 1 - t, K);
+    const Index lo = std::max(rlo, lo_r[rem]), hi = std::max(lo, std::min(rhi, hi_r[rem]));
     const __m256d act = _mm256_cmp_pd(_mm256_set1_pd(static_cast<double>(t)), lenv, _CMP_LT_OQ);
     const bool every = _mm256_movemask_pd(act) == 0xf;  // no lane has ended (the common case)
     const double* vt = v + lane_at(t, 0, F);
     double* bt = b + lane_at(t, 0, K);
     double* at = alpha + lane_at(t, 0, K);
     const double* ap = t > 0 ? alpha + lane_at(t - 1, 0, K) : nullptr;
-    hull[2 * t] = rlo;
-    hull[2 * t + 1] = rhi;
+    hull[2 * t] = lo;
+    hull[2 * t + 1] = hi;
     // log densities of the reachable states and the frame's maximum m_t over them
     __m256d mx = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
-    for (Index j = rlo; j < rhi; ++j) {
+    for (Index j = lo; j < hi; ++j) {
       const __m256d lb = density<Full, DN>(vt, rep + j * sj, D);
       _mm256_storeu_pd(bt + 4 * j, lb);
       mx = _mm256_max_pd(mx, lb);
     }
-    for (Index j = 0; j < rlo; ++j) {
+    for (Index j = 0; j < lo; ++j) {
       _mm256_storeu_pd(bt + 4 * j, zero);
       _mm256_storeu_pd(at + 4 * j, zero);
     }
-    for (Index j = rhi; j < K; ++j) {
+    for (Index j = hi; j < K; ++j) {
       _mm256_storeu_pd(bt + 4 * j, zero);
       _mm256_storeu_pd(at + 4 * j, zero);
     }
     // b_t = exp(log b_t - m_t); alpha~_t = (alpha^_{t-1} A) .* b_t (eqs. A.1-A.2), by diagonals of the band
     __m256d s0 = zero, s1 = zero;
-    for (Index j = rlo; j < rhi; ++j) {
+    for (Index j = lo; j < hi; ++j) {
       const __m256d dl = _mm256_sub_pd(_mm256_loadu_pd(bt + 4 * j), mx);
       if (every && _mm256_movemask_pd(_mm256_cmp_pd(dl, floor, _CMP_GT_OQ)) == 0) {
         // below e^-kSkip in every lane: b_t(j) = 0 (checked by the backward pass against beta_t(j) / c_t)
