@@ -280,13 +280,18 @@ void check_same_statistics(const EStep& a, const EStep& b, double tol) {
   }
 }
 // banded topologies the lockstep pass covers: left-to-right with skips 0-2, with and without a required end
-// state, and a band reaching backwards (i -> i - 1, i, i + 1) that may start and end anywhere
+// state, and a band reaching backwards (i -> i - 1, i, i + 1) that may start and end anywhere or must go from
+// the first state to the last
 std::vector<Topology> banded_topologies(Index k) {
   Matrix mask = Matrix::Zero(k, k);
   for (Index i = 0; i < k; ++i)
     for (Index j = std::max<Index>(0, i - 1); j <= std::min<Index>(k - 1, i + 1); ++j) mask(i, j) = 1.0;
+  Vector first = Vector::Zero(k), last = Vector::Zero(k);
+  first(0) = 1.0;
+  last(k - 1) = 1.0;
   return {Topology::left_to_right(k), Topology::left_to_right(k, 1), Topology::left_to_right(k, 2),
-          Topology::left_to_right(k, 0, false), Topology::from_mask(mask)};
+          Topology::left_to_right(k, 0, false), Topology::from_mask(mask),
+          Topology::from_mask(mask, first, last)};  // back and forth, from the first state to the last
 }
 }  // namespace
 
@@ -300,6 +305,9 @@ BOOST_AUTO_TEST_CASE(lockstep_e_step_matches_the_per_sequence_passes) {
     for (Index d : {1, 2, 3, 6, 7})
       for (const Topology& topo : banded_topologies(12))
         for (int n : {2, 3, 5, 9}) {
+          // sample() ignores end states: a back-and-forth walk rarely ends in the last state, so under that
+          // topology its sequences are explained extremely badly at their ends, and may be re-run
+          const bool ends_anywhere_or_walks_to_the_end = topo.end.sum() > 1.0 || topo.transitions(1, 0) == 0.0;
           ++seed;
           const auto m = test::random_model(topo, d, cov, seed);
           const auto data = sample_sequences(m, n, 40, seed + 1);
@@ -310,7 +318,8 @@ BOOST_AUTO_TEST_CASE(lockstep_e_step_matches_the_per_sequence_passes) {
           const EStep b = run_e_step(m, seqs, w, Algorithm::Scaled, false);
           BOOST_TEST_CONTEXT("cov " << static_cast<int>(cov) << " d " << d << " n " << n << " seed " << seed) {
             check_same_statistics(a, b, 1e-9);
-            BOOST_TEST(a.reruns == 0);  // data the model generated: the lockstep pass is exact as it is
+            if (ends_anywhere_or_walks_to_the_end)
+              BOOST_TEST(a.reruns == 0);  // data the model generated: the lockstep pass is exact as it is
           }
         }
 }
