@@ -5,6 +5,7 @@
 
 #include "common.hpp"
 #include "py_hmm.hpp"
+#include "hmmotion/hmm/batch.hpp"
 #include "hmmotion/hmm/baum_welch.hpp"
 #include "hmmotion/hmm/durations.hpp"
 #include "hmmotion/hmm/forward_backward.hpp"
@@ -294,9 +295,8 @@ void hmmotion_bind_hmm(py::module_& m) {
              Vector out(static_cast<Index>(s.views.size()));
              {
                py::gil_scoped_release release;
-               auto& ws = p.fb(max_rows(s.views));
-               for (size_t n = 0; n < s.views.size(); ++n)
-                 out(static_cast<Index>(n)) = hmm::forward_log_likelihood(p.model, ws, s.views[n], algorithm_from(algo));
+               hmm::forward_log_likelihoods(p.model, p.fb(max_rows(s.views)), s.views, out.data(), 1,
+                                            algorithm_from(algo));
              }
              return to_numpy(out);
            },
@@ -318,12 +318,9 @@ void hmmotion_bind_hmm(py::module_& m) {
                     {
                       py::gil_scoped_release release;
                       const Index max_len = max_rows(s.views);
-                      for (size_t c = 0; c < models.size(); ++c) {
-                        auto& ws = models[c]->fb(max_len);
-                        for (size_t n = 0; n < s.views.size(); ++n)
-                          out(static_cast<Index>(n), static_cast<Index>(c)) =
-                              hmm::forward_log_likelihood(models[c]->model, ws, s.views[n], a);
-                      }
+                      for (size_t c = 0; c < models.size(); ++c)  // column c: four sequences at a time
+                        hmm::forward_log_likelihoods(models[c]->model, models[c]->fb(max_len), s.views,
+                                                     out.data() + c, out.cols(), a);
                     }
                     return to_numpy(out);
                   },

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "hmmotion/hmm/viterbi.hpp"
+#include "hmmotion/hmm/batch.hpp"
 
 namespace hmmotion::hmm {
 
@@ -39,7 +39,7 @@ Vector viterbi_durations(const GaussianHMM& model, const SeqList& sequences, con
   for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
   ws.prepare(model, max_len);
   std::vector<VectorI> paths(sequences.size());
-  for (size_t n = 0; n < sequences.size(); ++n) viterbi(model, ws, sequences[n], paths[n]);
+  viterbi_paths(model, ws, sequences, paths);
   return durations_from_paths(model, paths, weights);
 }
 

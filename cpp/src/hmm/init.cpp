@@ -5,7 +5,7 @@
 
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/core/rng.hpp"
-#include "hmmotion/hmm/viterbi.hpp"
+#include "hmmotion/hmm/batch.hpp"
 
 namespace hmmotion::hmm {
 
@@ -91,13 +91,14 @@ InitResult init_segmental(GaussianHMM& model, const SeqList& sequences, const st
   estimate_from_alignment(model, sequences, weights, paths, ws);
   Index max_len = 0;
   for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
+  std::vector<double> log_probs(sequences.size());
   // segmental k-means: Viterbi re-segmentation until the alignment stops changing
   for (int it = 0; it < max_iter; ++it) {
     ws.fb.prepare(model, max_len);
     bool changed = false;
+    viterbi_paths(model, ws.fb, sequences, next, &log_probs);  // four sequences at a time where it can
     for (size_t n = 0; n < sequences.size(); ++n) {
-      const double lp = viterbi(model, ws.fb, sequences[n], next[n]);
-      if (lp == -std::numeric_limits<double>::infinity()) {
+      if (log_probs[n] == -std::numeric_limits<double>::infinity()) {
         next[n] = paths[n];  // keep the previous alignment for a sequence no path can emit
         continue;
       }

@@ -97,6 +97,24 @@ bool banded_backward_avx2(BandedPass& p);
 void viterbi_ltr2_avx2(const double* lb, Index ldb, Index T, Index K, const double* delta0, const double* log_band,
                        Index kp, int* psi, Index psi_ld, double* last);
 
+/// Four sequences in lockstep, sequence l in lane l of every vector (cpp/src/hmm/batch.cpp): lb4 holds their log
+/// densities interleaved, lb4[4 (t K + j) + l] = log b_t(j) of sequence l (rows past a sequence's length are read
+/// and ignored; zero them), T[l] >= 1 their lengths; log_pi, log_end (K); log_band as for banded_log_forward_avx2
+/// with width 2 and blo 0 (left-to-right without skips). work: 8 K doubles, 32-byte aligned.
+/// log_forward: out[l] = log p(x_l), bit for bit banded_log_forward_avx2 on sequence l alone (the same operations
+/// in the same order per lane).
+/// lb4 (T rows of K x 4, as above): the log densities of diag/full_emissions_states_avx2 (c_t = hp_t or u_t;
+/// full needs d <= 16), bit for bit, from the four sequences' frames interleaved, x4[4 (t d + p) + l].
+void emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, bool full, const double* mu_t,
+                          const double* c_t, const double* ln, Index kp, double* lb4);
+void log_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K, const double* log_pi,
+                                 const double* log_end, const double* log_band, Index kp, double* work, double* out);
+/// viterbi: the recursion of viterbi_ltr2_avx2 (same maxima, same ties); moves: rows 1..max T - 1 of K bytes, bit l
+/// of moves[t K + j] set when lane l's best predecessor of state j at frame t is j - 1 (else j); last4 (K x 4,
+/// interleaved): delta at each lane's last frame. work: 4 K doubles, 32-byte aligned.
+void viterbi_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K, const double* log_pi,
+                             const double* log_band, Index kp, double* work, unsigned char* moves, double* last4);
+
 /// For k in [lo, hi) with w g[k] != 0: occ[k] += w g[k], m(k, :) += w g[k] v (rows of stride ld, v padded).
 void moments_avx2(const double* v, Index ld, Index lo, Index hi, const double* g, double w, double* occ, double* m);
 

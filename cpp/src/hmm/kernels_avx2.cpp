@@ -654,6 +654,162 @@ __attribute__((target("avx2,fma"))) void viterbi_ltr2_avx2(const double* lb, Ind
   for (Index c = 0; c < nc; ++c) store_head(last + 4 * c, d[c], K - 4 * c);
 }
 
+// ---- four sequences in lockstep, one per lane (the states looped as scalars per lane: the K independent chains
+// of a frame hide the latency of the exp/log chain that limits the state-vectorised kernels above) ----------
+
+namespace {
+// the lanes l of v whose sequences end at frame t go to fin (K x 4, lane-interleaved)
+__attribute__((target("avx2,fma"))) inline void keep_ending_lanes(const __m256d* la, Index K, int mask, double* fin) {
+  const __m256d sel = _mm256_castsi256_pd(
+      _mm256_set_epi64x(mask & 8 ? -1 : 0, mask & 4 ? -1 : 0, mask & 2 ? -1 : 0, mask & 1 ? -1 : 0));
+  for (Index j = 0; j < K; ++j)
+    _mm256_storeu_pd(fin + 4 * j, _mm256_blendv_pd(_mm256_loadu_pd(fin + 4 * j), la[j], sel));
+}
+// bit l set where frame t is the last of lane l
+inline int ending_at(const Index* T, Index t) {
+  return (T[0] - 1 == t ? 1 : 0) | (T[1] - 1 == t ? 2 : 0) | (T[2] - 1 == t ? 4 : 0) | (T[3] - 1 == t ? 8 : 0);
+}
+}  // namespace
+
+namespace {
+// the operations of diag_emissions_states_avx2 / full_states on one state i, its parameters broadcast, the four
+// lanes' frames in xt (d vectors)
+template <int DN>
+__attribute__((target("avx2,fma"))) inline void emissions_lanes(const double* x4, Index T, Index d_rt, Index K,
+                                                               bool full, const double* mu_t, const double* c_t,
+                                                               const double* ln, Index kp, double* lb4) {
+  const Index d = DN > 0 ? DN : d_rt;
+  for (Index t = 0; t < T; ++t) {
+    const double* xt = x4 + 4 * t * d;
+    double* out = lb4 + 4 * t * K;
+    for (Index i = 0; i < K; ++i) {
+      if (!full) {
+        __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd();
+        Index j = 0;
+        for (; j + 1 < d; j += 2) {
+          const __m256d e0 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * j), _mm256_set1_pd(mu_t[j * kp + i]));
+          const __m256d e1 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * (j + 1)), _mm256_set1_pd(mu_t[(j + 1) * kp + i]));
+          a0 = _mm256_fmadd_pd(_mm256_mul_pd(e0, e0), _mm256_set1_pd(c_t[j * kp + i]), a0);
+          a1 = _mm256_fmadd_pd(_mm256_mul_pd(e1, e1), _mm256_set1_pd(c_t[(j + 1) * kp + i]), a1);
+        }
+        if (j < d) {
+          const __m256d e0 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * j), _mm256_set1_pd(mu_t[j * kp + i]));
+          a0 = _mm256_fmadd_pd(_mm256_mul_pd(e0, e0), _mm256_set1_pd(c_t[j * kp + i]), a0);
+        }
+        _mm256_storeu_pd(out + 4 * i, _mm256_sub_pd(_mm256_set1_pd(ln[i]), _mm256_add_pd(a0, a1)));
+        continue;
+      }
+      __m256d e[DN > 0 ? DN : 16];
+      for (Index p = 0; p < d; ++p) e[p] = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * p), _mm256_set1_pd(mu_t[p * kp + i]));
+      const double* u = c_t + i;
+      __m256d s0 = _mm256_setzero_pd(), s1 = _mm256_setzero_pd();
+      for (Index q = 0; q < d; ++q) {
+        __m256d z0 = _mm256_mul_pd(e[0], _mm256_set1_pd(*u)), z1 = _mm256_setzero_pd();
+        u += kp;
+        Index p = 1;
+        for (; p + 1 <= q; p += 2) {
+          z0 = _mm256_fmadd_pd(e[p], _mm256_set1_pd(*u), z0);
+          z1 = _mm256_fmadd_pd(e[p + 1], _mm256_set1_pd(u[kp]), z1);
+          u += 2 * kp;
+        }
+        if (p <= q) {
+          z0 = _mm256_fmadd_pd(e[p], _mm256_set1_pd(*u), z0);
+          u += kp;
+        }
+        const __m256d z = _mm256_add_pd(z0, z1);
+        if (q & 1)
+          s1 = _mm256_fmadd_pd(z, z, s1);
+        else
+          s0 = _mm256_fmadd_pd(z, z, s0);
+      }
+      _mm256_storeu_pd(out + 4 * i, _mm256_fnmadd_pd(_mm256_set1_pd(0.5), _mm256_add_pd(s0, s1), _mm256_set1_pd(ln[i])));
+    }
+  }
+}
+}  // namespace
+
+__attribute__((target("avx2,fma"))) void emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, bool full,
+                                                              const double* mu_t, const double* c_t, const double* ln,
+                                                              Index kp, double* lb4) {
+  switch (d) {
+    case 2: return emissions_lanes<2>(x4, T, d, K, full, mu_t, c_t, ln, kp, lb4);
+    case 3: return emissions_lanes<3>(x4, T, d, K, full, mu_t, c_t, ln, kp, lb4);
+    case 4: return emissions_lanes<4>(x4, T, d, K, full, mu_t, c_t, ln, kp, lb4);
+    case 6: return emissions_lanes<6>(x4, T, d, K, full, mu_t, c_t, ln, kp, lb4);
+    default: return emissions_lanes<0>(x4, T, d, K, full, mu_t, c_t, ln, kp, lb4);
+  }
+}
+
+__attribute__((target("avx2,fma"))) void log_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K,
+                                                                     const double* log_pi, const double* log_end,
+                                                                     const double* log_band, Index kp, double* work,
+                                                                     double* out) {
+  const double ninf = -std::numeric_limits<double>::infinity();
+  const __m256d vninf = _mm256_set1_pd(ninf), one = _mm256_set1_pd(1.0);
+  __m256d* la = reinterpret_cast<__m256d*>(work);  // la_t(j) of the four lanes (K)
+  double* fin = work + 4 * K;                       // la at each lane's last frame (K x 4)
+  const Index tmax = std::max(std::max(T[0], T[1]), std::max(T[2], T[3]));
+  // la_0 = log pi + lb_0 (eq. A.1), as banded_log_forward's scalar start
+  for (Index j = 0; j < K; ++j) la[j] = _mm256_add_pd(_mm256_set1_pd(log_pi[j]), _mm256_loadu_pd(lb4 + 4 * j));
+  keep_ending_lanes(la, K, ending_at(T, 0), fin);
+  for (Index t = 1; t < tmax; ++t) {
+    const double* lbt = lb4 + 4 * t * K;
+    // descending j: la[j - 1] still holds frame t - 1 when state j reads it
+    for (Index j = K - 1; j >= 0; --j) {
+      // the operations of banded_log_forward<2> in the same order, so every lane equals it bit for bit
+      const __m256d v0 = _mm256_add_pd(la[j], _mm256_set1_pd(log_band[j]));
+      const __m256d v1 = _mm256_add_pd(j > 0 ? la[j - 1] : vninf, _mm256_set1_pd(log_band[kp + j]));
+      const __m256d mx = _mm256_max_pd(v0, v1);
+      const __m256d mn = _mm256_min_pd(v0, v1);
+      const __m256d live = _mm256_cmp_pd(mx, vninf, _CMP_GT_OQ);
+      const __m256d s = _mm256_add_pd(one, hmmotion::detail::exp_pd4(_mm256_sub_pd(mn, _mm256_and_pd(mx, live))));
+      const __m256d ls = log_positive(_mm256_blendv_pd(one, s, live));
+      const __m256d r = _mm256_add_pd(_mm256_loadu_pd(lbt + 4 * j), _mm256_add_pd(mx, ls));
+      la[j] = _mm256_blendv_pd(vninf, r, live);
+    }
+    const int ending = ending_at(T, t);
+    if (ending) keep_ending_lanes(la, K, ending, fin);
+  }
+  // termination over the allowed end states, per lane as banded_log_forward
+  for (int l = 0; l < 4; ++l) {
+    double mx = ninf;
+    for (Index j = 0; j < K; ++j) mx = fin[4 * j + l] + log_end[j] > mx ? fin[4 * j + l] + log_end[j] : mx;
+    if (!(mx > ninf)) {
+      out[l] = mx;
+      continue;
+    }
+    double s = 0.0;
+    for (Index j = 0; j < K; ++j) s += std::exp(fin[4 * j + l] + log_end[j] - mx);
+    out[l] = mx + std::log(s);
+  }
+}
+
+__attribute__((target("avx2,fma"))) void viterbi_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K,
+                                                                 const double* log_pi, const double* log_band,
+                                                                 Index kp, double* work, unsigned char* moves,
+                                                                 double* last4) {
+  const __m256d vninf = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+  __m256d* d = reinterpret_cast<__m256d*>(work);  // delta_t(j) of the four lanes (K)
+  const Index tmax = std::max(std::max(T[0], T[1]), std::max(T[2], T[3]));
+  // delta_0 = log pi + log b_0 (Rabiner eq. 32a)
+  for (Index j = 0; j < K; ++j) d[j] = _mm256_add_pd(_mm256_set1_pd(log_pi[j]), _mm256_loadu_pd(lb4 + 4 * j));
+  keep_ending_lanes(d, K, ending_at(T, 0), last4);
+  for (Index t = 1; t < tmax; ++t) {
+    const double* lbt = lb4 + 4 * t * K;
+    unsigned char* mv = moves + t * K;
+    for (Index j = K - 1; j >= 0; --j) {
+      // viterbi_ltr2_avx2's rule: the candidate i = j - 1 first, i = j only if strictly better
+      const __m256d move = _mm256_add_pd(j > 0 ? d[j - 1] : vninf, _mm256_set1_pd(log_band[kp + j]));
+      const __m256d stay = _mm256_add_pd(d[j], _mm256_set1_pd(log_band[j]));
+      const __m256d better = _mm256_cmp_pd(stay, move, _CMP_GT_OQ);
+      mv[j] = static_cast<unsigned char>(~_mm256_movemask_pd(better) & 15);
+      d[j] = _mm256_add_pd(_mm256_blendv_pd(move, stay, better), _mm256_loadu_pd(lbt + 4 * j));
+    }
+    const int ending = ending_at(T, t);
+    if (ending) keep_ending_lanes(d, K, ending, last4);
+  }
+}
+
 }  // namespace hmmotion::hmm::kernels
 
 #else
@@ -676,6 +832,18 @@ double banded_log_forward_avx2(const double*, Index, Index, Index, const double*
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 void viterbi_ltr2_avx2(const double*, Index, Index, Index, const double*, const double*, Index, int*, Index, double*) {
+  throw std::logic_error("AVX2 kernel called on a non-x86 build");
+}
+void emissions_lanes_avx2(const double*, Index, Index, Index, bool, const double*, const double*, const double*, Index,
+                          double*) {
+  throw std::logic_error("AVX2 kernel called on a non-x86 build");
+}
+void log_forward_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, const double*, Index,
+                                 double*, double*) {
+  throw std::logic_error("AVX2 kernel called on a non-x86 build");
+}
+void viterbi_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, Index, double*,
+                             unsigned char*, double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 void full_emissions_avx2(const double*, const double*, const double*, const double*, Index, Index, Index, Index,

@@ -1,0 +1,26 @@
+// Forward log-likelihoods and Viterbi paths of many sequences under one model, four sequences at a time in the
+// four lanes of an AVX2 vector where the model is left-to-right without skips (the common case of recognition
+// and of HTK initialisation); elsewhere, or without AVX2, sequence by sequence. Same results either way: the
+// lockstep kernels repeat the per-sequence kernels' operations lane by lane (tested bit for bit).
+#pragma once
+
+#include <vector>
+
+#include "hmmotion/core/types.hpp"
+#include "hmmotion/hmm/forward_backward.hpp"
+#include "hmmotion/hmm/model.hpp"
+
+namespace hmmotion::hmm {
+
+/// out[n * stride] = forward_log_likelihood(model, ws, sequences[n], algorithm) for every n. `ws` must be prepared
+/// for `model`; the sequences must pass check_sequence. Allocation-free after the first call with as many frames.
+void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, double* out,
+                             Index stride = 1, Algorithm algorithm = Algorithm::Scaled);
+
+/// viterbi(model, ws, sequences[n], paths[n]) for every n: paths[n] (T_n) and, when log_probs is not null,
+/// (*log_probs)[n] = log p(x_n, path_n | model), -inf (and a path of -1) when no path can emit x_n. `ws` must be
+/// prepared for `model`.
+void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, std::vector<VectorI>& paths,
+                   std::vector<double>* log_probs = nullptr);
+
+}  // namespace hmmotion::hmm

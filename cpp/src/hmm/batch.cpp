@@ -1,0 +1,173 @@
+#include "hmmotion/hmm/batch.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "hmmotion/core/error.hpp"
+#include "hmmotion/core/logsumexp.hpp"
+#include "hmmotion/hmm/emission.hpp"
+#include "hmmotion/hmm/viterbi.hpp"
+#include "kernels.hpp"
+
+namespace hmmotion::hmm {
+
+namespace {
+
+// scratch of the lockstep kernels, per thread (the Workspace layout belongs to the per-sequence passes); grows to
+// the longest group seen, then allocates nothing
+struct LaneScratch {
+  std::vector<double> lb4;             // 4 T K interleaved log densities
+  std::vector<double> x4;              // 4 T D interleaved frames
+  std::vector<double> work_raw;        // kernel work (8 K doubles) + 4 for the 32-byte alignment
+  std::vector<unsigned char> moves;    // T K
+  double* work(Index k) {
+    const size_t n = static_cast<size_t>(8 * k + 4);
+    if (work_raw.size() < n) work_raw.resize(n);
+    const auto p = reinterpret_cast<std::uintptr_t>(work_raw.data());
+    return reinterpret_cast<double*>((p + 31) / 32 * 32);
+  }
+};
+thread_local LaneScratch t_lanes;
+
+// the lockstep kernels run on a left-to-right band without skips (width 2, nothing below the diagonal)
+bool lockstep(const Workspace& ws) {
+  return ws.banded && ws.band_lo == 0 && ws.log_band.rows() == 2 && simd_kernels();
+}
+
+// log densities of up to four sequences (first + l, l < n; lanes n..3 repeat the last one) interleaved into lb4;
+// lengths into T. Returns the longest length.
+Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, size_t first, int n, Index* T) {
+  const Index k = model.n_states(), d = model.n_dims();
+  Index tmax = 0;
+  for (int l = 0; l < 4; ++l) {
+    T[l] = seqs[first + static_cast<size_t>(std::min(l, n - 1))].rows();
+    tmax = std::max(tmax, T[l]);
+  }
+  auto& lb4 = t_lanes.lb4;
+  const size_t need = static_cast<size_t>(4 * tmax * k);
+  if (lb4.size() < need) lb4.resize(need);
+  const EmissionCache& c = ws.emission;
+  if (!c.full) {
+    // the frames interleaved (zeros past a lane's end), then the densities straight into the lane layout (for full
+    // covariances the per-sequence kernel, vectorised over states, then an interleave is faster: measured)
+    auto& x4 = t_lanes.x4;
+    if (x4.size() < static_cast<size_t>(4 * tmax * d)) x4.resize(static_cast<size_t>(4 * tmax * d));
+    for (int l = 0; l < 4; ++l) {
+      const SeqView& x = seqs[first + static_cast<size_t>(std::min(l, n - 1))];
+      double* dst = x4.data() + l;
+      for (Index t = 0; t < T[l]; ++t)
+        for (Index p = 0; p < d; ++p) dst[4 * (t * d + p)] = x(t, p);
+      for (Index t = T[l]; t < tmax; ++t)
+        for (Index p = 0; p < d; ++p) dst[4 * (t * d + p)] = 0.0;
+    }
+    kernels::emissions_lanes_avx2(x4.data(), tmax, d, k, c.full, c.mean_t.data(),
+                                  c.full ? c.whiten_t.data() : c.half_precision_t.data(), c.log_norm_t.data(), c.kp,
+                                  lb4.data());
+    return tmax;
+  }
+  for (int l = 0; l < 4; ++l) {
+    if (l < n) log_emissions(model, ws.emission, seqs[first + static_cast<size_t>(l)], ws.log_b);
+    // (a repeated lane reuses the densities still in ws.log_b)
+    const double* src = ws.log_b.data();
+    const Index ld = ws.log_b.cols();
+    double* dst = lb4.data() + l;
+    for (Index t = 0; t < T[l]; ++t)
+      for (Index j = 0; j < k; ++j) dst[4 * (t * k + j)] = src[t * ld + j];
+    for (Index t = T[l]; t < tmax; ++t)
+      for (Index j = 0; j < k; ++j) dst[4 * (t * k + j)] = 0.0;
+  }
+  return tmax;
+}
+
+double checked(double ll) {
+  if (std::isnan(ll))
+    throw NumericalError("the log-likelihood is NaN: the model's variances or the data's scale are outside the "
+                         "double range (rescale the data or raise var_floor)");
+  return ll;
+}
+
+}  // namespace
+
+void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, double* out,
+                             Index stride, Algorithm algorithm) {
+  ws.check_prepared(model);
+  const size_t n = sequences.size();
+  size_t done = 0;
+  if (lockstep(ws)) {
+    const Index k = model.n_states();
+    Index max_len = 0;
+    for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
+    ws.reserve(max_len, k);
+    double* work = t_lanes.work(k);
+    // groups of four; a group of two or three still beats as many single passes (measured), one does not
+    for (; done + 2 <= n; done += 4) {
+      const int m = static_cast<int>(std::min<size_t>(4, n - done));
+      Index T[4];
+      interleave(model, ws, sequences, done, m, T);
+      double ll[4];
+      kernels::log_forward_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, ws.log_startprob.data(), ws.log_end.data(),
+                                           ws.log_band.data(), ws.log_band.cols(), work, ll);
+      for (int l = 0; l < m; ++l) out[static_cast<Index>(done + static_cast<size_t>(l)) * stride] = checked(ll[l]);
+    }
+    done = std::min(done, n);
+  }
+  for (; done < n; ++done)
+    out[static_cast<Index>(done) * stride] = forward_log_likelihood(model, ws, sequences[done], algorithm);
+}
+
+void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, std::vector<VectorI>& paths,
+                   std::vector<double>* log_probs) {
+  ws.check_prepared(model);
+  const size_t n = sequences.size();
+  if (paths.size() != n) paths.resize(n);
+  if (log_probs) log_probs->resize(n);
+  size_t done = 0;
+  if (lockstep(ws)) {
+    const Index k = model.n_states();
+    Index max_len = 0;
+    for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
+    ws.reserve(max_len, k);
+    double* work = t_lanes.work(k);
+    double* last4 = work + 4 * k;
+    for (; done + 2 <= n; done += 4) {
+      const int m = static_cast<int>(std::min<size_t>(4, n - done));
+      Index T[4];
+      const Index tmax = interleave(model, ws, sequences, done, m, T);
+      auto& moves = t_lanes.moves;
+      if (moves.size() < static_cast<size_t>(tmax * k)) moves.resize(static_cast<size_t>(tmax * k));
+      kernels::viterbi_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, ws.log_startprob.data(), ws.log_band.data(),
+                                       ws.log_band.cols(), work, moves.data(), last4);
+      for (int l = 0; l < m; ++l) {
+        const size_t s = done + static_cast<size_t>(l);
+        VectorI& path = paths[s];
+        const Index len = T[l];
+        if (path.size() != len) path.resize(len);
+        // termination over the allowed end states (eq. 34), then backtracking (eq. 35), as viterbi_from_log_b
+        double best = kNegInf;
+        Index last = -1;
+        for (Index i = 0; i < k; ++i) {
+          const double v = last4[4 * i + l] + ws.log_end(i);
+          if (v > best) {
+            best = v;
+            last = i;
+          }
+        }
+        if (last < 0) {
+          path.setConstant(-1);
+        } else {
+          path(len - 1) = last;
+          for (Index t = len - 1; t > 0; --t) path(t - 1) = path(t) - ((moves[static_cast<size_t>(t * k + path(t))] >> l) & 1);
+        }
+        if (log_probs) (*log_probs)[s] = last < 0 ? kNegInf : best;
+      }
+    }
+    done = std::min(done, n);
+  }
+  for (; done < n; ++done) {
+    const double lp = viterbi(model, ws, sequences[done], paths[done]);
+    if (log_probs) (*log_probs)[done] = lp;
+  }
+}
+
+}  // namespace hmmotion::hmm

@@ -1,0 +1,144 @@
+// The many-sequence scoring and decoding of batch.hpp (four sequences per AVX2 vector on left-to-right models)
+// against the per-sequence passes: the same numbers bit for bit, the same paths, on every topology, and against
+// the scalar (non-AVX2) passes to rounding.
+#define BOOST_TEST_MODULE hmm_batch
+#include <boost/test/unit_test.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "fixtures.hpp"
+#include "hmmotion/hmm/batch.hpp"
+#include "hmmotion/hmm/emission.hpp"
+#include "hmmotion/hmm/viterbi.hpp"
+
+namespace {
+std::atomic<long> g_allocs{0};
+}
+void* operator new(std::size_t n) {
+  ++g_allocs;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace hmmotion;
+using namespace hmmotion::hmm;
+
+namespace {
+
+// n sequences of varied lengths (from the topology's minimum up), some far from the model (scale)
+std::vector<MatrixR> make_data(const GaussianHMM& m, int n, std::uint64_t seed) {
+  std::vector<MatrixR> data;
+  const Index lo = m.topology.min_length();
+  for (int i = 0; i < n; ++i) {
+    const Index t = lo + (i * 37 + static_cast<int>(seed)) % 61;
+    data.push_back(test::random_data(t, m.n_dims(), seed * 100 + static_cast<std::uint64_t>(i), i % 3 == 2 ? 40.0 : 3.0));
+  }
+  return data;
+}
+
+SeqList views(const std::vector<MatrixR>& data) {
+  SeqList s;
+  for (const auto& x : data) s.push_back(as_seq(x));
+  return s;
+}
+
+struct Case {
+  Topology topo;
+  Index d;
+  CovarianceType cov;
+};
+
+std::vector<Case> cases() {
+  std::vector<Case> out;
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full})
+    for (Index d : {1, 2, 3, 6, 7}) {
+      out.push_back({Topology::left_to_right(18, 0, true), d, cov});  // lockstep
+      out.push_back({Topology::left_to_right(5, 0, false), d, cov});  // lockstep, any end state
+    }
+  // per-sequence fallbacks: skips, ergodic, a single state
+  out.push_back({Topology::left_to_right(9, 1, true), 3, CovarianceType::Diagonal});
+  out.push_back({Topology::ergodic(4), 2, CovarianceType::Full});
+  out.push_back({Topology::left_to_right(1, 0, true), 2, CovarianceType::Diagonal});
+  return out;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(batch_scoring_and_viterbi_equal_the_per_sequence_passes_bit_for_bit) {
+  std::uint64_t seed = 1;
+  for (const Case& c : cases()) {
+    const auto m = test::random_model(c.topo, c.d, c.cov, seed);
+    for (int n : {1, 2, 3, 4, 5, 6, 7, 9}) {
+      const auto data = make_data(m, n, ++seed);
+      const SeqList s = views(data);
+      Workspace ws, ref;
+      ws.prepare(m, 10);  // smaller than the sequences: the batch calls grow the buffers themselves
+      ref.prepare(m, 100);
+      std::vector<double> ll(2 * static_cast<size_t>(n), 123.0);
+      forward_log_likelihoods(m, ws, s, ll.data(), 2);  // every other entry: the stride
+      std::vector<VectorI> paths;
+      std::vector<double> lp;
+      viterbi_paths(m, ws, s, paths, &lp);
+      BOOST_REQUIRE_EQUAL(paths.size(), s.size());
+      for (int i = 0; i < n; ++i) {
+        BOOST_TEST_CONTEXT("K " << m.n_states() << " D " << c.d << " full " << (c.cov == CovarianceType::Full)
+                                << " n " << n << " sequence " << i << " T " << s[i].rows()) {
+          BOOST_TEST(ll[2 * i] == forward_log_likelihood(m, ref, s[i]));
+          BOOST_TEST(ll[2 * i + 1] == 123.0);
+          VectorI path;
+          const double v = viterbi(m, ref, s[i], path);
+          BOOST_TEST(lp[i] == v);
+          BOOST_TEST(paths[i] == path);
+        }
+      }
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(batch_kernels_agree_with_the_scalar_passes) {
+  // the lockstep AVX2 kernels (when the CPU has them) against the baseline per-sequence code
+  const auto m = test::random_model(Topology::left_to_right(18, 0, true), 6, CovarianceType::Diagonal, 7);
+  const auto data = make_data(m, 7, 3);
+  const SeqList s = views(data);
+  Workspace ws;
+  ws.prepare(m, 100);
+  std::vector<double> fast(7), slow(7);
+  std::vector<VectorI> pf, ps;
+  std::vector<double> lf, ls;
+  forward_log_likelihoods(m, ws, s, fast.data());
+  viterbi_paths(m, ws, s, pf, &lf);
+  set_simd_kernels(false);
+  ws.prepare(m, 100);
+  forward_log_likelihoods(m, ws, s, slow.data());
+  viterbi_paths(m, ws, s, ps, &ls);
+  set_simd_kernels(true);
+  for (size_t i = 0; i < s.size(); ++i) {
+    BOOST_TEST(fast[i] == slow[i], boost::test_tools::tolerance(1e-10));
+    BOOST_TEST(lf[i] == ls[i], boost::test_tools::tolerance(1e-10));
+    BOOST_TEST(pf[i] == ps[i]);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(batch_calls_allocate_nothing_after_the_first) {
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+    const auto m = test::random_model(Topology::left_to_right(18, 0, true), 6, cov, 11);
+    const auto data = make_data(m, 6, 5);
+    const SeqList s = views(data);
+    Workspace ws;
+    ws.prepare(m, 100);
+    std::vector<double> ll(6), lp;
+    std::vector<VectorI> paths;
+    forward_log_likelihoods(m, ws, s, ll.data());
+    viterbi_paths(m, ws, s, paths, &lp);
+    const long before = g_allocs.load();
+    for (int r = 0; r < 3; ++r) {
+      forward_log_likelihoods(m, ws, s, ll.data());
+      viterbi_paths(m, ws, s, paths, &lp);
+    }
+    BOOST_TEST(g_allocs.load() - before == 0);
+  }
+}
