@@ -112,6 +112,11 @@ if(HMMOTION_BUILD_PYTHON)
   pybind11_add_module(_core MODULE "${PROJECT_BINARY_DIR}/generated/module.cpp" ${HMMOTION_BIND_SOURCES})
   target_include_directories(_core PRIVATE "${PROJECT_SOURCE_DIR}/bindings")
   target_link_libraries(_core PRIVATE hmmotion)
+  # bind the library's calls to its own functions inside the module (direct calls, not through the PLT: the
+  # per-frame kernel calls of training cost ~4% of a fit otherwise, measured on the LOO benchmark)
+  if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+    target_link_options(_core PRIVATE "LINKER:-Bsymbolic-functions")
+  endif()
   # The wheel's libraries live in site-packages/cmeel.prefix; hmmotion/_core.so sits one level below.
   set_target_properties(_core PROPERTIES
     INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib;$ORIGIN/../cmeel.prefix/lib64"

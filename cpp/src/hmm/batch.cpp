@@ -19,10 +19,11 @@ namespace {
 struct LaneScratch {
   std::vector<double> lb4;             // 4 T K interleaved log densities
   std::vector<double> x4;              // 4 T D interleaved frames
-  std::vector<double> work_raw;        // kernel work (8 K doubles) + 4 for the 32-byte alignment
+  std::vector<double> work_raw;        // kernel work (16 K doubles) + 4 for the 32-byte alignment
+  std::vector<double> a_stay, a_move;  // a(j, j), a(j - 1, j) (K)
   std::vector<unsigned char> moves;    // T K
   double* work(Index k) {
-    const size_t n = static_cast<size_t>(8 * k + 4);
+    const size_t n = static_cast<size_t>(16 * k + 4);
     if (work_raw.size() < n) work_raw.resize(n);
     const auto p = reinterpret_cast<std::uintptr_t>(work_raw.data());
     return reinterpret_cast<double*>((p + 31) / 32 * 32);
@@ -100,14 +101,31 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
     for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
     ws.reserve(max_len, k);
     double* work = t_lanes.work(k);
+    // alphas as mantissa and binary exponent per state (no exp/log chain) unless a probability of the band or of
+    // the start is below 1e-300 (then the log domain, which takes any)
+    auto& as = t_lanes.a_stay;
+    auto& am = t_lanes.a_move;
+    as.resize(static_cast<size_t>(k));
+    am.resize(static_cast<size_t>(k));
+    bool exponents = true;
+    auto usable = [](double p) { return p == 0.0 || (p >= 1e-300 && p <= 1.0); };
+    for (Index j = 0; j < k; ++j) {
+      as[static_cast<size_t>(j)] = ws.band_in(0, j);
+      am[static_cast<size_t>(j)] = ws.band_in(1, j);
+      exponents = exponents && usable(ws.band_in(0, j)) && usable(ws.band_in(1, j)) && usable(model.startprob(j));
+    }
     // groups of four; a group of two or three still beats as many single passes (measured), one does not
     for (; done + 2 <= n; done += 4) {
       const int m = static_cast<int>(std::min<size_t>(4, n - done));
       Index T[4];
       interleave(model, ws, sequences, done, m, T);
       double ll[4];
-      kernels::log_forward_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, ws.log_startprob.data(), ws.log_end.data(),
-                                           ws.log_band.data(), ws.log_band.cols(), work, ll);
+      if (!exponents ||
+          !kernels::scaled_forward_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, model.startprob.data(),
+                                                   model.topology.end.data(), t_lanes.a_stay.data(),
+                                                   t_lanes.a_move.data(), work, ll))
+        kernels::log_forward_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, ws.log_startprob.data(), ws.log_end.data(),
+                                             ws.log_band.data(), ws.log_band.cols(), work, ll);
       for (int l = 0; l < m; ++l) out[static_cast<Index>(done + static_cast<size_t>(l)) * stride] = checked(ll[l]);
     }
     done = std::min(done, n);

@@ -784,6 +784,101 @@ __attribute__((target("avx2,fma"))) void log_forward_ltr2_lanes_avx2(const doubl
   }
 }
 
+namespace {
+constexpr double kNoMass = -1e300;  // the exponent of a state without mass (its mantissa is 0)
+// v = m 2^e with m in [1, 2) for v > 0 normal; e added to E; (0, kNoMass) for v == 0
+__attribute__((target("avx2,fma"))) inline void renormalise(__m256d v, __m256d& m, __m256d& E) {
+  const __m256i bits = _mm256_castpd_si256(v);
+  const __m256d two52 = _mm256_set1_pd(4503599627370496.0);
+  const __m256d field =
+      _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64(bits, 52), _mm256_castpd_si256(two52))), two52);
+  const __m256d nz = _mm256_cmp_pd(v, _mm256_setzero_pd(), _CMP_GT_OQ);
+  m = _mm256_and_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi64x(0x000FFFFFFFFFFFFFLL)),
+                                                         _mm256_set1_epi64x(0x3FF0000000000000LL))),
+                    nz);
+  E = _mm256_blendv_pd(_mm256_set1_pd(kNoMass), _mm256_add_pd(E, _mm256_sub_pd(field, _mm256_set1_pd(1023.0))), nz);
+}
+// the lanes of (m, E) whose sequences end at this frame into fin (m then E, each K x 4)
+__attribute__((target("avx2,fma"))) inline void keep_mantissas(const __m256d* m, const __m256d* E, Index K, int mask,
+                                                              double* fin) {
+  keep_ending_lanes(m, K, mask, fin);
+  keep_ending_lanes(E, K, mask, fin + 4 * K);
+}
+// e^lb = bm 2^be with bm in [1, 2] (lb finite, |lb| < 2^20 ln 2 keeps the split exact)
+__attribute__((target("avx2,fma"))) inline void split_exp(__m256d lb, __m256d& bm, __m256d& be) {
+  be = _mm256_floor_pd(_mm256_mul_pd(lb, _mm256_set1_pd(hmmotion::detail::kLog2e)));
+  const __m256d f = _mm256_fnmadd_pd(be, _mm256_set1_pd(hmmotion::detail::kLn2Lo),
+                                     _mm256_fnmadd_pd(be, _mm256_set1_pd(hmmotion::detail::kLn2Hi), lb));
+  bm = hmmotion::detail::exp_pd4(f);
+}
+}  // namespace
+
+__attribute__((target("avx2,fma"))) bool scaled_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K,
+                                                                        const double* pi, const double* end,
+                                                                        const double* a_stay, const double* a_move,
+                                                                        double* work, double* out) {
+  __m256d* m = reinterpret_cast<__m256d*>(work);  // alpha_t(j) = m_j 2^E_j per lane (K each)
+  __m256d* E = m + K;
+  double* fin = work + 8 * K;  // m then E at each lane's last frame (2 x K x 4)
+  const Index tmax = std::max(std::max(T[0], T[1]), std::max(T[2], T[3]));
+  const __m256d absmask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7FFFFFFFFFFFFFFFLL));
+  __m256d lb_abs = _mm256_setzero_pd();  // the largest |log b| seen (the split of e^lb is exact below 7e5)
+  // alpha_0 = pi .* b_0 (eq. A.1)
+  for (Index j = 0; j < K; ++j) {
+    __m256d bm, be;
+    const __m256d lb = _mm256_loadu_pd(lb4 + 4 * j);
+    lb_abs = _mm256_max_pd(lb_abs, _mm256_and_pd(lb, absmask));
+    split_exp(lb, bm, be);
+    E[j] = be;
+    renormalise(_mm256_mul_pd(_mm256_set1_pd(pi[j]), bm), m[j], E[j]);
+  }
+  keep_mantissas(m, E, K, ending_at(T, 0), fin);
+  const __m256d zero = _mm256_setzero_pd(), nomass = _mm256_set1_pd(kNoMass), lim = _mm256_set1_pd(1022.0);
+  const __m256i bias = _mm256_set1_epi64x(1023);
+  const __m256d magic = _mm256_set1_pd(hmmotion::detail::kMagic);
+  for (Index t = 1; t < tmax; ++t) {
+    const double* lbt = lb4 + 4 * t * K;
+    // descending j: state j - 1 still holds frame t - 1 when state j reads it
+    for (Index j = K - 1; j >= 0; --j) {
+      // the two terms alpha_{t-1}(j) a(j, j) and alpha_{t-1}(j - 1) a(j - 1, j) (eq. A.2) on a common exponent
+      const __m256d A = _mm256_mul_pd(m[j], _mm256_set1_pd(a_stay[j]));
+      const __m256d B = j > 0 ? _mm256_mul_pd(m[j - 1], _mm256_set1_pd(a_move[j])) : zero;
+      const __m256d EA = _mm256_blendv_pd(nomass, E[j], _mm256_cmp_pd(A, zero, _CMP_GT_OQ));
+      const __m256d EB = j > 0 ? _mm256_blendv_pd(nomass, E[j - 1], _mm256_cmp_pd(B, zero, _CMP_GT_OQ)) : nomass;
+      const __m256d d = _mm256_sub_pd(EA, EB);
+      const __m256d ad = _mm256_and_pd(d, absmask);
+      // 2^-|d| from its exponent bits, 0 below 2^-1022
+      const __m256i k = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_sub_pd(magic, ad)), _mm256_castpd_si256(magic));
+      const __m256d small = _mm256_and_pd(_mm256_castsi256_pd(_mm256_slli_epi64(_mm256_add_epi64(k, bias), 52)),
+                                          _mm256_cmp_pd(ad, lim, _CMP_LE_OQ));
+      const __m256d ge = _mm256_cmp_pd(d, zero, _CMP_GE_OQ);
+      const __m256d v = _mm256_fmadd_pd(_mm256_blendv_pd(A, B, ge), small, _mm256_blendv_pd(B, A, ge));
+      __m256d bm, be;
+      const __m256d lb = _mm256_loadu_pd(lbt + 4 * j);
+      lb_abs = _mm256_max_pd(lb_abs, _mm256_and_pd(lb, absmask));
+      split_exp(lb, bm, be);
+      E[j] = _mm256_add_pd(_mm256_max_pd(EA, EB), be);
+      renormalise(_mm256_mul_pd(v, bm), m[j], E[j]);
+    }
+    const int ending = ending_at(T, t);
+    if (ending) keep_mantissas(m, E, K, ending, fin);
+  }
+  // p(x) = sum_i alpha_T(i) e(i), per lane, on the largest exponent among the end states with mass
+  for (int l = 0; l < 4; ++l) {
+    double emax = kNoMass;
+    for (Index j = 0; j < K; ++j)
+      if (end[j] > 0.0 && fin[4 * j + l] > 0.0) emax = std::max(emax, fin[4 * (K + j) + l]);
+    double s = 0.0;
+    if (emax > kNoMass)
+      for (Index j = 0; j < K; ++j)
+        if (end[j] > 0.0 && fin[4 * j + l] > 0.0)
+          s += fin[4 * j + l] * end[j] * std::exp2(fin[4 * (K + j) + l] - emax);
+    out[l] = s > 0.0 ? std::log(s) + emax * 0.69314718055994530942 : -std::numeric_limits<double>::infinity();
+  }
+  // (false also for NaN densities: the caller's log-domain pass then reports them)
+  return _mm256_movemask_pd(_mm256_cmp_pd(lb_abs, _mm256_set1_pd(7e5), _CMP_LT_OQ)) == 15;
+}
+
 __attribute__((target("avx2,fma"))) void viterbi_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K,
                                                                  const double* log_pi, const double* log_band,
                                                                  Index kp, double* work, unsigned char* moves,
@@ -840,6 +935,10 @@ void emissions_lanes_avx2(const double*, Index, Index, Index, bool, const double
 }
 void log_forward_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, const double*, Index,
                                  double*, double*) {
+  throw std::logic_error("AVX2 kernel called on a non-x86 build");
+}
+bool scaled_forward_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, const double*,
+                                    const double*, double*, double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 void viterbi_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, Index, double*,

@@ -1,6 +1,7 @@
 // The many-sequence scoring and decoding of batch.hpp (four sequences per AVX2 vector on left-to-right models)
-// against the per-sequence passes: the same numbers bit for bit, the same paths, on every topology, and against
-// the scalar (non-AVX2) passes to rounding.
+// against the per-sequence passes: Viterbi paths and log-probabilities bit for bit, forward log-likelihoods to
+// rounding (the lockstep forward keeps alphas as mantissa and binary exponent instead of logs), on every topology,
+// for sequences near and far from the model, and against the scalar (non-AVX2) passes.
 #define BOOST_TEST_MODULE hmm_batch
 #include <boost/test/unit_test.hpp>
 
@@ -35,7 +36,10 @@ std::vector<MatrixR> make_data(const GaussianHMM& m, int n, std::uint64_t seed) 
   const Index lo = m.topology.min_length();
   for (int i = 0; i < n; ++i) {
     const Index t = lo + (i * 37 + static_cast<int>(seed)) % 61;
-    data.push_back(test::random_data(t, m.n_dims(), seed * 100 + static_cast<std::uint64_t>(i), i % 3 == 2 ? 40.0 : 3.0));
+    // far from the model (densities of -1e4 nats), and so far (below -7e5 nats) that the lockstep forward falls
+    // back to the log domain
+    const double scale = i % 3 == 2 ? 40.0 : i % 4 == 3 ? 3000.0 : 3.0;
+    data.push_back(test::random_data(t, m.n_dims(), seed * 100 + static_cast<std::uint64_t>(i), scale));
   }
   return data;
 }
@@ -68,7 +72,7 @@ std::vector<Case> cases() {
 
 }  // namespace
 
-BOOST_AUTO_TEST_CASE(batch_scoring_and_viterbi_equal_the_per_sequence_passes_bit_for_bit) {
+BOOST_AUTO_TEST_CASE(batch_scoring_and_viterbi_equal_the_per_sequence_passes) {
   std::uint64_t seed = 1;
   for (const Case& c : cases()) {
     const auto m = test::random_model(c.topo, c.d, c.cov, seed);
@@ -87,7 +91,7 @@ BOOST_AUTO_TEST_CASE(batch_scoring_and_viterbi_equal_the_per_sequence_passes_bit
       for (int i = 0; i < n; ++i) {
         BOOST_TEST_CONTEXT("K " << m.n_states() << " D " << c.d << " full " << (c.cov == CovarianceType::Full)
                                 << " n " << n << " sequence " << i << " T " << s[i].rows()) {
-          BOOST_TEST(ll[2 * i] == forward_log_likelihood(m, ref, s[i]));
+          BOOST_TEST(ll[2 * i] == forward_log_likelihood(m, ref, s[i]), boost::test_tools::tolerance(1e-13));
           BOOST_TEST(ll[2 * i + 1] == 123.0);
           VectorI path;
           const double v = viterbi(m, ref, s[i], path);
@@ -117,7 +121,7 @@ BOOST_AUTO_TEST_CASE(batch_kernels_agree_with_the_scalar_passes) {
   viterbi_paths(m, ws, s, ps, &ls);
   set_simd_kernels(true);
   for (size_t i = 0; i < s.size(); ++i) {
-    BOOST_TEST(fast[i] == slow[i], boost::test_tools::tolerance(1e-10));
+    BOOST_TEST(fast[i] == slow[i], boost::test_tools::tolerance(1e-12));
     BOOST_TEST(lf[i] == ls[i], boost::test_tools::tolerance(1e-10));
     BOOST_TEST(pf[i] == ps[i]);
   }
