@@ -19,6 +19,26 @@ namespace {
 struct LaneScratch {
   std::vector<double> lb4;             // 4 T K interleaved log densities
   std::vector<double> x4;              // 4 T D interleaved frames
+  std::vector<Index> range;            // per frame, the union of the lanes' live states [lo, hi) (2 T)
+  std::vector<double> par4_raw;        // diagonal parameters broadcast to four lanes (K (2 D + 1) x 4), aligned
+  double* par4 = nullptr;
+  // par4 from the emission cache (diagonal models)
+  void broadcast(const EmissionCache& c, Index k) {
+    const Index d = c.n_dims, stride = 4 * (2 * d + 1);
+    const size_t n = static_cast<size_t>(k * stride + 4);
+    if (par4_raw.size() < n) par4_raw.resize(n);
+    const auto p = reinterpret_cast<std::uintptr_t>(par4_raw.data());
+    par4 = reinterpret_cast<double*>((p + 31) / 32 * 32);
+    for (Index i = 0; i < k; ++i) {
+      double* q = par4 + i * stride;
+      for (Index j = 0; j < d; ++j)
+        for (int l = 0; l < 4; ++l) {
+          q[8 * j + l] = c.mean_t(j, i);
+          q[8 * j + 4 + l] = c.half_precision_t(j, i);
+        }
+      for (int l = 0; l < 4; ++l) q[8 * d + l] = c.log_norm_t(i);
+    }
+  }
   std::vector<double> work_raw;        // kernel work (16 K doubles) + 4 for the 32-byte alignment
   std::vector<double> a_stay, a_move;  // a(j, j), a(j - 1, j) (K)
   std::vector<unsigned char> moves;    // T K
@@ -36,8 +56,18 @@ bool lockstep(const Workspace& ws) {
   return ws.banded && ws.band_lo == 0 && ws.log_band.rows() == 2 && simd_kernels();
 }
 
-// log densities of up to four sequences (first + l, l < n; lanes n..3 repeat the last one) interleaved into lb4;
-// lengths into T. Returns the longest length.
+// the states that can lie on a complete path at frame t of a T-frame sequence under a left-to-right band without
+// skips, [lo, hi) (possibly empty): reachable from a start state in t steps, able to reach an end state (hull
+// [e_lo, e_hi)) in the T - 1 - t steps left. Only their densities matter: the other cells are -inf (no path
+// reaches them) or feed only cells that cannot end (no complete path leaves them), so a density of 0 there
+// changes neither the Viterbi path nor its value nor the likelihood.
+void live_states(const Workspace& ws, Index k, Index e_lo, Index e_hi, Index T, Index t, Index& lo, Index& hi) {
+  lo = std::max<Index>({ws.start_lo, e_lo - (T - 1 - t), 0});
+  hi = std::min<Index>({ws.start_hi + t, e_hi, k});
+}
+
+// log densities of up to four sequences (first + l, l < n; lanes n..3 repeat the last one) interleaved into lb4
+// (diagonal models: zero outside the live states, live_states); lengths into T. Returns the longest length.
 Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, size_t first, int n, Index* T) {
   const Index k = model.n_states(), d = model.n_dims();
   Index tmax = 0;
@@ -45,15 +75,38 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
     T[l] = seqs[first + static_cast<size_t>(std::min(l, n - 1))].rows();
     tmax = std::max(tmax, T[l]);
   }
+  Index e_lo = k, e_hi = 0;
+  for (Index j = 0; j < k; ++j)
+    if (model.topology.end(j) > 0.0) {
+      e_lo = std::min(e_lo, j);
+      e_hi = j + 1;
+    }
   auto& lb4 = t_lanes.lb4;
   const size_t need = static_cast<size_t>(4 * tmax * k);
   if (lb4.size() < need) lb4.resize(need);
-  const EmissionCache& c = ws.emission;
+  EmissionCache& c = ws.emission;
   if (!c.full) {
-    // the frames interleaved (zeros past a lane's end), then the densities straight into the lane layout (for full
-    // covariances the per-sequence kernel, vectorised over states, then an interleave is faster: measured)
+    // the frames interleaved (zeros past a lane's end), then the densities straight into the lane layout over the
+    // union of the lanes' live states (for full covariances the per-sequence kernel, vectorised over states, then
+    // an interleave is faster: measured)
     auto& x4 = t_lanes.x4;
     if (x4.size() < static_cast<size_t>(4 * tmax * d)) x4.resize(static_cast<size_t>(4 * tmax * d));
+    auto& range = t_lanes.range;
+    if (range.size() < static_cast<size_t>(2 * tmax)) range.resize(static_cast<size_t>(2 * tmax));
+    for (Index t = 0; t < tmax; ++t) {
+      Index lo = k, hi = 0;
+      for (int l = 0; l < 4; ++l) {
+        if (t >= T[l]) continue;
+        Index a, b;
+        live_states(ws, k, e_lo, e_hi, T[l], t, a, b);
+        if (a < b) {
+          lo = std::min(lo, a);
+          hi = std::max(hi, b);
+        }
+      }
+      range[static_cast<size_t>(2 * t)] = lo;
+      range[static_cast<size_t>(2 * t + 1)] = std::max(lo, hi);
+    }
     for (int l = 0; l < 4; ++l) {
       const SeqView& x = seqs[first + static_cast<size_t>(std::min(l, n - 1))];
       double* dst = x4.data() + l;
@@ -62,13 +115,11 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
       for (Index t = T[l]; t < tmax; ++t)
         for (Index p = 0; p < d; ++p) dst[4 * (t * d + p)] = 0.0;
     }
-    kernels::emissions_lanes_avx2(x4.data(), tmax, d, k, c.full, c.mean_t.data(),
-                                  c.full ? c.whiten_t.data() : c.half_precision_t.data(), c.log_norm_t.data(), c.kp,
-                                  lb4.data());
+    kernels::diag_emissions_lanes_avx2(x4.data(), tmax, d, k, t_lanes.par4, range.data(), lb4.data());
     return tmax;
   }
   for (int l = 0; l < 4; ++l) {
-    if (l < n) log_emissions(model, ws.emission, seqs[first + static_cast<size_t>(l)], ws.log_b);
+    if (l < n) log_emissions(model, c, seqs[first + static_cast<size_t>(l)], ws.log_b);
     // (a repeated lane reuses the densities still in ws.log_b)
     const double* src = ws.log_b.data();
     const Index ld = ws.log_b.cols();
@@ -101,6 +152,7 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
     for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
     ws.reserve(max_len, k);
     double* work = t_lanes.work(k);
+    if (!ws.emission.full) t_lanes.broadcast(ws.emission, k);
     // alphas as mantissa and binary exponent per state (no exp/log chain) unless a probability of the band or of
     // the start is below 1e-300 (then the log domain, which takes any)
     auto& as = t_lanes.a_stay;
@@ -147,6 +199,7 @@ void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& seque
     for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
     ws.reserve(max_len, k);
     double* work = t_lanes.work(k);
+    if (!ws.emission.full) t_lanes.broadcast(ws.emission, k);
     double* last4 = work + 4 * k;
     for (; done + 2 <= n; done += 4) {
       const int m = static_cast<int>(std::min<size_t>(4, n - done));

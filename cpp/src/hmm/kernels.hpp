@@ -103,10 +103,12 @@ void viterbi_ltr2_avx2(const double* lb, Index ldb, Index T, Index K, const doub
 /// with width 2 and blo 0 (left-to-right without skips). work: 8 K doubles, 32-byte aligned.
 /// log_forward: out[l] = log p(x_l), bit for bit banded_log_forward_avx2 on sequence l alone (the same operations
 /// in the same order per lane).
-/// lb4 (T rows of K x 4, as above): the log densities of diag/full_emissions_states_avx2 (c_t = hp_t or u_t;
-/// full needs d <= 16), bit for bit, from the four sequences' frames interleaved, x4[4 (t d + p) + l].
-void emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, bool full, const double* mu_t,
-                          const double* c_t, const double* ln, Index kp, double* lb4);
+/// lb4 (T rows of K x 4, as above): the log densities of diag_emissions_states_avx2, bit for bit, from the four
+/// sequences' frames interleaved, x4[4 (t d + p) + l], and the diagonal parameters broadcast to four lanes, par4
+/// (32-byte aligned): per state i, for p < d, mu(i, p) x 4 then 0.5 / sigma_i(p)^2 x 4, then log_norm_i x 4. Only
+/// the states [range[2 t], range[2 t + 1]) of frame t are computed; the others are set to 0.
+void diag_emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, const double* par4, const Index* range,
+                               double* lb4);
 void log_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K, const double* log_pi,
                                  const double* log_end, const double* log_band, Index kp, double* work, double* out);
 /// The same log p(x_l) to rounding (not bit for bit) by the forward recursion in probabilities with one binary

@@ -671,72 +671,34 @@ inline int ending_at(const Index* T, Index t) {
 }
 }  // namespace
 
-namespace {
-// the operations of diag_emissions_states_avx2 / full_states on one state i, its parameters broadcast, the four
-// lanes' frames in xt (d vectors)
-template <int DN>
-__attribute__((target("avx2,fma"))) inline void emissions_lanes(const double* x4, Index T, Index d_rt, Index K,
-                                                               bool full, const double* mu_t, const double* c_t,
-                                                               const double* ln, Index kp, double* lb4) {
-  const Index d = DN > 0 ? DN : d_rt;
+__attribute__((target("avx2,fma"))) void diag_emissions_lanes_avx2(const double* x4, Index T, Index d, Index K,
+                                                                   const double* par4, const Index* range,
+                                                                   double* lb4) {
+  // the operations of diag_emissions_states_avx2 on one state at a time, its parameters already broadcast (par4:
+  // per state, d (mu, 0.5 / sigma^2) pairs of 4 equal lanes, then log_norm x 4)
+  const Index stride = 4 * (2 * d + 1);
   for (Index t = 0; t < T; ++t) {
     const double* xt = x4 + 4 * t * d;
     double* out = lb4 + 4 * t * K;
-    for (Index i = 0; i < K; ++i) {
-      if (!full) {
-        __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd();
-        Index j = 0;
-        for (; j + 1 < d; j += 2) {
-          const __m256d e0 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * j), _mm256_set1_pd(mu_t[j * kp + i]));
-          const __m256d e1 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * (j + 1)), _mm256_set1_pd(mu_t[(j + 1) * kp + i]));
-          a0 = _mm256_fmadd_pd(_mm256_mul_pd(e0, e0), _mm256_set1_pd(c_t[j * kp + i]), a0);
-          a1 = _mm256_fmadd_pd(_mm256_mul_pd(e1, e1), _mm256_set1_pd(c_t[(j + 1) * kp + i]), a1);
-        }
-        if (j < d) {
-          const __m256d e0 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * j), _mm256_set1_pd(mu_t[j * kp + i]));
-          a0 = _mm256_fmadd_pd(_mm256_mul_pd(e0, e0), _mm256_set1_pd(c_t[j * kp + i]), a0);
-        }
-        _mm256_storeu_pd(out + 4 * i, _mm256_sub_pd(_mm256_set1_pd(ln[i]), _mm256_add_pd(a0, a1)));
-        continue;
+    const Index lo = range[2 * t], hi = range[2 * t + 1];
+    for (Index i = 0; i < lo; ++i) _mm256_storeu_pd(out + 4 * i, _mm256_setzero_pd());
+    for (Index i = hi; i < K; ++i) _mm256_storeu_pd(out + 4 * i, _mm256_setzero_pd());
+    for (Index i = lo; i < hi; ++i) {
+      const double* p = par4 + i * stride;
+      __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd();
+      Index j = 0;
+      for (; j + 1 < d; j += 2) {
+        const __m256d e0 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * j), _mm256_load_pd(p + 8 * j));
+        const __m256d e1 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * (j + 1)), _mm256_load_pd(p + 8 * (j + 1)));
+        a0 = _mm256_fmadd_pd(_mm256_mul_pd(e0, e0), _mm256_load_pd(p + 8 * j + 4), a0);
+        a1 = _mm256_fmadd_pd(_mm256_mul_pd(e1, e1), _mm256_load_pd(p + 8 * (j + 1) + 4), a1);
       }
-      __m256d e[DN > 0 ? DN : 16];
-      for (Index p = 0; p < d; ++p) e[p] = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * p), _mm256_set1_pd(mu_t[p * kp + i]));
-      const double* u = c_t + i;
-      __m256d s0 = _mm256_setzero_pd(), s1 = _mm256_setzero_pd();
-      for (Index q = 0; q < d; ++q) {
-        __m256d z0 = _mm256_mul_pd(e[0], _mm256_set1_pd(*u)), z1 = _mm256_setzero_pd();
-        u += kp;
-        Index p = 1;
-        for (; p + 1 <= q; p += 2) {
-          z0 = _mm256_fmadd_pd(e[p], _mm256_set1_pd(*u), z0);
-          z1 = _mm256_fmadd_pd(e[p + 1], _mm256_set1_pd(u[kp]), z1);
-          u += 2 * kp;
-        }
-        if (p <= q) {
-          z0 = _mm256_fmadd_pd(e[p], _mm256_set1_pd(*u), z0);
-          u += kp;
-        }
-        const __m256d z = _mm256_add_pd(z0, z1);
-        if (q & 1)
-          s1 = _mm256_fmadd_pd(z, z, s1);
-        else
-          s0 = _mm256_fmadd_pd(z, z, s0);
+      if (j < d) {
+        const __m256d e0 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * j), _mm256_load_pd(p + 8 * j));
+        a0 = _mm256_fmadd_pd(_mm256_mul_pd(e0, e0), _mm256_load_pd(p + 8 * j + 4), a0);
       }
-      _mm256_storeu_pd(out + 4 * i, _mm256_fnmadd_pd(_mm256_set1_pd(0.5), _mm256_add_pd(s0, s1), _mm256_set1_pd(ln[i])));
+      _mm256_storeu_pd(out + 4 * i, _mm256_sub_pd(_mm256_load_pd(p + 8 * d), _mm256_add_pd(a0, a1)));
     }
-  }
-}
-}  // namespace
-
-__attribute__((target("avx2,fma"))) void emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, bool full,
-                                                              const double* mu_t, const double* c_t, const double* ln,
-                                                              Index kp, double* lb4) {
-  switch (d) {
-    case 2: return emissions_lanes<2>(x4, T, d, K, full, mu_t, c_t, ln, kp, lb4);
-    case 3: return emissions_lanes<3>(x4, T, d, K, full, mu_t, c_t, ln, kp, lb4);
-    case 4: return emissions_lanes<4>(x4, T, d, K, full, mu_t, c_t, ln, kp, lb4);
-    case 6: return emissions_lanes<6>(x4, T, d, K, full, mu_t, c_t, ln, kp, lb4);
-    default: return emissions_lanes<0>(x4, T, d, K, full, mu_t, c_t, ln, kp, lb4);
   }
 }
 
@@ -929,8 +891,7 @@ double banded_log_forward_avx2(const double*, Index, Index, Index, const double*
 void viterbi_ltr2_avx2(const double*, Index, Index, Index, const double*, const double*, Index, int*, Index, double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
-void emissions_lanes_avx2(const double*, Index, Index, Index, bool, const double*, const double*, const double*, Index,
-                          double*) {
+void diag_emissions_lanes_avx2(const double*, Index, Index, Index, const double*, const Index*, double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 void log_forward_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, const double*, Index,

@@ -1,7 +1,10 @@
 // Forward log-likelihoods and Viterbi paths of many sequences under one model, four sequences at a time in the
 // four lanes of an AVX2 vector where the model is left-to-right without skips (the common case of recognition
-// and of HTK initialisation); elsewhere, or without AVX2, sequence by sequence. Same results either way: the
-// lockstep kernels repeat the per-sequence kernels' operations lane by lane (tested bit for bit).
+// and of HTK initialisation); elsewhere, or without AVX2, sequence by sequence. The same results either way:
+// the lockstep Viterbi repeats the per-sequence kernel's operations lane by lane (the same paths and
+// log-probabilities bit for bit); the lockstep forward keeps each alpha as a mantissa and a binary exponent
+// instead of a log (no underflow either, one exp per emission instead of an exp and a log per state and frame)
+// and equals the log-domain forward to rounding (tests/cpp/hmm/test_batch.cpp).
 #pragma once
 
 #include <vector>
@@ -12,7 +15,7 @@
 
 namespace hmmotion::hmm {
 
-/// out[n * stride] = forward_log_likelihood(model, ws, sequences[n], algorithm) for every n. `ws` must be prepared
+/// out[n * stride] = forward_log_likelihood(model, ws, sequences[n], algorithm) for every n (to rounding). `ws` must be prepared
 /// for `model`; the sequences must pass check_sequence. Allocation-free after the first call with as many frames.
 void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, double* out,
                              Index stride = 1, Algorithm algorithm = Algorithm::Scaled);
