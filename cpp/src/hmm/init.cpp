@@ -53,7 +53,11 @@ void estimate_from_alignment(GaussianHMM& model, const SeqList& sequences, const
                              const std::vector<VectorI>& paths, TrainWorkspace& ws) {
   Statistics& st = ws.stats;
   st.reset(model);
-  begin_moments(model, ws);
+  // the sums of add_frame_moments with posterior 1 (seed 000 eqs. A.9-A.13 for a hard alignment), straight into
+  // the statistics: per state in frame order, w x and w x x' (upper triangle, mirrored at the end) added term by
+  // term, the same sums to rounding (bit for bit for unit weights) without the per-frame calls
+  const Index d = model.n_dims();
+  const bool diag = model.covariance_type == CovarianceType::Diagonal;
   for (size_t n = 0; n < sequences.size(); ++n) {
     const double w = weights.empty() ? 1.0 : weights[n];
     if (w == 0.0) continue;
@@ -62,11 +66,25 @@ void estimate_from_alignment(GaussianHMM& model, const SeqList& sequences, const
     st.start(p(0)) += w;
     for (Index t = 0; t < x.rows(); ++t) {
       const Index s = p(t);
-      add_frame_moments(model, ws, x.data() + t * x.outerStride(), s, w);
+      const double* xt = x.data() + t * x.outerStride();
+      st.occupancy(s) += w;
+      double* f = st.first.data() + s * d;
+      for (Index j = 0; j < d; ++j) f[j] += w * xt[j];
+      if (diag) {
+        double* q = st.second_diag.data() + s * d;
+        for (Index j = 0; j < d; ++j) q[j] += w * (xt[j] * xt[j]);
+      } else {
+        double* c = st.second_full[static_cast<size_t>(s)].data();  // column-major: (a, b) at a + b d
+        for (Index b = 0; b < d; ++b)
+          for (Index a = 0; a <= b; ++a) c[a + b * d] += w * (xt[a] * xt[b]);
+      }
       if (t + 1 < x.rows() && model.topology.transitions(s, p(t + 1)) > 0) st.trans(s, p(t + 1)) += w;
     }
   }
-  end_moments(model, ws);
+  if (!diag)
+    for (auto& c : st.second_full)
+      for (Index b = 0; b < d; ++b)
+        for (Index a = b + 1; a < d; ++a) c(a, b) = c(b, a);
   // pseudo-counts keep every allowed transition and start state alive for Baum-Welch
   const double pseudo = 0.1 * mean_weight(weights, sequences.size());
   st.trans += pseudo * model.topology.transitions;

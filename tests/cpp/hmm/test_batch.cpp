@@ -10,7 +10,9 @@
 #include <new>
 
 #include "fixtures.hpp"
+#include "hmmotion/core/rng.hpp"
 #include "hmmotion/hmm/batch.hpp"
+#include "hmmotion/hmm/init.hpp"
 #include "hmmotion/hmm/emission.hpp"
 #include "hmmotion/hmm/viterbi.hpp"
 
@@ -145,4 +147,65 @@ BOOST_AUTO_TEST_CASE(batch_calls_allocate_nothing_after_the_first) {
     }
     BOOST_TEST(g_allocs.load() - before == 0);
   }
+}
+
+BOOST_AUTO_TEST_CASE(hard_alignment_estimate_equals_weighted_means_and_covariances_per_state) {
+  // estimate_from_alignment (the HTK initialisation's M-step on a Viterbi alignment) against the textbook
+  // two-pass weighted mean and covariance of the frames each state got, and the counted transitions
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full})
+    for (bool weighted : {false, true}) {
+      auto m = test::random_model(Topology::left_to_right(6, 0, true), 3, cov, 21);
+      m.var_floor.setZero();  // no floor: the estimate is the plain weighted covariance
+      Rng rng(5);
+      std::vector<MatrixR> data;
+      std::vector<VectorI> paths;
+      std::vector<double> w;
+      for (int n = 0; n < 5; ++n) {
+        const Index T = 30 + 7 * n;
+        data.push_back(test::random_data(T, 3, 40 + static_cast<std::uint64_t>(n)));
+        // a monotone path through all six states, each state at least twice
+        VectorI p(T);
+        for (Index t = 0; t < T; ++t) p(t) = std::min<Index>(5, (t * 6) / T);
+        paths.push_back(p);
+        w.push_back(weighted ? 0.25 + rng.uniform() : 1.0);
+      }
+      const SeqList s = views(data);
+      TrainWorkspace ws;
+      estimate_from_alignment(m, s, weighted ? w : std::vector<double>{}, paths, ws);
+      const double pseudo = 0.1 * (weighted ? (w[0] + w[1] + w[2] + w[3] + w[4]) / 5.0 : 1.0);
+      for (Index k = 0; k < 6; ++k) {
+        double occ = 0.0;
+        Vector mu = Vector::Zero(3);
+        for (int n = 0; n < 5; ++n)
+          for (Index t = 0; t < data[n].rows(); ++t)
+            if (paths[n](t) == k) {
+              occ += w[n];
+              mu += w[n] * data[n].row(t).transpose();
+            }
+        mu /= occ;
+        Matrix c = Matrix::Zero(3, 3);
+        double stay = 0.0, move = 0.0;
+        for (int n = 0; n < 5; ++n)
+          for (Index t = 0; t < data[n].rows(); ++t)
+            if (paths[n](t) == k) {
+              const Vector e = data[n].row(t).transpose() - mu;
+              c += w[n] * e * e.transpose();
+              if (t + 1 < data[n].rows()) (paths[n](t + 1) == k ? stay : move) += w[n];
+            }
+        c /= occ;
+        BOOST_TEST_CONTEXT("full " << (cov == CovarianceType::Full) << " weighted " << weighted << " state " << k) {
+          BOOST_TEST((m.means.row(k).transpose() - mu).norm() < 1e-12);
+          const Matrix got = cov == CovarianceType::Full ? m.covariances[static_cast<size_t>(k)]
+                                                         : Matrix(m.variances.row(k).transpose().asDiagonal());
+          const Matrix want = cov == CovarianceType::Full ? c : Matrix(c.diagonal().asDiagonal());
+          BOOST_TEST((got - want).norm() < 1e-11);
+          if (k < 5) {
+            BOOST_TEST(m.transmat(k, k) == (stay + pseudo) / (stay + move + 2 * pseudo),
+                       boost::test_tools::tolerance(1e-13));
+            BOOST_TEST(m.transmat(k, k + 1) == (move + pseudo) / (stay + move + 2 * pseudo),
+                       boost::test_tools::tolerance(1e-13));
+          }
+        }
+      }
+    }
 }
