@@ -53,24 +53,46 @@ void EmissionCache::prepare(const GaussianHMM& model) {
       log_norm(i) = -0.5 * (static_cast<double>(d) * kLog2Pi + log_det);
     }
   } else {
-    llt.resize(static_cast<size_t>(k));
     ensure_exact(whiten, k, d * ld);
     whiten.setZero();
+    if (inv.rows() != d || inv.cols() != d) inv.resize(d, d);
     for (Index i = 0; i < k; ++i) {
-      const size_t s = static_cast<size_t>(i);
-      const Matrix& c = model.covariances[s];
-      if (!c.allFinite() || llt[s].compute(c).info() != Eigen::Success)
+      const Matrix& c = model.covariances[static_cast<size_t>(i)];
+      // Cholesky Sigma = L L' by columns into inv's lower triangle (a 6 x 6 factor costs less by these loops than
+      // through Eigen's dynamic-size LLT and triangular solve, which the full-covariance fits called per pass)
+      Matrix& l = inv;
+      bool ok = c.allFinite();
+      for (Index j = 0; ok && j < d; ++j) {
+        double s = c(j, j);
+        for (Index q = 0; q < j; ++q) s -= l(j, q) * l(j, q);
+        if (!(s > 0.0)) {
+          ok = false;
+          break;
+        }
+        const double ljj = std::sqrt(s);
+        l(j, j) = ljj;
+        for (Index r = j + 1; r < d; ++r) {
+          double v = c(r, j);
+          for (Index q = 0; q < j; ++q) v -= l(r, q) * l(j, q);
+          l(r, j) = v / ljj;
+        }
+      }
+      if (!ok)
         throw NumericalError(detail::concat("state ", i,
                                             " has a covariance that is not positive definite (raise var_floor)"));
-      // L^{-1}: solve L Y = I in place (no temporaries); U(p, q) = (L^{-T})(p, q) = (L^{-1})(q, p), q >= p
-      if (inv.rows() != d || inv.cols() != d) inv.resize(d, d);
-      inv.setIdentity();
-      llt[s].matrixL().solveInPlace(inv);
+      // U = L^{-T}: row p of U is column p of L^{-1}, by forward substitution (U(p, q) = (L^{-1})(q, p), q >= p)
       double* u = whiten.data() + i * d * ld;
-      for (Index p = 0; p < d; ++p)
-        for (Index q = p; q < d; ++q) u[p * ld + q] = inv(q, p);
       double log_det_half = 0.0;
-      for (Index j = 0; j < d; ++j) log_det_half += std::log(llt[s].matrixLLT()(j, j));
+      for (Index p = 0; p < d; ++p) {
+        double* up = u + p * ld;
+        up[p] = 1.0 / l(p, p);
+        for (Index r = p + 1; r < d; ++r) {
+          double v = 0.0;
+          for (Index q = p; q < r; ++q) v -= l(r, q) * up[q];
+          up[r] = v / l(r, r);
+        }
+        log_det_half += std::log(l(p, p));
+      }
       log_norm(i) = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
     }
   }

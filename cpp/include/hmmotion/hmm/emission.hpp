@@ -30,8 +30,7 @@ struct EmissionCache {
   MatrixR whiten_t;            ///< (D (D + 1) / 2 x kp), full models
   Vector log_norm_t;           ///< (kp)
   Vector scratch;              ///< per-frame scratch (2 ld)
-  std::vector<Eigen::LLT<Matrix>> llt;  ///< Cholesky factorisations, kept to reuse their storage
-  Matrix inv;                  ///< scratch (D x D)
+  Matrix inv;                  ///< scratch (D x D): the Cholesky factor of one state
 
   /// Throws NumericalError if a covariance is not positive definite.
   void prepare(const GaussianHMM& model);
