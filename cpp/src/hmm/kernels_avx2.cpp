@@ -766,12 +766,14 @@ __attribute__((target("avx2,fma"))) inline void keep_mantissas(const __m256d* m,
   keep_ending_lanes(m, K, mask, fin);
   keep_ending_lanes(E, K, mask, fin + 4 * K);
 }
-// e^lb = bm 2^be with bm in [1, 2] (lb finite, |lb| < 2^20 ln 2 keeps the split exact)
+// e^lb = bm 2^be with be = round(lb / ln 2), bm = e^f in [0.70, 1.42], f = lb - be ln 2 (lb finite, |lb| < 2^20 ln 2
+// keeps the split exact)
 __attribute__((target("avx2,fma"))) inline void split_exp(__m256d lb, __m256d& bm, __m256d& be) {
-  be = _mm256_floor_pd(_mm256_mul_pd(lb, _mm256_set1_pd(hmmotion::detail::kLog2e)));
+  be = _mm256_round_pd(_mm256_mul_pd(lb, _mm256_set1_pd(hmmotion::detail::kLog2e)),
+                       _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
   const __m256d f = _mm256_fnmadd_pd(be, _mm256_set1_pd(hmmotion::detail::kLn2Lo),
                                      _mm256_fnmadd_pd(be, _mm256_set1_pd(hmmotion::detail::kLn2Hi), lb));
-  bm = hmmotion::detail::exp_pd4(f);
+  bm = hmmotion::detail::exp_reduced_pd4(f);
 }
 }  // namespace
 
