@@ -66,8 +66,8 @@ void live_states(const Workspace& ws, Index k, Index e_lo, Index e_hi, Index T, 
   hi = std::min<Index>({ws.start_hi + t, e_hi, k});
 }
 
-// log densities of up to four sequences (first + l, l < n; lanes n..3 repeat the last one) interleaved into lb4
-// (diagonal models: zero outside the live states, live_states); lengths into T. Returns the longest length.
+// log densities of up to four sequences (first + l, l < n; lanes n..3 repeat the last one) interleaved into lb4,
+// zero outside the live states (live_states); lengths into T. Returns the longest length.
 Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, size_t first, int n, Index* T) {
   const Index k = model.n_states(), d = model.n_dims();
   Index tmax = 0;
@@ -87,8 +87,7 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
   EmissionCache& c = ws.emission;
   if (!c.full) {
     // the frames interleaved (zeros past a lane's end), then the densities straight into the lane layout over the
-    // union of the lanes' live states (for full covariances the per-sequence kernel, vectorised over states, then
-    // an interleave is faster: measured)
+    // union of the lanes' live states
     auto& x4 = t_lanes.x4;
     if (x4.size() < static_cast<size_t>(4 * tmax * d)) x4.resize(static_cast<size_t>(4 * tmax * d));
     auto& range = t_lanes.range;
@@ -118,14 +117,33 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
     kernels::diag_emissions_lanes_avx2(x4.data(), tmax, d, k, t_lanes.par4, range.data(), lb4.data());
     return tmax;
   }
+  // full covariances: sequence by sequence with the kernel vectorised over states, over each frame's live states
+  // (from a multiple of 4: the kernel's chunks), then interleaved (once the sequence is done: reading a frame's
+  // densities right after the kernel's vector stores stalls on store forwarding)
+  auto& range = t_lanes.range;
+  if (range.size() < static_cast<size_t>(2 * tmax)) range.resize(static_cast<size_t>(2 * tmax));
   for (int l = 0; l < 4; ++l) {
-    if (l < n) log_emissions(model, c, seqs[first + static_cast<size_t>(l)], ws.log_b);
-    // (a repeated lane reuses the densities still in ws.log_b)
-    const double* src = ws.log_b.data();
+    const SeqView& x = seqs[first + static_cast<size_t>(std::min(l, n - 1))];
     const Index ld = ws.log_b.cols();
+    for (Index t = 0; t < T[l]; ++t) {
+      Index lo, hi;
+      live_states(ws, k, e_lo, e_hi, T[l], t, lo, hi);
+      hi = std::max(lo, hi);
+      range[static_cast<size_t>(2 * t)] = lo;
+      range[static_cast<size_t>(2 * t + 1)] = hi;
+      if (l < n) log_emissions_frame(c, x.data() + t * x.outerStride(), lo / 4 * 4, hi, ws.log_b.data() + t * ld);
+      // (a repeated lane reuses the densities still in ws.log_b)
+    }
     double* dst = lb4.data() + l;
-    for (Index t = 0; t < T[l]; ++t)
-      for (Index j = 0; j < k; ++j) dst[4 * (t * k + j)] = src[t * ld + j];
+    for (Index t = 0; t < T[l]; ++t) {
+      const double* src = ws.log_b.data() + t * ld;
+      const Index lo = range[static_cast<size_t>(2 * t)], hi = range[static_cast<size_t>(2 * t + 1)];
+      double* out = dst + 4 * t * k;
+      Index j = 0;
+      for (; j < lo; ++j) out[4 * j] = 0.0;
+      for (; j < hi; ++j) out[4 * j] = src[j];
+      for (; j < k; ++j) out[4 * j] = 0.0;
+    }
     for (Index t = T[l]; t < tmax; ++t)
       for (Index j = 0; j < k; ++j) dst[4 * (t * k + j)] = 0.0;
   }
