@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 
-#include "hmmotion/core/error.hpp"
 #include "hmmotion/core/logsumexp.hpp"
 #include "hmmotion/hmm/emission.hpp"
 #include "hmmotion/hmm/viterbi.hpp"
@@ -13,6 +12,13 @@
 namespace hmmotion::hmm {
 
 namespace {
+
+// n doubles of v from a 32-byte boundary (v grown to n + 4)
+double* aligned(std::vector<double>& v, size_t n) {
+  if (v.size() < n + 4) v.resize(n + 4);
+  const auto p = reinterpret_cast<std::uintptr_t>(v.data());
+  return reinterpret_cast<double*>((p + 31) / 32 * 32);
+}
 
 // scratch of the lockstep kernels, per thread (the Workspace layout belongs to the per-sequence passes); grows to
 // the longest group seen, then allocates nothing
@@ -25,10 +31,7 @@ struct LaneScratch {
   // par4 from the emission cache (diagonal models)
   void broadcast(const EmissionCache& c, Index k) {
     const Index d = c.n_dims, stride = 4 * (2 * d + 1);
-    const size_t n = static_cast<size_t>(k * stride + 4);
-    if (par4_raw.size() < n) par4_raw.resize(n);
-    const auto p = reinterpret_cast<std::uintptr_t>(par4_raw.data());
-    par4 = reinterpret_cast<double*>((p + 31) / 32 * 32);
+    par4 = aligned(par4_raw, static_cast<size_t>(k * stride));
     for (Index i = 0; i < k; ++i) {
       double* q = par4 + i * stride;
       for (Index j = 0; j < d; ++j)
@@ -42,12 +45,7 @@ struct LaneScratch {
   std::vector<double> work_raw;        // kernel work (16 K doubles) + 4 for the 32-byte alignment
   std::vector<double> a_stay, a_move;  // a(j, j), a(j - 1, j) (K)
   std::vector<unsigned char> moves;    // T K
-  double* work(Index k) {
-    const size_t n = static_cast<size_t>(16 * k + 4);
-    if (work_raw.size() < n) work_raw.resize(n);
-    const auto p = reinterpret_cast<std::uintptr_t>(work_raw.data());
-    return reinterpret_cast<double*>((p + 31) / 32 * 32);
-  }
+  double* work(Index k) { return aligned(work_raw, static_cast<size_t>(16 * k)); }
 };
 thread_local LaneScratch t_lanes;
 
@@ -150,11 +148,14 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
   return tmax;
 }
 
-double checked(double ll) {
-  if (std::isnan(ll))
-    throw NumericalError("the log-likelihood is NaN: the model's variances or the data's scale are outside the "
-                         "double range (rescale the data or raise var_floor)");
-  return ll;
+// ready the workspace and the lanes' scratch for sequences (as long as the longest); returns the kernels' work
+double* begin_lanes(const GaussianHMM& model, Workspace& ws, const SeqList& sequences) {
+  const Index k = model.n_states();
+  Index max_len = 0;
+  for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
+  ws.reserve(max_len, k);
+  if (!ws.emission.full) t_lanes.broadcast(ws.emission, k);
+  return t_lanes.work(k);
 }
 
 }  // namespace
@@ -166,11 +167,7 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
   size_t done = 0;
   if (lockstep(ws)) {
     const Index k = model.n_states();
-    Index max_len = 0;
-    for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
-    ws.reserve(max_len, k);
-    double* work = t_lanes.work(k);
-    if (!ws.emission.full) t_lanes.broadcast(ws.emission, k);
+    double* work = begin_lanes(model, ws, sequences);
     // alphas as mantissa and binary exponent per state (no exp/log chain) unless a probability of the band or of
     // the start is below 1e-300 (then the log domain, which takes any)
     auto& as = t_lanes.a_stay;
@@ -196,7 +193,12 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
                                                    t_lanes.a_move.data(), work, ll))
         kernels::log_forward_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, ws.log_startprob.data(), ws.log_end.data(),
                                              ws.log_band.data(), ws.log_band.cols(), work, ll);
-      for (int l = 0; l < m; ++l) out[static_cast<Index>(done + static_cast<size_t>(l)) * stride] = checked(ll[l]);
+      for (int l = 0; l < m; ++l) {
+        const size_t i = done + static_cast<size_t>(l);
+        // a NaN (densities outside the double range): the per-sequence pass reports it with its remedy
+        out[static_cast<Index>(i) * stride] =
+            std::isnan(ll[l]) ? forward_log_likelihood(model, ws, sequences[i], algorithm) : ll[l];
+      }
     }
     done = std::min(done, n);
   }
@@ -213,11 +215,7 @@ void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& seque
   size_t done = 0;
   if (lockstep(ws)) {
     const Index k = model.n_states();
-    Index max_len = 0;
-    for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
-    ws.reserve(max_len, k);
-    double* work = t_lanes.work(k);
-    if (!ws.emission.full) t_lanes.broadcast(ws.emission, k);
+    double* work = begin_lanes(model, ws, sequences);
     double* last4 = work + 4 * k;
     for (; done + 2 <= n; done += 4) {
       const int m = static_cast<int>(std::min<size_t>(4, n - done));

@@ -5,27 +5,13 @@
 #define BOOST_TEST_MODULE hmm_batch
 #include <boost/test/unit_test.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "../robot/alloc_counter.hpp"
 #include "fixtures.hpp"
 #include "hmmotion/core/rng.hpp"
 #include "hmmotion/hmm/batch.hpp"
-#include "hmmotion/hmm/init.hpp"
 #include "hmmotion/hmm/emission.hpp"
+#include "hmmotion/hmm/init.hpp"
 #include "hmmotion/hmm/viterbi.hpp"
-
-namespace {
-std::atomic<long> g_allocs{0};
-}
-void* operator new(std::size_t n) {
-  ++g_allocs;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace hmmotion;
 using namespace hmmotion::hmm;
@@ -129,6 +115,7 @@ BOOST_AUTO_TEST_CASE(batch_kernels_agree_with_the_scalar_passes) {
   }
 }
 
+#ifdef HMMOTION_COUNT_MALLOC  // (not under AddressSanitizer, which owns malloc)
 BOOST_AUTO_TEST_CASE(batch_calls_allocate_nothing_after_the_first) {
   for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
     const auto m = test::random_model(Topology::left_to_right(18, 0, true), 6, cov, 11);
@@ -140,14 +127,15 @@ BOOST_AUTO_TEST_CASE(batch_calls_allocate_nothing_after_the_first) {
     std::vector<VectorI> paths;
     forward_log_likelihoods(m, ws, s, ll.data());
     viterbi_paths(m, ws, s, paths, &lp);
-    const long before = g_allocs.load();
-    for (int r = 0; r < 3; ++r) {
-      forward_log_likelihoods(m, ws, s, ll.data());
-      viterbi_paths(m, ws, s, paths, &lp);
-    }
-    BOOST_TEST(g_allocs.load() - before == 0);
+    BOOST_TEST(count_allocations([&] {
+                 for (int r = 0; r < 3; ++r) {
+                   forward_log_likelihoods(m, ws, s, ll.data());
+                   viterbi_paths(m, ws, s, paths, &lp);
+                 }
+               }) == 0);
   }
 }
+#endif
 
 BOOST_AUTO_TEST_CASE(hard_alignment_estimate_equals_weighted_means_and_covariances_per_state) {
   // estimate_from_alignment (the HTK initialisation's M-step on a Viterbi alignment) against the textbook
