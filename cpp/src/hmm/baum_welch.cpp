@@ -1,6 +1,9 @@
 #include "hmmotion/hmm/baum_welch.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -123,6 +126,185 @@ void end_moments(const GaussianHMM& model, TrainWorkspace& ws) {
   }
 }
 
+namespace {
+std::atomic<bool> g_lockstep{true};
+
+// statistics of one sequence from the pass in ws.fb (gamma, xi_sum) with weight w
+void add_sequence(const GaussianHMM& model, TrainWorkspace& ws, const SeqView& x, double w) {
+  Statistics& st = ws.stats;
+  const double* g = ws.fb.gamma.data();
+  for (Index j = 0; j < model.n_states(); ++j) st.start(j) += w * g[j];
+  st.trans.noalias() += w * ws.fb.xi_sum;
+  for (Index t = 0; t < x.rows(); ++t)
+    add_frame_moments(model, ws, x.data() + t * x.outerStride(), ws.fb.win_lo(t), ws.fb.win_hi(t),
+                      g + t * ws.fb.gamma.cols(), w);
+}
+
+double sequence_pass(const GaussianHMM& model, TrainWorkspace& ws, const SeqView& x, size_t n, double w,
+                     Algorithm algorithm) {
+  const PassResult r = forward_backward(model, ws.fb, x, algorithm);
+  if (r.log_likelihood == kNegInf)
+    throw NumericalError(detail::concat("sequences[", n, "] has zero probability under the model (",
+                                        "its topology cannot emit it)"));
+  // weighted sufficient statistics (seed 000 eqs. A.9-A.13 with the sequence weight w), over each frame's
+  // window of states (gamma is exactly zero outside it)
+  add_sequence(model, ws, x, w);
+  return w * r.log_likelihood;
+}
+
+template <class V>
+void grow(V& v, size_t n) {
+  if (v.size() < n) v.resize(n);
+}
+
+bool lockstep_applies(const GaussianHMM& model, const TrainWorkspace& ws, Algorithm algorithm) {
+  return algorithm == Algorithm::Scaled && ws.fb.banded && simd_kernels() && g_lockstep.load(std::memory_order_relaxed) &&
+         (model.covariance_type == CovarianceType::Diagonal || model.n_dims() <= 16);
+}
+
+// The sequences four at a time through kernels::lockstep_pass_avx2, longest first (lanes of a group differ
+// little in length). `ls.order` lists the sequences to run; for each group, `visit(p, g0, lanes)` reads the
+// pass's results (p.ok, p.loglik, gamma in p.alpha, transition sums in p.acc) before the next group overwrites
+// them. The lane-interleaved frame features of every group are built once per baum_welch call (its sequences
+// do not change between iterations), or per call outside one.
+template <class Visit>
+void lockstep_groups(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences, Visit&& visit) {
+  const Index K = model.n_states(), D = model.n_dims();
+  const bool diag = model.covariance_type == CovarianceType::Diagonal;
+  const Index n_feat = moment_length(model), F = kernels::padded(n_feat);
+  const Workspace& fb = ws.fb;
+  const EmissionCache& e = fb.emission;
+  auto& ls = ws.lockstep;
+  std::sort(ls.order.begin(), ls.order.end(), [&](Index a, Index b) {  // (std::stable_sort allocates)
+    return sequences[a].rows() != sequences[b].rows() ? sequences[a].rows() > sequences[b].rows() : a < b;
+  });
+  const Index width = fb.band_in.rows();
+  double* v = ws.frame.data();
+  const bool reuse = ls.fit_id != 0 && ls.features_for == ls.fit_id;
+  Index v_off = 0;
+  for (size_t g0 = 0; g0 < ls.order.size(); g0 += 4) {
+    const int lanes = static_cast<int>(std::min<size_t>(4, ls.order.size() - g0));
+    const Index T = sequences[ls.order[g0]].rows();
+    grow(ls.b, static_cast<size_t>(T * K * 4));
+    grow(ls.alpha, static_cast<size_t>(T * K * 4));
+    grow(ls.inv_c, static_cast<size_t>(T * 4));
+    grow(ls.beta, static_cast<size_t>(2 * K * 4));
+    grow(ls.acc, static_cast<size_t>(width * K * 4));
+    grow(ls.hull, static_cast<size_t>(2 * T));
+    grow(ls.rep, static_cast<size_t>(kernels::lockstep_rep_size(K, D, !diag, width)));
+    kernels::LockstepPass p;
+    p.K = K;
+    p.D = D;
+    p.T = T;
+    p.F = F;
+    p.full = !diag;
+    p.ld = e.ld;
+    p.mean = e.mean.data();
+    p.half_precision = diag ? e.half_precision.data() : nullptr;
+    p.whiten = diag ? nullptr : e.whiten.data();
+    p.log_norm = e.log_norm.data();
+    p.pi = model.startprob.data();
+    p.end = model.topology.end.data();
+    p.band_in = fb.band_in.data();
+    p.band_out = fb.band_out.data();
+    p.width = width;
+    p.blo = fb.band_lo;
+    p.start_lo = fb.start_lo;
+    p.start_hi = fb.start_hi;
+    const Index v_size = T * F * 4;
+    if (!reuse) grow(ls.v, static_cast<size_t>(v_off + v_size));
+    p.v = ls.v.data() + v_off;
+    p.b = ls.b.data();
+    p.alpha = ls.alpha.data();
+    p.inv_c = ls.inv_c.data();
+    p.beta = ls.beta.data();
+    p.acc = ls.acc.data();
+    p.hull = ls.hull.data();
+    p.rep = ls.rep.data();
+    // the frame features [x, x^2] or [x, x x'] of the four lanes, interleaved, zero past each lane's end
+    double* lv = ls.v.data() + v_off;
+    if (!reuse) std::fill(lv, lv + v_size, 0.0);
+    for (int l = 0; l < lanes; ++l) {
+      const SeqView& x = sequences[ls.order[g0 + l]];
+      p.len[l] = x.rows();
+      if (reuse) continue;
+      for (Index t = 0; t < x.rows(); ++t) {
+        frame_features(x.data() + t * x.outerStride(), D, diag, v);
+        double* out = lv + kernels::lane_at(t, 0, F) + l;
+        for (Index f = 0; f < n_feat; ++f) out[4 * f] = v[f];
+      }
+    }
+    // unused lanes run a copy of lane 0 with weight 0 (so that every frame has four live lanes and no lane-end
+    // blends or exp-skipping exceptions apply)
+    for (int l = lanes; l < 4; ++l) {
+      p.len[l] = p.len[0];
+      if (reuse) continue;
+      for (Index t = 0; t < p.len[0]; ++t) {
+        double* out = lv + kernels::lane_at(t, 0, F);
+        for (Index f = 0; f < n_feat; ++f) out[4 * f + l] = out[4 * f];
+      }
+    }
+    v_off += v_size;
+    kernels::lockstep_pass_avx2(p);
+    visit(p, g0, lanes);
+  }
+  ls.features_for = ls.fit_id;
+}
+
+// adds the lanes' statistics with weights w (0: lane left out, whatever it holds) into ws.stats / ws.moments
+void add_lanes(const GaussianHMM& model, TrainWorkspace& ws, const kernels::LockstepPass& p, const double w[4]) {
+  const Index K = model.n_states(), width = p.width;
+  Statistics& st = ws.stats;
+  kernels::lockstep_moments_avx2(p.alpha, p.v, p.T, K, p.F, w, st.occupancy.data(), ws.moments.data(),
+                                 ws.moments.cols(), moment_length(model));
+  for (Index j = 0; j < K; ++j)
+    for (int l = 0; l < 4; ++l)
+      if (w[l] != 0.0) st.start(j) += w[l] * p.alpha[kernels::lane_at(0, j, K) + l];  // 0 * NaN: skip
+  for (Index d = 0; d < width; ++d) {
+    const Index o = d - p.blo;
+    for (Index i = std::max<Index>(0, -o); i < std::min<Index>(K, K - o); ++i) {
+      const double* a = p.acc + kernels::lane_at(d, i, K);
+      double s = 0.0;
+      for (int l = 0; l < 4; ++l)
+        if (w[l] != 0.0) s += w[l] * a[l];
+      st.trans(i, i + o) += ws.fb.band_out(d, i) * s;
+    }
+  }
+}
+
+// the weighted E-step through the lockstep pass; a lane that fails the pass's exactness check is re-run alone
+// in the log domain
+double lockstep_e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,
+                       const std::vector<double>& weights) {
+  auto& ls = ws.lockstep;
+  ls.order.clear();
+  for (size_t n = 0; n < sequences.size(); ++n)
+    if (weights.empty() || weights[n] != 0.0) ls.order.push_back(static_cast<Index>(n));
+  double total = 0.0;
+  lockstep_groups(model, ws, sequences, [&](const kernels::LockstepPass& p, size_t g0, int lanes) {
+    double w[4] = {0.0, 0.0, 0.0, 0.0};
+    for (int l = 0; l < lanes; ++l) {
+      const double wl = weights.empty() ? 1.0 : weights[static_cast<size_t>(ls.order[g0 + l])];
+      if (p.ok[l]) {
+        w[l] = wl;
+        total += wl * p.loglik[l];
+      }
+    }
+    add_lanes(model, ws, p, w);
+    for (int l = 0; l < lanes; ++l)
+      if (!p.ok[l]) {
+        const size_t n = static_cast<size_t>(ls.order[g0 + l]);
+        ++ws.log_domain_reruns;
+        total += sequence_pass(model, ws, sequences[n], n, weights.empty() ? 1.0 : weights[n], Algorithm::Log);
+      }
+  });
+  return total;
+}
+}  // namespace
+
+void set_lockstep_e_step(bool enabled) { g_lockstep.store(enabled); }
+bool lockstep_e_step_enabled() { return g_lockstep.load(std::memory_order_relaxed); }
+
 double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,
               const std::vector<double>& weights, Algorithm algorithm) {
   Index max_len = 0;
@@ -130,30 +312,64 @@ double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& seque
   ws.fb.prepare(model, max_len);
   ws.stats.reset(model);
   begin_moments(model, ws);
-  Statistics& st = ws.stats;
-  const Index k = model.n_states();
+  ws.log_domain_reruns = 0;
   double total = 0.0;
-  for (size_t n = 0; n < sequences.size(); ++n) {
-    const double w = weights.empty() ? 1.0 : weights[n];
-    if (w == 0.0) continue;
-    const SeqView& x = sequences[n];
-    const Index T = x.rows();
-    const PassResult r = forward_backward(model, ws.fb, x, algorithm);
-    if (r.log_likelihood == kNegInf)
-      throw NumericalError(detail::concat("sequences[", n, "] has zero probability under the model (",
-                                          "its topology cannot emit it)"));
-    total += w * r.log_likelihood;
-    // weighted sufficient statistics (seed 000 eqs. A.9-A.13 with the sequence weight w), over each
-    // frame's window of states (gamma is exactly zero outside it)
-    const double* g = ws.fb.gamma.data();
-    for (Index j = 0; j < k; ++j) st.start(j) += w * g[j];
-    st.trans.noalias() += w * ws.fb.xi_sum;
-    for (Index t = 0; t < T; ++t)
-      add_frame_moments(model, ws, x.data() + t * x.outerStride(), ws.fb.win_lo(t), ws.fb.win_hi(t),
-                        g + t * ws.fb.gamma.cols(), w);
+  if (lockstep_applies(model, ws, algorithm)) {
+    total = lockstep_e_step(model, ws, sequences, weights);
+  } else {
+    for (size_t n = 0; n < sequences.size(); ++n) {
+      const double w = weights.empty() ? 1.0 : weights[n];
+      if (w == 0.0) continue;
+      total += sequence_pass(model, ws, sequences[n], n, w, algorithm);
+    }
   }
   end_moments(model, ws);
   return total;
+}
+
+void e_step_each(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences, Algorithm algorithm,
+                 std::vector<Statistics>& stats, std::vector<double>& loglik) {
+  if (stats.size() < sequences.size()) stats.resize(sequences.size());
+  loglik.assign(sequences.size(), kNegInf);
+  Index max_len = 0;
+  for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
+  ws.fb.prepare(model, max_len);
+  ws.log_domain_reruns = 0;
+  ws.stats.reset(model);
+  begin_moments(model, ws);  // sizes ws.frame and ws.moments before the groups use them
+  // one sequence's statistics from ws.fb's pass or none, into stats[n]
+  auto single = [&](size_t n, Algorithm algo) {
+    ws.stats.reset(model);
+    begin_moments(model, ws);
+    loglik[n] = sequence_pass(model, ws, sequences[n], n, 1.0, algo);
+    end_moments(model, ws);
+    stats[n] = ws.stats;
+  };
+  if (!lockstep_applies(model, ws, algorithm)) {
+    for (size_t n = 0; n < sequences.size(); ++n) single(n, algorithm);
+    return;
+  }
+  auto& ls = ws.lockstep;
+  ls.order.resize(sequences.size());
+  for (size_t n = 0; n < sequences.size(); ++n) ls.order[n] = static_cast<Index>(n);
+  lockstep_groups(model, ws, sequences, [&](const kernels::LockstepPass& p, size_t g0, int lanes) {
+    for (int l = 0; l < lanes; ++l) {
+      const size_t n = static_cast<size_t>(ls.order[g0 + l]);
+      if (!p.ok[l]) {
+        ++ws.log_domain_reruns;
+        single(n, Algorithm::Log);
+        continue;
+      }
+      double w[4] = {0.0, 0.0, 0.0, 0.0};
+      w[l] = 1.0;
+      ws.stats.reset(model);
+      begin_moments(model, ws);
+      add_lanes(model, ws, p, w);
+      end_moments(model, ws);
+      stats[n] = ws.stats;
+      loglik[n] = p.loglik[l];
+    }
+  });
 }
 
 void floor_covariance(Matrix& cov, const Vector& floor) {
@@ -235,6 +451,13 @@ TrainResult baum_welch(GaussianHMM& model, const SeqList& sequences, const std::
   check_training_data(model, sequences, weights);
   TrainResult result;
   double prev = kNegInf;
+  // the lockstep E-step may keep its interleaved copy of the sequences for the iterations of this call only
+  static std::atomic<std::uint64_t> fits{0};
+  struct FitScope {
+    TrainWorkspace::Lockstep& ls;
+    ~FitScope() { ls.fit_id = 0; }
+  } scope{ws.lockstep};
+  ws.lockstep.fit_id = ++fits;
   for (int it = 0; it < settings.n_iter; ++it) {
     // E-step at the current parameters, then M-step; convergence is judged on the E-step values (hmmlearn's
     // order, so histories compare one to one)
