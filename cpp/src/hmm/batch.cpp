@@ -26,20 +26,18 @@ struct LaneScratch {
   std::vector<double> lb4;             // 4 T K interleaved log densities
   std::vector<double> x4;              // 4 T D interleaved frames
   std::vector<Index> range;            // per frame, the union of the lanes' live states [lo, hi) (2 T)
-  std::vector<double> par4_raw;        // diagonal parameters broadcast to four lanes (K (2 D + 1) x 4), aligned
+  std::vector<double> par4_raw;        // emission parameters replicated in four lanes (emissions_lanes_avx2)
   double* par4 = nullptr;
-  // par4 from the emission cache (diagonal models)
-  void broadcast(const EmissionCache& c, Index k) {
-    const Index d = c.n_dims, stride = 4 * (2 * d + 1);
+  // par4 from the emission cache
+  void replicate(const EmissionCache& c, Index k) {
+    const Index d = c.n_dims, np = c.full ? d * (d + 1) / 2 : d, stride = 4 * (d + np + 1);
     par4 = aligned(par4_raw, static_cast<size_t>(k * stride));
+    auto put = [](double* out, double v) { out[0] = out[1] = out[2] = out[3] = v; };
     for (Index i = 0; i < k; ++i) {
       double* q = par4 + i * stride;
-      for (Index j = 0; j < d; ++j)
-        for (int l = 0; l < 4; ++l) {
-          q[8 * j + l] = c.mean_t(j, i);
-          q[8 * j + 4 + l] = c.half_precision_t(j, i);
-        }
-      for (int l = 0; l < 4; ++l) q[8 * d + l] = c.log_norm_t(i);
+      for (Index j = 0; j < d; ++j) put(q + 4 * j, c.mean_t(j, i));
+      for (Index r = 0; r < np; ++r) put(q + 4 * (d + r), c.full ? c.whiten_t(r, i) : c.half_precision_t(r, i));
+      put(q + 4 * (d + np), c.log_norm_t(i));
     }
   }
   std::vector<double> work_raw;        // kernel work (16 K doubles) + 4 for the 32-byte alignment
@@ -83,7 +81,7 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
   const size_t need = static_cast<size_t>(4 * tmax * k);
   if (lb4.size() < need) lb4.resize(need);
   EmissionCache& c = ws.emission;
-  if (!c.full) {
+  if (!c.full || d <= 16) {
     // the frames interleaved (zeros past a lane's end), then the densities straight into the lane layout over the
     // union of the lanes' live states
     auto& x4 = t_lanes.x4;
@@ -112,10 +110,10 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
       for (Index t = T[l]; t < tmax; ++t)
         for (Index p = 0; p < d; ++p) dst[4 * (t * d + p)] = 0.0;
     }
-    kernels::diag_emissions_lanes_avx2(x4.data(), tmax, d, k, t_lanes.par4, range.data(), lb4.data());
+    kernels::emissions_lanes_avx2(x4.data(), tmax, d, k, c.full, t_lanes.par4, range.data(), lb4.data());
     return tmax;
   }
-  // full covariances: sequence by sequence with the kernel vectorised over states, over each frame's live states
+  // full covariances beyond 16 dimensions: sequence by sequence with the per-sequence kernels, over each frame's live states
   // (from a multiple of 4: the kernel's chunks), then interleaved (once the sequence is done: reading a frame's
   // densities right after the kernel's vector stores stalls on store forwarding)
   auto& range = t_lanes.range;
@@ -154,7 +152,7 @@ double* begin_lanes(const GaussianHMM& model, Workspace& ws, const SeqList& sequ
   Index max_len = 0;
   for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
   ws.reserve(max_len, k);
-  if (!ws.emission.full) t_lanes.broadcast(ws.emission, k);
+  if (!ws.emission.full || model.n_dims() <= 16) t_lanes.replicate(ws.emission, k);
   return t_lanes.work(k);
 }
 

@@ -97,18 +97,19 @@ bool banded_backward_avx2(BandedPass& p);
 void viterbi_ltr2_avx2(const double* lb, Index ldb, Index T, Index K, const double* delta0, const double* log_band,
                        Index kp, int* psi, Index psi_ld, double* last);
 
+/// lb4 (T rows of K x 4, as below): the log densities of diag/full_emissions_states_avx2, bit for bit (full needs
+/// d <= 16), from the four sequences' frames interleaved, x4[4 (t d + p) + l], and the parameters replicated in four
+/// lanes, par4 (32-byte aligned): per state, 4-lane rows of mu (d), then 0.5 / sigma^2 (d, diagonal) or the pairs
+/// U(p, q), p <= q, in the order q = 0..d-1, p = 0..q (full), then log_norm. Only the states [range[2 t],
+/// range[2 t + 1]) of frame t are computed; the others are set to 0.
+void emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, bool full, const double* par4,
+                          const Index* range, double* lb4);
 /// Four sequences in lockstep, sequence l in lane l of every vector (cpp/src/hmm/batch.cpp): lb4 holds their log
 /// densities interleaved, lb4[4 (t K + j) + l] = log b_t(j) of sequence l (rows past a sequence's length are read
 /// and ignored; zero them), T[l] >= 1 their lengths; log_pi, log_end (K); log_band as for banded_log_forward_avx2
 /// with width 2 and blo 0 (left-to-right without skips). work: 8 K doubles, 32-byte aligned.
 /// log_forward: out[l] = log p(x_l), bit for bit banded_log_forward_avx2 on sequence l alone (the same operations
 /// in the same order per lane).
-/// lb4 (T rows of K x 4, as above): the log densities of diag_emissions_states_avx2, bit for bit, from the four
-/// sequences' frames interleaved, x4[4 (t d + p) + l], and the diagonal parameters broadcast to four lanes, par4
-/// (32-byte aligned): per state i, for p < d, mu(i, p) x 4 then 0.5 / sigma_i(p)^2 x 4, then log_norm_i x 4. Only
-/// the states [range[2 t], range[2 t + 1]) of frame t are computed; the others are set to 0.
-void diag_emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, const double* par4, const Index* range,
-                               double* lb4);
 void log_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K, const double* log_pi,
                                  const double* log_end, const double* log_band, Index kp, double* work, double* out);
 /// The same log p(x_l) to rounding (not bit for bit) by the forward recursion in probabilities with one binary

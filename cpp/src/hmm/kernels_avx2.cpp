@@ -9,6 +9,7 @@
 
 #include "hmmotion/core/fast_exp.hpp"
 #include "../core/exp_avx2.hpp"
+#include "lanes_avx2.hpp"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -671,34 +672,37 @@ inline int ending_at(const Index* T, Index t) {
 }
 }  // namespace
 
-__attribute__((target("avx2,fma"))) void diag_emissions_lanes_avx2(const double* x4, Index T, Index d, Index K,
-                                                                   const double* par4, const Index* range,
-                                                                   double* lb4) {
-  // the operations of diag_emissions_states_avx2 on one state at a time, its parameters already broadcast (par4:
-  // per state, d (mu, 0.5 / sigma^2) pairs of 4 equal lanes, then log_norm x 4)
-  const Index stride = 4 * (2 * d + 1);
+namespace {
+template <bool Full, int DN>
+__attribute__((target("avx2,fma"))) void emissions_lanes(const double* x4, Index T, Index d, Index K,
+                                                        const double* par4, const Index* range, double* lb4) {
+  const Index stride = 4 * (d + (Full ? d * (d + 1) / 2 : d) + 1);
   for (Index t = 0; t < T; ++t) {
     const double* xt = x4 + 4 * t * d;
     double* out = lb4 + 4 * t * K;
     const Index lo = range[2 * t], hi = range[2 * t + 1];
     for (Index i = 0; i < lo; ++i) _mm256_storeu_pd(out + 4 * i, _mm256_setzero_pd());
     for (Index i = hi; i < K; ++i) _mm256_storeu_pd(out + 4 * i, _mm256_setzero_pd());
-    for (Index i = lo; i < hi; ++i) {
-      const double* p = par4 + i * stride;
-      __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd();
-      Index j = 0;
-      for (; j + 1 < d; j += 2) {
-        const __m256d e0 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * j), _mm256_load_pd(p + 8 * j));
-        const __m256d e1 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * (j + 1)), _mm256_load_pd(p + 8 * (j + 1)));
-        a0 = _mm256_fmadd_pd(_mm256_mul_pd(e0, e0), _mm256_load_pd(p + 8 * j + 4), a0);
-        a1 = _mm256_fmadd_pd(_mm256_mul_pd(e1, e1), _mm256_load_pd(p + 8 * (j + 1) + 4), a1);
-      }
-      if (j < d) {
-        const __m256d e0 = _mm256_sub_pd(_mm256_loadu_pd(xt + 4 * j), _mm256_load_pd(p + 8 * j));
-        a0 = _mm256_fmadd_pd(_mm256_mul_pd(e0, e0), _mm256_load_pd(p + 8 * j + 4), a0);
-      }
-      _mm256_storeu_pd(out + 4 * i, _mm256_sub_pd(_mm256_load_pd(p + 8 * d), _mm256_add_pd(a0, a1)));
+    for (Index i = lo; i < hi; ++i) _mm256_storeu_pd(out + 4 * i, density_lanes<Full, DN>(xt, par4 + i * stride, d));
+  }
+}
+}  // namespace
+
+__attribute__((target("avx2,fma"))) void emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, bool full,
+                                                              const double* par4, const Index* range, double* lb4) {
+  if (full) {
+    switch (d) {
+      case 2: return emissions_lanes<true, 2>(x4, T, d, K, par4, range, lb4);
+      case 3: return emissions_lanes<true, 3>(x4, T, d, K, par4, range, lb4);
+      case 4: return emissions_lanes<true, 4>(x4, T, d, K, par4, range, lb4);
+      case 6: return emissions_lanes<true, 6>(x4, T, d, K, par4, range, lb4);
+      default: return emissions_lanes<true, 0>(x4, T, d, K, par4, range, lb4);
     }
+  }
+  switch (d) {
+    case 2: return emissions_lanes<false, 2>(x4, T, d, K, par4, range, lb4);
+    case 6: return emissions_lanes<false, 6>(x4, T, d, K, par4, range, lb4);
+    default: return emissions_lanes<false, 0>(x4, T, d, K, par4, range, lb4);
   }
 }
 
@@ -893,7 +897,7 @@ double banded_log_forward_avx2(const double*, Index, Index, Index, const double*
 void viterbi_ltr2_avx2(const double*, Index, Index, Index, const double*, const double*, Index, int*, Index, double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
-void diag_emissions_lanes_avx2(const double*, Index, Index, Index, const double*, const Index*, double*) {
+void emissions_lanes_avx2(const double*, Index, Index, Index, bool, const double*, const Index*, double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 void log_forward_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, const double*, Index,

@@ -51,6 +51,8 @@ std::vector<Case> cases() {
       out.push_back({Topology::left_to_right(18, 0, true), d, cov});  // lockstep
       out.push_back({Topology::left_to_right(5, 0, false), d, cov});  // lockstep, any end state
     }
+  // full covariances beyond 16 dimensions: the per-sequence densities interleaved
+  out.push_back({Topology::left_to_right(5, 0, true), 17, CovarianceType::Full});
   // per-sequence fallbacks: skips, ergodic, a single state
   out.push_back({Topology::left_to_right(9, 1, true), 3, CovarianceType::Diagonal});
   out.push_back({Topology::ergodic(4), 2, CovarianceType::Full});
