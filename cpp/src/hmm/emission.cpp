@@ -18,6 +18,16 @@ void ensure(MatrixR& m, Index rows, Index cols) {
 void ensure_exact(MatrixR& m, Index rows, Index cols) {
   if (m.rows() != rows || m.cols() != cols) m.resize(rows, cols);
 }
+// sum_j log v[j * stride] for positive finite v: one log of the product while it stays well inside the double
+// range (the same sum to rounding; prepare ran one log per dimension and state, ~10% of it), else the logs
+double sum_logs(const double* v, Index n, Index stride) {
+  double prod = 1.0;
+  for (Index j = 0; j < n; ++j) prod *= v[j * stride];
+  if (prod > 1e-280 && prod < 1e280) return std::log(prod);
+  double s = 0.0;
+  for (Index j = 0; j < n; ++j) s += std::log(v[j * stride]);
+  return s;
+}
 }  // namespace
 
 namespace {
@@ -41,15 +51,15 @@ void EmissionCache::prepare(const GaussianHMM& model) {
     ensure_exact(half_precision, k, ld);
     half_precision.setZero();
     for (Index i = 0; i < k; ++i) {
-      double log_det = 0.0;
       for (Index j = 0; j < d; ++j) {
         const double v = model.variances(i, j);
         if (!(v > 0.0) || !std::isfinite(v) || !std::isfinite(1.0 / v))
           throw NumericalError(detail::concat("state ", i, " has variance ", v, " in dimension ", j,
                                               "; expected a positive finite variance (raise var_floor)"));
         half_precision(i, j) = 0.5 / v;
-        log_det += std::log(v);
       }
+      const double log_det = sum_logs(model.variances.data() + i * model.variances.outerStride(), d,
+                                      model.variances.innerStride());
       log_norm(i) = -0.5 * (static_cast<double>(d) * kLog2Pi + log_det);
     }
   } else {
@@ -82,7 +92,6 @@ void EmissionCache::prepare(const GaussianHMM& model) {
                                             " has a covariance that is not positive definite (raise var_floor)"));
       // U = L^{-T}: row p of U is column p of L^{-1}, by forward substitution (U(p, q) = (L^{-1})(q, p), q >= p)
       double* u = whiten.data() + i * d * ld;
-      double log_det_half = 0.0;
       for (Index p = 0; p < d; ++p) {
         double* up = u + p * ld;
         up[p] = 1.0 / l(p, p);
@@ -91,8 +100,8 @@ void EmissionCache::prepare(const GaussianHMM& model) {
           for (Index q = p; q < r; ++q) v -= l(r, q) * up[q];
           up[r] = v / l(r, r);
         }
-        log_det_half += std::log(l(p, p));
       }
+      const double log_det_half = sum_logs(l.data(), d, d + 1);  // the diagonal of L
       log_norm(i) = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
     }
   }
