@@ -18,14 +18,15 @@ void ensure(MatrixR& m, Index rows, Index cols) {
 void ensure_exact(MatrixR& m, Index rows, Index cols) {
   if (m.rows() != rows || m.cols() != cols) m.resize(rows, cols);
 }
-// sum_j log v[j * stride] for positive finite v: one log of the product while it stays well inside the double
-// range (the same sum to rounding; prepare ran one log per dimension and state, ~10% of it), else the logs
-double sum_logs(const double* v, Index n, Index stride) {
+// sum_j log v[j] for positive finite v: one log of the product while it stays well inside the double range (the
+// same sum to rounding; one log per dimension and state was ~10% of a diagonal prepare, which runs every pass),
+// else the logs
+double sum_logs(const double* v, Index n) {
   double prod = 1.0;
-  for (Index j = 0; j < n; ++j) prod *= v[j * stride];
+  for (Index j = 0; j < n; ++j) prod *= v[j];
   if (prod > 1e-280 && prod < 1e280) return std::log(prod);
   double s = 0.0;
-  for (Index j = 0; j < n; ++j) s += std::log(v[j * stride]);
+  for (Index j = 0; j < n; ++j) s += std::log(v[j]);
   return s;
 }
 }  // namespace
@@ -36,6 +37,27 @@ std::atomic<bool> g_simd{true};
 
 void set_simd_kernels(bool enabled) { g_simd.store(enabled); }
 bool simd_kernels() { return g_simd.load(std::memory_order_relaxed) && detail::cpu_has_avx2_fma(); }
+
+namespace {
+// U = L^{-T} of one covariance (Sigma = L L') into u (rows of stride ld, upper triangle) and sum log L_jj, for
+// a dimension known at compile time; false when Sigma is not finite and positive definite (the caller then
+// takes the dynamic-size path, which reports it)
+template <int N>
+bool whiten_fixed(const Matrix& c, double* u, Index ld, double& log_det_half) {
+  using M = Eigen::Matrix<double, N, N>;
+  const M cf = c;
+  if (!cf.allFinite()) return false;
+  const Eigen::LLT<M> f(cf);
+  if (f.info() != Eigen::Success) return false;
+  M inv = M::Identity();
+  f.matrixL().solveInPlace(inv);
+  for (Index p = 0; p < N; ++p)
+    for (Index q = p; q < N; ++q) u[p * ld + q] = inv(q, p);
+  log_det_half = 0.0;
+  for (Index j = 0; j < N; ++j) log_det_half += std::log(f.matrixLLT()(j, j));
+  return true;
+}
+}  // namespace
 
 void EmissionCache::prepare(const GaussianHMM& model) {
   const Index k = model.n_states(), d = model.n_dims();
@@ -58,50 +80,40 @@ void EmissionCache::prepare(const GaussianHMM& model) {
                                               "; expected a positive finite variance (raise var_floor)"));
         half_precision(i, j) = 0.5 / v;
       }
-      const double log_det = sum_logs(model.variances.data() + i * model.variances.outerStride(), d,
-                                      model.variances.innerStride());
+      const double log_det = sum_logs(model.variances.data() + i * model.variances.outerStride(), d);
       log_norm(i) = -0.5 * (static_cast<double>(d) * kLog2Pi + log_det);
     }
   } else {
+    llt.resize(static_cast<size_t>(k));
     ensure_exact(whiten, k, d * ld);
     whiten.setZero();
-    if (inv.rows() != d || inv.cols() != d) inv.resize(d, d);
     for (Index i = 0; i < k; ++i) {
-      const Matrix& c = model.covariances[static_cast<size_t>(i)];
-      // Cholesky Sigma = L L' by columns into inv's lower triangle (a 6 x 6 factor costs less by these loops than
-      // through Eigen's dynamic-size LLT and triangular solve, which the full-covariance fits called per pass)
-      Matrix& l = inv;
-      bool ok = c.allFinite();
-      for (Index j = 0; ok && j < d; ++j) {
-        double s = c(j, j);
-        for (Index q = 0; q < j; ++q) s -= l(j, q) * l(j, q);
-        if (!(s > 0.0)) {
-          ok = false;
-          break;
-        }
-        const double ljj = std::sqrt(s);
-        l(j, j) = ljj;
-        for (Index r = j + 1; r < d; ++r) {
-          double v = c(r, j);
-          for (Index q = 0; q < j; ++q) v -= l(r, q) * l(j, q);
-          l(r, j) = v / ljj;
-        }
+      const size_t s = static_cast<size_t>(i);
+      const Matrix& c = model.covariances[s];
+      double* u = whiten.data() + i * d * ld;
+      double log_det_half = 0.0;
+      bool done = false;
+      switch (d) {  // fixed-size factorisations for the common dimensions (unrolled; the same values)
+        case 2: done = whiten_fixed<2>(c, u, ld, log_det_half); break;
+        case 3: done = whiten_fixed<3>(c, u, ld, log_det_half); break;
+        case 4: done = whiten_fixed<4>(c, u, ld, log_det_half); break;
+        case 6: done = whiten_fixed<6>(c, u, ld, log_det_half); break;
+        default: break;
       }
-      if (!ok)
+      if (done) {
+        log_norm(i) = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
+        continue;
+      }
+      if (!c.allFinite() || llt[s].compute(c).info() != Eigen::Success)
         throw NumericalError(detail::concat("state ", i,
                                             " has a covariance that is not positive definite (raise var_floor)"));
-      // U = L^{-T}: row p of U is column p of L^{-1}, by forward substitution (U(p, q) = (L^{-1})(q, p), q >= p)
-      double* u = whiten.data() + i * d * ld;
-      for (Index p = 0; p < d; ++p) {
-        double* up = u + p * ld;
-        up[p] = 1.0 / l(p, p);
-        for (Index r = p + 1; r < d; ++r) {
-          double v = 0.0;
-          for (Index q = p; q < r; ++q) v -= l(r, q) * up[q];
-          up[r] = v / l(r, r);
-        }
-      }
-      const double log_det_half = sum_logs(l.data(), d, d + 1);  // the diagonal of L
+      // L^{-1}: solve L Y = I in place (no temporaries); U(p, q) = (L^{-T})(p, q) = (L^{-1})(q, p), q >= p
+      if (inv.rows() != d || inv.cols() != d) inv.resize(d, d);
+      inv.setIdentity();
+      llt[s].matrixL().solveInPlace(inv);
+      for (Index p = 0; p < d; ++p)
+        for (Index q = p; q < d; ++q) u[p * ld + q] = inv(q, p);
+      for (Index j = 0; j < d; ++j) log_det_half += std::log(llt[s].matrixLLT()(j, j));
       log_norm(i) = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
     }
   }
