@@ -18,6 +18,17 @@ void ensure(MatrixR& m, Index rows, Index cols) {
 void ensure_exact(MatrixR& m, Index rows, Index cols) {
   if (m.rows() != rows || m.cols() != cols) m.resize(rows, cols);
 }
+// sum_j log v[j] for positive finite v: one log of the product while it stays well inside the double range (the
+// same sum to rounding; one log per dimension and state was ~10% of a diagonal prepare, which runs every pass),
+// else the logs
+double sum_logs(const double* v, Index n) {
+  double prod = 1.0;
+  for (Index j = 0; j < n; ++j) prod *= v[j];
+  if (prod > 1e-280 && prod < 1e280) return std::log(prod);
+  double s = 0.0;
+  for (Index j = 0; j < n; ++j) s += std::log(v[j]);
+  return s;
+}
 }  // namespace
 
 namespace {
@@ -62,15 +73,14 @@ void EmissionCache::prepare(const GaussianHMM& model) {
     ensure_exact(half_precision, k, ld);
     half_precision.setZero();
     for (Index i = 0; i < k; ++i) {
-      double log_det = 0.0;
       for (Index j = 0; j < d; ++j) {
         const double v = model.variances(i, j);
         if (!(v > 0.0) || !std::isfinite(v) || !std::isfinite(1.0 / v))
           throw NumericalError(detail::concat("state ", i, " has variance ", v, " in dimension ", j,
                                               "; expected a positive finite variance (raise var_floor)"));
         half_precision(i, j) = 0.5 / v;
-        log_det += std::log(v);
       }
+      const double log_det = sum_logs(model.variances.data() + i * model.variances.outerStride(), d);
       log_norm(i) = -0.5 * (static_cast<double>(d) * kLog2Pi + log_det);
     }
   } else {

@@ -97,6 +97,35 @@ bool banded_backward_avx2(BandedPass& p);
 void viterbi_ltr2_avx2(const double* lb, Index ldb, Index T, Index K, const double* delta0, const double* log_band,
                        Index kp, int* psi, Index psi_ld, double* last);
 
+/// lb4 (T rows of K x 4, as below): the log densities of diag/full_emissions_states_avx2, bit for bit (full needs
+/// d <= 16), from the four sequences' frames interleaved, x4[4 (t d + p) + l], and the parameters replicated in four
+/// lanes, par4 (32-byte aligned): per state, 4-lane rows of mu (d), then 0.5 / sigma^2 (d, diagonal) or the pairs
+/// U(p, q), p <= q, in the order q = 0..d-1, p = 0..q (full), then log_norm. Only the states [range[2 t],
+/// range[2 t + 1]) of frame t are computed; the others are set to 0.
+void emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, bool full, const double* par4,
+                          const Index* range, double* lb4);
+/// Four sequences in lockstep, sequence l in lane l of every vector (cpp/src/hmm/batch.cpp): lb4 holds their log
+/// densities interleaved, lb4[4 (t K + j) + l] = log b_t(j) of sequence l (rows past a sequence's length are read
+/// and ignored; zero them), T[l] >= 1 their lengths; log_pi, log_end (K); log_band as for banded_log_forward_avx2
+/// with width 2 and blo 0 (left-to-right without skips). work: 8 K doubles, 32-byte aligned.
+/// log_forward: out[l] = log p(x_l), bit for bit banded_log_forward_avx2 on sequence l alone (the same operations
+/// in the same order per lane).
+void log_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K, const double* log_pi,
+                                 const double* log_end, const double* log_band, Index kp, double* work, double* out);
+/// The same log p(x_l) to rounding (not bit for bit) by the forward recursion in probabilities with one binary
+/// exponent per state and lane (alpha = m 2^E, m in [1, 2)): nothing underflows, whatever the range of the alphas,
+/// and no exp/log chain per state (one exp per emission). pi, end (K): startprob and topology end; a_stay[j] =
+/// a(j, j), a_move[j] = a(j - 1, j) (a_move[0] unused), every one 0 or >= 1e-300, as pi (the caller checks);
+/// work: 16 K doubles, 32-byte aligned. Returns false (out unusable) unless every lb4 entry read is finite with
+/// |lb| < 7e5 (the range where e^lb = m 2^E splits exactly).
+bool scaled_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K, const double* pi, const double* end,
+                                    const double* a_stay, const double* a_move, double* work, double* out);
+/// viterbi: the recursion of viterbi_ltr2_avx2 (same maxima, same ties); moves: rows 1..max T - 1 of K bytes, bit l
+/// of moves[t K + j] set when lane l's best predecessor of state j at frame t is j - 1 (else j); last4 (K x 4,
+/// interleaved): delta at each lane's last frame. work: 4 K doubles, 32-byte aligned.
+void viterbi_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K, const double* log_pi,
+                             const double* log_band, Index kp, double* work, unsigned char* moves, double* last4);
+
 /// For k in [lo, hi) with w g[k] != 0: occ[k] += w g[k], m(k, :) += w g[k] v (rows of stride ld, v padded).
 void moments_avx2(const double* v, Index ld, Index lo, Index hi, const double* g, double w, double* occ, double* m);
 

@@ -9,6 +9,7 @@
 
 #include "hmmotion/core/fast_exp.hpp"
 #include "../core/exp_avx2.hpp"
+#include "lanes_avx2.hpp"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -654,6 +655,224 @@ __attribute__((target("avx2,fma"))) void viterbi_ltr2_avx2(const double* lb, Ind
   for (Index c = 0; c < nc; ++c) store_head(last + 4 * c, d[c], K - 4 * c);
 }
 
+// ---- four sequences in lockstep, one per lane (the states looped as scalars per lane: the K independent chains
+// of a frame hide the latency of the exp/log chain that limits the state-vectorised kernels above) ----------
+
+namespace {
+// the lanes l of v whose sequences end at frame t go to fin (K x 4, lane-interleaved)
+__attribute__((target("avx2,fma"))) inline void keep_ending_lanes(const __m256d* la, Index K, int mask, double* fin) {
+  const __m256d sel = _mm256_castsi256_pd(
+      _mm256_set_epi64x(mask & 8 ? -1 : 0, mask & 4 ? -1 : 0, mask & 2 ? -1 : 0, mask & 1 ? -1 : 0));
+  for (Index j = 0; j < K; ++j)
+    _mm256_storeu_pd(fin + 4 * j, _mm256_blendv_pd(_mm256_loadu_pd(fin + 4 * j), la[j], sel));
+}
+// bit l set where frame t is the last of lane l
+inline int ending_at(const Index* T, Index t) {
+  return (T[0] - 1 == t ? 1 : 0) | (T[1] - 1 == t ? 2 : 0) | (T[2] - 1 == t ? 4 : 0) | (T[3] - 1 == t ? 8 : 0);
+}
+}  // namespace
+
+namespace {
+template <bool Full, int DN>
+__attribute__((target("avx2,fma"))) void emissions_lanes(const double* x4, Index T, Index d, Index K,
+                                                        const double* par4, const Index* range, double* lb4) {
+  const Index stride = 4 * (d + (Full ? d * (d + 1) / 2 : d) + 1);
+  for (Index t = 0; t < T; ++t) {
+    const double* xt = x4 + 4 * t * d;
+    double* out = lb4 + 4 * t * K;
+    const Index lo = range[2 * t], hi = range[2 * t + 1];
+    for (Index i = 0; i < lo; ++i) _mm256_storeu_pd(out + 4 * i, _mm256_setzero_pd());
+    for (Index i = hi; i < K; ++i) _mm256_storeu_pd(out + 4 * i, _mm256_setzero_pd());
+    for (Index i = lo; i < hi; ++i) _mm256_storeu_pd(out + 4 * i, density_lanes<Full, DN>(xt, par4 + i * stride, d));
+  }
+}
+}  // namespace
+
+__attribute__((target("avx2,fma"))) void emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, bool full,
+                                                              const double* par4, const Index* range, double* lb4) {
+  if (full) {
+    switch (d) {
+      case 2: return emissions_lanes<true, 2>(x4, T, d, K, par4, range, lb4);
+      case 3: return emissions_lanes<true, 3>(x4, T, d, K, par4, range, lb4);
+      case 4: return emissions_lanes<true, 4>(x4, T, d, K, par4, range, lb4);
+      case 6: return emissions_lanes<true, 6>(x4, T, d, K, par4, range, lb4);
+      default: return emissions_lanes<true, 0>(x4, T, d, K, par4, range, lb4);
+    }
+  }
+  switch (d) {
+    case 2: return emissions_lanes<false, 2>(x4, T, d, K, par4, range, lb4);
+    case 6: return emissions_lanes<false, 6>(x4, T, d, K, par4, range, lb4);
+    default: return emissions_lanes<false, 0>(x4, T, d, K, par4, range, lb4);
+  }
+}
+
+__attribute__((target("avx2,fma"))) void log_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K,
+                                                                     const double* log_pi, const double* log_end,
+                                                                     const double* log_band, Index kp, double* work,
+                                                                     double* out) {
+  const double ninf = -std::numeric_limits<double>::infinity();
+  const __m256d vninf = _mm256_set1_pd(ninf), one = _mm256_set1_pd(1.0);
+  __m256d* la = reinterpret_cast<__m256d*>(work);  // la_t(j) of the four lanes (K)
+  double* fin = work + 4 * K;                       // la at each lane's last frame (K x 4)
+  const Index tmax = std::max(std::max(T[0], T[1]), std::max(T[2], T[3]));
+  // la_0 = log pi + lb_0 (eq. A.1), as banded_log_forward's scalar start
+  for (Index j = 0; j < K; ++j) la[j] = _mm256_add_pd(_mm256_set1_pd(log_pi[j]), _mm256_loadu_pd(lb4 + 4 * j));
+  keep_ending_lanes(la, K, ending_at(T, 0), fin);
+  for (Index t = 1; t < tmax; ++t) {
+    const double* lbt = lb4 + 4 * t * K;
+    // descending j: la[j - 1] still holds frame t - 1 when state j reads it
+    for (Index j = K - 1; j >= 0; --j) {
+      // the operations of banded_log_forward<2> in the same order, so every lane equals it bit for bit
+      const __m256d v0 = _mm256_add_pd(la[j], _mm256_set1_pd(log_band[j]));
+      const __m256d v1 = _mm256_add_pd(j > 0 ? la[j - 1] : vninf, _mm256_set1_pd(log_band[kp + j]));
+      const __m256d mx = _mm256_max_pd(v0, v1);
+      const __m256d mn = _mm256_min_pd(v0, v1);
+      const __m256d live = _mm256_cmp_pd(mx, vninf, _CMP_GT_OQ);
+      const __m256d s = _mm256_add_pd(one, hmmotion::detail::exp_pd4(_mm256_sub_pd(mn, _mm256_and_pd(mx, live))));
+      const __m256d ls = log_positive(_mm256_blendv_pd(one, s, live));
+      const __m256d r = _mm256_add_pd(_mm256_loadu_pd(lbt + 4 * j), _mm256_add_pd(mx, ls));
+      la[j] = _mm256_blendv_pd(vninf, r, live);
+    }
+    const int ending = ending_at(T, t);
+    if (ending) keep_ending_lanes(la, K, ending, fin);
+  }
+  // termination over the allowed end states, per lane as banded_log_forward
+  for (int l = 0; l < 4; ++l) {
+    double mx = ninf;
+    for (Index j = 0; j < K; ++j) mx = fin[4 * j + l] + log_end[j] > mx ? fin[4 * j + l] + log_end[j] : mx;
+    if (!(mx > ninf)) {
+      out[l] = mx;
+      continue;
+    }
+    double s = 0.0;
+    for (Index j = 0; j < K; ++j) s += std::exp(fin[4 * j + l] + log_end[j] - mx);
+    out[l] = mx + std::log(s);
+  }
+}
+
+namespace {
+constexpr double kNoMass = -1e300;  // the exponent of a state without mass (its mantissa is 0)
+// v = m 2^e with m in [1, 2) for v > 0 normal; e added to E; (0, kNoMass) for v == 0
+__attribute__((target("avx2,fma"))) inline void renormalise(__m256d v, __m256d& m, __m256d& E) {
+  const __m256i bits = _mm256_castpd_si256(v);
+  const __m256d two52 = _mm256_set1_pd(4503599627370496.0);
+  const __m256d field =
+      _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64(bits, 52), _mm256_castpd_si256(two52))), two52);
+  const __m256d nz = _mm256_cmp_pd(v, _mm256_setzero_pd(), _CMP_GT_OQ);
+  m = _mm256_and_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi64x(0x000FFFFFFFFFFFFFLL)),
+                                                         _mm256_set1_epi64x(0x3FF0000000000000LL))),
+                    nz);
+  E = _mm256_blendv_pd(_mm256_set1_pd(kNoMass), _mm256_add_pd(E, _mm256_sub_pd(field, _mm256_set1_pd(1023.0))), nz);
+}
+// the lanes of (m, E) whose sequences end at this frame into fin (m then E, each K x 4)
+__attribute__((target("avx2,fma"))) inline void keep_mantissas(const __m256d* m, const __m256d* E, Index K, int mask,
+                                                              double* fin) {
+  keep_ending_lanes(m, K, mask, fin);
+  keep_ending_lanes(E, K, mask, fin + 4 * K);
+}
+// e^lb = bm 2^be with be = round(lb / ln 2), bm = e^f in [0.70, 1.42], f = lb - be ln 2 (lb finite, |lb| < 2^20 ln 2
+// keeps the split exact)
+__attribute__((target("avx2,fma"))) inline void split_exp(__m256d lb, __m256d& bm, __m256d& be) {
+  be = _mm256_round_pd(_mm256_mul_pd(lb, _mm256_set1_pd(hmmotion::detail::kLog2e)),
+                       _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  const __m256d f = _mm256_fnmadd_pd(be, _mm256_set1_pd(hmmotion::detail::kLn2Lo),
+                                     _mm256_fnmadd_pd(be, _mm256_set1_pd(hmmotion::detail::kLn2Hi), lb));
+  bm = hmmotion::detail::exp_reduced_pd4(f);
+}
+}  // namespace
+
+__attribute__((target("avx2,fma"))) bool scaled_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K,
+                                                                        const double* pi, const double* end,
+                                                                        const double* a_stay, const double* a_move,
+                                                                        double* work, double* out) {
+  __m256d* m = reinterpret_cast<__m256d*>(work);  // alpha_t(j) = m_j 2^E_j per lane (K each)
+  __m256d* E = m + K;
+  double* fin = work + 8 * K;  // m then E at each lane's last frame (2 x K x 4)
+  const Index tmax = std::max(std::max(T[0], T[1]), std::max(T[2], T[3]));
+  const __m256d absmask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7FFFFFFFFFFFFFFFLL));
+  __m256d lb_abs = _mm256_setzero_pd();  // the largest |log b| seen (the split of e^lb is exact below 7e5)
+  // alpha_0 = pi .* b_0 (eq. A.1)
+  for (Index j = 0; j < K; ++j) {
+    __m256d bm, be;
+    const __m256d lb = _mm256_loadu_pd(lb4 + 4 * j);
+    lb_abs = _mm256_max_pd(lb_abs, _mm256_and_pd(lb, absmask));
+    split_exp(lb, bm, be);
+    E[j] = be;
+    renormalise(_mm256_mul_pd(_mm256_set1_pd(pi[j]), bm), m[j], E[j]);
+  }
+  keep_mantissas(m, E, K, ending_at(T, 0), fin);
+  const __m256d zero = _mm256_setzero_pd(), nomass = _mm256_set1_pd(kNoMass), lim = _mm256_set1_pd(1022.0);
+  const __m256i bias = _mm256_set1_epi64x(1023);
+  const __m256d magic = _mm256_set1_pd(hmmotion::detail::kMagic);
+  for (Index t = 1; t < tmax; ++t) {
+    const double* lbt = lb4 + 4 * t * K;
+    // descending j: state j - 1 still holds frame t - 1 when state j reads it
+    for (Index j = K - 1; j >= 0; --j) {
+      // the two terms alpha_{t-1}(j) a(j, j) and alpha_{t-1}(j - 1) a(j - 1, j) (eq. A.2) on a common exponent
+      const __m256d A = _mm256_mul_pd(m[j], _mm256_set1_pd(a_stay[j]));
+      const __m256d B = j > 0 ? _mm256_mul_pd(m[j - 1], _mm256_set1_pd(a_move[j])) : zero;
+      const __m256d EA = _mm256_blendv_pd(nomass, E[j], _mm256_cmp_pd(A, zero, _CMP_GT_OQ));
+      const __m256d EB = j > 0 ? _mm256_blendv_pd(nomass, E[j - 1], _mm256_cmp_pd(B, zero, _CMP_GT_OQ)) : nomass;
+      const __m256d d = _mm256_sub_pd(EA, EB);
+      const __m256d ad = _mm256_and_pd(d, absmask);
+      // 2^-|d| from its exponent bits, 0 below 2^-1022
+      const __m256i k = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_sub_pd(magic, ad)), _mm256_castpd_si256(magic));
+      const __m256d small = _mm256_and_pd(_mm256_castsi256_pd(_mm256_slli_epi64(_mm256_add_epi64(k, bias), 52)),
+                                          _mm256_cmp_pd(ad, lim, _CMP_LE_OQ));
+      const __m256d ge = _mm256_cmp_pd(d, zero, _CMP_GE_OQ);
+      const __m256d v = _mm256_fmadd_pd(_mm256_blendv_pd(A, B, ge), small, _mm256_blendv_pd(B, A, ge));
+      __m256d bm, be;
+      const __m256d lb = _mm256_loadu_pd(lbt + 4 * j);
+      lb_abs = _mm256_max_pd(lb_abs, _mm256_and_pd(lb, absmask));
+      split_exp(lb, bm, be);
+      E[j] = _mm256_add_pd(_mm256_max_pd(EA, EB), be);
+      renormalise(_mm256_mul_pd(v, bm), m[j], E[j]);
+    }
+    const int ending = ending_at(T, t);
+    if (ending) keep_mantissas(m, E, K, ending, fin);
+  }
+  // p(x) = sum_i alpha_T(i) e(i), per lane, on the largest exponent among the end states with mass
+  for (int l = 0; l < 4; ++l) {
+    double emax = kNoMass;
+    for (Index j = 0; j < K; ++j)
+      if (end[j] > 0.0 && fin[4 * j + l] > 0.0) emax = std::max(emax, fin[4 * (K + j) + l]);
+    double s = 0.0;
+    if (emax > kNoMass)
+      for (Index j = 0; j < K; ++j)
+        if (end[j] > 0.0 && fin[4 * j + l] > 0.0)
+          s += fin[4 * j + l] * end[j] * std::exp2(fin[4 * (K + j) + l] - emax);
+    out[l] = s > 0.0 ? std::log(s) + emax * 0.69314718055994530942 : -std::numeric_limits<double>::infinity();
+  }
+  // (false also for NaN densities: the caller's log-domain pass then reports them)
+  return _mm256_movemask_pd(_mm256_cmp_pd(lb_abs, _mm256_set1_pd(7e5), _CMP_LT_OQ)) == 15;
+}
+
+__attribute__((target("avx2,fma"))) void viterbi_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K,
+                                                                 const double* log_pi, const double* log_band,
+                                                                 Index kp, double* work, unsigned char* moves,
+                                                                 double* last4) {
+  const __m256d vninf = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+  __m256d* d = reinterpret_cast<__m256d*>(work);  // delta_t(j) of the four lanes (K)
+  const Index tmax = std::max(std::max(T[0], T[1]), std::max(T[2], T[3]));
+  // delta_0 = log pi + log b_0 (Rabiner eq. 32a)
+  for (Index j = 0; j < K; ++j) d[j] = _mm256_add_pd(_mm256_set1_pd(log_pi[j]), _mm256_loadu_pd(lb4 + 4 * j));
+  keep_ending_lanes(d, K, ending_at(T, 0), last4);
+  for (Index t = 1; t < tmax; ++t) {
+    const double* lbt = lb4 + 4 * t * K;
+    unsigned char* mv = moves + t * K;
+    for (Index j = K - 1; j >= 0; --j) {
+      // viterbi_ltr2_avx2's rule: the candidate i = j - 1 first, i = j only if strictly better
+      const __m256d move = _mm256_add_pd(j > 0 ? d[j - 1] : vninf, _mm256_set1_pd(log_band[kp + j]));
+      const __m256d stay = _mm256_add_pd(d[j], _mm256_set1_pd(log_band[j]));
+      const __m256d better = _mm256_cmp_pd(stay, move, _CMP_GT_OQ);
+      mv[j] = static_cast<unsigned char>(~_mm256_movemask_pd(better) & 15);
+      d[j] = _mm256_add_pd(_mm256_blendv_pd(move, stay, better), _mm256_loadu_pd(lbt + 4 * j));
+    }
+    const int ending = ending_at(T, t);
+    if (ending) keep_ending_lanes(d, K, ending, last4);
+  }
+}
+
 }  // namespace hmmotion::hmm::kernels
 
 #else
@@ -676,6 +895,21 @@ double banded_log_forward_avx2(const double*, Index, Index, Index, const double*
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 void viterbi_ltr2_avx2(const double*, Index, Index, Index, const double*, const double*, Index, int*, Index, double*) {
+  throw std::logic_error("AVX2 kernel called on a non-x86 build");
+}
+void emissions_lanes_avx2(const double*, Index, Index, Index, bool, const double*, const Index*, double*) {
+  throw std::logic_error("AVX2 kernel called on a non-x86 build");
+}
+void log_forward_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, const double*, Index,
+                                 double*, double*) {
+  throw std::logic_error("AVX2 kernel called on a non-x86 build");
+}
+bool scaled_forward_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, const double*,
+                                    const double*, double*, double*) {
+  throw std::logic_error("AVX2 kernel called on a non-x86 build");
+}
+void viterbi_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, Index, double*,
+                             unsigned char*, double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 void full_emissions_avx2(const double*, const double*, const double*, const double*, Index, Index, Index, Index,

@@ -1,0 +1,258 @@
+#include "hmmotion/hmm/batch.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "hmmotion/core/logsumexp.hpp"
+#include "hmmotion/hmm/emission.hpp"
+#include "hmmotion/hmm/viterbi.hpp"
+#include "kernels.hpp"
+
+namespace hmmotion::hmm {
+
+namespace {
+
+// n doubles of v from a 32-byte boundary (v grown to n + 4)
+double* aligned(std::vector<double>& v, size_t n) {
+  if (v.size() < n + 4) v.resize(n + 4);
+  const auto p = reinterpret_cast<std::uintptr_t>(v.data());
+  return reinterpret_cast<double*>((p + 31) / 32 * 32);
+}
+
+// scratch of the lockstep kernels, per thread (the Workspace layout belongs to the per-sequence passes); grows to
+// the longest group seen, then allocates nothing
+struct LaneScratch {
+  std::vector<double> lb4;             // 4 T K interleaved log densities
+  std::vector<double> x4;              // 4 T D interleaved frames
+  std::vector<Index> range;            // per frame, the union of the lanes' live states [lo, hi) (2 T)
+  std::vector<double> par4_raw;        // emission parameters replicated in four lanes (emissions_lanes_avx2)
+  double* par4 = nullptr;
+  // par4 from the emission cache
+  void replicate(const EmissionCache& c, Index k) {
+    const Index d = c.n_dims, np = c.full ? d * (d + 1) / 2 : d, stride = 4 * (d + np + 1);
+    par4 = aligned(par4_raw, static_cast<size_t>(k * stride));
+    auto put = [](double* out, double v) { out[0] = out[1] = out[2] = out[3] = v; };
+    for (Index i = 0; i < k; ++i) {
+      double* q = par4 + i * stride;
+      for (Index j = 0; j < d; ++j) put(q + 4 * j, c.mean_t(j, i));
+      for (Index r = 0; r < np; ++r) put(q + 4 * (d + r), c.full ? c.whiten_t(r, i) : c.half_precision_t(r, i));
+      put(q + 4 * (d + np), c.log_norm_t(i));
+    }
+  }
+  std::vector<double> work_raw;        // kernel work (16 K doubles) + 4 for the 32-byte alignment
+  std::vector<double> a_stay, a_move;  // a(j, j), a(j - 1, j) (K)
+  std::vector<unsigned char> moves;    // T K
+  double* work(Index k) { return aligned(work_raw, static_cast<size_t>(16 * k)); }
+};
+thread_local LaneScratch t_lanes;
+
+// the lockstep kernels run on a left-to-right band without skips (width 2, nothing below the diagonal)
+bool lockstep(const Workspace& ws) {
+  return ws.banded && ws.band_lo == 0 && ws.log_band.rows() == 2 && simd_kernels();
+}
+
+// the states that can lie on a complete path at frame t of a T-frame sequence under a left-to-right band without
+// skips, [lo, hi) (possibly empty): reachable from a start state in t steps, able to reach an end state (hull
+// [e_lo, e_hi)) in the T - 1 - t steps left. Only their densities matter: the other cells are -inf (no path
+// reaches them) or feed only cells that cannot end (no complete path leaves them), so a density of 0 there
+// changes neither the Viterbi path nor its value nor the likelihood.
+void live_states(const Workspace& ws, Index k, Index e_lo, Index e_hi, Index T, Index t, Index& lo, Index& hi) {
+  lo = std::max<Index>({ws.start_lo, e_lo - (T - 1 - t), 0});
+  hi = std::min<Index>({ws.start_hi + t, e_hi, k});
+}
+
+// log densities of up to four sequences (first + l, l < n; lanes n..3 repeat the last one) interleaved into lb4,
+// zero outside the live states (live_states); lengths into T. Returns the longest length.
+Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, size_t first, int n, Index* T) {
+  const Index k = model.n_states(), d = model.n_dims();
+  Index tmax = 0;
+  for (int l = 0; l < 4; ++l) {
+    T[l] = seqs[first + static_cast<size_t>(std::min(l, n - 1))].rows();
+    tmax = std::max(tmax, T[l]);
+  }
+  Index e_lo = k, e_hi = 0;
+  for (Index j = 0; j < k; ++j)
+    if (model.topology.end(j) > 0.0) {
+      e_lo = std::min(e_lo, j);
+      e_hi = j + 1;
+    }
+  auto& lb4 = t_lanes.lb4;
+  const size_t need = static_cast<size_t>(4 * tmax * k);
+  if (lb4.size() < need) lb4.resize(need);
+  EmissionCache& c = ws.emission;
+  if (!c.full || d <= 16) {
+    // the frames interleaved (zeros past a lane's end), then the densities straight into the lane layout over the
+    // union of the lanes' live states
+    auto& x4 = t_lanes.x4;
+    if (x4.size() < static_cast<size_t>(4 * tmax * d)) x4.resize(static_cast<size_t>(4 * tmax * d));
+    auto& range = t_lanes.range;
+    if (range.size() < static_cast<size_t>(2 * tmax)) range.resize(static_cast<size_t>(2 * tmax));
+    for (Index t = 0; t < tmax; ++t) {
+      Index lo = k, hi = 0;
+      for (int l = 0; l < 4; ++l) {
+        if (t >= T[l]) continue;
+        Index a, b;
+        live_states(ws, k, e_lo, e_hi, T[l], t, a, b);
+        if (a < b) {
+          lo = std::min(lo, a);
+          hi = std::max(hi, b);
+        }
+      }
+      range[static_cast<size_t>(2 * t)] = lo;
+      range[static_cast<size_t>(2 * t + 1)] = std::max(lo, hi);
+    }
+    for (int l = 0; l < 4; ++l) {
+      const SeqView& x = seqs[first + static_cast<size_t>(std::min(l, n - 1))];
+      double* dst = x4.data() + l;
+      for (Index t = 0; t < T[l]; ++t)
+        for (Index p = 0; p < d; ++p) dst[4 * (t * d + p)] = x(t, p);
+      for (Index t = T[l]; t < tmax; ++t)
+        for (Index p = 0; p < d; ++p) dst[4 * (t * d + p)] = 0.0;
+    }
+    kernels::emissions_lanes_avx2(x4.data(), tmax, d, k, c.full, t_lanes.par4, range.data(), lb4.data());
+    return tmax;
+  }
+  // full covariances beyond 16 dimensions: sequence by sequence with the per-sequence kernels, over each frame's live states
+  // (from a multiple of 4: the kernel's chunks), then interleaved (once the sequence is done: reading a frame's
+  // densities right after the kernel's vector stores stalls on store forwarding)
+  auto& range = t_lanes.range;
+  if (range.size() < static_cast<size_t>(2 * tmax)) range.resize(static_cast<size_t>(2 * tmax));
+  for (int l = 0; l < 4; ++l) {
+    const SeqView& x = seqs[first + static_cast<size_t>(std::min(l, n - 1))];
+    const Index ld = ws.log_b.cols();
+    for (Index t = 0; t < T[l]; ++t) {
+      Index lo, hi;
+      live_states(ws, k, e_lo, e_hi, T[l], t, lo, hi);
+      hi = std::max(lo, hi);
+      range[static_cast<size_t>(2 * t)] = lo;
+      range[static_cast<size_t>(2 * t + 1)] = hi;
+      if (l < n) log_emissions_frame(c, x.data() + t * x.outerStride(), lo / 4 * 4, hi, ws.log_b.data() + t * ld);
+      // (a repeated lane reuses the densities still in ws.log_b)
+    }
+    double* dst = lb4.data() + l;
+    for (Index t = 0; t < T[l]; ++t) {
+      const double* src = ws.log_b.data() + t * ld;
+      const Index lo = range[static_cast<size_t>(2 * t)], hi = range[static_cast<size_t>(2 * t + 1)];
+      double* out = dst + 4 * t * k;
+      Index j = 0;
+      for (; j < lo; ++j) out[4 * j] = 0.0;
+      for (; j < hi; ++j) out[4 * j] = src[j];
+      for (; j < k; ++j) out[4 * j] = 0.0;
+    }
+    for (Index t = T[l]; t < tmax; ++t)
+      for (Index j = 0; j < k; ++j) dst[4 * (t * k + j)] = 0.0;
+  }
+  return tmax;
+}
+
+// ready the workspace and the lanes' scratch for sequences (as long as the longest); returns the kernels' work
+double* begin_lanes(const GaussianHMM& model, Workspace& ws, const SeqList& sequences) {
+  const Index k = model.n_states();
+  Index max_len = 0;
+  for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
+  ws.reserve(max_len, k);
+  if (!ws.emission.full || model.n_dims() <= 16) t_lanes.replicate(ws.emission, k);
+  return t_lanes.work(k);
+}
+
+}  // namespace
+
+void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, double* out,
+                             Index stride, Algorithm algorithm) {
+  ws.check_prepared(model);
+  const size_t n = sequences.size();
+  size_t done = 0;
+  if (lockstep(ws)) {
+    const Index k = model.n_states();
+    double* work = begin_lanes(model, ws, sequences);
+    // alphas as mantissa and binary exponent per state (no exp/log chain) unless a probability of the band or of
+    // the start is below 1e-300 (then the log domain, which takes any)
+    auto& as = t_lanes.a_stay;
+    auto& am = t_lanes.a_move;
+    as.resize(static_cast<size_t>(k));
+    am.resize(static_cast<size_t>(k));
+    bool exponents = true;
+    auto usable = [](double p) { return p == 0.0 || (p >= 1e-300 && p <= 1.0); };
+    for (Index j = 0; j < k; ++j) {
+      as[static_cast<size_t>(j)] = ws.band_in(0, j);
+      am[static_cast<size_t>(j)] = ws.band_in(1, j);
+      exponents = exponents && usable(ws.band_in(0, j)) && usable(ws.band_in(1, j)) && usable(model.startprob(j));
+    }
+    // groups of four; a group of two or three still beats as many single passes (measured), one does not
+    for (; done + 2 <= n; done += 4) {
+      const int m = static_cast<int>(std::min<size_t>(4, n - done));
+      Index T[4];
+      interleave(model, ws, sequences, done, m, T);
+      double ll[4];
+      if (!exponents ||
+          !kernels::scaled_forward_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, model.startprob.data(),
+                                                   model.topology.end.data(), t_lanes.a_stay.data(),
+                                                   t_lanes.a_move.data(), work, ll))
+        kernels::log_forward_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, ws.log_startprob.data(), ws.log_end.data(),
+                                             ws.log_band.data(), ws.log_band.cols(), work, ll);
+      for (int l = 0; l < m; ++l) {
+        const size_t i = done + static_cast<size_t>(l);
+        // a NaN (densities outside the double range): the per-sequence pass reports it with its remedy
+        out[static_cast<Index>(i) * stride] =
+            std::isnan(ll[l]) ? forward_log_likelihood(model, ws, sequences[i], algorithm) : ll[l];
+      }
+    }
+    done = std::min(done, n);
+  }
+  for (; done < n; ++done)
+    out[static_cast<Index>(done) * stride] = forward_log_likelihood(model, ws, sequences[done], algorithm);
+}
+
+void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, std::vector<VectorI>& paths,
+                   std::vector<double>* log_probs) {
+  ws.check_prepared(model);
+  const size_t n = sequences.size();
+  if (paths.size() != n) paths.resize(n);
+  if (log_probs) log_probs->resize(n);
+  size_t done = 0;
+  if (lockstep(ws)) {
+    const Index k = model.n_states();
+    double* work = begin_lanes(model, ws, sequences);
+    double* last4 = work + 4 * k;
+    for (; done + 2 <= n; done += 4) {
+      const int m = static_cast<int>(std::min<size_t>(4, n - done));
+      Index T[4];
+      const Index tmax = interleave(model, ws, sequences, done, m, T);
+      auto& moves = t_lanes.moves;
+      if (moves.size() < static_cast<size_t>(tmax * k)) moves.resize(static_cast<size_t>(tmax * k));
+      kernels::viterbi_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, ws.log_startprob.data(), ws.log_band.data(),
+                                       ws.log_band.cols(), work, moves.data(), last4);
+      for (int l = 0; l < m; ++l) {
+        const size_t s = done + static_cast<size_t>(l);
+        VectorI& path = paths[s];
+        const Index len = T[l];
+        if (path.size() != len) path.resize(len);
+        // termination over the allowed end states (eq. 34), then backtracking (eq. 35), as viterbi_from_log_b
+        double best = kNegInf;
+        Index last = -1;
+        for (Index i = 0; i < k; ++i) {
+          const double v = last4[4 * i + l] + ws.log_end(i);
+          if (v > best) {
+            best = v;
+            last = i;
+          }
+        }
+        if (last < 0) {
+          path.setConstant(-1);
+        } else {
+          path(len - 1) = last;
+          for (Index t = len - 1; t > 0; --t) path(t - 1) = path(t) - ((moves[static_cast<size_t>(t * k + path(t))] >> l) & 1);
+        }
+        if (log_probs) (*log_probs)[s] = last < 0 ? kNegInf : best;
+      }
+    }
+    done = std::min(done, n);
+  }
+  for (; done < n; ++done) {
+    const double lp = viterbi(model, ws, sequences[done], paths[done]);
+    if (log_probs) (*log_probs)[done] = lp;
+  }
+}
+
+}  // namespace hmmotion::hmm
