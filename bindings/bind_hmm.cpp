@@ -76,28 +76,6 @@ void covars_from_numpy(hmm::GaussianHMM& m, const py::object& obj) {
 }
 
 /// Training settings from the Python arguments; `callback` (may be None) must outlive the settings.
-hmm::TrainSettings settings_from(int n_iter, double tol, const std::string& algo, const std::string& params,
-                                 const py::object& callback) {
-  hmm::TrainSettings st;
-  st.n_iter = n_iter;
-  st.tol = tol;
-  st.algorithm = algorithm_from(algo);
-  for (char c : params)
-    HMMOTION_CHECK_ARG(std::string("stmc").find(c) != std::string::npos, "params",
-                       "expected letters from \"stmc\", got '", std::string(1, c), "'");
-  st.update_startprob = params.find('s') != std::string::npos;
-  st.update_transmat = params.find('t') != std::string::npos;
-  st.update_means = params.find('m') != std::string::npos;
-  st.update_covars = params.find('c') != std::string::npos;
-  if (!callback.is_none())
-    st.progress = [&callback](int it, double ll) {
-      py::gil_scoped_acquire acquire;
-      py::object r = callback(it, ll);
-      return r.is_none() || r.cast<bool>();
-    };
-  return st;
-}
-
 Index max_rows(const SeqList& s) {
   Index m = 0;
   for (const auto& x : s) m = std::max(m, x.rows());

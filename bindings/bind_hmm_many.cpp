@@ -25,17 +25,7 @@ void hmmotion_bind_hmm_many(py::module_& m) {
                            "expected a finite non-negative fraction of the global variance, got ", var_floor);
         HMMOTION_CHECK_ARG(init == "htk" || init == "given", "init", "expected \"htk\" or \"given\", got \"", init,
                            "\"");
-        hmm::TrainSettings st;
-        st.n_iter = n_iter;
-        st.tol = tol;
-        st.algorithm = bind::algorithm_from(algo);
-        for (char c : params)
-          HMMOTION_CHECK_ARG(std::string("stmc").find(c) != std::string::npos, "params",
-                             "expected letters from \"stmc\", got '", std::string(1, c), "'");
-        st.update_startprob = params.find('s') != std::string::npos;
-        st.update_transmat = params.find('t') != std::string::npos;
-        st.update_means = params.find('m') != std::string::npos;
-        st.update_covars = params.find('c') != std::string::npos;
+        const hmm::TrainSettings st = bind::settings_from(n_iter, tol, algo, params, py::none());
         std::vector<PyHMM*> ps;
         std::vector<bind::SeqArgs> args;
         std::vector<SeqList> views;

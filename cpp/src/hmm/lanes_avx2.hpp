@@ -2,8 +2,8 @@
 // replicated in four lanes (memory operands, no broadcast per use): the per-state step of the lockstep kernels
 // (private to cpp/src/hmm/: inline functions with a target attribute, callable only from AVX2 code after a CPU
 // check, like core/exp_avx2.hpp). It repeats the operations of diag_emissions_states_avx2 / full_states in
-// kernels_avx2.cpp lane by lane, so the densities equal theirs bit for bit. (lockstep_avx2.cpp's density<Full, DN>
-// is the same function on the same layout and can use this one.)
+// kernels_avx2.cpp lane by lane, so the densities equal theirs bit for bit. Used by batch.cpp (scoring, Viterbi)
+// and lockstep_avx2.cpp (training).
 #pragma once
 
 #if defined(__x86_64__) && defined(__GNUC__)

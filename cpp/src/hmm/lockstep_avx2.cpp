@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "../core/exp_avx2.hpp"
+#include "lanes_avx2.hpp"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -76,51 +77,6 @@ HMMOTION_AVX2 void replicate(const LockstepPass& p, double* rep) {
       pe[4 * (K + j)] = m.end[j];
     }
   }
-}
-
-// log N(x; mu_j, Sigma_j) of the four lanes' frames (vt: D lane vectors) from state j's replicated row r
-template <bool Full, int DN>
-HMMOTION_AVX2 inline __m256d density(const double* vt, const double* r, Index d_rt) {
-  const Index D = DN > 0 ? DN : d_rt;
-  if (!Full) {
-    __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd();
-    Index d = 0;
-    for (; d + 1 < D; d += 2) {
-      const __m256d e0 = _mm256_sub_pd(_mm256_loadu_pd(vt + 4 * d), _mm256_loadu_pd(r + 4 * d));
-      const __m256d e1 = _mm256_sub_pd(_mm256_loadu_pd(vt + 4 * d + 4), _mm256_loadu_pd(r + 4 * d + 4));
-      a0 = _mm256_fmadd_pd(_mm256_mul_pd(e0, e0), _mm256_loadu_pd(r + 4 * (D + d)), a0);
-      a1 = _mm256_fmadd_pd(_mm256_mul_pd(e1, e1), _mm256_loadu_pd(r + 4 * (D + d + 1)), a1);
-    }
-    if (d < D) {
-      const __m256d e0 = _mm256_sub_pd(_mm256_loadu_pd(vt + 4 * d), _mm256_loadu_pd(r + 4 * d));
-      a0 = _mm256_fmadd_pd(_mm256_mul_pd(e0, e0), _mm256_loadu_pd(r + 4 * (D + d)), a0);
-    }
-    return _mm256_sub_pd(_mm256_loadu_pd(r + 8 * D), _mm256_add_pd(a0, a1));
-  }
-  // e = x - mu, z_q = sum_{p <= q} e_p U(p, q) (U = L^{-T}), log N = log_norm - |z|^2 / 2
-  __m256d e[DN > 0 ? DN : 16];
-  for (Index q = 0; q < D; ++q) e[q] = _mm256_sub_pd(_mm256_loadu_pd(vt + 4 * q), _mm256_loadu_pd(r + 4 * q));
-  const double* u = r + 4 * D;
-  __m256d s0 = _mm256_setzero_pd(), s1 = _mm256_setzero_pd();
-  for (Index q = 0; q < D; ++q) {
-    __m256d z0 = _mm256_mul_pd(e[0], _mm256_loadu_pd(u)), z1 = _mm256_setzero_pd();
-    u += 4;
-    Index pp = 1;
-    for (; pp + 1 <= q; pp += 2, u += 8) {
-      z0 = _mm256_fmadd_pd(e[pp], _mm256_loadu_pd(u), z0);
-      z1 = _mm256_fmadd_pd(e[pp + 1], _mm256_loadu_pd(u + 4), z1);
-    }
-    if (pp <= q) {
-      z0 = _mm256_fmadd_pd(e[pp], _mm256_loadu_pd(u), z0);
-      u += 4;
-    }
-    const __m256d z = _mm256_add_pd(z0, z1);
-    if (q & 1)
-      s1 = _mm256_fmadd_pd(z, z, s1);
-    else
-      s0 = _mm256_fmadd_pd(z, z, s0);
-  }
-  return _mm256_fnmadd_pd(_mm256_set1_pd(0.5), _mm256_add_pd(s0, s1), _mm256_loadu_pd(u));
 }
 
 // forward pass: alpha holds the unnormalised alpha~_t = (alpha^_{t-1} A) .* b_t, whose sum is c_t, and
@@ -203,7 +159,7 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
     // log densities of the reachable states and the frame's maximum m_t over them
     __m256d mx = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
     for (Index j = lo; j < hi; ++j) {
-      const __m256d lb = density<Full, DN>(vt, rep + j * sj, D);
+      const __m256d lb = density_lanes<Full, DN>(vt, rep + j * sj, D);
       _mm256_storeu_pd(bt + 4 * j, lb);
       mx = _mm256_max_pd(mx, lb);
     }
