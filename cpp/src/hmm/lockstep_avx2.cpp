@@ -24,8 +24,8 @@ constexpr double kIdentityTol = 1e-8;
 // b_t(j) is taken as 0 where log b_t(j) - m_t < -kSkip in all four lanes (no exp: most states of a left-to-right
 // model at most frames); that drops at most e^-kSkip beta_t(j) / c_t of the frame's unit mass, so a lane fails
 // when beta_t(j) / c_t exceeds kDropBound = 1e-12 e^kSkip at such a state (the dropped mass could matter)
-constexpr double kSkip = 100.0;
-constexpr double kDropBound = 2.6881171418161356e31;  // 1e-12 e^100
+constexpr double kSkip = 60.0;
+constexpr double kDropBound = 1.1420073898156842e14;  // 1e-12 e^60
 
 HMMOTION_AVX2 inline double lane(__m256d v, int l) {
   alignas(32) double a[4];
