@@ -163,7 +163,7 @@ void grow(V& v, size_t n) {
 }
 
 bool lockstep_applies(const GaussianHMM& model, const TrainWorkspace& ws, Algorithm algorithm) {
-  return algorithm == Algorithm::Scaled && ws.fb.banded && simd_kernels() && g_lockstep.load(std::memory_order_relaxed) &&
+  return algorithm == Algorithm::Scaled && ws.fb.lockstep_band && simd_kernels() && g_lockstep.load(std::memory_order_relaxed) &&
          (model.covariance_type == CovarianceType::Diagonal || model.n_dims() <= 16);
 }
 

@@ -100,7 +100,9 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
   const Index width = band_lo + band_hi + 1;
   banded = width * 2 <= k;  // narrow bands beat both edge lists and dense products
   if (banded) dense = false;
-  if (banded) {
+  // the lockstep E-step (baum_welch.cpp) takes any transition matrix as a band, up to width 2K - 1
+  lockstep_band = banded || k <= 64;
+  if (lockstep_band) {
     band_in.setZero(width, k);
     band_out.setZero(width, k);
     band_acc.setZero(width, k);

@@ -279,9 +279,9 @@ void check_same_statistics(const EStep& a, const EStep& b, double tol) {
       BOOST_TEST(rel_diff(a.st.second_full[k], b.st.second_full[k]) < tol);
   }
 }
-// banded topologies the lockstep pass covers: left-to-right with skips 0-2, with and without a required end
+// topologies the lockstep pass covers: left-to-right with skips 0-2, with and without a required end
 // state, and a band reaching backwards (i -> i - 1, i, i + 1) that may start and end anywhere or must go from
-// the first state to the last
+// the first state to the last, ergodic, and a 3-state left-to-right model (too small to count as banded)
 std::vector<Topology> banded_topologies(Index k) {
   Matrix mask = Matrix::Zero(k, k);
   for (Index i = 0; i < k; ++i)
@@ -291,7 +291,8 @@ std::vector<Topology> banded_topologies(Index k) {
   last(k - 1) = 1.0;
   return {Topology::left_to_right(k), Topology::left_to_right(k, 1), Topology::left_to_right(k, 2),
           Topology::left_to_right(k, 0, false), Topology::from_mask(mask),
-          Topology::from_mask(mask, first, last)};  // back and forth, from the first state to the last
+          Topology::from_mask(mask, first, last),  // back and forth, from the first state to the last
+          Topology::ergodic(k), Topology::left_to_right(3)};  // as bands of width 2K - 1 and 2 (not "banded")
 }
 }  // namespace
 

@@ -43,6 +43,7 @@ struct Workspace {
   // banded transitions (a_ij = 0 unless -band_lo <= j - i <= band_hi), e.g. left-to-right with skips: the
   // scaled passes then run as contiguous, vectorisable loops over diagonals instead of edge lists
   bool banded = false;
+  bool lockstep_band = false;  ///< band_in / band_out filled (banded, or any matrix with K <= 64, as a wide band)
   Index band_lo = 0, band_hi = 0;
   MatrixR band_in;   ///< band_in(w, j) = a(j - o, j), o = w - band_lo ((band_lo + band_hi + 1) x K)
   MatrixR band_out;  ///< band_out(w, i) = a(i, i + o) ((band_lo + band_hi + 1) x K)
