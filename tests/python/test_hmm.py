@@ -38,6 +38,18 @@ def _random_params(rng, k, d, cov, mask=None):
     return pi, a, means, covars
 
 
+def _hmmlearn_fit(k, cov, n_iter, params, seqs):
+    """hmmlearn's scaled Baum-Welch from the given (startprob, transmat, means, covars), exactly n_iter
+    iterations, no priors: the reference our fits are compared with."""
+    ref = hl.GaussianHMM(k, covariance_type=cov, n_iter=n_iter, tol=-np.inf, init_params="", params="stmc",
+                         implementation="scaling", covars_prior=0.0, min_covar=0.0)
+    ref.startprob_, ref.transmat_, ref.means_, ref.covars_ = params
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref.fit(np.concatenate(seqs), [len(s) for s in seqs])
+    return ref
+
+
 @pytest.mark.parametrize("cov", ["diag", "full"])
 @pytest.mark.parametrize("topology", ["ergodic", "left-to-right"])
 def test_baum_welch_matches_hmmlearn(rng, cov, topology):
@@ -50,12 +62,7 @@ def test_baum_welch_matches_hmmlearn(rng, cov, topology):
     ours.means_ = means
     ours.startprob_, ours.transmat_, ours.covars_ = pi, a, covars
     ours.fit(seqs)
-    ref = hl.GaussianHMM(k, covariance_type=cov, n_iter=10, tol=-np.inf, init_params="", params="stmc",
-                         implementation="scaling", covars_prior=0.0, min_covar=0.0)
-    ref.startprob_, ref.transmat_, ref.means_, ref.covars_ = pi, a, means, covars
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        ref.fit(np.concatenate(seqs), [len(s) for s in seqs])
+    ref = _hmmlearn_fit(k, cov, 10, (pi, a, means, covars), seqs)
     np.testing.assert_allclose(ours.monitor_.history, ref.monitor_.history, rtol=1e-9, atol=1e-6)
     np.testing.assert_allclose(ours.startprob_, ref.startprob_, atol=1e-6)
     np.testing.assert_allclose(ours.transmat_, ref.transmat_, atol=1e-6)
@@ -91,12 +98,7 @@ def _lasa_18_states(cov, lasa_features, load_lasa):
     ours.means_ = start.means_
     ours.startprob_, ours.transmat_, ours.covars_ = start.startprob_, start.transmat_, start.covars_
     ours.fit(X)
-    ref = hl.GaussianHMM(18, covariance_type=cov, n_iter=20, tol=-np.inf, init_params="", params="stmc",
-                         implementation="scaling", covars_prior=0.0, min_covar=0.0)
-    ref.startprob_, ref.transmat_, ref.means_, ref.covars_ = start.startprob_, start.transmat_, start.means_, start.covars_
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        ref.fit(np.concatenate(X), [len(x) for x in X])
+    ref = _hmmlearn_fit(18, cov, 20, (start.startprob_, start.transmat_, start.means_, start.covars_), X)
     np.testing.assert_allclose(ours.monitor_.history, ref.monitor_.history, rtol=1e-9, atol=1e-6)
     np.testing.assert_allclose(ours.transmat_, ref.transmat_, atol=1e-6)
     np.testing.assert_allclose(ours.means_, ref.means_, atol=1e-6)

@@ -157,6 +157,12 @@ double sequence_pass(const GaussianHMM& model, TrainWorkspace& ws, const SeqView
   return w * r.log_likelihood;
 }
 
+Index longest(const SeqList& sequences) {
+  Index n = 0;
+  for (const auto& x : sequences) n = std::max(n, x.rows());
+  return n;
+}
+
 template <class V>
 void grow(V& v, size_t n) {
   if (v.size() < n) v.resize(n);
@@ -342,9 +348,7 @@ bool lockstep_e_step_enabled() { return g_lockstep.load(std::memory_order_relaxe
 
 double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& sequences,
               const std::vector<double>& weights, Algorithm algorithm) {
-  Index max_len = 0;
-  for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
-  ws.fb.prepare(model, max_len);
+  ws.fb.prepare(model, longest(sequences));
   ws.stats.reset(model);
   begin_moments(model, ws);
   ws.log_domain_reruns = 0;
@@ -366,9 +370,7 @@ void e_step_each(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& se
                  std::vector<Statistics>& stats, std::vector<double>& loglik) {
   if (stats.size() < sequences.size()) stats.resize(sequences.size());
   loglik.assign(sequences.size(), kNegInf);
-  Index max_len = 0;
-  for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
-  ws.fb.prepare(model, max_len);
+  ws.fb.prepare(model, longest(sequences));
   ws.log_domain_reruns = 0;
   ws.stats.reset(model);
   begin_moments(model, ws);  // sizes ws.frame and ws.moments before the groups use them
@@ -569,9 +571,7 @@ std::vector<TrainResult> baum_welch_many(const std::vector<GaussianHMM*>& models
     models[m]->validate();
     check_training_data(*models[m], sequences[m], {});
     S = std::max(S, static_cast<Index>(sequences[m].size()));
-    Index max_len = 0;
-    for (const auto& x : sequences[m]) max_len = std::max(max_len, x.rows());
-    ws[m].fb.prepare(*models[m], max_len);
+    ws[m].fb.prepare(*models[m], longest(sequences[m]));
   }
   // the lanes can mix models that share K, D, the covariance type and the band, all taking the lockstep pass
   const GaussianHMM& m0 = *models[0];
@@ -602,9 +602,7 @@ std::vector<TrainResult> baum_welch_many(const std::vector<GaussianHMM*>& models
     for (size_t m = 0; m < M; ++m) {
       if (!active[m]) continue;
       if (it > 0) {
-        Index max_len = 0;
-        for (const auto& x : sequences[m]) max_len = std::max(max_len, x.rows());
-        ws[m].fb.prepare(*models[m], max_len);
+        ws[m].fb.prepare(*models[m], longest(sequences[m]));
       }
       ws[m].stats.reset(*models[m]);
       begin_moments(*models[m], ws[m]);
