@@ -410,6 +410,97 @@ void e_step_each(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& se
 }
 
 namespace {
+// The clip of floor_covariance when exactly one whitened eigenvalue is below 1 (four in five binding floors of the
+// full-covariance LASA models): W' = W + (1 - lambda) v v' from the eigenpair (lambda, v) alone, found by Rayleigh
+// quotient iteration from a direction of negative curvature of W - I, instead of a full eigen-decomposition
+// (about 5x faster at d = 6). Every step is checked, and false sends the caller to the full decomposition:
+// - the pair is an eigenpair to within r = |W v - rho v| <= 1e-14 |W|, so an eigenvalue lies within r of rho
+//   (symmetric W), and rho + r < 1 puts it below 1;
+// - W' - I + v v' positive definite (its Cholesky factorisation succeeds) shows every other eigenvalue above 1.
+// The result then equals the full clip to rounding: where the gap to the next eigenvalue is small, the error in v
+// (r / gap) is multiplied by 1 - lambda <= gap.
+// unpivoted L D L' of W - shift I (L unit lower triangular, in l below the diagonal); returns the number of
+// pivots it completed: N, or the index of the first pivot that is not above min_pivot
+template <int N>
+Index ldl_shifted(const Eigen::Matrix<double, N, N>& w, double shift, double min_pivot, Eigen::Matrix<double, N, N>& l,
+                  Eigen::Matrix<double, N, 1>& dd) {
+  for (Index j = 0; j < N; ++j) {
+    double djj = w(j, j) - shift;
+    for (Index m = 0; m < j; ++m) djj -= l(j, m) * l(j, m) * dd(m);
+    dd(j) = djj;
+    if (!(std::abs(djj) > min_pivot)) return j;
+    const double inv = 1.0 / djj;
+    for (Index i = j + 1; i < N; ++i) {
+      double s = w(i, j);
+      for (Index m = 0; m < j; ++m) s -= l(i, m) * l(j, m) * dd(m);
+      l(i, j) = s * inv;
+    }
+  }
+  return N;
+}
+
+template <int N>
+bool clip_one_direction(Eigen::Matrix<double, N, N>& w) {
+  using M = Eigen::Matrix<double, N, N>;
+  using V = Eigen::Matrix<double, N, 1>;
+  M l;
+  V dd, v = V::Zero();
+  // the first non-positive pivot k of L D L' = W - I: x = L^{-T} e_k on the leading block has x' (W - I) x = D_k <= 0
+  Index k = 0;
+  for (; k < N; ++k) {
+    double djj = w(k, k) - 1.0;
+    for (Index m = 0; m < k; ++m) djj -= l(k, m) * l(k, m) * dd(m);
+    dd(k) = djj;
+    if (!(djj > 0.0)) break;
+    for (Index i = k + 1; i < N; ++i) {
+      double s = w(i, k);
+      for (Index m = 0; m < k; ++m) s -= l(i, m) * l(k, m) * dd(m);
+      l(i, k) = s / djj;
+    }
+  }
+  if (k == N) return false;
+  v(k) = 1.0;
+  for (Index m = k - 1; m >= 0; --m) {
+    double s = 0.0;
+    for (Index n = m + 1; n <= k; ++n) s -= l(n, m) * v(n);
+    v(m) = s;
+  }
+  const double scale = w.norm(), tol = 1e-14 * scale;
+  if (!(scale > 0.0) || !std::isfinite(scale)) return false;
+  v.normalize();
+  double rho = 0.0, r = 0.0;
+  bool converged = false;
+  for (int it = 0; it < 12; ++it) {
+    const V wv = w * v;
+    rho = v.dot(wv);
+    r = (wv - rho * v).norm();
+    if (r <= tol) {
+      converged = true;
+      break;
+    }
+    // y = (W - rho I)^{-1} v by an unpivoted L D L' (any inaccuracy only slows the iteration: the residual decides)
+    if (ldl_shifted<N>(w, rho, 1e-300, l, dd) < N) return false;
+    V y = v;
+    for (Index i = 1; i < N; ++i)
+      for (Index m = 0; m < i; ++m) y(i) -= l(i, m) * y(m);
+    for (Index i = 0; i < N; ++i) y(i) /= dd(i);
+    for (Index i = N - 2; i >= 0; --i)
+      for (Index m = i + 1; m < N; ++m) y(i) -= l(m, i) * y(m);
+    const double ny = y.norm();
+    if (!(ny > 0.0) || !std::isfinite(ny)) return false;
+    v = y / ny;
+  }
+  if (!converged || !(rho + r < 1.0)) return false;
+  M out = w;
+  out.noalias() += (1.0 - rho) * (v * v.transpose());
+  M check = out;
+  check.diagonal().array() -= 1.0;
+  check.noalias() += v * v.transpose();
+  if (Eigen::LLT<M>(check).info() != Eigen::Success) return false;
+  w = out;
+  return true;
+}
+
 // floor_covariance for a dimension known at compile time (fixed-size Eigen types: the factorisations of a 6 x 6
 // covariance unrolled, several times faster than the dynamic-size ones); the same algorithm as below
 template <int N>
@@ -421,12 +512,14 @@ bool floor_covariance_fixed(Matrix& cov, const Vector& floor) {
   shifted.diagonal() -= fl;
   if (Eigen::LLT<M>(shifted).info() == Eigen::Success) return true;
   const Eigen::Matrix<double, N, 1> f = fl.array().sqrt().matrix();
-  const M white = f.cwiseInverse().asDiagonal() * c * f.cwiseInverse().asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<M> solver(white);
-  if (solver.info() != Eigen::Success) return false;
-  if (solver.eigenvalues().minCoeff() >= 1.0) return false;
-  const M clipped = solver.eigenvectors() * solver.eigenvalues().cwiseMax(1.0).asDiagonal() *
-                    solver.eigenvectors().transpose();
+  M clipped = f.cwiseInverse().asDiagonal() * c * f.cwiseInverse().asDiagonal();
+  if (!clip_one_direction<N>(clipped)) {
+    const Eigen::SelfAdjointEigenSolver<M> solver(clipped);
+    if (solver.info() != Eigen::Success) return false;
+    if (solver.eigenvalues().minCoeff() >= 1.0) return false;
+    clipped = solver.eigenvectors() * solver.eigenvalues().cwiseMax(1.0).asDiagonal() *
+              solver.eigenvectors().transpose();
+  }
   M out = f.asDiagonal() * clipped * f.asDiagonal();
   for (Index p = 0; p < N; ++p)
     for (Index q = p + 1; q < N; ++q) out(p, q) = out(q, p) = 0.5 * (out(p, q) + out(q, p));

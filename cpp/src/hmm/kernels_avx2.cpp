@@ -683,7 +683,9 @@ __attribute__((target("avx2,fma"))) void emissions_lanes(const double* x4, Index
     const Index lo = range[2 * t], hi = range[2 * t + 1];
     for (Index i = 0; i < lo; ++i) _mm256_storeu_pd(out + 4 * i, _mm256_setzero_pd());
     for (Index i = hi; i < K; ++i) _mm256_storeu_pd(out + 4 * i, _mm256_setzero_pd());
-    for (Index i = lo; i < hi; ++i) _mm256_storeu_pd(out + 4 * i, density_lanes<Full, DN>(xt, par4 + i * stride, d));
+    FrameLanes<DN> xf;  // the frame in registers
+    xf.load(xt, d);
+    for (Index i = lo; i < hi; ++i) _mm256_storeu_pd(out + 4 * i, density_lanes<Full, DN>(xf, par4 + i * stride, d));
   }
 }
 }  // namespace

@@ -156,10 +156,12 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
     const double* ap = t > 0 ? alpha + lane_at(t - 1, 0, K) : nullptr;
     hull[2 * t] = lo;
     hull[2 * t + 1] = hi;
-    // log densities of the reachable states and the frame's maximum m_t over them
+    // log densities of the reachable states and the frame's maximum m_t over them (the frame in registers)
     __m256d mx = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+    FrameLanes<DN> xf;
+    xf.load(vt, D);
     for (Index j = lo; j < hi; ++j) {
-      const __m256d lb = density_lanes<Full, DN>(vt, rep + j * sj, D);
+      const __m256d lb = density_lanes<Full, DN>(xf, rep + j * sj, D);
       _mm256_storeu_pd(bt + 4 * j, lb);
       mx = _mm256_max_pd(mx, lb);
     }

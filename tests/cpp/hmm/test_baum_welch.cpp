@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 
 #include "fixtures.hpp"
 #include "hmmotion/core/error.hpp"
@@ -201,6 +202,49 @@ BOOST_AUTO_TEST_CASE(floor_covariance_is_the_constrained_maximiser) {
       BOOST_TEST(e1.eigenvalues()(p) == std::max(1.0, e0.eigenvalues()(p)), tt::tolerance(1e-9));
     BOOST_TEST((got - got.transpose()).norm() == 0.0);
   }
+}
+
+// the one-direction clip (Rayleigh quotient iteration, verified) and its fallback to the full eigen-decomposition
+// give the full clip F^{1/2} V max(L, 1) V' F^{1/2} to rounding: one, two or every direction below the floor, an
+// eigenvalue just below 1 next to one just above, and repeated eigenvalues
+BOOST_AUTO_TEST_CASE(floor_covariance_equals_the_full_eigen_clip) {
+  Rng rng(11);
+  int cases = 0;
+  for (Index d : {2, 3, 4, 5, 6, 7})
+    for (int kind = 0; kind < 6; ++kind)
+      for (int rep = 0; rep < 20; ++rep) {
+        Matrix q(d, d);
+        for (Index p = 0; p < d; ++p)
+          for (Index r = 0; r < d; ++r) q(p, r) = rng.normal();
+        const Matrix basis = Eigen::HouseholderQR<Matrix>(q).householderQ();
+        Vector lam(d);
+        for (Index p = 0; p < d; ++p) lam(p) = 1.5 + 3.0 * rng.uniform();
+        if (kind == 0) lam(0) = 1e-3 * rng.uniform();                                 // one thin direction
+        if (kind == 1) lam(0) = 0.99999999;                                           // just below the floor
+        if (kind == 2) lam(0) = 0.5, lam(1) = 1.00000001;                             // a tiny gap above 1
+        if (kind == 3) lam(0) = 0.2, lam(d - 1) = 0.7;                                // two directions
+        if (kind == 4) lam.setConstant(0.3);                                          // all of them, repeated
+        if (kind == 5) lam(0) = 0.4, lam.tail(d - 1).setConstant(2.0);                // repeated above
+        Vector fl(d);
+        for (Index p = 0; p < d; ++p) fl(p) = 0.05 + 0.1 * rng.uniform();
+        const Vector s = fl.array().sqrt().matrix();
+        Matrix cov = s.asDiagonal() * (basis * lam.asDiagonal() * basis.transpose()) * s.asDiagonal();
+        cov = 0.5 * (cov + cov.transpose()).eval();
+        Matrix got = cov;
+        floor_covariance(got, fl);
+        const Vector is = s.cwiseInverse();
+        const Matrix w = is.asDiagonal() * cov * is.asDiagonal();
+        Eigen::SelfAdjointEigenSolver<Matrix> es(w);
+        const Matrix want = s.asDiagonal() *
+                            (es.eigenvectors() * es.eigenvalues().cwiseMax(1.0).asDiagonal() *
+                             es.eigenvectors().transpose()) *
+                            s.asDiagonal();
+        BOOST_TEST((got - want).norm() <= 1e-12 * want.norm(), "d = " << d << ", kind " << kind << ": off by "
+                                                                    << (got - want).norm() / want.norm());
+        BOOST_TEST((got - got.transpose()).norm() == 0.0);
+        ++cases;
+      }
+  BOOST_TEST(cases == 6 * 6 * 20);
 }
 
 BOOST_AUTO_TEST_CASE(bad_training_input_throws_naming_the_argument) {
