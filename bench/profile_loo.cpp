@@ -1,7 +1,8 @@
 // Where the time of the leave-one-out recognition run of bench/bench_hmm.py (section B) goes, part by part: the
-// same C++ calls as HMMModel.train (model, data check, variance floor, HTK initialisation, Baum-Welch, Viterbi
-// durations) and HMMModel.score_models, timed in thread CPU time. Linked against build/release/libhmmotion.a
-// (symbols kept, unlike the stripped Python module), so `perf record` on it names every kernel. Built and run by
+// same C++ calls as HMMClassifier.fit (hmmotion._core.train_many: model, data check, variance floor and HTK
+// initialisation per model, then Baum-Welch of all the fold's models at once, then Viterbi durations) and
+// HMMModel.score_models, timed in thread CPU time. Linked against build/release/libhmmotion.a (symbols kept,
+// unlike the stripped Python module), so `perf record` on it names every kernel. Built and run by
 // bench/profile_loo.py, which writes the data file:
 //   int32 shapes, demos, frames, dims, then shapes x demos sequences of frames x dims doubles (row-major).
 //   profile_loo DATA [diag|full] [repeats]
@@ -52,39 +53,52 @@ int main(int argc, char** argv) {
   const std::vector<double> w;  // unit weights
   for (int rep = 0; rep < reps; ++rep)
     for (int fold = 0; fold < N; ++fold) {
+      // as HMMClassifier.fit (hmmotion._core.train_many): floor and HTK init per model, then Baum-Welch of all
+      // the models at once (their demos sharing the lockstep lanes), then durations
       std::vector<hmm::GaussianHMM> models;
       std::vector<hmm::TrainWorkspace> wss(static_cast<size_t>(S));
+      std::vector<SeqList> seqs(static_cast<size_t>(S));
+      models.reserve(static_cast<size_t>(S));
       for (int s = 0; s < S; ++s) {
-        SeqList seqs;
+        SeqList& sq = seqs[static_cast<size_t>(s)];
         for (int i = 0; i < N; ++i)
-          if (i != fold) seqs.push_back(as_seq(X[static_cast<size_t>(s * N + i)]));
+          if (i != fold) sq.push_back(as_seq(X[static_cast<size_t>(s * N + i)]));
         hmm::TrainWorkspace& ws = wss[static_cast<size_t>(s)];
         const double t0 = cpu_now();
-        auto m = hmm::GaussianHMM::make(hmm::Topology::left_to_right(18, 0, true), D, ct);
+        models.push_back(hmm::GaussianHMM::make(hmm::Topology::left_to_right(18, 0, true), D, ct));
+        hmm::GaussianHMM& m = models.back();
         const double t1 = cpu_now();
-        hmm::check_training_data(m, seqs, w);
+        hmm::check_training_data(m, sq, w);
         const double t2 = cpu_now();
-        const Vector gv = hmm::global_variance(seqs, w);
+        const Vector gv = hmm::global_variance(sq, w);
         m.var_floor = 1e-3 * (gv.array() > 0.0).select(gv, 1.0);
         const double t3 = cpu_now();
-        passes += hmm::init_segmental(m, seqs, w, 20, ws).n_iter;
+        passes += hmm::init_segmental(m, sq, w, 20, ws).n_iter;
         const double t4 = cpu_now();
-        hmm::TrainSettings st;
-        st.n_iter = 20;
-        st.tol = -std::numeric_limits<double>::infinity();
-        const auto r = hmm::baum_welch(m, seqs, w, st, ws);
-        const double t5 = cpu_now();
-        const Vector dur = hmm::viterbi_durations(m, seqs, w, ws.fb);
-        const double t6 = cpu_now();
         t_make += t1 - t0;
         t_check += t2 - t1;
         t_floor += t3 - t2;
         t_init += t4 - t3;
-        t_bw += t5 - t4;
-        t_dur += t6 - t5;
-        checksum += r.history.back() + dur.sum();
-        models.push_back(std::move(m));
       }
+      std::vector<hmm::GaussianHMM*> ms;
+      std::vector<hmm::TrainWorkspace*> wp;
+      for (int s = 0; s < S; ++s) {
+        ms.push_back(&models[static_cast<size_t>(s)]);
+        wp.push_back(&wss[static_cast<size_t>(s)]);
+      }
+      hmm::TrainSettings st;
+      st.n_iter = 20;
+      st.tol = -std::numeric_limits<double>::infinity();
+      const double t4 = cpu_now();
+      const auto rs = hmm::baum_welch_many(ms, seqs, st, wp);
+      const double t5 = cpu_now();
+      t_bw += t5 - t4;
+      for (int s = 0; s < S; ++s) {
+        const Vector dur = hmm::viterbi_durations(models[static_cast<size_t>(s)], seqs[static_cast<size_t>(s)], w,
+                                                  wss[static_cast<size_t>(s)].fb);
+        checksum += rs[static_cast<size_t>(s)].history.back() + dur.sum();
+      }
+      t_dur += cpu_now() - t5;
       // every held-out demo under every model, model by model as score_models
       const double t0 = cpu_now();
       SeqList tests;

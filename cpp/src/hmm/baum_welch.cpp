@@ -217,6 +217,7 @@ void lockstep_groups(const Models& mm, TrainWorkspace::Lockstep& ls, double* v, 
     grow(ls.hull, static_cast<size_t>(2 * T));
     grow(ls.rep, static_cast<size_t>(kernels::lockstep_rep_size(K, D, !diag, width)));
     grow(ls.reach, static_cast<size_t>(3 * K + 2));
+    grow(ls.span, static_cast<size_t>(2 * K));
     kernels::LockstepPass p;
     p.K = K;
     p.D = D;
@@ -255,6 +256,7 @@ void lockstep_groups(const Models& mm, TrainWorkspace::Lockstep& ls, double* v, 
     p.hull = ls.hull.data();
     p.rep = ls.rep.data();
     p.reach = ls.reach.data();
+    p.span = ls.span.data();
     // the frame features [x, x^2] or [x, x x'] of the four lanes, interleaved, zero past each lane's end
     double* lv = ls.v.data() + v_off;
     if (!reuse) std::fill(lv, lv + v_size, 0.0);
@@ -296,7 +298,7 @@ void lockstep_groups(const GaussianHMM& model, TrainWorkspace& ws, const SeqList
 void add_lanes(const GaussianHMM& model, TrainWorkspace& ws, const kernels::LockstepPass& p, const double w[4]) {
   const Index K = model.n_states(), width = p.width;
   Statistics& st = ws.stats;
-  kernels::lockstep_moments_avx2(p.alpha, p.v, p.T, K, p.F, w, st.occupancy.data(), ws.moments.data(),
+  kernels::lockstep_moments_avx2(p.alpha, p.v, p.T, K, p.F, p.span, w, st.occupancy.data(), ws.moments.data(),
                                  ws.moments.cols(), moment_length(model));
   for (Index j = 0; j < K; ++j)
     for (int l = 0; l < 4; ++l)

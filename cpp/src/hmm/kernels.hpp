@@ -173,6 +173,8 @@ struct LockstepPass {
   Index* hull = nullptr;         ///< 2 T: the reachable states [hull[2t], hull[2t + 1]) of frame t
   double* rep = nullptr;         ///< lockstep_rep_size doubles: scratch (the parameters replicated per lane)
   Index* reach = nullptr;        ///< 3 K + 2: scratch (which states can still reach an end state)
+  Index* span = nullptr;         ///< 2 K: alpha_t(j) (so gamma_t(j)) is zero in every lane outside the frames
+                                 ///< [span[j], span[K + j]) (set by the forward pass)
   double loglik[4] = {0, 0, 0, 0};
   bool ok[4] = {false, false, false, false};
 };
@@ -185,8 +187,9 @@ inline Index lockstep_rep_size(Index K, Index D, bool full, Index width) {
 bool lockstep_pass_avx2(LockstepPass& p);
 /// occ[j] += sum_{t, l} w_l g_t(j), m(j, f) += sum_{t, l} w_l g_t(j) v_t(f) for f < n_out, for the
 /// lane-interleaved gamma g (T x K) and features v (T x F, F a multiple of 4, zero-padded); m has rows of stride
-/// ldm. Lanes with w_l = 0 are skipped whatever they hold (NaN included).
-void lockstep_moments_avx2(const double* g, const double* v, Index T, Index K, Index F, const double w[4], double* occ,
-                           double* m, Index ldm, Index n_out);
+/// ldm. Lanes with w_l = 0 are skipped whatever they hold (NaN included). The sums over t run over
+/// [span[j], span[K + j]) (LockstepPass::span: g_t(j) is zero outside).
+void lockstep_moments_avx2(const double* g, const double* v, Index T, Index K, Index F, const Index* span,
+                           const double w[4], double* occ, double* m, Index ldm, Index n_out);
 
 }  // namespace hmmotion::hmm::kernels

@@ -143,6 +143,12 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
         }
     }
   }
+  Index* const span_lo = p.span;
+  Index* const span_hi = p.span + K;
+  for (Index j = 0; j < K; ++j) {
+    span_lo[j] = T;
+    span_hi[j] = 0;
+  }
   Index rlo = p.start_lo, rhi = p.start_hi;
   for (Index t = 0; t < T; ++t) {
     // the states reachable from a start state at t and able to finish in the T - 1 - t transitions left
@@ -185,6 +191,8 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
       }
       const __m256d bv = hmmotion::detail::exp_pd4(dl);
       _mm256_storeu_pd(bt + 4 * j, bv);
+      span_lo[j] = std::min(span_lo[j], t);
+      span_hi[j] = t + 1;
       __m256d pre;
       if (t == 0) {
         pre = _mm256_loadu_pd(pi + 4 * j);
@@ -404,16 +412,16 @@ HMMOTION_AVX2 bool lockstep_pass_avx2(LockstepPass& p) {
 
 namespace {
 // features [f0, f0 + NB) of every state's moments (the accumulators stay in registers over the frames)
+// (over each state's span of frames, without a test per frame: within it, 0 * v_t adds nothing, v_t being finite)
 template <int NB>
-HMMOTION_AVX2 void moments_block(const double* g, const double* v, Index T, Index K, Index F, Index f0, __m256d wv,
-                                 __m256d keep, double* occ, double* m, Index ldm, Index n_out) {
+HMMOTION_AVX2 void moments_block(const double* g, const double* v, Index K, Index F, const Index* span, Index f0,
+                                 __m256d wv, __m256d keep, double* occ, double* m, Index ldm, Index n_out) {
   const __m256d zero = _mm256_setzero_pd();
   for (Index j = 0; j < K; ++j) {
     __m256d a[NB], oc = zero;
     for (int q = 0; q < NB; ++q) a[q] = zero;
-    for (Index t = 0; t < T; ++t) {
+    for (Index t = span[j]; t < span[K + j]; ++t) {
       __m256d gv = _mm256_and_pd(_mm256_loadu_pd(g + lane_at(t, j, K)), keep);
-      if (_mm256_movemask_pd(_mm256_cmp_pd(gv, zero, _CMP_NEQ_UQ)) == 0) continue;
       gv = _mm256_mul_pd(gv, wv);
       oc = _mm256_add_pd(oc, gv);
       const double* vt = v + lane_at(t, f0, F);
@@ -427,13 +435,15 @@ HMMOTION_AVX2 void moments_block(const double* g, const double* v, Index T, Inde
 }  // namespace
 
 HMMOTION_AVX2 void lockstep_moments_avx2(const double* g, const double* v, Index T, Index K, Index F,
-                                         const double w[4], double* occ, double* m, Index ldm, Index n_out) {
+                                         const Index* span, const double w[4], double* occ, double* m, Index ldm,
+                                         Index n_out) {
+  (void)T;
   const __m256d wv = _mm256_set_pd(w[3], w[2], w[1], w[0]);
   const __m256d keep = _mm256_cmp_pd(wv, _mm256_setzero_pd(), _CMP_NEQ_OQ);  // bitwise: a dropped lane's NaN cannot leak
   Index f0 = 0;
-  for (; F - f0 >= 12; f0 += 12) moments_block<12>(g, v, T, K, F, f0, wv, keep, occ, m, ldm, n_out);
-  for (; F - f0 >= 8; f0 += 8) moments_block<8>(g, v, T, K, F, f0, wv, keep, occ, m, ldm, n_out);
-  for (; F - f0 >= 4; f0 += 4) moments_block<4>(g, v, T, K, F, f0, wv, keep, occ, m, ldm, n_out);
+  for (; F - f0 >= 12; f0 += 12) moments_block<12>(g, v, K, F, span, f0, wv, keep, occ, m, ldm, n_out);
+  for (; F - f0 >= 8; f0 += 8) moments_block<8>(g, v, K, F, span, f0, wv, keep, occ, m, ldm, n_out);
+  for (; F - f0 >= 4; f0 += 4) moments_block<4>(g, v, K, F, span, f0, wv, keep, occ, m, ldm, n_out);
 }
 
 }  // namespace hmmotion::hmm::kernels
@@ -443,8 +453,8 @@ HMMOTION_AVX2 void lockstep_moments_avx2(const double* g, const double* v, Index
 namespace hmmotion::hmm::kernels {
 // never called: cpu_has_avx2_fma() is false off x86-64
 bool lockstep_pass_avx2(LockstepPass&) { throw std::logic_error("AVX2 kernel called on a non-x86 build"); }
-void lockstep_moments_avx2(const double*, const double*, Index, Index, Index, const double*, double*, double*, Index,
-                           Index) {
+void lockstep_moments_avx2(const double*, const double*, Index, Index, Index, const Index*, const double*, double*,
+                           double*, Index, Index) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 }  // namespace hmmotion::hmm::kernels

@@ -52,7 +52,7 @@ struct TrainWorkspace {
   /// buffers of the lockstep E-step (four sequences per pass, lane-interleaved; cpp/src/hmm/kernels.hpp)
   struct Lockstep {
     std::vector<double> v, b, alpha, inv_c, beta, acc, rep;
-    std::vector<Index> hull, order, reach;
+    std::vector<Index> hull, order, reach, span;
     std::uint64_t fit_id = 0;        ///< non-zero inside baum_welch: the sequences are fixed, v may be reused
     std::uint64_t features_for = 0;  ///< the fit_id v was built for
   } lockstep;
