@@ -515,21 +515,27 @@ bool floor_covariance_fixed(Matrix& cov, const Vector& floor) {
   if (Eigen::LLT<M>(shifted).info() == Eigen::Success) return true;
   const Eigen::Matrix<double, N, 1> f = fl.array().sqrt().matrix();
   M clipped = f.cwiseInverse().asDiagonal() * c * f.cwiseInverse().asDiagonal();
-  if (!clip_one_direction<N>(clipped)) {
+  // the clipped whitened matrix has every eigenvalue >= 1, so the result is positive definite: shown by the
+  // one-direction clip's check, and by the eigenvalues of the full clip where rounding (at most ~1e-15 of the
+  // largest) cannot reach the smallest (1)
+  bool pd = clip_one_direction<N>(clipped);
+  if (!pd) {
     const Eigen::SelfAdjointEigenSolver<M> solver(clipped);
     if (solver.info() != Eigen::Success) return false;
     if (solver.eigenvalues().minCoeff() >= 1.0) return false;
     clipped = solver.eigenvectors() * solver.eigenvalues().cwiseMax(1.0).asDiagonal() *
               solver.eigenvectors().transpose();
+    pd = solver.eigenvalues().maxCoeff() < 1e12;
   }
   M out = f.asDiagonal() * clipped * f.asDiagonal();
   for (Index p = 0; p < N; ++p)
     for (Index q = p + 1; q < N; ++q) out(p, q) = out(q, p) = 0.5 * (out(p, q) + out(q, p));
   cov = out;
-  return false;
+  return pd;
 }
 
-// floor_covariance; returns true when it has shown the result positive definite (Sigma - F is, F > 0)
+// floor_covariance; returns true when it has shown the result positive definite (Sigma - F is, F > 0, or the
+// clip's eigenvalues are)
 bool floor_covariance_checked(Matrix& cov, const Vector& floor) {
   const Index d = cov.rows();
   if (floor.size() != d || !(floor.array() > 0.0).all()) return false;
@@ -596,11 +602,15 @@ void m_step(GaussianHMM& model, const Statistics& st, const TrainSettings& setti
       // Sigma = E[x x'] - mu E[x]' - E[x] mu' + mu mu', in thread-local scratch (no allocation per call)
       thread_local Matrix c;
       thread_local Eigen::LLT<Matrix> llt;
+      // (element by element: Eigen's dynamic-size outer products took its general product path, 2% of a
+      // full-covariance run at d = 6)
       const Matrix& s2 = st.second_full[static_cast<size_t>(i)];
-      c = s2 / occ;
-      c.noalias() -= (st.first.row(i).transpose() / occ) * mu;
-      c.noalias() -= mu.transpose() * (st.first.row(i) / occ);
-      c.noalias() += mu.transpose() * mu;
+      if (c.rows() != d || c.cols() != d) c.resize(d, d);
+      const double inv_occ = 1.0 / occ;
+      for (Index q = 0; q < d; ++q)
+        for (Index p = 0; p < d; ++p)
+          c(p, q) = s2(p, q) * inv_occ - st.first(i, p) * inv_occ * mu(q) - mu(p) * (st.first(i, q) * inv_occ) +
+                    mu(p) * mu(q);
       for (Index p = 0; p < d; ++p)
         for (Index q = p + 1; q < d; ++q) c(p, q) = c(q, p) = 0.5 * (c(p, q) + c(q, p));
       // Sigma - F positive definite (floor_covariance's check) implies Sigma is: no second factorisation

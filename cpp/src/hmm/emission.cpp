@@ -49,12 +49,28 @@ bool whiten_fixed(const Matrix& c, double* u, Index ld, double& log_det_half) {
   if (!cf.allFinite()) return false;
   const Eigen::LLT<M> f(cf);
   if (f.info() != Eigen::Success) return false;
-  M inv = M::Identity();
-  f.matrixL().solveInPlace(inv);
+  // L^{-1} by forward substitution column by column, unrolled (Eigen's solveInPlace on a matrix right-hand side
+  // takes its blocked general path even at fixed size: 2% of a full-covariance training run)
+  const M& l = f.matrixLLT();
+  M inv = M::Zero();
+  for (Index c = 0; c < N; ++c) {
+    inv(c, c) = 1.0 / l(c, c);
+    for (Index r = c + 1; r < N; ++r) {
+      double s = 0.0;
+      for (Index m = c; m < r; ++m) s += l(r, m) * inv(m, c);
+      inv(r, c) = -s / l(r, r);
+    }
+  }
   for (Index p = 0; p < N; ++p)
     for (Index q = p; q < N; ++q) u[p * ld + q] = inv(q, p);
-  log_det_half = 0.0;
-  for (Index j = 0; j < N; ++j) log_det_half += std::log(f.matrixLLT()(j, j));
+  double prod = 1.0;  // sum log L_jj as one log where the product stays in range (as sum_logs)
+  for (Index j = 0; j < N; ++j) prod *= l(j, j);
+  if (prod > 1e-280 && prod < 1e280) {
+    log_det_half = std::log(prod);
+  } else {
+    log_det_half = 0.0;
+    for (Index j = 0; j < N; ++j) log_det_half += std::log(l(j, j));
+  }
   return true;
 }
 }  // namespace
