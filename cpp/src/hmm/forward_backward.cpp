@@ -64,8 +64,13 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
   const Index k = model.n_states();
   emission.prepare(model);
 
-  // edge lists of the non-zero transitions
+  // edge lists of the non-zero transitions, their logs computed once (log a_ij on the edges only, the rest -inf:
+  // a left-to-right model has 2K edges of K^2 entries)
   const Matrix& a = model.transmat;
+  log_transmat.setConstant(k, k, kNegInf);
+  for (Index j = 0; j < k; ++j)
+    for (Index i = 0; i < k; ++i)
+      if (a(i, j) > 0.0) log_transmat(i, j) = std::log(a(i, j));
   in_offsets.assign(static_cast<size_t>(k) + 1, 0);
   out_offsets.assign(static_cast<size_t>(k) + 1, 0);
   in_from.clear(); in_p.clear(); in_logp.clear();
@@ -75,7 +80,7 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
       if (a(i, j) > 0.0) {
         in_from.push_back(i);
         in_p.push_back(a(i, j));
-        in_logp.push_back(std::log(a(i, j)));
+        in_logp.push_back(log_transmat(i, j));
       }
     in_offsets[static_cast<size_t>(j) + 1] = static_cast<Index>(in_from.size());
   }
@@ -84,7 +89,7 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
       if (a(i, j) > 0.0) {
         out_to.push_back(j);
         out_p.push_back(a(i, j));
-        out_logp.push_back(std::log(a(i, j)));
+        out_logp.push_back(log_transmat(i, j));
       }
     out_offsets[static_cast<size_t>(i) + 1] = static_cast<Index>(out_to.size());
   }
@@ -120,7 +125,7 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
     log_band.setConstant(width, kp, kNegInf);
     for (Index w = 0; w < width; ++w)
       for (Index j = 0; j < k; ++j)
-        if (band_in(w, j) > 0.0) log_band(w, j) = std::log(band_in(w, j));
+        if (band_in(w, j) > 0.0) log_band(w, j) = log_transmat(j - (w - band_lo), j);
     const Index n = kernels::banded_log_forward_work(width, band_lo, kp);
     if (log_work.size() < n) log_work.resize(n);
     // the vectorised scaled pass
@@ -153,10 +158,6 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
       start_hi = j + 1;
     }
   reserve(max_len, k);
-  // log a_ij on the edges only (the rest is -inf): a left-to-right model has 2K edges of K^2 entries
-  log_transmat.setConstant(k, k, kNegInf);
-  for (Index j = 0; j < k; ++j)
-    for (Index e = in_offsets[j]; e < in_offsets[j + 1]; ++e) log_transmat(in_from[e], j) = in_logp[e];
   log_startprob = model.startprob.array().log().matrix();
   log_end = model.topology.end.array().log().matrix();
 }

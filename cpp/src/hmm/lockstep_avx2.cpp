@@ -265,6 +265,7 @@ HMMOTION_AVX2 __m256d backward(LockstepPass& p, const double* rep, __m256d c_end
   double* cur = p.beta;          // beta_t
   double* next = p.beta + 4 * K;  // beta_{t+1}
   for (Index j = 0; j < width * K; ++j) _mm256_storeu_pd(acc + 4 * j, zero);
+  for (Index j = 0; j < 2 * K; ++j) _mm256_storeu_pd(p.beta + 4 * j, zero);  // finite outside the swept states
   const bool ltr1 = blo == 0 && width == 2;
   for (Index t = T - 1; t >= 0; --t) {
     const __m256d act = _mm256_cmp_pd(_mm256_set1_pd(static_cast<double>(t)), lenv, _CMP_LT_OQ);
@@ -274,17 +275,25 @@ HMMOTION_AVX2 __m256d backward(LockstepPass& p, const double* rep, __m256d c_end
         _mm256_movemask_pd(_mm256_cmp_pd(_mm256_set1_pd(static_cast<double>(t + 1)), lenv, _CMP_LT_OQ)) == 0xf) {
       // the common case in one sweep per frame: a left-to-right band without skips, every lane live at t and
       // t + 1 (so no blends), t > 0 (no start check): w, beta, the transition sums and gamma state by state,
-      // from the last state down (w_{t+1}(i + 1) is the previous state's w)
+      // from the last state down (w_{t+1}(i + 1) is the previous state's w), over frame t's reachable states
+      // [g0, g1) and the one above (its w): outside them alpha_t = b_t = 0, so their beta_t is never used (it
+      // only meets b_t = 0 at frame t - 1; the buffer keeps finite values there), and frame t + 1's reachable
+      // states lie inside [g0, g1 + 1) (the hull's bounds grow by at most one state per frame)
       const double* b1 = b + lane_at(t + 1, 0, K);
       const __m256d ic1 = _mm256_loadu_pd(inv_c + 4 * (t + 1));
       const Index h0 = hull[2 * (t + 1)], h1 = hull[2 * (t + 1) + 1];
+      const Index g0 = hull[2 * t], g1 = hull[2 * t + 1];
       __m256d w_up = zero, s0 = zero, s1 = zero;
-      for (Index i = K - 1; i >= 0; --i) {
+      for (Index i = std::min(K, g1 + 1) - 1; i >= g0; --i) {
         const __m256d r = _mm256_mul_pd(_mm256_loadu_pd(next + 4 * i), ic1);
         const __m256d bv = _mm256_loadu_pd(b1 + 4 * i);
         if (i >= h0 && i < h1)
           bad = _mm256_or_pd(bad, _mm256_and_pd(_mm256_cmp_pd(bv, zero, _CMP_EQ_OQ), _mm256_cmp_pd(r, big, _CMP_GT_OQ)));
         const __m256d wi = _mm256_mul_pd(bv, r);
+        if (i >= g1) {
+          w_up = wi;
+          continue;
+        }
         const __m256d araw = _mm256_loadu_pd(at + 4 * i);
         const __m256d av = _mm256_mul_pd(araw, ic);
         const __m256d bs = _mm256_fmadd_pd(_mm256_loadu_pd(band_out + lane_at(0, i, K)), wi,
