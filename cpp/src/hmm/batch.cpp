@@ -63,8 +63,11 @@ void live_states(const Workspace& ws, Index k, Index e_lo, Index e_hi, Index T, 
 }
 
 // log densities of up to four sequences (first + l, l < n; lanes n..3 repeat the last one) interleaved into lb4,
-// zero outside the live states (live_states); lengths into T. Returns the longest length.
-Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, size_t first, int n, Index* T) {
+// zero outside the live states (live_states); lengths into T. Returns the longest length. With `reuse`, group
+// `group`'s frames, ranges and densities live there: kept frames are not interleaved again, and kept densities
+// are recomputed for the changed states only (for every state where the ranges differ from the kept ones).
+Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, size_t first, int n, Index* T,
+                 double*& lb4_out, DensityReuse* reuse = nullptr, size_t group = 0) {
   const Index k = model.n_states(), d = model.n_dims();
   Index tmax = 0;
   for (int l = 0; l < 4; ++l) {
@@ -80,14 +83,29 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
   auto& lb4 = t_lanes.lb4;
   const size_t need = static_cast<size_t>(4 * tmax * k);
   if (lb4.size() < need) lb4.resize(need);
+  lb4_out = lb4.data();
   EmissionCache& c = ws.emission;
   if (!c.full || d <= 16) {
     // the frames interleaved (zeros past a lane's end), then the densities straight into the lane layout over the
     // union of the lanes' live states
-    auto& x4 = t_lanes.x4;
-    if (x4.size() < static_cast<size_t>(4 * tmax * d)) x4.resize(static_cast<size_t>(4 * tmax * d));
-    auto& range = t_lanes.range;
-    if (range.size() < static_cast<size_t>(2 * tmax)) range.resize(static_cast<size_t>(2 * tmax));
+    double* x4 = nullptr;
+    Index* range = nullptr;
+    bool keep_x = false;
+    const char* states = nullptr;
+    if (reuse) {
+      x4 = reuse->x4.data() + group * static_cast<size_t>(reuse->stride_x);
+      range = reuse->range.data() + group * static_cast<size_t>(reuse->stride_range);
+      lb4_out = reuse->lb4.data() + group * static_cast<size_t>(reuse->stride_lb);
+      keep_x = reuse->filled;
+    } else {
+      auto& xv = t_lanes.x4;
+      if (xv.size() < static_cast<size_t>(4 * tmax * d)) xv.resize(static_cast<size_t>(4 * tmax * d));
+      auto& rv = t_lanes.range;
+      if (rv.size() < static_cast<size_t>(2 * tmax)) rv.resize(static_cast<size_t>(2 * tmax));
+      x4 = xv.data();
+      range = rv.data();
+    }
+    bool same_range = keep_x;
     for (Index t = 0; t < tmax; ++t) {
       Index lo = k, hi = 0;
       for (int l = 0; l < 4; ++l) {
@@ -99,18 +117,21 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
           hi = std::max(hi, b);
         }
       }
-      range[static_cast<size_t>(2 * t)] = lo;
-      range[static_cast<size_t>(2 * t + 1)] = std::max(lo, hi);
+      same_range = same_range && range[2 * t] == lo && range[2 * t + 1] == std::max(lo, hi);
+      range[2 * t] = lo;
+      range[2 * t + 1] = std::max(lo, hi);
     }
-    for (int l = 0; l < 4; ++l) {
-      const SeqView& x = seqs[first + static_cast<size_t>(std::min(l, n - 1))];
-      double* dst = x4.data() + l;
-      for (Index t = 0; t < T[l]; ++t)
-        for (Index p = 0; p < d; ++p) dst[4 * (t * d + p)] = x(t, p);
-      for (Index t = T[l]; t < tmax; ++t)
-        for (Index p = 0; p < d; ++p) dst[4 * (t * d + p)] = 0.0;
-    }
-    kernels::emissions_lanes_avx2(x4.data(), tmax, d, k, c.full, t_lanes.par4, range.data(), lb4.data());
+    if (!keep_x)
+      for (int l = 0; l < 4; ++l) {
+        const SeqView& x = seqs[first + static_cast<size_t>(std::min(l, n - 1))];
+        double* dst = x4 + l;
+        for (Index t = 0; t < T[l]; ++t)
+          for (Index p = 0; p < d; ++p) dst[4 * (t * d + p)] = x(t, p);
+        for (Index t = T[l]; t < tmax; ++t)
+          for (Index p = 0; p < d; ++p) dst[4 * (t * d + p)] = 0.0;
+      }
+    if (reuse && same_range) states = reuse->changed.data();
+    kernels::emissions_lanes_avx2(x4, tmax, d, k, c.full, t_lanes.par4, range, lb4_out, states);
     return tmax;
   }
   // full covariances beyond 16 dimensions: sequence by sequence with the per-sequence kernels, over each frame's live states
@@ -183,13 +204,13 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
     for (; done + 2 <= n; done += 4) {
       const int m = static_cast<int>(std::min<size_t>(4, n - done));
       Index T[4];
-      interleave(model, ws, sequences, done, m, T);
+      double* lb4 = nullptr;
+      interleave(model, ws, sequences, done, m, T, lb4);
       double ll[4];
       if (!exponents ||
-          !kernels::scaled_forward_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, model.startprob.data(),
-                                                   model.topology.end.data(), t_lanes.a_stay.data(),
-                                                   t_lanes.a_move.data(), work, ll))
-        kernels::log_forward_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, ws.log_startprob.data(), ws.log_end.data(),
+          !kernels::scaled_forward_ltr2_lanes_avx2(lb4, T, k, model.startprob.data(), model.topology.end.data(),
+                                                   t_lanes.a_stay.data(), t_lanes.a_move.data(), work, ll))
+        kernels::log_forward_ltr2_lanes_avx2(lb4, T, k, ws.log_startprob.data(), ws.log_end.data(),
                                              ws.log_band.data(), ws.log_band.cols(), work, ll);
       for (int l = 0; l < m; ++l) {
         const size_t i = done + static_cast<size_t>(l);
@@ -205,23 +226,37 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
 }
 
 void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, std::vector<VectorI>& paths,
-                   std::vector<double>* log_probs) {
+                   std::vector<double>* log_probs, DensityReuse* reuse) {
   ws.check_prepared(model);
   const size_t n = sequences.size();
   if (paths.size() != n) paths.resize(n);
   if (log_probs) log_probs->resize(n);
   size_t done = 0;
   if (lockstep(ws)) {
-    const Index k = model.n_states();
+    const Index k = model.n_states(), d = model.n_dims();
     double* work = begin_lanes(model, ws, sequences);
     double* last4 = work + 4 * k;
+    if (reuse && ws.emission.full && d > 16) reuse = nullptr;  // (that path interleaves sequence by sequence)
+    if (reuse && reuse->filled && reuse->changed.size() != static_cast<size_t>(k)) reuse->filled = false;
+    if (reuse && !reuse->filled) {
+      Index max_len = 0;
+      for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
+      const size_t groups = (n + 3) / 4;
+      reuse->stride_x = 4 * max_len * d;
+      reuse->stride_range = 2 * max_len;
+      reuse->stride_lb = 4 * max_len * k;
+      reuse->x4.resize(groups * static_cast<size_t>(reuse->stride_x));
+      reuse->range.resize(groups * static_cast<size_t>(reuse->stride_range));
+      reuse->lb4.resize(groups * static_cast<size_t>(reuse->stride_lb));
+    }
     for (; done + 2 <= n; done += 4) {
       const int m = static_cast<int>(std::min<size_t>(4, n - done));
       Index T[4];
-      const Index tmax = interleave(model, ws, sequences, done, m, T);
+      double* lb4 = nullptr;
+      const Index tmax = interleave(model, ws, sequences, done, m, T, lb4, reuse, done / 4);
       auto& moves = t_lanes.moves;
       if (moves.size() < static_cast<size_t>(tmax * k)) moves.resize(static_cast<size_t>(tmax * k));
-      kernels::viterbi_ltr2_lanes_avx2(t_lanes.lb4.data(), T, k, ws.log_startprob.data(), ws.log_band.data(),
+      kernels::viterbi_ltr2_lanes_avx2(lb4, T, k, ws.log_startprob.data(), ws.log_band.data(),
                                        ws.log_band.cols(), work, moves.data(), last4);
       for (int l = 0; l < m; ++l) {
         const size_t s = done + static_cast<size_t>(l);
@@ -246,6 +281,10 @@ void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& seque
         }
         if (log_probs) (*log_probs)[s] = last < 0 ? kNegInf : best;
       }
+    }
+    if (reuse) {
+      reuse->filled = true;
+      reuse->changed.assign(static_cast<size_t>(k), 0);
     }
     done = std::min(done, n);
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/core/rng.hpp"
@@ -47,6 +48,20 @@ void set_global(GaussianHMM& model, const SeqList& sequences, const std::vector<
   }
 }
 
+// one frame's w x and w x x' (upper triangle, column-major (a, b) at a + b d) added to state sums f and c; DN > 0:
+// the dimension known at compile time (unrolled: the full-covariance sums were 2% of a leave-one-out run)
+template <int DN>
+inline void add_frame(const double* xt, double w, Index d_rt, bool diag, double* f, double* q, double* c) {
+  const Index d = DN > 0 ? DN : d_rt;
+  for (Index j = 0; j < d; ++j) f[j] += w * xt[j];
+  if (diag) {
+    for (Index j = 0; j < d; ++j) q[j] += w * (xt[j] * xt[j]);
+  } else {
+    for (Index b = 0; b < d; ++b)
+      for (Index a = 0; a <= b; ++a) c[a + b * d] += w * (xt[a] * xt[b]);
+  }
+}
+
 }  // namespace
 
 void estimate_from_alignment(GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
@@ -69,14 +84,13 @@ void estimate_from_alignment(GaussianHMM& model, const SeqList& sequences, const
       const double* xt = x.data() + t * x.outerStride();
       st.occupancy(s) += w;
       double* f = st.first.data() + s * d;
-      for (Index j = 0; j < d; ++j) f[j] += w * xt[j];
-      if (diag) {
-        double* q = st.second_diag.data() + s * d;
-        for (Index j = 0; j < d; ++j) q[j] += w * (xt[j] * xt[j]);
-      } else {
-        double* c = st.second_full[static_cast<size_t>(s)].data();  // column-major: (a, b) at a + b d
-        for (Index b = 0; b < d; ++b)
-          for (Index a = 0; a <= b; ++a) c[a + b * d] += w * (xt[a] * xt[b]);
+      double* q = diag ? st.second_diag.data() + s * d : nullptr;
+      double* c = diag ? nullptr : st.second_full[static_cast<size_t>(s)].data();
+      switch (d) {
+        case 2: add_frame<2>(xt, w, d, diag, f, q, c); break;
+        case 3: add_frame<3>(xt, w, d, diag, f, q, c); break;
+        case 6: add_frame<6>(xt, w, d, diag, f, q, c); break;
+        default: add_frame<0>(xt, w, d, diag, f, q, c); break;
       }
       if (t + 1 < x.rows() && model.topology.transitions(s, p(t + 1)) > 0) st.trans(s, p(t + 1)) += w;
     }
@@ -110,11 +124,40 @@ InitResult init_segmental(GaussianHMM& model, const SeqList& sequences, const st
   Index max_len = 0;
   for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
   std::vector<double> log_probs(sequences.size());
-  // segmental k-means: Viterbi re-segmentation until the alignment stops changing
+  // segmental k-means: Viterbi re-segmentation until the alignment stops changing; a state whose frames stayed
+  // the same keeps its parameters bit for bit, so its densities are kept from the last pass (about half the
+  // states of the LASA models in the later passes)
+  DensityReuse& reuse = ws.viterbi_reuse;
+  reuse.reset();
+  const bool full = model.covariance_type == CovarianceType::Full;
+  const Index d = model.n_dims();
+  MatrixR kept_means;
+  MatrixR kept_var;
+  std::vector<Matrix> kept_cov;
+  auto keep = [&]() {
+    kept_means = model.means;
+    if (full)
+      kept_cov = model.covariances;
+    else
+      kept_var = model.variances;
+  };
+  auto mark_changed = [&]() {
+    reuse.changed.assign(static_cast<size_t>(k), 0);
+    for (Index j = 0; j < k; ++j) {
+      bool same = std::memcmp(kept_means.row(j).data(), model.means.row(j).data(), sizeof(double) * d) == 0;
+      if (full)
+        same = same && std::memcmp(kept_cov[static_cast<size_t>(j)].data(), model.covariances[static_cast<size_t>(j)].data(),
+                                   sizeof(double) * d * d) == 0;
+      else
+        same = same && std::memcmp(kept_var.row(j).data(), model.variances.row(j).data(), sizeof(double) * d) == 0;
+      reuse.changed[static_cast<size_t>(j)] = same ? 0 : 1;
+    }
+  };
   for (int it = 0; it < max_iter; ++it) {
     ws.fb.prepare(model, max_len);
     bool changed = false;
-    viterbi_paths(model, ws.fb, sequences, next, &log_probs);  // four sequences at a time where it can
+    if (it > 0) mark_changed();
+    viterbi_paths(model, ws.fb, sequences, next, &log_probs, &reuse);  // four sequences at a time where it can
     for (size_t n = 0; n < sequences.size(); ++n) {
       if (log_probs[n] == -std::numeric_limits<double>::infinity()) {
         next[n] = paths[n];  // keep the previous alignment for a sequence no path can emit
@@ -128,6 +171,7 @@ InitResult init_segmental(GaussianHMM& model, const SeqList& sequences, const st
       break;
     }
     std::swap(paths, next);
+    keep();
     estimate_from_alignment(model, sequences, weights, paths, ws);
   }
   return r;

@@ -101,9 +101,10 @@ void viterbi_ltr2_avx2(const double* lb, Index ldb, Index T, Index K, const doub
 /// d <= 16), from the four sequences' frames interleaved, x4[4 (t d + p) + l], and the parameters replicated in four
 /// lanes, par4 (32-byte aligned): per state, 4-lane rows of mu (d), then 0.5 / sigma^2 (d, diagonal) or the pairs
 /// U(p, q), p <= q, in the order q = 0..d-1, p = 0..q (full), then log_norm. Only the states [range[2 t],
-/// range[2 t + 1]) of frame t are computed; the others are set to 0.
+/// range[2 t + 1]) of frame t are computed; the others are set to 0. With `states` (K flags), only the flagged
+/// states are computed and the others left as they are.
 void emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, bool full, const double* par4,
-                          const Index* range, double* lb4);
+                          const Index* range, double* lb4, const char* states = nullptr);
 /// Four sequences in lockstep, sequence l in lane l of every vector (cpp/src/hmm/batch.cpp): lb4 holds their log
 /// densities interleaved, lb4[4 (t K + j) + l] = log b_t(j) of sequence l (rows past a sequence's length are read
 /// and ignored; zero them), T[l] >= 1 their lengths; log_pi, log_end (K); log_band as for banded_log_forward_avx2

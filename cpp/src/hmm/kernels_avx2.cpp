@@ -675,7 +675,8 @@ inline int ending_at(const Index* T, Index t) {
 namespace {
 template <bool Full, int DN>
 __attribute__((target("avx2,fma"))) void emissions_lanes(const double* x4, Index T, Index d, Index K,
-                                                        const double* par4, const Index* range, double* lb4) {
+                                                        const double* par4, const Index* range, double* lb4,
+                                                        const char* states) {
   const Index stride = 4 * (d + (Full ? d * (d + 1) / 2 : d) + 1);
   for (Index t = 0; t < T; ++t) {
     const double* xt = x4 + 4 * t * d;
@@ -685,26 +686,32 @@ __attribute__((target("avx2,fma"))) void emissions_lanes(const double* x4, Index
     for (Index i = hi; i < K; ++i) _mm256_storeu_pd(out + 4 * i, _mm256_setzero_pd());
     FrameLanes<DN> xf;  // the frame in registers
     xf.load(xt, d);
+    if (states) {
+      for (Index i = lo; i < hi; ++i)
+        if (states[i]) _mm256_storeu_pd(out + 4 * i, density_lanes<Full, DN>(xf, par4 + i * stride, d));
+      continue;
+    }
     for (Index i = lo; i < hi; ++i) _mm256_storeu_pd(out + 4 * i, density_lanes<Full, DN>(xf, par4 + i * stride, d));
   }
 }
 }  // namespace
 
 __attribute__((target("avx2,fma"))) void emissions_lanes_avx2(const double* x4, Index T, Index d, Index K, bool full,
-                                                              const double* par4, const Index* range, double* lb4) {
+                                                              const double* par4, const Index* range, double* lb4,
+                                                              const char* states) {
   if (full) {
     switch (d) {
-      case 2: return emissions_lanes<true, 2>(x4, T, d, K, par4, range, lb4);
-      case 3: return emissions_lanes<true, 3>(x4, T, d, K, par4, range, lb4);
-      case 4: return emissions_lanes<true, 4>(x4, T, d, K, par4, range, lb4);
-      case 6: return emissions_lanes<true, 6>(x4, T, d, K, par4, range, lb4);
-      default: return emissions_lanes<true, 0>(x4, T, d, K, par4, range, lb4);
+      case 2: return emissions_lanes<true, 2>(x4, T, d, K, par4, range, lb4, states);
+      case 3: return emissions_lanes<true, 3>(x4, T, d, K, par4, range, lb4, states);
+      case 4: return emissions_lanes<true, 4>(x4, T, d, K, par4, range, lb4, states);
+      case 6: return emissions_lanes<true, 6>(x4, T, d, K, par4, range, lb4, states);
+      default: return emissions_lanes<true, 0>(x4, T, d, K, par4, range, lb4, states);
     }
   }
   switch (d) {
-    case 2: return emissions_lanes<false, 2>(x4, T, d, K, par4, range, lb4);
-    case 6: return emissions_lanes<false, 6>(x4, T, d, K, par4, range, lb4);
-    default: return emissions_lanes<false, 0>(x4, T, d, K, par4, range, lb4);
+    case 2: return emissions_lanes<false, 2>(x4, T, d, K, par4, range, lb4, states);
+    case 6: return emissions_lanes<false, 6>(x4, T, d, K, par4, range, lb4, states);
+    default: return emissions_lanes<false, 0>(x4, T, d, K, par4, range, lb4, states);
   }
 }
 
@@ -899,7 +906,8 @@ double banded_log_forward_avx2(const double*, Index, Index, Index, const double*
 void viterbi_ltr2_avx2(const double*, Index, Index, Index, const double*, const double*, Index, int*, Index, double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
-void emissions_lanes_avx2(const double*, Index, Index, Index, bool, const double*, const Index*, double*) {
+void emissions_lanes_avx2(const double*, Index, Index, Index, bool, const double*, const Index*, double*,
+                          const char*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 void log_forward_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, const double*, Index,

@@ -5,10 +5,13 @@
 #define BOOST_TEST_MODULE hmm_batch
 #include <boost/test/unit_test.hpp>
 
+#include <cmath>
+
 #include "../robot/alloc_counter.hpp"
 #include "fixtures.hpp"
 #include "hmmotion/core/rng.hpp"
 #include "hmmotion/hmm/batch.hpp"
+#include "hmmotion/hmm/baum_welch.hpp"
 #include "hmmotion/hmm/emission.hpp"
 #include "hmmotion/hmm/init.hpp"
 #include "hmmotion/hmm/viterbi.hpp"
@@ -89,6 +92,96 @@ BOOST_AUTO_TEST_CASE(batch_scoring_and_viterbi_equal_the_per_sequence_passes) {
           BOOST_TEST(paths[i] == path);
         }
       }
+    }
+  }
+}
+
+// viterbi_paths with DensityReuse (init_segmental's passes): after a change of some states' parameters, with those
+// states marked, the paths and log-probabilities equal a call without reuse bit for bit; with none marked, the
+// kept densities are used (the results are those of the old parameters: the reuse really skips the recomputation)
+BOOST_AUTO_TEST_CASE(viterbi_density_reuse_recomputes_the_marked_states_only) {
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full})
+    for (Index d : {2, 6, 7}) {
+      auto m = test::random_model(Topology::left_to_right(18, 0, true), d, cov, 5 + static_cast<std::uint64_t>(d));
+      const auto data = make_data(m, 7, 21);
+      const SeqList s = views(data);
+      Workspace ws, ref;
+      ws.prepare(m, 100);
+      DensityReuse reuse;
+      std::vector<VectorI> paths, want;
+      std::vector<double> lp, want_lp;
+      viterbi_paths(m, ws, s, paths, &lp, &reuse);
+      ref.prepare(m, 100);
+      viterbi_paths(m, ref, s, want, &want_lp);
+      BOOST_TEST(lp == want_lp);
+      auto m2 = m;  // states 3 and 11 move onto the data
+      for (Index j : {3, 11}) m2.means.row(j) = data[0].row(data[0].rows() / 2);
+      ws.prepare(m2, 100);
+      viterbi_paths(m2, ws, s, paths, &lp, &reuse);  // nothing marked: the old densities of 3 and 11
+      BOOST_TEST(lp == want_lp);
+      reuse.changed[3] = reuse.changed[11] = 1;
+      std::vector<VectorI> paths2;
+      std::vector<double> lp2;
+      viterbi_paths(m2, ws, s, paths2, &lp2, &reuse);
+      ref.prepare(m2, 100);
+      viterbi_paths(m2, ref, s, want, &want_lp);
+      BOOST_TEST_CONTEXT("D " << d << " full " << (cov == CovarianceType::Full)) {
+        BOOST_TEST(lp2 == want_lp);
+        BOOST_TEST(lp2 != lp);  // the move changed the result, so the check above can fail
+        for (size_t i = 0; i < s.size(); ++i) BOOST_TEST(paths2[i] == want[i]);
+      }
+    }
+}
+
+// init_segmental keeps the densities of the states whose parameters a pass left unchanged: the same model, bit for
+// bit, as the segmental k-means loop written out with viterbi_paths recomputing every density
+BOOST_AUTO_TEST_CASE(init_segmental_with_kept_densities_equals_the_plain_loop) {
+  for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
+    Rng rng(9);
+    std::vector<MatrixR> data;  // 7 noisy copies of one 6-D path through 12 levels, varied timing
+    for (int n = 0; n < 7; ++n) {
+      const Index T = 80 + 7 * n;
+      MatrixR x(T, 6);
+      for (Index t = 0; t < T; ++t)
+        for (Index p = 0; p < 6; ++p)
+          x(t, p) = std::sin(0.07 * static_cast<double>(t * (p + 1)) * 100.0 / static_cast<double>(T)) + 0.05 * rng.normal();
+      data.push_back(x);
+    }
+    const SeqList s = views(data);
+    auto a = GaussianHMM::make(Topology::left_to_right(12, 0, true), 6, cov);
+    a.var_floor = global_variance(s, {}) * 1e-3;
+    auto b = a;
+    TrainWorkspace ws;
+    const InitResult r = init_segmental(a, s, {}, 20, ws);
+    BOOST_TEST(r.n_iter >= 3);  // passes after the first re-use densities
+    // the plain loop: uniform segmentation, then Viterbi (no reuse) and re-estimation until nothing changes
+    std::vector<VectorI> paths(s.size()), next;
+    for (size_t n = 0; n < s.size(); ++n) {
+      const Index T = s[n].rows();
+      paths[n].resize(T);
+      for (Index t = 0; t < T; ++t) paths[n](t) = std::min<Index>(11, (t * 12) / T);
+    }
+    TrainWorkspace wb;
+    estimate_from_alignment(b, s, {}, paths, wb);
+    int passes = 0;
+    for (; passes < 20; ++passes) {
+      wb.fb.prepare(b, 200);
+      viterbi_paths(b, wb.fb, s, next);
+      bool changed = false;
+      for (size_t n = 0; n < s.size(); ++n) changed = changed || next[n] != paths[n];
+      if (!changed) break;
+      std::swap(paths, next);
+      estimate_from_alignment(b, s, {}, paths, wb);
+    }
+    BOOST_TEST_CONTEXT("full " << (cov == CovarianceType::Full)) {
+      BOOST_TEST(r.n_iter == passes + 1);
+      BOOST_TEST((a.means - b.means).norm() == 0.0);
+      BOOST_TEST((a.transmat - b.transmat).norm() == 0.0);
+      for (Index j = 0; j < 12; ++j)
+        if (cov == CovarianceType::Full)
+          BOOST_TEST((a.covariances[static_cast<size_t>(j)] - b.covariances[static_cast<size_t>(j)]).norm() == 0.0);
+        else
+          BOOST_TEST((a.variances.row(j) - b.variances.row(j)).norm() == 0.0);
     }
   }
 }

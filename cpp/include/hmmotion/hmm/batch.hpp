@@ -20,10 +20,25 @@ namespace hmmotion::hmm {
 void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, double* out,
                              Index stride = 1, Algorithm algorithm = Algorithm::Scaled);
 
+/// The lane-interleaved frames and log densities of one viterbi_paths call, kept for the next call on the same
+/// sequences (HTK initialisation's passes): that call recomputes only the densities of the states marked in
+/// `changed`, which the caller sets to the states whose mean or covariance differ (bit for bit) from the last
+/// call's model; the others are the last call's values, which a recomputation would give bit for bit. About half
+/// of the states keep their parameters from one segmental k-means pass to the next.
+struct DensityReuse {
+  std::vector<char> changed;  ///< K, set by the caller before every call but the first after reset()
+  void reset() { filled = false; }
+  // the kept groups (internal)
+  bool filled = false;
+  Index stride_x = 0, stride_range = 0, stride_lb = 0;
+  std::vector<double> x4, lb4;
+  std::vector<Index> range;
+};
+
 /// viterbi(model, ws, sequences[n], paths[n]) for every n: paths[n] (T_n) and, when log_probs is not null,
 /// (*log_probs)[n] = log p(x_n, path_n | model), -inf (and a path of -1) when no path can emit x_n. `ws` must be
-/// prepared for `model`.
+/// prepared for `model`. With `reuse` (the same sequences as its last call), unchanged states' densities are kept.
 void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, std::vector<VectorI>& paths,
-                   std::vector<double>* log_probs = nullptr);
+                   std::vector<double>* log_probs = nullptr, DensityReuse* reuse = nullptr);
 
 }  // namespace hmmotion::hmm

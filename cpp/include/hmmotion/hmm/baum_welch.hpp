@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "hmmotion/core/types.hpp"
+#include "hmmotion/hmm/batch.hpp"
 #include "hmmotion/hmm/forward_backward.hpp"
 #include "hmmotion/hmm/model.hpp"
 
@@ -43,6 +44,7 @@ struct Statistics {
 /// Scratch for training; reused across calls.
 struct TrainWorkspace {
   Workspace fb;
+  DensityReuse viterbi_reuse;  ///< the densities kept between init_segmental's Viterbi passes
   Statistics stats;
   MatrixR weighted;  ///< scratch (T x D)
   /// per-state sums of gamma_t(k) v_t with the frame features v_t = [x_t, x_t^2] (diagonal) or
