@@ -12,6 +12,7 @@
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/core/logsumexp.hpp"
 #include "kernels.hpp"
+#include "small_llt.hpp"
 
 namespace hmmotion::hmm {
 
@@ -498,7 +499,7 @@ bool clip_one_direction(Eigen::Matrix<double, N, N>& w) {
   M check = out;
   check.diagonal().array() -= 1.0;
   check.noalias() += v * v.transpose();
-  if (Eigen::LLT<M>(check).info() != Eigen::Success) return false;
+  if (!positive_definite_fixed<N>(check)) return false;
   w = out;
   return true;
 }
@@ -510,9 +511,11 @@ bool floor_covariance_fixed(Matrix& cov, const Vector& floor) {
   using M = Eigen::Matrix<double, N, N>;
   const Eigen::Matrix<double, N, 1> fl = floor;
   const M c = cov;
+  // a non-finite Sigma is left as it is (the M-step then keeps the state's previous covariance)
+  if (!c.allFinite()) return false;
   M shifted = c;
   shifted.diagonal() -= fl;
-  if (Eigen::LLT<M>(shifted).info() == Eigen::Success) return true;
+  if (positive_definite_fixed<N>(shifted)) return true;
   const Eigen::Matrix<double, N, 1> f = fl.array().sqrt().matrix();
   M clipped = f.cwiseInverse().asDiagonal() * c * f.cwiseInverse().asDiagonal();
   // the clipped whitened matrix has every eigenvalue >= 1, so the result is positive definite: shown by the

@@ -1,11 +1,13 @@
 #include "hmmotion/hmm/emission.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/core/fast_exp.hpp"
 #include "kernels.hpp"
+#include "small_llt.hpp"
 
 namespace hmmotion::hmm {
 
@@ -47,22 +49,27 @@ bool whiten_fixed(const Matrix& c, double* u, Index ld, double& log_det_half) {
   using M = Eigen::Matrix<double, N, N>;
   const M cf = c;
   if (!cf.allFinite()) return false;
-  const Eigen::LLT<M> f(cf);
-  if (f.info() != Eigen::Success) return false;
+  // Sigma = L L' by the unrolled fixed-size Cholesky (one reciprocal per column, reused below)
+  M l;
+  Eigen::Matrix<double, N, 1> r;
+  if (!llt_fixed<N>(cf, l, r)) return false;
   // L^{-1} by forward substitution column by column, unrolled (Eigen's solveInPlace on a matrix right-hand side
   // takes its blocked general path even at fixed size: 2% of a full-covariance training run)
-  const M& l = f.matrixLLT();
-  M inv = M::Zero();
+  M inv;
   for (Index c = 0; c < N; ++c) {
-    inv(c, c) = 1.0 / l(c, c);
-    for (Index r = c + 1; r < N; ++r) {
+    inv(c, c) = r(c);
+    for (Index r2 = c + 1; r2 < N; ++r2) {
       double s = 0.0;
-      for (Index m = c; m < r; ++m) s += l(r, m) * inv(m, c);
-      inv(r, c) = -s / l(r, r);
+      for (Index m = c; m < r2; ++m) s += l(r2, m) * inv(m, c);
+      inv(r2, c) = -s * r(r2);
     }
   }
-  for (Index p = 0; p < N; ++p)
+  // whole rows: zero below the diagonal and in the padding (the caller does not clear the array)
+  for (Index p = 0; p < N; ++p) {
+    for (Index q = 0; q < p; ++q) u[p * ld + q] = 0.0;
     for (Index q = p; q < N; ++q) u[p * ld + q] = inv(q, p);
+    for (Index q = N; q < ld; ++q) u[p * ld + q] = 0.0;
+  }
   double prod = 1.0;  // sum log L_jj as one log where the product stays in range (as sum_logs)
   for (Index j = 0; j < N; ++j) prod *= l(j, j);
   if (prod > 1e-280 && prod < 1e280) {
@@ -82,8 +89,8 @@ void EmissionCache::prepare(const GaussianHMM& model) {
   ld = kernels::padded(d);
   if (log_norm.size() != k) log_norm.resize(k);
   ensure_exact(mean, k, ld);
-  mean.setZero();
   mean.leftCols(d) = model.means;
+  mean.rightCols(ld - d).setZero();
   scratch.setZero(2 * ld);  // no allocation once sized; the padding lanes must be zero
   if (!full) {
     ensure_exact(half_precision, k, ld);
@@ -101,8 +108,7 @@ void EmissionCache::prepare(const GaussianHMM& model) {
     }
   } else {
     llt.resize(static_cast<size_t>(k));
-    ensure_exact(whiten, k, d * ld);
-    whiten.setZero();
+    ensure_exact(whiten, k, d * ld);  // each state's rows are written whole below
     for (Index i = 0; i < k; ++i) {
       const size_t s = static_cast<size_t>(i);
       const Matrix& c = model.covariances[s];
@@ -120,6 +126,7 @@ void EmissionCache::prepare(const GaussianHMM& model) {
         log_norm(i) = -0.5 * static_cast<double>(d) * kLog2Pi - log_det_half;
         continue;
       }
+      std::fill(u, u + d * ld, 0.0);
       if (!c.allFinite() || llt[s].compute(c).info() != Eigen::Success)
         throw NumericalError(detail::concat("state ", i,
                                             " has a covariance that is not positive definite (raise var_floor)"));
@@ -136,11 +143,11 @@ void EmissionCache::prepare(const GaussianHMM& model) {
   // state-major copies for the kernels vectorised over states
   kp = (k + 3 + 3) / 4 * 4;
   ensure_exact(mean_t, d, kp);
-  mean_t.setZero();
   mean_t.leftCols(k) = model.means.transpose();
+  mean_t.rightCols(kp - k).setZero();
   if (log_norm_t.size() != kp) log_norm_t.resize(kp);
-  log_norm_t.setZero();
   log_norm_t.head(k) = log_norm;
+  log_norm_t.tail(kp - k).setZero();
   if (!full) {
     ensure_exact(half_precision_t, d, kp);
     half_precision_t.setZero();
@@ -148,7 +155,7 @@ void EmissionCache::prepare(const GaussianHMM& model) {
       for (Index j = 0; j < d; ++j) half_precision_t(j, i) = half_precision(i, j);
   } else {
     ensure_exact(whiten_t, d * (d + 1) / 2, kp);
-    whiten_t.setZero();
+    whiten_t.rightCols(kp - k).setZero();
     for (Index i = 0; i < k; ++i) {
       const double* u = whiten.data() + i * d * ld;
       Index r = 0;

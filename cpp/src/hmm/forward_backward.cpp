@@ -68,40 +68,44 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
   // a left-to-right model has 2K edges of K^2 entries)
   const Matrix& a = model.transmat;
   log_transmat.setConstant(k, k, kNegInf);
-  for (Index j = 0; j < k; ++j)
-    for (Index i = 0; i < k; ++i)
-      if (a(i, j) > 0.0) log_transmat(i, j) = std::log(a(i, j));
   in_offsets.assign(static_cast<size_t>(k) + 1, 0);
   out_offsets.assign(static_cast<size_t>(k) + 1, 0);
   in_from.clear(); in_p.clear(); in_logp.clear();
-  out_to.clear(); out_p.clear(); out_logp.clear();
+  // one column-major scan: the in-lists (by destination), the logs, the bandwidths of the non-zero transitions,
+  // and the count of each source's edges (out_offsets[i + 1])
+  band_lo = band_hi = 0;
   for (Index j = 0; j < k; ++j) {
-    for (Index i = 0; i < k; ++i)
-      if (a(i, j) > 0.0) {
-        in_from.push_back(i);
-        in_p.push_back(a(i, j));
-        in_logp.push_back(log_transmat(i, j));
-      }
+    for (Index i = 0; i < k; ++i) {
+      const double p = a(i, j);
+      if (!(p > 0.0)) continue;
+      const double lp = std::log(p);
+      log_transmat(i, j) = lp;
+      in_from.push_back(i);
+      in_p.push_back(p);
+      in_logp.push_back(lp);
+      ++out_offsets[static_cast<size_t>(i) + 1];
+      band_lo = std::max(band_lo, i - j);
+      band_hi = std::max(band_hi, j - i);
+    }
     in_offsets[static_cast<size_t>(j) + 1] = static_cast<Index>(in_from.size());
   }
-  for (Index i = 0; i < k; ++i) {
-    for (Index j = 0; j < k; ++j)
-      if (a(i, j) > 0.0) {
-        out_to.push_back(j);
-        out_p.push_back(a(i, j));
-        out_logp.push_back(log_transmat(i, j));
-      }
-    out_offsets[static_cast<size_t>(i) + 1] = static_cast<Index>(out_to.size());
-  }
-  dense = static_cast<Index>(in_from.size()) * 4 > k * k;
-  // bandwidths of the non-zero transitions
-  band_lo = band_hi = 0;
-  for (Index i = 0; i < k; ++i)
-    for (Index j = 0; j < k; ++j)
-      if (a(i, j) > 0.0) {
-        band_lo = std::max(band_lo, i - j);
-        band_hi = std::max(band_hi, j - i);
-      }
+  // the out-lists (by source, destinations ascending) from the in-lists: out_offsets[i] runs as row i's cursor,
+  // then shifts back to the row starts
+  const size_t n_edges = in_from.size();
+  for (size_t i = 0; i < static_cast<size_t>(k); ++i) out_offsets[i + 1] += out_offsets[i];
+  out_to.resize(n_edges);
+  out_p.resize(n_edges);
+  out_logp.resize(n_edges);
+  for (Index j = 0; j < k; ++j)
+    for (Index e = in_offsets[static_cast<size_t>(j)]; e < in_offsets[static_cast<size_t>(j) + 1]; ++e) {
+      const size_t at = static_cast<size_t>(out_offsets[static_cast<size_t>(in_from[static_cast<size_t>(e)])]++);
+      out_to[at] = j;
+      out_p[at] = in_p[static_cast<size_t>(e)];
+      out_logp[at] = in_logp[static_cast<size_t>(e)];
+    }
+  for (size_t i = static_cast<size_t>(k); i > 0; --i) out_offsets[i] = out_offsets[i - 1];
+  out_offsets[0] = 0;
+  dense = static_cast<Index>(n_edges) * 4 > k * k;
   const Index width = band_lo + band_hi + 1;
   banded = width * 2 <= k;  // narrow bands beat both edge lists and dense products
   if (banded) dense = false;

@@ -2,6 +2,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
@@ -12,6 +13,8 @@
 #include "hmmotion/hmm/durations.hpp"
 #include "hmmotion/hmm/init.hpp"
 #include "hmmotion/hmm/sampling.hpp"
+// the fixed-size Cholesky internal to cpp/src/hmm (the variance floor and the emission cache use it)
+#include "../../../cpp/src/hmm/small_llt.hpp"
 
 using namespace hmmotion;
 using namespace hmmotion::hmm;
@@ -207,6 +210,66 @@ BOOST_AUTO_TEST_CASE(floor_covariance_is_the_constrained_maximiser) {
 // the one-direction clip (Rayleigh quotient iteration, verified) and its fallback to the full eigen-decomposition
 // give the full clip F^{1/2} V max(L, 1) V' F^{1/2} to rounding: one, two or every direction below the floor, an
 // eigenvalue just below 1 next to one just above, and repeated eigenvalues
+namespace {
+// llt_fixed<N> against Eigen's LLT on random SPD matrices (condition up to 1e4), and on indefinite, singular,
+// non-finite ones (Eigen's verdict, except a NaN, which Eigen lets through and llt_fixed refuses)
+template <int N>
+void check_llt_fixed(Rng& rng, int& cases) {
+  using M = Eigen::Matrix<double, N, N>;
+  using V = Eigen::Matrix<double, N, 1>;
+  for (int kind = 0; kind < 5; ++kind)
+    for (int rep = 0; rep < 40; ++rep) {
+      M q;
+      for (Index p = 0; p < N; ++p)
+        for (Index r = 0; r < N; ++r) q(p, r) = rng.normal();
+      const M basis = Eigen::HouseholderQR<M>(q).householderQ();
+      V lam;
+      for (Index p = 0; p < N; ++p) lam(p) = std::pow(10.0, -4.0 * rng.uniform()) * (1.0 + rng.uniform());
+      if (kind == 1) lam(N - 1) = -1e-3 * rng.uniform() - 1e-9;   // indefinite
+      if (kind == 2) lam(0) = -5.0;                                 // clearly indefinite
+      M a = basis * lam.asDiagonal() * basis.transpose();
+      a = (0.5 * (a + a.transpose())).eval();
+      if (kind == 3) a.row(N - 1).setZero(), a.col(N - 1).setZero();  // singular: a zero pivot
+      if (kind == 4) a(N - 1, 0) = a(0, N - 1) = std::numeric_limits<double>::quiet_NaN();
+      M l = M::Constant(7.0);
+      V inv_diag;
+      const bool ok = llt_fixed<N>(a, l, inv_diag);
+      const Eigen::LLT<M> ref(a);
+      if (kind == 4) {
+        BOOST_TEST(!ok);
+      } else {
+        BOOST_TEST(ok == (ref.info() == Eigen::Success), "N = " << N << ", kind " << kind << ", rep " << rep);
+        BOOST_TEST(ok == (kind == 0));
+        BOOST_TEST(positive_definite_fixed<N>(a) == ok);
+      }
+      if (ok) {
+        const M lower = l.template triangularView<Eigen::Lower>();
+        const M want = ref.matrixL();
+        BOOST_TEST((lower - want).norm() <= 1e-11 * want.norm());
+        BOOST_TEST((lower * lower.transpose() - a).norm() <= 1e-13 * a.norm());
+        BOOST_TEST((inv_diag.cwiseProduct(lower.diagonal()) - V::Ones()).norm() <= 1e-15);
+        for (Index p = 0; p < N; ++p)
+          for (Index r = p + 1; r < N; ++r) BOOST_TEST(l(p, r) == 7.0);  // the strict upper triangle is untouched
+      }
+      ++cases;
+    }
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(fixed_size_cholesky_matches_eigen_llt) {
+  Rng rng(5);
+  int cases = 0;
+  check_llt_fixed<2>(rng, cases);
+  check_llt_fixed<3>(rng, cases);
+  check_llt_fixed<4>(rng, cases);
+  check_llt_fixed<6>(rng, cases);
+  BOOST_TEST(cases == 4 * 5 * 40);
+  // an infinite diagonal is not positive definite either
+  Eigen::Matrix<double, 2, 2> inf = Eigen::Matrix<double, 2, 2>::Identity();
+  inf(1, 1) = std::numeric_limits<double>::infinity();
+  BOOST_TEST(!positive_definite_fixed<2>(inf));
+}
+
 BOOST_AUTO_TEST_CASE(floor_covariance_equals_the_full_eigen_clip) {
   Rng rng(11);
   int cases = 0;
