@@ -505,14 +505,11 @@ bool clip_one_direction(Eigen::Matrix<double, N, N>& w) {
 }
 
 // floor_covariance for a dimension known at compile time (fixed-size Eigen types: the factorisations of a 6 x 6
-// covariance unrolled, several times faster than the dynamic-size ones); the same algorithm as below
+// covariance unrolled, several times faster than the dynamic-size ones); the same algorithm as below. c is
+// finite; it is left as it is when the floor does not bind or the eigen-decomposition fails.
 template <int N>
-bool floor_covariance_fixed(Matrix& cov, const Vector& floor) {
+bool floor_fixed(Eigen::Matrix<double, N, N>& c, const Eigen::Matrix<double, N, 1>& fl) {
   using M = Eigen::Matrix<double, N, N>;
-  const Eigen::Matrix<double, N, 1> fl = floor;
-  const M c = cov;
-  // a non-finite Sigma is left as it is (the M-step then keeps the state's previous covariance)
-  if (!c.allFinite()) return false;
   M shifted = c;
   shifted.diagonal() -= fl;
   if (positive_definite_fixed<N>(shifted)) return true;
@@ -533,8 +530,40 @@ bool floor_covariance_fixed(Matrix& cov, const Vector& floor) {
   M out = f.asDiagonal() * clipped * f.asDiagonal();
   for (Index p = 0; p < N; ++p)
     for (Index q = p + 1; q < N; ++q) out(p, q) = out(q, p) = 0.5 * (out(p, q) + out(q, p));
-  cov = out;
+  c = out;
   return pd;
+}
+
+template <int N>
+bool floor_covariance_fixed(Matrix& cov, const Vector& floor) {
+  using M = Eigen::Matrix<double, N, N>;
+  M c = cov;
+  // a non-finite Sigma is left as it is (the M-step then keeps the state's previous covariance)
+  if (!c.allFinite()) return false;
+  const bool pd = floor_fixed<N>(c, Eigen::Matrix<double, N, 1>(floor));
+  cov = c;
+  return pd;
+}
+
+// the M-step's covariance of state i (occupancy 1 / inv_occ > 0, mean mu = model.means.row(i) already updated)
+// at a dimension known at compile time: Sigma from the moment sums, floored when the floor is usable (F > 0),
+// stored when finite and positive definite (else the state keeps its covariance); the dynamic-size path's
+// arithmetic, element for element
+template <int N>
+void update_covariance_fixed(GaussianHMM& model, const Statistics& st, Index i, double inv_occ, bool use_floor) {
+  using M = Eigen::Matrix<double, N, N>;
+  const Matrix& s2 = st.second_full[static_cast<size_t>(i)];
+  double mu[N], e[N];
+  for (Index p = 0; p < N; ++p) mu[p] = model.means(i, p), e[p] = st.first(i, p);
+  M c;
+  for (Index q = 0; q < N; ++q)
+    for (Index p = 0; p < N; ++p)
+      c(p, q) = s2(p, q) * inv_occ - e[p] * inv_occ * mu[q] - mu[p] * (e[q] * inv_occ) + mu[p] * mu[q];
+  for (Index p = 0; p < N; ++p)
+    for (Index q = p + 1; q < N; ++q) c(p, q) = c(q, p) = 0.5 * (c(p, q) + c(q, p));
+  if (!c.allFinite()) return;
+  const bool pd = use_floor && floor_fixed<N>(c, Eigen::Matrix<double, N, 1>(model.var_floor));
+  if (c.allFinite() && (pd || positive_definite_fixed<N>(c))) model.covariances[static_cast<size_t>(i)] = c;
 }
 
 // floor_covariance; returns true when it has shown the result positive definite (Sigma - F is, F > 0, or the
@@ -584,11 +613,26 @@ void m_step(GaussianHMM& model, const Statistics& st, const TrainSettings& setti
     if (s > 0.0) model.startprob = st.start / s;
   }
   if (settings.update_transmat) {
-    for (Index i = 0; i < k; ++i) {
-      const double s = st.trans.row(i).sum();
-      if (s > 0.0) model.transmat.row(i) = st.trans.row(i) / s;  // zero-count rows keep their values
+    // row sums in one column-major pass (the rows of the column-major K x K matrices are strided), summed in
+    // the order of row(i).sum(); zero-count rows keep their values
+    constexpr Index kMaxStack = 128;
+    if (k <= kMaxStack && st.trans.rows() == k && st.trans.cols() == k) {
+      double sum[kMaxStack];
+      for (Index i = 0; i < k; ++i) sum[i] = st.trans(i, 0);
+      for (Index j = 1; j < k; ++j)
+        for (Index i = 0; i < k; ++i) sum[i] += st.trans(i, j);
+      for (Index j = 0; j < k; ++j)
+        for (Index i = 0; i < k; ++i)
+          if (sum[i] > 0.0) model.transmat(i, j) = st.trans(i, j) / sum[i];
+    } else {
+      for (Index i = 0; i < k; ++i) {
+        const double s = st.trans.row(i).sum();
+        if (s > 0.0) model.transmat.row(i) = st.trans.row(i) / s;
+      }
     }
   }
+  // floor_covariance_checked's test of the floor, once for all states
+  const bool floor_usable = model.var_floor.size() == d && (model.var_floor.array() > 0.0).all();
   for (Index i = 0; i < k; ++i) {
     const double occ = st.occupancy(i);
     if (!(occ > 0.0) || !std::isfinite(occ)) continue;  // a state no data reaches keeps its parameters
@@ -600,6 +644,15 @@ void m_step(GaussianHMM& model, const Statistics& st, const TrainSettings& setti
         double v = st.second_diag(i, j) / occ - 2.0 * mu(j) * st.first(i, j) / occ + mu(j) * mu(j);
         v = std::max(v, model.var_floor(j));
         if (v > 0.0 && std::isfinite(v)) model.variances(i, j) = v;
+      }
+    } else if (d == 2 || d == 3 || d == 4 || d == 6) {
+      // Sigma = E[x x'] - mu E[x]' - E[x] mu' + mu mu' in fixed-size matrices (unrolled)
+      const double inv_occ = 1.0 / occ;
+      switch (d) {
+        case 2: update_covariance_fixed<2>(model, st, i, inv_occ, floor_usable); break;
+        case 3: update_covariance_fixed<3>(model, st, i, inv_occ, floor_usable); break;
+        case 4: update_covariance_fixed<4>(model, st, i, inv_occ, floor_usable); break;
+        default: update_covariance_fixed<6>(model, st, i, inv_occ, floor_usable); break;
       }
     } else {
       // Sigma = E[x x'] - mu E[x]' - E[x] mu' + mu mu', in thread-local scratch (no allocation per call)
