@@ -413,13 +413,15 @@ void e_step_each(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& se
 }
 
 namespace {
-// The clip of floor_covariance when exactly one whitened eigenvalue is below 1 (four in five binding floors of the
-// full-covariance LASA models): W' = W + (1 - lambda) v v' from the eigenpair (lambda, v) alone, found by Rayleigh
-// quotient iteration from a direction of negative curvature of W - I, instead of a full eigen-decomposition
-// (about 5x faster at d = 6). Every step is checked, and false sends the caller to the full decomposition:
-// - the pair is an eigenpair to within r = |W v - rho v| <= 1e-14 |W|, so an eigenvalue lies within r of rho
-//   (symmetric W), and rho + r < 1 puts it below 1;
-// - W' - I + v v' positive definite (its Cholesky factorisation succeeds) shows every other eigenvalue above 1.
+// The clip of floor_covariance when few whitened eigenvalues are below 1 (one in four in five binding floors of the
+// full-covariance LASA models, two in most others): W' = W + sum_i (1 - lambda_i) v_i v_i' from the eigenpairs
+// (lambda_i, v_i) below 1 alone, found one at a time by Rayleigh quotient iteration, each from a direction of
+// negative curvature of C = W_i - I + sum_{j < i} v_j v_j' (W_i: W with the first i directions clipped), made
+// orthogonal to the v_j, instead of a full eigen-decomposition (about 5x faster at d = 6). Every step is checked,
+// and false sends the caller to the full decomposition:
+// - each pair is an eigenpair of W_i to within r = |W_i v - rho v| <= 1e-14 |W|, so an eigenvalue lies within r
+//   of rho (symmetric W_i), and rho + r < 1 puts it below 1;
+// - C positive definite at the end (its L D L' has positive pivots) shows every other eigenvalue above 1.
 // The result then equals the full clip to rounding: where the gap to the next eigenvalue is small, the error in v
 // (r / gap) is multiplied by 1 - lambda <= gap.
 // unpivoted L D L' of W - shift I (L unit lower triangular, in l below the diagonal); returns the number of
@@ -443,65 +445,83 @@ Index ldl_shifted(const Eigen::Matrix<double, N, N>& w, double shift, double min
 }
 
 template <int N>
-bool clip_one_direction(Eigen::Matrix<double, N, N>& w) {
+bool clip_directions(Eigen::Matrix<double, N, N>& w) {
   using M = Eigen::Matrix<double, N, N>;
   using V = Eigen::Matrix<double, N, 1>;
-  M l;
-  V dd, v = V::Zero();
-  // the first non-positive pivot k of L D L' = W - I: x = L^{-T} e_k on the leading block has x' (W - I) x = D_k <= 0
-  Index k = 0;
-  for (; k < N; ++k) {
-    double djj = w(k, k) - 1.0;
-    for (Index m = 0; m < k; ++m) djj -= l(k, m) * l(k, m) * dd(m);
-    dd(k) = djj;
-    if (!(djj > 0.0)) break;
-    for (Index i = k + 1; i < N; ++i) {
-      double s = w(i, k);
-      for (Index m = 0; m < k; ++m) s -= l(i, m) * l(k, m) * dd(m);
-      l(i, k) = s / djj;
-    }
-  }
-  if (k == N) return false;
-  v(k) = 1.0;
-  for (Index m = k - 1; m >= 0; --m) {
-    double s = 0.0;
-    for (Index n = m + 1; n <= k; ++n) s -= l(n, m) * v(n);
-    v(m) = s;
-  }
   const double scale = w.norm(), tol = 1e-14 * scale;
   if (!(scale > 0.0) || !std::isfinite(scale)) return false;
-  v.normalize();
-  double rho = 0.0, r = 0.0;
-  bool converged = false;
-  for (int it = 0; it < 12; ++it) {
-    const V wv = w * v;
-    rho = v.dot(wv);
-    r = (wv - rho * v).norm();
-    if (r <= tol) {
-      converged = true;
-      break;
+  M wc = w, clipped_dirs = M::Zero(), shifted_dirs;  // W_i and sum_j v_j v_j'
+  V found[N];
+  M l;
+  V dd;
+  for (int round = 0;; ++round) {
+    // the first non-positive pivot k of L D L' = C: x = L^{-T} e_k on the leading block has x' C x = D_k <= 0
+    M c = wc + clipped_dirs;
+    c.diagonal().array() -= 1.0;
+    Index k = 0;
+    for (; k < N; ++k) {
+      double djj = c(k, k);
+      for (Index m = 0; m < k; ++m) djj -= l(k, m) * l(k, m) * dd(m);
+      dd(k) = djj;
+      if (!(djj > 0.0)) break;
+      for (Index i = k + 1; i < N; ++i) {
+        double s = c(i, k);
+        for (Index m = 0; m < k; ++m) s -= l(i, m) * l(k, m) * dd(m);
+        l(i, k) = s / djj;
+      }
     }
-    // y = (W - rho I)^{-1} v by an unpivoted L D L' (any inaccuracy only slows the iteration: the residual decides)
-    if (ldl_shifted<N>(w, rho, 1e-300, l, dd) < N) return false;
-    V y = v;
-    for (Index i = 1; i < N; ++i)
-      for (Index m = 0; m < i; ++m) y(i) -= l(i, m) * y(m);
-    for (Index i = 0; i < N; ++i) y(i) /= dd(i);
-    for (Index i = N - 2; i >= 0; --i)
-      for (Index m = i + 1; m < N; ++m) y(i) -= l(m, i) * y(m);
-    const double ny = y.norm();
-    if (!(ny > 0.0) || !std::isfinite(ny)) return false;
-    v = y / ny;
+    if (k == N) {  // C positive definite: every eigenvalue left is above 1
+      if (round == 0) return false;
+      w = wc;
+      return true;
+    }
+    if (round == N) return false;
+    V v = V::Zero();
+    v(k) = 1.0;
+    for (Index m = k - 1; m >= 0; --m) {
+      double s = 0.0;
+      for (Index n = m + 1; n <= k; ++n) s -= l(n, m) * v(n);
+      v(m) = s;
+    }
+    for (int j = 0; j < round; ++j) v -= found[j].dot(v) * found[j];
+    const double nv = v.norm();
+    if (!(nv > 0.0) || !std::isfinite(nv)) return false;
+    v /= nv;
+    double rho = 0.0, r = 0.0;
+    bool converged = false;
+    for (int it = 0; it < 12; ++it) {
+      const V wv = wc * v;
+      rho = v.dot(wv);
+      r = (wv - rho * v).norm();
+      if (r <= tol) {
+        converged = true;
+        break;
+      }
+      // y = (W_i + sum_j v_j v_j' - rho I)^{-1} v by an unpivoted L D L' (any inaccuracy only slows
+      // the iteration: the residual decides); the clipped directions, at eigenvalue 2 there instead of 1, stay out of
+      // the way of the eigenvalues below 1, and y is kept orthogonal to them. A start on a coordinate axis
+      // (k = 0: v = e_0, rho = W(0, 0)) makes the first pivot exactly zero: then the shift moves by 1e-8 |W|.
+      if (round > 0) shifted_dirs = wc + clipped_dirs;
+      const M& a = round > 0 ? shifted_dirs : wc;
+      if (ldl_shifted<N>(a, rho, 1e-300, l, dd) < N && ldl_shifted<N>(a, rho - 1e-8 * scale, 1e-300, l, dd) < N)
+        return false;
+      V y = v;
+      for (Index i = 1; i < N; ++i)
+        for (Index m = 0; m < i; ++m) y(i) -= l(i, m) * y(m);
+      for (Index i = 0; i < N; ++i) y(i) /= dd(i);
+      for (Index i = N - 2; i >= 0; --i)
+        for (Index m = i + 1; m < N; ++m) y(i) -= l(m, i) * y(m);
+      for (int j = 0; j < round; ++j) y -= found[j].dot(y) * found[j];
+      const double ny = y.norm();
+      if (!(ny > 0.0) || !std::isfinite(ny)) return false;
+      v = y / ny;
+    }
+    if (!converged || !(rho + r < 1.0)) return false;
+    const M vv = v * v.transpose();
+    wc.noalias() += (1.0 - rho) * vv;
+    clipped_dirs += vv;
+    found[round] = v;
   }
-  if (!converged || !(rho + r < 1.0)) return false;
-  M out = w;
-  out.noalias() += (1.0 - rho) * (v * v.transpose());
-  M check = out;
-  check.diagonal().array() -= 1.0;
-  check.noalias() += v * v.transpose();
-  if (!positive_definite_fixed<N>(check)) return false;
-  w = out;
-  return true;
 }
 
 // floor_covariance for a dimension known at compile time (fixed-size Eigen types: the factorisations of a 6 x 6
@@ -516,9 +536,9 @@ bool floor_fixed(Eigen::Matrix<double, N, N>& c, const Eigen::Matrix<double, N, 
   const Eigen::Matrix<double, N, 1> f = fl.array().sqrt().matrix();
   M clipped = f.cwiseInverse().asDiagonal() * c * f.cwiseInverse().asDiagonal();
   // the clipped whitened matrix has every eigenvalue >= 1, so the result is positive definite: shown by the
-  // one-direction clip's check, and by the eigenvalues of the full clip where rounding (at most ~1e-15 of the
+  // direction clip's check, and by the eigenvalues of the full clip where rounding (at most ~1e-15 of the
   // largest) cannot reach the smallest (1)
-  bool pd = clip_one_direction<N>(clipped);
+  bool pd = clip_directions<N>(clipped);
   if (!pd) {
     const Eigen::SelfAdjointEigenSolver<M> solver(clipped);
     if (solver.info() != Eigen::Success) return false;

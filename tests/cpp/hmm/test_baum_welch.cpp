@@ -274,12 +274,19 @@ BOOST_AUTO_TEST_CASE(floor_covariance_equals_the_full_eigen_clip) {
   Rng rng(11);
   int cases = 0;
   for (Index d : {2, 3, 4, 5, 6, 7})
-    for (int kind = 0; kind < 6; ++kind)
+    for (int kind = 0; kind < 7; ++kind)
       for (int rep = 0; rep < 20; ++rep) {
         Matrix q(d, d);
         for (Index p = 0; p < d; ++p)
           for (Index r = 0; r < d; ++r) q(p, r) = rng.normal();
-        const Matrix basis = Eigen::HouseholderQR<Matrix>(q).householderQ();
+        Matrix basis = Eigen::HouseholderQR<Matrix>(q).householderQ();
+        if (kind == 6) {  // two thin directions, one of them a coordinate axis (a decoupled dimension)
+          basis.row(0).setZero();
+          basis.col(0).setZero();
+          basis(0, 0) = 1.0;
+          const Matrix q1 = q.bottomRightCorner(d - 1, d - 1);
+          basis.bottomRightCorner(d - 1, d - 1) = Eigen::HouseholderQR<Matrix>(q1).householderQ();
+        }
         Vector lam(d);
         for (Index p = 0; p < d; ++p) lam(p) = 1.5 + 3.0 * rng.uniform();
         if (kind == 0) lam(0) = 1e-3 * rng.uniform();                                 // one thin direction
@@ -288,6 +295,7 @@ BOOST_AUTO_TEST_CASE(floor_covariance_equals_the_full_eigen_clip) {
         if (kind == 3) lam(0) = 0.2, lam(d - 1) = 0.7;                                // two directions
         if (kind == 4) lam.setConstant(0.3);                                          // all of them, repeated
         if (kind == 5) lam(0) = 0.4, lam.tail(d - 1).setConstant(2.0);                // repeated above
+        if (kind == 6) lam(0) = 0.05, lam(1) = 0.6;                                   // axis-aligned and not
         Vector fl(d);
         for (Index p = 0; p < d; ++p) fl(p) = 0.05 + 0.1 * rng.uniform();
         const Vector s = fl.array().sqrt().matrix();
@@ -307,7 +315,7 @@ BOOST_AUTO_TEST_CASE(floor_covariance_equals_the_full_eigen_clip) {
         BOOST_TEST((got - got.transpose()).norm() == 0.0);
         ++cases;
       }
-  BOOST_TEST(cases == 6 * 6 * 20);
+  BOOST_TEST(cases == 6 * 7 * 20);
 }
 
 BOOST_AUTO_TEST_CASE(bad_training_input_throws_naming_the_argument) {
