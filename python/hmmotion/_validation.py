@@ -52,7 +52,9 @@ def _as_2d(x, arg: str) -> np.ndarray:
         raise InvalidArgumentError(f"{arg}: expected a 2-D array (T x D), got {a.ndim} dimension(s)")
     if a.shape[0] == 0 or a.shape[1] == 0:
         raise InvalidArgumentError(f"{arg}: expected a non-empty array, got shape {a.shape}")
-    if not np.isfinite(a).all():
+    # one sum instead of an elementwise test in the common case: NaN or inf anywhere makes it non-finite (and a
+    # finite sum that overflows only sends us to the exact test)
+    if not np.isfinite(np.add.reduce(a, axis=None)) and not np.isfinite(a).all():
         bad = np.argwhere(~np.isfinite(a))[0]
         raise InvalidArgumentError(f"{arg}: expected finite values, found {a[tuple(bad)]} at {tuple(int(i) for i in bad)}")
     return np.ascontiguousarray(a)

@@ -1,6 +1,7 @@
 """One HMM per label: classification of whole sequences by maximum likelihood (seed 000, eq. 12)."""
 from __future__ import annotations
 
+import copy
 from concurrent.futures import ThreadPoolExecutor
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -44,9 +45,11 @@ class HMMClassifier:
         if len(labels) != len(seqs):
             raise InvalidArgumentError(f"labels: expected one label per sequence ({len(seqs)}), got {len(labels)}")
         classes = sorted(set(labels), key=lambda c: (str(type(c)), c))
-        groups = {c: [s for s, l in zip(seqs, labels) if l == c] for c in classes}
+        groups = {c: [] for c in classes}
+        for s, l in zip(seqs, labels):
+            groups[l].append(s)
 
-        if self.n_jobs == 1 and not self.verbose and GaussianHMM(**self.hmm_params).init == "htk":
+        if self.n_jobs == 1 and not self.verbose and self.hmm_params.get("init", "htk") == "htk":
             # every label's model in one compiled call, their sequences sharing the lockstep E-step's lanes
             self.models_ = dict(zip(classes, self._fit_together([groups[c] for c in classes])))
         else:
@@ -60,7 +63,8 @@ class HMMClassifier:
     def _fit_together(self, groups: List[List[np.ndarray]]) -> List[GaussianHMM]:
         """GaussianHMM.fit for every group at once (hmmotion._core.train_many): the same models as fitting each
         group on its own, to rounding."""
-        ests = [GaussianHMM(**self.hmm_params) for _ in groups]
+        template = GaussianHMM(**self.hmm_params)  # validated once, copied per label
+        ests = [copy.copy(template) for _ in groups]
         e = ests[0]
         d = groups[0][0].shape[1]
         models = [est._new_model(d) for est in ests]

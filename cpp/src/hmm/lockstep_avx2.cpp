@@ -143,6 +143,7 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
         }
     }
   }
+  const bool ltr1 = blo == 0 && width == 2;  // left-to-right without skips
   Index* const span_lo = p.span;
   Index* const span_hi = p.span + K;
   for (Index j = 0; j < K; ++j) {
@@ -196,6 +197,11 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
       __m256d pre;
       if (t == 0) {
         pre = _mm256_loadu_pd(pi + 4 * j);
+      } else if (ltr1) {  // (the same operations as the loop below for width 2, blo 0)
+        pre = _mm256_mul_pd(_mm256_loadu_pd(band_in + lane_at(0, j, K)), _mm256_loadu_pd(ap + 4 * j));
+        if (j > 0)
+          pre = _mm256_fmadd_pd(_mm256_loadu_pd(band_in + lane_at(1, j, K)), _mm256_loadu_pd(ap + 4 * (j - 1)), pre);
+        pre = _mm256_mul_pd(pre, ic_prev);
       } else {
         pre = zero;
         for (Index w = 0; w < width; ++w) {
