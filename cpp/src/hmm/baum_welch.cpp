@@ -259,7 +259,8 @@ void lockstep_groups(const Models& mm, TrainWorkspace::Lockstep& ls, double* v, 
     p.span = ls.span.data();
     // the frame features [x, x^2] or [x, x x'] of the four lanes, interleaved, zero past each lane's end
     double* lv = ls.v.data() + v_off;
-    if (!reuse) std::fill(lv, lv + v_size, 0.0);
+    if (!reuse && n_feat < F)  // the padding features
+      for (Index t = 0; t < T; ++t) std::fill(lv + kernels::lane_at(t, n_feat, F), lv + kernels::lane_at(t + 1, 0, F), 0.0);
     for (int l = 0; l < lanes; ++l) {
       const SeqView& x = mm.x(ls.order[g0 + l]);
       p.len[l] = x.rows();
@@ -268,6 +269,10 @@ void lockstep_groups(const Models& mm, TrainWorkspace::Lockstep& ls, double* v, 
         frame_features(x.data() + t * x.outerStride(), D, diag, v);
         double* out = lv + kernels::lane_at(t, 0, F) + l;
         for (Index f = 0; f < n_feat; ++f) out[4 * f] = v[f];
+      }
+      for (Index t = x.rows(); t < T; ++t) {  // zero past the lane's end
+        double* out = lv + kernels::lane_at(t, 0, F) + l;
+        for (Index f = 0; f < n_feat; ++f) out[4 * f] = 0.0;
       }
     }
     for (int l = lanes; l < 4; ++l) {
@@ -695,7 +700,18 @@ std::vector<TrainResult> baum_welch_many(const std::vector<GaussianHMM*>& models
   std::vector<const SeqList*> seqs(M);
   for (size_t m = 0; m < M; ++m) seqs[m] = &sequences[m];
   const Models mm{cmodels.data(), workspaces.data(), seqs.data(), static_cast<Index>(M), S};
-  TrainWorkspace::Lockstep& ls = ws[0].lockstep;
+  // the lockstep buffers of this call: the thread's own, kept between calls (callers such as HMMClassifier.fit
+  // pass new models and workspaces every time: buffers in ws[0] would be allocated and their pages faulted in
+  // again each call, 1.5% of a leave-one-out run), released after a call that grew them beyond 64 MB
+  thread_local TrainWorkspace::Lockstep t_ls;
+  TrainWorkspace::Lockstep& ls = t_ls;
+  struct Release {
+    TrainWorkspace::Lockstep& ls;
+    ~Release() {
+      const size_t bytes = sizeof(double) * (ls.v.capacity() + ls.b.capacity() + ls.alpha.capacity());
+      if (bytes > (size_t{64} << 20)) ls = TrainWorkspace::Lockstep{};
+    }
+  } release{ls};
   FitScope scope{ls};
   std::vector<double> prev(M, kNegInf), total(M, 0.0);
   std::vector<char> active(M, 1);
