@@ -48,35 +48,60 @@ inline const double* rep_pi(const LockstepPass& p, const double* rep) {
 }
 inline const double* rep_end(const LockstepPass& p, const double* rep) { return rep_pi(p, rep) + 4 * p.K; }
 
-HMMOTION_AVX2 void replicate(const LockstepPass& p, double* rep) {
+// every lane's value v at r[0..3] (`all`: the four lanes share one model, one vector store) or lane l's alone
+template <bool All>
+HMMOTION_AVX2 inline void put(double* r, double v) {
+  if constexpr (All)
+    _mm256_storeu_pd(r, _mm256_set1_pd(v));
+  else
+    *r = v;
+}
+
+template <bool All>
+HMMOTION_AVX2 void replicate_lanes(const LockstepPass& p, double* rep) {
   const Index K = p.K, D = p.D, sj = rep_stride(p), ld = p.ld;
-  for (int l = 0; l < 4; ++l) {
+  for (int l = 0; l < (All ? 1 : 4); ++l) {
     const LockstepParams& m = p.params[l];
     for (Index j = 0; j < K; ++j) {
       double* r = rep + j * sj + l;
       const double* mu = m.mean + j * ld;
-      for (Index d = 0; d < D; ++d) r[4 * d] = mu[d];
+      for (Index d = 0; d < D; ++d) put<All>(r + 4 * d, mu[d]);
       r += 4 * D;
       if (p.full) {
         const double* u = m.whiten + j * D * ld;
         for (Index q = 0; q < D; ++q)
-          for (Index pp = 0; pp <= q; ++pp, r += 4) *r = u[pp * ld + q];
+          for (Index pp = 0; pp <= q; ++pp, r += 4) put<All>(r, u[pp * ld + q]);
       } else {
-        for (Index d = 0; d < D; ++d, r += 4) *r = m.half_precision[j * ld + d];
+        for (Index d = 0; d < D; ++d, r += 4) put<All>(r, m.half_precision[j * ld + d]);
       }
-      *r = m.log_norm[j];
+      put<All>(r, m.log_norm[j]);
     }
     double* band = rep + K * sj + l;
     for (Index i = 0; i < p.width * K; ++i) {
-      band[4 * i] = m.band_in[i];
-      band[4 * (p.width * K + i)] = m.band_out[i];
+      put<All>(band + 4 * i, m.band_in[i]);
+      put<All>(band + 4 * (p.width * K + i), m.band_out[i]);
     }
     double* pe = rep + K * sj + 8 * p.width * K + l;
     for (Index j = 0; j < K; ++j) {
-      pe[4 * j] = m.pi[j];
-      pe[4 * (K + j)] = m.end[j];
+      put<All>(pe + 4 * j, m.pi[j]);
+      put<All>(pe + 4 * (K + j), m.end[j]);
     }
   }
+}
+
+HMMOTION_AVX2 void replicate(const LockstepPass& p, double* rep) {
+  const LockstepParams& a = p.params[0];
+  bool all = true;
+  for (int l = 1; l < 4; ++l) {
+    const LockstepParams& b = p.params[l];
+    all = all && b.mean == a.mean && b.half_precision == a.half_precision && b.whiten == a.whiten &&
+          b.log_norm == a.log_norm && b.pi == a.pi && b.end == a.end && b.band_in == a.band_in &&
+          b.band_out == a.band_out;
+  }
+  if (all)
+    replicate_lanes<true>(p, rep);
+  else
+    replicate_lanes<false>(p, rep);
 }
 
 // forward pass: alpha holds the unnormalised alpha~_t = (alpha^_{t-1} A) .* b_t, whose sum is c_t, and
