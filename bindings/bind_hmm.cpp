@@ -268,8 +268,9 @@ void hmmotion_bind_hmm(py::module_& m) {
       .def("score_many",
            [](PyHMM& p, const py::object& seqs, const std::string& algo) {
              SeqArgs s = as_seq_list(seqs, "sequences");
+             const Index min_len = p.model.topology.min_length();
              for (size_t n = 0; n < s.views.size(); ++n)
-               hmm::check_sequence(p.model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str());
+               hmm::check_sequence(p.model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str(), min_len);
              Vector out(static_cast<Index>(s.views.size()));
              {
                py::gil_scoped_release release;
@@ -289,8 +290,10 @@ void hmmotion_bind_hmm(py::module_& m) {
                     const hmm::Algorithm a = algorithm_from(algo);
                     for (size_t c = 0; c < models.size(); ++c) {
                       HMMOTION_CHECK_ARG(models[c] != nullptr, "models", "expected a model at ", c, ", got None");
-                      for (size_t n = 0; n < s.views.size(); ++n)
-                        hmm::check_sequence(models[c]->model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str());
+                      const Index min_len = models[c]->model.topology.min_length();
+                      for (size_t n = 0; n < s.views.size(); ++n)  // the values once, the shapes per model
+                        hmm::check_sequence(models[c]->model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str(),
+                                            min_len, c == 0);
                     }
                     MatrixR out(static_cast<Index>(s.views.size()), static_cast<Index>(models.size()));
                     {
@@ -363,8 +366,9 @@ void hmmotion_bind_hmm(py::module_& m) {
       .def("viterbi_durations",
            [](PyHMM& p, const py::object& seqs, const py::object& w) {
              SeqArgs s = as_seq_list(seqs, "sequences");
+             const Index min_len = p.model.topology.min_length();
              for (size_t n = 0; n < s.views.size(); ++n)
-               hmm::check_sequence(p.model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str());
+               hmm::check_sequence(p.model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str(), min_len);
              auto weights = weights_from(w, s.views.size());
              hmm::Workspace ws;
              return to_numpy(hmm::viterbi_durations(p.model, s.views, weights, ws));

@@ -31,9 +31,10 @@ void Statistics::reset(const GaussianHMM& model) {
 
 void check_training_data(const GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights) {
   HMMOTION_CHECK_ARG(!sequences.empty(), "sequences", "expected at least one sequence, got an empty list");
+  const Index min_len = model.topology.min_length();
   for (size_t n = 0; n < sequences.size(); ++n) {
     const std::string arg = "sequences[" + std::to_string(n) + "]";
-    check_sequence(model, sequences[n], arg.c_str());
+    check_sequence(model, sequences[n], arg.c_str(), min_len);
   }
   if (weights.empty()) return;
   HMMOTION_CHECK_ARG(weights.size() == sequences.size(), "weights", "expected one weight per sequence (",

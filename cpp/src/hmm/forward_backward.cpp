@@ -163,12 +163,17 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
 }
 
 void check_sequence(const GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, const char* arg) {
+  check_sequence(model, x, arg, model.topology.min_length());
+}
+
+void check_sequence(const GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, const char* arg, Index min_len,
+                    bool values) {
   HMMOTION_CHECK_ARG(x.cols() == model.n_dims(), arg, "expected ", model.n_dims(), " columns (the model's dimension), got ",
                      x.cols());
   HMMOTION_CHECK_ARG(x.rows() >= 1, arg, "expected at least one frame, got an empty sequence");
-  const Index min_len = model.topology.min_length();
   HMMOTION_CHECK_ARG(x.rows() >= min_len, arg, "a sequence of ", x.rows(), " frames is shorter than the ", min_len,
                      " frames this topology needs to go from a start state to an end state");
+  if (!values) return;
   check_finite(x, arg);
   // squares of larger values overflow in the Gaussian densities: refuse them here, with a remedy
   const double big = x.cwiseAbs().maxCoeff();

@@ -97,5 +97,10 @@ double forward_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, Algo
 
 /// Throws InvalidArgument(arg) unless x is T x D with finite entries and T >= the topology's min_length().
 void check_sequence(const GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, const char* arg);
+/// check_sequence with the topology's min_length() given (callers checking many sequences compute it once: it is a
+/// breadth-first search); values = false checks the shape alone (a sequence whose values another model's check
+/// has passed).
+void check_sequence(const GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, const char* arg, Index min_len,
+                    bool values = true);
 
 }  // namespace hmmotion::hmm
