@@ -186,6 +186,11 @@ HMMOTION_AVX2 __m256d forward(LockstepPass& p, const double* rep, __m256d& c_end
     double* bt = b + lane_at(t, 0, K);
     double* at = alpha + lane_at(t, 0, K);
     const double* ap = t > 0 ? alpha + lane_at(t - 1, 0, K) : nullptr;
+    if (t + 4 < T) {  // the frame four ahead, all its features (for the moment sums after this pass too): the
+      // group's features come from L3 or memory, and waiting for them was a fifth of this pass
+      const char* ahead = reinterpret_cast<const char*>(v + lane_at(t + 4, 0, F));
+      for (Index q = 0; q < 4 * F; q += 8) _mm_prefetch(ahead + 8 * q, _MM_HINT_T0);
+    }
     hull[2 * t] = lo;
     hull[2 * t + 1] = hi;
     // log densities of the reachable states and the frame's maximum m_t over them (the frame in registers)
