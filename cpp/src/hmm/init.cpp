@@ -62,6 +62,31 @@ inline void add_frame(const double* xt, double w, Index d_rt, bool diag, double*
   }
 }
 
+// the frames [t0, t1) of x, all aligned to state s, added to its sums: the run's sums in registers (fixed-size
+// Eigen), then w times them into the statistics (one store per entry per run instead of per frame)
+template <int DN>
+inline void add_run(const SeqView& x, Index t0, Index t1, double w, bool diag, double* f, double* q, double* c) {
+  using V = Eigen::Matrix<double, DN, 1>;
+  using M = Eigen::Matrix<double, DN, DN>;
+  V s1 = V::Zero(), s2 = V::Zero();
+  M sx = M::Zero();
+  for (Index t = t0; t < t1; ++t) {
+    const Eigen::Map<const V> xt(x.data() + t * x.outerStride());
+    s1 += xt;
+    if (diag)
+      s2 += xt.cwiseProduct(xt);
+    else
+      sx.noalias() += xt * xt.transpose();
+  }
+  for (Index j = 0; j < DN; ++j) f[j] += w * s1(j);
+  if (diag) {
+    for (Index j = 0; j < DN; ++j) q[j] += w * s2(j);
+  } else {
+    for (Index b = 0; b < DN; ++b)
+      for (Index a = 0; a <= b; ++a) c[a + b * DN] += w * sx(a, b);
+  }
+}
+
 }  // namespace
 
 void estimate_from_alignment(GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
@@ -69,8 +94,8 @@ void estimate_from_alignment(GaussianHMM& model, const SeqList& sequences, const
   Statistics& st = ws.stats;
   st.reset(model);
   // the sums of add_frame_moments with posterior 1 (seed 000 eqs. A.9-A.13 for a hard alignment), straight into
-  // the statistics: per state in frame order, w x and w x x' (upper triangle, mirrored at the end) added term by
-  // term, the same sums to rounding (bit for bit for unit weights) without the per-frame calls
+  // the statistics: w x and w x x' (upper triangle, mirrored at the end), the same sums to rounding without the
+  // per-frame calls; for the common dimensions, run by run of frames aligned to one state
   const Index d = model.n_dims();
   const bool diag = model.covariance_type == CovarianceType::Diagonal;
   for (size_t n = 0; n < sequences.size(); ++n) {
@@ -79,20 +104,25 @@ void estimate_from_alignment(GaussianHMM& model, const SeqList& sequences, const
     const SeqView& x = sequences[n];
     const VectorI& p = paths[n];
     st.start(p(0)) += w;
-    for (Index t = 0; t < x.rows(); ++t) {
-      const Index s = p(t);
-      const double* xt = x.data() + t * x.outerStride();
-      st.occupancy(s) += w;
+    for (Index t0 = 0; t0 < x.rows();) {
+      const Index s = p(t0);
+      Index t1 = t0 + 1;
+      while (t1 < x.rows() && p(t1) == s) ++t1;
+      st.occupancy(s) += w * static_cast<double>(t1 - t0);
       double* f = st.first.data() + s * d;
       double* q = diag ? st.second_diag.data() + s * d : nullptr;
       double* c = diag ? nullptr : st.second_full[static_cast<size_t>(s)].data();
       switch (d) {
-        case 2: add_frame<2>(xt, w, d, diag, f, q, c); break;
-        case 3: add_frame<3>(xt, w, d, diag, f, q, c); break;
-        case 6: add_frame<6>(xt, w, d, diag, f, q, c); break;
-        default: add_frame<0>(xt, w, d, diag, f, q, c); break;
+        case 2: add_run<2>(x, t0, t1, w, diag, f, q, c); break;
+        case 3: add_run<3>(x, t0, t1, w, diag, f, q, c); break;
+        case 6: add_run<6>(x, t0, t1, w, diag, f, q, c); break;
+        default:
+          for (Index t = t0; t < t1; ++t) add_frame<0>(x.data() + t * x.outerStride(), w, d, diag, f, q, c);
       }
-      if (t + 1 < x.rows() && model.topology.transitions(s, p(t + 1)) > 0) st.trans(s, p(t + 1)) += w;
+      // transitions: s -> s within the run, then s -> the next run's state
+      if (model.topology.transitions(s, s) > 0) st.trans(s, s) += w * static_cast<double>(t1 - t0 - 1);
+      if (t1 < x.rows() && model.topology.transitions(s, p(t1)) > 0) st.trans(s, p(t1)) += w;
+      t0 = t1;
     }
   }
   if (!diag)
