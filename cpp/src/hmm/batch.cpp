@@ -41,6 +41,7 @@ struct LaneScratch {
     }
   }
   std::vector<double> work_raw;        // kernel work (16 K doubles) + 4 for the 32-byte alignment
+  std::vector<double> split;           // 8 T K: the lockstep forward's split emissions
   std::vector<double> a_stay, a_move;  // a(j, j), a(j - 1, j) (K)
   std::vector<unsigned char> moves;    // T K
   double* work(Index k) { return aligned(work_raw, static_cast<size_t>(16 * k)); }
@@ -207,9 +208,12 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
       double* lb4 = nullptr;
       interleave(model, ws, sequences, done, m, T, lb4);
       double ll[4];
+      const Index tmax = std::max(std::max(T[0], T[1]), std::max(T[2], T[3]));
+      if (t_lanes.split.size() < static_cast<size_t>(8 * tmax * k)) t_lanes.split.resize(static_cast<size_t>(8 * tmax * k));
       if (!exponents ||
           !kernels::scaled_forward_ltr2_lanes_avx2(lb4, T, k, model.startprob.data(), model.topology.end.data(),
-                                                   t_lanes.a_stay.data(), t_lanes.a_move.data(), work, ll))
+                                                   t_lanes.a_stay.data(), t_lanes.a_move.data(), work,
+                                                   t_lanes.split.data(), ll))
         kernels::log_forward_ltr2_lanes_avx2(lb4, T, k, ws.log_startprob.data(), ws.log_end.data(),
                                              ws.log_band.data(), ws.log_band.cols(), work, ll);
       for (int l = 0; l < m; ++l) {

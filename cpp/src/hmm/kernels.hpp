@@ -117,10 +117,11 @@ void log_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K, con
 /// exponent per state and lane (alpha = m 2^E, m in [1, 2)): nothing underflows, whatever the range of the alphas,
 /// and no exp/log chain per state (one exp per emission). pi, end (K): startprob and topology end; a_stay[j] =
 /// a(j, j), a_move[j] = a(j - 1, j) (a_move[0] unused), every one 0 or >= 1e-300, as pi (the caller checks);
-/// work: 16 K doubles, 32-byte aligned. Returns false (out unusable) unless every lb4 entry read is finite with
-/// |lb| < 7e5 (the range where e^lb = m 2^E splits exactly).
+/// work: 16 K doubles, 32-byte aligned; split: 8 tmax K doubles (scratch). Returns false (out unusable) unless
+/// every lb4 entry read is finite with |lb| < 7e5 (the range where e^lb = m 2^E splits exactly).
 bool scaled_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K, const double* pi, const double* end,
-                                    const double* a_stay, const double* a_move, double* work, double* out);
+                                    const double* a_stay, const double* a_move, double* work, double* split,
+                                    double* out);
 /// viterbi: the recursion of viterbi_ltr2_avx2 (same maxima, same ties); moves: rows 1..max T - 1 of K bytes, bit l
 /// of moves[t K + j] set when lane l's best predecessor of state j at frame t is j - 1 (else j); last4 (K x 4,
 /// interleaved): delta at each lane's last frame. work: 4 K doubles, 32-byte aligned.

@@ -793,28 +793,38 @@ __attribute__((target("avx2,fma"))) inline void split_exp(__m256d lb, __m256d& b
 __attribute__((target("avx2,fma"))) bool scaled_forward_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K,
                                                                         const double* pi, const double* end,
                                                                         const double* a_stay, const double* a_move,
-                                                                        double* work, double* out) {
+                                                                        double* work, double* split, double* out) {
   __m256d* m = reinterpret_cast<__m256d*>(work);  // alpha_t(j) = m_j 2^E_j per lane (K each)
   __m256d* E = m + K;
   double* fin = work + 8 * K;  // m then E at each lane's last frame (2 x K x 4)
   const Index tmax = std::max(std::max(T[0], T[1]), std::max(T[2], T[3]));
   const __m256d absmask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7FFFFFFFFFFFFFFFLL));
+  // every emission split first, e^lb = bm 2^be, into split (bm) and split + 4 T K (be): independent work at full
+  // throughput, out of the recursion's dependency chain (which the out-of-order window could not cover with it)
+  const Index n4 = 4 * tmax * K;
   __m256d lb_abs = _mm256_setzero_pd();  // the largest |log b| seen (the split of e^lb is exact below 7e5)
-  // alpha_0 = pi .* b_0 (eq. A.1)
-  for (Index j = 0; j < K; ++j) {
+  for (Index i = 0; i < n4; i += 4) {
     __m256d bm, be;
-    const __m256d lb = _mm256_loadu_pd(lb4 + 4 * j);
+    const __m256d lb = _mm256_loadu_pd(lb4 + i);
     lb_abs = _mm256_max_pd(lb_abs, _mm256_and_pd(lb, absmask));
     split_exp(lb, bm, be);
-    E[j] = be;
-    renormalise(_mm256_mul_pd(_mm256_set1_pd(pi[j]), bm), m[j], E[j]);
+    _mm256_storeu_pd(split + i, bm);
+    _mm256_storeu_pd(split + n4 + i, be);
+  }
+  // (false also for NaN densities: the caller's log-domain pass then reports them)
+  if (_mm256_movemask_pd(_mm256_cmp_pd(lb_abs, _mm256_set1_pd(7e5), _CMP_LT_OQ)) != 15) return false;
+  // alpha_0 = pi .* b_0 (eq. A.1)
+  for (Index j = 0; j < K; ++j) {
+    E[j] = _mm256_loadu_pd(split + n4 + 4 * j);
+    renormalise(_mm256_mul_pd(_mm256_set1_pd(pi[j]), _mm256_loadu_pd(split + 4 * j)), m[j], E[j]);
   }
   keep_mantissas(m, E, K, ending_at(T, 0), fin);
   const __m256d zero = _mm256_setzero_pd(), nomass = _mm256_set1_pd(kNoMass), lim = _mm256_set1_pd(1022.0);
   const __m256i bias = _mm256_set1_epi64x(1023);
   const __m256d magic = _mm256_set1_pd(hmmotion::detail::kMagic);
   for (Index t = 1; t < tmax; ++t) {
-    const double* lbt = lb4 + 4 * t * K;
+    const double* bmt = split + 4 * t * K;
+    const double* bet = split + n4 + 4 * t * K;
     // descending j: state j - 1 still holds frame t - 1 when state j reads it
     for (Index j = K - 1; j >= 0; --j) {
       // the two terms alpha_{t-1}(j) a(j, j) and alpha_{t-1}(j - 1) a(j - 1, j) (eq. A.2) on a common exponent
@@ -830,12 +840,8 @@ __attribute__((target("avx2,fma"))) bool scaled_forward_ltr2_lanes_avx2(const do
                                           _mm256_cmp_pd(ad, lim, _CMP_LE_OQ));
       const __m256d ge = _mm256_cmp_pd(d, zero, _CMP_GE_OQ);
       const __m256d v = _mm256_fmadd_pd(_mm256_blendv_pd(A, B, ge), small, _mm256_blendv_pd(B, A, ge));
-      __m256d bm, be;
-      const __m256d lb = _mm256_loadu_pd(lbt + 4 * j);
-      lb_abs = _mm256_max_pd(lb_abs, _mm256_and_pd(lb, absmask));
-      split_exp(lb, bm, be);
-      E[j] = _mm256_add_pd(_mm256_max_pd(EA, EB), be);
-      renormalise(_mm256_mul_pd(v, bm), m[j], E[j]);
+      E[j] = _mm256_add_pd(_mm256_max_pd(EA, EB), _mm256_loadu_pd(bet + 4 * j));
+      renormalise(_mm256_mul_pd(v, _mm256_loadu_pd(bmt + 4 * j)), m[j], E[j]);
     }
     const int ending = ending_at(T, t);
     if (ending) keep_mantissas(m, E, K, ending, fin);
@@ -852,8 +858,7 @@ __attribute__((target("avx2,fma"))) bool scaled_forward_ltr2_lanes_avx2(const do
           s += fin[4 * j + l] * end[j] * std::exp2(fin[4 * (K + j) + l] - emax);
     out[l] = s > 0.0 ? std::log(s) + emax * 0.69314718055994530942 : -std::numeric_limits<double>::infinity();
   }
-  // (false also for NaN densities: the caller's log-domain pass then reports them)
-  return _mm256_movemask_pd(_mm256_cmp_pd(lb_abs, _mm256_set1_pd(7e5), _CMP_LT_OQ)) == 15;
+  return true;
 }
 
 __attribute__((target("avx2,fma"))) void viterbi_ltr2_lanes_avx2(const double* lb4, const Index* T, Index K,
@@ -915,7 +920,7 @@ void log_forward_ltr2_lanes_avx2(const double*, const Index*, Index, const doubl
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 bool scaled_forward_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, const double*,
-                                    const double*, double*, double*) {
+                                    const double*, double*, double*, double*) {
   throw std::logic_error("AVX2 kernel called on a non-x86 build");
 }
 void viterbi_ltr2_lanes_avx2(const double*, const Index*, Index, const double*, const double*, Index, double*,
