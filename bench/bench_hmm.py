@@ -196,9 +196,12 @@ def main():
         names, feats = loo_folds(args.frames)
         rows = []
         score_cpu = {}
+        run_cpu = {}
         for cov in ("diag", "full"):
-            # the median of 3 runs (the accuracy and failures are the same in every run: deterministic)
-            runs = [loo_hmmotion(names, feats, cov) for _ in range(3)]
+            # the median of 5 runs (the accuracy and failures are the same in every run: deterministic); every
+            # run's CPU time is printed under the table
+            runs = [loo_hmmotion(names, feats, cov) for _ in range(5)]
+            run_cpu[cov] = [r[2] for r in runs]
             c, f = runs[0][0], runs[0][1]
             t, w = float(np.median([r[2] for r in runs])), float(np.median([r[3] for r in runs]))
             rows.append(["hmmotion", cov, f"{100 * c / 210:.1f}% ({c}/210)", f"{f}/210", f"{t:.2f}", f"{w:.2f}"])
@@ -212,7 +215,9 @@ def main():
         lines.append(f"\n### B. Leave-one-out recognition, 30 LASA shapes x 7 folds = 210 tests, {args.frames} frames per demo\n")
         lines.append(write_table(["method", "covariance", "accuracy", "failed fits", "whole run, CPU (s)",
                                   "whole run, wall (s)"], rows))
-        lines.append("\nhmmotion: median of 3 runs. CPU time is the process's (one thread); wall-clock time includes "
+        lines.append("\nhmmotion: median of 5 runs (CPU s of each: " + "; ".join(
+            f"{c} " + ", ".join(f"{v:.3f}" for v in run_cpu[c]) for c in run_cpu) + "). "
+                     "CPU time is the process's (one thread); wall-clock time includes "
                      "waiting for the CPU on the shared machine (load average printed below). Of hmmotion's CPU time, "
                      "the 7 x 30 x 30 scorings take " + " / ".join(f"{score_cpu[c]:.2f} s ({c})" for c in score_cpu)
                      + ", the 210 fits (HTK initialisation, 20 EM iterations, durations) the rest.\n")
