@@ -68,9 +68,12 @@ template <int DN>
 inline void add_run(const SeqView& x, Index t0, Index t1, double w, bool diag, double* f, double* q, double* c) {
   using V = Eigen::Matrix<double, DN, 1>;
   using M = Eigen::Matrix<double, DN, DN>;
-  V s1 = V::Zero(), s2 = V::Zero();
-  M sx = M::Zero();
-  for (Index t = t0; t < t1; ++t) {
+  // started from the run's first frame (zero-filled accumulators compiled to a slow `rep stos`)
+  const Eigen::Map<const V> x0(x.data() + t0 * x.outerStride());
+  V s1 = x0, s2 = x0.cwiseProduct(x0);
+  M sx;
+  if (!diag) sx.noalias() = x0 * x0.transpose();
+  for (Index t = t0 + 1; t < t1; ++t) {
     const Eigen::Map<const V> xt(x.data() + t * x.outerStride());
     s1 += xt;
     if (diag)
