@@ -53,8 +53,10 @@ def _as_2d(x, arg: str) -> np.ndarray:
     if a.shape[0] == 0 or a.shape[1] == 0:
         raise InvalidArgumentError(f"{arg}: expected a non-empty array, got shape {a.shape}")
     # one sum instead of an elementwise test in the common case: NaN or inf anywhere makes it non-finite (and a
-    # finite sum that overflows only sends us to the exact test)
-    if not np.isfinite(np.add.reduce(a, axis=None)) and not np.isfinite(a).all():
+    # finite sum that overflows only sends us to the exact test; neither is worth a warning)
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = np.add.reduce(a, axis=None)
+    if not np.isfinite(total) and not np.isfinite(a).all():
         bad = np.argwhere(~np.isfinite(a))[0]
         raise InvalidArgumentError(f"{arg}: expected finite values, found {a[tuple(bad)]} at {tuple(int(i) for i in bad)}")
     return np.ascontiguousarray(a)
