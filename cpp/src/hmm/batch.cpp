@@ -206,9 +206,8 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
       const int m = static_cast<int>(std::min<size_t>(4, n - done));
       Index T[4];
       double* lb4 = nullptr;
-      interleave(model, ws, sequences, done, m, T, lb4);
+      const Index tmax = interleave(model, ws, sequences, done, m, T, lb4);
       double ll[4];
-      const Index tmax = std::max(std::max(T[0], T[1]), std::max(T[2], T[3]));
       if (t_lanes.split.size() < static_cast<size_t>(8 * tmax * k)) t_lanes.split.resize(static_cast<size_t>(8 * tmax * k));
       if (!exponents ||
           !kernels::scaled_forward_ltr2_lanes_avx2(lb4, T, k, model.startprob.data(), model.topology.end.data(),

@@ -419,6 +419,27 @@ void e_step_each(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& se
 }
 
 namespace {
+// unpivoted L D L' of W - shift I (L unit lower triangular, in l below the diagonal); returns the number of
+// pivots it completed: N, or the index of the first pivot D_j (kept in dd) that is not above min_pivot in absolute
+// value (signed with `positive`)
+template <int N>
+Index ldl_shifted(const Eigen::Matrix<double, N, N>& w, double shift, double min_pivot, Eigen::Matrix<double, N, N>& l,
+                  Eigen::Matrix<double, N, 1>& dd, bool positive = false) {
+  for (Index j = 0; j < N; ++j) {
+    double djj = w(j, j) - shift;
+    for (Index m = 0; m < j; ++m) djj -= l(j, m) * l(j, m) * dd(m);
+    dd(j) = djj;
+    if (!((positive ? djj : std::abs(djj)) > min_pivot)) return j;
+    const double inv = 1.0 / djj;
+    for (Index i = j + 1; i < N; ++i) {
+      double s = w(i, j);
+      for (Index m = 0; m < j; ++m) s -= l(i, m) * l(j, m) * dd(m);
+      l(i, j) = s * inv;
+    }
+  }
+  return N;
+}
+
 // The clip of floor_covariance when few whitened eigenvalues are below 1 (one in four in five binding floors of the
 // full-covariance LASA models, two in most others): W' = W + sum_i (1 - lambda_i) v_i v_i' from the eigenpairs
 // (lambda_i, v_i) below 1 alone, found one at a time by Rayleigh quotient iteration, each from a direction of
@@ -430,52 +451,20 @@ namespace {
 // - C positive definite at the end (its L D L' has positive pivots) shows every other eigenvalue above 1.
 // The result then equals the full clip to rounding: where the gap to the next eigenvalue is small, the error in v
 // (r / gap) is multiplied by 1 - lambda <= gap.
-// unpivoted L D L' of W - shift I (L unit lower triangular, in l below the diagonal); returns the number of
-// pivots it completed: N, or the index of the first pivot that is not above min_pivot
-template <int N>
-Index ldl_shifted(const Eigen::Matrix<double, N, N>& w, double shift, double min_pivot, Eigen::Matrix<double, N, N>& l,
-                  Eigen::Matrix<double, N, 1>& dd) {
-  for (Index j = 0; j < N; ++j) {
-    double djj = w(j, j) - shift;
-    for (Index m = 0; m < j; ++m) djj -= l(j, m) * l(j, m) * dd(m);
-    dd(j) = djj;
-    if (!(std::abs(djj) > min_pivot)) return j;
-    const double inv = 1.0 / djj;
-    for (Index i = j + 1; i < N; ++i) {
-      double s = w(i, j);
-      for (Index m = 0; m < j; ++m) s -= l(i, m) * l(j, m) * dd(m);
-      l(i, j) = s * inv;
-    }
-  }
-  return N;
-}
-
 template <int N>
 bool clip_directions(Eigen::Matrix<double, N, N>& w) {
   using M = Eigen::Matrix<double, N, N>;
   using V = Eigen::Matrix<double, N, 1>;
   const double scale = w.norm(), tol = 1e-14 * scale;
   if (!(scale > 0.0) || !std::isfinite(scale)) return false;
-  M wc = w, clipped_dirs = M::Zero(), shifted_dirs;  // W_i and sum_j v_j v_j'
+  M wc = w, clipped_dirs = M::Zero();  // W_i and sum_j v_j v_j'
   V found[N];
   M l;
   V dd;
   for (int round = 0;; ++round) {
     // the first non-positive pivot k of L D L' = C: x = L^{-T} e_k on the leading block has x' C x = D_k <= 0
-    M c = wc + clipped_dirs;
-    c.diagonal().array() -= 1.0;
-    Index k = 0;
-    for (; k < N; ++k) {
-      double djj = c(k, k);
-      for (Index m = 0; m < k; ++m) djj -= l(k, m) * l(k, m) * dd(m);
-      dd(k) = djj;
-      if (!(djj > 0.0)) break;
-      for (Index i = k + 1; i < N; ++i) {
-        double s = c(i, k);
-        for (Index m = 0; m < k; ++m) s -= l(i, m) * l(k, m) * dd(m);
-        l(i, k) = s / djj;
-      }
-    }
+    const M a = wc + clipped_dirs;  // (= C + I)
+    const Index k = ldl_shifted<N>(a, 1.0, 0.0, l, dd, true);
     if (k == N) {  // C positive definite: every eigenvalue left is above 1
       if (round == 0) return false;
       w = wc;
@@ -507,8 +496,6 @@ bool clip_directions(Eigen::Matrix<double, N, N>& w) {
       // the iteration: the residual decides); the clipped directions, at eigenvalue 2 there instead of 1, stay out of
       // the way of the eigenvalues below 1, and y is kept orthogonal to them. A start on a coordinate axis
       // (k = 0: v = e_0, rho = W(0, 0)) makes the first pivot exactly zero: then the shift moves by 1e-8 |W|.
-      if (round > 0) shifted_dirs = wc + clipped_dirs;
-      const M& a = round > 0 ? shifted_dirs : wc;
       if (ldl_shifted<N>(a, rho, 1e-300, l, dd) < N && ldl_shifted<N>(a, rho - 1e-8 * scale, 1e-300, l, dd) < N)
         return false;
       V y = v;
@@ -684,8 +671,8 @@ void m_step(GaussianHMM& model, const Statistics& st, const TrainSettings& setti
       // Sigma = E[x x'] - mu E[x]' - E[x] mu' + mu mu', in thread-local scratch (no allocation per call)
       thread_local Matrix c;
       thread_local Eigen::LLT<Matrix> llt;
-      // (element by element: Eigen's dynamic-size outer products took its general product path, 2% of a
-      // full-covariance run at d = 6)
+      // (element by element, as update_covariance_fixed: Eigen's dynamic-size outer products take its general
+      // product path)
       const Matrix& s2 = st.second_full[static_cast<size_t>(i)];
       if (c.rows() != d || c.cols() != d) c.resize(d, d);
       const double inv_occ = 1.0 / occ;

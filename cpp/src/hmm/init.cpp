@@ -48,11 +48,9 @@ void set_global(GaussianHMM& model, const SeqList& sequences, const std::vector<
   }
 }
 
-// one frame's w x and w x x' (upper triangle, column-major (a, b) at a + b d) added to state sums f and c; DN > 0:
-// the dimension known at compile time (unrolled: the full-covariance sums were 2% of a leave-one-out run)
-template <int DN>
-inline void add_frame(const double* xt, double w, Index d_rt, bool diag, double* f, double* q, double* c) {
-  const Index d = DN > 0 ? DN : d_rt;
+// one frame's w x and w x x' (upper triangle, column-major (a, b) at a + b d) added to state sums f and c (the
+// dimensions add_run does not cover)
+inline void add_frame(const double* xt, double w, Index d, bool diag, double* f, double* q, double* c) {
   for (Index j = 0; j < d; ++j) f[j] += w * xt[j];
   if (diag) {
     for (Index j = 0; j < d; ++j) q[j] += w * (xt[j] * xt[j]);
@@ -120,7 +118,7 @@ void estimate_from_alignment(GaussianHMM& model, const SeqList& sequences, const
         case 3: add_run<3>(x, t0, t1, w, diag, f, q, c); break;
         case 6: add_run<6>(x, t0, t1, w, diag, f, q, c); break;
         default:
-          for (Index t = t0; t < t1; ++t) add_frame<0>(x.data() + t * x.outerStride(), w, d, diag, f, q, c);
+          for (Index t = t0; t < t1; ++t) add_frame(x.data() + t * x.outerStride(), w, d, diag, f, q, c);
       }
       // transitions: s -> s within the run, then s -> the next run's state
       if (model.topology.transitions(s, s) > 0) st.trans(s, s) += w * static_cast<double>(t1 - t0 - 1);
