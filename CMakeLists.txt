@@ -19,6 +19,7 @@ option(HMMOTION_BUILD_PYTHON "Build the pybind11 module hmmotion._core" ON)
 option(HMMOTION_BUILD_TESTS "Build the C++ unit tests (ctest)" ON)
 option(HMMOTION_BUILD_DEMOS "Build the standalone C++ demos" ON)
 option(HMMOTION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (C++ tests only)" OFF)
+option(HMMOTION_TSAN "Build only the concurrency tests of the core and hmm areas under ThreadSanitizer" OFF)
 
 if(HMMOTION_SANITIZE)
   set(HMMOTION_BUILD_PYTHON OFF)
@@ -29,6 +30,7 @@ if(HMMOTION_SANITIZE)
   # unaligned-array assertions stay on in this build, so a misaligned allocation would still be caught.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
+
 
 # Never -march=native/-mavx2/-mfma: Pinocchio's wheel is built for the baseline ISA and Eigen's alignment
 # ABI must match it (DESIGN.md).
@@ -53,6 +55,34 @@ if(_cmeel_rc EQUAL 0 AND EXISTS "${HMMOTION_CMEEL_PREFIX}")
   message(STATUS "hmmotion: cmeel prefix ${HMMOTION_CMEEL_PREFIX}")
 else()
   message(STATUS "hmmotion: no cmeel prefix next to ${Python_EXECUTABLE}; relying on CMAKE_PREFIX_PATH")
+endif()
+
+if(HMMOTION_TSAN)
+  # ThreadSanitizer over the code that runs without the GIL in many threads at once: core + hmm, built from source
+  # (the rest of the library links Pinocchio, whose wheel is not instrumented); tests/cpp/*/test_threads.cpp only
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+  find_package(Eigen3 3.4 REQUIRED CONFIG)
+  set(Boost_NO_WARN_NEW_VERSIONS ON)
+  find_package(Boost 1.80 REQUIRED CONFIG COMPONENTS unit_test_framework)
+  find_package(Threads REQUIRED)
+  file(GLOB _tsan_sources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/cpp/src/core/*.cpp" "${PROJECT_SOURCE_DIR}/cpp/src/hmm/*.cpp")
+  add_library(hmmotion_tsan STATIC ${_tsan_sources})
+  target_include_directories(hmmotion_tsan PUBLIC "${PROJECT_SOURCE_DIR}/cpp/include")
+  target_link_libraries(hmmotion_tsan PUBLIC Eigen3::Eigen Threads::Threads)
+  target_compile_definitions(hmmotion_tsan PUBLIC HMMOTION_VERSION="${PROJECT_VERSION}")
+  enable_testing()
+  file(GLOB_RECURSE _tsan_tests CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/tests/cpp/*/test_threads.cpp")
+  foreach(_src IN LISTS _tsan_tests)
+    get_filename_component(_dir "${_src}" DIRECTORY)
+    get_filename_component(_area "${_dir}" NAME)
+    add_executable(tsan_${_area}_threads "${_src}")
+    target_link_libraries(tsan_${_area}_threads PRIVATE hmmotion_tsan Boost::unit_test_framework)
+    target_compile_definitions(tsan_${_area}_threads PRIVATE BOOST_TEST_DYN_LINK)
+    add_test(NAME tsan/${_area}/threads COMMAND tsan_${_area}_threads)
+    set_tests_properties(tsan/${_area}/threads PROPERTIES TIMEOUT 600)
+  endforeach()
+  return()
 endif()
 
 find_package(Eigen3 3.4 REQUIRED CONFIG)

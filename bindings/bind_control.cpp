@@ -3,8 +3,10 @@
 // path (Pinocchio objects cannot cross into pybind11); numpy in and out; the GIL released during a filter step. The
 // user API is python/hmmotion/control.py.
 #include <memory>
+#include <mutex>
 
 #include "common.hpp"
+#include "concurrency.hpp"
 #include "hmmotion/control/smc_controller.hpp"
 #include "hmmotion/io/json.hpp"
 #include "hmmotion/robot/robot.hpp"
@@ -42,16 +44,28 @@ Vector gain(const py::handle& obj, const char* arg, Index n) {
 
 py::array_t<double> rows_to_numpy(const MatrixR& m) { return to_numpy(m); }
 
+// A controller is a state machine (its particles, the time, the references): every call that reads or changes
+// that state takes `mtx` with the GIL released (bindings/concurrency.hpp), so calls from several threads
+// serialise instead of racing.
 struct PyController {
   std::shared_ptr<const robot::Robot> robot;
   hmm::GaussianHMM hmm;
   std::unique_ptr<SmcController> ctl;
-  Vector theta, vel;  // input buffers
+  std::unique_ptr<std::mutex> mtx = std::make_unique<std::mutex>();
+  template <typename F>
+  auto locked(F&& f) -> decltype(f()) {
+    return write_locked(*mtx, std::forward<F>(f));
+  }
 };
 
 struct PySelection {
   std::shared_ptr<const robot::Robot> robot;
   std::unique_ptr<ContactSelection> sel;
+  std::unique_ptr<std::mutex> mtx = std::make_unique<std::mutex>();
+  template <typename F>
+  auto locked(F&& f) -> decltype(f()) {
+    return write_locked(*mtx, std::forward<F>(f));
+  }
 };
 
 }  // namespace
@@ -112,8 +126,6 @@ void hmmotion_bind_control(py::module_& root) {
                cs.release_time = release_time;
                out->ctl->enable_contact_selection(cs);
              }
-             out->theta = Vector::Zero(n);
-             out->vel = Vector::Zero(n);
              return out;
            }),
            py::arg("hmm_json"), py::arg("urdf_path"), py::arg("locked_joints"), py::arg("frame"), py::arg("wrench"),
@@ -125,27 +137,22 @@ void hmmotion_bind_control(py::module_& root) {
            py::arg("normal_damping") = 100.0, py::arg("switch_time") = 0.05, py::arg("pd_gravity") = false,
            py::arg("release_time") = 2.0)
       .def_property_readonly("nv", [](const PyController& c) { return c.robot->nv(); })
-      .def_property_readonly("n_particles", [](const PyController& c) { return c.ctl->workspace().settings().n_particles; })
-      .def_property_readonly("n_threads", [](const PyController& c) { return c.ctl->workspace().settings().n_threads; })
-      .def_property_readonly("dt", [](const PyController& c) { return c.ctl->workspace().settings().dt; })
+      .def_property_readonly("n_particles", [](PyController& c) { return c.locked([&] { return c.ctl->workspace().settings().n_particles; }); })
+      .def_property_readonly("n_threads", [](PyController& c) { return c.locked([&] { return c.ctl->workspace().settings().n_threads; }); })
+      .def_property_readonly("dt", [](PyController& c) { return c.locked([&] { return c.ctl->workspace().settings().dt; }); })
       .def(
           "reset",
           [](PyController& c, const py::handle& theta0, std::uint64_t seed) {
-            c.ctl->reset(as_vec(theta0, "theta0", c.robot->nv()), seed);
+            const Vector q0 = as_vec(theta0, "theta0", c.robot->nv());
+            c.locked([&] { c.ctl->reset(q0, seed); });
           },
           py::arg("theta0"), py::arg("seed"), "Start at time 0 from the measured angles theta0 (nv), reseeding.")
       .def(
           "__call__",
           [](PyController& c, double t, const py::handle& q, const py::handle& v) {
             const Index n = c.robot->nv();
-            c.theta = as_vec(q, "q", n);
-            c.vel = as_vec(v, "v", n);
-            const Vector* tau = nullptr;
-            {
-              py::gil_scoped_release release;
-              tau = &c.ctl->command(t, c.theta, c.vel);
-            }
-            return to_numpy(*tau);
+            const Vector theta = as_vec(q, "q", n), vel = as_vec(v, "v", n);
+            return to_numpy(c.locked([&] { return Vector(c.ctl->command(t, theta, vel)); }));
           },
           py::arg("t"), py::arg("q"), py::arg("v"),
           "tau_in (nv) of eq. 11 at time t (s) for the measured q, v (nv); a filter step runs first whenever t "
@@ -156,37 +163,39 @@ void hmmotion_bind_control(py::module_& root) {
             const Index n = c.robot->nv();
             const Vector a = as_vec(theta_prev, "theta_prev", n), b = as_vec(theta_prev2, "theta_prev2", n),
                          v = as_vec(vel_prev, "vel_prev", n);
-            ParticleWorkspace& ws = c.ctl->workspace();
-            {
-              py::gil_scoped_release release;
+            Vector theta_ref, tau_ref;
+            c.locked([&] {
+              ParticleWorkspace& ws = c.ctl->workspace();
               particle_step(c.ctl->model(), ws, a, b, v);
-            }
-            return py::make_tuple(to_numpy(ws.result.theta_ref), to_numpy(ws.result.tau_ref));
+              theta_ref = ws.result.theta_ref;
+              tau_ref = ws.result.tau_ref;
+            });
+            return py::make_tuple(to_numpy(theta_ref), to_numpy(tau_ref));
           },
           py::arg("theta_prev"), py::arg("theta_prev2"), py::arg("vel_prev"),
           "One filter step by itself (eqs. 3-9 and resampling) from theta_{t-1}, theta_{t-2} and the velocity at "
           "t-1 (nv each); returns (theta_ref, tau_ref).")
-      .def_property_readonly("theta_ref", [](const PyController& c) { return to_numpy(c.ctl->result().theta_ref); })
-      .def_property_readonly("tau_ref", [](const PyController& c) { return to_numpy(c.ctl->result().tau_ref); })
-      .def_property_readonly("ess", [](const PyController& c) { return c.ctl->result().ess; })
-      .def_property_readonly("collapsed", [](const PyController& c) { return c.ctl->result().collapsed; })
-      .def_property_readonly("max_log_weight", [](const PyController& c) { return c.ctl->result().max_log_weight; })
-      .def_property_readonly("map_state", [](const PyController& c) { return c.ctl->result().map_state; })
-      .def_property_readonly("contact_phase", [](const PyController& c) { return c.ctl->contact_phase(); })
-      .def_property_readonly("selection_weight", [](const PyController& c) {
-        return c.ctl->contact_selection() ? c.ctl->contact_selection()->sigma() : 0.0;
+      .def_property_readonly("theta_ref", [](PyController& c) { return to_numpy(c.locked([&] { return Vector(c.ctl->result().theta_ref); })); })
+      .def_property_readonly("tau_ref", [](PyController& c) { return to_numpy(c.locked([&] { return Vector(c.ctl->result().tau_ref); })); })
+      .def_property_readonly("ess", [](PyController& c) { return c.locked([&] { return c.ctl->result().ess; }); })
+      .def_property_readonly("collapsed", [](PyController& c) { return c.locked([&] { return c.ctl->result().collapsed; }); })
+      .def_property_readonly("max_log_weight", [](PyController& c) { return c.locked([&] { return c.ctl->result().max_log_weight; }); })
+      .def_property_readonly("map_state", [](PyController& c) { return c.locked([&] { return c.ctl->result().map_state; }); })
+      .def_property_readonly("contact_phase", [](PyController& c) { return c.locked([&] { return c.ctl->contact_phase(); }); })
+      .def_property_readonly("selection_weight", [](PyController& c) {
+        return c.locked([&] { return c.ctl->contact_selection() ? c.ctl->contact_selection()->sigma() : 0.0; });
       })
-      .def_property_readonly("n_updates", [](const PyController& c) { return c.ctl->n_updates(); })
+      .def_property_readonly("n_updates", [](PyController& c) { return c.locked([&] { return c.ctl->n_updates(); }); })
       .def_property_readonly("particle_states", [](PyController& c) {
-        const auto& q = c.ctl->workspace().q;
+        const auto q = c.locked([&] { return c.ctl->workspace().q; });
         py::array_t<Index> a(static_cast<py::ssize_t>(q.size()));
         std::copy(q.begin(), q.end(), a.mutable_data());
         return a;
       })
-      .def_property_readonly("particle_angles", [](PyController& c) { return rows_to_numpy(c.ctl->workspace().theta); })
-      .def_property_readonly("particle_torques", [](PyController& c) { return rows_to_numpy(c.ctl->workspace().tau); })
-      .def_property_readonly("weights", [](PyController& c) { return to_numpy(c.ctl->workspace().p); })
-      .def_property_readonly("log_weights", [](PyController& c) { return to_numpy(c.ctl->workspace().log_w); });
+      .def_property_readonly("particle_angles", [](PyController& c) { return rows_to_numpy(c.locked([&] { return MatrixR(c.ctl->workspace().theta); })); })
+      .def_property_readonly("particle_torques", [](PyController& c) { return rows_to_numpy(c.locked([&] { return MatrixR(c.ctl->workspace().tau); })); })
+      .def_property_readonly("weights", [](PyController& c) { return to_numpy(c.locked([&] { return Vector(c.ctl->workspace().p); })); })
+      .def_property_readonly("log_weights", [](PyController& c) { return to_numpy(c.locked([&] { return Vector(c.ctl->workspace().log_w); })); });
 
   py::class_<PySelection>(
       m, "ContactSelection",
@@ -209,30 +218,40 @@ void hmmotion_bind_control(py::module_& root) {
            }),
            py::arg("urdf_path"), py::arg("locked_joints"), py::arg("frame"), py::arg("normal"),
            py::arg("damping") = 100.0, py::arg("switch_time") = 0.05, py::arg("release_time") = 2.0)
-      .def("reset", [](PySelection& s, double t0) { s.sel->reset(t0); }, py::arg("t0") = 0.0)
+      .def("reset", [](PySelection& s, double t0) { s.locked([&] { s.sel->reset(t0); }); }, py::arg("t0") = 0.0)
       .def(
           "correct",
           [](PySelection& s, double t, double phase, const py::handle& q, const py::handle& v) {
             const Index n = s.robot->nv();
-            s.sel->correct(t, phase, as_vec(q, "theta", n), as_vec(v, "vel", n));
-            return py::make_tuple(to_numpy(s.sel->corrected_theta()), to_numpy(s.sel->corrected_velocity()));
+            const Vector theta = as_vec(q, "theta", n), vel = as_vec(v, "vel", n);
+            Vector ct, cv;
+            s.locked([&] {
+              s.sel->correct(t, phase, theta, vel);
+              ct = s.sel->corrected_theta();
+              cv = s.sel->corrected_velocity();
+            });
+            return py::make_tuple(to_numpy(ct), to_numpy(cv));
           },
           py::arg("t"), py::arg("phase"), py::arg("theta"), py::arg("vel"),
           "Step the selection weight to t from the contact-phase estimate and return the corrected (theta, vel).")
       .def(
           "set_anchor",
-          [](PySelection& s, const py::handle& q) { s.sel->set_anchor(as_vec(q, "theta_ref", s.robot->nv())); },
+          [](PySelection& s, const py::handle& q) {
+            const Vector a = as_vec(q, "theta_ref", s.robot->nv());
+            s.locked([&] { s.sel->set_anchor(a); });
+          },
           py::arg("theta_ref"))
       .def(
           "apply",
           [](PySelection& s, const py::handle& q, const py::handle& v, const py::handle& tau, double force) {
             const Index n = s.robot->nv();
-            return to_numpy(s.sel->apply(as_vec(q, "theta", n), as_vec(v, "vel", n), as_vec(tau, "tau_11", n), force));
+            const Vector theta = as_vec(q, "theta", n), vel = as_vec(v, "vel", n), t11 = as_vec(tau, "tau_11", n);
+            return to_numpy(s.locked([&] { return Vector(s.sel->apply(theta, vel, t11, force)); }));
           },
           py::arg("theta"), py::arg("vel"), py::arg("tau_11"), py::arg("force"))
-      .def_property_readonly("sigma", [](const PySelection& s) { return s.sel->sigma(); })
-      .def_property_readonly("correction_weight", [](const PySelection& s) { return s.sel->correction_weight(); })
-      .def_property_readonly("effective_mass", [](const PySelection& s) { return s.sel->effective_mass(); });
+      .def_property_readonly("sigma", [](PySelection& s) { return s.locked([&] { return s.sel->sigma(); }); })
+      .def_property_readonly("correction_weight", [](PySelection& s) { return s.locked([&] { return s.sel->correction_weight(); }); })
+      .def_property_readonly("effective_mass", [](PySelection& s) { return s.locked([&] { return s.sel->effective_mass(); }); });
 
   m.def(
       "command_torque",

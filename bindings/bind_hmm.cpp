@@ -84,10 +84,10 @@ Index max_rows(const SeqList& s) {
 
 io::HMMFile make_file(const PyHMM& p, const py::object& durations, const std::string& metadata_json) {
   io::HMMFile f;
-  f.model = p.model;
+  f.model = p.snapshot();
   if (!durations.is_none()) {
     Array a = as_2d(py::module_::import("numpy").attr("reshape")(durations, py::make_tuple(-1, 1)), "durations", 1);
-    HMMOTION_CHECK_ARG(a.shape(0) == p.model.n_states(), "durations", "expected ", p.model.n_states(), " entries");
+    HMMOTION_CHECK_ARG(a.shape(0) == f.model.n_states(), "durations", "expected ", f.model.n_states(), " entries");
     f.durations = Eigen::Map<const Vector>(a.data(), a.shape(0));
     check_finite(f.durations, "durations");
   }
@@ -126,15 +126,19 @@ void hmmotion_bind_hmm(py::module_& m) {
            }),
            py::arg("n_states"), py::arg("n_dims"), py::arg("covariance_type") = "diag",
            py::arg("topology") = "left-to-right", py::arg("skip") = 0, py::arg("require_end") = true)
-      .def_property_readonly("n_states", [](const PyHMM& p) { return p.model.n_states(); })
-      .def_property_readonly("n_dims", [](const PyHMM& p) { return p.model.n_dims(); })
-      .def_property_readonly("covariance_type", [](const PyHMM& p) { return std::string(hmm::to_string(p.model.covariance_type)); })
-      .def_property_readonly("min_length", [](const PyHMM& p) { return p.model.topology.min_length(); })
-      .def_property_readonly("topology_mask", [](const PyHMM& p) { return to_numpy(MatrixR(p.model.topology.transitions)); })
-      .def_property_readonly("topology_start", [](const PyHMM& p) { return to_numpy(p.model.topology.start); })
-      .def_property_readonly("topology_end", [](const PyHMM& p) { return to_numpy(p.model.topology.end); })
+      .def_property_readonly("n_states", [](const PyHMM& p) { return p.read([](const hmm::GaussianHMM& m) { return m.n_states(); }); })
+      .def_property_readonly("n_dims", [](const PyHMM& p) { return p.read([](const hmm::GaussianHMM& m) { return m.n_dims(); }); })
+      .def_property_readonly("covariance_type", [](const PyHMM& p) {
+        return p.read([](const hmm::GaussianHMM& m) { return std::string(hmm::to_string(m.covariance_type)); });
+      })
+      .def_property_readonly("min_length", [](const PyHMM& p) { return p.read([](const hmm::GaussianHMM& m) { return m.topology.min_length(); }); })
+      .def_property_readonly("topology_mask", [](const PyHMM& p) {
+        return to_numpy(p.read([](const hmm::GaussianHMM& m) { return MatrixR(m.topology.transitions); }));
+      })
+      .def_property_readonly("topology_start", [](const PyHMM& p) { return to_numpy(p.read([](const hmm::GaussianHMM& m) { return m.topology.start; })); })
+      .def_property_readonly("topology_end", [](const PyHMM& p) { return to_numpy(p.read([](const hmm::GaussianHMM& m) { return m.topology.end; })); })
       .def_property(
-          "startprob", [](const PyHMM& p) { return to_numpy(p.model.startprob); },
+          "startprob", [](const PyHMM& p) { return to_numpy(p.read([](const hmm::GaussianHMM& m) { return m.startprob; })); },
           [](PyHMM& p, const py::object& v) {
             Array a = as_2d(py::module_::import("numpy").attr("reshape")(v, py::make_tuple(-1, 1)), "startprob_", 1);
             p.update([&](hmm::GaussianHMM& c) {
@@ -143,7 +147,7 @@ void hmmotion_bind_hmm(py::module_& m) {
             });
           })
       .def_property(
-          "transmat", [](const PyHMM& p) { return to_numpy(MatrixR(p.model.transmat)); },
+          "transmat", [](const PyHMM& p) { return to_numpy(p.read([](const hmm::GaussianHMM& m) { return MatrixR(m.transmat); })); },
           [](PyHMM& p, const py::object& v) {
             Array a = as_2d(v, "transmat_");
             p.update([&](hmm::GaussianHMM& c) {
@@ -152,7 +156,7 @@ void hmmotion_bind_hmm(py::module_& m) {
             });
           })
       .def_property(
-          "means", [](const PyHMM& p) { return to_numpy(p.model.means); },
+          "means", [](const PyHMM& p) { return to_numpy(p.read([](const hmm::GaussianHMM& m) { return m.means; })); },
           [](PyHMM& p, const py::object& v) {
             Array a = as_2d(v, "means_");
             p.update([&](hmm::GaussianHMM& c) {
@@ -161,10 +165,20 @@ void hmmotion_bind_hmm(py::module_& m) {
             });
           })
       .def_property(
-          "covars", [](const PyHMM& p) { return covars_to_numpy(p.model); },
-          [](PyHMM& p, const py::object& v) { p.update([&](hmm::GaussianHMM& c) { covars_from_numpy(c, v); }); })
+          "covars", [](const PyHMM& p) { return covars_to_numpy(p.snapshot()); },
+          [](PyHMM& p, const py::object& v) {
+            hmm::GaussianHMM shape = p.snapshot();  // the numpy parsing needs the GIL: fill a copy, then swap it in
+            covars_from_numpy(shape, v);
+            p.update([&](hmm::GaussianHMM& c) {
+              HMMOTION_CHECK_ARG(c.n_states() == shape.n_states() && c.n_dims() == shape.n_dims() &&
+                                     c.covariance_type == shape.covariance_type,
+                                 "covars_", "the model changed shape while covars_ was being set");
+              c.variances = shape.variances;
+              c.covariances = shape.covariances;
+            });
+          })
       .def_property(
-          "var_floor", [](const PyHMM& p) { return to_numpy(p.model.var_floor); },
+          "var_floor", [](const PyHMM& p) { return to_numpy(p.read([](const hmm::GaussianHMM& m) { return m.var_floor; })); },
           [](PyHMM& p, const py::object& v) {
             Array a = as_2d(py::module_::import("numpy").attr("reshape")(v, py::make_tuple(-1, 1)), "var_floor", 1);
             p.update([&](hmm::GaussianHMM& c) {
@@ -172,25 +186,24 @@ void hmmotion_bind_hmm(py::module_& m) {
               c.var_floor = Eigen::Map<const Vector>(a.data(), a.shape(0));
             });
           })
-      .def("validate", [](const PyHMM& p) { p.model.validate(); })
+      .def("validate", [](const PyHMM& p) { p.read([](const hmm::GaussianHMM& m) { m.validate(); }); })
       .def("global_variance",
            [](const PyHMM& p, const py::object& seqs, const py::object& w) {
              SeqArgs s = as_seq_list(seqs, "sequences");
              auto weights = weights_from(w, s.views.size());
-             hmm::check_training_data(p.model, s.views, weights);
-             return to_numpy(hmm::global_variance(s.views, weights));
+             return to_numpy(p.read([&](const hmm::GaussianHMM& m) {
+               hmm::check_training_data(m, s.views, weights);
+               return hmm::global_variance(s.views, weights);
+             }));
            },
            py::arg("sequences"), py::arg("weights") = py::none())
       .def("init_segmental",
            [](PyHMM& p, const py::object& seqs, const py::object& w, int max_iter) {
              SeqArgs s = as_seq_list(seqs, "sequences");
              auto weights = weights_from(w, s.views.size());
-             hmm::InitResult r;
-             {
-               py::gil_scoped_release release;
-               r = hmm::init_segmental(p.model, s.views, weights, max_iter, p.ws);
-             }
-             p.dirty = true;
+             const hmm::InitResult r = p.train([&](hmm::GaussianHMM& m, hmm::TrainWorkspace& ws) {
+               return hmm::init_segmental(m, s.views, weights, max_iter, ws);
+             });
              return py::make_tuple(r.n_iter, r.converged);
            },
            py::arg("sequences"), py::arg("weights") = py::none(), py::arg("max_iter") = 20,
@@ -198,8 +211,11 @@ void hmmotion_bind_hmm(py::module_& m) {
       .def("init_random",
            [](PyHMM& p, const py::object& seqs, const py::object& w, std::uint64_t seed) {
              SeqArgs s = as_seq_list(seqs, "sequences");
-             hmm::init_random(p.model, s.views, weights_from(w, s.views.size()), seed);
-             p.dirty = true;
+             auto weights = weights_from(w, s.views.size());
+             p.train([&](hmm::GaussianHMM& m, hmm::TrainWorkspace&) {
+               hmm::init_random(m, s.views, weights, seed);
+               return 0;
+             });
            },
            py::arg("sequences"), py::arg("weights") = py::none(), py::arg("seed") = 0)
       .def("fit",
@@ -208,12 +224,9 @@ void hmmotion_bind_hmm(py::module_& m) {
              SeqArgs s = as_seq_list(seqs, "sequences");
              auto weights = weights_from(w, s.views.size());
              hmm::TrainSettings st = settings_from(n_iter, tol, algo, params, callback);
-             hmm::TrainResult r;
-             {
-               py::gil_scoped_release release;
-               r = hmm::baum_welch(p.model, s.views, weights, st, p.ws);
-             }
-             p.dirty = true;
+             const hmm::TrainResult r = p.train([&](hmm::GaussianHMM& m, hmm::TrainWorkspace& ws) {
+               return hmm::baum_welch(m, s.views, weights, st, ws);
+             });
              return py::make_tuple(r.history, r.n_iter, r.converged);
            },
            py::arg("sequences"), py::arg("weights") = py::none(), py::arg("n_iter") = 100, py::arg("tol") = 1e-2,
@@ -232,23 +245,21 @@ void hmmotion_bind_hmm(py::module_& m) {
              HMMOTION_CHECK_ARG(init == "htk" || init == "random" || init == "given", "init",
                                 "expected \"htk\", \"random\" or \"given\", got \"", init, "\"");
              hmm::TrainSettings st = settings_from(n_iter, tol, algo, params, callback);
-             hmm::check_training_data(p.model, s.views, weights);
              hmm::InitResult ir;
              hmm::TrainResult r;
              Vector durations;
-             {
-               py::gil_scoped_release release;
+             p.train([&](hmm::GaussianHMM& m, hmm::TrainWorkspace& ws) {
+               hmm::check_training_data(m, s.views, weights);
                const Vector gv = hmm::global_variance(s.views, weights);
-               p.model.var_floor = var_floor * (gv.array() > 0.0).select(gv, 1.0);
-               p.dirty = true;
+               m.var_floor = var_floor * (gv.array() > 0.0).select(gv, 1.0);
                if (init == "htk")
-                 ir = hmm::init_segmental(p.model, s.views, weights, init_iter, p.ws);
+                 ir = hmm::init_segmental(m, s.views, weights, init_iter, ws);
                else if (init == "random")
-                 hmm::init_random(p.model, s.views, weights, seed);
-               r = hmm::baum_welch(p.model, s.views, weights, st, p.ws);
-               durations = hmm::viterbi_durations(p.model, s.views, weights, p.ws.fb);
-               p.dirty = false;  // viterbi_durations prepared the workspace for the trained model
-             }
+                 hmm::init_random(m, s.views, weights, seed);
+               r = hmm::baum_welch(m, s.views, weights, st, ws);
+               durations = hmm::viterbi_durations(m, s.views, weights, ws.fb);
+               return 0;
+             });
              return py::make_tuple(r.history, r.n_iter, r.converged, ir.n_iter, ir.converged, to_numpy(durations));
            },
            py::arg("sequences"), py::arg("weights") = py::none(), py::arg("var_floor") = 1e-3,
@@ -260,23 +271,25 @@ void hmmotion_bind_hmm(py::module_& m) {
       .def("score",
            [](PyHMM& p, const py::object& x, const std::string& algo) {
              Array a = as_2d(x, "X");
-             hmm::check_sequence(p.model, view(a), "X");
-             py::gil_scoped_release release;
-             return hmm::forward_log_likelihood(p.model, p.fb(a.shape(0)), view(a), algorithm_from(algo));
+             const hmm::Algorithm al = algorithm_from(algo);
+             return p.with_workspace(a.shape(0), [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
+               hmm::check_sequence(m, view(a), "X");
+               return hmm::forward_log_likelihood(m, ws, view(a), al);
+             });
            },
            py::arg("X"), py::arg("algorithm") = "scaling")
       .def("score_many",
            [](PyHMM& p, const py::object& seqs, const std::string& algo) {
              SeqArgs s = as_seq_list(seqs, "sequences");
-             const Index min_len = p.model.topology.min_length();
-             for (size_t n = 0; n < s.views.size(); ++n)
-               hmm::check_sequence(p.model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str(), min_len);
+             const hmm::Algorithm al = algorithm_from(algo);
              Vector out(static_cast<Index>(s.views.size()));
-             {
-               py::gil_scoped_release release;
-               hmm::forward_log_likelihoods(p.model, p.fb(max_rows(s.views)), s.views, out.data(), 1,
-                                            algorithm_from(algo));
-             }
+             p.with_workspace(max_rows(s.views), [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
+               const Index min_len = m.topology.min_length();
+               for (size_t n = 0; n < s.views.size(); ++n)
+                 hmm::check_sequence(m, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str(), min_len);
+               hmm::forward_log_likelihoods(m, ws, s.views, out.data(), 1, al);
+               return 0;
+             });
              return to_numpy(out);
            },
            py::arg("sequences"), py::arg("algorithm") = "scaling")
@@ -288,21 +301,19 @@ void hmmotion_bind_hmm(py::module_& m) {
                     HMMOTION_CHECK_ARG(!models.empty(), "models", "expected at least one model");
                     SeqArgs s = as_seq_list(seqs, "sequences");
                     const hmm::Algorithm a = algorithm_from(algo);
-                    for (size_t c = 0; c < models.size(); ++c) {
+                    for (size_t c = 0; c < models.size(); ++c)
                       HMMOTION_CHECK_ARG(models[c] != nullptr, "models", "expected a model at ", c, ", got None");
-                      const Index min_len = models[c]->model.topology.min_length();
-                      for (size_t n = 0; n < s.views.size(); ++n)  // the values once, the shapes per model
-                        hmm::check_sequence(models[c]->model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str(),
-                                            min_len, c == 0);
-                    }
                     MatrixR out(static_cast<Index>(s.views.size()), static_cast<Index>(models.size()));
-                    {
-                      py::gil_scoped_release release;
-                      const Index max_len = max_rows(s.views);
-                      for (size_t c = 0; c < models.size(); ++c)  // column c: four sequences at a time
-                        hmm::forward_log_likelihoods(models[c]->model, models[c]->fb(max_len), s.views,
-                                                     out.data() + c, out.cols(), a);
-                    }
+                    const Index max_len = max_rows(s.views);
+                    for (size_t c = 0; c < models.size(); ++c)  // column c: four sequences at a time
+                      models[c]->with_workspace(max_len, [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
+                        const Index min_len = m.topology.min_length();
+                        for (size_t n = 0; n < s.views.size(); ++n)  // the values once, the shapes per model
+                          hmm::check_sequence(m, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str(), min_len,
+                                              c == 0);
+                        hmm::forward_log_likelihoods(m, ws, s.views, out.data() + c, out.cols(), a);
+                        return 0;
+                      });
                     return to_numpy(out);
                   },
                   py::arg("models"), py::arg("sequences"), py::arg("algorithm") = "scaling",
@@ -310,17 +321,17 @@ void hmmotion_bind_hmm(py::module_& m) {
       .def("posteriors",
            [](PyHMM& p, const py::object& x, const std::string& algo) {
              Array a = as_2d(x, "X");
-             hmm::check_sequence(p.model, view(a), "X");
+             const hmm::Algorithm al = algorithm_from(algo);
              hmm::PassResult r;
              MatrixR gamma;
              Matrix xi;
-             {
-               py::gil_scoped_release release;
-               auto& ws = p.fb(a.shape(0));
-               r = hmm::forward_backward(p.model, ws, view(a), algorithm_from(algo));
+             p.with_workspace(a.shape(0), [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
+               hmm::check_sequence(m, view(a), "X");
+               r = hmm::forward_backward(m, ws, view(a), al);
                gamma = ws.gamma.topRows(a.shape(0));
                xi = ws.xi_sum;
-             }
+               return 0;
+             });
              return py::make_tuple(r.log_likelihood, to_numpy(gamma), to_numpy(MatrixR(xi)), r.used_log_domain);
            },
            py::arg("X"), py::arg("algorithm") = "scaling",
@@ -328,23 +339,26 @@ void hmmotion_bind_hmm(py::module_& m) {
       .def("viterbi",
            [](PyHMM& p, const py::object& x) {
              Array a = as_2d(x, "X");
-             hmm::check_sequence(p.model, view(a), "X");
              VectorI path;
-             double lp;
-             {
-               py::gil_scoped_release release;
-               lp = hmm::viterbi(p.model, p.fb(a.shape(0)), view(a), path);
-             }
+             const double lp = p.with_workspace(a.shape(0), [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
+               hmm::check_sequence(m, view(a), "X");
+               return hmm::viterbi(m, ws, view(a), path);
+             });
              return py::make_tuple(lp, path_to_numpy(path));
            },
            py::arg("X"))
       .def("log_emissions",
            [](PyHMM& p, const py::object& x) {
-             Array a = as_2d(x, "X", p.model.n_dims());
-             auto& ws = p.fb(a.shape(0));
-             ws.reserve(a.shape(0), p.model.n_states());
-             hmm::log_emissions(p.model, ws.emission, view(a), ws.log_b);
-             return to_numpy(MatrixR(ws.log_b.topRows(a.shape(0))));
+             Array a = as_2d(x, "X");
+             MatrixR out;
+             p.with_workspace(a.shape(0), [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
+               HMMOTION_CHECK_ARG(a.shape(1) == m.n_dims(), "X", "expected ", m.n_dims(), " columns, got ", a.shape(1));
+               ws.reserve(a.shape(0), m.n_states());
+               hmm::log_emissions(m, ws.emission, view(a), ws.log_b);
+               out = ws.log_b.topRows(a.shape(0));
+               return 0;
+             });
+             return to_numpy(out);
            },
            py::arg("X"))
       .def("sample",
@@ -352,32 +366,34 @@ void hmmotion_bind_hmm(py::module_& m) {
              Rng rng(seed);
              VectorI states;
              MatrixR obs;
-             hmm::sample(p.model, n, rng, states, obs);
+             p.read([&](const hmm::GaussianHMM& m) { hmm::sample(m, n, rng, states, obs); });
              return py::make_tuple(to_numpy(obs), path_to_numpy(states));
            },
            py::arg("n_samples"), py::arg("seed") = 0)
       .def("marginal",
            [](const PyHMM& p, const std::vector<Index>& dims) {
              auto q = std::make_shared<PyHMM>();
-             q->model = p.model.marginal(dims);
+             q->model = p.read([&](const hmm::GaussianHMM& m) { return m.marginal(dims); });
              return q;
            },
            py::arg("dims"))
       .def("viterbi_durations",
            [](PyHMM& p, const py::object& seqs, const py::object& w) {
              SeqArgs s = as_seq_list(seqs, "sequences");
-             const Index min_len = p.model.topology.min_length();
-             for (size_t n = 0; n < s.views.size(); ++n)
-               hmm::check_sequence(p.model, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str(), min_len);
              auto weights = weights_from(w, s.views.size());
-             hmm::Workspace ws;
-             return to_numpy(hmm::viterbi_durations(p.model, s.views, weights, ws));
+             return to_numpy(p.read([&](const hmm::GaussianHMM& m) {
+               const Index min_len = m.topology.min_length();
+               for (size_t n = 0; n < s.views.size(); ++n)
+                 hmm::check_sequence(m, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str(), min_len);
+               hmm::Workspace ws;
+               return hmm::viterbi_durations(m, s.views, weights, ws);
+             }));
            },
            py::arg("sequences"), py::arg("weights") = py::none())
-      .def("expected_durations", [](const PyHMM& p) { return to_numpy(p.model.expected_durations()); })
+      .def("expected_durations", [](const PyHMM& p) { return to_numpy(p.read([](const hmm::GaussianHMM& m) { return m.expected_durations(); })); })
       .def("copy", [](const PyHMM& p) {
         auto q = std::make_shared<PyHMM>();
-        q->model = p.model;
+        q->model = p.snapshot();
         return q;
       })
       .def("to_json",

@@ -3,6 +3,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <mutex>
+
 #include "common.hpp"
 #include "hmmotion/hmm/durations.hpp"
 #include "hmmotion/hmm/init.hpp"
@@ -36,30 +39,38 @@ void hmmotion_bind_hmm_many(py::module_& m) {
           for (size_t j = 0; j < i; ++j)
             HMMOTION_CHECK_ARG(ps[j] != ps[i], arg.c_str(), "is models[", j, "] again; expected distinct models");
           args.push_back(bind::as_seq_list(sequences[i], ("sequences[" + std::to_string(i) + "]").c_str()));
-          hmm::check_training_data(ps.back()->model, args.back().views, {});
           views.push_back(args.back().views);
         }
-        std::vector<hmm::GaussianHMM*> ms;
-        std::vector<hmm::TrainWorkspace*> ws;
         std::vector<hmm::InitResult> ir(M);
         std::vector<Vector> durations(M);
         std::vector<hmm::TrainResult> rs;
         {
+          // every model's training lock (in address order, so concurrent calls on overlapping sets cannot
+          // deadlock), then copies trained together and committed when all succeed (bindings/concurrency.hpp)
           py::gil_scoped_release release;
+          bind::InterruptScope interrupt;
+          std::vector<PyHMM*> order(ps);
+          std::sort(order.begin(), order.end());
+          std::vector<std::unique_lock<std::mutex>> training;
+          for (PyHMM* p : order) training.emplace_back(p->train_mtx);
+          std::vector<hmm::GaussianHMM> copies(M);
           for (size_t i = 0; i < M; ++i) {
-            PyHMM& p = *ps[i];
+            copies[i] = ps[i]->snapshot_unlocked_gil();
+            hmm::check_training_data(copies[i], views[i], {});
+          }
+          std::vector<hmm::GaussianHMM*> ms;
+          std::vector<hmm::TrainWorkspace*> ws;
+          for (size_t i = 0; i < M; ++i) {
+            hmm::GaussianHMM& m = copies[i];
             const Vector gv = hmm::global_variance(views[i], {});
-            p.model.var_floor = var_floor * (gv.array() > 0.0).select(gv, 1.0);
-            p.dirty = true;
-            if (init == "htk") ir[i] = hmm::init_segmental(p.model, views[i], {}, init_iter, p.ws);
-            ms.push_back(&p.model);
-            ws.push_back(&p.ws);
+            m.var_floor = var_floor * (gv.array() > 0.0).select(gv, 1.0);
+            if (init == "htk") ir[i] = hmm::init_segmental(m, views[i], {}, init_iter, ps[i]->train_ws);
+            ms.push_back(&m);
+            ws.push_back(&ps[i]->train_ws);
           }
           rs = hmm::baum_welch_many(ms, views, st, ws);
-          for (size_t i = 0; i < M; ++i) {
-            durations[i] = hmm::viterbi_durations(ps[i]->model, views[i], {}, ps[i]->ws.fb);
-            ps[i]->dirty = false;  // viterbi_durations prepared the workspace for the trained model
-          }
+          for (size_t i = 0; i < M; ++i) durations[i] = hmm::viterbi_durations(copies[i], views[i], {}, ps[i]->train_ws.fb);
+          for (size_t i = 0; i < M; ++i) ps[i]->commit_unlocked_gil(std::move(copies[i]));
         }
         py::list out;
         for (size_t i = 0; i < M; ++i)

@@ -3,8 +3,10 @@
 // ("solved", "budget_exhausted", "infeasible"), the GIL released in the batch and trajectory calls. Every solver
 // keeps a reference to its Python Robot. The user API is python/hmmotion/ik.py.
 #include <memory>
+#include <mutex>
 
 #include "common.hpp"
+#include "concurrency.hpp"
 #include "hmmotion/ik/differential_ik.hpp"
 #include "hmmotion/ik/pose_ik.hpp"
 #include "robot_handle.hpp"
@@ -54,17 +56,28 @@ Vector6 as_vec6(const py::handle& obj, const char* arg) {
   return Vector6(map(a));
 }
 
+// PoseIk is read-only once built: each concurrent call borrows its own workspace (bindings/concurrency.hpp)
 struct PyPoseIk {
   py::object robot_obj;  // keeps the Python Robot (and its C++ model) alive
   std::shared_ptr<const robot::Robot> robot;
   std::unique_ptr<PoseIk> ik;
-  std::unique_ptr<PoseIkWorkspace> ws;
+  std::unique_ptr<WorkspacePool<PoseIkWorkspace>> pool;
+  WorkspacePool<PoseIkWorkspace>::Lease workspace() {
+    return pool->borrow([this] { return PoseIkWorkspace(*ik); });
+  }
 };
 
+// DifferentialIk holds its tasks' targets and QP state: every call that reads or changes them takes `mtx`
+// (with the GIL released), so calls from several threads serialise
 struct PyDiffIk {
   py::object robot_obj;
   std::shared_ptr<const robot::Robot> robot;
   std::unique_ptr<DifferentialIk> ik;
+  std::unique_ptr<std::mutex> mtx = std::make_unique<std::mutex>();
+  template <typename F>
+  auto locked(F&& f) -> decltype(f()) {
+    return write_locked(*mtx, std::forward<F>(f));
+  }
 };
 
 PoseIkSettings pose_settings(double tolerance, double budget_s, Index max_iterations, const py::object& weights,
@@ -141,7 +154,7 @@ void hmmotion_bind_ik(py::module_& root) {
              out->ik = std::make_unique<PoseIk>(*r.robot, r.frame(frame),
                                                 pose_settings(tolerance, budget_s, max_iterations, weights, error_damping, damping,
                                                               attempt_iterations, stall_iterations, seed));
-             out->ws = std::make_unique<PoseIkWorkspace>(*out->ik);
+             out->pool = std::make_unique<WorkspacePool<PoseIkWorkspace>>();
              return out;
            }),
            py::arg("robot"), py::arg("frame"), py::arg("tolerance") = 1e-5, py::arg("budget_s") = 0.005,
@@ -163,9 +176,10 @@ void hmmotion_bind_ik(py::module_& root) {
           "solve",
           [](PyPoseIk& p, const py::handle& position, const py::handle& rotation, const py::object& seed) {
             const FramePose target = as_pose(position, rotation, "target");
-            if (seed.is_none()) return solve(*p.ik, *p.ws, target, p.ik->midpoint());
+            auto ws = p.workspace();  // returned to the pool after the result is copied out
+            if (seed.is_none()) return PoseIkResult(solve(*p.ik, ws->ws, target, p.ik->midpoint()));
             const VecArg s = as_1d(seed, "seed");
-            return solve(*p.ik, *p.ws, target, map(s));
+            return PoseIkResult(solve(*p.ik, ws->ws, target, map(s)));
           },
           py::arg("position"), py::arg("rotation"), py::arg("seed") = py::none(), py::return_value_policy::copy,
           "Solve for the frame at (position (3), rotation (3 x 3)) from seed (nq; default the range midpoint).")
@@ -185,8 +199,11 @@ void hmmotion_bind_ik(py::module_& root) {
             std::vector<std::string> status(static_cast<std::size_t>(T));
             {
               py::gil_scoped_release release;
+              InterruptScope interrupt;
+              auto ws = p.workspace();
               for (Index t = 0; t < T; ++t) {
-                const PoseIkResult& r = solve(*p.ik, *p.ws, path[static_cast<std::size_t>(t)], s0);
+                poll_interrupt();
+                const PoseIkResult& r = solve(*p.ik, ws->ws, path[static_cast<std::size_t>(t)], s0);
                 Q.row(t) = r.q.transpose();
                 residual[t] = r.residual;
                 time_s[t] = r.time_s;
@@ -213,7 +230,9 @@ void hmmotion_bind_ik(py::module_& root) {
             TrackResult r;
             {
               py::gil_scoped_release release;
-              r = track_path(*p.ik, *p.ws, path, qv);
+              InterruptScope interrupt;
+              auto ws = p.workspace();
+              r = track_path(*p.ik, ws->ws, path, qv);
             }
             return track_to_dict(r);
           },
@@ -264,8 +283,8 @@ void hmmotion_bind_ik(py::module_& root) {
            py::arg("velocity_scale") = 1.0, py::arg("base_linear_velocity") = 1.0,
            py::arg("base_angular_velocity") = 2.0, py::arg("damping") = 1e-4, py::arg("qp_eps") = 1e-10,
            py::arg("qp_max_iter") = 2000)
-      .def_property_readonly("num_tasks", [](const PyDiffIk& d) { return d.ik->num_tasks(); })
-      .def_property_readonly("num_constraints", [](const PyDiffIk& d) { return d.ik->num_constraints(); })
+      .def_property_readonly("num_tasks", [](PyDiffIk& d) { return d.locked([&] { return d.ik->num_tasks(); }); })
+      .def_property_readonly("num_constraints", [](PyDiffIk& d) { return d.locked([&] { return d.ik->num_constraints(); }); })
       .def(
           "add_frame_task",
           [](PyDiffIk& d, const py::handle& frame, const py::handle& position, const py::handle& rotation,
@@ -277,7 +296,7 @@ void hmmotion_bind_ik(py::module_& root) {
             t.weights = weights_or_empty(weights, "weights");
             t.gain = gain;
             t.priority = priority;
-            return d.ik->add_task(t);
+            return d.locked([&] { return d.ik->add_task(t); });
           },
           py::arg("frame"), py::arg("position"), py::arg("rotation"), py::arg("weights") = py::none(),
           py::arg("gain") = 1.0, py::arg("priority") = 0)
@@ -294,7 +313,7 @@ void hmmotion_bind_ik(py::module_& root) {
             t.weights = weights_or_empty(weights, "weights");
             t.gain = gain;
             t.priority = priority;
-            return d.ik->add_task(t);
+            return d.locked([&] { return d.ik->add_task(t); });
           },
           py::arg("frame"), py::arg("reference"), py::arg("position"), py::arg("rotation"),
           py::arg("weights") = py::none(), py::arg("gain") = 1.0, py::arg("priority") = 0)
@@ -309,7 +328,7 @@ void hmmotion_bind_ik(py::module_& root) {
             t.weights = weights_or_empty(weights, "weights");
             t.gain = gain;
             t.priority = priority;
-            return d.ik->add_task(t);
+            return d.locked([&] { return d.ik->add_task(t); });
           },
           py::arg("target"), py::arg("weights") = py::none(), py::arg("gain") = 1.0, py::arg("priority") = 0)
       .def(
@@ -321,26 +340,34 @@ void hmmotion_bind_ik(py::module_& root) {
             t.weights = weights_or_empty(weights, "weights");
             t.gain = gain;
             t.priority = priority;
-            return d.ik->add_task(t);
+            return d.locked([&] { return d.ik->add_task(t); });
           },
           py::arg("target"), py::arg("weights") = py::none(), py::arg("gain") = 1.0, py::arg("priority") = 0)
       .def("set_frame_target",
            [](PyDiffIk& d, Index i, const py::handle& position, const py::handle& rotation) {
-             d.ik->set_frame_target(i, as_pose(position, rotation, "target"));
+             const FramePose target = as_pose(position, rotation, "target");
+             d.locked([&] { d.ik->set_frame_target(i, target); });
            },
            py::arg("task"), py::arg("position"), py::arg("rotation"))
       .def("set_com_target",
            [](PyDiffIk& d, Index i, const py::handle& target) {
              const VecArg c = as_1d(target, "target");
              HMMOTION_CHECK_ARG(c.n == 3, "target", "expected 3 values, got ", c.n);
-             d.ik->set_com_target(i, Vector3(map(c)));
+             const Vector3 com(map(c));
+             d.locked([&] { d.ik->set_com_target(i, com); });
            },
            py::arg("task"), py::arg("target"))
       .def("set_posture_target",
-           [](PyDiffIk& d, Index i, const py::handle& target) { d.ik->set_posture_target(i, map(as_1d(target, "target"))); },
+           [](PyDiffIk& d, Index i, const py::handle& target) {
+             const Vector t = map(as_1d(target, "target"));
+             d.locked([&] { d.ik->set_posture_target(i, t); });
+           },
            py::arg("task"), py::arg("target"))
       .def("set_weights",
-           [](PyDiffIk& d, Index i, const py::handle& w) { d.ik->set_weights(i, map(as_1d(w, "weights"))); },
+           [](PyDiffIk& d, Index i, const py::handle& w) {
+             const Vector wv = map(as_1d(w, "weights"));
+             d.locked([&] { d.ik->set_weights(i, wv); });
+           },
            py::arg("task"), py::arg("weights"))
       .def(
           "add_frame_constraint",
@@ -351,25 +378,30 @@ void hmmotion_bind_ik(py::module_& root) {
             c.target = as_pose(position, rotation, "target");
             if (!mask.is_none()) c.mask = as_vec6(mask, "mask");
             c.gain = gain;
-            return d.ik->add_constraint(c);
+            return d.locked([&] { return d.ik->add_constraint(c); });
           },
           py::arg("frame"), py::arg("position"), py::arg("rotation"), py::arg("mask") = py::none(), py::arg("gain") = 1.0)
       .def("set_constraint_target",
            [](PyDiffIk& d, Index i, const py::handle& position, const py::handle& rotation) {
-             d.ik->set_constraint_target(i, as_pose(position, rotation, "target"));
+             const FramePose target = as_pose(position, rotation, "target");
+             d.locked([&] { d.ik->set_constraint_target(i, target); });
            },
            py::arg("constraint"), py::arg("position"), py::arg("rotation"))
       .def("set_support_polygon",
            [](PyDiffIk& d, const py::handle& vertices, double margin) {
              const Array v = as_2d(vertices, "vertices", 2);
              const Eigen::MatrixX2d V = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>(v.data(), v.shape(0), 2);
-             d.ik->set_support_polygon(V, margin);
+             d.locked([&] { d.ik->set_support_polygon(V, margin); });
            },
            py::arg("vertices"), py::arg("margin") = 0.0)
-      .def_property_readonly("support_polygon", [](const PyDiffIk& d) { return to_numpy(MatrixR(d.ik->support_polygon())); })
+      .def_property_readonly("support_polygon", [](PyDiffIk& d) { return to_numpy(d.locked([&] { return MatrixR(d.ik->support_polygon()); })); })
       .def(
           "step",
-          [](PyDiffIk& d, const py::handle& q) { return d.ik->step(map(as_1d(q, "q"))); }, py::arg("q"),
+          [](PyDiffIk& d, const py::handle& q) {
+            const Vector qv = map(as_1d(q, "q"));
+            return d.locked([&] { return StepResult(d.ik->step(qv)); });
+          },
+          py::arg("q"),
           py::return_value_policy::copy, "One QP step from q (nq).")
       .def(
           "track_path",
@@ -385,6 +417,8 @@ void hmmotion_bind_ik(py::module_& root) {
             TrackResult r;
             {
               py::gil_scoped_release release;
+              InterruptScope interrupt;
+              std::lock_guard<std::mutex> lk(*d.mtx);
               r = track_path(*d.ik, task, path, qv, max_steps, tol, postures.is_none() ? nullptr : &P, posture_task);
             }
             return track_to_dict(r);

@@ -46,11 +46,10 @@ void hmmotion_bind_learning(py::module_& root) {
         CandidateArgs c = candidates_from(cand);
         auto weights = weights_from(w);
         learning::ReferenceEMWorkspace ws;
-        {
-          py::gil_scoped_release release;
-          learning::init_reference_model(p.model, c.sets, weights, var_floor, max_iter, ws);
-        }
-        p.dirty = true;
+        p.train([&](hmm::GaussianHMM& m, hmm::TrainWorkspace&) {
+          learning::init_reference_model(m, c.sets, weights, var_floor, max_iter, ws);
+          return 0;
+        });
       },
       py::arg("model"), py::arg("candidates"), py::arg("weights") = py::none(), py::arg("var_floor") = 1e-3,
       py::arg("max_iter") = 20, "HTK-style initialisation from every candidate sequence weighted by `weights`.");
@@ -73,12 +72,9 @@ void hmmotion_bind_learning(py::module_& root) {
             return r.is_none() || r.cast<bool>();
           };
         learning::ReferenceEMWorkspace ws;
-        learning::ReferenceEMResult r;
-        {
-          py::gil_scoped_release release;
-          r = learning::reference_em(p.model, c.sets, weights, st, ws);
-        }
-        p.dirty = true;
+        const learning::ReferenceEMResult r = p.train([&](hmm::GaussianHMM& m, hmm::TrainWorkspace&) {
+          return learning::reference_em(m, c.sets, weights, st, ws);
+        });
         py::dict out;
         out["weights"] = r.weights;
         out["weight_history"] = r.weight_history;
@@ -100,13 +96,12 @@ void hmmotion_bind_learning(py::module_& root) {
         CandidateArgs c = candidates_from(cand);
         auto weights = weights_from(w);
         if (weights.empty()) weights = learning::uniform_weights(c.sets);
-        learning::check_candidates(p.model, c.sets, weights);
+        const hmm::Algorithm al = algorithm_from(algo);
         learning::ReferenceEMWorkspace ws;
-        double J;
-        {
-          py::gil_scoped_release release;
-          J = learning::reference_log_likelihood(p.model, c.sets, weights, ws, algorithm_from(algo));
-        }
+        const double J = p.read([&](const hmm::GaussianHMM& m) {
+          learning::check_candidates(m, c.sets, weights);
+          return learning::reference_log_likelihood(m, c.sets, weights, ws, al);
+        });
         return py::make_tuple(J, ws.loglik);
       },
       py::arg("model"), py::arg("candidates"), py::arg("weights") = py::none(), py::arg("algorithm") = "scaling",

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "common.hpp"
+#include "concurrency.hpp"
 #include "robot_handle.hpp"
 #include "hmmotion/robot/chain_dynamics.hpp"
 #include "hmmotion/robot/dynamics.hpp"
@@ -207,8 +208,10 @@ void hmmotion_bind_robot(py::module_& root) {
             const bool with_f = !frame.is_none();
             {
               py::gil_scoped_release release;
+              InterruptScope interrupt;
               RobotWorkspace ws(robot);
               for (Index t = 0; t < T; ++t) {
+                if ((t & 4095) == 4095) poll_interrupt();
                 const ConstMap qt(q.data() + t * robot.nq(), robot.nq()), vt(v.data() + t * robot.nv(), robot.nv()),
                     at(a.data() + t * robot.nv(), robot.nv());
                 const Vector& tau = with_f ? inverse_dynamics(robot, ws, qt, vt, at, f, Vector6(ConstMap(w.data() + 6 * t, 6)))
@@ -246,7 +249,9 @@ void hmmotion_bind_robot(py::module_& root) {
               std::vector<double> bq(static_cast<size_t>(n * L)), bv(bq.size()), ba(bq.size()), bt(bq.size());
               double scale[L];
               for (int l = 0; l < L; ++l) scale[l] = 1.0;
+              InterruptScope interrupt;
               for (Index t0 = 0; t0 < T; t0 += L) {
+                if ((t0 & 4095) == 0) poll_interrupt();
                 for (int l = 0; l < L; ++l) {
                   const Index t = std::min(t0 + l, T - 1);
                   for (Index j = 0; j < n; ++j) {

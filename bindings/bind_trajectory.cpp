@@ -2,8 +2,10 @@
 // and out, shapes checked with errors naming the argument, the GIL released while MLPG solves. The user API
 // (documented shapes, variances instead of precisions, layouts) is python/hmmotion/trajectory.py.
 #include <memory>
+#include <mutex>
 
 #include "common.hpp"
+#include "concurrency.hpp"
 #include "hmmotion/trajectory/durations.hpp"
 #include "hmmotion/trajectory/mlpg.hpp"
 #include "hmmotion/trajectory/resample.hpp"
@@ -51,13 +53,39 @@ py::array_t<long long> to_numpy_index(const VectorI& v) {
   return a;
 }
 
+// A workspace the caller reuses across mlpg() calls; a call holds its lock (GIL released) while it solves, so a
+// workspace shared by several threads serialises their calls instead of corrupting them
+struct PyMlpgWorkspace {
+  MlpgWorkspace ws;
+  std::mutex mtx;
+};
+
+// solve(ws) in the caller's workspace (locked) or a fresh one, with the GIL released; the trajectory (T x D)
+template <typename Solve>
+py::array_t<double> mlpg_call(const std::shared_ptr<PyMlpgWorkspace>& shared, Solve&& solve) {
+  if (!shared) {
+    MlpgWorkspace ws;
+    {
+      py::gil_scoped_release release;
+      solve(ws);
+    }
+    return to_numpy(ws.trajectory());
+  }
+  return to_numpy(write_locked(shared->mtx, [&] {
+    solve(shared->ws);
+    return MatrixR(shared->ws.trajectory());
+  }));
+}
+
 }  // namespace
 
 void hmmotion_bind_trajectory(py::module_& root) {
   py::module_ m = root.def_submodule("trajectory", "Dynamic features, MLPG, resampling (cpp/include/hmmotion/trajectory)");
 
-  py::class_<MlpgWorkspace, std::shared_ptr<MlpgWorkspace>>(
-      m, "MlpgWorkspace", "Scratch memory for mlpg(); reuse one across calls of the same size to avoid allocation.")
+  py::class_<PyMlpgWorkspace, std::shared_ptr<PyMlpgWorkspace>>(
+      m, "MlpgWorkspace",
+      "Scratch memory for mlpg(); reuse one across calls of the same size to avoid allocation. Calls sharing one "
+      "workspace from several threads take turns; give each thread its own to run them in parallel.")
       .def(py::init<>());
 
   m.def(
@@ -82,20 +110,17 @@ void hmmotion_bind_trajectory(py::module_& root) {
   m.def(
       "mlpg",
       [](const py::object& means, const py::object& precisions, const std::vector<std::vector<double>>& windows,
-         double dt, const py::list& constraints, bool full, std::shared_ptr<MlpgWorkspace> workspace) {
+         double dt, const py::list& constraints, bool full, std::shared_ptr<PyMlpgWorkspace> workspace) {
         const DeltaWindows w = windows_from(windows, dt);
         Array mu = as_2d(means, "means");
         Array prec = as_2d(precisions, "precisions");
         const auto cons = constraints_from(constraints);
-        if (!workspace) workspace = std::make_shared<MlpgWorkspace>();
-        {
-          py::gil_scoped_release release;
+        return mlpg_call(workspace, [&](MlpgWorkspace& ws) {
           if (full)
-            mlpg_full(w, *workspace, view(mu), view(prec), cons);
+            mlpg_full(w, ws, view(mu), view(prec), cons);
           else
-            mlpg(w, *workspace, view(mu), view(prec), cons);
-        }
-        return to_numpy(workspace->trajectory());
+            mlpg(w, ws, view(mu), view(prec), cons);
+        });
       },
       py::arg("means"), py::arg("precisions"), py::arg("windows"), py::arg("dt"), py::arg("constraints"),
       py::arg("full") = false, py::arg("workspace") = nullptr,
@@ -111,20 +136,17 @@ void hmmotion_bind_trajectory(py::module_& root) {
   m.def(
       "mlpg_diag",
       [](const py::object& means, const py::object& second, const DeltaWindows& w, bool variances,
-         const py::object& constraints, std::shared_ptr<MlpgWorkspace> workspace) {
+         const py::object& constraints, std::shared_ptr<PyMlpgWorkspace> workspace) {
         Array mu = as_2d(means, "means");
         Array b = as_2d(second, variances ? "variances" : "precisions");
         std::vector<PointConstraint> cons;
         if (!constraints.is_none()) cons = constraints_from(constraints.cast<py::list>());
-        if (!workspace) workspace = std::make_shared<MlpgWorkspace>();
-        {
-          py::gil_scoped_release release;
+        return mlpg_call(workspace, [&](MlpgWorkspace& ws) {
           if (variances)
-            mlpg_variances(w, *workspace, view(mu), view(b), cons);
+            mlpg_variances(w, ws, view(mu), view(b), cons);
           else
-            mlpg(w, *workspace, view(mu), view(b), cons);
-        }
-        return to_numpy(workspace->trajectory());
+            mlpg(w, ws, view(mu), view(b), cons);
+        });
       },
       py::arg("means"), py::arg("variances_or_precisions"), py::arg("windows"), py::arg("variances"),
       py::arg("constraints") = py::none(), py::arg("workspace") = nullptr,

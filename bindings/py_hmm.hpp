@@ -4,7 +4,12 @@
 
 #include <pybind11/pybind11.h>
 
+#include <cstdint>
+#include <mutex>
+#include <shared_mutex>
 #include <string>
+
+#include "concurrency.hpp"
 
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/hmm/baum_welch.hpp"
@@ -42,27 +47,85 @@ inline hmm::TrainSettings settings_from(int n_iter, double tol, const std::strin
   return st;
 }
 
-/// A model with its own workspace; the workspace is re-prepared lazily after any parameter change.
+/// A model shared by any number of Python threads (bindings/concurrency.hpp): the parameters under a
+/// reader/writer lock, one forward-backward workspace per concurrent read-only call from a pool (each stamped
+/// with the parameter version it was prepared for), training serialised and done on a copy that is committed
+/// only when it finishes (so an interrupted or failed fit leaves the model as it was).
 struct PyHMM {
-  hmm::GaussianHMM model;
-  hmm::TrainWorkspace ws;
-  bool dirty = true;
+  hmm::GaussianHMM model;             ///< guarded by mtx
+  mutable std::shared_mutex mtx;      ///< shared: reading the model; exclusive: changing it
+  std::mutex train_mtx;               ///< one training at a time (it owns train_ws)
+  std::uint64_t version = 0;          ///< bumped (under the exclusive lock) at every change of the model
+  hmm::TrainWorkspace train_ws;       ///< training scratch, under train_mtx
+  WorkspacePool<hmm::Workspace> pool; ///< forward-backward workspaces of the read-only calls
 
-  hmm::Workspace& fb(Index max_len) {
-    if (dirty) {
-      ws.fb.prepare(model, max_len);
-      dirty = false;
-    }
-    return ws.fb;
+  /// Workspaces whose per-frame buffers exceed this are freed after the call instead of kept idle.
+  static constexpr double kKeepBytes = 64.0 * (1 << 20);
+
+  /// f(const model&, prepared Workspace&) with the GIL released and the shared lock held; for sequences up to
+  /// `max_len` frames (the passes grow the workspace to each sequence themselves).
+  template <typename F>
+  auto with_workspace(Index max_len, F&& f) {
+    return read_locked(mtx, [&] {
+      auto lease = pool.borrow();
+      if (lease->version != version) {
+        lease->ws.prepare(model, max_len);
+        lease->version = version;
+      }
+      const double bytes = 8.0 * 8.0 * static_cast<double>(max_len) * static_cast<double>(model.n_states());
+      if (bytes > kKeepBytes) lease.discard();
+      return f(static_cast<const hmm::GaussianHMM&>(model), lease->ws);
+    });
   }
-  // set one parameter through a validated copy, so a bad value leaves the model untouched
+  /// f(const model&) with the GIL released and the shared lock held.
+  template <typename F>
+  auto read(F&& f) const {
+    return read_locked(mtx, [&] { return f(static_cast<const hmm::GaussianHMM&>(model)); });
+  }
+  /// A copy of the model (for callers that hand it to C++ code outside the lock).
+  hmm::GaussianHMM snapshot() const {
+    return read([](const hmm::GaussianHMM& m) { return m; });
+  }
+  /// Set parameters through a validated copy, so a bad value leaves the model untouched. `f` must not touch
+  /// Python objects (it runs without the GIL).
   template <typename F>
   void update(F&& f) {
-    hmm::GaussianHMM copy = model;
-    f(copy);
-    copy.validate();
-    model = std::move(copy);
-    dirty = true;
+    write_locked(mtx, [&] {
+      hmm::GaussianHMM copy = model;
+      f(copy);
+      copy.validate();
+      model = std::move(copy);
+      ++version;
+    });
+  }
+  /// Replace the model (no validation: for trusted results such as a marginal or a loaded file).
+  void assign(hmm::GaussianHMM m) {
+    write_locked(mtx, [&] {
+      model = std::move(m);
+      ++version;
+    });
+  }
+  /// For callers that already released the GIL and hold train_mtx: a copy of the model, and its replacement.
+  hmm::GaussianHMM snapshot_unlocked_gil() const {
+    std::shared_lock<std::shared_mutex> lk(mtx);
+    return model;
+  }
+  void commit_unlocked_gil(hmm::GaussianHMM m) {
+    std::unique_lock<std::shared_mutex> lk(mtx);
+    model = std::move(m);
+    ++version;
+  }
+  /// Training: f(GaussianHMM& copy, TrainWorkspace&) with the GIL released, Ctrl-C polled, one training at a
+  /// time per model; the copy replaces the model when f returns (not when it throws).
+  template <typename F>
+  auto train(F&& f) {
+    py::gil_scoped_release release;
+    InterruptScope interrupt;
+    std::lock_guard<std::mutex> one_training(train_mtx);
+    hmm::GaussianHMM copy = snapshot_unlocked_gil();
+    auto r = f(copy, train_ws);
+    commit_unlocked_gil(std::move(copy));
+    return r;
   }
 };
 

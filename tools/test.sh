@@ -3,6 +3,7 @@
 # a sanitizer (ASan/UBSan) build of the C++ tests, then pytest. Creates ./.venv on first use.
 #   HMMOTION_VENV=path      use another virtual environment
 #   HMMOTION_SANITIZE=0     skip the sanitizer build (it is on by default, and always on in CI)
+#   HMMOTION_TSAN=0         skip the ThreadSanitizer build of the concurrency tests (on by default, always in CI)
 #   HMMOTION_FAST=1         pytest -m "not slow"
 #   HMMOTION_BUILD=dir      build folder prefix (default build); parallel work trees use their own
 set -euo pipefail
@@ -46,6 +47,15 @@ if [ "${HMMOTION_SANITIZE:-1}" != 0 ] || [ "${CI:-}" = true ]; then
   cmake --build $B/asan -j "$JOBS"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir $B/asan --output-on-failure -j "$JOBS"
+fi
+
+if [ "${HMMOTION_TSAN:-1}" != 0 ] || [ "${CI:-}" = true ]; then
+  step "C++ concurrency tests under ThreadSanitizer ($B/tsan)"
+  cmake -S . -B $B/tsan -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g1" -DHMMOTION_TSAN=ON \
+    -DHMMOTION_BUILD_PYTHON=OFF -DPython_EXECUTABLE="$VENV/bin/python" > $B/tsan-configure.log
+  cmake --build $B/tsan -j "$JOBS"
+  # halt_on_error: a reported race fails the run
+  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --test-dir $B/tsan --output-on-failure -j "$JOBS"
 fi
 
 step "Python tests (pytest)"

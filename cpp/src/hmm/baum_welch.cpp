@@ -10,6 +10,7 @@
 
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/interrupt.hpp"
 #include "hmmotion/core/logsumexp.hpp"
 #include "kernels.hpp"
 #include "small_llt.hpp"
@@ -704,6 +705,7 @@ TrainResult baum_welch(GaussianHMM& model, const SeqList& sequences, const std::
   FitScope scope{ws.lockstep};
   ws.lockstep.fit_id = ++g_fits;
   for (int it = 0; it < settings.n_iter; ++it) {
+    poll_interrupt();  // Ctrl-C and other cancellation, between iterations
     // E-step at the current parameters, then M-step; convergence is judged on the E-step values (hmmlearn's
     // order, so histories compare one to one)
     const double ll = e_step(model, ws, sequences, weights, settings.algorithm);
@@ -782,6 +784,7 @@ std::vector<TrainResult> baum_welch_many(const std::vector<GaussianHMM*>& models
   std::vector<Index> present;
   size_t n_active = M;
   for (int it = 0; it < settings.n_iter && n_active > 0; ++it) {
+    poll_interrupt();
     if (it == 0 || ls.fit_id == 0) ls.fit_id = ++g_fits;  // a new set of jobs: rebuild the interleaved features
     ls.order.clear();
     for (size_t m = 0; m < M; ++m) {

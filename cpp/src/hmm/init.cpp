@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/interrupt.hpp"
 #include "hmmotion/core/rng.hpp"
 #include "hmmotion/hmm/batch.hpp"
 
@@ -185,6 +186,7 @@ InitResult init_segmental(GaussianHMM& model, const SeqList& sequences, const st
     }
   };
   for (int it = 0; it < max_iter; ++it) {
+    poll_interrupt();
     ws.fb.prepare(model, max_len);
     bool changed = false;
     if (it > 0) mark_changed();

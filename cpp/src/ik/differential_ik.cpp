@@ -10,6 +10,7 @@
 #include <proxsuite/proxqp/dense/dense.hpp>
 
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/interrupt.hpp"
 
 namespace hmmotion::ik {
 
@@ -647,6 +648,7 @@ TrackResult track_path(DifferentialIk& ik, Index task, const std::vector<FramePo
     return ce;
   };
   for (Index t = 0; t < T; ++t) {
+    poll_interrupt();
     ik.set_frame_target(task, path[static_cast<std::size_t>(t)]);
     if (postures) ik.set_posture_target(posture_task, postures->row(t).transpose());
     int s = 0;
@@ -716,6 +718,7 @@ TrackResult track_path(const PoseIk& ik, PoseIkWorkspace& ws, const std::vector<
   out.status.resize(T);
   Vector q = q0;
   for (Index t = 0; t < T; ++t) {
+    poll_interrupt();
     const PoseIkResult& r = solve(ik, ws, path[static_cast<std::size_t>(t)], q);
     out.position_error[t] = r.error.head<3>().norm();
     out.rotation_error[t] = r.error.tail<3>().norm();

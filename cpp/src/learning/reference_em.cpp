@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/interrupt.hpp"
 #include "hmmotion/core/logsumexp.hpp"
 #include "hmmotion/hmm/forward_backward.hpp"
 #include "hmmotion/hmm/init.hpp"
@@ -131,6 +132,7 @@ ReferenceEMResult reference_em(hmm::GaussianHMM& model, const CandidateSets& can
   ws.loglik.resize(candidates.size());
   ReferenceEMResult out;
   for (int it = 0;; ++it) {
+    poll_interrupt();
     // E-step: a forward-backward pass per candidate still in play gives log P(z_{l,r}) and its statistics
     // (every demonstration's candidates in one hmm::e_step_each call: four per lockstep pass); the
     // responsibilities rho_{l,r} (A.5, A.7) then weigh the statistics into the totals (A.8-A.13). Each candidate
