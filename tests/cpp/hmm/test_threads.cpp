@@ -69,6 +69,14 @@ std::vector<MatrixR> data(Index n, Index d, std::uint64_t seed) {
   return xs;
 }
 
+// Baum-Welch settings that run exactly n iterations
+TrainSettings exactly(int n) {
+  TrainSettings st;
+  st.n_iter = n;
+  st.tol = -std::numeric_limits<double>::infinity();
+  return st;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(shared_const_model_per_thread_workspaces) {
@@ -99,9 +107,7 @@ BOOST_AUTO_TEST_CASE(independent_trainings_in_parallel_equal_the_serial_ones) {
   const Topology topo = Topology::left_to_right(6);
   const auto xs = data(6, 4, 21);
   const SeqList views = views_of(xs);
-  TrainSettings st;
-  st.n_iter = 6;
-  st.tol = -std::numeric_limits<double>::infinity();
+  const TrainSettings st = exactly(6);
   auto train = [&](std::uint64_t seed) {
     GaussianHMM m = random_model(topo, 4, CovarianceType::Full, seed);
     TrainWorkspace ws;
@@ -125,9 +131,7 @@ BOOST_AUTO_TEST_CASE(poll_interrupt_stops_training_on_its_own_thread_only) {
   const Topology topo = Topology::left_to_right(5);
   const auto xs = data(4, 2, 3);
   const SeqList views = views_of(xs);
-  TrainSettings st;
-  st.n_iter = 50;
-  st.tol = -std::numeric_limits<double>::infinity();
+  const TrainSettings st = exactly(50);
   GaussianHMM base = random_model(topo, 2, CovarianceType::Diagonal, 1);
   // a check that fires on its 4th call: the training stops after 3 iterations
   int calls = 0;
