@@ -17,6 +17,7 @@ using namespace hmmotion::control;
 namespace {
 
 Vector as_vec(const py::handle& obj, const char* arg, Index n) {
+  refuse_complex(obj, arg);
   Array a;  // common.hpp's C-contiguous float64 array
   try {
     a = Array::ensure(obj);
@@ -177,6 +178,15 @@ void hmmotion_bind_control(py::module_& root) {
         return c.ctl->contact_selection() ? c.ctl->contact_selection()->sigma() : 0.0;
       })
       .def_property_readonly("n_updates", [](const PyController& c) { return c.ctl->n_updates(); })
+      .def_property(
+          "torque_limits", [](const PyController& c) { return c.ctl->torque_limits(); },
+          [](PyController& c, bool on) { c.ctl->set_torque_limits(on); },
+          "Clamp every command to the URDF effort limits (default True).")
+      .def_property_readonly("torque_limited", [](const PyController& c) { return c.ctl->torque_limited(); },
+                             "Whether the last command was clamped to an effort limit.")
+      .def_property_readonly("effort_limits", [](const PyController& c) {
+        return to_numpy(Vector(c.robot->effort_limit()));
+      })
       .def_property_readonly("particle_states", [](PyController& c) {
         const auto& q = c.ctl->workspace().q;
         py::array_t<Index> a(static_cast<py::ssize_t>(q.size()));

@@ -9,6 +9,7 @@ using namespace hmmotion::bind;
 namespace {
 
 Vector point(const py::object& obj, const char* arg) {
+  refuse_complex(obj, arg);
   Array a = Array::ensure(obj);
   if (!a || a.ndim() != 1) throw InvalidArgument(arg, "expected a 1-D point (2 or 3 coordinates)");
   return Eigen::Map<const Vector>(a.data(), a.shape(0));

@@ -31,6 +31,7 @@ FramePose as_pose(const py::handle& position, const py::handle& rotation, const 
 
 std::vector<FramePose> as_path(const py::handle& positions, const py::handle& rotations) {
   const Array P = as_2d(positions, "positions", 3);
+  refuse_complex(rotations, "rotations");
   Array R;
   try {
     R = Array::ensure(rotations);

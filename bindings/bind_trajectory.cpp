@@ -34,6 +34,7 @@ std::vector<PointConstraint> constraints_from(const py::list& items) {
 }
 
 VectorI index_vector(const py::handle& obj, const char* arg) {
+  refuse_complex(obj, arg);
   py::array_t<long long, py::array::c_style | py::array::forcecast> a;
   try {
     a = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(obj);

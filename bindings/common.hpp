@@ -18,8 +18,25 @@ namespace hmmotion::bind {
 namespace py = pybind11;
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
+/// Throws InvalidArgument naming `arg` if `obj` holds complex numbers: numpy's forcecast to float64 would drop
+/// the imaginary part silently. An ndarray costs one dtype test; other array-likes one numpy conversion.
+inline void refuse_complex(const py::handle& obj, const char* arg) {
+  bool complex = false;
+  if (py::isinstance<py::array>(obj)) {
+    complex = py::reinterpret_borrow<py::array>(obj).dtype().kind() == 'c';
+  } else if (PyComplex_Check(obj.ptr())) {
+    complex = true;
+  } else if (!py::isinstance<py::float_>(obj) && !py::isinstance<py::int_>(obj)) {
+    const py::array a = py::array::ensure(obj);  // numpy's own dtype for a list; null (error cleared) if none
+    complex = a && a.dtype().kind() == 'c';
+  }
+  if (complex)
+    throw InvalidArgument(arg, "expected real numbers, got complex ones (take .real or abs() explicitly)");
+}
+
 /// A C-contiguous float64 2-D array from any array-like; throws InvalidArgument naming `arg` otherwise.
 inline Array as_2d(const py::handle& obj, const char* arg, Index cols = -1) {
+  refuse_complex(obj, arg);
   Array a;
   try {
     a = Array::ensure(obj);

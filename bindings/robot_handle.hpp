@@ -31,6 +31,7 @@ inline VecArg as_1d(const py::handle& obj, const char* arg) {
       return out;
     }
   }
+  refuse_complex(obj, arg);
   try {
     out.holder = VecArray::ensure(obj);
   } catch (const py::error_already_set&) {

@@ -41,11 +41,30 @@ def as_sequences(X, lengths=None, arg: str = "X") -> List[np.ndarray]:
     return seqs
 
 
-def _as_2d(x, arg: str) -> np.ndarray:
+def as_float_array(x, arg: str) -> np.ndarray:
+    """np.asarray(x, float64), refusing complex input (numpy would drop the imaginary part) and non-numbers with
+    an InvalidArgumentError naming `arg`."""
     try:
-        a = np.asarray(x, dtype=np.float64)
+        if isinstance(x, np.ndarray):
+            if x.dtype.kind == "c":
+                refuse_complex(arg)
+            return np.asarray(x, dtype=np.float64)
+        a = np.asarray(x)
+        if a.dtype.kind == "c":
+            refuse_complex(arg)
+        return np.asarray(a, dtype=np.float64)
     except (TypeError, ValueError) as e:
+        if isinstance(e, InvalidArgumentError):
+            raise
         raise InvalidArgumentError(f"{arg}: expected an array of numbers ({e})") from None
+
+
+def refuse_complex(arg: str):
+    raise InvalidArgumentError(f"{arg}: expected real numbers, got a complex array (take .real or abs() explicitly)")
+
+
+def _as_2d(x, arg: str) -> np.ndarray:
+    a = as_float_array(x, arg)
     if a.ndim == 1:
         raise InvalidArgumentError(f"{arg}: expected a 2-D array (T x D); reshape a 1-D signal with x[:, None]")
     if a.ndim != 2:
@@ -62,17 +81,43 @@ def _as_2d(x, arg: str) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def check_int(value, arg: str, minimum: Optional[int] = None) -> int:
+#: the largest integer the compiled core's sizes (64-bit signed) and 32-bit counters (int) hold
+INT64_MAX = 2**63 - 1
+INT32_MAX = 2**31 - 1
+
+
+def _short(value, limit: int = 80) -> str:
+    r = repr(value)
+    return r if len(r) <= limit else r[:limit - 3] + "..."
+
+
+def check_int(value, arg: str, minimum: Optional[int] = None, maximum: Optional[int] = INT64_MAX) -> int:
+    """An int (numpy integers too; not bool, not float: 3.7 or 3.0 is refused, never truncated) in
+    [minimum, maximum]; the default maximum is what a C++ int64 holds."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise InvalidArgumentError(f"{arg}: expected an integer, got {value!r}")
+        raise InvalidArgumentError(f"{arg}: expected an integer, got {_short(value)}")
     if minimum is not None and value < minimum:
         raise InvalidArgumentError(f"{arg}: expected an integer >= {minimum}, got {value}")
+    if maximum is not None and value > maximum:
+        raise InvalidArgumentError(f"{arg}: expected an integer <= {maximum}, got {_short(value)}")
     return int(value)
+
+
+def check_bool(value, arg: str) -> bool:
+    """True/False (numpy bools too); anything else is refused rather than taken for its truth value."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise InvalidArgumentError(f"{arg}: expected True or False, got {_short(value)}")
+
+
+def check_seed(value, arg: str = "seed") -> int:
+    """A seed: an integer in [0, 2**64)."""
+    return check_int(value, arg, 0, 2**64 - 1)
 
 
 def check_float(value, arg: str, minimum: Optional[float] = None) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or not np.isfinite(value):
-        raise InvalidArgumentError(f"{arg}: expected a finite number, got {value!r}")
+        raise InvalidArgumentError(f"{arg}: expected a finite number, got {_short(value)}")
     if minimum is not None and value < minimum:
         raise InvalidArgumentError(f"{arg}: expected a number >= {minimum}, got {value}")
     return float(value)
@@ -96,4 +141,11 @@ def seed_from(random_state) -> int:
         return int(random_state.integers(0, 2**63))
     if isinstance(random_state, np.random.RandomState):
         return int(random_state.randint(0, 2**31 - 1))
-    raise InvalidArgumentError(f"random_state: expected None, an integer or a numpy Generator, got {random_state!r}")
+    raise InvalidArgumentError(
+        f"random_state: expected None, an integer or a numpy Generator, got {_short(random_state)}")
+
+
+def fresh_seed() -> int:
+    """A seed from numpy's global random state: what random_state=None means where hmmlearn draws fresh
+    randomness (np.random.seed() makes it repeatable)."""
+    return int(np.random.randint(0, 2**31 - 1))

@@ -17,8 +17,9 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from hmmotion import robots
+from hmmotion import limits, robots
 from hmmotion._core import InvalidArgumentError
+from hmmotion._validation import INT32_MAX, as_float_array, check_bool, check_float, check_int, check_seed
 from hmmotion._core import control as _control
 
 __all__ = ["ContactSelection", "ParticleController", "ReferenceController", "command_torque",
@@ -54,6 +55,11 @@ class ParticleController:
     pd_gravity: eq. 11's PD term with gravity compensation at the measured angles, W_theta {PD + G(theta)} +
     W_tau tau_ref (an option; eq. 11 as printed leaves the PD to hold W_theta G through its error, a sag of
     G / (Kp + Kd / dt) whatever W_theta).
+    torque_limits: clamp every command to the URDF effort limits of the joints that have one (default True; the
+    attribute ``torque_limited`` says whether the last command was clamped, ``effort_limits`` gives the limits).
+    Whatever this setting, a command is never NaN or infinite (NumericalError instead), and measured angles
+    outside the joint limits widened by two turns (or beyond 1e3 rad) or velocities beyond 1e3 rad/s are
+    refused with an InvalidArgumentError naming q or v.
     """
 
     def __init__(self, hmm, robot: str = "panda", frame: Optional[str] = None, wrench=(0, 0, 0, 0, 0, 0),
@@ -61,7 +67,33 @@ class ParticleController:
                  w_theta=0.5, n_threads: int = 1, seed: int = 0, wrench_profile=None,
                  torque_noise=0.0, weighting: str = "joint", ramp_references: bool = False,
                  contact_selection: bool = False, normal_damping: float = 100.0, switch_time: float = 0.05,
-                 pd_gravity: bool = False, release_time: float = 2.0):
+                 pd_gravity: bool = False, release_time: float = 2.0, torque_limits: bool = True):
+        from hmmotion.hmm import GaussianHMM
+        if not isinstance(hmm, GaussianHMM):
+            raise InvalidArgumentError(f"hmm: expected a fitted hmmotion.GaussianHMM, got {type(hmm).__name__}")
+        if not isinstance(robot, str):
+            raise InvalidArgumentError(f"robot: expected a robot name (str), got {type(robot).__name__}")
+        if frame is not None and not isinstance(frame, str):
+            raise InvalidArgumentError(f"frame: expected a frame name (str) or None, got {type(frame).__name__}")
+        n_particles = check_int(n_particles, "n_particles", 1)
+        n_threads = check_int(n_threads, "n_threads", 1, INT32_MAX)
+        seed = check_seed(seed)
+        dt = check_float(dt, "dt", 0.0)
+        if dt <= 0:
+            raise InvalidArgumentError(f"dt: expected a positive reference period in s, got {dt}")
+        for name, value in (("normal_damping", normal_damping), ("switch_time", switch_time),
+                            ("release_time", release_time)):
+            check_float(value, name)
+        if not isinstance(weighting, str):
+            raise InvalidArgumentError(f"weighting: expected \"joint\" or \"conditional\", got {weighting!r}")
+        flags = {name: check_bool(value, name) for name, value in (
+            ("ramp_references", ramp_references), ("contact_selection", contact_selection),
+            ("pd_gravity", pd_gravity), ("torque_limits", torque_limits))}
+        if hmm.n_features is None:
+            raise InvalidArgumentError("hmm: not fitted yet; call fit() first")
+        # the particles' angles, torques, accelerations and weights, per particle (and the resampling copies)
+        limits.check_bytes("n_particles", 8.0 * n_particles * (4.0 * hmm.n_features + hmm.n_states + 16.0),
+                           f"{n_particles} particles")
         spec = robots.spec(robot)
         if spec.floating_base:
             raise InvalidArgumentError(f"robot: the particle controller needs a fixed-base arm, {robot!r} is floating")
@@ -69,16 +101,17 @@ class ParticleController:
         self.frame = frame or spec.end_effector
         self._c = _control.ParticleController(
             hmm.to_json(), robots.urdf_path(robot), list(spec.locked_joints), self.frame,
-            np.asarray(wrench, dtype=float), int(n_particles), float(dt), _g(kp_acc), _g(kd_acc), _g(kp), _g(kd),
-            _g(w_theta), int(n_threads), int(seed),
-            None if wrench_profile is None else np.ascontiguousarray(wrench_profile, dtype=float), _g(torque_noise),
-            str(weighting), bool(ramp_references), bool(contact_selection), float(normal_damping),
-            float(switch_time), bool(pd_gravity), float(release_time))
-        self.seed = int(seed)
+            as_float_array(wrench, "wrench"), n_particles, dt, _g(kp_acc, arg="kp_acc"), _g(kd_acc, arg="kd_acc"),
+            _g(kp, arg="kp"), _g(kd, arg="kd"), _g(w_theta, arg="w_theta"), n_threads, seed,
+            None if wrench_profile is None else np.ascontiguousarray(as_float_array(wrench_profile, "wrench_profile")),
+            _g(torque_noise, arg="torque_noise"), weighting, flags["ramp_references"], flags["contact_selection"],
+            float(normal_damping), float(switch_time), flags["pd_gravity"], float(release_time))
+        self._c.torque_limits = flags["torque_limits"]
+        self.seed = seed
 
     def reset(self, q0, seed: Optional[int] = None) -> "ParticleController":
         """Start again at time 0 from the measured angles q0 (nv)."""
-        self._c.reset(np.asarray(q0, dtype=float), self.seed if seed is None else int(seed))
+        self._c.reset(as_float_array(q0, "q0"), self.seed if seed is None else check_seed(seed))
         return self
 
     def __call__(self, t, q, v) -> np.ndarray:
@@ -110,8 +143,8 @@ class ReferenceController:
 
     def __init__(self, theta_ref, tau_ref, dt: float = 0.1, kp=100.0, kd=10.0, w_theta=0.5,
                  selection: Optional[dict] = None, pd_gravity: Optional[str] = None):
-        self.theta_ref = np.ascontiguousarray(theta_ref, dtype=float)
-        self.tau_ref = np.ascontiguousarray(tau_ref, dtype=float)
+        self.theta_ref = np.ascontiguousarray(as_float_array(theta_ref, "theta_ref"))
+        self.tau_ref = np.ascontiguousarray(as_float_array(tau_ref, "tau_ref"))
         if self.theta_ref.ndim != 2 or self.theta_ref.shape != self.tau_ref.shape:
             raise InvalidArgumentError(f"tau_ref: expected the shape of theta_ref {self.theta_ref.shape}, got "
                                        f"{self.tau_ref.shape}")
@@ -173,8 +206,9 @@ def monte_carlo_references(hmm, n_frames: int, n_sequences: int = 20, seed: int 
     of ``n_frames`` frames sampled from the HMM and averaged frame by frame. Returns (theta_ref, tau_ref), each
     (n_frames x nv); with ``state_profile`` (K values, e.g. the contact fraction of each state) also the frame-by-
     frame mean of state_profile over the sampled state sequences (n_frames), the baseline's contact phase."""
-    if n_sequences < 1:
-        raise InvalidArgumentError(f"n_sequences: expected at least 1, got {n_sequences}")
+    n_sequences = check_int(n_sequences, "n_sequences", 1)
+    n_frames = check_int(n_frames, "n_frames", 1)
+    seed = check_seed(seed)
     prof = None
     if state_profile is not None:
         prof = np.asarray(state_profile, dtype=float)
@@ -193,8 +227,8 @@ def monte_carlo_references(hmm, n_frames: int, n_sequences: int = 20, seed: int 
     return out if prof is None else out + (np.asarray(phase, dtype=float) / n_sequences,)
 
 
-def _g(x, n: Optional[int] = None):
-    a = np.asarray(x, dtype=float)
+def _g(x, n: Optional[int] = None, arg: str = "gain"):
+    a = as_float_array(x, arg)
     if a.ndim == 0:
         return float(a) if n is None else np.full(n, float(a))
     return np.ascontiguousarray(a)

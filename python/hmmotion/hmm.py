@@ -16,7 +16,9 @@ import numpy as np
 
 from hmmotion import _core
 from hmmotion._core import InvalidArgumentError, ModelFileError
-from hmmotion._validation import as_sequences, check_choice, check_float, check_int, seed_from
+from hmmotion import limits
+from hmmotion._validation import (INT32_MAX, as_float_array, as_sequences, check_bool, check_choice, check_float,
+                                  check_int, fresh_seed, seed_from)
 
 __all__ = ["GaussianHMM", "ConvergenceMonitor"]
 
@@ -76,17 +78,18 @@ class GaussianHMM:
                  skip: int = 0, require_end: bool = True, algorithm: str = "scaling", params: str = "stmc",
                  init_iter: int = 20, random_state=None, verbose: bool = False):
         self.n_states = check_int(n_states, "n_states", 1)
+        _check_model_bytes(self.n_states)
         if isinstance(topology, str):
             check_choice(topology, "topology", _TOPOLOGIES)
             self.topology = topology
         else:
-            mask = np.asarray(topology, dtype=np.float64)
+            mask = as_float_array(topology, "topology")
             if mask.shape != (self.n_states, self.n_states):
                 raise InvalidArgumentError(
                     f"topology: expected a ({self.n_states}, {self.n_states}) 0/1 mask, got shape {mask.shape}")
             self.topology = mask
         self.covariance_type = check_choice(covariance_type, "covariance_type", ("diag", "full"))
-        self.n_iter = check_int(n_iter, "n_iter", 0)
+        self.n_iter = check_int(n_iter, "n_iter", 0, INT32_MAX)
         if tol == float("-inf"):
             self.tol = tol  # run exactly n_iter iterations
         else:
@@ -94,15 +97,15 @@ class GaussianHMM:
         self.init = check_choice(init, "init", ("htk", "random", "given"))
         self.var_floor = check_float(var_floor, "var_floor", 0.0)
         self.skip = check_int(skip, "skip", 0)
-        self.require_end = bool(require_end)
+        self.require_end = check_bool(require_end, "require_end")
         self.algorithm = check_choice(algorithm, "algorithm", ("scaling", "log"))
         if not isinstance(params, str) or any(c not in "stmc" for c in params):
             raise InvalidArgumentError(f"params: expected letters from 'stmc', got {params!r}")
         self.params = params
-        self.init_iter = check_int(init_iter, "init_iter", 0)
+        self.init_iter = check_int(init_iter, "init_iter", 0, INT32_MAX)
         seed_from(random_state)  # validates
         self.random_state = random_state
-        self.verbose = bool(verbose)
+        self.verbose = check_bool(verbose, "verbose")
         self._model: Optional[_core.HMMModel] = None
         self.durations_: Optional[np.ndarray] = None
         self.feature_layout_: Optional[dict] = None
@@ -124,7 +127,26 @@ class GaussianHMM:
     @property
     def min_length(self) -> int:
         """The fewest frames a sequence needs under this topology."""
+        if self._model is None and isinstance(self.topology, str):
+            return _ltr_min_length(self.n_states, self.skip, self.require_end) if self.topology == "left-to-right" else 1
         return self._new_model(1).min_length if self._model is None else self._model.min_length
+
+    def _check_data(self, seqs, d: int, training: bool) -> None:
+        """Before any allocation: the states the data supports and the memory the call needs (hmmotion.limits)."""
+        K = self.n_states
+        longest = max(s.shape[0] for s in seqs)
+        total = sum(s.shape[0] for s in seqs)
+        if training and self._model is None and isinstance(self.topology, str) and self.topology == "left-to-right":
+            need = _ltr_min_length(K, self.skip, self.require_end)
+            if longest < need:
+                raise InvalidArgumentError(
+                    f"n_states: a left-to-right model of {K} states (skip={self.skip}, require_end="
+                    f"{self.require_end}) needs sequences of at least {need} frames; the longest has {longest}")
+        _check_model_bytes(K, d, self.covariance_type)
+        full = self.covariance_type == "full"
+        limits.check_bytes("X", _call_bytes(K, d, full, longest, total, len(seqs), training),
+                           f"{'training' if training else 'inference'} on {len(seqs)} sequence(s) of up to {longest} "
+                           f"frames ({total} in all) with {K} states")
 
     # ---- learned parameters (validated on set; getters and setters use the same shapes) ------------------
     @property
@@ -152,7 +174,7 @@ class GaussianHMM:
 
     @means_.setter
     def means_(self, value):
-        value = np.asarray(value, dtype=np.float64)
+        value = as_float_array(value, "means_")
         if self._model is None:
             if value.ndim != 2 or value.shape[0] != self.n_states:
                 raise InvalidArgumentError(f"means_: expected shape ({self.n_states}, D), got {value.shape}")
@@ -166,7 +188,7 @@ class GaussianHMM:
 
     @covars_.setter
     def covars_(self, value):
-        self._require().covars = value
+        self._require().covars = as_float_array(value, "covars_")
 
     @property
     def var_floor_(self) -> np.ndarray:
@@ -186,8 +208,9 @@ class GaussianHMM:
         dynamic features (see hmmotion.dynamic_features); it is kept with the model and used by generate().
         """
         seqs = as_sequences(X, lengths)
-        w = None if weights is None else np.ascontiguousarray(weights, dtype=np.float64)
+        w = None if weights is None else as_float_array(weights, "weights")
         d = seqs[0].shape[1]
+        self._check_data(seqs, d, training=True)
         if self.init == "given":
             model = self._require()
             if model.n_dims != d:
@@ -225,6 +248,10 @@ class GaussianHMM:
         return self
 
     # ---- inference ----------------------------------------------------------------------------------
+    def _checked(self, seqs):
+        self._check_data(seqs, seqs[0].shape[1], training=False)
+        return seqs
+
     def _scoring_model(self, dims):
         model = self._require()
         if dims is None:
@@ -236,12 +263,12 @@ class GaussianHMM:
         """Total log-likelihood log p(X | model) over all sequences. With `dims`, X holds only those columns
         of the model's dimensions and is scored under the marginal Gaussians (partial observation)."""
         model = self._scoring_model(dims)
-        return float(np.sum(model.score_many(as_sequences(X, lengths), self.algorithm)))
+        return float(np.sum(model.score_many(self._checked(as_sequences(X, lengths)), self.algorithm)))
 
     def score_many(self, sequences, dims: Optional[Sequence[int]] = None) -> np.ndarray:
         """Log-likelihood of each sequence, shape (N,)."""
         model = self._scoring_model(dims)
-        return model.score_many(as_sequences(sequences), self.algorithm)
+        return model.score_many(self._checked(as_sequences(sequences)), self.algorithm)
 
     @staticmethod
     def score_models(models: Sequence["GaussianHMM"], sequences, dims: Optional[Sequence[int]] = None) -> np.ndarray:
@@ -262,7 +289,7 @@ class GaussianHMM:
         """(total log-likelihood, state posteriors of shape (sum T_i, K)) as hmmlearn."""
         model = self._require()
         total, post = 0.0, []
-        for s in as_sequences(X, lengths):
+        for s in self._checked(as_sequences(X, lengths)):
             ll, gamma, _, _ = model.posteriors(s, self.algorithm)
             total += ll
             post.append(gamma)
@@ -271,7 +298,7 @@ class GaussianHMM:
     def posteriors(self, x) -> Tuple[float, np.ndarray, np.ndarray]:
         """For one sequence (T, D): (log-likelihood, state posteriors gamma (T, K), expected transition counts
         sum_t xi_t (K, K)) from forward-backward (seed 000 eqs. A.1-A.6)."""
-        ll, gamma, xi, _ = self._require().posteriors(as_sequences(x, arg="x")[0], self.algorithm)
+        ll, gamma, xi, _ = self._require().posteriors(self._checked(as_sequences(x, arg="x"))[0], self.algorithm)
         return ll, gamma, xi
 
     def predict_proba(self, X, lengths=None) -> np.ndarray:
@@ -283,7 +310,7 @@ class GaussianHMM:
         check_choice(algorithm, "algorithm", ("viterbi", "map"))
         model = self._require()
         total, states = 0.0, []
-        for s in as_sequences(X, lengths):
+        for s in self._checked(as_sequences(X, lengths)):
             if algorithm == "viterbi":
                 lp, path = model.viterbi(s)
             else:
@@ -299,8 +326,13 @@ class GaussianHMM:
     def sample(self, n_samples: int = 1, random_state=None) -> Tuple[np.ndarray, np.ndarray]:
         """(observations (n, D), states (n,)) drawn from the model."""
         n = check_int(n_samples, "n_samples", 1)
-        seed = seed_from(self.random_state if random_state is None else random_state)
-        return self._require().sample(n, seed)
+        model = self._require()
+        # the (n, D) observations and (n,) states, and their copies into numpy
+        limits.check_bytes("n_samples", 2.0 * 8.0 * n * (model.n_dims + 1), f"sampling {n} frames")
+        rs = self.random_state if random_state is None else random_state
+        # random_state=None (here and on the model) draws fresh randomness as hmmlearn does (numpy's global state)
+        seed = fresh_seed() if rs is None else seed_from(rs)
+        return model.sample(n, seed)
 
     def marginal(self, dims: Sequence[int]) -> "GaussianHMM":
         """The same model over a subset of the dimensions (marginal Gaussians)."""
@@ -381,6 +413,36 @@ class GaussianHMM:
         topo = self.topology if isinstance(self.topology, str) else "mask"
         return (f"GaussianHMM(n_states={self.n_states}, topology={topo!r}, covariance_type={self.covariance_type!r}, "
                 f"n_features={self.n_features})")
+
+
+def _ltr_min_length(n_states: int, skip: int, require_end: bool) -> int:
+    """Frames a left-to-right path needs from state 0 to the last state, moving at most skip + 1 states a frame."""
+    if not require_end:
+        return 1
+    return 1 + -(-(n_states - 1) // (skip + 1))
+
+
+def _check_model_bytes(n_states: int, n_dims: int = 1, covariance_type: str = "diag") -> None:
+    """A model's own memory: the K x K transitions (a few copies: mask, probabilities, logs, counts) and K
+    Gaussians."""
+    K, D = float(n_states), float(n_dims)
+    per_state = D * (3.0 if covariance_type == "diag" else 2.0 + D)
+    limits.check_bytes("n_states", 8.0 * (4.0 * K * K + 2.0 * K * per_state), f"a model of {n_states} states")
+
+
+#: bytes per frame of one sequence's forward-backward workspace: 6 K + 6 doubles (emissions, scaled emissions,
+#: alpha, beta, gamma, back-pointers, scales); see docs/reliability.md, "Memory per frame"
+def _call_bytes(K: int, D: int, full: bool, longest: int, total: int, n_seqs: int, training: bool) -> float:
+    """An upper estimate of what one call allocates (the sequences themselves excluded)."""
+    K, D = float(K), float(D)
+    F = D + (D * (D + 1) / 2 if full else D)  # frame features [x, x^2] / [x, x x'] of the training statistics
+    per_frame = 8.0 * (6.0 * K + 6.0)
+    out = longest * per_frame + longest * 8.0 * (K + 1.0)  # workspace, and the (T, K) results returned
+    if training:
+        # the lockstep E-step: 4 lanes of (2 K + 1) doubles per frame for the longest group, and the
+        # interleaved features of every sequence (F doubles a frame)
+        out += 4.0 * longest * 8.0 * (2.0 * K + 1.0) + 8.0 * F * (total + 4.0 * longest)
+    return out
 
 
 def _check_layout(layout: dict, n_dims: int) -> dict:

@@ -33,7 +33,9 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from hmmotion._core import InvalidArgumentError
 from hmmotion._core import ik as _ik
+from hmmotion._validation import INT32_MAX, as_float_array, check_bool, check_float, check_int, check_seed
 
 PoseIKResult = _ik.PoseIKResult
 StepResult = _ik.StepResult
@@ -51,12 +53,22 @@ def as_pose(pose: Pose, arg: str = "target") -> Tuple[np.ndarray, np.ndarray]:
     from hmmotion._core import InvalidArgumentError
 
     if isinstance(pose, np.ndarray) and pose.shape == (4, 4):
-        return np.ascontiguousarray(pose[:3, 3], dtype=float), np.ascontiguousarray(pose[:3, :3], dtype=float)
+        pose = as_float_array(pose, arg)
+        return np.ascontiguousarray(pose[:3, 3]), np.ascontiguousarray(pose[:3, :3])
     try:
         p, R = pose
     except (TypeError, ValueError):
         raise InvalidArgumentError(f"{arg}: expected (position (3), rotation (3 x 3)) or a 4 x 4 matrix") from None
-    return np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(R, dtype=float)
+    return np.ascontiguousarray(as_float_array(p, arg)), np.ascontiguousarray(as_float_array(R, arg))
+
+
+def _check_robot(robot, frame=None, check_frame: bool = False):
+    from hmmotion.robots import Robot
+    if not isinstance(robot, Robot):
+        raise InvalidArgumentError(f"robot: expected an hmmotion.robots.Robot (hmmotion.robots.load(name)), got "
+                                   f"{type(robot).__name__}")
+    if check_frame and (isinstance(frame, bool) or not isinstance(frame, (str, int, np.integer))):
+        raise InvalidArgumentError(f"frame: expected a frame name (str) or index (int), got {type(frame).__name__}")
 
 
 class PoseIK:
@@ -71,9 +83,16 @@ class PoseIK:
     def __init__(self, robot, frame, tolerance: float = 1e-5, budget_s: float = 0.005, max_iterations: int = 0,
                  weights=None, error_damping: float = 0.1, damping: float = 1e-10, attempt_iterations: int = 30,
                  stall_iterations: int = 4, seed: int = 0):
+        _check_robot(robot, frame, check_frame=True)
+        tolerance, budget_s = check_float(tolerance, "tolerance", 0.0), check_float(budget_s, "budget_s", 0.0)
+        error_damping, damping = check_float(error_damping, "error_damping", 0.0), check_float(damping, "damping", 0.0)
+        max_iterations = check_int(max_iterations, "max_iterations", 0)
+        attempt_iterations = check_int(attempt_iterations, "attempt_iterations", 0)
+        stall_iterations = check_int(stall_iterations, "stall_iterations", 0)
+        seed = check_seed(seed)
         self.robot = robot
         self._s = _ik.PoseIK(robot, frame, tolerance=tolerance, budget_s=budget_s, max_iterations=max_iterations,
-                             weights=None if weights is None else np.asarray(weights, dtype=float),
+                             weights=None if weights is None else as_float_array(weights, "weights"),
                              error_damping=error_damping, damping=damping,
                              attempt_iterations=attempt_iterations, stall_iterations=stall_iterations, seed=seed)
         # bound method: one attribute lookup less per call on the hot path
@@ -180,6 +199,15 @@ class DifferentialIK:
     def __init__(self, robot, dt: float = 0.01, position_limits: bool = True, velocity_limits: bool = True,
                  velocity_scale: float = 1.0, base_linear_velocity: float = 1.0, base_angular_velocity: float = 2.0,
                  damping: float = 1e-4, qp_eps: float = 1e-10, qp_max_iter: int = 2000):
+        _check_robot(robot)
+        dt = check_float(dt, "dt", 0.0)
+        velocity_scale = check_float(velocity_scale, "velocity_scale", 0.0)
+        base_linear_velocity = check_float(base_linear_velocity, "base_linear_velocity", 0.0)
+        base_angular_velocity = check_float(base_angular_velocity, "base_angular_velocity", 0.0)
+        damping, qp_eps = check_float(damping, "damping", 0.0), check_float(qp_eps, "qp_eps", 0.0)
+        qp_max_iter = check_int(qp_max_iter, "qp_max_iter", 1, INT32_MAX)
+        position_limits = check_bool(position_limits, "position_limits")
+        velocity_limits = check_bool(velocity_limits, "velocity_limits")
         self.robot = robot
         self._d = _ik.DifferentialIK(robot, dt=dt, position_limits=position_limits, velocity_limits=velocity_limits,
                                      velocity_scale=velocity_scale, base_linear_velocity=base_linear_velocity,
@@ -248,7 +276,7 @@ class DifferentialIK:
     def step(self, q) -> StepResult:
         """One QP step from q (nq): StepResult with q, dq, status, equality_residual, inequality_violation,
         task_errors, constraint_errors, qp_iterations, time_s."""
-        return self._d.step(np.asarray(q, dtype=float))
+        return self._d.step(as_float_array(q, "q"))
 
     def track_path(self, task: int, positions, rotations, q0, max_steps: int = 20, tol: float = 1e-6,
                    postures=None, posture_task: int = -1) -> Dict[str, np.ndarray]:

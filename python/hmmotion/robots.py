@@ -79,7 +79,7 @@ def robots_dir() -> str:
 
 def spec(name: str) -> RobotSpec:
     """The :class:`RobotSpec` of ``name``; InvalidArgumentError (a ValueError) lists the known names otherwise."""
-    if name not in ROBOTS:
+    if not isinstance(name, str) or name not in ROBOTS:
         from hmmotion._core import InvalidArgumentError
 
         raise InvalidArgumentError(f"name: unknown robot {name!r}; known robots: {', '.join(ROBOTS)}")

@@ -26,7 +26,8 @@ import numpy as np
 
 from hmmotion import _core
 from hmmotion._core import InvalidArgumentError
-from hmmotion._validation import check_float, check_int
+from hmmotion import limits
+from hmmotion._validation import as_float_array, check_float, check_int
 
 _traj = _core.trajectory
 
@@ -52,11 +53,21 @@ def _windows(windows, arg: str = "windows"):
     return out
 
 
+#: the frame periods accepted (C++ kMinFramePeriod, kMaxFramePeriod): window j is divided by dt^order_j, and
+#: MLPG multiplies two windows, so beyond this range features and normal equations overflow or lose every digit
+DT_RANGE = (1e-9, 1e9)
+
+
+def _check_dt(dt, arg: str = "dt") -> float:
+    dt = check_float(dt, arg, 0.0)
+    if not DT_RANGE[0] <= dt <= DT_RANGE[1]:
+        raise InvalidArgumentError(f"{arg}: expected a frame period in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}] (the units "
+                                   f"of the windows, usually seconds), got {dt}")
+    return dt
+
+
 def _array(x, arg: str, ndim) -> np.ndarray:
-    try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as e:
-        raise InvalidArgumentError(f"{arg}: expected an array of numbers ({e})") from None
+    a = as_float_array(x, arg)
     ndims = (ndim,) if isinstance(ndim, int) else ndim
     if a.ndim not in ndims:
         raise InvalidArgumentError(f"{arg}: expected a {' or '.join(f'{n}-D' for n in ndims)} array, got shape {a.shape}")
@@ -74,7 +85,7 @@ def _delta_windows(windows, dt):
     except (TypeError, ValueError):
         key, hit = None, None
     if hit is None:
-        hit = _traj.DeltaWindows(_windows(windows), check_float(dt, "dt", 0.0))
+        hit = _traj.DeltaWindows(_windows(windows), _check_dt(dt))
         if key is not None and len(_DELTA_WINDOWS) < 64:
             _DELTA_WINDOWS[key] = hit
     return hit
@@ -84,7 +95,7 @@ def feature_layout(static_dim: int, dt: float, windows=None) -> dict:
     """The layout dict (see the module docstring) of `static_dim` static dimensions under `windows`
     (default STANDARD_WINDOWS) at frame period `dt` seconds."""
     return {"static_dim": check_int(static_dim, "static_dim", 1), "windows": _windows(windows),
-            "dt": check_float(dt, "dt", 0.0)}
+            "dt": _check_dt(dt)}
 
 
 def dynamic_features(x, dt: float, windows=None, derivatives=None, return_layout: bool = False):
@@ -101,9 +112,7 @@ def dynamic_features(x, dt: float, windows=None, derivatives=None, return_layout
     Returns (T, D J) window-major features [x, x', x''] (and the layout dict when return_layout).
     """
     w = _windows(windows)
-    dt = check_float(dt, "dt", 0.0)
-    if dt <= 0:
-        raise InvalidArgumentError(f"dt: expected a positive frame period, got {dt}")
+    dt = _check_dt(dt)
     xa = _array(x, "x", 2)
     feats = _traj.dynamic_features(xa, w, dt)
     T, D = xa.shape
@@ -192,7 +201,7 @@ def mlpg(means, variances=None, windows=None, start=None, end=None, via=None, dt
         if second.ndim == 2:
             return _traj.mlpg_diag(mu, second, _delta_windows(windows, dt), precisions is None, None, workspace)
     w = _windows(windows)
-    dt = check_float(dt, "dt", 0.0)
+    dt = _check_dt(dt)
     T, DJ = mu.shape
     if DJ % len(w) != 0 or DJ == 0:
         raise InvalidArgumentError(f"means: expected D x {len(w)} columns (one block per window), got {DJ}")
@@ -240,7 +249,10 @@ def mlpg(means, variances=None, windows=None, start=None, end=None, via=None, dt
 
 def resample(x, n_frames: int) -> np.ndarray:
     """Linear resampling of a (T, D) trajectory to (n_frames, D) over normalised time; keeps both end points."""
-    return _traj.resample(_array(x, "x", 2), check_int(n_frames, "n_frames", 1))
+    xa = _array(x, "x", 2)
+    n = check_int(n_frames, "n_frames", 1)
+    limits.check_bytes("n_frames", 8.0 * n * max(xa.shape[1], 1), f"resampling to {n} frames")
+    return _traj.resample(xa, n)
 
 
 def time_normalize(sequences, n_frames: Optional[int] = None):
@@ -249,6 +261,8 @@ def time_normalize(sequences, n_frames: Optional[int] = None):
     if not seqs:
         raise InvalidArgumentError("sequences: expected at least one sequence")
     n = int(round(np.mean([len(s) for s in seqs]))) if n_frames is None else check_int(n_frames, "n_frames", 1)
+    limits.check_bytes("n_frames", 8.0 * n * sum(max(s.shape[1], 1) for s in seqs),
+                       f"resampling {len(seqs)} sequence(s) to {n} frames")
     return [_traj.resample(s, n) for s in seqs]
 
 
@@ -299,9 +313,17 @@ def _raw_durations(model, durations) -> np.ndarray:
     d = _array(d, "durations", 1)
     if d.shape != (K,):
         raise InvalidArgumentError(f"durations: expected one duration per state ({K},), got shape {d.shape}")
-    if not np.isfinite(np.minimum(d, 0)).all() or np.isnan(d).any():
+    if not np.isfinite(np.minimum(d, 0)).all() or np.isnan(d).any() or (d < 0).any():
         raise InvalidArgumentError("durations: expected non-negative numbers of frames")
-    return np.minimum(d, 1e12)  # an absorbing state's expected duration is "forever"
+    return np.minimum(d, 1e12)  # an absorbing state's expected duration is "forever" (the memory check refuses it)
+
+
+def generate_bytes_per_frame(static_dim: int, n_windows: int, full: bool = False) -> float:
+    """Bytes generate() allocates per frame: the per-frame means and precisions (D J each, (D J)^2 for full
+    covariances), the state sequence, MLPG's band ((2 H + 3) D, H <= 2 for the standard windows) and the
+    trajectory."""
+    DJ = float(static_dim * n_windows)
+    return 8.0 * (DJ + (DJ * DJ if full else DJ) + 1.0 + 8.0 * static_dim + static_dim) * (2.0 if full else 1.0)
 
 
 def generate(model, n_frames: Optional[int] = None, durations=None, start=None, end=None, via=None,
@@ -334,7 +356,12 @@ def generate(model, n_frames: Optional[int] = None, durations=None, start=None, 
             f"model: {DJ} feature columns do not match feature_layout_ ({D} static x {len(w)} windows)")
     order = state_order(model)
     n = -1 if n_frames is None else check_int(n_frames, "n_frames", 1)
-    q = _traj.state_sequence(order, _traj.rescale_durations(_raw_durations(model, durations)[order], n))
+    raw = _raw_durations(model, durations)
+    full = np.ndim(model.covars_) == 3
+    T = n if n >= 0 else float(np.sum(raw))
+    limits.check_bytes("n_frames" if n >= 0 else "durations", T * generate_bytes_per_frame(D, len(w), full),
+                       f"generating {T:.0f} frames")
+    q = _traj.state_sequence(order, _traj.rescale_durations(raw[order], n))
     if q.size == 0:
         raise InvalidArgumentError("n_frames: the durations give an empty trajectory")
     covars = np.asarray(model.covars_, dtype=np.float64)

@@ -1,6 +1,8 @@
 #include "hmmotion/control/smc_controller.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
@@ -15,6 +17,27 @@ SmcController::SmcController(const hmm::GaussianHMM& hmm, const robot::Robot& ro
   gains_.validate(model_.nv());
   theta_prev_ = tau_in_ = Vector::Zero(model_.nv());
   theta_from_ = tau_from_ = theta_to_ = tau_to_ = theta_cmd_ = tau_cmd_ = Vector::Zero(model_.nv());
+  // the states command() accepts and the torques it may send
+  const Index nv = model_.nv();
+  const robot::Robot& r = model_.robot();
+  q_lo_ = Vector::Constant(nv, -kMaxAbsAngle);
+  q_hi_ = Vector::Constant(nv, kMaxAbsAngle);
+  if (r.nq() == nv && r.lower_position_limit().size() == nv && r.upper_position_limit().size() == nv) {
+    constexpr double kTwoTurns = 4.0 * 3.14159265358979323846;
+    for (Index i = 0; i < nv; ++i) {
+      const double lo = r.lower_position_limit()(i), hi = r.upper_position_limit()(i);
+      if (std::isfinite(lo) && std::isfinite(hi) && lo <= hi) {
+        q_lo_(i) = std::max(q_lo_(i), lo - kTwoTurns);
+        q_hi_(i) = std::min(q_hi_(i), hi + kTwoTurns);
+      }
+    }
+  }
+  effort_ = Vector::Constant(nv, std::numeric_limits<double>::infinity());
+  if (r.effort_limit().size() == nv)
+    for (Index i = 0; i < nv; ++i) {
+      const double e = r.effort_limit()(i);
+      if (std::isfinite(e) && e > 0.0) effort_(i) = e;
+    }
 }
 
 void SmcController::enable_contact_selection(const ContactSelectionSettings& selection) {
@@ -40,6 +63,19 @@ void SmcController::reset(const Eigen::Ref<const Vector>& theta0, std::uint64_t 
 const Vector& SmcController::command(double t, const Eigen::Ref<const Vector>& theta,
                                      const Eigen::Ref<const Vector>& vel) {
   HMMOTION_CHECK_ARG(std::isfinite(t), "t", "expected a finite time, got ", t);
+  const Index nv = model_.nv();
+  HMMOTION_CHECK_ARG(theta.size() == nv, "q", "expected ", nv, " values, got ", theta.size());
+  HMMOTION_CHECK_ARG(vel.size() == nv, "v", "expected ", nv, " values, got ", vel.size());
+  for (Index i = 0; i < nv; ++i) {
+    // (written so that NaN fails too)
+    if (!(theta(i) >= q_lo_(i) && theta(i) <= q_hi_(i)))
+      throw InvalidArgument("q", detail::concat("joint ", i, " is at ", theta(i), ", outside [", q_lo_(i), ", ", q_hi_(i),
+                                                "] (the joint limits widened by two turns, at most 1e3): not a state of "
+                                                "this robot"));
+    if (!(std::abs(vel(i)) <= kMaxAbsVelocity))
+      throw InvalidArgument("v", detail::concat("joint ", i, " moves at ", vel(i), ", beyond +-", kMaxAbsVelocity,
+                                                ": not a state of this robot"));
+  }
   const double dt = ws_.settings().dt;
   // the contact-normal selection moves the measurement back to the reference depth along the normal
   const bool sel = selection_ != nullptr;
@@ -70,6 +106,16 @@ const Vector& SmcController::command(double t, const Eigen::Ref<const Vector>& t
   command_torque(gains_, theta_cmd_, tau_cmd_, th, vl, tau_in_);
   if (pd_gravity_) tau_in_.array() += gains_.w_theta.array() * robot::gravity_torques(model_.robot(), rws_, theta).array();
   if (sel) tau_in_ = selection_->apply(theta, vel, tau_in_, press_force_);
+  if (!tau_in_.allFinite())
+    throw NumericalError(detail::concat("ParticleController: the torque command is not finite at t = ", t,
+                                        " (the references or gains overflow); not sent"));
+  torque_limited_ = false;
+  if (limit_torques_)
+    for (Index i = 0; i < nv; ++i)
+      if (std::abs(tau_in_(i)) > effort_(i)) {
+        tau_in_(i) = std::copysign(effort_(i), tau_in_(i));
+        torque_limited_ = true;
+      }
   return tau_in_;
 }
 

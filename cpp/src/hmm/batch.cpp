@@ -94,9 +94,10 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
     bool keep_x = false;
     const char* states = nullptr;
     if (reuse) {
-      x4 = reuse->x4.data() + group * static_cast<size_t>(reuse->stride_x);
-      range = reuse->range.data() + group * static_cast<size_t>(reuse->stride_range);
-      lb4_out = reuse->lb4.data() + group * static_cast<size_t>(reuse->stride_lb);
+      const size_t f = reuse->frames_before[group];
+      x4 = reuse->x4.data() + f * static_cast<size_t>(reuse->stride_x);
+      range = reuse->range.data() + f * static_cast<size_t>(reuse->stride_range);
+      lb4_out = reuse->lb4.data() + f * static_cast<size_t>(reuse->stride_lb);
       keep_x = reuse->filled;
     } else {
       auto& xv = t_lanes.x4;
@@ -242,15 +243,22 @@ void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& seque
     if (reuse && ws.emission.full && d > 16) reuse = nullptr;  // (that path interleaves sequence by sequence)
     if (reuse && reuse->filled && reuse->changed.size() != static_cast<size_t>(k)) reuse->filled = false;
     if (reuse && !reuse->filled) {
-      Index max_len = 0;
-      for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
-      const size_t groups = (n + 3) / 4;
-      reuse->stride_x = 4 * max_len * d;
-      reuse->stride_range = 2 * max_len;
-      reuse->stride_lb = 4 * max_len * k;
-      reuse->x4.resize(groups * static_cast<size_t>(reuse->stride_x));
-      reuse->range.resize(groups * static_cast<size_t>(reuse->stride_range));
-      reuse->lb4.resize(groups * static_cast<size_t>(reuse->stride_lb));
+      // each group of the loop below keeps its own longest length of frames (not the longest of all: one long
+      // sequence among short ones would make every group that long), and a lone last sequence none
+      reuse->frames_before.assign(n / 4 + 1, 0);
+      size_t frames = 0;
+      for (size_t g0 = 0; g0 + 2 <= n; g0 += 4) {
+        reuse->frames_before[g0 / 4] = frames;
+        Index tmax = 0;
+        for (size_t s = g0; s < std::min(n, g0 + 4); ++s) tmax = std::max(tmax, sequences[s].rows());
+        frames += static_cast<size_t>(tmax);
+      }
+      reuse->stride_x = 4 * d;
+      reuse->stride_range = 2;
+      reuse->stride_lb = 4 * k;
+      reuse->x4.resize(frames * static_cast<size_t>(reuse->stride_x));
+      reuse->range.resize(frames * static_cast<size_t>(reuse->stride_range));
+      reuse->lb4.resize(frames * static_cast<size_t>(reuse->stride_lb));
     }
     for (; done + 2 <= n; done += 4) {
       const int m = static_cast<int>(std::min<size_t>(4, n - done));

@@ -170,6 +170,20 @@ void grow(V& v, size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
+// Whether the sequences fill the lockstep pass's four lanes well enough for its buffers (4 lanes x the longest
+// group's frames) to stay within twice the per-frame cost of the data: one long sequence alone would run in four
+// lanes (three copies) at four times the memory of its own pass, so it takes the per-sequence pass instead. Short
+// sequences (longest x K small) always qualify: their buffers are small whatever the lane use.
+bool lockstep_fills_lanes(const GaussianHMM& model, const SeqList& sequences) {
+  Index total = 0, longest = 0;
+  for (const auto& x : sequences) {
+    total += x.rows();
+    longest = std::max(longest, x.rows());
+  }
+  constexpr Index kSmallStateFrames = Index(1) << 18;  // 4 lanes x 2 buffers x 8 bytes x this = 16 MiB
+  return longest * model.n_states() <= kSmallStateFrames || 4 * longest <= 2 * total;
+}
+
 bool lockstep_applies(const GaussianHMM& model, const TrainWorkspace& ws, Algorithm algorithm) {
   return algorithm == Algorithm::Scaled && ws.fb.lockstep_band && simd_kernels() && g_lockstep.load(std::memory_order_relaxed) &&
          (model.covariance_type == CovarianceType::Diagonal || model.n_dims() <= 16);
@@ -362,7 +376,7 @@ double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& seque
   begin_moments(model, ws);
   ws.log_domain_reruns = 0;
   double total = 0.0;
-  if (lockstep_applies(model, ws, algorithm)) {
+  if (lockstep_applies(model, ws, algorithm) && lockstep_fills_lanes(model, sequences)) {
     total = lockstep_e_step(model, ws, sequences, weights);
   } else {
     for (size_t n = 0; n < sequences.size(); ++n) {
@@ -391,7 +405,7 @@ void e_step_each(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& se
     end_moments(model, ws);
     stats[n] = ws.stats;
   };
-  if (!lockstep_applies(model, ws, algorithm)) {
+  if (!lockstep_applies(model, ws, algorithm) || !lockstep_fills_lanes(model, sequences)) {
     for (size_t n = 0; n < sequences.size(); ++n) single(n, algorithm);
     return;
   }

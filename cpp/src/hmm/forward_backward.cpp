@@ -9,6 +9,7 @@
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/core/fast_exp.hpp"
+#include "hmmotion/core/limits.hpp"
 #include "hmmotion/core/logsumexp.hpp"
 #include "kernels.hpp"
 
@@ -23,10 +24,16 @@ void ensure(Vector& v, Index n) {
 }
 // below this a scaling factor has lost precision: recompute in the log domain
 constexpr double kTiny = 1e-290;
+// exp of anything at or below this is taken as exactly 0 (fast_exp.hpp's rule: no subnormal probabilities)
+constexpr double kExpFloor = -708.0;
 }  // namespace
 
 void Workspace::reserve(Index max_len, Index k) {
   max_len = std::max<Index>(max_len, 1);
+  // T x K for the emissions, scaled emissions, alpha, beta, gamma and Viterbi back-pointers, and a few per frame
+  if (log_b.rows() < max_len || log_b.cols() != k)
+    check_allocation("X", static_cast<double>(max_len), 8.0 * (6.0 * static_cast<double>(k) + 6.0 + 3.0 * v_row),
+                     "frames (sequence length) of the forward-backward workspace");
   ensure(log_b, max_len, k);
   ensure(b, max_len, k);
   ensure(alpha, max_len, k);
@@ -595,7 +602,9 @@ void log_backward(const GaussianHMM& model, Workspace& ws, Index T) {
 void log_posteriors(const GaussianHMM& model, Workspace& ws, Index T, double loglik) {
   const Index k = model.n_states();
   ws.gamma.topRows(T) = (ws.alpha.topRows(T) + ws.beta.topRows(T)).array() - loglik;
-  ws.gamma.topRows(T) = ws.gamma.topRows(T).array().exp().matrix();
+  // exactly 0 where the log posterior is -inf (or below the normal range): Eigen's vectorised exp clamps its
+  // argument and returns 5.6e-309 for -inf, which brought forbidden start states back to life in EM
+  ws.gamma.topRows(T) = (ws.gamma.topRows(T).array() > kExpFloor).select(ws.gamma.topRows(T).array().exp(), 0.0).matrix();
   for (Index t = 0; t < T; ++t) {
     const double s = ws.gamma.row(t).sum();
     if (s > 0) ws.gamma.row(t) /= s;

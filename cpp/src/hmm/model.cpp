@@ -7,8 +7,17 @@
 
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/limits.hpp"
 
 namespace hmmotion::hmm {
+
+namespace {
+// a model holds its K x K transitions a few times over (mask, probabilities, their logs, expected counts)
+void check_states(Index n_states) {
+  check_allocation("n_states", static_cast<double>(n_states), 4.0 * 8.0 * static_cast<double>(n_states),
+                   "states (K x K transition matrices)");
+}
+}  // namespace
 
 CovarianceType covariance_type_from_string(const std::string& s, const char* arg) {
   if (s == "diag") return CovarianceType::Diagonal;
@@ -20,6 +29,7 @@ const char* to_string(CovarianceType c) { return c == CovarianceType::Diagonal ?
 
 Topology Topology::left_to_right(Index n_states, Index skip, bool require_end) {
   HMMOTION_CHECK_ARG(n_states >= 1, "n_states", "expected at least 1 state, got ", n_states);
+  check_states(n_states);
   HMMOTION_CHECK_ARG(skip >= 0, "skip", "expected a non-negative number of skipped states, got ", skip);
   Topology t;
   t.transitions = Matrix::Zero(n_states, n_states);
@@ -34,6 +44,7 @@ Topology Topology::left_to_right(Index n_states, Index skip, bool require_end) {
 
 Topology Topology::ergodic(Index n_states) {
   HMMOTION_CHECK_ARG(n_states >= 1, "n_states", "expected at least 1 state, got ", n_states);
+  check_states(n_states);
   Topology t;
   t.transitions = Matrix::Ones(n_states, n_states);
   t.start = Vector::Ones(n_states);
@@ -98,8 +109,13 @@ Index Topology::min_length() const {
 GaussianHMM GaussianHMM::make(const Topology& topology, Index n_dims, CovarianceType covariance_type) {
   topology.validate();
   HMMOTION_CHECK_ARG(n_dims >= 1, "n_dims", "expected at least 1 dimension, got ", n_dims);
-  GaussianHMM m;
   const Index k = topology.n_states();
+  // K means and covariances (D or D x D each)
+  check_allocation("n_dims", static_cast<double>(k),
+                   8.0 * static_cast<double>(n_dims) *
+                       (covariance_type == CovarianceType::Diagonal ? 3.0 : 2.0 + static_cast<double>(n_dims)),
+                   "states of D-dimensional Gaussians");
+  GaussianHMM m;
   m.covariance_type = covariance_type;
   m.topology = topology;
   m.startprob = topology.start / topology.start.sum();

@@ -3,12 +3,15 @@
 #include <Eigen/Cholesky>
 
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/limits.hpp"
 
 namespace hmmotion::hmm {
 
 void sample(const GaussianHMM& model, Index n, Rng& rng, VectorI& states, MatrixR& observations) {
   HMMOTION_CHECK_ARG(n >= 1, "n_samples", "expected at least one frame, got ", n);
   const Index k = model.n_states(), d = model.n_dims();
+  check_allocation("n_samples", static_cast<double>(n), 8.0 * (static_cast<double>(d) + 1.0),
+                   "samples (a state and D observations each)");
   std::vector<Matrix> factors(static_cast<size_t>(k));
   for (Index i = 0; i < k; ++i) {
     if (model.covariance_type == CovarianceType::Diagonal) {

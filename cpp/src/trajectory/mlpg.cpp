@@ -9,6 +9,7 @@
 
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/limits.hpp"
 
 namespace hmmotion::trajectory {
 
@@ -143,6 +144,14 @@ bool all_finite_nonnegative(const Eigen::Ref<const MatrixR>& x) {
   bool ok = true;
   for (Index t = 0; t < x.rows(); ++t) ok = ok && all_finite_nonnegative(x.data() + t * x.outerStride(), x.cols());
   return ok;
+}
+
+// the solution is finite or the features were beyond double range (dt tiny, precisions huge): say so
+const MatrixR& finite_trajectory(const MatrixR& y) {
+  if (!all_finite(y))
+    throw NumericalError("mlpg: the trajectory is not finite (the precisions or dt^-order scaled windows overflow "
+                         "double range); rescale the data, the variances or dt");
+  return y;
 }
 
 }  // namespace
@@ -402,7 +411,7 @@ struct MlpgBand {
 
 const MatrixR& mlpg(const DeltaWindows& windows, MlpgWorkspace& ws, const Eigen::Ref<const MatrixR>& means,
                     const Eigen::Ref<const MatrixR>& precisions, const std::vector<PointConstraint>& constraints) {
-  return MlpgBand::diag(windows, ws, means, precisions, constraints, true);
+  return finite_trajectory(MlpgBand::diag(windows, ws, means, precisions, constraints, true));
 }
 
 const MatrixR& MlpgBand::diag(const DeltaWindows& windows, MlpgWorkspace& ws, const Eigen::Ref<const MatrixR>& means,
@@ -415,6 +424,10 @@ const MatrixR& MlpgBand::diag(const DeltaWindows& windows, MlpgWorkspace& ws, co
   if (!all_finite(means)) check_finite(means, "means");
   const Index D = means.cols() / J, T = means.rows();
   check_shape(precisions, T, D * J, "precisions");
+  // the banded factor, its right-hand side and the trajectory: (2 H + 3) D doubles per frame
+  check_allocation("means", static_cast<double>(T),
+                   8.0 * static_cast<double>(D) * (2.0 * static_cast<double>(windows.max_half_width()) + 3.0),
+                   "frames of the MLPG workspace");
   if (check_precisions && !all_finite_nonnegative(precisions)) {
     check_finite(precisions, "precisions");
     HMMOTION_CHECK_ARG((precisions.array() >= 0.0).all(), "precisions", "expected non-negative precisions, found ",
@@ -511,7 +524,7 @@ const MatrixR& mlpg_variances(const DeltaWindows& windows, MlpgWorkspace& ws, co
         HMMOTION_CHECK_ARG(variances(i, j) > 0.0, "variances", "expected positive variances (or inf), found ",
                            variances(i, j), " at [", i, ", ", j, "]");
   const Eigen::Map<const MatrixR> prec(ws.prec_.data(), T, n);
-  return MlpgBand::diag(windows, ws, means, prec, constraints, false);
+  return finite_trajectory(MlpgBand::diag(windows, ws, means, prec, constraints, false));
 }
 
 const MatrixR& mlpg_full(const DeltaWindows& windows, MlpgWorkspace& ws, const Eigen::Ref<const MatrixR>& means,
@@ -521,6 +534,8 @@ const MatrixR& mlpg_full(const DeltaWindows& windows, MlpgWorkspace& ws, const E
   check_finite(precisions, "precisions");
   const auto fixed = resolve(constraints, T, D);
   const Index H = windows.max_half_width();
+  check_allocation("means", static_cast<double>(T) * static_cast<double>(D),
+                   8.0 * (2.0 * static_cast<double>(H * D + D) + 2.0), "unknowns of the full-covariance MLPG band");
   // variables interleaved by frame: c(s, d) is unknown s D + d
   ws.chol_.reset(T * D, 2 * H * D + D - 1);
   ws.pmu_.resize(DJ);
@@ -563,7 +578,7 @@ const MatrixR& mlpg_full(const DeltaWindows& windows, MlpgWorkspace& ws, const E
   const Index bad = A.factorize();
   if (bad >= 0) singular(bad / D, detail::concat(", static dimension ", bad % D).c_str());
   A.solve(rhs);
-  return ws.trajectory_;
+  return finite_trajectory(ws.trajectory_);
 }
 
 }  // namespace hmmotion::trajectory

@@ -4,6 +4,7 @@
 
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/limits.hpp"
 
 namespace hmmotion::trajectory {
 
@@ -12,6 +13,7 @@ MatrixR resample(const Eigen::Ref<const MatrixR>& x, Index n) {
   HMMOTION_CHECK_ARG(n >= 1, "n", "expected at least one output frame, got ", n);
   check_finite(x, "x");
   const Index T = x.rows();
+  check_allocation("n", static_cast<double>(n), 8.0 * static_cast<double>(x.cols()), "output frames");
   MatrixR out(n, x.cols());
   if (n == 1 || T == 1) return x.row(0).replicate(n, 1);
   const double step = static_cast<double>(T - 1) / static_cast<double>(n - 1);

@@ -4,11 +4,16 @@
 
 #include "hmmotion/core/check.hpp"
 #include "hmmotion/core/error.hpp"
+#include "hmmotion/core/limits.hpp"
 
 namespace hmmotion::trajectory {
 
 DeltaWindows::DeltaWindows(std::vector<std::vector<double>> windows, double dt) : raw_(std::move(windows)), dt_(dt) {
   HMMOTION_CHECK_ARG(std::isfinite(dt) && dt > 0.0, "dt", "expected a positive frame period, got ", dt);
+  // dt^-order scales the windows and MLPG multiplies two of them: outside this range the features or the
+  // normal equations overflow (or lose every digit) long before they mean anything
+  HMMOTION_CHECK_ARG(dt >= kMinFramePeriod && dt <= kMaxFramePeriod, "dt", "expected a frame period in [",
+                     kMinFramePeriod, ", ", kMaxFramePeriod, "] (same units as the windows), got ", dt);
   HMMOTION_CHECK_ARG(!raw_.empty(), "windows", "expected at least one window, got none");
   for (size_t j = 0; j < raw_.size(); ++j) {
     const auto& w = raw_[j];
@@ -54,6 +59,8 @@ MatrixR dynamic_features(const DeltaWindows& windows, const Eigen::Ref<const Mat
   HMMOTION_CHECK_ARG(x.rows() >= 1, "x", "expected at least one frame, got ", x.rows());
   check_finite(x, "x");
   const Index T = x.rows(), D = x.cols(), J = windows.size();
+  check_allocation("x", static_cast<double>(T), 8.0 * static_cast<double>(D) * static_cast<double>(J),
+                   "frames of dynamic features");
   MatrixR out = MatrixR::Zero(T, D * J);
   for (Index j = 0; j < J; ++j) {
     const auto& w = windows.scaled(j);
@@ -64,6 +71,9 @@ MatrixR dynamic_features(const DeltaWindows& windows, const Eigen::Ref<const Mat
         if (c != 0.0) out.row(t).segment(j * D, D) += c * x.row(clamp_frame(t + i, T));
       }
   }
+  if (!out.allFinite())
+    throw InvalidArgument("x", detail::concat("the dynamic features overflow (values of x up to ", x.cwiseAbs().maxCoeff(),
+                                              " at dt = ", windows.dt(), "); rescale x or dt"));
   return out;
 }
 

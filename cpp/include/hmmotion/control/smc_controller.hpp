@@ -37,6 +37,20 @@ class SmcController {
   /// particle needs an acceleration). A PD with gravity compensation is the usual joint PD of a torque-controlled arm.
   void set_pd_gravity(bool on) { pd_gravity_ = on; }
   bool pd_gravity() const { return pd_gravity_; }
+  /// Torque limits (on by default): every command is clamped to the URDF effort limits of the joints that have
+  /// one (finite and positive in the URDF); torque_limited() says whether the last command was. Off: the command
+  /// is eq. 11's value unchanged (still checked finite).
+  void set_torque_limits(bool on) { limit_torques_ = on; }
+  bool torque_limits() const { return limit_torques_; }
+  /// Whether the last command() clamped at least one joint to its effort limit.
+  bool torque_limited() const { return torque_limited_; }
+  /// The measured angles and velocities command() accepts: q within the joint limits widened by two turns (4 pi)
+  /// and within +-1e3 either way, |v| <= 1e3 (nv each); outside them command() throws InvalidArgument naming "q"
+  /// or "v" (a state no robot reaches: a unit or sign error upstream, or a simulation that diverged).
+  const Vector& q_lower() const { return q_lo_; }
+  const Vector& q_upper() const { return q_hi_; }
+  static constexpr double kMaxAbsAngle = 1e3, kMaxAbsVelocity = 1e3;
+
   /// Σ_k p_k wrench_profile(q_k) after the last filter step: the filter's estimate of being in contact.
   double contact_phase() const { return phase_; }
 
@@ -46,6 +60,8 @@ class SmcController {
   /// The torque τ_in (nv) for the tick at time t (s, non-decreasing since reset) with measured angles theta and
   /// velocities vel (nv). When t reaches the next reference instant n Δt, the filter steps first with
   /// θ_{t-1} = theta, θ_{t-2} = the angles measured one period earlier, θd_{t-1} = vel. Allocation-free.
+  /// Throws InvalidArgument naming "q" / "v" for states outside q_lower()..q_upper() / |v| > 1e3, and
+  /// NumericalError if the command is not finite; the command is clamped to the effort limits (set_torque_limits).
   const Vector& command(double t, const Eigen::Ref<const Vector>& theta, const Eigen::Ref<const Vector>& vel);
 
   const ParticleModel& model() const { return model_; }
@@ -64,6 +80,8 @@ class SmcController {
   std::unique_ptr<ContactSelection> selection_;
   robot::RobotWorkspace rws_;
   bool pd_gravity_ = false;
+  bool limit_torques_ = true, torque_limited_ = false;
+  Vector q_lo_, q_hi_, effort_;  // (nv) accepted angles; effort limits (+inf where the URDF has none)
   double phase_ = 0.0, press_force_ = 0.0;
   double next_update_ = 0.0;
   Index n_updates_ = 0;

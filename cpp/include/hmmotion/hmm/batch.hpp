@@ -30,7 +30,8 @@ struct DensityReuse {
   void reset() { filled = false; }
   // the kept groups (internal)
   bool filled = false;
-  Index stride_x = 0, stride_range = 0, stride_lb = 0;
+  Index stride_x = 0, stride_range = 0, stride_lb = 0;  ///< per frame of a group: 4 D, 2, 4 K
+  std::vector<size_t> frames_before;  ///< per group of four: the frames (each group's longest) of the groups before
   std::vector<double> x4, lb4;
   std::vector<Index> range;
 };

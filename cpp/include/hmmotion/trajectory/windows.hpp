@@ -12,6 +12,10 @@
 
 namespace hmmotion::trajectory {
 
+/// The frame periods DeltaWindows accepts (dt^-order scales the windows; outside this range features overflow).
+constexpr double kMinFramePeriod = 1e-9;
+constexpr double kMaxFramePeriod = 1e9;
+
 /// J delta windows and the frame period they are scaled by.
 ///
 /// Each window's order k is its lowest non-vanishing moment, sum_i w_i i^k != 0 (i the offset from the centre):
