@@ -75,7 +75,7 @@ class ParticleController:
             raise InvalidArgumentError(f"robot: expected a robot name (str), got {type(robot).__name__}")
         if frame is not None and not isinstance(frame, str):
             raise InvalidArgumentError(f"frame: expected a frame name (str) or None, got {type(frame).__name__}")
-        n_particles = check_int(n_particles, "n_particles", 1)
+        n_particles = check_int(n_particles, "n_particles")  # (>= 1: the C++ settings check names it)
         n_threads = check_int(n_threads, "n_threads", 1, INT32_MAX)
         seed = check_seed(seed)
         dt = check_float(dt, "dt", 0.0)
@@ -92,7 +92,7 @@ class ParticleController:
         if hmm.n_features is None:
             raise InvalidArgumentError("hmm: not fitted yet; call fit() first")
         # the particles' angles, torques, accelerations and weights, per particle (and the resampling copies)
-        limits.check_bytes("n_particles", 8.0 * n_particles * (4.0 * hmm.n_features + hmm.n_states + 16.0),
+        limits.check_bytes("n_particles", 8.0 * max(n_particles, 0) * (4.0 * hmm.n_features + hmm.n_states + 16.0),
                            f"{n_particles} particles")
         spec = robots.spec(robot)
         if spec.floating_base:

@@ -140,8 +140,9 @@ class GaussianHMM:
             need = _ltr_min_length(K, self.skip, self.require_end)
             if longest < need:
                 raise InvalidArgumentError(
-                    f"n_states: a left-to-right model of {K} states (skip={self.skip}, require_end="
-                    f"{self.require_end}) needs sequences of at least {need} frames; the longest has {longest}")
+                    f"n_states: the longest sequence ({longest} frames) is shorter than the {need} frames a "
+                    f"left-to-right model of {K} states (skip={self.skip}, require_end={self.require_end}) needs; "
+                    f"use fewer states, a larger skip or require_end=False")
         _check_model_bytes(K, d, self.covariance_type)
         full = self.covariance_type == "full"
         limits.check_bytes("X", _call_bytes(K, d, full, longest, total, len(seqs), training),

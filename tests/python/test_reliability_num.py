@@ -92,9 +92,9 @@ def test_n_states_is_checked_against_the_data_before_allocating():
     _one_line(e)
     # a left-to-right model needs T >= K frames: refused before the K x K model exists
     with limits.memory_limit(2**40):
-        with pytest.raises(InvalidArgumentError, match="^n_states: .*at least 100000 frames"):
+        with pytest.raises(InvalidArgumentError, match="^n_states: .*shorter than the 100000 frames"):
             GaussianHMM(10**5).fit(X)
-    with pytest.raises(InvalidArgumentError, match="^n_states: .*at least 60 frames"):
+    with pytest.raises(InvalidArgumentError, match="^n_states: .*shorter than the 60 frames"):
         GaussianHMM(60).fit(X)
     # an ergodic model: K x K transitions plus per-frame K work must fit
     with limits.memory_limit(2**20):
