@@ -117,23 +117,31 @@ def test_sequence_length_is_checked_against_the_limit():
 
 
 def test_memory_per_frame_is_linear_and_modest():
-    """fit / score / posteriors of one 10^6-frame 6-D sequence: the peak grows by about the documented bytes per
-    frame (docs/reliability.md, "Memory per frame"), not by 4 lanes of the lockstep E-step."""
+    """fit / score / posteriors of one 10^6-frame 6-D sequence, and of one long sequence among many short ones:
+    the peak grows by about the documented bytes per frame (docs/reliability.md, "Memory per frame"), not by four
+    lockstep lanes of the longest sequence (1,320 B/frame before) or by one Viterbi group of the longest length per
+    group of four sequences (5,100 B/frame before)."""
     code = textwrap.dedent("""
-        import resource, sys, numpy as np, hmmotion
-        T, K, D = int(sys.argv[1]), 5, 6
+        import sys, numpy as np, hmmotion
+        def status(key):
+            for line in open("/proc/self/status"):
+                if line.startswith(key):
+                    return int(line.split()[1]) * 1024
+        K, D = 5, 6
         rng = np.random.RandomState(0)
-        x = np.cumsum(rng.randn(T, D), axis=0) * 0.01
-        base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        m = hmmotion.GaussianHMM(K, n_iter=2, init_iter=1).fit([x])
-        m.score(x); m.posteriors(x)
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        print((peak - base) * 1024.0 / T)
+        lengths = [10**6] if sys.argv[1] == "one" else [5 * 10**5] + [1000] * 40
+        xs = [np.cumsum(rng.randn(n, D), axis=0) * 0.01 for n in lengths]
+        open("/proc/self/clear_refs", "w").write("5")  # the peak (VmHWM) from here
+        base = status("VmRSS:")
+        m = hmmotion.GaussianHMM(K, n_iter=2, init_iter=1).fit(xs)
+        m.score(xs[0]); m.posteriors(xs[0])
+        print((status("VmHWM:") - base) / sum(lengths))
     """)
-    per = float(subprocess.run([sys.executable, "-c", code, "1000000"], capture_output=True, text=True,
-                               check=True).stdout)
-    # documented: about 560 bytes per frame above the data for K = 5, D = 6 (docs/reliability.md)
-    assert per < 800, f"{per:.0f} bytes per frame"
+    for case in ("one", "skewed"):
+        per = float(subprocess.run([sys.executable, "-c", code, case], capture_output=True, text=True,
+                                   check=True).stdout)
+        # documented: about 390 bytes per frame above the data for K = 5, D = 6 (docs/reliability.md)
+        assert per < 700, f"{case}: {per:.0f} bytes per frame"
 
 
 # ---- item 5: absurd values and complex input ----------------------------------------------------------------------

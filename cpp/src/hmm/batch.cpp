@@ -169,6 +169,21 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
   return tmax;
 }
 
+// Whether a group of m sequences from `first` fills its four lanes well enough for their buffers (four lanes of
+// its longest sequence) to stay within twice the per-frame cost of its frames: a long sequence grouped with short
+// ones runs alone instead (the per-sequence pass), so that memory stays linear in the frames. Short groups
+// (longest x K small) always qualify.
+bool lanes_pay(const SeqList& seqs, size_t first, int m, Index k) {
+  Index tmax = 0, sum = 0;
+  for (int l = 0; l < m; ++l) {
+    const Index r = seqs[first + static_cast<size_t>(l)].rows();
+    tmax = std::max(tmax, r);
+    sum += r;
+  }
+  constexpr Index kSmallStateFrames = Index(1) << 18;
+  return tmax * k <= kSmallStateFrames || 4 * tmax <= 2 * sum;
+}
+
 // ready the workspace and the lanes' scratch for sequences (as long as the longest); returns the kernels' work
 double* begin_lanes(const GaussianHMM& model, Workspace& ws, const SeqList& sequences) {
   const Index k = model.n_states();
@@ -205,6 +220,12 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
     // groups of four; a group of two or three still beats as many single passes (measured), one does not
     for (; done + 2 <= n; done += 4) {
       const int m = static_cast<int>(std::min<size_t>(4, n - done));
+      if (!lanes_pay(sequences, done, m, k)) {
+        for (int l = 0; l < m; ++l)
+          out[static_cast<Index>(done + static_cast<size_t>(l)) * stride] =
+              forward_log_likelihood(model, ws, sequences[done + static_cast<size_t>(l)], algorithm);
+        continue;
+      }
       Index T[4];
       double* lb4 = nullptr;
       const Index tmax = interleave(model, ws, sequences, done, m, T, lb4);
@@ -249,6 +270,7 @@ void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& seque
       size_t frames = 0;
       for (size_t g0 = 0; g0 + 2 <= n; g0 += 4) {
         reuse->frames_before[g0 / 4] = frames;
+        if (!lanes_pay(sequences, g0, static_cast<int>(std::min<size_t>(4, n - g0)), k)) continue;
         Index tmax = 0;
         for (size_t s = g0; s < std::min(n, g0 + 4); ++s) tmax = std::max(tmax, sequences[s].rows());
         frames += static_cast<size_t>(tmax);
@@ -262,6 +284,14 @@ void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& seque
     }
     for (; done + 2 <= n; done += 4) {
       const int m = static_cast<int>(std::min<size_t>(4, n - done));
+      if (!lanes_pay(sequences, done, m, k)) {  // (its own pass; kept densities are not used)
+        for (int l = 0; l < m; ++l) {
+          const size_t s = done + static_cast<size_t>(l);
+          const double lp = viterbi(model, ws, sequences[s], paths[s]);
+          if (log_probs) (*log_probs)[s] = lp;
+        }
+        continue;
+      }
       Index T[4];
       double* lb4 = nullptr;
       const Index tmax = interleave(model, ws, sequences, done, m, T, lb4, reuse, done / 4);
