@@ -148,7 +148,7 @@ class ReferenceController:
         if self.theta_ref.ndim != 2 or self.theta_ref.shape != self.tau_ref.shape:
             raise InvalidArgumentError(f"tau_ref: expected the shape of theta_ref {self.theta_ref.shape}, got "
                                        f"{self.tau_ref.shape}")
-        if not dt > 0:
+        if check_float(dt, "dt") <= 0:
             raise InvalidArgumentError(f"dt: expected a positive period in s, got {dt}")
         n = self.theta_ref.shape[1]
         self.dt, self.kp, self.kd, self.w_theta = float(dt), _g(kp, n), _g(kd, n), _g(w_theta, n)

@@ -29,7 +29,7 @@ import numpy as np
 from hmmotion import _core
 from hmmotion._core import InvalidArgumentError, ModelFileError
 from hmmotion._files import read_document, write_document
-from hmmotion._validation import check_choice, check_float, check_int
+from hmmotion._validation import INT32_MAX, check_choice, check_float, check_int
 from hmmotion.hmm import GaussianHMM
 from hmmotion.scenes import Demonstration, Scene, as_scene, check_index
 from hmmotion.trajectory import STANDARD_WINDOWS
@@ -169,14 +169,14 @@ class ReferencePointHMM:
         self.n_states = tuple(sorted({check_int(int(n) if isinstance(n, np.integer) else n, "n_states", 1) for n in grid}))
         self.select_n_states = None if select_n_states is None else check_int(select_n_states, "select_n_states", 1)
         self.covariance_type = check_choice(covariance_type, "covariance_type", ("diag", "full"))
-        self.n_iter = check_int(n_iter, "n_iter", 0)
+        self.n_iter = check_int(n_iter, "n_iter", 0, INT32_MAX)
         self.tol = tol if tol == float("-inf") else check_float(tol, "tol", 0.0)
         self.var_floor = check_float(var_floor, "var_floor", 0.0)
         self.prune = check_float(prune, "prune", 0.0)
         if self.prune >= 1e-3:
             raise InvalidArgumentError(f"prune: expected a weight threshold below 1e-3, got {self.prune}")
-        self.init_iter = check_int(init_iter, "init_iter", 0)
-        self.n_starts = check_int(n_starts, "n_starts", 0)
+        self.init_iter = check_int(init_iter, "init_iter", 0, INT32_MAX)
+        self.n_starts = check_int(n_starts, "n_starts", 0, 10**6)
         self.n_jobs = check_int(n_jobs, "n_jobs", 1)
         self.verbose = bool(verbose)
         self.hmm_: Optional[GaussianHMM] = None

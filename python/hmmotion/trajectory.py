@@ -445,6 +445,8 @@ class StartAdaptedGenerator:
         s = _array(start, "start", 1)
         if s.shape != (self.static_dim,):
             raise InvalidArgumentError(f"start: expected shape ({self.static_dim},), got {s.shape}")
+        if isinstance(ridge, bool) or not isinstance(ridge, (int, float, np.integer, np.floating)):
+            raise InvalidArgumentError(f"ridge: expected a non-negative number or inf, got {ridge!r}")
         ridge = float(ridge)
         if not ridge >= 0.0:
             raise InvalidArgumentError(f"ridge: expected a non-negative number or inf, got {ridge}")
