@@ -233,6 +233,9 @@ BOOST_AUTO_TEST_CASE(pd_gravity_adds_w_theta_times_gravity_at_the_measured_angle
   SmcController plain(m, p.robot, ps, gains), grav(m, p.robot, ps, gains);
   grav.set_pd_gravity(true);
   BOOST_TEST(grav.pd_gravity());
+  // eq. 11's arithmetic itself: without the clamp to the effort limits (on by default, tested in Python)
+  plain.set_torque_limits(false);
+  grav.set_torque_limits(false);
   plain.reset(q_ready(), 4);
   grav.reset(q_ready(), 4);
   const Vector q = q_ready().array() + 0.05, v = Vector::Constant(7, 0.1);
@@ -241,4 +244,49 @@ BOOST_AUTO_TEST_CASE(pd_gravity_adds_w_theta_times_gravity_at_the_measured_angle
     const Vector expected = gains.w_theta.cwiseProduct(gravity_torques(p.robot, p.ws, q));
     BOOST_TEST(((b - a) - expected).cwiseAbs().maxCoeff() < 1e-10);
   }
+}
+
+BOOST_AUTO_TEST_CASE(commands_refuse_absurd_states_and_stay_within_the_effort_limits) {
+  Panda p;
+  hmm::GaussianHMM m = hmm::GaussianHMM::make(hmm::Topology::left_to_right(2), 14, hmm::CovarianceType::Full);
+  for (Index s = 0; s < 2; ++s) {
+    m.means.row(s).head(7) = q_ready().transpose();
+    m.means.row(s).tail(7) = gravity_torques(p.robot, p.ws, q_ready()).transpose();
+    m.covariances[static_cast<size_t>(s)] = Matrix::Identity(14, 14) * 1e-2;
+  }
+  ParticleSettings ps;
+  ps.n_particles = 20;
+  ps.frame = p.tcp;
+  CommandGains gains;
+  gains.kp = Vector::Constant(7, 1e6);  // a stiff PD: eq. 11 asks for far more than the arm's limits
+  gains.kd = Vector::Constant(7, 10.0);
+  gains.w_theta = Vector::Constant(7, 0.5);
+  SmcController c(m, p.robot, ps, gains);
+  c.reset(q_ready(), 1);
+  const Vector v0 = Vector::Zero(7);
+  auto refused = [&](const Vector& q, const Vector& v) {
+    try {
+      c.command(0.0, q, v);
+    } catch (const InvalidArgument& e) {
+      return e.argument();
+    }
+    return std::string("(not refused)");
+  };
+  BOOST_TEST(refused(q_ready().array() + 1e200, v0) == "q");
+  BOOST_TEST(refused(q_ready().array() + 1e6, v0) == "q");
+  BOOST_TEST(refused(q_ready().array() + 50.0, v0) == "q");  // beyond the joint limits + two turns
+  BOOST_TEST(refused(q_ready(), Vector::Constant(7, 1e6)) == "v");
+  Vector nan_q = q_ready();
+  nan_q(2) = std::nan("");
+  BOOST_TEST(refused(nan_q, v0) == "q");
+  BOOST_TEST(c.torque_limits());
+  const Vector tau = c.command(0.0, q_ready().array() + 0.5, v0);
+  const Vector& effort = p.robot.effort_limit();
+  BOOST_TEST(c.torque_limited());
+  for (Index i = 0; i < 7; ++i) BOOST_TEST(std::abs(tau(i)) <= effort(i));
+  c.set_torque_limits(false);
+  const Vector raw = c.command(1e-3, q_ready().array() + 0.5, v0);
+  BOOST_TEST(!c.torque_limited());
+  BOOST_TEST(raw.allFinite());
+  BOOST_TEST(raw.cwiseAbs().maxCoeff() > effort.maxCoeff());
 }

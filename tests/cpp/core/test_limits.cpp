@@ -78,7 +78,7 @@ BOOST_AUTO_TEST_CASE(entry_points_refuse_sizes_over_the_limit_naming_the_argumen
   BOOST_TEST(refused([&] { trajectory::rescale_durations(d, -1); }) == "durations");  // beyond 64 bits
   VectorI order(2), counts(2);
   order << 0, 1;
-  counts << Index(1) << 40, 1;
+  counts << (Index(1) << 40), 1;
   BOOST_TEST(refused([&] { trajectory::state_sequence(order, counts); }) == "counts");
   MatrixR x = MatrixR::Zero(3, 2);
   BOOST_TEST(refused([&] { trajectory::resample(x, Index(1) << 40); }) == "n");
