@@ -4,7 +4,7 @@ from hmmotion._core import InvalidArgumentError, ModelFileError, NumericalError
 from hmmotion.hmm import GaussianHMM, ConvergenceMonitor
 from hmmotion.classifier import HMMClassifier
 from hmmotion.trajectory import dynamic_features, feature_layout, mlpg, resample, time_normalize
-from hmmotion import metrics, trajectory
+from hmmotion import limits, metrics, trajectory  # limits: the memory limit (hmmotion.limits.max_bytes)
 # robot layer: URDF robots (Pinocchio, optional KDL); MuJoCo scenes are `import hmmotion.sim` (imports mujoco)
 from hmmotion import robots
 
