@@ -94,9 +94,10 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
     bool keep_x = false;
     const char* states = nullptr;
     if (reuse) {
-      x4 = reuse->x4.data() + group * static_cast<size_t>(reuse->stride_x);
-      range = reuse->range.data() + group * static_cast<size_t>(reuse->stride_range);
-      lb4_out = reuse->lb4.data() + group * static_cast<size_t>(reuse->stride_lb);
+      const size_t f = reuse->frames_before[group];
+      x4 = reuse->x4.data() + f * static_cast<size_t>(reuse->stride_x);
+      range = reuse->range.data() + f * static_cast<size_t>(reuse->stride_range);
+      lb4_out = reuse->lb4.data() + f * static_cast<size_t>(reuse->stride_lb);
       keep_x = reuse->filled;
     } else {
       auto& xv = t_lanes.x4;
@@ -168,6 +169,21 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
   return tmax;
 }
 
+// Whether a group of m sequences from `first` fills its four lanes well enough for their buffers (four lanes of
+// its longest sequence) to stay within twice the per-frame cost of its frames: a long sequence grouped with short
+// ones runs alone instead (the per-sequence pass), so that memory stays linear in the frames. Short groups
+// (longest x K small) always qualify.
+bool lanes_pay(const SeqList& seqs, size_t first, int m, Index k) {
+  Index tmax = 0, sum = 0;
+  for (int l = 0; l < m; ++l) {
+    const Index r = seqs[first + static_cast<size_t>(l)].rows();
+    tmax = std::max(tmax, r);
+    sum += r;
+  }
+  constexpr Index kSmallStateFrames = Index(1) << 18;
+  return tmax * k <= kSmallStateFrames || 4 * tmax <= 2 * sum;
+}
+
 // ready the workspace and the lanes' scratch for sequences (as long as the longest); returns the kernels' work
 double* begin_lanes(const GaussianHMM& model, Workspace& ws, const SeqList& sequences) {
   const Index k = model.n_states();
@@ -204,6 +220,12 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
     // groups of four; a group of two or three still beats as many single passes (measured), one does not
     for (; done + 2 <= n; done += 4) {
       const int m = static_cast<int>(std::min<size_t>(4, n - done));
+      if (!lanes_pay(sequences, done, m, k)) {
+        for (int l = 0; l < m; ++l)
+          out[static_cast<Index>(done + static_cast<size_t>(l)) * stride] =
+              forward_log_likelihood(model, ws, sequences[done + static_cast<size_t>(l)], algorithm);
+        continue;
+      }
       Index T[4];
       double* lb4 = nullptr;
       const Index tmax = interleave(model, ws, sequences, done, m, T, lb4);
@@ -242,18 +264,34 @@ void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& seque
     if (reuse && ws.emission.full && d > 16) reuse = nullptr;  // (that path interleaves sequence by sequence)
     if (reuse && reuse->filled && reuse->changed.size() != static_cast<size_t>(k)) reuse->filled = false;
     if (reuse && !reuse->filled) {
-      Index max_len = 0;
-      for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
-      const size_t groups = (n + 3) / 4;
-      reuse->stride_x = 4 * max_len * d;
-      reuse->stride_range = 2 * max_len;
-      reuse->stride_lb = 4 * max_len * k;
-      reuse->x4.resize(groups * static_cast<size_t>(reuse->stride_x));
-      reuse->range.resize(groups * static_cast<size_t>(reuse->stride_range));
-      reuse->lb4.resize(groups * static_cast<size_t>(reuse->stride_lb));
+      // each group of the loop below keeps its own longest length of frames (not the longest of all: one long
+      // sequence among short ones would make every group that long), and a lone last sequence none
+      reuse->frames_before.assign(n / 4 + 1, 0);
+      size_t frames = 0;
+      for (size_t g0 = 0; g0 + 2 <= n; g0 += 4) {
+        reuse->frames_before[g0 / 4] = frames;
+        if (!lanes_pay(sequences, g0, static_cast<int>(std::min<size_t>(4, n - g0)), k)) continue;
+        Index tmax = 0;
+        for (size_t s = g0; s < std::min(n, g0 + 4); ++s) tmax = std::max(tmax, sequences[s].rows());
+        frames += static_cast<size_t>(tmax);
+      }
+      reuse->stride_x = 4 * d;
+      reuse->stride_range = 2;
+      reuse->stride_lb = 4 * k;
+      reuse->x4.resize(frames * static_cast<size_t>(reuse->stride_x));
+      reuse->range.resize(frames * static_cast<size_t>(reuse->stride_range));
+      reuse->lb4.resize(frames * static_cast<size_t>(reuse->stride_lb));
     }
     for (; done + 2 <= n; done += 4) {
       const int m = static_cast<int>(std::min<size_t>(4, n - done));
+      if (!lanes_pay(sequences, done, m, k)) {  // (its own pass; kept densities are not used)
+        for (int l = 0; l < m; ++l) {
+          const size_t s = done + static_cast<size_t>(l);
+          const double lp = viterbi(model, ws, sequences[s], paths[s]);
+          if (log_probs) (*log_probs)[s] = lp;
+        }
+        continue;
+      }
       Index T[4];
       double* lb4 = nullptr;
       const Index tmax = interleave(model, ws, sequences, done, m, T, lb4, reuse, done / 4);
