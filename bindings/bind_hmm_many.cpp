@@ -70,7 +70,10 @@ void hmmotion_bind_hmm_many(py::module_& m) {
           }
           rs = hmm::baum_welch_many(ms, views, st, ws);
           for (size_t i = 0; i < M; ++i) durations[i] = hmm::viterbi_durations(copies[i], views[i], {}, ps[i]->train_ws.fb);
-          for (size_t i = 0; i < M; ++i) ps[i]->commit_unlocked_gil(std::move(copies[i]));
+          for (size_t i = 0; i < M; ++i) {
+            ps[i]->commit_unlocked_gil(std::move(copies[i]));
+            ps[i]->trim_train_ws();
+          }
         }
         py::list out;
         for (size_t i = 0; i < M; ++i)

@@ -105,6 +105,11 @@ struct PyHMM {
       ++version;
     });
   }
+  /// Free the training workspace if it grew past kKeepBytes (a long sequence), so a fitted model does not keep
+  /// its training buffers. Under train_mtx.
+  void trim_train_ws() {
+    if (8.0 * 8.0 * static_cast<double>(train_ws.fb.log_b.size()) > kKeepBytes) train_ws = hmm::TrainWorkspace{};
+  }
   /// For callers that already released the GIL and hold train_mtx: a copy of the model, and its replacement.
   hmm::GaussianHMM snapshot_unlocked_gil() const {
     std::shared_lock<std::shared_mutex> lk(mtx);
@@ -123,6 +128,10 @@ struct PyHMM {
     InterruptScope interrupt;
     std::lock_guard<std::mutex> one_training(train_mtx);
     hmm::GaussianHMM copy = snapshot_unlocked_gil();
+    struct Trim {  // also when f throws
+      PyHMM& p;
+      ~Trim() { p.trim_train_ws(); }
+    } trim{*this};
     auto r = f(copy, train_ws);
     commit_unlocked_gil(std::move(copy));
     return r;
