@@ -1,42 +1,186 @@
 """Versioned JSON documents written by the Python layer ({"format": "hmmotion", "type": ..., "version": ...}):
-atomic writes and size-capped, header-checked reads. (HMM model files themselves go through the C++ io layer.)"""
+atomic writes and size-capped, header-checked reads. (HMM model files themselves go through the C++ io layer,
+cpp/src/io/json.cpp, which writes with the same rules and the same temporary-file names.)
+
+An atomic write
+  * writes through symbolic links: the link's final target is replaced, the link stays a link;
+  * honours the umask like any other new file (0666 & ~umask); a file that already exists keeps its mode;
+  * writes an anonymous O_TMPFILE in the target's folder where the filesystem supports it (nothing is left behind
+    if the process dies while writing), else a named temporary file;
+  * names the temporary file (when it has a name) `.<target name>.tmp-<pid>-<hex>`; a save first removes such
+    files of processes that no longer exist (left by a killed save), and the older `<target name>.tmp-<pid>-<n>`;
+  * fsyncs the file, renames it over the target and fsyncs the folder;
+  * raises ModelFileError naming the target on any failure, leaving the old file (if any) intact.
+"""
 from __future__ import annotations
 
+import errno
 import json
 import os
-import tempfile
+import re
+import secrets
+import stat
 
-from hmmotion._core import ModelFileError
+from hmmotion._core import InvalidArgumentError, ModelFileError
 
 
-def atomic_write(path: str, text: str) -> None:
-    """Write `text` to a temporary file in the same folder, fsync it and rename it over `path`."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".hmmotion-", dir=folder)
+def check_path(path, name: str = "path") -> str:
+    """`path` as a str: a str or an os.PathLike giving a str; InvalidArgumentError naming `name` otherwise
+    (bytes paths, numbers, None and empty strings are refused)."""
+    p = path
+    if not isinstance(p, str) and isinstance(p, os.PathLike):
+        p = os.fspath(p)
+    if not isinstance(p, str):
+        raise InvalidArgumentError(f"{name}: expected a file path (str or os.PathLike), got {type(path).__name__}")
+    if not p:
+        raise InvalidArgumentError(f"{name}: expected a file path, got an empty string")
+    if "\0" in p:
+        raise InvalidArgumentError(f"{name}: the file path contains a NUL character")
+    return p
+
+
+_TMP = re.compile(r"^\.?(?P<base>.+)\.tmp-(?P<pid>\d+)-[0-9a-fA-F]+$")
+
+
+def temp_name(base: str) -> str:
+    """The temporary file name shared with the C++ writer: `.<base>.tmp-<pid>-<16 hex digits>`."""
+    return f".{base}.tmp-{os.getpid()}-{secrets.token_hex(8)}"
+
+
+def _alive(pid: int) -> bool:
+    if pid <= 0:
+        return True  # not ours to judge
     try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True
+    return True
+
+
+def clean_stale_temps(folder: str, base: str) -> int:
+    """Remove temporary files of `base` in `folder` whose writer process no longer exists; returns how many."""
+    removed = 0
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return 0
+    for n in names:
+        m = _TMP.match(n)
+        if not m or m.group("base") != base:
+            continue
+        if _alive(int(m.group("pid"))):
+            continue
         try:
-            os.unlink(tmp)
+            p = os.path.join(folder, n)
+            if stat.S_ISREG(os.lstat(p).st_mode):
+                os.unlink(p)
+                removed += 1
         except OSError:
             pass
+    return removed
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        n = os.write(fd, view)
+        view = view[n:]
+
+
+def _fsync_dir(folder: str) -> None:
+    try:
+        dfd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    except OSError:
+        return
+    try:
+        os.fsync(dfd)
+    except OSError:
+        pass
+    finally:
+        os.close(dfd)
+
+
+def atomic_write(path, data) -> None:
+    """Replace the file at `path` (through symbolic links) by `data` (str, UTF-8, or bytes), atomically; see the
+    module documentation. ModelFileError naming `path` on failure."""
+    shown = check_path(path)
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    target = os.path.realpath(shown)
+    folder, base = os.path.split(target)
+    where = shown if target == os.path.abspath(shown) else f"{shown} (-> {target})"
+    try:
+        st = os.stat(target)
+    except FileNotFoundError:
+        st = None
+    except OSError as e:
+        raise ModelFileError(f"{where}: cannot write ({e.strerror})") from None
+    if st is not None and stat.S_ISDIR(st.st_mode):
+        raise ModelFileError(f"{where}: cannot write: it is a directory")
+    if not os.path.isdir(folder):
+        raise ModelFileError(f"{where}: cannot write: the folder {folder} does not exist")
+    clean_stale_temps(folder, base)
+    tmp = None
+    fd = -1
+    try:
+        fd = _open_tmpfile(folder)
+        if fd < 0:
+            tmp = os.path.join(folder, temp_name(base))
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), 0o666)
+        if st is not None:
+            os.fchmod(fd, stat.S_IMODE(st.st_mode))
+        _write_all(fd, data)
+        os.fsync(fd)
+        if tmp is None:  # give the anonymous file a name, then rename it over the target
+            tmp = os.path.join(folder, temp_name(base))
+            os.link(f"/proc/self/fd/{fd}", tmp, follow_symlinks=True)
+        os.close(fd)
+        fd = -1
+        os.replace(tmp, target)
+        tmp = None
+        _fsync_dir(folder)
+    except OSError as e:
+        what = e.strerror or str(e)
+        if e.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT):
+            what += "; the old file is unchanged"
+        raise ModelFileError(f"{where}: cannot write ({what})") from None
+    finally:
+        if fd >= 0:
+            os.close(fd)
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+
+
+def _open_tmpfile(folder: str) -> int:
+    """An anonymous file in `folder` (O_TMPFILE), or -1 where the platform or filesystem cannot."""
+    flag = getattr(os, "O_TMPFILE", 0)
+    if not flag or not os.path.exists("/proc/self/fd"):
+        return -1
+    try:
+        return os.open(folder, flag | os.O_WRONLY | getattr(os, "O_CLOEXEC", 0), 0o666)
+    except OSError as e:
+        if e.errno in (errno.EOPNOTSUPP, errno.EISDIR, errno.EINVAL, errno.ENOENT):
+            return -1  # kernel or filesystem without O_TMPFILE
         raise
 
 
 def write_document(path, doc_type: str, version: int, body: dict) -> None:
-    atomic_write(str(path), json.dumps({"format": "hmmotion", "type": doc_type, "version": version, **body}))
+    atomic_write(path, json.dumps({"format": "hmmotion", "type": doc_type, "version": version, **body}))
 
 
 def read_document(path, doc_type: str, version: int, limit_mib: int = 256) -> dict:
     """The JSON object in `path` after checking its header; ModelFileError (naming the file) otherwise."""
-    path = str(path)
+    path = check_path(path)
     limit = limit_mib * 1024 * 1024
     try:
         with open(path, "rb") as f:
+            if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+                raise ModelFileError(f"{path}: not a regular file")
             raw = f.read(limit + 1)
     except OSError as e:
         raise ModelFileError(f"{path}: cannot read ({e.strerror})") from None

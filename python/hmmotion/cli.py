@@ -11,23 +11,110 @@ from typing import List
 import numpy as np
 
 
-def _read_sequences(paths: List[str]) -> List[np.ndarray]:
-    """CSV (one frame per row, optional header) or .npy files, one sequence each; or a JSON file
-    {"sequences": [...]}."""
+MAX_INPUT_BYTES = 256 << 20  # the model-file limit of the C++ reader
+
+
+class CliError(Exception):
+    """Bad user input found by the command line itself: printed as one line, exit code 2."""
+
+
+def _read_input(p: str) -> bytes:
+    path = Path(p)
+    try:
+        if not path.exists():
+            raise CliError(f"{p}: no such file")
+        if path.is_dir():
+            raise CliError(f"{p}: is a directory, not a data file")
+        with open(path, "rb") as f:
+            raw = f.read(MAX_INPUT_BYTES + 1)
+    except OSError as e:
+        raise CliError(f"{p}: cannot read ({e.strerror})") from None
+    if len(raw) > MAX_INPUT_BYTES:
+        raise CliError(f"{p}: larger than the {MAX_INPUT_BYTES} bytes allowed")
+    return raw
+
+
+def _as_frames(x, where: str) -> np.ndarray:
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise CliError(f"{where}: expected a list of frames (rows of numbers of equal length)") from None
+    if a.ndim == 1:
+        a = a[:, None]
+    if a.ndim != 2 or a.shape[0] == 0 or a.shape[1] == 0:
+        raise CliError(f"{where}: expected a non-empty 2-D array of frames, got shape {a.shape}")
+    return a
+
+
+def _parse_csv(raw: bytes, p: str) -> np.ndarray:
+    """Comma-separated numbers, one frame per row; the first row is a header if (and only if) it does not parse as
+    numbers. Blank lines and lines starting with '#' are skipped."""
+    if b"\0" in raw:
+        raise CliError(f"{p}: a binary file, not a CSV file of numbers")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise CliError(f"{p}: not a text (UTF-8) CSV file") from None
+    rows, width, header_seen = [], None, False
+    for no, line in enumerate(text.splitlines(), 1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        fields = line.split(",")
+        try:
+            values = [float(v) for v in fields]
+        except ValueError:
+            if not rows and not header_seen:
+                header_seen = True  # the header: the first row that is not numbers
+                continue
+            bad = next(v for v in fields if not _is_number(v))
+            sep = "; the values must be separated by commas" if any(c in line for c in ";\t") else ""
+            raise CliError(f"{p}: line {no}: {bad.strip()[:40]!r} is not a number{sep}") from None
+        if width is None:
+            width = len(values)
+        elif len(values) != width:
+            raise CliError(f"{p}: line {no}: {len(values)} values, but the rows above have {width}")
+        rows.append(values)
+    if not rows:
+        raise CliError(f"{p}: no rows of numbers")
+    return np.array(rows, dtype=float)
+
+
+def _is_number(v: str) -> bool:
+    try:
+        float(v)
+        return True
+    except ValueError:
+        return False
+
+
+def _read_sequences(paths: List[str]) -> List[tuple]:
+    """[(name, frames)]: CSV (one frame per row, optional header row) or .npy files, one sequence each; or a JSON
+    file {"sequences": [...]} (named file[i]). Bad input raises CliError naming the file."""
     seqs = []
     for p in paths:
-        path = Path(p)
-        if not path.exists():
-            raise SystemExit(f"error: {p}: no such file")
-        if path.suffix == ".npy":
-            seqs.append(np.load(path, allow_pickle=False))
-        elif path.suffix == ".json":
-            doc = json.loads(path.read_text())
-            seqs += [np.asarray(s, dtype=float) for s in doc["sequences"]]
+        raw = _read_input(p)
+        suffix = Path(p).suffix.lower()
+        if suffix == ".npy":
+            import io
+            try:
+                x = np.load(io.BytesIO(raw), allow_pickle=False)
+            except (ValueError, OSError, EOFError) as e:
+                raise CliError(f"{p}: not a readable .npy array ({' '.join(str(e).split())[:120]})") from None
+            if not isinstance(x, np.ndarray) or x.dtype.kind not in "fiub":
+                raise CliError(f"{p}: expected a numeric array")
+            seqs.append((p, _as_frames(x, p)))
+        elif suffix == ".json":
+            try:
+                doc = json.loads(raw)
+            except (ValueError, RecursionError) as e:
+                raise CliError(f"{p}: not valid JSON ({' '.join(str(e).split())[:120]})") from None
+            items = doc.get("sequences") if isinstance(doc, dict) else None
+            if not isinstance(items, list) or not items:
+                raise CliError(f"{p}: expected a JSON object with a non-empty list \"sequences\" (of frame lists)")
+            seqs += [(f"{p}[{i}]", _as_frames(s, f"{p}: sequences[{i}]")) for i, s in enumerate(items)]
         else:
-            first = path.read_text().splitlines()[0] if path.stat().st_size else ""
-            skip = 0 if first and first.replace(",", "").replace(".", "").replace("-", "").replace("e", "").replace(" ", "").isdigit() else 1
-            seqs.append(np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2))
+            seqs.append((p, _parse_csv(raw, p)))
     return seqs
 
 
@@ -40,7 +127,7 @@ def cmd_quickstart(args) -> int:
     data = load_lasa()
     names = lasa_shape_names()
     if args.shape not in names:
-        raise SystemExit(f"error: --shape: unknown LASA shape {args.shape!r}; one of {', '.join(names)}")
+        raise CliError(f"--shape: unknown LASA shape {args.shape!r}; one of {', '.join(names)}")
     feats = {n: lasa_features(data[n], n_frames=args.frames) for n in names}
     train = feats[args.shape][: 7 - 1]
     held_out = feats[args.shape][args.test_demo]
@@ -76,11 +163,11 @@ def cmd_quickstart(args) -> int:
 
 def cmd_fit(args) -> int:
     from hmmotion import GaussianHMM
-    seqs = _read_sequences(args.data)
+    seqs = [x for _, x in _read_sequences(args.data)]
     m = GaussianHMM(args.states, topology=args.topology, covariance_type=args.cov, n_iter=args.iter, tol=args.tol,
                     var_floor=args.var_floor, verbose=True).fit(seqs)
     m.save(args.out)
-    print(f"trained on {len(seqs)} sequences ({m.n_features} dims): {m.monitor_.iter} iterations, "
+    print(f"trained on {len(seqs)} sequences ({sum(len(x) for x in seqs)} frames, {m.n_features} dims): {m.monitor_.iter} iterations, "
           f"log-likelihood {m.monitor_.history[-1]:.3f}, converged {m.monitor_.converged}; wrote {args.out}")
     return 0
 
@@ -88,9 +175,9 @@ def cmd_fit(args) -> int:
 def cmd_score(args) -> int:
     from hmmotion import GaussianHMM
     m = GaussianHMM.load(args.model)
-    for path, x in zip(args.data, _read_sequences(args.data)):
+    for path, x in _read_sequences(args.data):
         lp, states = m.decode(x)
-        print(f"{path}: log-likelihood {m.score(x):.3f}, Viterbi {lp:.3f}, states {states.tolist() if args.path else ''}")
+        print(f"{path}: {len(x)} frames, log-likelihood {m.score(x):.3f}, Viterbi {lp:.3f}, states {states.tolist() if args.path else ''}")
     return 0
 
 
@@ -104,6 +191,15 @@ def cmd_info(args) -> int:
     return 0
 
 
+def _write_csv(path, x: np.ndarray, header: str) -> None:
+    """A CSV file (header row, then one frame per row), written atomically like every hmmotion file."""
+    import io
+    from hmmotion._files import atomic_write
+    buf = io.StringIO()
+    np.savetxt(buf, x, delimiter=",", header=header, comments="")
+    atomic_write(path, buf.getvalue())
+
+
 def cmd_export_lasa(args) -> int:
     from hmmotion.datasets import lasa_features, load_lasa
     shape = load_lasa(args.shape)[args.shape]
@@ -111,7 +207,7 @@ def cmd_export_lasa(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     for i, x in enumerate(lasa_features(shape, n_frames=args.frames, features=args.features)):
         cols = [f"{c}{a}" for c in args.features for a in "xy"]
-        np.savetxt(out / f"{args.shape}_{i}.csv", x, delimiter=",", header=",".join(cols), comments="")
+        _write_csv(out / f"{args.shape}_{i}.csv", x, ",".join(cols))
     print(f"wrote {shape.n_demos} CSV files to {out}")
     return 0
 
@@ -207,22 +303,35 @@ def cmd_recognize(args) -> int:
 
 def _objects(text: str) -> np.ndarray:
     try:
-        return np.array([[float(v) for v in p.split(",")] for p in text.split(";") if p.strip()])
+        rows = [[float(v) for v in p.split(",")] for p in text.split(";") if p.strip()]
     except ValueError:
-        raise SystemExit(f"error: --objects: expected 'x,y;x,y;...', got {text!r}") from None
+        rows = None
+    if not rows or len({len(r) for r in rows}) != 1 or len(rows[0]) not in (2, 3):
+        raise CliError(f"--objects: expected 'x,y;x,y;...' (2-D or 3-D positions), got {text!r}")
+    return np.array(rows)
+
+
+def _point(text: str, name: str) -> List[float]:
+    try:
+        v = [float(c) for c in text.split(",")]
+    except ValueError:
+        v = []
+    if len(v) not in (2, 3):
+        raise CliError(f"{name}: expected 'x,y' (or 'x,y,z'), got {text!r}")
+    return v
 
 
 def cmd_generate(args) -> int:
     from hmmotion import MotionRecognizer, Scene
     rec = MotionRecognizer.load(args.model)
     if args.label not in rec.models_:
-        raise SystemExit(f"error: --label: {args.label!r} is not in the model ({', '.join(rec.labels_)})")
+        raise CliError(f"--label: {args.label!r} is not in the model ({', '.join(rec.labels_)})")
     m = rec.models_[args.label]
-    scene = Scene(_objects(args.objects), centre=None if args.centre is None else [float(v) for v in args.centre.split(",")])
+    scene = Scene(_objects(args.objects), centre=None if args.centre is None else _point(args.centre, "--centre"))
     x = m.generate(scene, args.trajector, args.reference, n_frames=args.frames)
     cols = ",".join("xyz"[: x.shape[1]])
     if args.out:
-        np.savetxt(args.out, x, delimiter=",", header=cols, comments="")
+        _write_csv(args.out, x, cols)
         print(f"{args.label} ({m.frame_type_}): {len(x)} frames from {x[0].round(2).tolist()} to "
               f"{x[-1].round(2).tolist()}; wrote {args.out}")
     else:
@@ -234,13 +343,17 @@ def cmd_generate(args) -> int:
 def cmd_verbs(args) -> int:
     from hmmotion.datasets import verbs
     from hmmotion.scenes import save_demonstrations
+    import re
     name = args.set.upper()
-    if name.startswith("TA-"):
-        sets = verbs.training_set(int(name[3:]), seed=args.seed)
-    elif len(name) == 4 and name[0] == "R" and name[1] in "ABC" and name[2] == "-":
-        sets = verbs.test_set(name[1], int(name[3:]), seed=args.seed)
+    m = re.fullmatch(r"(TA|RA|RB|RC)-([0-9]{1,4})", name)
+    if not m or int(m.group(2)) < 1:
+        raise CliError(f"--set: expected TA-n (training, subject A) or RA-n/RB-n/RC-n (tests) with n >= 1, "
+                       f"got {args.set!r}")
+    n = int(m.group(2))
+    if m.group(1) == "TA":
+        sets = verbs.training_set(n, seed=args.seed)
     else:
-        raise SystemExit(f"error: --set: expected TA-n (training, subject A) or RA-n/RB-n/RC-n (tests), got {args.set!r}")
+        sets = verbs.test_set(m.group(1)[1], n, seed=args.seed)
     demos = [d for v in sets for d in sets[v]]
     save_demonstrations(args.out, demos)
     print(f"wrote {len(demos)} demonstrations ({len(sets)} verbs x {len(demos) // len(sets)}, {name}, seed {args.seed}) "
@@ -280,14 +393,27 @@ def _add_reference_commands(sub) -> None:
     ge.set_defaults(fn=cmd_generate)
 
 
+def _one_line(e: BaseException) -> str:
+    text = " ".join(str(e).split())
+    return text if len(text) <= 300 else text[:297] + "..."
+
+
 def main(argv=None) -> int:
+    """Run one command; bad input (a typed hmmotion error, a CliError, an unreadable or unwritable file, too little
+    memory for the input) prints `hmmotion <command>: error: <one line>` to stderr and returns 2."""
     args = build_parser().parse_args(argv)
     from hmmotion._core import InvalidArgumentError, ModelFileError, NumericalError
     try:
         return args.fn(args)
-    except (InvalidArgumentError, ModelFileError, NumericalError) as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 1
+    except (CliError, InvalidArgumentError, ModelFileError, NumericalError) as e:
+        msg = _one_line(e)
+    except OSError as e:  # e.g. export-lasa --out onto a file, generate --out into a missing folder
+        where = f"{e.filename}: " if e.filename else ""
+        msg = f"{where}{e.strerror or _one_line(e)}"
+    except MemoryError:
+        msg = "not enough memory for this input"
+    print(f"hmmotion {args.command}: error: {msg}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ import numpy as np
 
 from hmmotion import _core
 from hmmotion._core import InvalidArgumentError, ModelFileError
+from hmmotion._files import check_path
 from hmmotion._validation import as_sequences, check_choice, check_float, check_int, seed_from
 
 __all__ = ["GaussianHMM", "ConvergenceMonitor"]
@@ -342,13 +343,15 @@ class GaussianHMM:
 
     def save(self, path) -> None:
         """Write the model to `path` as versioned JSON, atomically (a temporary file renamed into place)."""
-        self._require().save(str(path), self.durations_, json.dumps(self._metadata()))
+        path = check_path(path)
+        self._require().save(path, self.durations_, json.dumps(self._metadata()))
 
     @classmethod
     def load(cls, path) -> "GaussianHMM":
         """Read a model written by save() (from Python or C++); raises ModelFileError for a bad file."""
-        model, durations, md = _core.HMMModel.load(str(path))
-        return cls._from_parts(model, durations, md, str(path))
+        path = check_path(path)
+        model, durations, md = _core.HMMModel.load(path)
+        return cls._from_parts(model, durations, md, path)
 
     @classmethod
     def from_json(cls, text: str) -> "GaussianHMM":

@@ -28,7 +28,7 @@ import numpy as np
 
 from hmmotion import _core
 from hmmotion._core import InvalidArgumentError, ModelFileError
-from hmmotion._files import read_document, write_document
+from hmmotion._files import check_path, read_document, write_document
 from hmmotion._validation import check_choice, check_float, check_int
 from hmmotion.hmm import GaussianHMM
 from hmmotion.scenes import Demonstration, Scene, as_scene, check_index
@@ -406,14 +406,16 @@ class ReferencePointHMM:
     def save(self, path) -> None:
         """Write the model as a versioned hmmotion HMM file (JSON) whose metadata.reference_point holds the frame
         type and selection results; atomic (temporary file renamed into place). C++ reads it with io::load_hmm."""
+        path = check_path(path)
         self._require()
-        self.hmm_._model.save(str(path), self.hmm_.durations_, json.dumps(self._document()["metadata"]))
+        self.hmm_._model.save(path, self.hmm_.durations_, json.dumps(self._document()["metadata"]))
 
     @classmethod
     def load(cls, path, frame_types: Sequence[FrameType] = ()) -> "ReferencePointHMM":
         """Read a file written by save(). A user-defined frame type must be passed in `frame_types` (by name)."""
-        model, durations, md = _core.HMMModel.load(str(path))
-        return cls._from_parts(model, durations, md, str(path), frame_types)
+        path = check_path(path)
+        model, durations, md = _core.HMMModel.load(path)
+        return cls._from_parts(model, durations, md, path, frame_types)
 
     @classmethod
     def from_json(cls, text: str, frame_types: Sequence[FrameType] = ()) -> "ReferencePointHMM":
@@ -525,6 +527,7 @@ class MotionRecognizer:
 
     def save(self, path) -> None:
         """One versioned JSON file holding every motion's model; written atomically."""
+        path = check_path(path)
         if not self.models_:
             raise InvalidArgumentError("model: not fitted yet; call fit() first")
         write_document(path, "motion_recognizer", FORMAT_VERSION,
@@ -532,6 +535,7 @@ class MotionRecognizer:
 
     @classmethod
     def load(cls, path, frame_types: Sequence[FrameType] = ()) -> "MotionRecognizer":
+        path = check_path(path)
         doc = read_document(path, "motion_recognizer", FORMAT_VERSION)
         models = doc.get("models")
         if not isinstance(models, dict) or not models:

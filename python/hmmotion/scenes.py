@@ -152,7 +152,8 @@ DEMO_FILE_VERSION = 1
 
 def save_demonstrations(path, demos) -> None:
     """Write demonstrations as versioned JSON ({"format": "hmmotion", "type": "demonstrations", ...}), atomically."""
-    from hmmotion._files import write_document
+    from hmmotion._files import check_path, write_document
+    path = check_path(path)
     items = []
     for d in demos:
         if not isinstance(d, Demonstration):
@@ -170,7 +171,8 @@ def save_demonstrations(path, demos) -> None:
 def load_demonstrations(path) -> list:
     """Read a file written by save_demonstrations; a malformed file raises ModelFileError naming the entry."""
     from hmmotion._core import ModelFileError
-    from hmmotion._files import read_document
+    from hmmotion._files import check_path, read_document
+    path = check_path(path)
     doc = read_document(path, "demonstrations", DEMO_FILE_VERSION, limit_mib=512)
     items = doc.get("demonstrations")
     if not isinstance(items, list) or not items:

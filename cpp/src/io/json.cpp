@@ -7,7 +7,14 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <cctype>
+#include <dirent.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/types.h>
 #include <unistd.h>
+#include <vector>
 
 #include "hmmotion/core/error.hpp"
 
@@ -17,23 +24,172 @@ namespace {
 [[noreturn]] void fail(const std::string& origin, const std::string& what) { throw ModelFileError(origin + ": " + what); }
 }  // namespace
 
+namespace {
+// The rules of python/hmmotion/_files.py (atomic_write), which documents them; the temporary-file names are the same.
+std::string errno_text(int e) { return std::strerror(e); }
+
+bool pid_alive(long pid) {
+  if (pid <= 0) return true;
+  if (::kill(static_cast<pid_t>(pid), 0) == 0) return true;
+  return errno != ESRCH;
+}
+
+/// The final target of `path` through any chain of symbolic links (a dangling link gives the file it names).
+std::string resolve_links(const std::string& path) {
+  std::string p = path;
+  for (int hops = 0; hops < 40; ++hops) {
+    struct stat st;
+    if (::lstat(p.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return p;
+    std::vector<char> buf(static_cast<std::size_t>(st.st_size > 0 ? st.st_size : 255) + 2);
+    const ssize_t n = ::readlink(p.c_str(), buf.data(), buf.size() - 1);
+    if (n < 0) return p;
+    std::string link(buf.data(), static_cast<std::size_t>(n));
+    if (!link.empty() && link[0] == '/') {
+      p = link;
+    } else {
+      const auto slash = p.rfind('/');
+      p = (slash == std::string::npos ? std::string() : p.substr(0, slash + 1)) + link;
+    }
+  }
+  fail(path, "too many levels of symbolic links");
+}
+
+void split_path(const std::string& p, std::string& folder, std::string& base) {
+  const auto slash = p.rfind('/');
+  if (slash == std::string::npos) {
+    folder = ".";
+    base = p;
+  } else {
+    folder = slash == 0 ? "/" : p.substr(0, slash);
+    base = p.substr(slash + 1);
+  }
+}
+
+std::string temp_name(const std::string& base) {
+  std::random_device rd;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%08x%08x", static_cast<unsigned>(rd()), static_cast<unsigned>(rd()));
+  return "." + base + ".tmp-" + std::to_string(::getpid()) + "-" + hex;
+}
+
+/// Removes `.<base>.tmp-<pid>-<hex>` (and the older `<base>.tmp-<pid>-<n>`) of processes that no longer exist.
+void clean_stale_temps(const std::string& folder, const std::string& base) {
+  DIR* d = ::opendir(folder.c_str());
+  if (!d) return;
+  std::vector<std::string> stale;
+  while (const dirent* e = ::readdir(d)) {
+    std::string n = e->d_name;
+    std::size_t i = (!n.empty() && n[0] == '.') ? 1 : 0;
+    const std::string head = base + ".tmp-";
+    if (n.compare(i, head.size(), head) != 0) continue;
+    i += head.size();
+    std::size_t j = i;
+    while (j < n.size() && std::isdigit(static_cast<unsigned char>(n[j]))) ++j;
+    if (j == i || j >= n.size() || n[j] != '-' || j - i > 18) continue;
+    std::size_t k = j + 1;
+    if (k >= n.size()) continue;
+    bool hex = true;
+    for (std::size_t q = k; q < n.size(); ++q) hex = hex && std::isxdigit(static_cast<unsigned char>(n[q]));
+    if (!hex) continue;
+    if (!pid_alive(std::stol(n.substr(i, j - i)))) stale.push_back(folder + "/" + n);
+  }
+  ::closedir(d);
+  for (const auto& s : stale) {
+    struct stat st;
+    if (::lstat(s.c_str(), &st) == 0 && S_ISREG(st.st_mode)) ::unlink(s.c_str());
+  }
+}
+
+/// An anonymous file in `folder` (O_TMPFILE), or -1 where the kernel or filesystem cannot make one.
+int open_tmpfile(const std::string& folder) {
+#ifdef O_TMPFILE
+  struct stat st;
+  if (::stat("/proc/self/fd", &st) != 0) return -1;
+  const int fd = ::open(folder.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
+  if (fd >= 0) return fd;
+  if (errno == EOPNOTSUPP || errno == EISDIR || errno == EINVAL || errno == ENOENT) return -1;
+  return -2;  // a real error (errno set): e.g. a read-only folder
+#else
+  (void)folder;
+  return -1;
+#endif
+}
+
+void fsync_dir(const std::string& folder) {
+  const int dfd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) return;
+  ::fsync(dfd);
+  ::close(dfd);
+}
+}  // namespace
+
 void write_file_atomic(const std::string& path, const std::string& text) {
   HMMOTION_CHECK_ARG(!path.empty(), "path", "expected a file path, got an empty string");
-  std::random_device rd;
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) fail(path, std::string("cannot create a temporary file next to it: ") + std::strerror(errno));
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0 &&
-                  ::fsync(::fileno(f)) == 0;
-  if (std::fclose(f) != 0 || !ok) {
-    std::remove(tmp.c_str());
-    fail(path, "writing the temporary file failed");
+  const std::string target = resolve_links(path);
+  const std::string where = target == path ? path : path + " (-> " + target + ")";
+  std::string folder, base;
+  split_path(target, folder, base);
+  struct stat st;
+  const bool exists = ::stat(target.c_str(), &st) == 0;
+  if (!exists && errno != ENOENT) fail(where, "cannot write (" + errno_text(errno) + ")");
+  if (exists && S_ISDIR(st.st_mode)) fail(where, "cannot write: it is a directory");
+  struct stat dst;
+  if (::stat(folder.c_str(), &dst) != 0 || !S_ISDIR(dst.st_mode))
+    fail(where, "cannot write: the folder " + folder + " does not exist");
+  clean_stale_temps(folder, base);
+
+  std::string tmp;  // named temporary file, once it has a name
+  int fd = open_tmpfile(folder);
+  auto give_up = [&](const std::string& what, int err) {
+    if (fd >= 0) ::close(fd);
+    if (!tmp.empty()) ::unlink(tmp.c_str());
+    std::string msg = what + " (" + errno_text(err) + ")";
+    if (err == ENOSPC || err == EFBIG || err == EDQUOT) msg += "; the old file is unchanged";
+    fail(where, msg);
+  };
+  if (fd == -2) {
+    fd = -1;
+    give_up("cannot write", errno);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string err = std::strerror(errno);
-    std::remove(tmp.c_str());
-    fail(path, "cannot rename the temporary file into place: " + err);
+  if (fd < 0) {
+    tmp = folder + "/" + temp_name(base);
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);  // 0666 & ~umask
+    if (fd < 0) {
+      const int err = errno;
+      tmp.clear();
+      give_up("cannot create a temporary file next to it", err);
+    }
   }
+  if (exists && ::fchmod(fd, st.st_mode & 07777) != 0) give_up("cannot set the file mode", errno);
+  const char* p = text.data();
+  std::size_t left = text.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      give_up("cannot write", errno);
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) give_up("cannot write (fsync)", errno);
+  if (tmp.empty()) {  // give the anonymous file a name, then rename it over the target
+    tmp = folder + "/" + temp_name(base);
+    const std::string proc = "/proc/self/fd/" + std::to_string(fd);
+    if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, tmp.c_str(), AT_SYMLINK_FOLLOW) != 0) {
+      const int err = errno;
+      tmp.clear();
+      give_up("cannot write", err);
+    }
+  }
+  if (::close(fd) != 0) {
+    fd = -1;
+    give_up("cannot write (close)", errno);
+  }
+  fd = -1;
+  if (::rename(tmp.c_str(), target.c_str()) != 0) give_up("cannot rename the temporary file into place", errno);
+  tmp.clear();
+  fsync_dir(folder);
 }
 
 json::value parse_json(const std::string& text, const std::string& origin) {
@@ -49,6 +205,10 @@ json::value parse_json(const std::string& text, const std::string& origin) {
 }
 
 json::value read_json_file(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) fail(path, "cannot open the file (does it exist?)");
+  if (S_ISDIR(st.st_mode)) fail(path, "is a directory, not a model file");
+  if (!S_ISREG(st.st_mode)) fail(path, "not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open the file (does it exist?)");
   in.seekg(0, std::ios::end);

@@ -19,6 +19,16 @@ def cpu_name() -> str:
     return platform.processor() or "unknown"
 
 
+def require_optional(modules: Sequence[str], prog: str) -> None:
+    """Before an experiment starts: exit with one line naming the extra to install if a peer it compares with is
+    missing (rather than dying with ModuleNotFoundError after the first fold)."""
+    import importlib.util
+    missing = [m for m in modules if importlib.util.find_spec(m) is None]
+    if missing:
+        raise SystemExit(f"{prog}: error: needs {', '.join(missing)}, which is not installed; "
+                         f'pip install "hmmotion[experiments]"')
+
+
 def provenance(argv: Sequence[str]) -> str:
     """One paragraph: the command, the date (UTC), the machine and the versions that matter."""
     import numpy

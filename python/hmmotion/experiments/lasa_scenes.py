@@ -17,7 +17,7 @@ Protocol: 7 leave-one-out folds; fold j trains on demonstrations i != j of every
     python -m hmmotion.experiments.lasa_scenes --out bench/results --seed 0 [--quick]
 
 writes OUT/reference_lasa.md and OUT/reference_figures/lasa_*.png. Target: >= 98% for ours. The peers come with
-the test extras (pip install "hmmotion[test]": hmmlearn, dtaidistance).
+the experiments extra (pip install "hmmotion[experiments]": hmmlearn, dtaidistance), checked before it starts.
 """
 from __future__ import annotations
 
@@ -28,7 +28,10 @@ from pathlib import Path
 import numpy as np
 
 from hmmotion.datasets.lasa_scenes import SHAPE_KINDS, lasa_scene_dataset
-from hmmotion.experiments._report import module_argv, provenance, table
+from hmmotion.experiments._report import module_argv, provenance, require_optional, table
+
+# the peers this experiment compares with (pip install "hmmotion[experiments]"), checked before it starts
+PEERS = ("hmmlearn", "dtaidistance")
 
 QUICK_SHAPES = ("Angle", "CShape", "RShape")
 
@@ -97,6 +100,7 @@ def _dtw_classify(train, tests):
 
 
 def run(out: Path, seed: int = 0, quick: bool = False, progress: bool = True, jobs: int = 1) -> dict:
+    require_optional(PEERS, "python -m hmmotion.experiments.lasa_scenes")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -234,6 +238,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="3 shapes (one per kind), 2 folds, 2 state counts")
     ap.add_argument("--jobs", type=int, default=1, help="threads for the cross-validation folds")
     a = ap.parse_args(argv)
+    require_optional(PEERS, ap.prog)
     run(Path(a.out), a.seed, a.quick, jobs=a.jobs)
     return 0
 

@@ -20,8 +20,11 @@ constexpr int kFormatVersion = 1;
 /// Files larger than this are refused before parsing (bytes).
 constexpr std::size_t kMaxFileBytes = std::size_t(256) << 20;
 
-/// Write `text` to `path` atomically: a temporary file in the same folder, flushed, then renamed over
-/// `path`. Throws ModelFileError on failure (the old file, if any, is left intact).
+/// Write `text` to `path` atomically, with the rules of python/hmmotion/_files.py: through symbolic links (the
+/// final target is replaced), mode 0666 & ~umask for a new file and the old mode for an existing one, an anonymous
+/// O_TMPFILE where the filesystem has it (else a named `.<name>.tmp-<pid>-<hex>` next to the target; such files of
+/// dead processes are removed first), fsync of the file and of the folder, rename over the target. Throws
+/// ModelFileError naming `path` on failure (the old file, if any, is left intact).
 void write_file_atomic(const std::string& path, const std::string& text);
 
 /// Read and parse a JSON document (at most kMaxFileBytes, nesting depth 64), full double precision.
