@@ -39,7 +39,7 @@ def check_path(path, name: str = "path") -> str:
     return p
 
 
-_TMP = re.compile(r"^\.?(?P<base>.+)\.tmp-(?P<pid>\d+)-[0-9a-fA-F]+$")
+_TMP_TAIL = re.compile(r"(?P<pid>[0-9]{1,18})-[0-9a-fA-F]+")
 
 
 def temp_name(base: str) -> str:
@@ -66,11 +66,11 @@ def clean_stale_temps(folder: str, base: str) -> int:
         names = os.listdir(folder)
     except OSError:
         return 0
+    heads = ("." + base + ".tmp-", base + ".tmp-")  # this scheme, and the one before it
     for n in names:
-        m = _TMP.match(n)
-        if not m or m.group("base") != base:
-            continue
-        if _alive(int(m.group("pid"))):
+        head = next((h for h in heads if n.startswith(h)), None)
+        m = _TMP_TAIL.fullmatch(n[len(head):]) if head else None
+        if not m or _alive(int(m.group("pid"))):
             continue
         try:
             p = os.path.join(folder, n)
@@ -134,8 +134,13 @@ def atomic_write(path, data) -> None:
         _write_all(fd, data)
         os.fsync(fd)
         if tmp is None:  # give the anonymous file a name, then rename it over the target
-            tmp = os.path.join(folder, temp_name(base))
-            os.link(f"/proc/self/fd/{fd}", tmp, follow_symlinks=True)
+            name = temp_name(base)
+            dfd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+            try:  # a dir_fd makes os.link call linkat(AT_SYMLINK_FOLLOW); plain link() would not follow /proc's link
+                os.link(f"/proc/self/fd/{fd}", name, dst_dir_fd=dfd, follow_symlinks=True)
+            finally:
+                os.close(dfd)
+            tmp = os.path.join(folder, name)
         os.close(fd)
         fd = -1
         os.replace(tmp, target)
@@ -157,9 +162,10 @@ def atomic_write(path, data) -> None:
 
 
 def _open_tmpfile(folder: str) -> int:
-    """An anonymous file in `folder` (O_TMPFILE), or -1 where the platform or filesystem cannot."""
+    """An anonymous file in `folder` (O_TMPFILE), or -1 where the platform or filesystem cannot (or where the
+    environment variable HMMOTION_NO_O_TMPFILE is set to something other than 0: the tests of the named fallback)."""
     flag = getattr(os, "O_TMPFILE", 0)
-    if not flag or not os.path.exists("/proc/self/fd"):
+    if not flag or os.environ.get("HMMOTION_NO_O_TMPFILE", "0") not in ("", "0") or not os.path.exists("/proc/self/fd"):
         return -1
     try:
         return os.open(folder, flag | os.O_WRONLY | getattr(os, "O_CLOEXEC", 0), 0o666)

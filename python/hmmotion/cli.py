@@ -163,6 +163,7 @@ def cmd_quickstart(args) -> int:
 
 def cmd_fit(args) -> int:
     from hmmotion import GaussianHMM
+    _check_out(args.out)
     seqs = [x for _, x in _read_sequences(args.data)]
     m = GaussianHMM(args.states, topology=args.topology, covariance_type=args.cov, n_iter=args.iter, tol=args.tol,
                     var_floor=args.var_floor, verbose=True).fit(seqs)
@@ -189,6 +190,17 @@ def cmd_info(args) -> int:
     if m.monitor_ is not None:
         print(f"  trained: {m.monitor_.iter} iterations, final log-likelihood {m.monitor_.history[-1]:.3f}")
     return 0
+
+
+def _check_out(out: str, option: str = "--out") -> None:
+    """Refuse an output path whose folder does not exist or that is a directory, before any work is done."""
+    import os
+    target = os.path.realpath(out)
+    folder = os.path.dirname(target)
+    if os.path.isdir(target):
+        raise CliError(f"{option}: {out} is a directory; give a file name")
+    if not os.path.isdir(folder):
+        raise CliError(f"{option}: {out}: the folder {folder} does not exist")
 
 
 def _write_csv(path, x: np.ndarray, header: str) -> None:
@@ -260,6 +272,7 @@ def _label_of(d):
 def cmd_learn(args) -> int:
     from hmmotion import MotionRecognizer
     from hmmotion.scenes import load_demonstrations
+    _check_out(args.out)  # before minutes of learning, not after
     demos = load_demonstrations(args.demos)
     t0 = time.perf_counter()
     rec = MotionRecognizer(n_states=tuple(args.states), frame_types=args.types, covariance_type=args.cov,
@@ -323,11 +336,15 @@ def _point(text: str, name: str) -> List[float]:
 
 def cmd_generate(args) -> int:
     from hmmotion import MotionRecognizer, Scene
+    objects = _objects(args.objects)
+    centre = None if args.centre is None else _point(args.centre, "--centre")
+    if args.out:
+        _check_out(args.out)
     rec = MotionRecognizer.load(args.model)
     if args.label not in rec.models_:
         raise CliError(f"--label: {args.label!r} is not in the model ({', '.join(rec.labels_)})")
     m = rec.models_[args.label]
-    scene = Scene(_objects(args.objects), centre=None if args.centre is None else _point(args.centre, "--centre"))
+    scene = Scene(objects, centre=centre)
     x = m.generate(scene, args.trajector, args.reference, n_frames=args.frames)
     cols = ",".join("xyz"[: x.shape[1]])
     if args.out:
@@ -344,6 +361,7 @@ def cmd_verbs(args) -> int:
     from hmmotion.datasets import verbs
     from hmmotion.scenes import save_demonstrations
     import re
+    _check_out(args.out)
     name = args.set.upper()
     m = re.fullmatch(r"(TA|RA|RB|RC)-([0-9]{1,4})", name)
     if not m or int(m.group(2)) < 1:

@@ -40,7 +40,7 @@ def test_fit_score_info_on_exported_csv(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text("{")
     r = run("info", str(bad))
-    assert r.returncode == 1 and "not valid JSON" in r.stderr
+    assert r.returncode == 2 and "not valid JSON" in r.stderr
 
 
 def _demo_binary():

@@ -352,11 +352,11 @@ def test_cli_learn_recognize_generate(tmp_path, demos, capsys):
     g = np.loadtxt(tmp_path / "g.csv", delimiter=",", skiprows=1)
     np.testing.assert_allclose(g[0], d.scene.objects[d.trajector], atol=1e-6)
     assert cli.main(["generate", str(tmp_path / "m.json"), "--label", "on", "--objects", objs, "--trajector",
-                     str(d.trajector)]) == 1  # no reference for a C1 motion: a named error, exit code 1
+                     str(d.trajector)]) == 2  # no reference for a C1 motion: a named error, exit code 2
     assert "reference" in capsys.readouterr().err
     (tmp_path / "bad.json").write_text('{"format": "hmmotion", "type": "demonstrations", "version": 1, '
                                        '"demonstrations": [{"positions": [[1, 2]], "objects": [[1, 2]], "trajector": 0}]}')
-    assert cli.main(["recognize", str(tmp_path / "m.json"), str(tmp_path / "bad.json")]) == 1
+    assert cli.main(["recognize", str(tmp_path / "m.json"), str(tmp_path / "bad.json")]) == 2
     assert "demonstrations[0]" in capsys.readouterr().err
 
 
@@ -390,5 +390,5 @@ def test_cli_verbs_writes_demonstration_sets(tmp_path, capsys):
     assert len(demos) == 14 and {d.label for d in demos} == {"place-on", "jump-over", "move-closer", "move-away",
                                                               "raise", "put-down", "rotate"}
     assert all(d.meta == {} for d in demos)  # meta is not part of the file
-    with pytest.raises(SystemExit, match="--set"):
-        cli.main(["verbs", "--set", "XY-3", "--out", str(tmp_path / "x.json")])
+    assert cli.main(["verbs", "--set", "XY-3", "--out", str(tmp_path / "x.json")]) == 2
+    assert "--set" in capsys.readouterr().err

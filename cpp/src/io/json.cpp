@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -77,21 +78,20 @@ void clean_stale_temps(const std::string& folder, const std::string& base) {
   DIR* d = ::opendir(folder.c_str());
   if (!d) return;
   std::vector<std::string> stale;
+  const std::string heads[2] = {"." + base + ".tmp-", base + ".tmp-"};  // this scheme, and the one before it
   while (const dirent* e = ::readdir(d)) {
-    std::string n = e->d_name;
-    std::size_t i = (!n.empty() && n[0] == '.') ? 1 : 0;
-    const std::string head = base + ".tmp-";
-    if (n.compare(i, head.size(), head) != 0) continue;
-    i += head.size();
-    std::size_t j = i;
-    while (j < n.size() && std::isdigit(static_cast<unsigned char>(n[j]))) ++j;
-    if (j == i || j >= n.size() || n[j] != '-' || j - i > 18) continue;
-    std::size_t k = j + 1;
-    if (k >= n.size()) continue;
-    bool hex = true;
-    for (std::size_t q = k; q < n.size(); ++q) hex = hex && std::isxdigit(static_cast<unsigned char>(n[q]));
-    if (!hex) continue;
-    if (!pid_alive(std::stol(n.substr(i, j - i)))) stale.push_back(folder + "/" + n);
+    const std::string n = e->d_name;
+    for (const auto& head : heads) {
+      if (n.size() <= head.size() || n.compare(0, head.size(), head) != 0) continue;
+      const std::size_t i = head.size();
+      std::size_t j = i;
+      while (j < n.size() && std::isdigit(static_cast<unsigned char>(n[j]))) ++j;
+      if (j == i || j - i > 18 || j + 1 >= n.size() || n[j] != '-') continue;
+      bool hex = true;
+      for (std::size_t q = j + 1; q < n.size(); ++q) hex = hex && std::isxdigit(static_cast<unsigned char>(n[q]));
+      if (hex && !pid_alive(std::stol(n.substr(i, j - i)))) stale.push_back(folder + "/" + n);
+      break;
+    }
   }
   ::closedir(d);
   for (const auto& s : stale) {
@@ -100,9 +100,11 @@ void clean_stale_temps(const std::string& folder, const std::string& base) {
   }
 }
 
-/// An anonymous file in `folder` (O_TMPFILE), or -1 where the kernel or filesystem cannot make one.
+/// An anonymous file in `folder` (O_TMPFILE), or -1 where the kernel or filesystem cannot make one (or where the
+/// environment variable HMMOTION_NO_O_TMPFILE is set to something other than 0: the tests of the named fallback).
 int open_tmpfile(const std::string& folder) {
 #ifdef O_TMPFILE
+  if (const char* off = std::getenv("HMMOTION_NO_O_TMPFILE"); off && *off && std::string(off) != "0") return -1;
   struct stat st;
   if (::stat("/proc/self/fd", &st) != 0) return -1;
   const int fd = ::open(folder.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
