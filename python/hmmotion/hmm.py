@@ -361,6 +361,14 @@ class GaussianHMM:
     @classmethod
     def _from_parts(cls, model, durations, md_text, origin) -> "GaussianHMM":
         md = json.loads(md_text)
+        if not isinstance(md, dict):
+            raise ModelFileError(f"{origin}: metadata: expected an object")
+        if not isinstance(md.get("hyperparameters") or {}, dict):
+            raise ModelFileError(f"{origin}: metadata.hyperparameters: expected an object")
+        history = md.get("history", [])
+        if not isinstance(history, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                    for v in history):
+            raise ModelFileError(f"{origin}: metadata.history: expected a list of numbers")
         hyper = dict(md.get("hyperparameters") or {})
         hyper.setdefault("n_states", model.n_states)
         hyper.setdefault("covariance_type", model.covariance_type)
@@ -370,7 +378,7 @@ class GaussianHMM:
             hyper["topology"] = model.topology_mask
         try:
             out = cls(**hyper)
-        except (InvalidArgumentError, TypeError) as e:
+        except (InvalidArgumentError, TypeError, ValueError, OverflowError) as e:
             raise ModelFileError(f"{origin}: metadata.hyperparameters: {e}") from None
         out._model = model
         out.durations_ = durations

@@ -457,7 +457,7 @@ class ReferencePointHMM:
             out.converged_ = None
         except ModelFileError:
             raise
-        except (KeyError, TypeError, ValueError, InvalidArgumentError) as e:
+        except (KeyError, TypeError, ValueError, AttributeError, OverflowError, InvalidArgumentError) as e:
             raise ModelFileError(f"{origin}: metadata.reference_point: {e}") from None
         return out
 

@@ -187,6 +187,7 @@ def load_demonstrations(path) -> list:
                 velocities=None if it.get("velocities") is None else np.asarray(it["velocities"], dtype=np.float64),
                 accelerations=None if it.get("accelerations") is None else np.asarray(it["accelerations"], dtype=np.float64),
                 label=it.get("label"), landmark=it.get("landmark")))
-        except (KeyError, TypeError, ValueError) as e:
-            raise ModelFileError(f"{path}: demonstrations[{i}]: {e}") from None
+        except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as e:
+            what = f"missing key {e}" if isinstance(e, KeyError) else str(e)
+            raise ModelFileError(f"{path}: demonstrations[{i}]: {what}") from None
     return out
