@@ -97,6 +97,8 @@ def _read_sequences(paths: List[str]) -> List[tuple]:
         suffix = Path(p).suffix.lower()
         if suffix == ".npy":
             import io
+            if not raw.startswith(b"\x93NUMPY"):
+                raise CliError(f"{p}: not a .npy file (no NumPy header)")
             try:
                 x = np.load(io.BytesIO(raw), allow_pickle=False)
             except (ValueError, OSError, EOFError) as e:
@@ -176,8 +178,12 @@ def cmd_fit(args) -> int:
 def cmd_score(args) -> int:
     from hmmotion import GaussianHMM
     m = GaussianHMM.load(args.model)
+    from hmmotion import InvalidArgumentError
     for path, x in _read_sequences(args.data):
-        lp, states = m.decode(x)
+        try:
+            lp, states = m.decode(x)
+        except InvalidArgumentError as e:
+            raise CliError(f"{path}: {e}") from None
         print(f"{path}: {len(x)} frames, log-likelihood {m.score(x):.3f}, Viterbi {lp:.3f}, states {states.tolist() if args.path else ''}")
     return 0
 
@@ -187,7 +193,7 @@ def cmd_info(args) -> int:
     m = GaussianHMM.load(args.model)
     print(m)
     print(f"  min length {m.min_length} frames; expected durations {np.array2string(m.expected_durations(), precision=1)}")
-    if m.monitor_ is not None:
+    if m.monitor_ is not None and m.monitor_.history:
         print(f"  trained: {m.monitor_.iter} iterations, final log-likelihood {m.monitor_.history[-1]:.3f}")
     return 0
 

@@ -4,17 +4,19 @@ import json
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from hmmotion import GaussianHMM
 
-T0 = time.perf_counter()
+CORPUS = Path(__file__).resolve().parent / "corpus"
+RECOGNIZER = CORPUS / "valid_motion_recognizer.json"  # motions "place-on" and "raise"
 
 
-def run(*args, timeout=120):
-    return subprocess.run([sys.executable, "-m", "hmmotion", *map(str, args)], capture_output=True, text=True,
+def run(*args, module="hmmotion.cli", timeout=120):
+    return subprocess.run([sys.executable, "-m", module, *map(str, args)], capture_output=True, text=True,
                           timeout=timeout)
 
 
@@ -33,6 +35,7 @@ def files(tmp_path_factory):
     (d / "raggedseq.json").write_text(json.dumps({"sequences": [[[1, 2], [3]]]}))
     (d / "badjson_model.json").write_text("{")
     (d / "dir").mkdir()
+    np.savetxt(d / "twocols.csv", x[:, :2], delimiter=",")
     (d / "text.npy").write_text("not an array")
     np.save(d / "objects.npy", np.array([{"a": 1}], dtype=object), allow_pickle=True)
     (d / "notdemos.json").write_text(json.dumps({"format": "hmmotion", "type": "demonstrations", "version": 1,
@@ -62,7 +65,24 @@ CASES = {
     "npy of objects": lambda d: ("fit", d / "objects.npy", "--out", d / "o.json"),
     "missing data file": lambda d: ("fit", d / "missing.csv", "--out", d / "o.json"),
     "fit out is a directory": lambda d: ("fit", d / "good.csv", "--out", d / "dir"),
-    "score wrong dimensions": lambda d: ("score", d / "model.json", d / "raggedseq.json"),
+    "score wrong dimensions": lambda d: ("score", d / "model.json", d / "twocols.csv"),
+    "score a ragged json": lambda d: ("score", d / "model.json", d / "raggedseq.json"),
+    "info on hostile metadata": lambda d: ("info", CORPUS / "hostile_metadata_types.json"),
+    "recognize hostile demonstrations": lambda d: ("recognize", RECOGNIZER, CORPUS / "hostile_demos_inf.json"),
+    "recognize top 0": lambda d: ("recognize", RECOGNIZER, CORPUS / "valid_demonstrations.json", "--top", 0),
+    "generate unknown label": lambda d: ("generate", RECOGNIZER, "--label", "nosuch", "--objects", "1,2;3,4",
+                                         "--trajector", 0),
+    "generate trajector out of range": lambda d: ("generate", RECOGNIZER, "--label", "raise", "--objects",
+                                                  "1,2;3,4", "--trajector", 9),
+    "generate reference out of range": lambda d: ("generate", RECOGNIZER, "--label", "place-on", "--objects",
+                                                  "1,2;3,4", "--trajector", 0, "--reference", 7),
+    "generate zero frames": lambda d: ("generate", RECOGNIZER, "--label", "raise", "--objects", "1,2;3,4",
+                                       "--trajector", 0, "--frames", 0),
+    "generate out in a missing folder": lambda d: ("generate", RECOGNIZER, "--label", "raise", "--objects",
+                                                   "1,2;3,4", "--trajector", 0, "--out", d / "nowhere" / "g.csv"),
+    "export-lasa bad features": lambda d: ("export-lasa", "Sine", "--out", d / "lasa", "--features", "zq"),
+    "export-lasa zero frames": lambda d: ("export-lasa", "Sine", "--out", d / "lasa", "--frames", 0),
+    "quickstart one frame": lambda d: ("quickstart", "--shape", "Sine", "--frames", 1),
     "score missing model": lambda d: ("score", d / "missing.json", d / "good.csv"),
     "info on a data file": lambda d: ("info", d / "good.csv"),
     "learn bad demonstrations": lambda d: ("learn", d / "notdemos.json", "--out", d / "r.json"),
@@ -120,9 +140,11 @@ def test_headerless_savetxt_csv_keeps_every_frame(files, tmp_path):
     assert ll == pytest.approx(m.score(x), abs=2e-3)  # frame 0 included: the same score as in Python
 
 
-def test_python_m_hmmotion_and_the_module_agree(files):
-    r = run("info", files / "model.json")
+def test_python_m_hmmotion_runs_the_command_line(files):
+    r = run("info", files / "model.json", module="hmmotion")
     assert r.returncode == 0 and "GaussianHMM(n_states=3" in r.stdout, r.stderr
+    r = run("info", files / "dir", module="hmmotion")
+    assert r.returncode == 2 and r.stderr.startswith("hmmotion info: error: "), r.stderr
 
 
 def test_lasa_scenes_names_the_experiments_extra_before_it_starts(tmp_path):

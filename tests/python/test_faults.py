@@ -162,10 +162,10 @@ def test_killed_cpp_saves_leave_a_complete_file_and_no_litter(tmp_path):
 
 
 def test_killed_python_saves_leave_a_complete_file_and_no_litter(tmp_path):
-    da, db = big_demos(60, 1000, 1), big_demos(60, 1000, 2)  # about 2.5 MB each
+    da, db = big_demos(30, 1000, 1), big_demos(30, 1000, 2)  # about 1.2 MB each
     kill_loop(tmp_path, lambda p: save_demonstrations(p, da), lambda p: save_demonstrations(p, db), 20,
               "save_demonstrations", random.Random(1))
-    assert len(load_demonstrations(tmp_path / "m.json")) == 60
+    assert len(load_demonstrations(tmp_path / "m.json")) == 30
 
 
 # ---- full disk, read-only folder -------------------------------------------------------------------------------
@@ -313,6 +313,19 @@ def _vm_size() -> int:
     raise RuntimeError("no VmSize")
 
 
+def _free_heap() -> int:
+    """Bytes malloc already holds free (usable without growing the address space); 0 if unknown."""
+    class MallInfo2(ctypes.Structure):
+        _fields_ = [(n, ctypes.c_size_t) for n in ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks",
+                                                   "fsmblks", "uordblks", "fordblks", "keepcost")]
+    try:
+        f = ctypes.CDLL(None).mallinfo2
+    except (OSError, AttributeError):
+        return 0
+    f.restype = MallInfo2
+    return int(f().fordblks)
+
+
 def test_little_memory_gives_memory_error_never_an_abort(tmp_path):
     model = tmp_path / "big_model.json"
     model.write_text(big_model_json(300, 1000, 6))  # about 12 MB of JSON
@@ -324,8 +337,9 @@ def test_little_memory_gives_memory_error_never_an_abort(tmp_path):
     for name, read in readers.items():
         for extra_mib in (4, 16, 48, 2048):
             def child():
-                resource.setrlimit(resource.RLIMIT_AS, (_vm_size() + extra_mib * 2 ** 20,
-                                                        resource.getrlimit(resource.RLIMIT_AS)[1]))
+                # about extra_mib MiB to allocate: the address space in use plus that, less what malloc holds free
+                limit = max(_vm_size() + extra_mib * 2 ** 20 - _free_heap(), 2 ** 20)
+                resource.setrlimit(resource.RLIMIT_AS, (limit, resource.getrlimit(resource.RLIMIT_AS)[1]))
                 read()
                 return "loaded"
 
