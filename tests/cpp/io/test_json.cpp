@@ -1,9 +1,15 @@
 #define BOOST_TEST_MODULE io_json
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <vector>
 #include <filesystem>
 #include <fstream>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "../hmm/fixtures.hpp"
 #include "hmmotion/core/error.hpp"
@@ -62,6 +68,107 @@ BOOST_AUTO_TEST_CASE(atomic_write_leaves_no_temporary_and_replaces_the_old_file)
     BOOST_TEST(e.path().filename().string().find("hmmotion_test_atomic.json.tmp") == std::string::npos);
   BOOST_CHECK_THROW(write_file_atomic("/nonexistent-dir/x.json", "{}"), ModelFileError);
   std::remove(path.c_str());
+}
+
+namespace {
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+mode_t mode_of(const std::string& path) {
+  struct stat st;
+  ::stat(path.c_str(), &st);
+  return st.st_mode & 07777;
+}
+/// A folder of its own under the temporary directory (removed by the caller).
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("hmmotion_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+pid_t dead_pid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  ::waitpid(pid, nullptr, 0);
+  return pid;
+}
+std::vector<std::string> names_in(const fs::path& d) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(d)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(atomic_write_honours_the_umask_and_keeps_an_existing_mode) {
+  const fs::path d = fresh_dir("modes");
+  const std::string path = (d / "m.json").string();
+  for (const bool named : {false, true}) {
+    if (named) ::setenv("HMMOTION_NO_O_TMPFILE", "1", 1);
+    for (const mode_t mask : {mode_t(022), mode_t(027), mode_t(002)}) {
+      fs::remove(path);
+      const mode_t old = ::umask(mask);
+      write_file_atomic(path, "{}");
+      ::umask(old);
+      BOOST_TEST(mode_of(path) == (0666 & ~mask));
+    }
+    ::chmod(path.c_str(), 0640);
+    write_file_atomic(path, "{\"x\": 1}");
+    BOOST_TEST(mode_of(path) == mode_t(0640));
+    BOOST_TEST(names_in(d) == std::vector<std::string>{"m.json"});
+    ::unsetenv("HMMOTION_NO_O_TMPFILE");
+  }
+  fs::remove_all(d);
+}
+
+BOOST_AUTO_TEST_CASE(atomic_write_writes_through_symbolic_links) {
+  const fs::path d = fresh_dir("links");
+  fs::create_directories(d / "store");
+  write((d / "store" / "real.json").string(), "old");
+  fs::create_symlink("store/real.json", d / "link1.json");  // relative
+  fs::create_symlink(d / "link1.json", d / "link2.json");    // a chain
+  write_file_atomic((d / "link2.json").string(), "new");
+  BOOST_TEST(fs::is_symlink(d / "link1.json"));
+  BOOST_TEST(fs::is_symlink(d / "link2.json"));
+  BOOST_TEST(read_all((d / "store" / "real.json").string()) == "new");
+  BOOST_TEST(names_in(d / "store") == std::vector<std::string>{"real.json"});
+  fs::create_symlink("store/new.json", d / "dangling.json");
+  write_file_atomic((d / "dangling.json").string(), "made");
+  BOOST_TEST(fs::is_symlink(d / "dangling.json"));
+  BOOST_TEST(read_all((d / "store" / "new.json").string()) == "made");
+  fs::remove_all(d);
+}
+
+BOOST_AUTO_TEST_CASE(atomic_write_removes_temporary_files_of_dead_processes_only) {
+  const fs::path d = fresh_dir("litter");
+  const std::string dead = std::to_string(dead_pid()), me = std::to_string(::getpid());
+  const std::vector<std::string> stale = {".m.json.tmp-" + dead + "-0123456789abcdef", "m.json.tmp-" + dead + "-31415"};
+  std::vector<std::string> kept = {".m.json.tmp-" + me + "-ab", ".other.json.tmp-" + dead + "-ab", "m.json.tmp-x-1", "m.json"};
+  for (const auto& n : stale) write((d / n).string(), "x");
+  for (const auto& n : kept) write((d / n).string(), "x");
+  write_file_atomic((d / "m.json").string(), "{}");
+  std::sort(kept.begin(), kept.end());
+  BOOST_TEST(names_in(d) == kept);
+  fs::remove_all(d);
+}
+
+BOOST_AUTO_TEST_CASE(directories_are_refused_by_name) {
+  const fs::path d = fresh_dir("dirs");
+  try {
+    write_file_atomic(d.string(), "{}");
+    BOOST_FAIL("no error");
+  } catch (const ModelFileError& e) {
+    BOOST_TEST(std::string(e.what()).find("directory") != std::string::npos);
+  }
+  try {
+    load_hmm(d.string());
+    BOOST_FAIL("no error");
+  } catch (const ModelFileError& e) {
+    BOOST_TEST(std::string(e.what()).find("is a directory") != std::string::npos);
+    BOOST_TEST(std::string(e.what()).find("bytes allowed") == std::string::npos);
+  }
+  fs::remove_all(d);
 }
 
 BOOST_AUTO_TEST_CASE(malformed_truncated_and_hostile_files_are_refused) {
