@@ -12,6 +12,7 @@ import resource
 import shutil
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -24,13 +25,13 @@ from reliability_counts import record
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
 COUNTS = collections.Counter(files_lost=0)
-T0 = time.perf_counter()
 
 
 @pytest.fixture(scope="module", autouse=True)
 def _record():
+    t0 = time.perf_counter()
     yield
-    COUNTS["seconds"] = round(time.perf_counter() - T0, 2)
+    COUNTS["seconds"] = round(time.perf_counter() - t0, 2)
     record("faults", dict(COUNTS))
 
 
@@ -162,10 +163,17 @@ def test_killed_cpp_saves_leave_a_complete_file_and_no_litter(tmp_path):
 
 
 def test_killed_python_saves_leave_a_complete_file_and_no_litter(tmp_path):
-    da, db = big_demos(30, 1000, 1), big_demos(30, 1000, 2)  # about 1.2 MB each
-    kill_loop(tmp_path, lambda p: save_demonstrations(p, da), lambda p: save_demonstrations(p, db), 20,
-              "save_demonstrations", random.Random(1))
-    assert len(load_demonstrations(tmp_path / "m.json")) == 30
+    """save_demonstrations' writer, _files.atomic_write, with the documents serialised beforehand so that most kills
+    land while the file is being written rather than while the JSON text is being made."""
+    from hmmotion._files import atomic_write
+    texts = []
+    for seed in (1, 2):
+        save_demonstrations(tmp_path / "src.json", big_demos(60, 1000, seed))  # about 2.5 MB each
+        texts.append((tmp_path / "src.json").read_bytes())
+    (tmp_path / "src.json").unlink()
+    kill_loop(tmp_path, lambda p: atomic_write(p, texts[0]), lambda p: atomic_write(p, texts[1]), 20,
+              "atomic_write (save_demonstrations)", random.Random(1))
+    assert len(load_demonstrations(tmp_path / "m.json")) == 60
 
 
 # ---- full disk, read-only folder -------------------------------------------------------------------------------
@@ -326,15 +334,14 @@ def _free_heap() -> int:
     return int(f().fordblks)
 
 
-def test_little_memory_gives_memory_error_never_an_abort(tmp_path):
-    model = tmp_path / "big_model.json"
-    model.write_text(big_model_json(300, 1000, 6))  # about 12 MB of JSON
-    demos = tmp_path / "big_demos.json"
-    save_demonstrations(demos, big_demos(150, 2000, 7))  # about 12 MB
+def memory_cases(model: str, demos: str) -> dict:
+    """Each reader under several address-space limits, each in a forked child: {reader: {MiB: outcome}}. Run in a
+    fresh interpreter (see below): a long-lived process holds free heap that allocations reuse past any limit."""
     readers = {"GaussianHMM.load": lambda: GaussianHMM.load(model),
                "load_demonstrations": lambda: load_demonstrations(demos)}
-    outcomes = collections.Counter()
+    out = {}
     for name, read in readers.items():
+        out[name] = {}
         for extra_mib in (4, 16, 48, 2048):
             def child():
                 # about extra_mib MiB to allocate: the address space in use plus that, less what malloc holds free
@@ -343,12 +350,29 @@ def test_little_memory_gives_memory_error_never_an_abort(tmp_path):
                 read()
                 return "loaded"
 
-            out, status = in_child(child)
+            res, status = in_child(child)
+            out[name][extra_mib] = res if res is not None else f"died: wait status {status}"
+    return out
+
+
+def test_little_memory_gives_memory_error_never_an_abort(tmp_path):
+    model = tmp_path / "big_model.json"
+    model.write_text(big_model_json(300, 1000, 6))  # about 12 MB of JSON
+    demos = tmp_path / "big_demos.json"
+    save_demonstrations(demos, big_demos(150, 2000, 7))  # about 12 MB
+    code = ("import json, sys; sys.path.insert(0, sys.argv[1]); import test_faults; "
+            "print(json.dumps(test_faults.memory_cases(sys.argv[2], sys.argv[3])))")
+    r = subprocess.run([sys.executable, "-c", code, str(Path(__file__).resolve().parent), str(model), str(demos)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    results = json.loads(r.stdout.strip().splitlines()[-1])
+    outcomes = collections.Counter()
+    for name, by_limit in results.items():
+        for mib, res in by_limit.items():
             COUNTS["faults_tried"] += 1
-            assert out is not None, f"{name} with {extra_mib} MiB more: the child died (status {status})"
-            kind = out.split(":")[0]
-            assert kind in ("loaded", "MemoryError", "ModelFileError"), f"{name}, {extra_mib} MiB: {out}"
+            kind = res.split(":")[0]
+            assert kind in ("loaded", "MemoryError", "ModelFileError"), f"{name} with {mib} MiB more: {res}"
             outcomes[f"{name}: {kind}"] += 1
             COUNTS[f"memory_{kind}"] += 1
-    assert outcomes["GaussianHMM.load: MemoryError"] >= 1 and outcomes["load_demonstrations: MemoryError"] >= 1, outcomes
-    assert outcomes["GaussianHMM.load: loaded"] >= 1 and outcomes["load_demonstrations: loaded"] >= 1, outcomes
+    assert outcomes["GaussianHMM.load: MemoryError"] >= 1 and outcomes["load_demonstrations: MemoryError"] >= 1, results
+    assert outcomes["GaussianHMM.load: loaded"] >= 1 and outcomes["load_demonstrations: loaded"] >= 1, results

@@ -31,13 +31,13 @@ TEXTS = {p.name: p.read_bytes() for p in SEEDS}
 DOCS = {n: json.loads(TEXTS[n]) for n in VALID}
 COUNTS = collections.Counter()
 BUDGET = dict(deadline=None, database=None, suppress_health_check=list(HealthCheck))
-T0 = time.perf_counter()
 
 
 @pytest.fixture(scope="module")
 def scratch(tmp_path_factory):
+    t0 = time.perf_counter()
     yield tmp_path_factory.mktemp("fuzz") / "input.json"
-    COUNTS["seconds"] = round(time.perf_counter() - T0, 2)
+    COUNTS["seconds"] = round(time.perf_counter() - t0, 2)
     record("fuzz_readers", dict(COUNTS))
 
 
