@@ -69,13 +69,13 @@ def test_corpus_files_load_or_are_refused(scratch):
                     read(CORPUS / p.name)
 
 
-@settings(max_examples=150, **BUDGET)
+@settings(max_examples=400, **BUDGET)
 @given(st.binary(max_size=600))
 def test_any_bytes(scratch, data):
     check_all_readers(scratch, data, "bytes")
 
 
-@settings(max_examples=250, **BUDGET)
+@settings(max_examples=800, **BUDGET)
 @given(st.sampled_from(sorted(TEXTS)), st.data())
 def test_byte_mutations_of_saved_files(scratch, name, data):
     b = bytearray(TEXTS[name])
@@ -121,7 +121,7 @@ def _paths(doc, prefix=()):
 PATHS = {n: [p for p, _ in _paths(d)] for n, d in DOCS.items()}
 
 
-@settings(max_examples=600, **BUDGET)
+@settings(max_examples=2000, **BUDGET)
 @given(st.sampled_from(sorted(DOCS)), st.data())
 def test_json_mutations_of_saved_files(scratch, name, data):
     doc = copy.deepcopy(DOCS[name])
@@ -130,9 +130,11 @@ def test_json_mutations_of_saved_files(scratch, name, data):
         parent, node = None, doc
         try:
             for k in path:
+                if not isinstance(node, (dict, list)):
+                    raise KeyError(k)  # e.g. a string put there by an earlier mutation: no item to mutate
                 parent, node = node, node[k]
         except (KeyError, IndexError, TypeError):
-            continue  # an earlier mutation removed it
+            continue  # an earlier mutation removed or replaced it
         op = data.draw(st.sampled_from(["replace", "delete", "duplicate", "truncate", "wrap"]))
         key = path[-1] if path else None
         if not path:
