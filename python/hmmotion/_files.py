@@ -126,21 +126,27 @@ def atomic_write(path, data) -> None:
     fd = -1
     try:
         fd = _open_tmpfile(folder)
-        if fd < 0:
-            tmp = os.path.join(folder, temp_name(base))
-            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), 0o666)
-        if st is not None:
-            os.fchmod(fd, stat.S_IMODE(st.st_mode))
-        _write_all(fd, data)
-        os.fsync(fd)
-        if tmp is None:  # give the anonymous file a name, then rename it over the target
-            name = temp_name(base)
-            dfd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
-            try:  # a dir_fd makes os.link call linkat(AT_SYMLINK_FOLLOW); plain link() would not follow /proc's link
-                os.link(f"/proc/self/fd/{fd}", name, dst_dir_fd=dfd, follow_symlinks=True)
-            finally:
-                os.close(dfd)
-            tmp = os.path.join(folder, name)
+        for attempt in ("anonymous", "named"):
+            if fd < 0:
+                tmp = os.path.join(folder, temp_name(base))
+                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), 0o666)
+            if st is not None:
+                os.fchmod(fd, stat.S_IMODE(st.st_mode))
+            _write_all(fd, data)
+            os.fsync(fd)
+            if tmp is None:  # give the anonymous file a name, then rename it over the target
+                name = temp_name(base)
+                try:
+                    _link_fd(fd, folder, name)
+                except OSError as e:
+                    if e.errno not in (errno.ENOENT, errno.EPERM, errno.EACCES, errno.EXDEV, errno.EOPNOTSUPP,
+                                       errno.ENOTDIR):
+                        raise
+                    os.close(fd)  # no usable /proc here: write a named temporary file instead
+                    fd = -1
+                    continue
+                tmp = os.path.join(folder, name)
+            break
         os.close(fd)
         fd = -1
         os.replace(tmp, target)
@@ -159,6 +165,16 @@ def atomic_write(path, data) -> None:
                 os.unlink(tmp)
             except OSError:
                 pass
+
+
+def _link_fd(fd: int, folder: str, name: str) -> None:
+    """linkat(AT_FDCWD, /proc/self/fd/<fd>, folder, name, AT_SYMLINK_FOLLOW): os.link calls linkat only when given a
+    dir_fd (plain link() would not follow /proc's symbolic link)."""
+    dfd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    try:
+        os.link(f"/proc/self/fd/{fd}", name, dst_dir_fd=dfd, follow_symlinks=True)
+    finally:
+        os.close(dfd)
 
 
 def _open_tmpfile(folder: str) -> int:

@@ -376,3 +376,26 @@ def test_little_memory_gives_memory_error_never_an_abort(tmp_path):
             COUNTS[f"memory_{kind}"] += 1
     assert outcomes["GaussianHMM.load: MemoryError"] >= 1 and outcomes["load_demonstrations: MemoryError"] >= 1, results
     assert outcomes["GaussianHMM.load: loaded"] >= 1 and outcomes["load_demonstrations: loaded"] >= 1, results
+
+
+def test_saves_fall_back_to_a_named_file_when_proc_cannot_link_the_anonymous_one(tmp_path):
+    """O_TMPFILE works but /proc/self/fd/N cannot be linked (here: an empty tmpfs over /proc, in a private mount
+    namespace): both writers fall back to a named temporary file instead of failing."""
+    if not can_mount():
+        pytest.skip("no private mount namespace (needs root and unshare(CLONE_NEWNS))")
+    folder = tmp_path / "d"
+    folder.mkdir()
+    target = folder / "m.json"
+    for name, (save_big, _) in savers(tmp_path).items():
+        def child():
+            assert _private_mount_namespace()
+            subprocess.run(["mount", "-t", "tmpfs", "tmpfs", "/proc"], check=True)
+            os.makedirs("/proc/self/fd")  # there, but empty: linkat gives ENOENT
+            save_big(target)
+            return f"saved; left behind: {litter(folder)}"
+
+        out, status = in_child(child)
+        COUNTS["faults_tried"] += 1
+        assert out == "saved; left behind: []", (name, out, status)
+        assert target.stat().st_size > 100_000
+        target.unlink()

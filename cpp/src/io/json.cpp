@@ -153,36 +153,44 @@ void write_file_atomic(const std::string& path, const std::string& text) {
     fd = -1;
     give_up("cannot write", errno);
   }
-  if (fd < 0) {
-    tmp = folder + "/" + temp_name(base);
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);  // 0666 & ~umask
+  for (int attempt = 0; attempt < 2; ++attempt) {
     if (fd < 0) {
-      const int err = errno;
-      tmp.clear();
-      give_up("cannot create a temporary file next to it", err);
+      tmp = folder + "/" + temp_name(base);
+      fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);  // 0666 & ~umask
+      if (fd < 0) {
+        const int err = errno;
+        tmp.clear();
+        give_up("cannot create a temporary file next to it", err);
+      }
     }
-  }
-  if (exists && ::fchmod(fd, st.st_mode & 07777) != 0) give_up("cannot set the file mode", errno);
-  const char* p = text.data();
-  std::size_t left = text.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      give_up("cannot write", errno);
+    if (exists && ::fchmod(fd, st.st_mode & 07777) != 0) give_up("cannot set the file mode", errno);
+    const char* p = text.data();
+    std::size_t left = text.size();
+    while (left > 0) {
+      const ssize_t n = ::write(fd, p, left);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        give_up("cannot write", errno);
+      }
+      p += n;
+      left -= static_cast<std::size_t>(n);
     }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) give_up("cannot write (fsync)", errno);
-  if (tmp.empty()) {  // give the anonymous file a name, then rename it over the target
-    tmp = folder + "/" + temp_name(base);
-    const std::string proc = "/proc/self/fd/" + std::to_string(fd);
-    if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, tmp.c_str(), AT_SYMLINK_FOLLOW) != 0) {
-      const int err = errno;
-      tmp.clear();
-      give_up("cannot write", err);
+    if (::fsync(fd) != 0) give_up("cannot write (fsync)", errno);
+    if (tmp.empty()) {  // give the anonymous file a name, then rename it over the target
+      const std::string name = folder + "/" + temp_name(base);
+      const std::string proc = "/proc/self/fd/" + std::to_string(fd);
+      if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, name.c_str(), AT_SYMLINK_FOLLOW) != 0) {
+        const int err = errno;
+        if (err == ENOENT || err == EPERM || err == EACCES || err == EXDEV || err == EOPNOTSUPP || err == ENOTDIR) {
+          ::close(fd);  // no usable /proc here: write a named temporary file instead
+          fd = -1;
+          continue;
+        }
+        give_up("cannot write", err);
+      }
+      tmp = name;
     }
+    break;
   }
   if (::close(fd) != 0) {
     fd = -1;
