@@ -6,10 +6,13 @@ An atomic write
   * writes through symbolic links: the link's final target is replaced, the link stays a link;
   * honours the umask like any other new file (0666 & ~umask); a file that already exists keeps its mode;
   * writes an anonymous O_TMPFILE in the target's folder where the filesystem supports it (nothing is left behind
-    if the process dies while writing), else a named temporary file;
-  * names the temporary file (when it has a name) `.<target name>.tmp-<pid>-<hex>`; a save first removes such
-    files of processes that no longer exist (left by a killed save), and the older `<target name>.tmp-<pid>-<n>`;
-  * fsyncs the file, renames it over the target and fsyncs the folder;
+    if the process dies while writing) and links it under a temporary name through /proc/self/fd just before the
+    rename; else (no O_TMPFILE, no usable /proc) it writes a named temporary file;
+  * names the temporary file `.<target name>.tmp-<pid>-<hex>`; a save first removes such files of processes that
+    no longer exist (left by a killed save; a process of another PID namespace counts as dead), and the older
+    `<target name>.tmp-<pid>-<n>`;
+  * fsyncs the file, renames it over the target and fsyncs the folder (a new file's owner is the writer; an
+    existing file keeps its mode, not its owner);
   * raises ModelFileError naming the target on any failure, leaving the old file (if any) intact.
 """
 from __future__ import annotations
