@@ -25,7 +25,8 @@ def require_optional(modules: Sequence[str], prog: str) -> None:
     import importlib.util
     missing = [m for m in modules if importlib.util.find_spec(m) is None]
     if missing:
-        raise SystemExit(f"{prog}: error: needs {', '.join(missing)}, which is not installed; "
+        verb = "is" if len(missing) == 1 else "are"
+        raise SystemExit(f"{prog}: error: needs {' and '.join(missing)}, which {verb} not installed; "
                          f'pip install "hmmotion[experiments]"')
 
 
