@@ -17,6 +17,7 @@ import numpy as np
 from hmmotion import _core
 from hmmotion._core import InvalidArgumentError, ModelFileError
 from hmmotion import limits
+from hmmotion._files import check_path
 from hmmotion._validation import (INT32_MAX, as_float_array, as_sequences, check_bool, check_choice, check_float,
                                   check_int, fresh_seed, seed_from)
 
@@ -375,13 +376,15 @@ class GaussianHMM:
 
     def save(self, path) -> None:
         """Write the model to `path` as versioned JSON, atomically (a temporary file renamed into place)."""
-        self._require().save(str(path), self.durations_, json.dumps(self._metadata()))
+        path = check_path(path)
+        self._require().save(path, self.durations_, json.dumps(self._metadata()))
 
     @classmethod
     def load(cls, path) -> "GaussianHMM":
         """Read a model written by save() (from Python or C++); raises ModelFileError for a bad file."""
-        model, durations, md = _core.HMMModel.load(str(path))
-        return cls._from_parts(model, durations, md, str(path))
+        path = check_path(path)
+        model, durations, md = _core.HMMModel.load(path)
+        return cls._from_parts(model, durations, md, path)
 
     @classmethod
     def from_json(cls, text: str) -> "GaussianHMM":
@@ -391,6 +394,14 @@ class GaussianHMM:
     @classmethod
     def _from_parts(cls, model, durations, md_text, origin) -> "GaussianHMM":
         md = json.loads(md_text)
+        if not isinstance(md, dict):
+            raise ModelFileError(f"{origin}: metadata: expected an object")
+        if not isinstance(md.get("hyperparameters") or {}, dict):
+            raise ModelFileError(f"{origin}: metadata.hyperparameters: expected an object")
+        history = md.get("history", [])
+        if not isinstance(history, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                    for v in history):
+            raise ModelFileError(f"{origin}: metadata.history: expected a list of numbers")
         hyper = dict(md.get("hyperparameters") or {})
         hyper.setdefault("n_states", model.n_states)
         hyper.setdefault("covariance_type", model.covariance_type)
@@ -400,7 +411,7 @@ class GaussianHMM:
             hyper["topology"] = model.topology_mask
         try:
             out = cls(**hyper)
-        except (InvalidArgumentError, TypeError) as e:
+        except (InvalidArgumentError, TypeError, ValueError, OverflowError) as e:
             raise ModelFileError(f"{origin}: metadata.hyperparameters: {e}") from None
         out._model = model
         out.durations_ = durations
