@@ -25,7 +25,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "reliability.md"
 BEGIN, END = "<!-- reliability-report: begin -->", "<!-- reliability-report: end -->"
-TESTS = ["test_threads.py", "test_interrupt.py", "test_fuzz_readers.py", "test_faults.py", "test_cli_errors.py"]
+TESTS = ["test_threads.py", "test_interrupt.py", "test_fuzz_readers.py", "test_faults.py", "test_cli_errors.py",
+         "test_files.py", "test_reliability_num.py"]
 
 MEMORY_CHILD = textwrap.dedent(r"""
     import json, resource, sys
@@ -84,7 +85,7 @@ def render(results: dict, counts: dict, memory: list) -> str:
             L.append(f"| {name} | {c['calls']} | {c['mismatches']} |")
         L += ["", "The C++ paths behind them also run under ThreadSanitizer (`tests/cpp/hmm/test_threads.cpp`, "
               "`HMMOTION_TSAN=1 bash tools/test.sh`; CI runs it).", ""]
-    for key, title in (("fuzz", "Fuzzing of the file readers"), ("faults", "Fault injection"),
+    for key, title in (("fuzz_readers", "Fuzzing of the file readers"), ("faults", "Fault injection"),
                        ("cli", "The command line's bad-input table"), ("interrupt", "Ctrl-C")):
         c = counts.get(key)
         if not c:
@@ -129,9 +130,9 @@ def bad_counts(counts: dict) -> list:
     for name, c in counts.get("threads", {}).get("classes", {}).items():
         if c["mismatches"]:
             bad.append(f"threads: {name}: {c['mismatches']} mismatches")
-    for key in ("fuzz", "faults", "cli", "interrupt"):
+    for key in ("fuzz_readers", "faults", "cli", "interrupt"):
         for k, v in _flatten(counts.get(key, {})).items():
-            if any(w in k for w in ("lost", "crash", "unexpected", "failed", "litter")) and v:
+            if any(w in k for w in ("lost", "crash", "unexpected", "failed", "traceback", "other")) and v:
                 bad.append(f"{key}: {k} = {v}")
     return bad
 

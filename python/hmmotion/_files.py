@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import errno
 import json
+import math
 import os
 import re
 import secrets
@@ -194,8 +195,35 @@ def _open_tmpfile(folder: str) -> int:
         raise
 
 
+def dumps(obj) -> str:
+    """json.dumps for hmmotion files: a non-finite float (tol = -inf, a log-likelihood of -inf) is written as the
+    string "-inf", "inf" or "nan", since JSON has no such numbers (Python would write -Infinity, which the C++
+    reader rightly refuses). Read such values back with as_float()."""
+    def enc(v):
+        if isinstance(v, float) and not math.isfinite(v):
+            return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+        if isinstance(v, dict):
+            return {k: enc(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return [enc(x) for x in v]
+        return v
+    return json.dumps(enc(obj), allow_nan=False)
+
+
+def as_float(v) -> float:
+    """A number read from an hmmotion file: a JSON number, or one of the strings dumps() writes for non-finite
+    floats. TypeError/ValueError otherwise (callers turn them into ModelFileError)."""
+    if isinstance(v, str):
+        if v not in ("inf", "-inf", "nan"):
+            raise ValueError(f"expected a number, got {v!r}")
+        return float(v)
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise TypeError(f"expected a number, got {type(v).__name__}")
+    return float(v)
+
+
 def write_document(path, doc_type: str, version: int, body: dict) -> None:
-    atomic_write(path, json.dumps({"format": "hmmotion", "type": doc_type, "version": version, **body}))
+    atomic_write(path, dumps({"format": "hmmotion", "type": doc_type, "version": version, **body}))
 
 
 def read_document(path, doc_type: str, version: int, limit_mib: int = 256) -> dict:

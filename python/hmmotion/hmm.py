@@ -17,7 +17,7 @@ import numpy as np
 from hmmotion import _core
 from hmmotion._core import InvalidArgumentError, ModelFileError
 from hmmotion import limits
-from hmmotion._files import check_path
+from hmmotion._files import as_float, check_path, dumps
 from hmmotion._validation import (INT32_MAX, as_float_array, as_sequences, check_bool, check_choice, check_float,
                                   check_int, fresh_seed, seed_from)
 
@@ -365,7 +365,7 @@ class GaussianHMM:
 
     def to_json(self) -> str:
         """The model as a versioned JSON document (the format of save())."""
-        return self._require().to_json(self.durations_, json.dumps(self._metadata()))
+        return self._require().to_json(self.durations_, dumps(self._metadata()))
 
     def _metadata(self) -> dict:
         md = {"hyperparameters": self._hyper(), "feature_layout": self.feature_layout_}
@@ -377,7 +377,7 @@ class GaussianHMM:
     def save(self, path) -> None:
         """Write the model to `path` as versioned JSON, atomically (a temporary file renamed into place)."""
         path = check_path(path)
-        self._require().save(path, self.durations_, json.dumps(self._metadata()))
+        self._require().save(path, self.durations_, dumps(self._metadata()))
 
     @classmethod
     def load(cls, path) -> "GaussianHMM":
@@ -399,10 +399,18 @@ class GaussianHMM:
         if not isinstance(md.get("hyperparameters") or {}, dict):
             raise ModelFileError(f"{origin}: metadata.hyperparameters: expected an object")
         history = md.get("history", [])
-        if not isinstance(history, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                                                    for v in history):
-            raise ModelFileError(f"{origin}: metadata.history: expected a list of numbers")
+        try:
+            if not isinstance(history, list):
+                raise TypeError("not a list")
+            history = [as_float(v) for v in history]
+        except (TypeError, ValueError):
+            raise ModelFileError(f"{origin}: metadata.history: expected a list of numbers") from None
         hyper = dict(md.get("hyperparameters") or {})
+        if isinstance(hyper.get("tol"), str):  # "-inf" (run every iteration), as dumps() writes it
+            try:
+                hyper["tol"] = as_float(hyper["tol"])
+            except ValueError as e:
+                raise ModelFileError(f"{origin}: metadata.hyperparameters.tol: {e}") from None
         hyper.setdefault("n_states", model.n_states)
         hyper.setdefault("covariance_type", model.covariance_type)
         if hyper.get("n_states") != model.n_states or hyper.get("covariance_type") != model.covariance_type:
@@ -417,7 +425,7 @@ class GaussianHMM:
         out.durations_ = durations
         out.feature_layout_ = md.get("feature_layout")
         if "history" in md:
-            out.monitor_ = ConvergenceMonitor(tol=out.tol, n_iter=out.n_iter, history=list(md["history"]),
+            out.monitor_ = ConvergenceMonitor(tol=out.tol, n_iter=out.n_iter, history=history,
                                               iter=len(md["history"]), converged=bool(md.get("converged")))
         return out
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from hmmotion import _core
 from hmmotion._core import InvalidArgumentError, ModelFileError
-from hmmotion._files import check_path, read_document, write_document
+from hmmotion._files import as_float, check_path, dumps, read_document, write_document
 from hmmotion._validation import INT32_MAX, check_choice, check_float, check_int
 from hmmotion.hmm import GaussianHMM
 from hmmotion.scenes import Demonstration, Scene, as_scene, check_index
@@ -398,17 +398,17 @@ class ReferencePointHMM:
             "training_landmarks": self.landmarks_,
             "params": {k: v for k, v in self._params().items() if k != "frame_types"},
         }
-        return json.loads(self.hmm_._model.to_json(self.hmm_.durations_, json.dumps(md)))
+        return json.loads(self.hmm_._model.to_json(self.hmm_.durations_, dumps(md)))
 
     def to_json(self) -> str:
-        return json.dumps(self._document())
+        return dumps(self._document())
 
     def save(self, path) -> None:
         """Write the model as a versioned hmmotion HMM file (JSON) whose metadata.reference_point holds the frame
         type and selection results; atomic (temporary file renamed into place). C++ reads it with io::load_hmm."""
         path = check_path(path)
         self._require()
-        self.hmm_._model.save(path, self.hmm_.durations_, json.dumps(self._document()["metadata"]))
+        self.hmm_._model.save(path, self.hmm_.durations_, dumps(self._document()["metadata"]))
 
     @classmethod
     def load(cls, path, frame_types: Sequence[FrameType] = ()) -> "ReferencePointHMM":
@@ -441,6 +441,8 @@ class ReferencePointHMM:
             else:
                 raise ModelFileError(f"{origin}: frame type {name!r} is user-defined; pass it in frame_types=")
             params = dict(rp.get("params") or {})
+            if isinstance(params.get("tol"), str):  # "-inf", as dumps() writes it
+                params["tol"] = as_float(params["tol"])
             out = cls(**params)
             dim, dt = int(rp["dim"]), float(rp["dt"])
             if hmm.feature_layout_ is None or int(hmm.feature_layout_["static_dim"]) != dim or model.n_dims != 3 * dim:
@@ -450,8 +452,8 @@ class ReferencePointHMM:
             out.frame_type_ = name
             out.n_states_ = int(rp["n_states"])
             out.dim_, out.dt_ = dim, dt
-            out.type_scores_ = {str(k): float(v) for k, v in dict(rp.get("type_scores") or {}).items()}
-            out.cv_scores_ = {int(k): float(v) for k, v in dict(rp.get("cv_scores") or {}).items()}
+            out.type_scores_ = {str(k): as_float(v) for k, v in dict(rp.get("type_scores") or {}).items()}
+            out.cv_scores_ = {int(k): as_float(v) for k, v in dict(rp.get("cv_scores") or {}).items()}
             out.landmarks_ = list(rp.get("training_landmarks") or [])
             out.candidates_ = out.reference_weights_ = out.history_ = out.histories_ = None
             out.converged_ = None
@@ -545,7 +547,7 @@ class MotionRecognizer:
         out.models_ = {}
         for label, sub in models.items():
             try:
-                out.models_[str(label)] = ReferencePointHMM.from_json(json.dumps(sub), frame_types)
+                out.models_[str(label)] = ReferencePointHMM.from_json(dumps(sub), frame_types)
             except ModelFileError as e:
                 raise ModelFileError(f"{path}: models[{label!r}]: {e}") from None
         return out

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from hmmotion import GaussianHMM
+from reliability_counts import record
 
 CORPUS = Path(__file__).resolve().parent / "corpus"
 RECOGNIZER = CORPUS / "valid_motion_recognizer.json"  # motions "place-on" and "raise"
@@ -101,11 +102,23 @@ CASES = {
 }
 
 
+COUNTS = {"bad-input cases": 0, "one line and exit code 2": 0, "tracebacks": 0}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _record():
+    yield
+    record("cli", dict(COUNTS))
+
+
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_bad_input_gives_one_line_and_exit_code_2(files, case):
     args = CASES[case](files)
     r = run(*args)
     lines = r.stderr.strip().splitlines()
+    COUNTS["bad-input cases"] += 1
+    COUNTS["tracebacks"] += "Traceback" in r.stderr
+    COUNTS["one line and exit code 2"] += r.returncode == 2 and len(lines) == 1 and "Traceback" not in r.stderr
     assert "Traceback" not in r.stderr, r.stderr
     assert r.returncode == 2, (r.returncode, r.stderr)
     assert len(lines) == 1, r.stderr

@@ -5,6 +5,7 @@ import os
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hmmotion import GaussianHMM, InvalidArgumentError, ModelFileError, MotionRecognizer, ReferencePointHMM
@@ -144,3 +145,18 @@ def test_errors_name_the_target_not_the_temporary_file(tmp_path, saver, tmp_mode
     (tmp_path / "adir").mkdir()
     with pytest.raises(ModelFileError, match="directory"):
         save(obj, tmp_path / "adir")
+
+
+def test_non_finite_hyperparameters_round_trip_through_the_files(tmp_path):
+    """tol = -inf (run every iteration) used to be written as the token -Infinity, which no JSON reader (the C++
+    one included) accepts: such a model could not be saved. It is now the string "-inf" and reads back as -inf."""
+    import hmmotion
+
+    rng = np.random.default_rng(0)
+    X = [rng.normal(size=(40, 2)).cumsum(0) for _ in range(3)]
+    m = hmmotion.GaussianHMM(3, n_iter=2, tol=float("-inf")).fit(X)
+    m.save(tmp_path / "m.json")
+    back = hmmotion.GaussianHMM.load(tmp_path / "m.json")
+    assert back.tol == float("-inf") and back.monitor_.history == m.monitor_.history
+    assert "Infinity" not in (tmp_path / "m.json").read_text()
+    assert hmmotion.GaussianHMM.from_json(m.to_json()).tol == float("-inf")
