@@ -280,3 +280,35 @@ def test_particle_controllers_from_threads(panda):
         ok = [x for r in ex.map(use, range(N_THREADS)) for x in r]
     _record("ParticleController (shared)", len(ok), ok.count(False))
     assert all(ok)
+
+
+def test_reference_controller_and_contact_selection_from_threads(panda):
+    from hmmotion.control import ContactSelection, ReferenceController
+    from test_control import Q0, TIP
+
+    rng = np.random.default_rng(6)
+    th = Q0 + 0.01 * rng.normal(size=(30, 7)).cumsum(0)
+    tau = panda.inverse_dynamics_batch(th, np.zeros_like(th), np.zeros_like(th))
+    ctl = ReferenceController(th, tau, dt=0.1)  # no selection: a function of (t, q, v), shared by every thread
+    states = [(0.05 * i, th[i % 30] + 0.001, np.full(7, 0.01 * i)) for i in range(40)]
+    hammer("ReferenceController", lambda s: ctl(*s), states)
+
+    def run(_):  # ContactSelection is a state machine: one per thread gives the serial answers
+        sel = ContactSelection(robots.urdf_path("panda"), list(robots.spec("panda").locked_joints), TIP,
+                               np.array([1.0, 0.0, 0.0]))
+        out = []
+        for i, (t, q, v) in enumerate(states):
+            ct, cv = sel.correct(t, min(1.0, i / 20), q, v)
+            out.append(sel.apply(ct, cv, tau[i % 30], 10.0))
+        return np.array(out)
+
+    hammer("ContactSelection (one per thread)", run, [0, 1], reps=2)
+
+
+@pytest.mark.skipif(not robots.HAS_KDL, reason="hmmotion built without the KDL backend")
+def test_kdl_chain_from_threads(panda):
+    kdl = robots.KdlChain(robots.urdf_path("panda"), "panda_link0", "panda_hand")
+    qs = _random_q(panda, 12, 3)
+    v = np.linspace(-0.5, 0.5, 7)
+    hammer("KdlChain.frame_pose", lambda q: kdl.frame_pose(q, "panda_hand"), qs)
+    hammer("KdlChain.inverse_dynamics", lambda q: kdl.inverse_dynamics(q, v, v), qs)
