@@ -169,10 +169,7 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
   return tmax;
 }
 
-// Whether a group of m sequences from `first` fills its four lanes well enough for their buffers (four lanes of
-// its longest sequence) to stay within twice the per-frame cost of its frames: a long sequence grouped with short
-// ones runs alone instead (the per-sequence pass), so that memory stays linear in the frames. Short groups
-// (longest x K small) always qualify.
+// kernels::lanes_pay for the group of m sequences from `first`
 bool lanes_pay(const SeqList& seqs, size_t first, int m, Index k) {
   Index tmax = 0, sum = 0;
   for (int l = 0; l < m; ++l) {
@@ -180,8 +177,7 @@ bool lanes_pay(const SeqList& seqs, size_t first, int m, Index k) {
     tmax = std::max(tmax, r);
     sum += r;
   }
-  constexpr Index kSmallStateFrames = Index(1) << 18;
-  return tmax * k <= kSmallStateFrames || 4 * tmax <= 2 * sum;
+  return kernels::lanes_pay(tmax, sum, k);
 }
 
 // ready the workspace and the lanes' scratch for sequences (as long as the longest); returns the kernels' work

@@ -171,18 +171,14 @@ void grow(V& v, size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
-// Whether the sequences fill the lockstep pass's four lanes well enough for its buffers (4 lanes x the longest
-// group's frames) to stay within twice the per-frame cost of the data: one long sequence alone would run in four
-// lanes (three copies) at four times the memory of its own pass, so it takes the per-sequence pass instead. Short
-// sequences (longest x K small) always qualify: their buffers are small whatever the lane use.
+// kernels::lanes_pay over all the sequences of an E-step
 bool lockstep_fills_lanes(const GaussianHMM& model, const SeqList& sequences) {
   Index total = 0, longest = 0;
   for (const auto& x : sequences) {
     total += x.rows();
     longest = std::max(longest, x.rows());
   }
-  constexpr Index kSmallStateFrames = Index(1) << 18;  // 4 lanes x 2 buffers x 8 bytes x this = 16 MiB
-  return longest * model.n_states() <= kSmallStateFrames || 4 * longest <= 2 * total;
+  return kernels::lanes_pay(longest, total, model.n_states());
 }
 
 bool lockstep_applies(const GaussianHMM& model, const TrainWorkspace& ws, Algorithm algorithm) {

@@ -15,6 +15,14 @@ namespace hmmotion::hmm::kernels {
 /// Row stride padded to a multiple of 4 doubles.
 constexpr Index padded(Index n) { return (n + 3) / 4 * 4; }
 
+/// Whether sequences with these frame counts (the longest, and all of them) fill the four lanes of a lockstep
+/// pass well enough: its buffers (four lanes of the longest) stay within twice the per-frame cost of their
+/// frames, so memory stays linear in the frames; otherwise each sequence takes its own pass (one long sequence
+/// alone would run as four copies). Short work (longest x K <= 2^18: 16 MiB of buffers) always qualifies.
+constexpr bool lanes_pay(Index longest, Index total, Index n_states) {
+  return longest * n_states <= (Index(1) << 18) || 4 * longest <= 2 * total;
+}
+
 /// Exact frexp for positive normal numbers: returns the mantissa in [0.5, 1) and sets e (v = mantissa 2^e). The
 /// scaled passes keep prod_t c_t as mantissa * 2^exponent with it (no log per frame; c_t > 1e-290 stays normal).
 inline double split_exponent(double v, int& e) {

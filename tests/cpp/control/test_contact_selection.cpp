@@ -215,14 +215,20 @@ BOOST_AUTO_TEST_CASE(the_controller_with_the_selection_allocates_nothing_per_tic
 }
 #endif
 
-BOOST_AUTO_TEST_CASE(pd_gravity_adds_w_theta_times_gravity_at_the_measured_angles) {
-  Panda p;
+// two states at rest at q_ready() over [angles, torques], the torques holding gravity
+hmm::GaussianHMM resting_model(Panda& p) {
   hmm::GaussianHMM m = hmm::GaussianHMM::make(hmm::Topology::left_to_right(2), 14, hmm::CovarianceType::Full);
   for (Index s = 0; s < 2; ++s) {
     m.means.row(s).head(7) = q_ready().transpose();
     m.means.row(s).tail(7) = gravity_torques(p.robot, p.ws, q_ready()).transpose();
     m.covariances[static_cast<size_t>(s)] = Matrix::Identity(14, 14) * 1e-2;
   }
+  return m;
+}
+
+BOOST_AUTO_TEST_CASE(pd_gravity_adds_w_theta_times_gravity_at_the_measured_angles) {
+  Panda p;
+  const hmm::GaussianHMM m = resting_model(p);
   ParticleSettings ps;
   ps.n_particles = 20;
   ps.frame = p.tcp;
@@ -248,12 +254,7 @@ BOOST_AUTO_TEST_CASE(pd_gravity_adds_w_theta_times_gravity_at_the_measured_angle
 
 BOOST_AUTO_TEST_CASE(commands_refuse_absurd_states_and_stay_within_the_effort_limits) {
   Panda p;
-  hmm::GaussianHMM m = hmm::GaussianHMM::make(hmm::Topology::left_to_right(2), 14, hmm::CovarianceType::Full);
-  for (Index s = 0; s < 2; ++s) {
-    m.means.row(s).head(7) = q_ready().transpose();
-    m.means.row(s).tail(7) = gravity_torques(p.robot, p.ws, q_ready()).transpose();
-    m.covariances[static_cast<size_t>(s)] = Matrix::Identity(14, 14) * 1e-2;
-  }
+  const hmm::GaussianHMM m = resting_model(p);
   ParticleSettings ps;
   ps.n_particles = 20;
   ps.frame = p.tcp;
