@@ -339,3 +339,13 @@ def test_controller_and_ik_arguments_give_one_line_typed_errors(panda_hmm):
         _one_line(e)
     with pytest.raises(InvalidArgumentError, match="complex"):
         panda.gravity_torques(Q0 + 1j)
+
+
+def test_the_closed_form_min_length_equals_the_compiled_topologys():
+    """An unfitted left-to-right GaussianHMM answers min_length by a closed form (so that a huge n_states is refused
+    before any K x K allocation); it must equal the compiled topology's breadth-first search."""
+    for K in range(1, 13):
+        for skip in range(4):
+            for end in (True, False):
+                closed = GaussianHMM(K, skip=skip, require_end=end).min_length
+                assert closed == _core.HMMModel(K, 1, "diag", "left-to-right", skip, end).min_length, (K, skip, end)
