@@ -53,6 +53,14 @@ init_iter, random_state
         Results do not depend on n_jobs (to rounding).
     verbose : bool, default False
         Show a progress bar over labels.
+    scheduler : optional
+        Where the labels' models are trained, one grid cell per label: None (default: this process, as
+        n_jobs says), "serial", "processes[:N]", a Dask scheduler address or a ``distributed.Client``
+        (hmmotion.parallel). Every scheduler gives the same bytes: each label trains on its own (as with
+        n_jobs > 1), a Generator random_state is drawn from once and each label seeded from its name
+        (hmmotion.parallel.derived_seed); an int or None is passed to every label unchanged.
+    checkpoint : path-like, optional
+        A directory keeping every finished label (hmmotion.parallel); a rerun resumes. Only with a scheduler.
 
     Attributes
     ----------
@@ -89,6 +97,8 @@ init_iter, random_state
         random_state=None,
         n_jobs: int = 1,
         verbose: bool = False,
+        scheduler=None,
+        checkpoint=None,
     ):
         self.n_states = n_states
         self.topology = topology
@@ -105,6 +115,8 @@ init_iter, random_state
         self.random_state = random_state
         self.n_jobs = n_jobs
         self.verbose = verbose
+        self.scheduler = scheduler
+        self.checkpoint = checkpoint
 
     # fitted attributes: class-level None until fit (scikit-learn's convention: not set by __init__)
     classes_: np.ndarray = None  # type: ignore[assignment]
@@ -137,6 +149,12 @@ init_iter, random_state
         n_jobs = check_int(self.n_jobs, "n_jobs", 1)
         verbose = check_bool(self.verbose, "verbose")
         template = self._template()
+        if self.scheduler is None and self.checkpoint is not None:
+            raise InvalidArgumentError("checkpoint: needs a scheduler (e.g. scheduler='serial')")
+        if self.scheduler is not None:
+            from hmmotion import parallel
+
+            parallel.check_scheduler(self.scheduler)
         seqs = as_sequences(sequences, arg="sequences")
         labels = list(labels)
         if len(labels) != len(seqs):
@@ -146,7 +164,9 @@ init_iter, random_state
         for s, l in zip(seqs, labels):
             groups[l].append(s)
 
-        if n_jobs == 1 and not verbose and template.init == "htk":
+        if self.scheduler is not None:
+            self.models_ = dict(zip(classes, self._fit_cells(template, classes, groups, verbose)))
+        elif n_jobs == 1 and not verbose and template.init == "htk":
             # every label's model in one compiled call, their sequences sharing the lockstep E-step's lanes
             self.models_ = dict(zip(classes, self._fit_together(template, [groups[c] for c in classes])))
         else:
@@ -157,6 +177,22 @@ init_iter, random_state
             self.models_ = dict(self._map(train, classes, desc="training HMMs"))
         self.classes_ = np.array(classes, dtype=object)
         return self
+
+    def _fit_cells(self, template: GaussianHMM, classes, groups, verbose: bool) -> List[GaussianHMM]:
+        """One grid cell per label on the scheduler's executor (hmmotion.parallel); models in `classes` order."""
+        from hmmotion.parallel import Cell, derived_seed, draw_entropy, run_grid
+
+        params = template.get_params(deep=False)
+        rs = params.get("random_state")
+        entropy = draw_entropy(rs) if isinstance(rs, (np.random.Generator, np.random.RandomState)) else None
+        cells = []
+        for c in classes:
+            q = dict(params)
+            if entropy is not None:
+                q["random_state"] = derived_seed(entropy, ("label", repr(c)))
+            cells.append(Cell(("label", c), _label_cell, (q, groups[c])))
+        texts = run_grid(cells, self.scheduler, desc="training HMMs", progress=verbose, checkpoint=self.checkpoint)
+        return [GaussianHMM.from_json(t) for t in texts]
 
     def _fit_together(self, template: GaussianHMM, groups: List[List[np.ndarray]]) -> List[GaussianHMM]:
         """GaussianHMM.fit for every group at once (hmmotion._core.train_many): the same models as fitting each
@@ -308,6 +344,8 @@ init_iter, random_state
                 )
         params = self.get_params(deep=False)
         params.pop("random_state", None)  # not JSON (a Generator); not needed to use the models
+        params.pop("scheduler", None)  # where it was trained (a Client is not JSON); not part of the model
+        params.pop("checkpoint", None)
         if not isinstance(params["topology"], str):
             params["topology"] = np.asarray(params["topology"], dtype=float).tolist()
         write_document(
@@ -346,3 +384,8 @@ init_iter, random_state
         out.models_ = fitted
         out.classes_ = np.array(list(classes), dtype=object)
         return out
+
+
+def _label_cell(params: dict, sequences) -> str:
+    """Grid cell ("label", c) of HMMClassifier.fit: that label's GaussianHMM, as its model file's JSON text."""
+    return GaussianHMM(**params).fit(sequences).to_json()

@@ -322,6 +322,8 @@ def cmd_learn(args) -> int:
         covariance_type=args.cov,
         n_jobs=args.jobs,
         verbose=args.progress,
+        scheduler=args.scheduler,
+        checkpoint=args.checkpoint,
     ).fit(demos, [_label_of(d) for d in demos])
     dt = time.perf_counter() - t0
     print(f"learned {len(rec.models_)} motion(s) from {len(demos)} demonstrations in {dt:.2f} s")
@@ -451,6 +453,15 @@ def _add_reference_commands(sub) -> None:
     le.add_argument("--cov", default="diag", choices=["diag", "full"])
     le.add_argument("--jobs", type=int, default=1)
     le.add_argument("--progress", action="store_true")
+    le.add_argument(
+        "--scheduler",
+        default=None,
+        help="where the labels' model selections run: serial, processes[:N] or a Dask scheduler address "
+        "(tcp://host:8786); the models do not depend on it",
+    )
+    le.add_argument(
+        "--checkpoint", default=None, help="folder keeping finished labels, so a rerun resumes (needs --scheduler)"
+    )
     le.set_defaults(fn=cmd_learn)
     rc = sub.add_parser("recognize", help="rank (motion, reference object) for each demonstration in a file")
     rc.add_argument("model")

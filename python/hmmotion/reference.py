@@ -195,6 +195,13 @@ class ReferencePointHMM(BaseEstimator):
         Threads for the cross-validation folds (the C++ EM releases the GIL). Results do not depend on it.
     verbose : bool, default False
         Show progress (tqdm).
+    scheduler : optional
+        Where the model-selection grid's cells (one per frame type, then one per state count x left-out
+        demonstration) run: None (default, this process, threads with n_jobs), "serial", "processes[:N]", a
+        Dask scheduler address or a ``distributed.Client`` (hmmotion.parallel). Results do not depend on it.
+    checkpoint : path-like, optional
+        A directory keeping every finished cell (hmmotion.parallel); a rerun of the same fit resumes from it.
+        Only with a scheduler.
 
     Attributes
     ----------
@@ -226,6 +233,8 @@ class ReferencePointHMM(BaseEstimator):
         n_starts: int = 2,
         n_jobs: int = 1,
         verbose: bool = False,
+        scheduler=None,
+        checkpoint=None,
     ):
         self.frame_types = frame_types
         self.n_states = n_states
@@ -239,6 +248,8 @@ class ReferencePointHMM(BaseEstimator):
         self.n_starts = n_starts
         self.n_jobs = n_jobs
         self.verbose = verbose
+        self.scheduler = scheduler
+        self.checkpoint = checkpoint
 
     #: the fitted model: class-level None until fit (scikit-learn's convention: not set by __init__)
     hmm_: GaussianHMM = None  # type: ignore[assignment]
@@ -277,32 +288,12 @@ class ReferencePointHMM(BaseEstimator):
 
     # ---- learning ---------------------------------------------------------------------------------------
     def _em_once(self, cands, n_states: int, weights):
-        """One reference-point-weighted EM run (seed 000 eq. 8, eqs. A.7-A.13) from HTK-style initial
-        parameters; returns (model, result dict)."""
-        p = self._p
-        model = _core.HMMModel(n_states, cands[0][0].shape[1], p["covariance_type"], "left-to-right", 0, True)
-        _learning.init_reference(model, cands, weights, p["var_floor"], p["init_iter"])
-        res = _learning.reference_em(model, cands, weights, p["n_iter"], p["tol"], p["prune"])
-        return model, res
+        """One reference-point-weighted EM run (seed 000 eq. 8, eqs. A.7-A.13); see _em_once below."""
+        return _em_once(self._p, cands, n_states, weights)
 
     def _em(self, ft_data, idx, n_states: int, starts=None):
-        """Weighted EM for one frame type on the demonstrations `idx`; returns (model, result dict).
-
-        EM from the paper's uniform weights can settle in a local optimum where some demonstrations keep a
-        wrong landmark. So it also runs from the few most consistent hard assignments (`starts`, or those of
-        _assignment_starts) and keeps the run with the largest objective (seed 000 eq. 8): never worse than
-        uniform."""
-        cands = [ft_data[i] for i in idx]
-        best = self._em_once(cands, n_states, None)
-        if all(len(c) == 1 for c in cands):
-            return best
-        if starts is None:
-            starts = _assignment_starts(cands, self._dim, self._p["n_starts"])
-        for a in starts:
-            run = self._em_once(cands, n_states, _soft_weights(cands, a))
-            if run[1]["history"][-1] > best[1]["history"][-1]:
-                best = run
-        return best
+        """Weighted EM for one frame type on the demonstrations `idx`; see _em_best below."""
+        return _em_best(self._p, [ft_data[i] for i in idx], self._dim, n_states, starts)
 
     def fit(self, demos: Sequence[Demonstration], y=None) -> ReferencePointHMM:
         """Learn from demonstrations of one motion (seed 000 section 3.1).
@@ -326,7 +317,24 @@ class ReferencePointHMM(BaseEstimator):
         InvalidArgumentError
             For a bad parameter (named), bad demonstrations, or a frame type the scenes cannot support.
         """
-        self._p = p = self._validate_params()
+        self._p = self._validate_params()
+        ex = self._executor()
+        try:
+            return self._fit(demos, ex)
+        finally:
+            if ex is not None and ex is not self.scheduler:
+                ex.close()
+
+    def _fit(self, demos, ex) -> ReferencePointHMM:
+        """fit() on the executor `ex` (None: this process, as before issue 18)."""
+        p = self._p
+        grid_run = None
+        if ex is not None:
+            verbose, checkpoint = bool(self.verbose), self.checkpoint
+
+            def grid_run(cells, desc):
+                return ex.map(cells, desc=desc, progress=verbose, checkpoint=checkpoint)
+
         demos = _check_demos(demos)
         types = self._usable_frame_types(demos, p["frame_types"])
         T_min = min(d.n_frames for d in demos)
@@ -345,11 +353,11 @@ class ReferencePointHMM(BaseEstimator):
             p["verbose"], len(types) + (len(grid) * L if len(grid) > 1 and L > 1 else 0) + 1, "reference-point HMM"
         )
         try:
-            best, fits, scores, histories = self._select_frame_type(types, data, n_sel, frames_total, bar)
+            best, fits, scores, histories = self._select_frame_type(types, data, n_sel, frames_total, bar, grid_run)
             zs = data[best.name][1]
             # the landmark assignment found with every demonstration: a start for the CV folds and the final fit
             found = tuple(int(np.argmax(w)) for w in fits[best.name][1]["weights"])
-            n_best, cv = self._select_n_states(demos, zs, grid, n_sel, found, bar)
+            n_best, cv = self._select_n_states(demos, zs, grid, n_sel, found, bar, grid_run)
             if n_best == n_sel:
                 model, res = fits[best.name]
             else:
@@ -392,13 +400,33 @@ class ReferencePointHMM(BaseEstimator):
             data[ft.name] = (refs, zs)
         return data
 
-    def _select_frame_type(self, types, data, n_sel: int, frames_total: float, bar):
+    def _executor(self):
+        """None (this process, today's loops) or the hmmotion.parallel executor ``scheduler`` names (opened once
+        per fit); checks scheduler and checkpoint."""
+        if self.scheduler is None:
+            if self.checkpoint is not None:
+                raise InvalidArgumentError("checkpoint: needs a scheduler (e.g. scheduler='serial')")
+            return None
+        from hmmotion import parallel
+
+        return parallel.get_executor(self.scheduler)
+
+    def _select_frame_type(self, types, data, n_sel: int, frames_total: float, bar, grid_run=None):
         """Stage 1: every frame type at one state count; the best by seed 000 eq. 9 (brute force).
         Returns (best type, {name: (model, result)}, {name: objective per frame}, {name: history})."""
         everyone = list(range(len(next(iter(data.values()))[1])))
         fits, scores, histories = {}, {}, {}
-        for ft in types:
-            model, res = self._em(data[ft.name][1], everyone, n_sel)
+        cell_fits = None
+        if grid_run is not None:
+            from hmmotion.parallel import Cell
+
+            q = _em_params(self._p)
+            cells = [
+                Cell(("frame_type", ft.name), _frame_type_cell, (q, data[ft.name][1], self._dim, n_sel)) for ft in types
+            ]
+            cell_fits = [(_core.HMMModel.from_json(text)[0], res) for text, res in grid_run(cells, "frame types")]
+        for k, ft in enumerate(types):
+            model, res = self._em(data[ft.name][1], everyone, n_sel) if cell_fits is None else cell_fits[k]
             fits[ft.name] = (model, res)
             scores[ft.name] = float(res["history"][-1]) / frames_total
             histories[ft.name] = _history(res, frames_total)
@@ -406,7 +434,7 @@ class ReferencePointHMM(BaseEstimator):
         best = max(types, key=lambda t: scores[t.name])
         return best, fits, scores, histories
 
-    def _select_n_states(self, demos, zs, grid, n_sel: int, found, bar) -> Tuple[int, Dict[int, float]]:
+    def _select_n_states(self, demos, zs, grid, n_sel: int, found, bar, grid_run=None) -> Tuple[int, Dict[int, float]]:
         """Stage 2: the state count by leave-one-out cross-validation (seed 000 section 3.1).
         Returns (state count, {state count: held-out log-likelihood per frame})."""
         L = len(demos)
@@ -422,7 +450,17 @@ class ReferencePointHMM(BaseEstimator):
             return n, float(ll) / demos[j].n_frames
 
         jobs = [(n, j) for n in grid for j in everyone]
-        if self._p["n_jobs"] > 1:
+        if grid_run is not None:
+            from hmmotion.parallel import Cell
+
+            q = _em_params(self._p)
+            cells = [
+                Cell(("n_states", n, "fold", j), _fold_cell, (q, zs, self._dim, n, j, tuple(found), demos[j].n_frames))
+                for n, j in jobs
+            ]
+            results = list(zip([n for n, _ in jobs], grid_run(cells, "state counts x folds")))
+            bar.update(len(jobs))
+        elif self._p["n_jobs"] > 1:
             with ThreadPoolExecutor(self._p["n_jobs"]) as ex:
                 results = list(ex.map(fold, jobs))
         else:
@@ -738,6 +776,12 @@ verbose
         The parameters of every label's ReferencePointHMM (see ReferencePointHMM; same defaults).
     n_jobs : int, default 1
         Labels are learned on this many threads (each label's model on one).
+    scheduler : optional
+        Where the labels' model selections run, one grid cell per label: None (default, threads with n_jobs),
+        "serial", "processes[:N]", a Dask scheduler address or a ``distributed.Client`` (hmmotion.parallel).
+        The models do not depend on it (the same bytes).
+    checkpoint : path-like, optional
+        A directory keeping every finished label (hmmotion.parallel); a rerun resumes. Only with a scheduler.
 
     Attributes
     ----------
@@ -761,6 +805,8 @@ verbose
         n_starts: int = 2,
         verbose: bool = False,
         n_jobs: int = 1,
+        scheduler=None,
+        checkpoint=None,
     ):
         self.frame_types = frame_types
         self.n_states = n_states
@@ -774,6 +820,8 @@ verbose
         self.n_starts = n_starts
         self.verbose = verbose
         self.n_jobs = n_jobs
+        self.scheduler = scheduler
+        self.checkpoint = checkpoint
 
     #: label -> fitted ReferencePointHMM: class-level None until fit (not set by __init__)
     models_: Dict[str, ReferencePointHMM] = None  # type: ignore[assignment]
@@ -800,6 +848,12 @@ verbose
         """
         n_jobs = check_int(self.n_jobs, "n_jobs", 1)
         template = self._template()
+        if self.scheduler is None and self.checkpoint is not None:
+            raise InvalidArgumentError("checkpoint: needs a scheduler (e.g. scheduler='serial')")
+        if self.scheduler is not None:
+            from hmmotion import parallel
+
+            parallel.check_scheduler(self.scheduler)
         demos = _check_demos(demos)
         if labels is None:
             labels = [d.label for d in demos]
@@ -815,7 +869,18 @@ verbose
         def one(label):
             return label, clone(template).fit(groups[label])
 
-        if n_jobs > 1:
+        if self.scheduler is not None:
+            from hmmotion.parallel import Cell, run_grid
+
+            params = template.get_params(deep=False)
+            user_types = template._validate_params()["frame_types"] or []
+            names = sorted(groups)
+            cells = [Cell(("label", l), _label_cell, (params, groups[l])) for l in names]
+            outs = run_grid(
+                cells, self.scheduler, desc="labels", progress=bool(self.verbose), checkpoint=self.checkpoint
+            )
+            self.models_ = {l: _from_label_cell(o, params, user_types) for l, o in zip(names, outs)}
+        elif n_jobs > 1:
             with ThreadPoolExecutor(n_jobs) as ex:
                 self.models_ = dict(ex.map(one, sorted(groups)))
         else:
@@ -917,6 +982,82 @@ verbose
             except ModelFileError as e:
                 raise ModelFileError(f"{path}: models[{label!r}]: {e}") from None
         return out
+
+
+#: the checked parameters the EM needs (what a grid cell gets; no frame types, which may hold closures)
+_EM_KEYS = ("covariance_type", "n_iter", "tol", "var_floor", "prune", "init_iter", "n_starts")
+
+
+def _em_params(p: dict) -> dict:
+    return {k: p[k] for k in _EM_KEYS}
+
+
+def _em_once(p: dict, cands, n_states: int, weights):
+    """One reference-point-weighted EM run (seed 000 eq. 8, eqs. A.7-A.13) from HTK-style initial
+    parameters; returns (model, result dict)."""
+    model = _core.HMMModel(n_states, cands[0][0].shape[1], p["covariance_type"], "left-to-right", 0, True)
+    _learning.init_reference(model, cands, weights, p["var_floor"], p["init_iter"])
+    res = _learning.reference_em(model, cands, weights, p["n_iter"], p["tol"], p["prune"])
+    return model, res
+
+
+def _em_best(p: dict, cands, dim: int, n_states: int, starts=None):
+    """Weighted EM for one frame type on the demonstrations' candidates `cands`; returns (model, result dict).
+
+    EM from the paper's uniform weights can settle in a local optimum where some demonstrations keep a
+    wrong landmark. So it also runs from the few most consistent hard assignments (`starts`, or those of
+    _assignment_starts) and keeps the run with the largest objective (seed 000 eq. 8): never worse than
+    uniform."""
+    best = _em_once(p, cands, n_states, None)
+    if all(len(c) == 1 for c in cands):
+        return best
+    if starts is None:
+        starts = _assignment_starts(cands, dim, p["n_starts"])
+    for a in starts:
+        run = _em_once(p, cands, n_states, _soft_weights(cands, a))
+        if run[1]["history"][-1] > best[1]["history"][-1]:
+            best = run
+    return best
+
+
+def _frame_type_cell(p: dict, cands, dim: int, n_sel: int):
+    """Grid cell ("frame_type", name): EM on every demonstration at n_sel states; (model JSON, result dict)."""
+    model, res = _em_best(p, cands, dim, n_sel)
+    return model.to_json(), res
+
+
+def _fold_cell(p: dict, zs, dim: int, n: int, j: int, found: tuple, n_frames_j: int) -> float:
+    """Grid cell ("n_states", n, "fold", j): EM without demonstration j (started from the assignment found with
+    everyone), then j's held-out log-likelihood per frame (seed 000 sec. 3.1)."""
+    rest = [i for i in range(len(zs)) if i != j]
+    model, _ = _em_best(p, [zs[i] for i in rest], dim, n, starts=[tuple(found[i] for i in rest)])
+    ll, _ = _learning.reference_log_likelihood(model, [zs[j]], None)
+    return float(ll) / n_frames_j
+
+
+def _label_cell(params: dict, demos) -> dict:
+    """Grid cell ("label", name) of MotionRecognizer: one label's ReferencePointHMM, as plain data."""
+    m = ReferencePointHMM(**params).fit(demos)
+    return {
+        "json": m.to_json(),
+        "candidates": m.candidates_,
+        "reference_weights": m.reference_weights_,
+        "history": m.history_,
+        "histories": m.histories_,
+        "converged": m.converged_,
+    }
+
+
+def _from_label_cell(out: dict, params: dict, frame_types) -> ReferencePointHMM:
+    """The fitted ReferencePointHMM of a label cell's result, with the recognizer's parameters."""
+    m = ReferencePointHMM.from_json(out["json"], frame_types)
+    m.set_params(**params)
+    m.candidates_ = out["candidates"]
+    m.reference_weights_ = out["reference_weights"]
+    m.history_ = out["history"]
+    m.histories_ = out["histories"]
+    m.converged_ = out["converged"]
+    return m
 
 
 def _history(res: dict, frames_total: float) -> dict:

@@ -115,7 +115,7 @@ def _dtw_classify(train, tests):
     return out
 
 
-def _model_kwargs(cfg, jobs: int) -> dict:
+def _model_kwargs(cfg, jobs: int, scheduler=None) -> dict:
     """The ReferencePointHMM parameters of every shape's model (through MotionRecognizer)."""
     return dict(
         frame_types=("C1", "C2", "C3", "C4"),
@@ -124,6 +124,7 @@ def _model_kwargs(cfg, jobs: int) -> dict:
         n_iter=cfg["n_iter"],
         tol=1e-4,
         n_jobs=int(jobs),
+        scheduler=scheduler,
     )
 
 
@@ -302,7 +303,14 @@ def _figures(cfg, data, results: dict, figs: Path) -> None:
 
 
 def run(
-    out: Path, random_state: int = 0, quick: bool = False, progress: bool = True, jobs: int = 1, *, seed=None
+    out: Path,
+    random_state: int = 0,
+    quick: bool = False,
+    progress: bool = True,
+    jobs: int = 1,
+    *,
+    seed=None,
+    scheduler=None,
 ) -> dict:
     """Run experiment 2 (LASA shapes in scenes, leave-one-out) and write its report and figures.
 
@@ -320,6 +328,9 @@ def run(
         Threads for the cross-validation folds.
     seed : int, optional
         Deprecated alias of ``random_state``.
+    scheduler : optional
+        Where each fold's per-shape model selections run (MotionRecognizer's ``scheduler``, hmmotion.parallel);
+        the results do not depend on it.
 
     Returns
     -------
@@ -345,15 +356,24 @@ def run(
     figs = out / "reference_figures"
     figs.mkdir(parents=True, exist_ok=True)
     data = lasa_scene_dataset(shapes, random_state=random_state, dt=cfg["dt"])
-    kw = _model_kwargs(cfg, jobs)
+    executor = None
+    if scheduler is not None:  # one pool or client for every fold, closed at the end
+        from hmmotion.parallel import get_executor
+
+        executor = get_executor(scheduler)
+    kw = _model_kwargs(cfg, jobs, executor)
     per_shape = {
         s: dict(type_ok=0, land_ok=0, land_n=0, rec_ok=0, label_ok=0, hmm_ok=0, dtw_ok=0, n=0, types=[]) for s in shapes
     }
     fit_times: List[float] = []
     mistakes: List[Any] = []
     hmm_failed = 0
-    for j in tqdm(cfg["folds"], desc="LASA scene folds", disable=not progress):
-        hmm_failed += _fold(j, cfg, data, kw, random_state, per_shape, fit_times, mistakes)
+    try:
+        for j in tqdm(cfg["folds"], desc="LASA scene folds", disable=not progress):
+            hmm_failed += _fold(j, cfg, data, kw, random_state, per_shape, fit_times, mistakes)
+    finally:
+        if executor is not None and executor is not scheduler:
+            executor.close()
     results, report = _table(cfg, data, per_shape, fit_times, mistakes, hmm_failed, quick)
     _figures(cfg, data, results, figs)
     text = "\n".join(report)
@@ -381,9 +401,14 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--quick", action="store_true", help="3 shapes (one per kind), 2 folds, 2 state counts")
     ap.add_argument("--jobs", type=int, default=1, help="threads for the cross-validation folds")
+    ap.add_argument(
+        "--scheduler",
+        default=None,
+        help="where the model selections run: serial, processes[:N] or a Dask scheduler address (hmmotion.parallel)",
+    )
     a = ap.parse_args(argv)
     require_optional(PEERS, ap.prog)
-    run(Path(a.out), a.seed, a.quick, jobs=a.jobs)
+    run(Path(a.out), a.seed, a.quick, jobs=a.jobs, scheduler=a.scheduler)
     return 0
 
 

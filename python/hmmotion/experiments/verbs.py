@@ -87,6 +87,7 @@ def _model_kwargs(cfg, frame_types=FRAME_TYPES, n_states=None):
         n_iter=cfg["n_iter"],
         tol=1e-4,
         n_jobs=cfg.get("n_jobs", 1),
+        scheduler=cfg.get("scheduler"),
     )
 
 
@@ -161,8 +162,16 @@ def _repeats(cfg, random_state, progress):
     seeds = [random_state + 1 + i for i in range(cfg["repeats"])]
     rows, tot = [], {"types": 0, "land": 0, "land_n": 0, **{s: 0 for s in cfg["subjects"]}}
     n_per = cfg["n_test"] * len(cfg["verbs"])
-    for sd in tqdm(seeds, desc="other data seeds", disable=not progress):
-        t, lo, ln, r = _learn_and_recognise(cfg, sd)
+    if cfg.get("scheduler") is not None:
+        # one grid cell per data seed (hmmotion.parallel); inside a cell the learner runs in its worker
+        from hmmotion.parallel import Cell, run_grid
+
+        inner = {k: v for k, v in cfg.items() if k != "scheduler"}
+        cells = [Cell(("data_seed", sd), _learn_and_recognise, (inner, sd)) for sd in seeds]
+        outs = run_grid(cells, cfg["scheduler"], desc="other data seeds", progress=progress)
+    else:
+        outs = [_learn_and_recognise(cfg, sd) for sd in tqdm(seeds, desc="other data seeds", disable=not progress)]
+    for sd, (t, lo, ln, r) in zip(seeds, outs):
         rows.append([sd, f"{t}/{len(cfg['verbs'])}", f"{lo}/{ln}"] + [f"{r[s]}/{n_per}" for s in cfg["subjects"]])
         tot["types"] += t
         tot["land"] += lo
@@ -185,10 +194,14 @@ def _repeats(cfg, random_state, progress):
     ]
 
 
-def _setup(out: Path, random_state: int, quick: bool, jobs: int, repeats) -> tuple:
+def _setup(out: Path, random_state: int, quick: bool, jobs: int, repeats, scheduler=None) -> tuple:
     """Stage 0, data: the configuration, the output folders, TA-n and the test sets of every subject."""
     cfg = _config(quick)
     cfg["n_jobs"] = int(jobs)
+    if scheduler is not None:
+        from hmmotion.parallel import get_executor
+
+        cfg["scheduler"] = get_executor(scheduler)  # one pool or client for the whole run (run() closes it)
     if repeats is not None:
         cfg["repeats"] = int(repeats)
     verbs = cfg["verbs"]
@@ -491,6 +504,7 @@ def run(
     repeats=None,
     *,
     seed=None,
+    scheduler=None,
 ) -> dict:
     """Run experiment 1 of seed 000 and write its report and figures.
 
@@ -510,6 +524,9 @@ def run(
         Further data seeds to repeat Tables 2-3 on (default 10, 0 with ``quick``).
     seed : int, optional
         Deprecated alias of ``random_state``.
+    scheduler : optional
+        Where the model-selection grids and the repeats' data seeds run (hmmotion.parallel: None, "serial",
+        "processes[:N]", a Dask scheduler address or Client); the results do not depend on it.
 
     Returns
     -------
@@ -523,8 +540,17 @@ def run(
 
     matplotlib.use("Agg")
 
-    cfg, out, figs, ta, tests = _setup(out, random_state, quick, jobs, repeats)
-    results: dict = {"config": cfg}
+    cfg, out, figs, ta, tests = _setup(out, random_state, quick, jobs, repeats, scheduler)
+    try:
+        return _run(cfg, out, figs, ta, tests, random_state, quick, progress)
+    finally:
+        if cfg.get("scheduler") is not None and cfg["scheduler"] is not scheduler:
+            cfg["scheduler"].close()
+
+
+def _run(cfg, out, figs, ta, tests, random_state, quick, progress) -> dict:
+    """run() after the setup (stages 1-4 and the report)."""
+    results: dict = {"config": {k: v for k, v in cfg.items() if k != "scheduler"}}
     report = [
         f"# Reference-point-dependent HMMs, experiment 1: the seven verbs (seed 000){' (quick)' if quick else ''}",
         "",
@@ -574,8 +600,13 @@ def main(argv=None) -> int:
         default=None,
         help="further data seeds to repeat Tables 2-3 on (default 10, 0 with --quick)",
     )
+    ap.add_argument(
+        "--scheduler",
+        default=None,
+        help="where the grids run: serial, processes[:N] or a Dask scheduler address (hmmotion.parallel)",
+    )
     a = ap.parse_args(argv)
-    run(Path(a.out), a.seed, a.quick, jobs=a.jobs, repeats=a.repeats)
+    run(Path(a.out), a.seed, a.quick, jobs=a.jobs, repeats=a.repeats, scheduler=a.scheduler)
     return 0
 
 

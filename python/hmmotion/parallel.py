@@ -1,0 +1,439 @@
+"""Where a model-selection grid runs: serially (the default), on local processes, or on a Dask cluster.
+
+A grid is a list of :class:`Cell` objects, each a pure function of its arguments: the coordinates name the cell
+(e.g. ``("label", "place-on")`` or ``("n_states", 10, "fold", 3)``), the arguments carry everything it needs by
+value (demonstrations, candidate features, parameters; no shared disk), and the result is plain data (numbers,
+numpy arrays, model JSON text). Randomness inside a cell is seeded from its coordinates (:func:`derived_seed`),
+never from a shared stream, and results are combined in grid order, so the executor cannot change a result: the
+serial, process and Dask runs give the same bytes (tests/python/test_parallel.py pins it).
+
+Choose the executor with ``scheduler=`` on the learners (``ReferencePointHMM``, ``MotionRecognizer``,
+``HMMClassifier``) and the experiments, or ``--scheduler`` on ``hmmotion learn`` and the experiment commands:
+
+* ``None``: the learner's own code path, unchanged (threads with ``n_jobs``);
+* ``"serial"``: the grid's cells one after another in this process;
+* ``"processes"`` or ``"processes:N"``: a local ``concurrent.futures.ProcessPoolExecutor`` (N workers, default
+  the CPU count), started with "spawn";
+* a Dask scheduler address (``"tcp://host:8786"``, ``"host:8786"``) or a ``distributed.Client``: every cell is a
+  Dask task; a worker lost mid-grid has its cells re-run by Dask (``retries``), with the same result;
+* an :class:`Executor` (e.g. ``DaskExecutor(client, retries=3)``).
+
+Every executor limits BLAS to one thread per worker while a cell runs (threadpoolctl), shows progress (tqdm) as
+cells finish, raises :class:`GridCellError` naming the coordinates of a failed cell, and, with ``checkpoint=``
+(a directory), keeps every finished cell's result there so that an interrupted grid resumes where it stopped.
+docs/notes/distributed.md describes running on a multi-node cluster.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import pickle
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, List, Optional, Sequence
+
+import numpy as np
+
+from hmmotion._core import InvalidArgumentError
+
+__all__ = [
+    "Cell",
+    "DaskExecutor",
+    "Executor",
+    "GridCellError",
+    "ProcessExecutor",
+    "SchedulerUnreachableError",
+    "SerialExecutor",
+    "derived_seed",
+    "draw_entropy",
+    "get_executor",
+    "run_grid",
+]
+
+#: seconds to wait for a Dask scheduler before SchedulerUnreachableError
+CONNECT_TIMEOUT = 10.0
+#: checkpoint file format; a change makes old checkpoints be ignored (recomputed), never misread
+CHECKPOINT_VERSION = 1
+
+
+class GridCellError(RuntimeError):
+    """A grid cell failed; ``coords`` names it, the cause is chained (``__cause__``) and quoted in the message."""
+
+    def __init__(self, coords: tuple, message: str):
+        super().__init__(f"grid cell {_coords_text(coords)} failed: {message}")
+        self.coords = tuple(coords)
+        self._message = message
+
+    def __reduce__(self):
+        return (type(self), (self.coords, self._message))
+
+
+class SchedulerUnreachableError(ConnectionError):
+    """No Dask scheduler answered at the given address within the timeout."""
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One cell of a grid: ``fn(*args)`` named by ``coords`` (a tuple of str/int)."""
+
+    coords: tuple
+    fn: Callable
+    args: tuple = ()
+
+
+def _coords_text(coords) -> str:
+    return "(" + ", ".join(repr(c) for c in coords) + ")"
+
+
+def draw_entropy(random_state) -> Optional[int]:
+    """One draw from a Generator/RandomState (as the learners draw once per fit); None/int unchanged."""
+    if isinstance(random_state, np.random.Generator):
+        return int(random_state.integers(0, 2**63 - 1))
+    if isinstance(random_state, np.random.RandomState):
+        return int(random_state.randint(0, 2**31 - 1))
+    return random_state
+
+
+def derived_seed(entropy: int, coords: Sequence) -> int:
+    """``SeedSequence([entropy, *sha256(repr(coords))])`` as a 63-bit int: the seed of one cell of a grid whose
+    estimator was given a Generator (``entropy`` drawn from it once by :func:`draw_entropy`)."""
+    digest = hashlib.sha256(repr(tuple(coords)).encode()).digest()
+    words = [int.from_bytes(digest[i : i + 4], "little") for i in range(0, 32, 4)]
+    ss = np.random.SeedSequence([int(entropy) & (2**64 - 1), *words])
+    return int(ss.generate_state(2, np.uint32).view(np.uint64)[0] >> np.uint64(1))
+
+
+# ---- running one cell -----------------------------------------------------------------------------------------
+def _run_cell(fn: Callable, args: tuple):
+    """Run one cell with BLAS on one thread (the worker's cores are the grid's, not numpy's); returns
+    (result, wall seconds in the worker)."""
+    t0 = time.perf_counter()
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - threadpoolctl comes with the cluster and test extras
+        return fn(*args), time.perf_counter() - t0
+    with threadpool_limits(limits=1):
+        value = fn(*args)
+    return value, time.perf_counter() - t0
+
+
+def _limit_blas_env() -> None:
+    """Process initializer: one BLAS/OpenMP thread, for libraries imported after it."""
+    for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS"):
+        os.environ[k] = "1"
+
+
+# ---- checkpoints ----------------------------------------------------------------------------------------------
+class _Checkpoint:
+    """A directory of finished cells: one file per cell, named by a hash of (function, coordinates, arguments),
+    written atomically; a file that cannot be read is recomputed. The files are pickles (the format Dask and the
+    process pool send results in): only resume from a directory you wrote."""
+
+    def __init__(self, folder):
+        self.folder = Path(folder)
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise InvalidArgumentError(f"checkpoint: cannot create the folder {str(folder)!r} ({e})") from None
+
+    @staticmethod
+    def key(cell: Cell) -> str:
+        try:
+            blob = pickle.dumps((cell.fn.__module__, cell.fn.__qualname__, cell.coords, cell.args), protocol=4)
+        except Exception:  # noqa: BLE001 - a user-defined frame type's lambda: cloudpickle (Dask's) can
+            import cloudpickle
+
+            blob = cloudpickle.dumps((cell.fn.__module__, cell.fn.__qualname__, cell.coords, cell.args), protocol=4)
+        return hashlib.sha256(blob).hexdigest()[:32]
+
+    def path(self, key: str) -> Path:
+        return self.folder / f"cell-{key}.pkl"
+
+    def get(self, key: str):
+        p = self.path(key)
+        if not p.exists():
+            return False, None
+        try:
+            with open(p, "rb") as f:
+                version, result = pickle.load(f)
+            if version != CHECKPOINT_VERSION:
+                return False, None
+            return True, result
+        except Exception:  # noqa: BLE001 - a torn or foreign file: recompute the cell
+            return False, None
+
+    def put(self, key: str, result) -> None:
+        fd, tmp = tempfile.mkstemp(dir=self.folder, prefix=".cell-", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                pickle.dump((CHECKPOINT_VERSION, result), f, protocol=4)
+            os.replace(tmp, self.path(key))
+        except BaseException:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+            raise
+
+
+def _bar(progress: bool, total: int, desc: str):
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit="cell", disable=not progress)
+
+
+# ---- executors ------------------------------------------------------------------------------------------------
+class Executor:
+    """Runs a grid's cells and returns their results in grid order (subclasses implement ``_submit_all``)."""
+
+    name = "executor"
+    #: after map(): each cell's wall time in its worker (s), None for a cell loaded from the checkpoint
+    cell_times: List[Optional[float]] = []
+
+    def map(self, cells: Sequence[Cell], desc: str = "grid", progress: bool = False, checkpoint=None) -> List[Any]:
+        """The results of ``cells``, in their order.
+
+        Parameters
+        ----------
+        cells : sequence of Cell
+        desc : str
+            The progress bar's label.
+        progress : bool
+            Show a tqdm bar that advances as cells finish.
+        checkpoint : path-like, optional
+            A directory: finished cells are loaded from it, new results written to it (atomically).
+
+        Raises
+        ------
+        GridCellError
+            Naming the coordinates of the first failed cell (in completion order), its exception chained.
+        """
+        cells = list(cells)
+        results: List[Any] = [None] * len(cells)
+        todo = list(range(len(cells)))
+        ck = _Checkpoint(checkpoint) if checkpoint is not None else None
+        keys: List[str] = []
+        if ck is not None:
+            keys = [ck.key(c) for c in cells]
+            todo = []
+            for i, k in enumerate(keys):
+                found, value = ck.get(k)
+                if found:
+                    results[i] = value
+                else:
+                    todo.append(i)
+        bar = _bar(progress, len(cells), desc)
+        bar.update(len(cells) - len(todo))
+        self.cell_times = [None] * len(cells)
+        try:
+            for i, (value, seconds) in self._run(cells, todo):
+                results[i] = value
+                self.cell_times[i] = seconds
+                if ck is not None:
+                    ck.put(keys[i], value)
+                bar.update(1)
+        finally:
+            bar.close()
+        return results
+
+    def _run(self, cells: List[Cell], todo: List[int]):
+        """Yield (index, (result, seconds)) for every index in todo, in any order."""
+        raise NotImplementedError
+
+    def close(self) -> None:
+        """Release what the executor started (its pool or its own Dask client)."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class SerialExecutor(Executor):
+    """Every cell in this process, in grid order."""
+
+    name = "serial"
+
+    def _run(self, cells, todo):
+        for i in todo:
+            c = cells[i]
+            try:
+                value = _run_cell(c.fn, c.args)
+            except Exception as e:
+                raise GridCellError(c.coords, f"{type(e).__name__}: {e}") from e
+            yield i, value
+
+
+class ProcessExecutor(Executor):
+    """A local ``concurrent.futures.ProcessPoolExecutor`` ("spawn" start, BLAS one thread per worker)."""
+
+    name = "processes"
+
+    def __init__(self, max_workers: Optional[int] = None):
+        if max_workers is not None and (not isinstance(max_workers, (int, np.integer)) or max_workers < 1):
+            raise InvalidArgumentError(f"scheduler: expected 'processes:N' with N >= 1, got {max_workers!r}")
+        self.max_workers = int(max_workers) if max_workers is not None else (os.cpu_count() or 1)
+        self._pool = None
+
+    def _ensure(self):
+        if self._pool is None:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor
+
+            self._pool = ProcessPoolExecutor(
+                self.max_workers, mp_context=mp.get_context("spawn"), initializer=_limit_blas_env
+            )
+        return self._pool
+
+    def _run(self, cells, todo):
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        pool = self._ensure()
+        futures = {pool.submit(_run_cell, cells[i].fn, cells[i].args): i for i in todo}
+        pending = set(futures)
+        try:
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in sorted(done, key=lambda f: futures[f]):
+                    i = futures[f]
+                    try:
+                        value = f.result()
+                    except Exception as e:
+                        raise GridCellError(cells[i].coords, f"{type(e).__name__}: {e}") from e
+                    yield i, value
+        finally:
+            for f in pending:
+                f.cancel()
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+
+class DaskExecutor(Executor):
+    """Every cell a task on a Dask cluster (``distributed``).
+
+    Parameters
+    ----------
+    client : str or distributed.Client
+        A scheduler address ("tcp://host:8786", "host:8786"; a client is opened and closed by this executor) or a
+        client you own (left open).
+    retries : int, default 2
+        Times Dask re-runs a cell that raised (its own failures) besides the re-runs of cells whose worker was lost,
+        which Dask does by itself (``distributed.scheduler.allowed-failures``, default 3).
+    timeout : float, default CONNECT_TIMEOUT
+        Seconds to wait for the scheduler.
+    """
+
+    name = "dask"
+
+    def __init__(self, client, retries: int = 2, timeout: float = CONNECT_TIMEOUT):
+        self.retries = int(retries)
+        self.timeout = float(timeout)
+        self._own = isinstance(client, str)
+        self.address = (
+            client if isinstance(client, str) else getattr(getattr(client, "scheduler", None), "address", None)
+        )
+        self._client = None if self._own else client
+
+    @property
+    def client(self):
+        if self._client is None:
+            try:
+                from distributed import Client
+            except ImportError:
+                raise InvalidArgumentError(
+                    f"scheduler: {self.address!r} needs dask's distributed; pip install 'hmmotion[cluster]'"
+                ) from None
+            try:
+                self._client = Client(self.address, timeout=self.timeout, set_as_default=False)
+            except (OSError, TimeoutError) as e:
+                raise SchedulerUnreachableError(
+                    f"scheduler {self.address!r}: no Dask scheduler answered within {self.timeout:g} s ({e}); "
+                    "start one with `dask scheduler` or check the address"
+                ) from None
+        return self._client
+
+    def _run(self, cells, todo):
+        from distributed import as_completed
+
+        client = self.client
+        futures = {}
+        for i in todo:
+            c = cells[i]
+            f = client.submit(_run_cell, c.fn, c.args, pure=False, retries=self.retries)
+            futures[f] = i
+        try:
+            for f in as_completed(list(futures)):
+                i = futures[f]
+                try:
+                    value = f.result()
+                except Exception as e:
+                    raise GridCellError(cells[i].coords, f"{type(e).__name__}: {e}") from e
+                yield i, value
+        finally:
+            client.cancel([f for f in futures if not f.done()])
+
+    def close(self):
+        if self._own and self._client is not None:
+            self._client.close()
+            self._client = None
+
+
+def get_executor(scheduler) -> Executor:
+    """The executor a ``scheduler=`` value names (see the module docstring).
+
+    Raises
+    ------
+    InvalidArgumentError
+        For a value that names none ("scheduler: expected ...").
+    """
+    if isinstance(scheduler, Executor):
+        return scheduler
+    if scheduler is None or scheduler == "serial":
+        return SerialExecutor()
+    if isinstance(scheduler, str):
+        s = scheduler.strip()
+        if s == "processes":
+            return ProcessExecutor()
+        if s.startswith("processes:"):
+            try:
+                n = int(s.split(":", 1)[1])
+            except ValueError:
+                n = -1
+            return ProcessExecutor(n)
+        if "://" in s or (":" in s and s.rsplit(":", 1)[1].isdigit()):
+            return DaskExecutor(s if "://" in s else f"tcp://{s}")
+    elif type(scheduler).__name__ == "Client" and type(scheduler).__module__.startswith("distributed"):
+        return DaskExecutor(scheduler)
+    raise InvalidArgumentError(
+        "scheduler: expected None, 'serial', 'processes', 'processes:N', a Dask scheduler address "
+        f"('tcp://host:port') or a distributed.Client, got {scheduler!r}"
+    )
+
+
+def check_scheduler(scheduler) -> None:
+    """Raise InvalidArgumentError now for a ``scheduler=`` value that names no executor (nothing is started:
+    pools and clients open on first use)."""
+    get_executor(scheduler)
+
+
+def run_grid(
+    cells: Sequence[Cell], scheduler=None, desc: str = "grid", progress: bool = False, checkpoint=None
+) -> List[Any]:
+    """Run a grid's cells on the executor ``scheduler`` names and return their results in grid order.
+
+    An executor made here from a name or an address is closed afterwards; one you pass (an Executor or a Client)
+    stays open.
+    """
+    ex = get_executor(scheduler)
+    try:
+        return ex.map(cells, desc=desc, progress=progress, checkpoint=checkpoint)
+    finally:
+        if ex is not scheduler:
+            ex.close()

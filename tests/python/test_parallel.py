@@ -1,0 +1,210 @@
+"""Model-selection grids on other executors (issue 18): serial, local processes and a Dask LocalCluster give the
+same bytes as the default path; a killed worker, an unreachable scheduler, a failed cell and a resumed checkpoint."""
+
+import hashlib
+import json
+import logging
+import os
+import signal
+import socket
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from hmmotion import HMMClassifier, InvalidArgumentError, MotionRecognizer, ReferencePointHMM, parallel
+from hmmotion.datasets import verbs
+from hmmotion.parallel import Cell, DaskExecutor, GridCellError, SchedulerUnreachableError, run_grid
+
+distributed = pytest.importorskip("distributed")
+
+# small but complete: three verbs (C1, C2, C3), every frame type, two state counts x leave-one-out folds
+FAST = dict(n_states=(4, 6), n_iter=8, tol=1e-3)
+
+
+@pytest.fixture(scope="module")
+def demos():
+    ta = verbs.training_set(4, random_state=3, verbs=("jump-over", "move-closer", "raise"))
+    return [d for v in ta for d in ta[v]]
+
+
+def recognizer_hash(rec) -> str:
+    """sha256 over every label's model file text (parameters, frame type, scores, means, ...) and its CV scores,
+    in label order: the same bytes or not."""
+    h = hashlib.sha256()
+    for label in rec.labels_:
+        m = rec.models_[label]
+        h.update(label.encode())
+        h.update(m.to_json().encode())
+        h.update(json.dumps({str(k): v.hex() for k, v in m.cv_scores_.items()}).encode())
+        h.update(b"".join(np.asarray(w, dtype=np.float64).tobytes() for w in m.reference_weights_))
+    return h.hexdigest()
+
+
+@pytest.fixture(scope="module")
+def default_hash(demos):
+    """The default path (scheduler=None): the code as it was before issue 18."""
+    return recognizer_hash(MotionRecognizer(**FAST).fit(demos))
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    from distributed import Client, LocalCluster
+
+    c = LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+    )
+    client = Client(c, timeout=30)
+    yield c, client
+    client.close()
+    c.close()
+
+
+def test_serial_scheduler_gives_the_default_bytes(demos, default_hash):
+    assert recognizer_hash(MotionRecognizer(**FAST, scheduler="serial").fit(demos)) == default_hash
+    # one ReferencePointHMM: its own grid (frame types, then state counts x folds) as cells
+    one = [d for d in demos if d.label == "jump-over"]
+    a = ReferencePointHMM(**FAST).fit(one)
+    b = ReferencePointHMM(**FAST, scheduler="serial").fit(one)
+    assert a.to_json() == b.to_json() and a.cv_scores_ == b.cv_scores_ and a.type_scores_ == b.type_scores_
+
+
+def test_process_executor_equals_serial(demos, default_hash):
+    assert recognizer_hash(MotionRecognizer(**FAST, scheduler="processes:2").fit(demos)) == default_hash
+
+
+def test_local_cluster_equals_serial(demos, default_hash, cluster):
+    c, client = cluster
+    assert recognizer_hash(MotionRecognizer(**FAST, scheduler=client).fit(demos)) == default_hash
+    one = [d for d in demos if d.label == "move-closer"]
+    a = ReferencePointHMM(**FAST).fit(one)
+    b = ReferencePointHMM(**FAST, scheduler=c.scheduler_address).fit(one)  # an address: its own client
+    assert a.to_json() == b.to_json() and a.cv_scores_ == b.cv_scores_
+
+
+def test_classifier_grid_is_the_same_on_every_executor(cluster):
+    _, client = cluster
+    rng = np.random.default_rng(1)
+    X = [np.cumsum(rng.normal(loc=s, size=(30, 2)), axis=0) for s in (-1, -1, 0, 0, 1, 1)]
+    y = ["a", "a", "b", "b", "c", "c"]
+
+    def texts(**kw):
+        clf = HMMClassifier(n_states=3, n_iter=5, **kw).fit(X, y)
+        return [clf.models_[c].to_json() for c in clf.classes_]
+
+    assert texts(scheduler="serial") == texts(n_jobs=2)  # each label on its own, as n_jobs > 1 does today
+    assert texts(scheduler=client) == texts(scheduler="serial")
+    # a Generator: drawn once, every label seeded from its name, so the placement does not matter
+    kw = dict(init="random", random_state=None)
+    r1 = texts(scheduler="serial", **{**kw, "random_state": np.random.default_rng(5)})
+    r2 = texts(scheduler=client, **{**kw, "random_state": np.random.default_rng(5)})
+    assert r1 == r2
+
+
+def test_killed_worker_is_survived_with_the_same_hash(demos, default_hash, cluster):
+    _, client = cluster
+    out = {}
+
+    def fit():
+        try:
+            out["hash"] = recognizer_hash(MotionRecognizer(**FAST, scheduler=client).fit(demos))
+        except BaseException as e:  # noqa: BLE001 - reported below
+            out["error"] = e
+
+    t = threading.Thread(target=fit)
+    t.start()
+    victim = None
+    deadline = time.monotonic() + 20
+    while victim is None and time.monotonic() < deadline and t.is_alive():
+        busy = [w for w, tasks in client.processing().items() if tasks]
+        if busy:
+            victim = busy[0]
+        else:
+            time.sleep(0.01)
+    assert victim is not None, "no worker was ever busy"
+    pid = client.run(os.getpid, workers=[victim])[victim]
+    os.kill(pid, signal.SIGKILL)
+    t.join(60)
+    assert not t.is_alive()
+    assert "error" not in out, out.get("error")
+    assert out["hash"] == default_hash
+    client.wait_for_workers(2, timeout=30)  # the nanny restarts it, for the other tests
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_unreachable_scheduler_is_a_clear_error_within_the_timeout(demos):
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    t0 = time.monotonic()
+    with pytest.raises(SchedulerUnreachableError, match="no Dask scheduler answered within 2 s") as e:
+        MotionRecognizer(**FAST, scheduler=DaskExecutor(address, timeout=2)).fit(demos)
+    assert address in str(e.value)
+    assert time.monotonic() - t0 < 15
+    with pytest.raises(InvalidArgumentError, match="scheduler: expected"):
+        MotionRecognizer(**FAST, scheduler="nowhere").fit(demos)
+    with pytest.raises(InvalidArgumentError, match="checkpoint: needs a scheduler"):
+        MotionRecognizer(**FAST, checkpoint="x").fit(demos)
+
+
+# ---- cells: failures and checkpoints (module-level functions: they travel to other processes) -----------------
+def _square_or_fail(x, flag_dir, log_dir):
+    if flag_dir is not None and os.path.exists(os.path.join(flag_dir, f"fail-{x}")):
+        raise ValueError(f"cell input {x} is bad")
+    if log_dir is not None:
+        with open(os.path.join(log_dir, f"ran-{x}-{time.monotonic_ns()}"), "w"):
+            pass
+    return np.full(3, float(x * x))
+
+
+def _cells(flag_dir, log_dir, n=6):
+    flag_dir, log_dir = (None if d is None else str(d) for d in (flag_dir, log_dir))
+    return [Cell(("x", x), _square_or_fail, (x, flag_dir, log_dir)) for x in range(n)]
+
+
+@pytest.mark.parametrize("where", ["serial", "processes:2", "dask"])
+def test_failed_cell_names_its_coordinates(tmp_path, where, cluster):
+    (tmp_path / "fail-4").touch()
+    scheduler = cluster[1] if where == "dask" else where
+    with pytest.raises(GridCellError, match=r"grid cell \('x', 4\) failed: ValueError: cell input 4 is bad") as e:
+        run_grid(_cells(tmp_path, None), scheduler)
+    assert e.value.coords == ("x", 4)
+
+
+def test_checkpoint_resumes_without_recomputing(tmp_path, demos, default_hash):
+    ck, flags, log = tmp_path / "ck", tmp_path / "flags", tmp_path / "log"
+    flags.mkdir()
+    log.mkdir()
+    (flags / "fail-3").touch()  # an interruption at cell 3
+    with pytest.raises(GridCellError):
+        run_grid(_cells(flags, log), "serial", checkpoint=ck)
+    assert len(list(ck.glob("cell-*.pkl"))) == 3
+    (flags / "fail-3").unlink()
+    ex = parallel.SerialExecutor()
+    got = ex.map(_cells(flags, log), checkpoint=ck)
+    assert [g[0] for g in got] == [x * x for x in range(6)]
+    ran = sorted(int(p.name.split("-")[1]) for p in log.iterdir())
+    assert ran == [0, 1, 2, 3, 4, 5]  # 0-2 once (first run), 3-5 once (the resume)
+    assert ex.cell_times[:3] == [None] * 3 and all(t is not None for t in ex.cell_times[3:])
+    # a learner: the rerun loads every label and gives the same bytes
+    r1 = MotionRecognizer(**FAST, scheduler="serial", checkpoint=tmp_path / "rec").fit(demos)
+    n_files = len(list((tmp_path / "rec").iterdir()))
+    r2 = MotionRecognizer(**FAST, scheduler="serial", checkpoint=tmp_path / "rec").fit(demos)
+    assert len(list((tmp_path / "rec").iterdir())) == n_files == 3
+    assert recognizer_hash(r1) == recognizer_hash(r2) == default_hash
+
+
+def test_derived_seeds_depend_on_coordinates_only():
+    a = parallel.derived_seed(7, ("label", "'a'"))
+    assert a == parallel.derived_seed(7, ("label", "'a'"))
+    assert a != parallel.derived_seed(7, ("label", "'b'")) and a != parallel.derived_seed(8, ("label", "'a'"))
+    assert parallel.draw_entropy(3) == 3 and parallel.draw_entropy(None) is None
