@@ -86,7 +86,8 @@ def database(n_labels: int, seed: int):
     for k in range(n_labels - N_VERBS):
         shape = shapes[k % len(shapes)]
         rng = np.random.default_rng(np.random.SeedSequence([seed, k]))
-        base = lasa_scenes.lasa_scene_demos(shape, random_state=int(rng.integers(2**31)))
+        # at the verbs' frame period: MotionRecognizer learns every label at one dt
+        base = lasa_scenes.lasa_scene_demos(shape, random_state=int(rng.integers(2**31)), dt=demos[0].dt)
         demos += _variant(base, rng, f"{shape}#{k // len(shapes)}")
     return demos, [d.label for d in demos]
 
@@ -137,6 +138,7 @@ def main(argv=None) -> int:
     if not names or names[0] != "serial":
         raise SystemExit("--executors: expected a list starting with serial (the reference)")
 
+    load_before = os.getloadavg()[0]
     t0 = time.perf_counter()
     demos, labels = database(args.labels, args.seed)
     t_data = time.perf_counter() - t0
@@ -224,10 +226,14 @@ def main(argv=None) -> int:
             "",
             f"Estimated full run ({full_n} labels): serial {full.sum() / 60:.1f} min, 2 workers "
             f"{lpt(full, 2) / 60:.1f} min (ideal), so `bench_grid.py --labels {full_n}` (serial + processes + Dask) "
-            f"takes about {(full.sum() + 2 * lpt(full, 2)) / 60:.0f} min on an idle 2-core machine.",
+            f"takes about {(full.sum() + 2 * lpt(full, 2)) / 60:.0f} min at these per-cell times (measured at the "
+            f"load below: less on an idle machine).",
             "",
             f"Identical results: sha256 of each label's model file text and of its scores (float.hex) on every "
             f"executor: {'all the same bytes' if all(same.values()) else 'DIFFERENT: ' + str(same)}.",
+            "",
+            f"Load average (1 min) at the start {load_before:.1f}, at the end {os.getloadavg()[0]:.1f}: the "
+            f"times and the speed-up are valid only when it is below about 0.5 at the start.",
             "",
             f"Machine: {cpu_name()}, {os.cpu_count()} logical CPUs, Python {platform.python_version()}, "
             f"hmmotion {hmmotion.__version__}. Command: `python bench/bench_grid.py "

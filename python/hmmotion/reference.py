@@ -875,7 +875,8 @@ verbose
             params = template.get_params(deep=False)
             user_types = template._validate_params()["frame_types"] or []
             names = sorted(groups)
-            cells = [Cell(("label", l), _label_cell, (params, groups[l])) for l in names]
+            inner = {**params, "verbose": False}  # the grid's bar (one tick per label) replaces the per-fit bars
+            cells = [Cell(("label", l), _label_cell, (inner, groups[l])) for l in names]
             outs = run_grid(
                 cells, self.scheduler, desc="labels", progress=bool(self.verbose), checkpoint=self.checkpoint
             )

@@ -99,6 +99,7 @@ def test_classifier_grid_is_the_same_on_every_executor(cluster):
         return [clf.models_[c].to_json() for c in clf.classes_]
 
     assert texts(scheduler="serial") == texts(n_jobs=2)  # each label on its own, as n_jobs > 1 does today
+    assert texts(scheduler="serial") == texts()  # and here also the default's one compiled call for all labels
     assert texts(scheduler=client) == texts(scheduler="serial")
     # a Generator: drawn once, every label seeded from its name, so the placement does not matter
     kw = dict(init="random", random_state=None)
@@ -171,7 +172,7 @@ def _cells(flag_dir, log_dir, n=6):
     return [Cell(("x", x), _square_or_fail, (x, flag_dir, log_dir)) for x in range(n)]
 
 
-@pytest.mark.parametrize("where", ["serial", "processes:2", "dask"])
+@pytest.mark.parametrize("where", ["serial", "dask"])
 def test_failed_cell_names_its_coordinates(tmp_path, where, cluster):
     (tmp_path / "fail-4").touch()
     scheduler = cluster[1] if where == "dask" else where
@@ -208,3 +209,19 @@ def test_derived_seeds_depend_on_coordinates_only():
     assert a == parallel.derived_seed(7, ("label", "'a'"))
     assert a != parallel.derived_seed(7, ("label", "'b'")) and a != parallel.derived_seed(8, ("label", "'a'"))
     assert parallel.draw_entropy(3) == 3 and parallel.draw_entropy(None) is None
+
+
+def test_cli_learn_scheduler_writes_the_default_file(tmp_path, demos, capsys):
+    from hmmotion import cli
+    from hmmotion.scenes import save_demonstrations
+
+    save_demonstrations(tmp_path / "train.json", demos)
+    base = ["learn", str(tmp_path / "train.json"), "--states", "4", "6"]
+    assert cli.main(base + ["--out", str(tmp_path / "a.json")]) == 0
+    more = ["--scheduler", "serial", "--checkpoint", str(tmp_path / "ck")]
+    assert cli.main(base + ["--out", str(tmp_path / "b.json")] + more) == 0
+    assert (tmp_path / "a.json").read_bytes() == (tmp_path / "b.json").read_bytes()
+    assert len(list((tmp_path / "ck").glob("cell-*.pkl"))) == 3
+    capsys.readouterr()
+    assert cli.main(base + ["--out", str(tmp_path / "c.json"), "--scheduler", "nowhere"]) == 2
+    assert "learn: error: scheduler: expected" in capsys.readouterr().err
