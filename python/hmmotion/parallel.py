@@ -120,6 +120,14 @@ def _run_cell(fn: Callable, args: tuple):
     return value, time.perf_counter() - t0
 
 
+def _outcome(get: Callable, cell: Cell):
+    """get() (a cell's result), or GridCellError naming the cell with the exception chained."""
+    try:
+        return get()
+    except Exception as e:
+        raise GridCellError(cell.coords, f"{type(e).__name__}: {e}") from e
+
+
 def _limit_blas_env() -> None:
     """Process initializer: one BLAS/OpenMP thread, for libraries imported after it."""
     for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS"):
@@ -260,12 +268,7 @@ class SerialExecutor(Executor):
 
     def _run(self, cells, todo):
         for i in todo:
-            c = cells[i]
-            try:
-                value = _run_cell(c.fn, c.args)
-            except Exception as e:
-                raise GridCellError(c.coords, f"{type(e).__name__}: {e}") from e
-            yield i, value
+            yield i, _outcome(lambda c=cells[i]: _run_cell(c.fn, c.args), cells[i])
 
 
 class ProcessExecutor(Executor):
@@ -299,12 +302,7 @@ class ProcessExecutor(Executor):
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for f in sorted(done, key=lambda f: futures[f]):
-                    i = futures[f]
-                    try:
-                        value = f.result()
-                    except Exception as e:
-                        raise GridCellError(cells[i].coords, f"{type(e).__name__}: {e}") from e
-                    yield i, value
+                    yield futures[f], _outcome(f.result, cells[futures[f]])
         finally:
             for f in pending:
                 f.cancel()
@@ -370,12 +368,7 @@ class DaskExecutor(Executor):
             futures[f] = i
         try:
             for f in as_completed(list(futures)):
-                i = futures[f]
-                try:
-                    value = f.result()
-                except Exception as e:
-                    raise GridCellError(cells[i].coords, f"{type(e).__name__}: {e}") from e
-                yield i, value
+                yield futures[f], _outcome(f.result, cells[futures[f]])
         finally:
             client.cancel([f for f in futures if not f.done()])
 
