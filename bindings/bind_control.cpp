@@ -205,9 +205,23 @@ void hmmotion_bind_control(py::module_& root) {
       .def_readwrite("switch_time", &ContactSelectionSettings::switch_time, "s: sigma ramps over this time, >= 0")
       .def_readwrite("release_time", &ContactSelectionSettings::release_time,
                      "s: the depth correction fades out over this time after contact, >= 0")
+      .def_readwrite("contact_stiffness", &ContactSelectionSettings::contact_stiffness,
+                     "k (N/m) of the impact-aware approach: normal damping max(damping, damping_ratio 2 sqrt(k "
+                     "Lambda_n)); 0: off")
+      .def_readwrite("damping_ratio", &ContactSelectionSettings::damping_ratio,
+                     "zeta of the impact-aware approach's damping, >= 0")
+      .def_readwrite("release_force_time", &ContactSelectionSettings::release_force_time,
+                     "s: the gentle release ramps the pressing force to 0 over this time before sigma falls; 0: off")
+      .def_readwrite("hold_until_contact", &ContactSelectionSettings::hold_until_contact,
+                     "hold the particle controller's references from sigma = 1 until the contact observer says the "
+                     "pen touches (at most hold_timeout s)")
+      .def_readwrite("hold_timeout", &ContactSelectionSettings::hold_timeout, "s: the longest hold, > 0")
       .def("__repr__", [](const ContactSelectionSettings& s) {
         return detail::concat("ContactSelectionSettings(damping=", s.damping, ", switch_time=", s.switch_time,
-                              ", release_time=", s.release_time, ")");
+                              ", release_time=", s.release_time, ", contact_stiffness=", s.contact_stiffness,
+                              ", damping_ratio=", s.damping_ratio, ", release_force_time=", s.release_force_time,
+                              ", hold_until_contact=", s.hold_until_contact ? "True" : "False",
+                              ", hold_timeout=", s.hold_timeout, ")");
       });
 
   py::class_<PyController>(
@@ -394,7 +408,14 @@ void hmmotion_bind_control(py::module_& root) {
       .def_property_readonly("correction_weight",
                              [](PySelection& s) { return s.locked([&] { return s.sel->correction_weight(); }); })
       .def_property_readonly("effective_mass",
-                             [](PySelection& s) { return s.locked([&] { return s.sel->effective_mass(); }); });
+                             [](PySelection& s) { return s.locked([&] { return s.sel->effective_mass(); }); })
+      .def_property_readonly("press_weight",
+                             [](PySelection& s) { return s.locked([&] { return s.sel->press_weight(); }); })
+      .def_property_readonly("normal_damping",
+                             [](PySelection& s) { return s.locked([&] { return s.sel->normal_damping(); }); })
+      .def_property_readonly("contact_estimate",
+                             [](PySelection& s) { return s.locked([&] { return s.sel->contact_estimate(); }); })
+      .def_property_readonly("touched", [](PySelection& s) { return s.locked([&] { return s.sel->touched(); }); });
 
   m.def(
       "command_torque",

@@ -3,11 +3,15 @@
 // normal, Coulomb-free) at the pen tip, semi-implicit Euler at 1 kHz, references every 100 ms, seed 001 eq. 11 every
 // tick.
 //   hmmotion_particle_control hmm_<motion>.json controller_<motion>.json [board_x (m)] [duration (s)] [particles]
-//                             [selection|literal]
+//                             [selection|gentle|literal]
 // Both files are written by python/hmmotion/experiments/smc_drawing.py: the HMM, and the controller settings it used
 // (start pose, desired-force profile over the states, gains, weighting). The board is vertical with its face at
 // x = board_x (default: the experiment's moved board) and its normal -x (towards the robot). Prints the force and the
-// tip every 0.5 s and a summary: contact force mean / std, fraction of contact time within 1 N of 10 N, first contact.
+// tip every 0.5 s and a summary: contact force mean / std, fraction of contact time within 1 N of 10 N, first contact,
+// the peak force in the first 0.3 s of contact and the time above 15 N (issue 21). "gentle" adds the impact-aware
+// approach (told this board's stiffness, k_contact below) and the gentle release to the selection, with the damping
+// ratio and release time of the controller file's "impact_aware" object (defaults 1 and 0.3 s).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,7 +30,8 @@ using namespace hmmotion::robot;
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s hmm.json controller.json [board_x] [duration] [particles] [selection|literal]\n",
+    std::fprintf(stderr,
+                 "usage: %s hmm.json controller.json [board_x] [duration] [particles] [selection|gentle|literal]\n",
                  argv[0]);
     return 2;
   }
@@ -69,11 +74,12 @@ int main(int argc, char** argv) {
     // seed 001 eq. 11 with the contact-normal selection (contact_selection.hpp) when the controller file asks for it,
     // unless the 6th argument says "literal"
     const std::string mode = argc > 6 ? argv[6] : (cfg.contains("normal_selection") ? "selection" : "literal");
-    if (mode != "selection" && mode != "literal") {
-      std::fprintf(stderr, "mode: expected \"selection\" or \"literal\", got \"%s\"\n", mode.c_str());
+    if (mode != "selection" && mode != "gentle" && mode != "literal") {
+      std::fprintf(stderr, "mode: expected \"selection\", \"gentle\" or \"literal\", got \"%s\"\n", mode.c_str());
       return 2;
     }
-    if (mode == "selection") {
+    const double k_contact = 2e4, d_contact = 150.0;  // the penalty board: N/m, N s/m
+    if (mode != "literal") {
       ContactSelectionSettings cs;
       if (cfg.contains("normal_selection")) {
         const io::json::value& selv = io::get(cfg, "normal_selection", origin);
@@ -85,26 +91,39 @@ int main(int argc, char** argv) {
         if (sel.contains("release_time"))
           cs.release_time = io::get_double(sel.at("release_time"), "normal_selection.release_time");
       }
+      if (mode == "gentle") {
+        cs.contact_stiffness = k_contact;
+        cs.damping_ratio = 1.0;
+        cs.release_force_time = 0.3;
+        if (cfg.contains("impact_aware") && cfg.at("impact_aware").is_object()) {
+          const io::json::object& ia = cfg.at("impact_aware").as_object();
+          if (ia.contains("damping_ratio"))
+            cs.damping_ratio = io::get_double(ia.at("damping_ratio"), "impact_aware.damping_ratio");
+          if (ia.contains("release_force_time"))
+            cs.release_force_time = io::get_double(ia.at("release_force_time"), "impact_aware.release_force_time");
+        }
+      }
       ctl.enable_contact_selection(cs);
       // the extended seed 001 eq. 11 of the experiment also compensates gravity in the PD term
       ctl.set_pd_gravity(cfg.contains("pd_gravity") && cfg.at("pd_gravity").is_bool() &&
                          cfg.at("pd_gravity").as_bool());
     }
-    std::printf("seed 001 eq. 11 %s\n", mode != "selection" ? "as printed"
-                                        : ctl.pd_gravity()
-                                            ? "extended: contact-normal selection, PD gravity compensation"
-                                            : "with the contact-normal selection");
+    std::printf("seed 001 eq. 11 %s%s\n",
+                mode == "literal"  ? "as printed"
+                : ctl.pd_gravity() ? "extended: contact-normal selection, PD gravity compensation"
+                                   : "with the contact-normal selection",
+                mode == "gentle" ? ", impact-aware approach and gentle release" : "");
 
     // start at rest at the demonstrations' start pose
     Vector q = io::get_vector(io::get(cfg, "q_home", origin), "q_home", n), v = Vector::Zero(n);
     ctl.reset(q, 1);
-    const double h = 1e-3, k_contact = 2e4, d_contact = 150.0;
+    const double h = 1e-3;
     constexpr double kTipRadius = 0.005;  // the pen tip is a 5 mm sphere around the tool frame, as in the experiment
     const Vector& lo = robot.lower_position_limit();
     const Vector& hi = robot.upper_position_limit();
     const Vector& effort = robot.effort_limit();
     std::vector<double> forces;
-    double first_contact = -1.0;
+    double first_contact = -1.0, peak = 0.0, above = 0.0;
     std::printf("board face at x = %.3f m, %ld particles, %.1f s at 1 kHz (Pinocchio ABA, penalty contact)\n", board_x,
                 static_cast<long>(n_particles), duration);
     std::printf("%6s %9s %8s %8s %8s %6s\n", "t (s)", "force (N)", "x (m)", "y (m)", "z (m)", "ess");
@@ -124,6 +143,8 @@ int main(int argc, char** argv) {
         w[0] = -f;
         if (first_contact < 0) first_contact = t;
         forces.push_back(f);
+        if (t < first_contact + 0.3) peak = std::max(peak, f);
+        if (f > 15.0) above += h;
       }
       const Vector& acc = forward_dynamics(robot, rws, q, v, tau, tip, w);
       v += h * acc;
@@ -143,6 +164,7 @@ int main(int argc, char** argv) {
     for (double f : forces) sq += (f - mean) * (f - mean);
     std::printf("contact time %.2f s, first contact %.2f s, force mean %.2f N, std %.2f N, within 1 N of 10 N %.0f%%\n",
                 forces.size() * h, first_contact, mean, std::sqrt(sq / nf), 100.0 * within / nf);
+    std::printf("peak force in the first 0.3 s of contact %.2f N, time above 15 N %.0f ms\n", peak, 1000.0 * above);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

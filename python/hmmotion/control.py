@@ -126,6 +126,15 @@ class ContactSelection:
         Seconds over which the selection weight sigma ramps between 0 and 1.
     release_time : float
         Seconds over which the depth correction fades out after contact.
+    contact_stiffness : float, default 0.0
+        k (N/m) of the impact-aware approach (an hmmotion extension, 0 = off): while selected the normal damping is
+        max(damping, damping_ratio 2 sqrt(k Lambda_n)), so the pen meets a board of that stiffness without a
+        force overshoot (docs/notes/control.md).
+    damping_ratio : float, default 1.0
+        zeta of that damping.
+    release_force_time : float, default 0.0
+        The gentle release (0 = off): seconds over which the pressing force ramps to 0 when the contact phase
+        ends, before sigma falls.
     """
 
     def __init__(
@@ -137,11 +146,13 @@ class ContactSelection:
         damping: float = 100.0,
         switch_time: float = 0.05,
         release_time: float = 2.0,
+        contact_stiffness: float = 0.0,
+        damping_ratio: float = 1.0,
+        release_force_time: float = 0.0,
     ):
-        settings = ContactSelectionSettings()
-        settings.damping = check_float(damping, "damping")
-        settings.switch_time = check_float(switch_time, "switch_time")
-        settings.release_time = check_float(release_time, "release_time")
+        settings = _selection_settings(
+            damping, switch_time, release_time, contact_stiffness, damping_ratio, release_force_time
+        )
         self._s = _control.ContactSelection(urdf_path, list(locked_joints), frame, normal, settings)
 
     def reset(self, t0: float = 0.0) -> None:
@@ -175,6 +186,48 @@ class ContactSelection:
     def effective_mass(self) -> float:
         """Lambda_n (kg) along the normal at the last correction with sigma > 0."""
         return self._s.effective_mass
+
+    @property
+    def press_weight(self) -> float:
+        """The pressing force's weight in [0, 1] (below 1 while the gentle release ramps it down)."""
+        return self._s.press_weight
+
+    @property
+    def normal_damping(self) -> float:
+        """The normal damping (N s/m) of the last apply with sigma > 0."""
+        return self._s.normal_damping
+
+    @property
+    def contact_estimate(self) -> float:
+        """The contact observer's normal force estimate (N; 0 unless sigma = 1)."""
+        return self._s.contact_estimate
+
+    @property
+    def touched(self) -> bool:
+        """Whether the observer has seen half the pressing force since sigma last rose."""
+        return self._s.touched
+
+
+def _selection_settings(
+    damping,
+    switch_time,
+    release_time,
+    contact_stiffness=0.0,
+    damping_ratio=1.0,
+    release_force_time=0.0,
+    hold_until_contact=False,
+) -> ContactSelectionSettings:
+    """ContactSelectionSettings from the keyword values, each checked a float under its own name (the C++
+    validation checks the ranges and names the field)."""
+    settings = ContactSelectionSettings()
+    settings.damping = check_float(damping, "damping")
+    settings.switch_time = check_float(switch_time, "switch_time")
+    settings.release_time = check_float(release_time, "release_time")
+    settings.contact_stiffness = check_float(contact_stiffness, "contact_stiffness")
+    settings.damping_ratio = check_float(damping_ratio, "damping_ratio")
+    settings.release_force_time = check_float(release_force_time, "release_force_time")
+    settings.hold_until_contact = check_bool(hold_until_contact, "hold_until_contact")
+    return settings
 
 
 class ParticleController:
@@ -235,6 +288,14 @@ class ParticleController:
         Clamp every command to the URDF effort limits of the joints that have one.
     seed : int, optional
         Deprecated alias of ``random_state``.
+    contact_stiffness, damping_ratio, release_force_time : float
+        With ``contact_selection``: the impact-aware approach (k in N/m, 0 = off; the normal damping becomes
+        max(normal_damping, damping_ratio 2 sqrt(k Lambda_n))) and the gentle release (s, 0 = off), as in
+        :class:`ContactSelection`; hmmotion extensions, off by default.
+    hold_until_contact : bool, default False
+        With ``contact_selection``: hold the references (skip filter steps) from the moment the selection is fully
+        on until the selection's contact observer says the pen touches (5 s at most), so that a slow
+        impact-aware approach does not leave the motion drawing in the air.
     """
 
     def __init__(
@@ -263,6 +324,10 @@ class ParticleController:
         release_time: float = 2.0,
         torque_limits: bool = True,
         seed: Optional[int] = None,
+        contact_stiffness: float = 0.0,
+        damping_ratio: float = 1.0,
+        release_force_time: float = 0.0,
+        hold_until_contact: bool = False,
     ):
         from hmmotion.hmm import GaussianHMM
 
@@ -312,16 +377,25 @@ class ParticleController:
         settings.n_threads = n_threads
         settings.seed = random_state
         selection = None
+        check_float(normal_damping, "normal_damping")
         if flags["contact_selection"]:
-            selection = ContactSelectionSettings()
-            selection.damping = check_float(normal_damping, "normal_damping")
-            selection.switch_time = check_float(switch_time, "switch_time")
-            selection.release_time = check_float(release_time, "release_time")
+            selection = _selection_settings(
+                normal_damping,
+                switch_time,
+                release_time,
+                contact_stiffness,
+                damping_ratio,
+                release_force_time,
+                hold_until_contact,
+            )
         else:
+            check_bool(hold_until_contact, "hold_until_contact")
             for name, value in (
-                ("normal_damping", normal_damping),
                 ("switch_time", switch_time),
                 ("release_time", release_time),
+                ("contact_stiffness", contact_stiffness),
+                ("damping_ratio", damping_ratio),
+                ("release_force_time", release_force_time),
             ):
                 check_float(value, name)
         self.robot_name = robot
@@ -521,6 +595,8 @@ class ReferenceController:
         The selection's settings, as in :class:`ParticleController`.
     selection : dict, optional
         Deprecated: the selection as a dict (robot, frame, normal, phase, damping, switch_time, release_time).
+    contact_stiffness, damping_ratio, release_force_time : float
+        The impact-aware approach and the gentle release, as in :class:`ContactSelection` (0, 1, 0: off).
     """
 
     def __init__(
@@ -541,6 +617,9 @@ class ReferenceController:
         switch_time: float = 0.05,
         release_time: float = 2.0,
         selection: Optional[dict] = None,
+        contact_stiffness: float = 0.0,
+        damping_ratio: float = 1.0,
+        release_force_time: float = 0.0,
     ):
         self.theta_ref = np.ascontiguousarray(as_float_array(theta_ref, "theta_ref"))
         self.tau_ref = np.ascontiguousarray(as_float_array(tau_ref, "tau_ref"))
@@ -608,6 +687,9 @@ class ReferenceController:
                 damping=normal_damping,
                 switch_time=switch_time,
                 release_time=release_time,
+                contact_stiffness=contact_stiffness,
+                damping_ratio=damping_ratio,
+                release_force_time=release_force_time,
             )
             self._anchored = -1
 

@@ -200,7 +200,11 @@ def test_experiment_quick_mode(tmp_path):
     assert m["contact_time"] > 1.0, "the demonstrator must draw in contact"
     # the offset sweep reads the files the run wrote
     sweep = smc_drawing.main(["--out", str(tmp_path), "--offsets", "0.0"])
-    assert sweep["table"].count("| +0.0 |") == 4 and (tmp_path / "normal_offsets_horizontal.md").exists()
+    n_kinds = len(smc_drawing.Settings().kinds)
+    assert sweep["table"].count("| +0.0 |") == n_kinds and (tmp_path / "normal_offsets_horizontal.md").exists()
+    # issue 21's contact quality: the impact-aware approach on the board 10 cm along the normal
+    gentle = res["summary"]["horizontal/proposed+gentle/normal +10.0 cm"]["metrics"][0]
+    assert gentle["impact_peak"] <= 15.0 and gentle["contact_time"] > 1.0, gentle
     # the moved board (5 cm further along its normal): the selection presses, seed 001 eq. 11 as printed does
     # not reach it
     sel = res["summary"]["horizontal/proposed+selection/moved"]["metrics"][0]
@@ -209,7 +213,7 @@ def test_experiment_quick_mode(tmp_path):
     assert lit["contact_time"] < 0.5, lit
 
 
-def _board_scene(panda, depth):
+def _board_scene(panda, depth, friction=(0.2, 0.005, 0.0001)):
     """The Panda at Q0 with a board facing it `depth` m beyond the tool tip along +x (its normal -x)."""
     from hmmotion.sim import Board, SceneOptions, robot_scene
 
@@ -218,7 +222,7 @@ def _board_scene(panda, depth):
         position=tip + np.array([depth + 0.01, 0.0, 0.0]),
         normal=(-1.0, 0.0, 0.0),
         size=(0.3, 0.3),
-        friction=(0.2, 0.005, 0.0001),
+        friction=friction,
     )
     return robot_scene("panda", SceneOptions(board=board, tip_radius=0.01, timestep=0.001))
 
@@ -262,6 +266,101 @@ def test_contact_selection_presses_with_f_des_where_the_model_never_was(panda, d
     assert abs(forces[True] - 10.0) < 1.0, forces
     if depth > 0:
         assert forces[False] < 1.0, forces  # the PD holds the pen 4 cm short of the board
+
+
+def _first_contact_peak(force, window=300):
+    """The largest force (N) in the first ``window`` ticks of contact (> 0.5 N); NaN without contact."""
+    c = force > 0.5
+    if not c.any():
+        return float("nan")
+    i0 = int(np.argmax(c))
+    return float(force[i0 : i0 + window].max())
+
+
+@pytest.fixture(scope="module")
+def stiffness():
+    """N/m: the pen-board contact stiffness in MuJoCo, measured as the experiment measures it."""
+    pytest.importorskip("mujoco")
+    from hmmotion.experiments import smc_drawing
+
+    q_home = smc_drawing.q_home_pose(robots.load("panda"))
+    return smc_drawing.measure_contact_stiffness(q_home, forces=(10.0, 20.0), duration=3.0)["stiffness"]
+
+
+@pytest.mark.parametrize("depth", [0.0, 0.05, 0.10])
+def test_impact_aware_approach_meets_the_mujoco_board_under_15_n(panda, stiffness, depth):
+    """Issue 21 in MuJoCo: the HMM holds the pen at Q0, the board 0, 5 or 10 cm beyond it; the selection alone hits
+    the far boards harder, the impact-aware approach (told the stiffness the experiment measures,
+    hmmotion.experiments.smc_drawing.measure_contact_stiffness, with the rigid-board damping ratio 1) stays under
+    15 N and still settles at 10 N."""
+    pytest.importorskip("mujoco")
+    from hmmotion.sim import run
+
+    hmm = make_hmm(panda, k=2, var_theta=1e-5, var_tau=4.0)
+    peaks, settled = {}, {}
+    for gentle in (False, True):
+        ctl = ParticleController(
+            hmm,
+            "panda",
+            frame=TIP,
+            wrench=F,
+            n_particles=100,
+            kp=300.0,
+            kd=20.0,
+            w_theta=0.2,
+            random_state=1,
+            torque_noise=10.0,
+            weighting="conditional",
+            contact_selection=True,
+            normal_damping=100.0,
+            switch_time=0.05,
+            contact_stiffness=stiffness if gentle else 0.0,
+            damping_ratio=1.0,  # the rigid-board value (the experiment uses 0.3: docs/notes/control.md)
+        )
+        ctl.reset(Q0)
+        # frictionless, as the experiment's marker on a whiteboard: with friction the tangential jumps of the
+        # references at each filter step leak into the normal force through the friction cone
+        robot, scene = _board_scene(panda, depth, friction=(0.0, 0.0, 0.0))
+        rec = run(scene, ctl, duration=1.0 + 6.5 * depth / 0.1, control_rate=1000.0, q0=Q0)
+        force = -rec.contact_force[:, 0]
+        peaks[gentle], settled[gentle] = _first_contact_peak(force), force[-200:].mean()
+    assert peaks[True] <= 15.0, peaks
+    assert abs(settled[True] - 10.0) < 1.0, settled
+    if depth >= 0.05:
+        # the behaviour issue 21 reported, unchanged without the extension (here 14.8 N at 10 cm: the arm's
+        # effective mass at Q0 is a third of the experiment's)
+        assert peaks[False] > peaks[True] + 3.0, peaks
+    if depth == 0.05:
+        assert peaks[False] > 15.0, peaks
+
+
+def test_impact_aware_settings_are_off_by_default_and_checked(panda):
+    hmm = make_hmm(panda, k=2)
+    kw = dict(frame=TIP, wrench=F, n_particles=20, random_state=3, contact_selection=True)
+    a = ParticleController(hmm, "panda", **kw).reset(Q0)
+    b = ParticleController(hmm, "panda", contact_stiffness=0.0, damping_ratio=1.0, release_force_time=0.0, **kw).reset(
+        Q0
+    )
+    v = np.full(7, 0.05)
+    for t in (0.0, 0.001, 0.1):
+        np.testing.assert_array_equal(a(t, Q0, v), b(t, Q0, v))
+    for name in ("contact_stiffness", "damping_ratio", "release_force_time"):
+        with pytest.raises(InvalidArgumentError, match=name):
+            ParticleController(hmm, "panda", **{**kw, name: -1.0})
+    sel = ContactSelection(
+        robots.urdf_path("panda"),
+        list(robots.spec("panda").locked_joints),
+        TIP,
+        (1.0, 0, 0),
+        switch_time=0.0,
+        contact_stiffness=2e4,
+        release_force_time=0.2,
+    )
+    sel.correct(0.0, 1.0, Q0, np.zeros(7))
+    sel.apply(Q0, np.zeros(7), np.zeros(7), 10.0)
+    assert sel.normal_damping >= 2.0 * np.sqrt(2e4 * sel.effective_mass) - 1e-9
+    sel.correct(0.1, 0.0, Q0, np.zeros(7))
+    assert sel.sigma == 1.0 and sel.press_weight == pytest.approx(0.5)
 
 
 def test_reference_controller_selection_and_bad_input(panda):

@@ -18,6 +18,19 @@ void ContactSelectionSettings::validate() const {
                      "expected a finite time >= 0 in s, got ", switch_time);
   HMMOTION_CHECK_ARG(std::isfinite(release_time) && release_time >= 0, "settings.release_time",
                      "expected a finite time >= 0 in s, got ", release_time);
+  HMMOTION_CHECK_ARG(std::isfinite(contact_stiffness) && contact_stiffness >= 0, "settings.contact_stiffness",
+                     "expected a finite stiffness >= 0 in N/m (0: no impact-aware approach), got ", contact_stiffness);
+  HMMOTION_CHECK_ARG(std::isfinite(damping_ratio) && damping_ratio >= 0, "settings.damping_ratio",
+                     "expected a finite damping ratio >= 0, got ", damping_ratio);
+  HMMOTION_CHECK_ARG(std::isfinite(release_force_time) && release_force_time >= 0, "settings.release_force_time",
+                     "expected a finite time >= 0 in s (0: no gentle release), got ", release_force_time);
+  HMMOTION_CHECK_ARG(std::isfinite(hold_timeout) && hold_timeout > 0, "settings.hold_timeout",
+                     "expected a finite time > 0 in s, got ", hold_timeout);
+}
+
+bool ContactSelection::holding() const {
+  return settings_.hold_until_contact && want_ && sigma_ >= 1.0 && !touched_ && t_full_ >= 0 &&
+         t_ - t_full_ < settings_.hold_timeout;
 }
 
 ContactSelection::ContactSelection(const robot::Robot& robot, Index frame, const Vector3& normal,
@@ -40,6 +53,13 @@ ContactSelection::ContactSelection(const robot::Robot& robot, Index frame, const
 
 void ContactSelection::reset(double t0) {
   sigma_ = sigma_c_ = 0.0;
+  press_ = 1.0;
+  b_ = 0.0;
+  f_hat_ = vn_prev_ = depth_ = 0.0;
+  release_t_ = -1.0;
+  t_prev_ = t0;
+  t_full_ = -1.0;
+  touched_ = want_ = obs_ready_ = false;
   t_ = t0;
   has_anchor_ = false;
   fresh_ = false;
@@ -80,15 +100,43 @@ void ContactSelection::correct(double t, double phase, const Eigen::Ref<const Ve
   HMMOTION_CHECK_ARG(theta.size() == nv_ && vel.size() == nv_, "theta", "expected theta and vel of size ", nv_);
   HMMOTION_CHECK_ARG(std::isfinite(t), "t", "expected a finite time, got ", t);
   HMMOTION_CHECK_ARG(std::isfinite(phase), "phase", "expected a finite contact-phase estimate, got ", phase);
-  const double target = phase >= 0.5 ? 1.0 : 0.0;
   const double elapsed = std::max(0.0, t - t_);
   t_ = t;
+  double target = phase >= 0.5 ? 1.0 : 0.0;
+  want_ = target > 0;
+  depth_ = has_anchor_ && settings_.release_force_time > 0
+               ? n_.dot(robot::frame_pose(*robot_, rws_, theta, frame_).position - anchor_)
+               : 0.0;
+  if (settings_.release_force_time > 0) {
+    // the gentle release: the force ramps down first, then the force channel draws the pen back to the
+    // reference depth (retract()), σ follows only once it is there
+    if (target > 0) {
+      press_ = 1.0;
+      release_t_ = -1.0;
+    } else if (sigma_ > 0) {
+      if (release_t_ < 0) release_t_ = t;
+      press_ = std::max(0.0, press_ - elapsed / settings_.release_force_time);
+      const bool retracting = depth_ > kRetracted && t - release_t_ < settings_.hold_timeout;
+      if (press_ > 0 || retracting) target = 1.0;
+    }
+    if (sigma_ <= 0) {
+      press_ = 1.0;
+      release_t_ = -1.0;
+    }
+  }
   if (settings_.switch_time <= 0)
     sigma_ = target;
   else if (target > sigma_)
     sigma_ = std::min(target, sigma_ + elapsed / settings_.switch_time);
   else
     sigma_ = std::max(target, sigma_ - elapsed / settings_.switch_time);
+  if (sigma_ >= 1.0 && t_full_ < 0) t_full_ = t;
+  if (sigma_ < 1.0) obs_ready_ = false;
+  if (sigma_ <= 0) {
+    t_full_ = -1.0;
+    touched_ = false;
+    f_hat_ = 0.0;
+  }
   if (sigma_ >= sigma_c_ || settings_.release_time <= 0)
     sigma_c_ = sigma_;
   else
@@ -123,7 +171,28 @@ const Vector& ContactSelection::apply(const Eigen::Ref<const Vector>& theta, con
     jdot_v = (tmp_ - jn_).dot(vel) / eps;
   }
   const Vector& h = robot::nonlinear_effects(*robot_, rws_, theta, vel);
-  const double f = jbar_.dot(h - tau_11) + force - settings_.damping * jn_.dot(vel) - lambda_ * jdot_v;
+  b_ = settings_.damping;
+  if (settings_.contact_stiffness > 0)
+    b_ = std::max(b_, settings_.damping_ratio * 2.0 * std::sqrt(settings_.contact_stiffness * lambda_));
+  const double xdn = jn_.dot(vel);
+  // the gentle release's retraction: back to the reference depth with a stiffness 2 b (time constant 0.5 s),
+  // pulling at most |F|, so the pen leaves at most at |F| / b
+  const double pull =
+      release_t_ >= 0 ? (1.0 - press_) * std::min(std::abs(force), 2.0 * b_ * std::max(0.0, depth_)) : 0.0;
+  const double f = jbar_.dot(h - tau_11) + press_ * force - pull - b_ * xdn - lambda_ * jdot_v;
+  // the contact observer: what the environment adds to the law's normal dynamics Λ_n ẍ_n = ρ F - b ẋ_n (σ = 1)
+  if (sigma_ >= 1.0) {
+    const double step = t_ - t_prev_;
+    if (obs_ready_ && step > 0) {
+      const double raw = press_ * force - pull - b_ * vn_prev_ - lambda_ * (xdn - vn_prev_) / step;
+      const double a = std::min(1.0, step / 0.005);
+      f_hat_ += a * (raw - f_hat_);
+      if (f_hat_ >= 0.5 * std::abs(force) && std::abs(force) > 0) touched_ = true;
+    }
+    obs_ready_ = true;
+  }
+  vn_prev_ = xdn;
+  t_prev_ = t_;
   tau_.noalias() += (sigma_ * f) * jn_;
   return tau_;
 }

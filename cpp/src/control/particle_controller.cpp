@@ -58,7 +58,7 @@ void ParticleController::reset(const Eigen::Ref<const Vector>& theta0, std::uint
   check_finite(theta0, "theta0");
   ws_.reset(seed);
   theta_prev_ = theta0;
-  next_update_ = 0.0;
+  next_update_ = held_ = 0.0;
   n_updates_ = 0;
   phase_ = 0.0;
   if (selection_) selection_->reset(0.0);
@@ -89,7 +89,12 @@ const Vector& ParticleController::command(double t, const Eigen::Ref<const Vecto
   const CRef th = sel ? CRef(selection_->corrected_theta()) : theta;
   const CRef vl = sel ? CRef(selection_->corrected_velocity()) : vel;
   // slow rate: one filter step per reference period (a tick within 1e-9 s of the instant counts)
-  if (t + 1e-9 >= next_update_) {
+  if (t + 1e-9 >= next_update_ && sel && selection_->holding()) {
+    // the impact-aware approach holds the references until the pen touches (ContactSelectionSettings)
+    theta_prev_ = th;
+    held_ += dt;
+    next_update_ += dt;
+  } else if (t + 1e-9 >= next_update_) {
     particle_step(model_, ws_, th, theta_prev_, vl);
     theta_prev_ = th;
     // the ramp starts where the last one was heading (at the first step: the first references)
@@ -98,7 +103,7 @@ const Vector& ParticleController::command(double t, const Eigen::Ref<const Vecto
     theta_to_ = ws_.result.theta_ref;
     tau_to_ = ws_.result.tau_ref;
     ++n_updates_;
-    next_update_ = static_cast<double>(n_updates_) * dt;
+    next_update_ = static_cast<double>(n_updates_) * dt + held_;
     const Vector& prof = ws_.settings().wrench_profile;
     phase_ = 0.0;
     for (Index k = 0; k < ws_.settings().n_particles; ++k) phase_ += ws_.p[k] * prof[ws_.q[static_cast<size_t>(k)]];

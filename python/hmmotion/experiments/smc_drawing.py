@@ -49,6 +49,11 @@ CONTROL_RATE = 1000.0  # Hz: demonstrations recorded at 1 ms, seed 001 eq. 11 ap
 DT = 0.1  # s: training sampling interval and reference period (paper: 100 ms)
 F_DES = 10.0  # N
 COVER_RADIUS = 0.01  # m: a point of the intended shape counts as drawn if the contact path passed this close
+# issue 21's contact quality: the peak force in the first IMPACT_WINDOW s of contact must stay <= IMPACT_BOUND, and
+# the force's std in steady contact (from STEADY_AFTER s after the first contact) <= 0.5 N
+IMPACT_WINDOW = 0.3  # s
+IMPACT_BOUND = 15.0  # N
+STEADY_AFTER = 0.5  # s
 
 # the training board: vertical, its face 11 cm in front of the start pose's pen tip, normal towards the robot (-x)
 NORMAL = np.array([-1.0, 0.0, 0.0])
@@ -122,9 +127,9 @@ class Settings:
     torque_noise: float = 200.0
     # boards the trials run on: the moved one (the issue's test) and, for reference, the training pose shifted in
     # its plane only
-    boards: Sequence[str] = ("moved", "in-plane only")
+    boards: Sequence[str] = ("moved",)
     # controllers: seed 001 eq. 11 as printed, and with the contact-normal selection (damping N s/m, switch time s)
-    kinds: Sequence[str] = ("proposed", "baseline", "proposed+selection", "baseline+selection")
+    kinds: Sequence[str] = ("proposed", "baseline", "proposed+selection", "baseline+selection", "proposed+gentle")
     normal_damping: float = 100.0
     switch_time: float = 0.05
     release_time: float = 2.0
@@ -133,6 +138,20 @@ class Settings:
     # trials run for this multiple of the demonstrations' mean duration (plus 0.5 s): the controllers set their own
     # pace, and a trial cut at the demonstrations' duration would stop a slower one mid-shape
     duration_factor: float = 1.5
+    # issue 21, the impact-aware approach and the gentle release ("+gentle" kinds): the contact stiffness (N/m; None:
+    # measured in MuJoCo by measure_contact_stiffness at the start of the run), the damping ratio of the approach
+    # damping max(normal_damping, damping_ratio 2 sqrt(k Lambda_n)), and the release's force ramp (s)
+    contact_stiffness: Optional[float] = None
+    damping_ratio: float = 0.3
+    release_force_time: float = 0.3
+    hold_until_contact: bool = True
+    # the particle controller's references between filter steps: held (False, the default) or ramped over the
+    # period (ParticleController's ramp_references; docs/notes/control.md, "the 10 Hz ripple")
+    ramp_references: bool = False
+    # issue 21's grid: boards moved only along the normal by these offsets (m, away from the robot), each with these
+    # controllers
+    normal_offsets: Sequence[float] = (0.0, 0.025, 0.05, 0.075, 0.10)
+    normal_kinds: Sequence[str] = ("proposed+selection", "proposed+gentle")
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -521,6 +540,70 @@ def board_force(rec) -> np.ndarray:
     return rec.contact_force @ NORMAL  # board pushes the tip along +NORMAL; positive when pressing
 
 
+class _StaticPress(Operator):
+    """The scripted operator pressing a constant force at the board's centre from the start (for
+    :func:`measure_contact_stiffness`): position control in the board plane, pure force control along the normal."""
+
+    def __init__(self, robot, force: float, board_center: np.ndarray, q_home: np.ndarray):
+        plan = DemoPlan("horizontal", 1.0, np.zeros(2), 1.0, (0.0, 0.0), force, (0.0, 1.0, 0.0), (0.0, 1.0, 0.0))
+        plan.phases = {"press": 1.0}
+        super().__init__(robot, plan, board_center, q_home)
+
+    def target(self, t: float):
+        """The board's centre and the constant force, whatever ``t``."""
+        return self.board_point(0.0, 0.0), self.plan.force
+
+
+def measure_contact_stiffness(
+    q_home: np.ndarray, forces: Sequence[float] = (5.0, 10.0, 15.0, 20.0), duration: float = 5.0
+) -> Dict[str, float]:
+    """The pen-board contact's stiffness in MuJoCo, from static presses at known forces.
+
+    The scripted operator presses each force at the training board's centre for ``duration`` s; the penetration is
+    the tip sphere's depth past the board face over the last 0.5 s. The stiffness is the least-squares slope of
+    force over penetration (MuJoCo's soft contact is not a linear spring: a secant value around these forces).
+    Λ_n, the arm's effective mass along the normal at the contact pose (Khatib 1987), gives the critical damping
+    2 sqrt(k Λ_n) of the contact and the approach speed F_DES / that damping (docs/notes/control.md, "The
+    impact-aware approach").
+
+    Parameters
+    ----------
+    q_home : ndarray, shape (7,)
+        The start pose.
+    forces : sequence of float, default (5, 10, 15, 20)
+        N.
+    duration : float, default 5.0
+        s per press.
+
+    Returns
+    -------
+    dict of str to float
+        "stiffness" (N/m), "effective_mass" (kg), "critical_damping" (N s/m), "approach_speed" (m/s), and per
+        force "penetration_<F>" (m).
+    """
+    center = np.array([BOARD_X, 0.0, TIP_START[2]])
+    robot, scene = make_scene(center)
+    pens, out = [], {}
+    q_end = q_home
+    for f in forces:
+        rec = run(
+            scene, _StaticPress(robot, f, center, q_home), duration=duration, control_rate=CONTROL_RATE, q0=q_home
+        )
+        tail = slice(-int(0.5 * CONTROL_RATE), None)
+        tip = tip_positions(robot, type(rec)(**{k: getattr(rec, k)[tail] for k in rec.__dataclass_fields__}))
+        pen = float(np.mean((tip - center) @ (-NORMAL)) + TIP_RADIUS)
+        pens.append(pen)
+        out[f"penetration_{f:g}"] = pen
+        q_end = rec.q[-1]
+    fa, pa = np.asarray(forces, float), np.asarray(pens)
+    k = float(np.polyfit(pa, fa, 1)[0])
+    jn = robot.frame_jacobian(q_end, TIP)[:3].T @ (-NORMAL)
+    lam = float(1.0 / (jn @ np.linalg.solve(robot.mass_matrix(q_end), jn)))
+    b = 2.0 * np.sqrt(k * lam)
+    out.update(stiffness=k, effective_mass=lam, critical_damping=float(b), approach_speed=float(F_DES / b))
+    return out
+
+
 def tip_positions(robot, rec) -> np.ndarray:
     """The pen tip's positions over a recording, from the robot layer's kinematics.
 
@@ -556,7 +639,13 @@ def path_metrics(motion: str, tip: np.ndarray, force: np.ndarray, center: np.nda
     dict of str to float
         contact_fraction_of_run, force_mean, force_std (N), within_1N (fraction of contact time within 1 N of
         F_DES), first_contact, contact_time (s), path_dev_mean, path_dev_max (95th percentile, m), coverage
-        (fraction of the shape passed within COVER_RADIUS); NaN (0 for fractions) without contact.
+        (fraction of the shape passed within COVER_RADIUS); NaN (0 for fractions) without contact. The contact
+        quality of issue 21: impact_peak (N, the largest force in the first IMPACT_WINDOW s of contact),
+        time_above (s, force above IMPACT_BOUND), steady_std (N, the force's std in contact from STEADY_AFTER s
+        after the first contact to STEADY_AFTER s before the last, i.e. without the impact and the release),
+        recontacts (contacts that start after the first one ended: bounces and
+        re-touches) and lift_speed (m/s, the pen's largest speed away from the board in the 0.3 s after the last
+        contact ended: the release's tug).
     """
     contact = force > 0.5
     out = {"contact_fraction_of_run": float(contact.mean())}
@@ -570,15 +659,33 @@ def path_metrics(motion: str, tip: np.ndarray, force: np.ndarray, center: np.nda
             path_dev_max=np.nan,
             contact_time=0.0,
             coverage=0.0,
+            impact_peak=np.nan,
+            time_above=0.0,
+            steady_std=np.nan,
+            recontacts=0.0,
+            lift_speed=np.nan,
         )
         return out
     f = force[contact]
+    i0 = int(np.argmax(contact))
+    onsets = np.flatnonzero(np.diff(contact.astype(np.int8)) == 1)
+    i_end = len(contact) - int(np.argmax(contact[::-1]))  # the first tick after the last contact
+    # steady contact: from STEADY_AFTER s after the first contact to STEADY_AFTER s before the last (the release)
+    steady = force[i0 + int(STEADY_AFTER * CONTROL_RATE) : max(0, i_end - int(STEADY_AFTER * CONTROL_RATE))]
+    steady = steady[steady > 0.5]
+    vn = np.diff(tip @ NORMAL) * CONTROL_RATE  # the pen's speed away from the board, m/s
+    lift = vn[i_end : i_end + int(0.3 * CONTROL_RATE)]
     out.update(
         force_mean=float(f.mean()),
         force_std=float(f.std()),
         within_1N=float(np.mean(np.abs(f - F_DES) <= 1.0)),
-        first_contact=float(np.argmax(contact) / CONTROL_RATE),
+        first_contact=float(i0 / CONTROL_RATE),
         contact_time=float(contact.sum() / CONTROL_RATE),
+        impact_peak=float(force[i0 : i0 + int(IMPACT_WINDOW * CONTROL_RATE)].max()),
+        time_above=float(np.sum(force > IMPACT_BOUND) / CONTROL_RATE),
+        steady_std=float(steady.std()) if len(steady) else np.nan,
+        recontacts=float(np.sum(onsets >= i0)),
+        lift_speed=float(lift.max()) if len(lift) else np.nan,
     )
     rel = tip[contact] - center
     uw = np.stack([rel @ U_AXIS, rel @ W_AXIS], axis=1)
@@ -733,12 +840,14 @@ KIND_NAMES = {
     "baseline": "baseline (MC sampling + seed 001 eq. 11)",
     "proposed+selection": "proposed, extended seed 001 eq. 11",
     "baseline+selection": "baseline, extended seed 001 eq. 11",
+    "proposed+gentle": "proposed, extended seed 001 eq. 11 + impact-aware approach and gentle release",
 }
 KIND_STYLE = {
     "proposed": ("tab:blue", ":"),
     "baseline": ("tab:red", ":"),
     "proposed+selection": ("tab:blue", "-"),
     "baseline+selection": ("tab:red", "-"),
+    "proposed+gentle": ("tab:green", "-"),
 }
 
 
@@ -791,7 +900,16 @@ def run_trial(
     if kind not in KIND_STYLE:
         raise ValueError(f"kind: expected one of {tuple(KIND_STYLE)}, got {kind!r}")
     robot, scene = make_scene(board_center)
-    selection = kind.endswith("+selection")
+    gentle = kind.endswith("+gentle")
+    selection = kind.endswith("+selection") or gentle
+    # the impact-aware approach and the gentle release (issue 21), only in the "+gentle" kinds
+    impact = {
+        "contact_stiffness": cfg.contact_stiffness if gentle else 0.0,
+        "damping_ratio": cfg.damping_ratio,
+        "release_force_time": cfg.release_force_time if gentle else 0.0,
+    }
+    if gentle and kind.startswith("proposed"):
+        impact["hold_until_contact"] = cfg.hold_until_contact
     if kind.startswith("proposed"):
         # F_des: the board pushes the pen back along its normal, [-10, 0, 0, 0, 0, 0] in the board frame
         ctl = ParticleController(
@@ -816,6 +934,8 @@ def run_trial(
             switch_time=cfg.switch_time,
             pd_gravity=selection and cfg.pd_gravity,
             release_time=cfg.release_time,
+            ramp_references=cfg.ramp_references,
+            **impact,
         )
         ctl.reset(q_home, random_state=seed)
     else:
@@ -842,6 +962,7 @@ def run_trial(
             normal_damping=cfg.normal_damping,
             switch_time=cfg.switch_time,
             release_time=cfg.release_time,
+            **impact,
         )
     t0 = time.perf_counter()
     rec = run(scene, ctl, duration=duration, control_rate=CONTROL_RATE, q0=q_home)
@@ -906,7 +1027,7 @@ def plot_paths(out: Path, results, centers, tag: str = "moved") -> str:
     axes[1, 0].legend(fontsize=7)
     fig.tight_layout()
     p = out / f"fig11_paths_{tag}.png"
-    fig.savefig(p, dpi=60)
+    fig.savefig(p, dpi=150)
     plt.close(fig)
     return str(p)
 
@@ -956,7 +1077,7 @@ def plot_profiles(out: Path, motion: str, demos, trials, which: str, label: str 
     axes[0].set_title(f"{motion}: joint {which}, training vs generated")
     fig.tight_layout()
     p = out / f"fig{12 if which == 'angles' else 13}_{motion}_{which}.png"
-    fig.savefig(p, dpi=70)
+    fig.savefig(p, dpi=150)
     plt.close(fig)
     return str(p)
 
@@ -1001,13 +1122,76 @@ def plot_force(out: Path, results, tag: str = "moved") -> str:
                 )
         ax.axhspan(F_DES - 1, F_DES + 1, color="green", alpha=0.15, label="10 +- 1 N")
         ax.set_ylabel(f"{m}\nforce (N)", fontsize=8)
-        ax.set_ylim(-1, 25)
+        ax.set_ylim(-1, 36)
     axes[0, 0].legend(fontsize=7, loc="upper right")
     axes[-1, 0].set_xlabel("time (s)")
     axes[0, 0].set_title(f"pen force on the board ({tag})")
     fig.tight_layout()
     p = out / f"force_{tag}.png"
-    fig.savefig(p, dpi=70)
+    fig.savefig(p, dpi=150)
+    plt.close(fig)
+    return str(p)
+
+
+def plot_impact(out: Path, results) -> str:
+    """The first second of contact on the boards moved along their normal: force against the time since the first
+    contact, every trial, per motion (rows) and board (columns), with the 15 N bound and the 10 +- 1 N band.
+
+    Parameters
+    ----------
+    out : Path
+        Folder; writes force_first_contact.png.
+    results : dict
+        {board: {motion: {kind: trials}}} of the normal-offset boards.
+
+    Returns
+    -------
+    str
+        The PNG's path.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    boards = list(results)
+    motions = list(results[boards[0]])
+    fig, axes = plt.subplots(
+        len(motions),
+        len(boards),
+        figsize=(2.6 * len(boards), 2.0 * len(motions) + 0.8),
+        sharex=True,
+        sharey=True,
+        squeeze=False,
+    )
+    for j, board in enumerate(boards):
+        for i, m in enumerate(motions):
+            ax = axes[i, j]
+            for kind, trials in results[board][m].items():
+                color, ls = KIND_STYLE[kind]
+                for k, tr in enumerate(trials):
+                    f = tr["force"]
+                    c = f > 0.5
+                    if not c.any():
+                        continue
+                    i0 = int(np.argmax(c))
+                    seg = f[i0 : i0 + int(CONTROL_RATE)]
+                    lab = KIND_NAMES[kind] if (k == 0 and i == 0 and j == 0) else None
+                    ax.plot(np.arange(len(seg)) / CONTROL_RATE, seg, color=color, ls=ls, lw=0.7, alpha=0.8, label=lab)
+            ax.axhspan(F_DES - 1, F_DES + 1, color="green", alpha=0.15)
+            ax.axhline(IMPACT_BOUND, color="k", ls="--", lw=0.8)
+            ax.set_ylim(-1, 36)
+            if i == 0:
+                ax.set_title(board, fontsize=9)
+            if j == 0:
+                ax.set_ylabel(f"{m}\nforce (N)", fontsize=8)
+            if i == len(motions) - 1:
+                ax.set_xlabel("time since first contact (s)", fontsize=8)
+    fig.suptitle("first contact on boards moved along the normal (dashed: the 15 N bound)", fontsize=10)
+    fig.legend(loc="lower center", ncol=2, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.06, 1, 0.97))
+    p = out / "force_first_contact.png"
+    fig.savefig(p, dpi=150)
     plt.close(fig)
     return str(p)
 
@@ -1038,7 +1222,9 @@ def offset_sweep(out: Path, motion: str, offsets: Sequence[float], random_state:
     hmm = GaussianHMM.load(out / f"hmm_{motion}.json")
     c = json.loads((out / f"controller_{motion}.json").read_text())
     profile, q_home = np.array(c["wrench_profile"]), np.array(c["q_home"])
-    cfg = Settings()
+    cfg = Settings(contact_stiffness=c.get("impact_aware", {}).get("contact_stiffness"))
+    if cfg.contact_stiffness is None:
+        cfg.kinds = tuple(k for k in cfg.kinds if not k.endswith("+gentle"))
     center = np.array([BOARD_X, 0.0, TIP_START[2]])
     lines = [
         "| normal offset (cm) | controller | contact (s) | force mean (N) | force std (N) | within 1 N of 10 N |",
@@ -1060,6 +1246,68 @@ def offset_sweep(out: Path, motion: str, offsets: Sequence[float], random_state:
         f"# {motion}: boards moved along their normal\n\n`python -m hmmotion.experiments.smc_drawing --out {out} "
         f"--offsets {' '.join(str(o) for o in offsets)} --seed {random_state}` (the models of the full run; one trial "
         f"of each controller per offset; positive = away from the robot)\n\n{table}\n"
+    )
+    return table
+
+
+def ripple_study(out: Path, motion: str, offsets: Sequence[float], random_state: int) -> str:
+    """The references held or ramped between filter steps (issue 21's 10 Hz ripple), on boards moved along the
+    normal: one trial each of the selection and the "+gentle" controller, each with ``ramp_references`` off and on.
+
+    Parameters
+    ----------
+    out : Path
+        The folder of a full run (hmm_<motion>.json, controller_<motion>.json); writes ripple_<motion>.md there.
+    motion : str
+        One of MOTIONS.
+    offsets : sequence of float
+        m along the normal, positive away from the robot.
+    random_state : int
+        The trials' random state.
+
+    Returns
+    -------
+    str
+        The markdown table: steady-contact force std, the force's 10 Hz amplitude over the 2 s after the first
+        0.5 s of contact, within 1 N, shape drawn, and the largest joint speed (the ramp's instability shows there).
+    """
+    hmm = GaussianHMM.load(out / f"hmm_{motion}.json")
+    c = json.loads((out / f"controller_{motion}.json").read_text())
+    profile, q_home = np.array(c["wrench_profile"]), np.array(c["q_home"])
+    k = c.get("impact_aware", {}).get("contact_stiffness")
+    center = np.array([BOARD_X, 0.0, TIP_START[2]])
+    lines = [
+        "| normal offset (cm) | controller | references | steady std (N) | 10 Hz amplitude (N) | within 1 N | "
+        "shape drawn | max joint speed (rad/s) |",
+        "|---:|---|---|---:|---:|---:|---:|---:|",
+    ]
+    kinds = ("proposed+selection", "proposed+gentle") if k is not None else ("proposed+selection",)
+    for off in offsets:
+        for kind in kinds:
+            for ramp in (False, True):
+                cfg = Settings(contact_stiffness=k, ramp_references=ramp)
+                robot, rec, _ = run_trial(
+                    kind, hmm, q_home, 11.0, center + off * (-NORMAL), cfg, random_state, 110, profile
+                )
+                f = board_force(rec)
+                m = path_metrics(motion, tip_positions(robot, rec), f, center)
+                amp = float("nan")
+                if (f > 0.5).any():
+                    i0 = int(np.argmax(f > 0.5))
+                    seg = f[i0 + int(STEADY_AFTER * CONTROL_RATE) : i0 + int((STEADY_AFTER + 2.0) * CONTROL_RATE)]
+                    if len(seg) > 200:
+                        spec = np.abs(np.fft.rfft(seg - seg.mean())) * 2 / len(seg)
+                        amp = float(spec[np.argmin(np.abs(np.fft.rfftfreq(len(seg), 1 / CONTROL_RATE) - 1 / DT))])
+                lines.append(
+                    f"| {off * 100:+.1f} | {KIND_NAMES[kind]} | {'ramped' if ramp else 'held'} | "
+                    f"{m['steady_std']:.3f} | {amp:.3f} | {100 * m['within_1N']:.0f}% | {100 * m['coverage']:.0f}% | "
+                    f"{np.abs(rec.v).max():.2f} |"
+                )
+    table = "\n".join(lines)
+    (out / f"ripple_{motion}.md").write_text(
+        f"# {motion}: references held or ramped between filter steps\n\n`python -m hmmotion.experiments.smc_drawing "
+        f"--out {out} --ripple {' '.join(str(o) for o in offsets)} --seed {random_state}` (the models of the full "
+        f"run; one trial per row)\n\n{table}\n"
     )
     return table
 
@@ -1094,6 +1342,14 @@ def _parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
         default=None,
         help="only run the first motion's trained model (from --out) on boards moved by these normal offsets (m)",
     )
+    ap.add_argument(
+        "--ripple",
+        nargs="*",
+        type=float,
+        default=None,
+        help="only compare held and ramped references (ripple_study) on the first motion's trained model (from "
+        "--out) on boards moved by these normal offsets (m)",
+    )
     return ap.parse_args(argv)
 
 
@@ -1110,6 +1366,8 @@ def _settings(args: argparse.Namespace) -> Settings:
             mc_sequences=5,
             n_threads=args.threads,
             boards=("moved",),
+            normal_offsets=(0.10,),
+            normal_kinds=("proposed+gentle",),
         )
     if args.particles:
         cfg.n_particles = args.particles
@@ -1128,7 +1386,15 @@ def _board_centres(cfg: Settings) -> Tuple[np.ndarray, Dict[str, np.ndarray]]:
         + cfg.board_shift_plane[1] * W_AXIS
     )
     plane_center = train_center + cfg.board_shift_plane[0] * U_AXIS + cfg.board_shift_plane[1] * W_AXIS
-    return train_center, {"moved": moved_center, "in-plane only": plane_center}
+    centres = {"moved": moved_center, "in-plane only": plane_center}
+    for off in cfg.normal_offsets:  # issue 21's grid: moved along the normal only
+        centres[normal_board(off)] = train_center + off * (-NORMAL)
+    return train_center, centres
+
+
+def normal_board(offset: float) -> str:
+    """The name of the board moved ``offset`` m along its normal (away from the robot) and not in its plane."""
+    return f"normal {offset * 100:+.1f} cm"
 
 
 def _train_motion(
@@ -1167,6 +1433,11 @@ def _train_motion(
                     "release_time": cfg.release_time,
                 },
                 "pd_gravity": cfg.pd_gravity,
+                "impact_aware": {
+                    "contact_stiffness": cfg.contact_stiffness,
+                    "damping_ratio": cfg.damping_ratio,
+                    "release_force_time": cfg.release_force_time,
+                },
             }
         )
     )
@@ -1214,9 +1485,9 @@ def _run_trials(
 def _results_table(rows) -> Tuple[str, Dict]:
     """Stage 4, tables: the markdown table of every (motion, controller, board) row and the summary dict."""
 
-    def agg(ms, key, scale=1.0):
+    def agg(ms, key, scale=1.0, how=np.nanmean, fmt=".2f"):
         v = np.array([m.get(key, np.nan) for m in ms], dtype=float) * scale
-        return f"{np.nanmean(v):.2f}" if np.isfinite(v).any() else "n/a"
+        return f"{how(v):{fmt}}" if np.isfinite(v).any() else "n/a"
 
     header = (
         "motion",
@@ -1231,6 +1502,11 @@ def _results_table(rows) -> Tuple[str, Dict]:
         "shape drawn",
         "repeatability (mm)",
         "contact (s)",
+        "peak first 0.3 s (N) mean / max",
+        "above 15 N (ms)",
+        "steady std (N)",
+        "re-contacts",
+        "lift speed (mm/s)",
     )
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     summary = {}
@@ -1253,6 +1529,11 @@ def _results_table(rows) -> Tuple[str, Dict]:
                     f"{100 * np.mean([m.get('coverage', 0.0) for m in ms]):.0f}%",
                     "" if kind == "demos" else (f"{1000 * rep:.2f}" if np.isfinite(rep) else "n/a"),
                     agg(ms, "contact_time"),
+                    f"{agg(ms, 'impact_peak', fmt='.1f')} / {agg(ms, 'impact_peak', how=np.nanmax, fmt='.1f')}",
+                    agg(ms, "time_above", 1000, fmt=".0f"),
+                    agg(ms, "steady_std"),
+                    agg(ms, "recontacts", fmt=".1f"),
+                    agg(ms, "lift_speed", 1000, fmt=".0f"),
                 ]
             )
             + " |"
@@ -1296,6 +1577,9 @@ def _settings_text(cfg: Settings, random_state: int, elapsed: float) -> str:
         f"extended seed 001 eq. 11: normal selection (damping {cfg.normal_damping} N s/m, "
         f"switch {cfg.switch_time} s, release {cfg.release_time} s) and PD gravity compensation {cfg.pd_gravity}; "
         f"trials {cfg.duration_factor}x the demonstrations' duration; "
+        f'impact-aware approach and gentle release ("+gentle"): contact stiffness {cfg.contact_stiffness} N/m, '
+        f"damping ratio {cfg.damping_ratio}, release force ramp {cfg.release_force_time} s; boards moved along the "
+        f"normal only by {[round(100 * o, 1) for o in cfg.normal_offsets]} cm with {list(cfg.normal_kinds)}; "
         f"MuJoCo at 1 ms; {elapsed:.0f} s wall"
     )
 
@@ -1323,6 +1607,10 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
         ``--offsets`` only "table".
     """
     args = _parse_args(argv)
+    if args.ripple:
+        table = ripple_study(Path(args.out), (args.motions or ["horizontal"])[0], args.ripple, args.seed)
+        print(table)
+        return {"table": table}
     if args.offsets:
         table = offset_sweep(Path(args.out), (args.motions or ["horizontal"])[0], args.offsets, args.seed)
         print(table)
@@ -1336,10 +1624,23 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
     robot = robots.load("panda")
     q_home = q_home_pose(robot)
     train_center, board_centers = _board_centres(cfg)
+    stiffness = None
+    if cfg.contact_stiffness is None:
+        # the approach-speed limit of the impact-aware approach from the contact stiffness measured in MuJoCo
+        stiffness = measure_contact_stiffness(
+            q_home, **({"forces": (10.0, 20.0), "duration": 3.0} if args.quick else {})
+        )
+        cfg.contact_stiffness = stiffness["stiffness"]
+        print(
+            f"contact stiffness {stiffness['stiffness']:.0f} N/m, effective mass {stiffness['effective_mass']:.2f} "
+            f"kg: critical damping {stiffness['critical_damping']:.0f} N s/m, approach speed "
+            f"{1000 * stiffness['approach_speed']:.0f} mm/s"
+        )
+    grid = [(b, cfg.kinds) for b in cfg.boards] + [(normal_board(o), cfg.normal_kinds) for o in cfg.normal_offsets]
 
     results: Dict[str, Dict] = {}  # results[board][motion][kind]
     rows = []
-    total = len(cfg.motions) * (cfg.n_demos + len(cfg.kinds) * cfg.n_trials * len(cfg.boards))
+    total = len(cfg.motions) * (cfg.n_demos + cfg.n_trials * sum(len(k) for _, k in grid))
     t_start = time.perf_counter()
     demo_recs = {}
     with tqdm(total=total, desc="smc_drawing", disable=None) as bar:
@@ -1354,10 +1655,10 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
                 path_metrics(motion, tip_positions(robot, rec), board_force(rec), train_center) for _, rec in demos
             ]
             rows.append((motion, "demos", "training", demo_metrics, float("nan")))
-            for board in cfg.boards:
+            for board, kinds in grid:
                 center = board_centers[board]
                 res = results.setdefault(board, {}).setdefault(motion, {})
-                for kind in cfg.kinds:
+                for kind in kinds:
                     trials = _run_trials(
                         motion,
                         kind,
@@ -1390,12 +1691,22 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
     print()
     print(table)
     figs = _figures(out, cfg, results, demo_recs, train_center, board_centers)
+    if cfg.normal_offsets:
+        figs.append(plot_impact(out, {normal_board(o): results[normal_board(o)] for o in cfg.normal_offsets}))
     settings_text = _settings_text(cfg, args.seed, elapsed)
+    if stiffness is not None:
+        settings_text += (
+            f"; contact stiffness measured in MuJoCo {stiffness['stiffness']:.0f} N/m (static presses), "
+            f"effective mass along the normal {stiffness['effective_mass']:.2f} kg, critical damping "
+            f"{stiffness['critical_damping']:.0f} N s/m, approach speed {1000 * stiffness['approach_speed']:.0f} mm/s"
+        )
     print()
     print(settings_text)
     (out / "table.md").write_text(
         f"# Seed 001: particle controller on a moved whiteboard\n\n{PAPER}\n\n{table}\n\n{settings_text}\n"
     )
+    if stiffness is not None:
+        summary["contact_stiffness"] = stiffness
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     return {"table": table, "summary": summary, "figures": figs, "elapsed": elapsed, "results": results}
 

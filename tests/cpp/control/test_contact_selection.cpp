@@ -181,6 +181,146 @@ BOOST_AUTO_TEST_CASE(bad_input_names_the_argument) {
   BOOST_TEST(arg_of([&] { ctl.enable_contact_selection(ContactSelectionSettings()); }) == "settings.wrench");
 }
 
+namespace {
+
+// The pen approaches a board of known stiffness: a spring k along n at the pen tip with no damping of its own (the
+// rigid board), its face `distance` m ahead of the pen at rest at q_ready(). The selection is on from the start
+// (phase 1, no anchor: no depth correction), τ_11 holds the posture (gravity and a joint PD, which the selection
+// must keep off the normal), Pinocchio's forward dynamics with the contact wrench at 1 kHz (semi-implicit Euler).
+// Returns the largest force in the first 0.3 s of contact (NaN without contact within 10 s) and the force 0.3 s in.
+struct Approach {
+  double peak = std::nan(""), settled = std::nan("");
+};
+
+Approach approach(Panda& p, const ContactSelectionSettings& s, double distance, double k) {
+  const Vector3 n(1.0, 0.0, 0.0);
+  const double F = 10.0, h = 1e-3;
+  Vector q = q_ready(), v = Vector::Zero(7);
+  const double face = frame_pose(p.robot, p.ws, q, p.tcp).position.x() + distance;
+  ContactSelection sel(p.robot, p.tcp, n, s);
+  Approach out;
+  int first = -1;
+  for (int i = 0; i < 10000; ++i) {
+    sel.correct(i * h, 1.0, q, v);
+    const Vector tau11 = gravity_torques(p.robot, p.ws, q) + 50.0 * (q_ready() - q) - 5.0 * v;
+    const Vector tau = sel.apply(q, v, tau11, F);
+    const double pen = frame_pose(p.robot, p.ws, q, p.tcp).position.x() - face;
+    const double f = pen > 0 ? k * pen : 0.0;
+    if (f > 0 && first < 0) first = i;
+    if (first >= 0) {
+      out.peak = std::isnan(out.peak) ? f : std::max(out.peak, f);
+      if (i - first == 300) {
+        out.settled = f;
+        return out;
+      }
+    }
+    Vector6 w = Vector6::Zero();
+    w.head<3>() = -f * n;  // the board pushes the pen back
+    v += h * forward_dynamics(p.robot, p.ws, q, v, tau, p.tcp, w);
+    q += h * v;
+  }
+  return out;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(impact_aware_approach_stays_under_the_bound_from_0_to_10_cm) {
+  // issue 21: a pen meeting a 2e4 N/m board (the C++ demo's) presses at most 15 N in the first 0.3 s of contact
+  // for approach distances 0 to 10 cm; the selection without the extension rings up far beyond it
+  Panda p;
+  const double k = 2e4;
+  ContactSelectionSettings on = instant(100.0), off = instant(100.0);
+  on.contact_stiffness = k;
+  for (const double d : {0.0, 0.01, 0.025, 0.05, 0.075, 0.10}) {
+    const Approach a = approach(p, on, d, k);
+    BOOST_TEST(a.peak <= 15.0, "distance " << d << " m: peak " << a.peak << " N");
+    BOOST_TEST(a.peak >= 9.0, "distance " << d << " m: peak " << a.peak << " N (it must press)");
+    BOOST_TEST(std::abs(a.settled - 10.0) < 1.0, "distance " << d << " m: force after 0.3 s " << a.settled);
+    if (d >= 0.025) {
+      const Approach b = approach(p, off, d, k);
+      BOOST_TEST(b.peak > 15.0, "distance " << d << " m without the extension: peak " << b.peak << " N");
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(with_the_extension_off_the_law_is_unchanged) {
+  // the defaults are the selection as before issue 21: normal damping = settings.damping whatever the stiffness
+  // the extension would assume, full force until σ falls, σ falling at once when the phase ends
+  Panda p;
+  std::mt19937 g(11);
+  const Vector3 n(1.0, 0.0, 0.0);
+  const ContactSelectionSettings def;
+  BOOST_TEST(def.contact_stiffness == 0.0);
+  BOOST_TEST(def.release_force_time == 0.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Vector q = q_ready() + random_vec(g, 7, 0.2), v = random_vec(g, 7, 0.5), tau11 = random_vec(g, 7, 5.0);
+    ContactSelectionSettings s = instant(100.0);
+    ContactSelection a(p.robot, p.tcp, n, s);
+    s.damping_ratio = 3.0;  // ignored while contact_stiffness is 0
+    ContactSelection b(p.robot, p.tcp, n, s);
+    a.correct(0.0, 1.0, q, v);
+    b.correct(0.0, 1.0, q, v);
+    const Vector ta = a.apply(q, v, tau11, 10.0), tb = b.apply(q, v, tau11, 10.0);
+    BOOST_TEST((ta - tb).cwiseAbs().maxCoeff() == 0.0);
+    BOOST_TEST(a.normal_damping() == 100.0);
+    // σ = 0 at once when the phase ends (switch_time 0), eq. 11 unchanged
+    a.correct(0.001, 0.2, q, v);
+    BOOST_TEST(a.sigma() == 0.0);
+    BOOST_TEST((a.apply(q, v, tau11, 10.0) - tau11).cwiseAbs().maxCoeff() == 0.0);
+  }
+  // the old approach, pinned: on the 2e4 N/m board 5 cm away the pen still rings to more than twice F
+  const Approach old = approach(p, instant(100.0), 0.05, 2e4);
+  BOOST_TEST(old.peak > 20.0, "peak " << old.peak);
+}
+
+BOOST_AUTO_TEST_CASE(gentle_release_ramps_the_force_down_before_sigma_falls) {
+  Panda p;
+  ContactSelectionSettings s;
+  s.switch_time = 0.05;
+  s.release_force_time = 0.3;
+  s.contact_stiffness = 2e4;
+  ContactSelection sel(p.robot, p.tcp, Vector3(1, 0, 0), s);
+  const Vector q = q_ready(), v = Vector::Zero(7), tau11 = Vector::Zero(7);
+  for (int k = 0; k <= 100; ++k) sel.correct(k * 0.001, 0.9, q, v);
+  BOOST_TEST(sel.sigma() == 1.0);
+  BOOST_TEST(sel.press_weight() == 1.0);
+  // the phase ends at 0.1 s: the force ramps to zero over 0.3 s while σ stays 1
+  for (int k = 101; k <= 250; ++k) sel.correct(k * 0.001, 0.1, q, v);
+  BOOST_TEST(std::abs(sel.press_weight() - 0.5) < 1e-9);
+  BOOST_TEST(sel.sigma() == 1.0);
+  // the pressing force applied is the ramped one: at rest the normal share of the command is press_weight F
+  const Vector jn = normal_row(p, q, Vector3(1, 0, 0));
+  const Vector tau = sel.apply(q, v, tau11, 10.0);
+  const Vector h = nonlinear_effects(p.robot, p.ws, q, v);
+  const Eigen::LLT<Matrix> llt(mass_matrix(p.robot, p.ws, q));
+  const double lambda = 1.0 / jn.dot(llt.solve(jn));
+  BOOST_TEST(std::abs(lambda * jn.dot(llt.solve(tau - h)) - 5.0) < 1e-8);
+  BOOST_TEST(sel.normal_damping() >= 2.0 * std::sqrt(2e4 * lambda) - 1e-9);
+  for (int k = 251; k <= 402; ++k) sel.correct(k * 0.001, 0.1, q, v);
+  BOOST_TEST(sel.press_weight() == 0.0);
+  for (int k = 401; k <= 460; ++k) sel.correct(k * 0.001, 0.1, q, v);
+  BOOST_TEST(sel.sigma() == 0.0);
+  BOOST_TEST(sel.press_weight() == 1.0);  // ready for the next contact
+  // the phase back during a release: the force steps back at once
+  for (int k = 461; k <= 600; ++k) sel.correct(k * 0.001, 0.9, q, v);
+  for (int k = 601; k <= 700; ++k) sel.correct(k * 0.001, 0.1, q, v);
+  BOOST_TEST(sel.press_weight() < 1.0);
+  sel.correct(0.701, 0.9, q, v);
+  BOOST_TEST(sel.press_weight() == 1.0);
+  BOOST_TEST(sel.sigma() == 1.0);
+  ContactSelectionSettings bad;
+  bad.contact_stiffness = -1;
+  BOOST_TEST(arg_of([&] { ContactSelection x(p.robot, p.tcp, Vector3(1, 0, 0), bad); }) ==
+             "settings.contact_stiffness");
+  bad = ContactSelectionSettings();
+  bad.damping_ratio = std::nan("");
+  BOOST_TEST(arg_of([&] { ContactSelection x(p.robot, p.tcp, Vector3(1, 0, 0), bad); }) == "settings.damping_ratio");
+  bad = ContactSelectionSettings();
+  bad.release_force_time = -0.5;
+  BOOST_TEST(arg_of([&] { ContactSelection x(p.robot, p.tcp, Vector3(1, 0, 0), bad); }) ==
+             "settings.release_force_time");
+}
+
 #ifdef HMMOTION_COUNT_MALLOC
 BOOST_AUTO_TEST_CASE(the_controller_with_the_selection_allocates_nothing_per_tick) {
   Panda p;

@@ -5,8 +5,9 @@
 // weight σ in [0, 1] that follows the filter's contact-phase estimate (ramped over settings.switch_time):
 //   1. correct(): the measurement moves back along n to the last reference's depth,
 //      θ_c = θ - σ d δ, θd_c = θd - σ d (J_n θd), with δ = n^T (x(θ) - x(θ_ref)) and d = J^# [n; 0];
-//   2. apply(): τ_in = τ_11 + σ J_n^T f, f = J̄_n^T (h(θ, θd) - τ_11) + F - b (J_n θd) - Λ_n (dJ_n θd),
-//      with τ_11 seed 001 eq. 11 on (θ_c, θd_c), h = C θd + G, F the pressing force and b settings.damping.
+//   2. apply(): τ_in = τ_11 + σ J_n^T f, f = J̄_n^T (h(θ, θd) - τ_11) + ρ F - b (J_n θd) - Λ_n (dJ_n θd),
+//      with τ_11 seed 001 eq. 11 on (θ_c, θd_c), h = C θd + G, F the pressing force, b settings.damping (or, with
+//      the impact-aware approach, max(damping, ζ 2 sqrt(k Λ_n))) and ρ = 1 (or the gentle release's ramp to 0).
 // Why, the derivation and the measurements behind the defaults: docs/notes/control.md.
 // Allocation-free after construction; one instance per controller (not shareable between threads).
 #pragma once
@@ -27,6 +28,27 @@ struct ContactSelectionSettings {
   /// s: after the contact phase the depth correction of step 1 fades out over this time (the force channel stops
   /// within switch_time), so the PD pulls the pen back to the reference depth smoothly (docs/notes/control.md).
   double release_time = 2.0;
+  // The impact-aware approach and the gentle release (an hmmotion extension; all off by default, which is the
+  // selection above unchanged; derivation and measurements: docs/notes/control.md, "The impact-aware approach").
+  /// k (N/m), the contact stiffness the pen will meet; > 0 turns the impact-aware approach on: while selected the
+  /// normal damping is b = max(damping, damping_ratio 2 sqrt(k Λ_n)), so the pen approaches at F / b and the
+  /// contact (pen mass Λ_n on the spring k, the controller's damping b) is at least critically damped: the force
+  /// rises to F without overshoot instead of ringing up to F (1 + sqrt(k Λ_n) / b). 0: off.
+  double contact_stiffness = 0.0;
+  /// ζ of the impact-aware approach's damping (used only when contact_stiffness > 0).
+  double damping_ratio = 1.0;
+  /// s: the gentle release. When the contact phase ends, the pressing force ramps from F to 0 over this time
+  /// while σ stays 1; meanwhile the force channel pulls the pen back towards the reference depth (the anchor) with
+  /// min(|F|, 2 b δ) (1 - ρ), so it lifts off at most at |F| / b, and σ ramps to 0 once δ < 5 mm (or after
+  /// hold_timeout). When the phase comes back, the force steps back to F. 0: off (σ ramps off at once, the force
+  /// with it, and seed 001 eq. 11's reference torque, which still holds part of F_des, meets an undamped pen).
+  double release_force_time = 0.0;
+  /// Hold the references while approaching (read by ParticleController): from σ = 1 until the contact observer
+  /// says the board is touched (or hold_timeout s have passed), the filter does not step, so the motion waits for
+  /// the pen instead of drawing in the air while it approaches slowly. false: off.
+  bool hold_until_contact = false;
+  /// s: the longest hold (a board that is not there must not stop the motion) and the longest retraction; > 0.
+  double hold_timeout = 5.0;
   /// Throws InvalidArgument naming the field unless all are finite and >= 0.
   void validate() const;
 };
@@ -55,6 +77,19 @@ class ContactSelection {
                       const Eigen::Ref<const Vector>& tau_11, double force);
 
   double sigma() const { return sigma_; }
+  /// The pressing force's weight in [0, 1]: 1 unless the gentle release (settings.release_force_time) ramps it down.
+  double press_weight() const { return press_; }
+  /// The normal damping b (N s / m) of the last apply() with σ > 0 (settings.damping, or the impact-aware value).
+  double normal_damping() const { return b_; }
+  /// The contact observer (σ = 1 only, else 0): the normal force the environment applies, estimated from the law's
+  /// own normal dynamics, f̂ = ρ F - b ẋ_n - Λ_n ẍ_n (ẍ_n by a difference of ẋ_n over the tick), low-passed
+  /// over 5 ms. In free space it is zero by construction; at rest on a board it is the contact force.
+  double contact_estimate() const { return f_hat_; }
+  /// Whether f̂ has reached half the pressing force since σ last rose (latched until σ falls to 0).
+  bool touched() const { return touched_; }
+  /// Whether the references should be held now (settings.hold_until_contact): σ = 1, the phase asks for contact,
+  /// not touched() yet and held for less than settings.hold_timeout.
+  bool holding() const;
   /// The weight of the depth correction: σ while it rises, then fading over settings.release_time.
   double correction_weight() const { return sigma_c_; }
   const Vector& corrected_theta() const { return theta_c_; }
@@ -72,7 +107,11 @@ class ContactSelection {
   Vector3 n_;
   ContactSelectionSettings settings_;
   robot::RobotWorkspace rws_;
-  double sigma_ = 0.0, sigma_c_ = 0.0, t_ = 0.0, lambda_ = 0.0;
+  double sigma_ = 0.0, sigma_c_ = 0.0, t_ = 0.0, lambda_ = 0.0, press_ = 1.0, b_ = 0.0;
+  double f_hat_ = 0.0, vn_prev_ = 0.0, t_prev_ = 0.0, t_full_ = -1.0;  // observer state; t_full_: when σ reached 1
+  bool touched_ = false, want_ = false, obs_ready_ = false;
+  double depth_ = 0.0, release_t_ = -1.0;      // δ at the last correct(); when the gentle release began (-1: not)
+  static constexpr double kRetracted = 0.005;  // m: the release's retraction ends this close to the reference depth
   bool has_anchor_ = false, fresh_ = false;
   Vector3 anchor_ = Vector3::Zero();
   Index nv_;

@@ -78,7 +78,7 @@ class ParticleController {
   bool limit_torques_ = true, torque_limited_ = false;
   Vector q_lo_, q_hi_, effort_;  // (nv) accepted angles; effort limits (+inf where the URDF has none)
   double phase_ = 0.0, press_force_ = 0.0;
-  double next_update_ = 0.0;
+  double next_update_ = 0.0, held_ = 0.0;  // held_: s of reference periods skipped by hold_until_contact
   Index n_updates_ = 0;
 };
 
