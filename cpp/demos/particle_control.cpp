@@ -9,8 +9,8 @@
 // x = board_x (default: the experiment's moved board) and its normal -x (towards the robot). Prints the force and the
 // tip every 0.5 s and a summary: contact force mean / std, fraction of contact time within 1 N of 10 N, first contact,
 // the peak force in the first 0.3 s of contact and the time above 15 N (issue 21). "gentle" adds the impact-aware
-// approach (told this board's stiffness, k_contact below) and the gentle release to the selection, with the damping
-// ratio and release time of the controller file's "impact_aware" object (defaults 1 and 0.3 s).
+// approach (told this board's stiffness, k_contact below, damping ratio 1), hold-until-contact and the gentle release
+// (the controller file's "impact_aware" release_force_time, default 0.3 s) to the selection.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -92,13 +92,14 @@ int main(int argc, char** argv) {
           cs.release_time = io::get_double(sel.at("release_time"), "normal_selection.release_time");
       }
       if (mode == "gentle") {
+        // this board's own stiffness and the rigid-board damping ratio 1 (the controller file's ratio is tuned for
+        // MuJoCo's soft contact, which damps part of the impact itself; docs/notes/control.md)
         cs.contact_stiffness = k_contact;
         cs.damping_ratio = 1.0;
         cs.release_force_time = 0.3;
+        cs.hold_until_contact = true;
         if (cfg.contains("impact_aware") && cfg.at("impact_aware").is_object()) {
           const io::json::object& ia = cfg.at("impact_aware").as_object();
-          if (ia.contains("damping_ratio"))
-            cs.damping_ratio = io::get_double(ia.at("damping_ratio"), "impact_aware.damping_ratio");
           if (ia.contains("release_force_time"))
             cs.release_force_time = io::get_double(ia.at("release_force_time"), "impact_aware.release_force_time");
         }

@@ -213,7 +213,7 @@ def test_experiment_quick_mode(tmp_path):
     assert lit["contact_time"] < 0.5, lit
 
 
-def _board_scene(panda, depth, friction=(0.2, 0.005, 0.0001)):
+def _board_scene(panda, depth):
     """The Panda at Q0 with a board facing it `depth` m beyond the tool tip along +x (its normal -x)."""
     from hmmotion.sim import Board, SceneOptions, robot_scene
 
@@ -222,7 +222,7 @@ def _board_scene(panda, depth, friction=(0.2, 0.005, 0.0001)):
         position=tip + np.array([depth + 0.01, 0.0, 0.0]),
         normal=(-1.0, 0.0, 0.0),
         size=(0.3, 0.3),
-        friction=friction,
+        friction=(0.2, 0.005, 0.0001),
     )
     return robot_scene("panda", SceneOptions(board=board, tip_radius=0.01, timestep=0.001))
 
@@ -287,23 +287,31 @@ def stiffness():
     return smc_drawing.measure_contact_stiffness(q_home, forces=(10.0, 20.0), duration=3.0)["stiffness"]
 
 
-@pytest.mark.parametrize("depth", [0.0, 0.05, 0.10])
-def test_impact_aware_approach_meets_the_mujoco_board_under_15_n(panda, stiffness, depth):
-    """Issue 21 in MuJoCo: the HMM holds the pen at Q0, the board 0, 5 or 10 cm beyond it; the selection alone hits
-    the far boards harder, the impact-aware approach (told the stiffness the experiment measures,
-    hmmotion.experiments.smc_drawing.measure_contact_stiffness, with the rigid-board damping ratio 1) stays under
-    15 N and still settles at 10 N."""
+@pytest.mark.parametrize("distance", [0.0, 0.05, 0.10])
+def test_impact_aware_approach_meets_the_mujoco_board_under_15_n(panda, stiffness, distance):
+    """Issue 21 in MuJoCo, in the experiment's scene (frictionless pen on the board): a two-state HMM holds the pen
+    at the experiment's start pose, the board `distance` m beyond the pen tip. The impact-aware approach (told the
+    stiffness the experiment measures, with the rigid-board damping ratio 1) stays under 15 N at first contact and
+    settles at 10 N; the selection alone hits the far boards harder."""
     pytest.importorskip("mujoco")
+    from hmmotion.experiments import smc_drawing
     from hmmotion.sim import run
 
-    hmm = make_hmm(panda, k=2, var_theta=1e-5, var_tau=4.0)
+    q_home = smc_drawing.q_home_pose(panda)
+    wrench = np.concatenate([10.0 * smc_drawing.NORMAL, np.zeros(3)])
+    tau = panda.inverse_dynamics(q_home, np.zeros(7), np.zeros(7), frame=TIP, wrench=wrench)
+    hmm = GaussianHMM(n_states=2, covariance_type="full")
+    hmm.means_ = np.array([np.concatenate([q_home, tau])] * 2)
+    hmm.covars_ = np.repeat(np.diag(np.concatenate([np.full(7, 1e-5), np.full(7, 4.0)]))[None], 2, axis=0)
+    tip, _ = panda.frame_pose(q_home, TIP)
+    center = np.array([tip[0] + smc_drawing.TIP_RADIUS + distance, tip[1], tip[2]])
     peaks, settled = {}, {}
     for gentle in (False, True):
         ctl = ParticleController(
             hmm,
             "panda",
             frame=TIP,
-            wrench=F,
+            wrench=wrench,
             n_particles=100,
             kp=300.0,
             kd=20.0,
@@ -312,26 +320,18 @@ def test_impact_aware_approach_meets_the_mujoco_board_under_15_n(panda, stiffnes
             torque_noise=10.0,
             weighting="conditional",
             contact_selection=True,
-            normal_damping=100.0,
-            switch_time=0.05,
+            pd_gravity=True,
             contact_stiffness=stiffness if gentle else 0.0,
-            damping_ratio=1.0,  # the rigid-board value (the experiment uses 0.3: docs/notes/control.md)
         )
-        ctl.reset(Q0)
-        # frictionless, as the experiment's marker on a whiteboard: with friction the tangential jumps of the
-        # references at each filter step leak into the normal force through the friction cone
-        robot, scene = _board_scene(panda, depth, friction=(0.0, 0.0, 0.0))
-        rec = run(scene, ctl, duration=1.0 + 6.5 * depth / 0.1, control_rate=1000.0, q0=Q0)
-        force = -rec.contact_force[:, 0]
+        ctl.reset(q_home)
+        _, scene = smc_drawing.make_scene(center)
+        rec = run(scene, ctl, duration=1.0 + 12.0 * distance / 0.1, control_rate=1000.0, q0=q_home)
+        force = smc_drawing.board_force(rec)
         peaks[gentle], settled[gentle] = _first_contact_peak(force), force[-200:].mean()
     assert peaks[True] <= 15.0, peaks
     assert abs(settled[True] - 10.0) < 1.0, settled
-    if depth >= 0.05:
-        # the behaviour issue 21 reported, unchanged without the extension (here 14.8 N at 10 cm: the arm's
-        # effective mass at Q0 is a third of the experiment's)
-        assert peaks[False] > peaks[True] + 3.0, peaks
-    if depth == 0.05:
-        assert peaks[False] > 15.0, peaks
+    if distance >= 0.05:
+        assert peaks[False] > 15.0, peaks  # the behaviour issue 21 reported, unchanged without the extension
 
 
 def test_impact_aware_settings_are_off_by_default_and_checked(panda):

@@ -1342,6 +1342,17 @@ def _parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
         default=None,
         help="only run the first motion's trained model (from --out) on boards moved by these normal offsets (m)",
     )
+    ap.add_argument("--kinds", nargs="*", default=None, help="controllers on the moved board (Settings.kinds)")
+    ap.add_argument(
+        "--normal-offsets",
+        nargs="*",
+        type=float,
+        default=None,
+        help="boards moved only along the normal by these offsets (m; Settings.normal_offsets)",
+    )
+    ap.add_argument(
+        "--normal-kinds", nargs="*", default=None, help="controllers on those boards (Settings.normal_kinds)"
+    )
     ap.add_argument(
         "--ripple",
         nargs="*",
@@ -1373,6 +1384,12 @@ def _settings(args: argparse.Namespace) -> Settings:
         cfg.n_particles = args.particles
     if args.motions:
         cfg.motions = tuple(args.motions)
+    if args.kinds is not None:
+        cfg.kinds = tuple(args.kinds)
+    if args.normal_offsets is not None:
+        cfg.normal_offsets = tuple(args.normal_offsets)
+    if args.normal_kinds is not None:
+        cfg.normal_kinds = tuple(args.normal_kinds)
     return cfg
 
 
@@ -1580,6 +1597,7 @@ def _settings_text(cfg: Settings, random_state: int, elapsed: float) -> str:
         f'impact-aware approach and gentle release ("+gentle"): contact stiffness {cfg.contact_stiffness} N/m, '
         f"damping ratio {cfg.damping_ratio}, release force ramp {cfg.release_force_time} s; boards moved along the "
         f"normal only by {[round(100 * o, 1) for o in cfg.normal_offsets]} cm with {list(cfg.normal_kinds)}; "
+        f"boards {list(cfg.boards)} with {list(cfg.kinds)}; "
         f"MuJoCo at 1 ms; {elapsed:.0f} s wall"
     )
 

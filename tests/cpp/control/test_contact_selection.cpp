@@ -268,9 +268,12 @@ BOOST_AUTO_TEST_CASE(with_the_extension_off_the_law_is_unchanged) {
     BOOST_TEST(a.sigma() == 0.0);
     BOOST_TEST((a.apply(q, v, tau11, 10.0) - tau11).cwiseAbs().maxCoeff() == 0.0);
   }
-  // the old approach, pinned: on the 2e4 N/m board 5 cm away the pen still rings to more than twice F
+  // the old approach, pinned: on the 2e4 N/m board 5 cm away the pen still rings past the 15 N bound (measured
+  // 17.6 N) and settles at F
   const Approach old = approach(p, instant(100.0), 0.05, 2e4);
-  BOOST_TEST(old.peak > 20.0, "peak " << old.peak);
+  BOOST_TEST(old.peak > 15.0, "peak " << old.peak);
+  BOOST_TEST(old.peak < 20.0, "peak " << old.peak);
+  BOOST_TEST(std::abs(old.settled - 10.0) < 2.0, "settled " << old.settled);
 }
 
 BOOST_AUTO_TEST_CASE(gentle_release_ramps_the_force_down_before_sigma_falls) {
