@@ -143,12 +143,47 @@ class ContactSelectionSettings:
     def __init__(self) -> None: ...
     def __repr__(self) -> str: ...
     @property
+    def contact_stiffness(self) -> float:
+        """
+        k (N/m) of the impact-aware approach: normal damping max(damping, damping_ratio 2 sqrt(k Lambda_n)); 0: off
+        """
+    @contact_stiffness.setter
+    def contact_stiffness(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    @property
     def damping(self) -> float:
         """
         b (N s / m) along the normal, >= 0
         """
     @damping.setter
     def damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    @property
+    def damping_ratio(self) -> float:
+        """
+        zeta of the impact-aware approach's damping, >= 0
+        """
+    @damping_ratio.setter
+    def damping_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    @property
+    def hold_timeout(self) -> float:
+        """
+        s: the longest hold, > 0
+        """
+    @hold_timeout.setter
+    def hold_timeout(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    @property
+    def hold_until_contact(self) -> bool:
+        """
+        hold the particle controller's references from sigma = 1 until the contact observer says the pen touches (at most hold_timeout s)
+        """
+    @hold_until_contact.setter
+    def hold_until_contact(self, arg0: bool) -> None: ...
+    @property
+    def release_force_time(self) -> float:
+        """
+        s: the gentle release ramps the pressing force to 0 over this time before sigma falls; 0: off
+        """
+    @release_force_time.setter
+    def release_force_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
     @property
     def release_time(self) -> float:
         """
@@ -278,11 +313,19 @@ class ContactSelection:
     def reset(self, t0: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None: ...
     def set_anchor(self, theta_ref: typing.Any) -> None: ...
     @property
+    def contact_estimate(self) -> float: ...
+    @property
     def correction_weight(self) -> float: ...
     @property
     def effective_mass(self) -> float: ...
     @property
+    def normal_damping(self) -> float: ...
+    @property
+    def press_weight(self) -> float: ...
+    @property
     def sigma(self) -> float: ...
+    @property
+    def touched(self) -> bool: ...
 
 def command_torque(
     theta_ref: typing.Any, tau_ref: typing.Any, theta: typing.Any, vel: typing.Any, gains: CommandGains
