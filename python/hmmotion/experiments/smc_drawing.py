@@ -32,7 +32,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -903,7 +903,9 @@ def run_trial(
     gentle = kind.endswith("+gentle")
     selection = kind.endswith("+selection") or gentle
     # the impact-aware approach and the gentle release (issue 21), only in the "+gentle" kinds
-    impact = {
+    if gentle and cfg.contact_stiffness is None:
+        raise ValueError("cfg.contact_stiffness: the +gentle controllers need the contact stiffness (N/m)")
+    impact: Dict[str, Any] = {
         "contact_stiffness": cfg.contact_stiffness if gentle else 0.0,
         "damping_ratio": cfg.damping_ratio,
         "release_force_time": cfg.release_force_time if gentle else 0.0,
@@ -1645,8 +1647,10 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
     stiffness = None
     if cfg.contact_stiffness is None:
         # the approach-speed limit of the impact-aware approach from the contact stiffness measured in MuJoCo
-        stiffness = measure_contact_stiffness(
-            q_home, **({"forces": (10.0, 20.0), "duration": 3.0} if args.quick else {})
+        stiffness = (
+            measure_contact_stiffness(q_home, forces=(10.0, 20.0), duration=3.0)
+            if args.quick
+            else measure_contact_stiffness(q_home)
         )
         cfg.contact_stiffness = stiffness["stiffness"]
         print(
