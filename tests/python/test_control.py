@@ -483,7 +483,10 @@ def test_settings_objects_are_bound_with_fields_and_repr():
     assert isinstance(g, CommandGains) and g.dt == 0.05 and repr(g).startswith("CommandGains(kp=[1, 1")
     c = ContactSelectionSettings()
     c.release_time = 1.5
-    assert repr(c) == "ContactSelectionSettings(damping=100, switch_time=0.05, release_time=1.5)"
+    assert repr(c) == (
+        "ContactSelectionSettings(damping=100, switch_time=0.05, release_time=1.5, contact_stiffness=0, "
+        "damping_ratio=1, release_force_time=0, hold_until_contact=False, hold_timeout=5)"
+    )
 
 
 def test_the_python_classes_expose_their_attributes_and_deprecate_seed(panda):
