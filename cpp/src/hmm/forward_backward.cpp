@@ -27,6 +27,27 @@ void ensure(Vector& v, Index n) {
 constexpr double kTiny = 1e-290;
 // exp of anything at or below this is taken as exactly 0 (fast_exp.hpp's rule: no subnormal probabilities)
 constexpr double kExpFloor = -708.0;
+constexpr double kLn2 = 0.69314718055994530942;
+
+// What a banded scaled pass dropped: whether, at some frame, a state with predecessor mass had its scaled emission
+// b_t(j) = exp(log b_t(j) - m_t) underflow to exactly 0 (log b_t(j) - m_t <= -708, m_t the frame's maximum over
+// every state), and prod_{s < t0} c_s = mantissa 2^exponent at the first such frame t0; log_c = log prod_s c_s.
+struct Drops {
+  bool any = false;
+  double mantissa = 1.0;
+  long exponent = 0;
+  double log_c = 0.0;
+};
+
+// The paths through dropped emissions carry at most T e^-708 / (c_end prod_{s >= t0} c_s) of the mass the scaled
+// pass kept (docs/notes/hmm.md, "Dropped emissions": every emission is at most the frame's maximum, each c_s <= 1):
+// true when that bound is below 1e-12, i.e. the pass is exact to rounding without a second look.
+constexpr double kDropNats = 708.0 - 27.7;  // 1e-12 = e^-27.63
+bool drops_negligible(const Drops& d, double c_end, Index T) {
+  if (!d.any) return true;
+  const double log_prefix = std::log(d.mantissa) + static_cast<double>(d.exponent) * kLn2;
+  return log_prefix - d.log_c - std::log(c_end) + std::log(static_cast<double>(T)) < kDropNats;
+}
 }  // namespace
 
 void Workspace::reserve(Index max_len, Index k) {
@@ -395,7 +416,7 @@ void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
 #pragma GCC optimize("no-tree-vectorize", "no-tree-loop-distribute-patterns")
 #endif
 bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, double& loglik,
-                      Kernels kernels) {
+                      Kernels kernels, Drops& drops) {
   const Index k = model.n_states(), T = x.rows();
   const Index ld = ws.alpha.cols();  // == k
   const Index width = ws.band_in.rows(), blo = ws.band_lo, bhi = ws.band_hi;
@@ -439,12 +460,18 @@ bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<
     exp_inplace(bt + plo, phi - plo);
     offset += m;
     double c = 0.0;
-    for (Index j = plo; j < phi; ++j) c += (an[j] *= bt[j]);
+    bool drop = false;  // a state with predecessor mass whose scaled emission underflowed to 0
+    for (Index j = plo; j < phi; ++j) {
+      const double pre = an[j];
+      drop |= (pre > 0.0) & (bt[j] == 0.0);
+      c += (an[j] = pre * bt[j]);
+    }
     // trim to the non-zero hull, normalise (the scaling of Rabiner (1989) eq. 91)
     Index lo = plo, hi = phi;
     while (lo < hi && an[lo] == 0.0) ++lo;
     while (hi > lo && an[hi - 1] == 0.0) --hi;
     if (!(c > kTiny) || !(c <= std::numeric_limits<double>::max())) return false;
+    if (drop && !drops.any) drops = Drops{true, mantissa, exponent};
     const double inv = 1.0 / c;
     for (Index j = lo; j < hi; ++j) an[j] *= inv;
     wlo[t] = lo;
@@ -460,6 +487,7 @@ bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<
   for (Index j = wlo[T - 1]; j < whi[T - 1]; ++j) c_end += al[j] * model.topology.end(j);
   if (!(c_end > kTiny)) return false;
   ws.c_end = c_end;
+  drops.log_c = log_c;
   loglik = log_c + std::log(c_end) + offset;
   return std::isfinite(loglik);
 }
@@ -630,6 +658,25 @@ void log_posteriors(const GaussianHMM& model, Workspace& ws, Index T, double log
 }  // namespace
 
 namespace {
+// log p(x) by the banded log-domain forward (no scaling, nothing underflows), vectorised over states with AVX2
+double banded_log_likelihood(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, bool avx2) {
+  log_emissions(model, ws.emission, x, ws.log_b, avx2 ? Kernels::Avx2 : Kernels::Scalar);
+  const auto run = avx2 ? kernels::banded_log_forward_avx2 : banded_log_forward_scalar;
+  return run(ws.log_b.data(), ws.log_b.cols(), x.rows(), model.n_states(), ws.log_startprob.data(), ws.log_end.data(),
+             ws.log_band.data(), ws.log_band.rows(), ws.band_lo, ws.log_band.cols(), ws.log_work.data());
+}
+
+// Whether a banded scaled forward that dropped emissions (`d`) kept all the mass that matters. First the bound of
+// drops_negligible (no work); when it does not hold (a sequence far from the model, or thousands of frames), the
+// exact log-likelihood: the scaled pass stands when it lost at most 1e-12 max(1, |log p(x)|) of the mass (its
+// posteriors are then off by at most twice that), else the caller redoes the sequence in the log domain.
+bool scaled_pass_kept_the_mass(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
+                               const Drops& d, double c_end, double loglik, bool avx2) {
+  if (drops_negligible(d, c_end, x.rows())) return true;
+  const double exact = banded_log_likelihood(model, ws, x, avx2);
+  return std::abs(exact - loglik) <= 1e-12 * std::max(1.0, std::abs(exact));
+}
+
 // the windowed scaled pass, vectorised over whole rows of states (kernels::banded_forward/backward_avx2)
 bool vector_pass(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, double& loglik) {
   const Index T = x.rows(), k = model.n_states();
@@ -663,7 +710,11 @@ bool vector_pass(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const
   p.gamma = ws.gamma.data();
   p.acc = ws.v_acc.data();
   p.lb = ws.v_lb.data();
-  if (!kernels::banded_forward_avx2(p) || !kernels::banded_backward_avx2(p)) return false;
+  if (!kernels::banded_forward_avx2(p)) return false;
+  if (p.dropped && !scaled_pass_kept_the_mass(model, ws, x, Drops{true, p.drop_mantissa, p.drop_exponent, p.log_c},
+                                              p.c_end, p.loglik, true))
+    return false;
+  if (!kernels::banded_backward_avx2(p)) return false;
   // xi(i, i + o) = a(i, i + o) acc(o, i) (Rabiner (1989) eq. 37)
   ws.xi_sum.setZero();
   const Index width = p.width;
@@ -702,11 +753,7 @@ double forward_log_likelihood(const GaussianHMM& model, Workspace& ws, const Eig
     // the banded log-domain forward, vectorised over states, for either algorithm: no scaling to underflow, so
     // no second pass for sequences far from the model (the common case when a classifier scores a sequence
     // under every other label's model), and about as fast as the scaled pass for the rest
-    log_emissions(model, ws.emission, x, ws.log_b, resolved);
-    const Index k = model.n_states();
-    const auto run = avx2 ? kernels::banded_log_forward_avx2 : banded_log_forward_scalar;
-    return checked(run(ws.log_b.data(), ws.log_b.cols(), x.rows(), k, ws.log_startprob.data(), ws.log_end.data(),
-                       ws.log_band.data(), ws.log_band.rows(), ws.band_lo, ws.log_band.cols(), ws.log_work.data()));
+    return checked(banded_log_likelihood(model, ws, x, avx2));
   }
   log_emissions(model, ws.emission, x, ws.log_b, resolved);
   return forward_from_log_b(model, ws, x.rows(), algorithm);
@@ -736,7 +783,9 @@ PassResult forward_backward(const GaussianHMM& model, Workspace& ws, const Eigen
   }
   if (algorithm == Algorithm::Scaled && ws.banded) {
     double ll = 0.0;
-    if (windowed_forward(model, ws, x, ll, resolved) && windowed_backward(model, ws, T)) {
+    Drops drops;
+    if (windowed_forward(model, ws, x, ll, resolved, drops) &&
+        scaled_pass_kept_the_mass(model, ws, x, drops, ws.c_end, ll, avx2) && windowed_backward(model, ws, T)) {
       r.log_likelihood = ll;
       return r;
     }

@@ -89,9 +89,16 @@ struct BandedPass {
   double* acc = nullptr;                                   ///< (width x kp) transition posterior sums
   double* lb = nullptr;                                    ///< scratch (kp + 4)
   double loglik = 0.0, c_end = 1.0;
+  /// set by the forward: whether some state with predecessor mass had its scaled emission underflow to 0 (a
+  /// dropped emission), and prod_{s < t0} c_s = drop_mantissa 2^drop_exponent at the first such frame t0
+  /// (the bound of forward_backward.cpp, dropped_mass_negligible)
+  bool dropped = false;
+  double drop_mantissa = 1.0;
+  long drop_exponent = 0;
+  double log_c = 0.0;  ///< log prod_t c_t
 };
 /// Forward: alpha, b (= exp(log b - frame max over all states), zero where alpha's predecessor mass is zero),
-/// scale, windows, loglik; false when a scaling factor underflows (the caller then uses the log domain).
+/// scale, windows, loglik, dropped; false when a scaling factor underflows (the caller then uses the log domain).
 bool banded_forward_avx2(BandedPass& p);
 /// Backward after a successful forward: beta, b overwritten with w_t = b_t beta_t / c_t, gamma, acc; false
 /// when beta overflows.

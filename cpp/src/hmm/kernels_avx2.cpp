@@ -235,6 +235,15 @@ constexpr double kTinyScale = 1e-290;  // as forward_backward.cpp's kTiny
 
 // the end of a forward pass: p(x) = prod_t c_t * sum_i alpha_T(i) e(i) (end-state constraint), with
 // prod_t c_t = mantissa 2^exponent and the frames' emission scales summing to offset
+// a state with predecessor mass whose scaled emission underflowed to 0 in this frame (lanes of `drop`): the first
+// time, keep prod_{s < t} c_s (mantissa 2^exponent before this frame's c_t) for the caller's bound
+__attribute__((target("avx2,fma"))) inline void note_drop(BandedPass& p, __m256d drop, double mantissa, long exponent) {
+  if (p.dropped || _mm256_movemask_pd(drop) == 0) return;
+  p.dropped = true;
+  p.drop_mantissa = mantissa;
+  p.drop_exponent = exponent;
+}
+
 inline bool finish_forward(BandedPass& p, double offset, double mantissa, long exponent) {
   const double log_c = std::log(mantissa) + static_cast<double>(exponent) * 0.69314718055994530942;
   const double* al = p.alpha + (p.T - 1) * p.row + p.mg;
@@ -242,6 +251,7 @@ inline bool finish_forward(BandedPass& p, double offset, double mantissa, long e
   for (Index j = 0; j < p.K; ++j) c_end += al[j] * p.end[j];
   if (!(c_end > kTinyScale)) return false;
   p.c_end = c_end;
+  p.log_c = log_c;
   p.loglik = log_c + std::log(c_end) + offset;
   return std::isfinite(p.loglik);
 }
@@ -287,6 +297,7 @@ static __attribute__((target("avx2,fma"))) bool banded_forward_generic(BandedPas
   const __m256d zero = _mm256_setzero_pd();
   double offset = 0.0, mantissa = 1.0;
   long exponent = 0;
+  p.dropped = false;
   for (Index j = K; j < kp + 4; ++j) p.lb[j] = -std::numeric_limits<double>::infinity();  // never written below
   for (Index t = 0; t < p.T; ++t) {
     double* an = p.alpha + t * row + mg;
@@ -311,7 +322,7 @@ static __attribute__((target("avx2,fma"))) bool banded_forward_generic(BandedPas
     offset += m;
     const __m256d vm = _mm256_set1_pd(m);
     // pre_j = sum_i alpha_{t-1}(i) a_ij by diagonals (Rabiner (1989) eq. 20), or pi_j (eq. 19); alpha_t = pre .* b_t
-    __m256d cs = zero;
+    __m256d cs = zero, drop = zero;
     const double* ap = t > 0 ? p.alpha + (t - 1) * row + mg : nullptr;
     for (Index j = 0; j < kp; j += 4) {
       __m256d pre;
@@ -323,7 +334,9 @@ static __attribute__((target("avx2,fma"))) bool banded_forward_generic(BandedPas
           pre = _mm256_fmadd_pd(_mm256_loadu_pd(ap + j - (w - blo)), _mm256_loadu_pd(p.band_in + w * kp + j), pre);
       }
       const __m256d live = _mm256_cmp_pd(pre, zero, _CMP_GT_OQ);
-      const __m256d bv = _mm256_and_pd(hmmotion::detail::exp_pd4(_mm256_sub_pd(_mm256_loadu_pd(p.lb + j), vm)), live);
+      const __m256d ev = hmmotion::detail::exp_pd4(_mm256_sub_pd(_mm256_loadu_pd(p.lb + j), vm));
+      const __m256d bv = _mm256_and_pd(ev, live);
+      drop = _mm256_or_pd(drop, _mm256_and_pd(live, _mm256_cmp_pd(ev, zero, _CMP_EQ_OQ)));
       const __m256d av = _mm256_mul_pd(pre, bv);
       _mm256_storeu_pd(bt + j, bv);
       _mm256_storeu_pd(an + j, av);
@@ -331,6 +344,7 @@ static __attribute__((target("avx2,fma"))) bool banded_forward_generic(BandedPas
     }
     const double c = hsum4(cs);
     if (!(c > kTinyScale) || !(c <= std::numeric_limits<double>::max())) return false;
+    note_drop(p, drop, mantissa, exponent);
     // normalise (the scaling of Rabiner (1989) eq. 91) and find the non-zero hull
     const __m256d inv = _mm256_set1_pd(1.0 / c);
     Index lo = -1, hi = 0;
@@ -443,6 +457,7 @@ __attribute__((target("avx2,fma"))) bool forward_ltr(BandedPass& p) {
   const __m256d zero = _mm256_setzero_pd();
   double offset = 0.0, mantissa = 1.0;
   long exponent = 0;
+  p.dropped = false;
   for (Index j = K; j < kp + 4; ++j) lb[j] = -std::numeric_limits<double>::infinity();
   // sweep 1, no dependence between frames: log b_t - m_t into b, m_t the frame's maximum over every state
   for (Index t = 0; t < T; ++t) {
@@ -472,7 +487,7 @@ __attribute__((target("avx2,fma"))) bool forward_ltr(BandedPass& p) {
     // the chunks that can hold mass: the previous window widened by the band (b_t = exp(.) there only)
     const Index c0 = t == 0 ? 0 : win_lo[t - 1] / 4;
     const Index c1 = t == 0 ? nc : std::min<Index>(nc, (win_hi[t - 1] + BH + 3) / 4);
-    __m256d cs = zero, prev = c0 > 0 ? a[c0 - 1] : zero;
+    __m256d cs = zero, drop = zero, prev = c0 > 0 ? a[c0 - 1] : zero;
     for (Index c = 0; c < c0; ++c) _mm256_storeu_pd(bt + 4 * c, zero);
     for (Index c = c1; c < nc; ++c) {
       _mm256_storeu_pd(bt + 4 * c, zero);
@@ -489,8 +504,10 @@ __attribute__((target("avx2,fma"))) bool forward_ltr(BandedPass& p) {
         if (BH >= 3) pre = _mm256_fmadd_pd(from_below<3>(prev, a[c]), bin[3][c], pre);
       }
       prev = a[c];
-      const __m256d bv =
-          _mm256_and_pd(hmmotion::detail::exp_pd4(_mm256_loadu_pd(bt + 4 * c)), _mm256_cmp_pd(pre, zero, _CMP_GT_OQ));
+      const __m256d live = _mm256_cmp_pd(pre, zero, _CMP_GT_OQ);
+      const __m256d ev = hmmotion::detail::exp_pd4(_mm256_loadu_pd(bt + 4 * c));
+      const __m256d bv = _mm256_and_pd(ev, live);
+      drop = _mm256_or_pd(drop, _mm256_and_pd(live, _mm256_cmp_pd(ev, zero, _CMP_EQ_OQ)));
       _mm256_storeu_pd(bt + 4 * c, bv);
       a[c] = _mm256_mul_pd(pre, bv);  // becomes alpha_t below
       cs = _mm256_add_pd(cs, a[c]);
@@ -498,6 +515,7 @@ __attribute__((target("avx2,fma"))) bool forward_ltr(BandedPass& p) {
     for (Index c = 0; c < c0; ++c) a[c] = zero;
     const double c = hsum4(cs);
     if (!(c > kTinyScale) || !(c <= std::numeric_limits<double>::max())) return false;
+    note_drop(p, drop, mantissa, exponent);
     const __m256d inv = _mm256_set1_pd(1.0 / c);
     Index lo = -1, hi = 0;
     for (Index q = 0; q < nc; ++q) {

@@ -117,18 +117,33 @@ bool same_statistics(const Statistics& a, const Statistics& b, double tol) {
   return ok;
 }
 
-// A known gap, found by this test: the per-sequence scaled passes over a banded topology (the windowed scalar pass,
-// the vectorised AVX2 pass) do not check, as the lockstep pass does, that sum_j alpha_t beta_t = 1 and that no state
-// whose emission underflowed carries a beta that matters; on some sequences far from the model they drop the path
-// that dominates and return a wrong answer without falling back to the log domain. Those comparisons only warn
-// (BOOST_WARN, shown with --log_level=warning) until the check is ported (docs/notes/hmm.md).
-#define CHECK_UNLESS_GAP(gap, expr) \
-  do {                              \
-    if (gap)                        \
-      BOOST_WARN(expr);             \
-    else                            \
-      BOOST_TEST(expr);             \
-  } while (0)
+// Sequences far from the model on which the per-sequence scaled banded passes (the windowed scalar pass, the
+// vectorised AVX2 pass) once dropped, by underflow, the path that dominates and returned a wrong answer without
+// falling back to the log domain (found by single_sequence_passes_match_the_reference; docs/notes/hmm.md, "Dropped
+// emissions"). Data seeds and lengths as that test draws them (far: 25 standard deviations).
+struct FarCase {
+  const char* name;
+  Case c;
+  std::uint64_t model_seed, data_seed;
+  Index T;
+};
+
+void check_far_case(const FarCase& f) {
+  const GaussianHMM m = test::random_model(f.c.topology, f.c.dims, f.c.cov, f.model_seed);
+  const MatrixR x = test::random_data(f.T, f.c.dims, f.data_seed, 25.0);
+  const reference::Posteriors ref = reference::forward_backward(m, x);
+  const double post_tol = 1e-8 + 1e-12 * std::abs(ref.log_likelihood);
+  Workspace ws;
+  ws.prepare(m, f.T);
+  BOOST_REQUIRE(ws.banded);
+  for (Kernels kr : fast_kernels()) BOOST_TEST_CONTEXT(f.name << " kernels " << to_string(kr)) {
+      const PassResult r = forward_backward(m, ws, x, Algorithm::Scaled, kr);
+      BOOST_TEST(close(r.log_likelihood, ref.log_likelihood, 1e-9));
+      BOOST_TEST((ws.gamma.topRows(f.T) - ref.gamma).cwiseAbs().maxCoeff() < post_tol);
+      BOOST_TEST(rel_diff(ws.xi_sum, ref.xi_sum) < post_tol);
+      BOOST_TEST(r.used_log_domain);  // the dominating path is lost in any scaled pass: only the log domain has it
+    }
+}
 
 }  // namespace
 
@@ -160,11 +175,10 @@ BOOST_AUTO_TEST_CASE(single_sequence_passes_match_the_reference) {
               // forward-only scoring
               BOOST_TEST(close(forward_log_likelihood(m, ws, x, algo, kr), ref.log_likelihood, 1e-9));
               // forward-backward: log-likelihood, gamma (T x K), summed xi (K x K)
-              const bool gap = far && algo == Algorithm::Scaled && ws.banded;
               const PassResult r = forward_backward(m, ws, x, algo, kr);
-              CHECK_UNLESS_GAP(gap, close(r.log_likelihood, ref.log_likelihood, 1e-9));
-              CHECK_UNLESS_GAP(gap, (ws.gamma.topRows(T) - ref.gamma).cwiseAbs().maxCoeff() < post_tol);
-              CHECK_UNLESS_GAP(gap, rel_diff(ws.xi_sum, ref.xi_sum) < post_tol);
+              BOOST_TEST(close(r.log_likelihood, ref.log_likelihood, 1e-9));
+              BOOST_TEST((ws.gamma.topRows(T) - ref.gamma).cwiseAbs().maxCoeff() < post_tol);
+              BOOST_TEST(rel_diff(ws.xi_sum, ref.xi_sum) < post_tol);
               // Viterbi: the same score; the same path unless two paths tie to rounding
               VectorI path;
               const double vit = viterbi(m, ws, x, path, kr);
@@ -179,6 +193,20 @@ BOOST_AUTO_TEST_CASE(single_sequence_passes_match_the_reference) {
       }
     }
   }
+}
+
+// (cases()[4], seeds as single_sequence_passes_match_the_reference draws its third far sequence: the AVX2 pass
+// returned a log-likelihood 979 nats too low)
+BOOST_AUTO_TEST_CASE(far_data_skip_6_diag_57_frames) {
+  check_far_case({"left-to-right skip 6, diag, 57 frames far", cases()[4], 1013, 1049, 57});
+}
+// (cases()[2], seeds as e_step_statistics_match_the_reference draws its seventh and ninth far sequences: every
+// per-sequence scaled pass returned a log-likelihood 319 and 677 nats too low)
+BOOST_AUTO_TEST_CASE(far_data_free_end_diag_48_frames) {
+  check_far_case({"left-to-right free end, diag, 48 frames far", cases()[2], 3007, 3009 + 17 * 6, 48});
+}
+BOOST_AUTO_TEST_CASE(far_data_free_end_diag_45_frames) {
+  check_far_case({"left-to-right free end, diag, 45 frames far", cases()[2], 3007, 3009 + 17 * 8, 45});
 }
 
 BOOST_AUTO_TEST_CASE(batch_scoring_and_viterbi_match_the_reference) {
@@ -245,16 +273,15 @@ BOOST_AUTO_TEST_CASE(e_step_statistics_match_the_reference) {
             const double tol = far ? 1e-7 : 1e-8;
             ws.fb.prepare(m);
             // (the per-sequence scaled banded passes; the lockstep pass, where it runs, is checked as well)
-            const bool gap = far && algo == Algorithm::Scaled && ws.fb.banded;
             const double total = e_step(m, ws, s, w, algo, kr);
-            CHECK_UNLESS_GAP(gap, close(total, ref_total, 1e-9));
-            CHECK_UNLESS_GAP(gap, same_statistics(ws.stats, ref, tol));
+            BOOST_TEST(close(total, ref_total, 1e-9));
+            BOOST_TEST(same_statistics(ws.stats, ref, tol));
             std::vector<Statistics> each;
             std::vector<double> each_ll;
             e_step_each(m, ws, s, algo, each, each_ll, kr);
             for (size_t n = 0; n < s.size(); ++n) {
-              CHECK_UNLESS_GAP(gap, close(each_ll[n], ref_each_ll[n], 1e-9));
-              CHECK_UNLESS_GAP(gap, same_statistics(each[n], ref_each[n], tol));
+              BOOST_TEST(close(each_ll[n], ref_each_ll[n], 1e-9));
+              BOOST_TEST(same_statistics(each[n], ref_each[n], tol));
             }
           }
         }

@@ -9,8 +9,10 @@
 // forward vectorised over states (no scaling, so no underflow and no second pass: sequences far from the
 // model are the common case when a classifier scores under every label's model), and forward_backward's
 // scaled pass runs vectorised over whole rows of states where the CPU has AVX2 (the scalar windowed pass
-// otherwise; the two agree to rounding, tested). Known gap: on some sequences the model explains extremely badly,
-// the banded scaled passes drop the dominating path without falling back (docs/notes/hmm.md).
+// otherwise; the two agree to rounding, tested). A banded scaled pass whose emissions underflowed to zero
+// (sequences the model explains extremely badly) bounds the mass it may have dropped, measures it against the
+// exact log-likelihood when the bound does not settle it, and falls back to the log domain when it matters
+// (docs/notes/hmm.md, "Dropped emissions").
 #pragma once
 
 #include <vector>
