@@ -70,7 +70,7 @@ if(HMMOTION_TSAN)
   find_package(Boost 1.80 REQUIRED CONFIG COMPONENTS unit_test_framework)
   find_package(Threads REQUIRED)
   hmmotion_add_area(core PUBLIC_LINK Eigen3::Eigen Threads::Threads)
-  hmmotion_add_area(hmm DEPENDS core)
+  hmmotion_add_area(hmm SOURCES_BY_NAME DEPENDS core)
   set_property(SOURCE "${PROJECT_SOURCE_DIR}/cpp/src/core/version.cpp" APPEND
                PROPERTY COMPILE_DEFINITIONS HMMOTION_VERSION="${HMMOTION_VERSION}")
   enable_testing()
@@ -103,7 +103,7 @@ find_package(proxsuite 0.7 REQUIRED CONFIG)
 # --- the library: one target per area, in layer order (an area uses only the areas above it in this list) ---
 # The DEPENDS lists are the real include graph; docs/architecture.md has the table of areas.
 hmmotion_add_area(core PUBLIC_LINK Eigen3::Eigen Threads::Threads)
-hmmotion_add_area(hmm DEPENDS core)
+hmmotion_add_area(hmm SOURCES_BY_NAME DEPENDS core)
 hmmotion_add_area(trajectory DEPENDS core)
 hmmotion_add_area(frames DEPENDS core)
 hmmotion_add_area(learning DEPENDS core hmm)
@@ -116,10 +116,7 @@ hmmotion_add_area(io DEPENDS core hmm PUBLIC_LINK Boost::json)
 set_property(SOURCE "${PROJECT_SOURCE_DIR}/cpp/src/core/version.cpp" APPEND
              PROPERTY COMPILE_DEFINITIONS HMMOTION_VERSION="${HMMOTION_VERSION}")
 
-hmmotion_check_layers(
-  EXCEPTIONS
-  # hmm's AVX2 kernels inline core's AVX2 exp (downward, but private to core)
-  "hmm>cpp/src/core/exp_avx2.hpp")
+hmmotion_check_layers()
 
 # the umbrella target: every area, and cpp/include (the tests, demos and the module see every public header)
 add_library(hmmotion INTERFACE)

@@ -1,8 +1,11 @@
 # One static library per area, hmmotion_<area> (alias hmmotion::<area>), linked in layer order.
 #
-#   hmmotion_add_area(<area> [DEPENDS <areas below it>...] [PUBLIC_LINK <targets>...] [PRIVATE_LINK <targets>...])
+#   hmmotion_add_area(<area> [SOURCES_BY_NAME] [DEPENDS <areas below it>...] [PUBLIC_LINK <targets>...]
+#                     [PRIVATE_LINK <targets>...])
 #
-# Sources: cpp/src/<area>/**/*.cpp (globbed recursively). The area's public headers stay in
+# Sources: cpp/src/<area>/**/*.cpp (globbed recursively), in the order of their paths, or with SOURCES_BY_NAME of
+# their file names whatever their folder (so the objects, and with them the code layout the hot loops' speed
+# depends on, keep their order when a file moves into a subfolder: hmm's cpp/src/hmm/simd/, docs/notes/hmm.md). The area's public headers stay in
 # cpp/include/hmmotion/<area>/, but the target does not see cpp/include: it sees a staged folder
 # ${PROJECT_BINARY_DIR}/include/<area>/hmmotion/ holding symlinks to the header folders of the area itself and of
 # the areas it may use (its DEPENDS and theirs), so `#include "hmmotion/<higher area>/..."` fails to compile.
@@ -22,7 +25,7 @@ endfunction()
 set_property(GLOBAL PROPERTY HMMOTION_AREAS "")
 
 function(hmmotion_add_area area)
-  cmake_parse_arguments(A "" "" "DEPENDS;PUBLIC_LINK;PRIVATE_LINK" ${ARGN})
+  cmake_parse_arguments(A "SOURCES_BY_NAME" "" "DEPENDS;PUBLIC_LINK;PRIVATE_LINK" ${ARGN})
   set(_allowed ${area})
   foreach(_dep IN LISTS A_DEPENDS)
     if(NOT TARGET hmmotion_${_dep})
@@ -54,6 +57,19 @@ function(hmmotion_add_area area)
   file(GLOB_RECURSE _sources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/cpp/src/${area}/*.cpp")
   if(NOT _sources)
     message(FATAL_ERROR "hmmotion: area '${area}' has no sources under cpp/src/${area}/")
+  endif()
+  if(A_SOURCES_BY_NAME)
+    set(_keyed "")
+    foreach(_s IN LISTS _sources)
+      get_filename_component(_n "${_s}" NAME)
+      list(APPEND _keyed "${_n}|${_s}")
+    endforeach()
+    list(SORT _keyed)
+    set(_sources "")
+    foreach(_k IN LISTS _keyed)
+      string(REGEX REPLACE "^[^|]*[|]" "" _s "${_k}")
+      list(APPEND _sources "${_s}")
+    endforeach()
   endif()
   add_library(hmmotion_${area} STATIC ${_sources})
   add_library(hmmotion::${area} ALIAS hmmotion_${area})

@@ -7,7 +7,7 @@
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 
-#include "exp_avx2.hpp"
+#include "hmmotion/core/detail/exp_avx2.hpp"
 
 namespace hmmotion::detail {
 

@@ -7,7 +7,7 @@
 #include "hmmotion/core/logsumexp.hpp"
 #include "hmmotion/hmm/emission.hpp"
 #include "hmmotion/hmm/viterbi.hpp"
-#include "kernels.hpp"
+#include "simd/kernels.hpp"
 
 namespace hmmotion::hmm {
 

@@ -13,7 +13,7 @@
 #include "hmmotion/core/interrupt.hpp"
 #include "hmmotion/core/logsumexp.hpp"
 #include "hmmotion/hmm/reference.hpp"
-#include "kernels.hpp"
+#include "simd/kernels.hpp"
 #include "small_llt.hpp"
 
 namespace hmmotion::hmm {

@@ -5,7 +5,7 @@
 
 #include "hmmotion/core/error.hpp"
 #include "hmmotion/core/fast_exp.hpp"
-#include "kernels.hpp"
+#include "simd/kernels.hpp"
 #include "small_llt.hpp"
 
 namespace hmmotion::hmm {

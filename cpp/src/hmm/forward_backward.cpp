@@ -12,7 +12,7 @@
 #include "hmmotion/core/limits.hpp"
 #include "hmmotion/core/logsumexp.hpp"
 #include "hmmotion/hmm/reference.hpp"
-#include "kernels.hpp"
+#include "simd/kernels.hpp"
 
 namespace hmmotion::hmm {
 

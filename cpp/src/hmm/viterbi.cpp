@@ -3,7 +3,7 @@
 #include "hmmotion/core/logsumexp.hpp"
 #include "hmmotion/hmm/emission.hpp"
 #include "hmmotion/hmm/reference.hpp"
-#include "kernels.hpp"
+#include "simd/kernels.hpp"
 
 namespace hmmotion::hmm {
 

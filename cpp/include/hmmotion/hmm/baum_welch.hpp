@@ -53,7 +53,7 @@ struct TrainWorkspace {
   /// [x_t, upper triangle of x_t x_t'] (full), accumulated over each frame's window only (K x L)
   MatrixR moments;
   Vector frame;  ///< scratch v_t (L)
-  /// buffers of the lockstep E-step (four sequences per pass, lane-interleaved; cpp/src/hmm/kernels.hpp)
+  /// buffers of the lockstep E-step (four sequences per pass, lane-interleaved; cpp/src/hmm/simd/kernels.hpp)
   struct Lockstep {
     std::vector<double> v, b, alpha, inv_c, beta, acc, rep;
     std::vector<Index> hull, order, reach, span;

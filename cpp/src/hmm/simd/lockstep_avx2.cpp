@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "../core/exp_avx2.hpp"
+#include "hmmotion/core/detail/exp_avx2.hpp"
 #include "lanes_avx2.hpp"
 
 #if defined(__x86_64__) && defined(__GNUC__)

@@ -1,9 +1,9 @@
 // The Gaussian log-density of one state for four frames, one per AVX2 lane, from the state's parameters
 // replicated in four lanes (memory operands, no broadcast per use): the per-state step of the lockstep kernels
 // (private to cpp/src/hmm/: inline functions with a target attribute, callable only from AVX2 code after a CPU
-// check, like core/exp_avx2.hpp). It repeats the operations of diag_emissions_states_avx2 / full_states in
-// kernels_avx2.cpp lane by lane, so the densities equal theirs bit for bit. Used by batch.cpp (scoring, Viterbi)
-// and lockstep_avx2.cpp (training).
+// check, like hmmotion/core/detail/exp_avx2.hpp). It repeats the operations of diag_emissions_states_avx2 / full_states
+// in kernels_avx2.cpp lane by lane, so the densities equal theirs bit for bit. Used by batch.cpp (scoring, Viterbi) and
+// lockstep_avx2.cpp (training).
 #pragma once
 
 #if defined(__x86_64__) && defined(__GNUC__)

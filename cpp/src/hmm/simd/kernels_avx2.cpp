@@ -7,7 +7,7 @@
 #include <cstring>
 #include <limits>
 
-#include "../core/exp_avx2.hpp"
+#include "hmmotion/core/detail/exp_avx2.hpp"
 #include "hmmotion/core/fast_exp.hpp"
 #include "lanes_avx2.hpp"
 

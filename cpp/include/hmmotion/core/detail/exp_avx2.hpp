@@ -1,5 +1,6 @@
-// The AVX2+FMA exp kernel shared by cpp/src/core/fast_exp.cpp and cpp/src/hmm/kernels_avx2.cpp (private to the
-// sources: inline functions with a target attribute, callable only from AVX2 code after a CPU check).
+// The AVX2+FMA exp kernel shared by cpp/src/core/fast_exp.cpp and the hmm area's SIMD kernels (cpp/src/hmm/simd/).
+// Public-internal (namespace hmmotion::detail, not part of the API): inline functions with a target attribute,
+// callable only from AVX2 code after a CPU check (detail::cpu_has_avx2_fma).
 #pragma once
 
 #if defined(__x86_64__) && defined(__GNUC__)
