@@ -38,6 +38,7 @@ __all__ = ["GaussianHMM", "ConvergenceMonitor"]
 _TOPOLOGIES = ("left-to-right", "ergodic")
 _IMPLEMENTATIONS = ("scaling", "log")
 _DECODERS = ("viterbi", "map")
+_KERNELS = ("auto", "reference", "scalar", "avx2")
 
 
 @dataclass
@@ -113,6 +114,11 @@ class GaussianHMM(BaseEstimator):
         The decoder ``decode`` and ``predict`` use, as hmmlearn. (Before issue 14 this parameter named the
         forward-backward implementation; "scaling" / "log" still work for one release, with a
         DeprecationWarning: pass them as `implementation`.)
+    kernels : {"auto", "reference", "scalar", "avx2"}, default "auto"
+        Which implementation of the HMM algorithms runs (C++ ``hmm::Kernels``, docs/notes/hmm.md): "auto" the
+        fastest the CPU and the problem allow, "reference" the textbook log-domain algorithms every fast path is
+        tested against (slow), "scalar" the fast paths without SIMD, "avx2" as "auto" but an error on a CPU
+        without AVX2+FMA. Results agree to rounding whichever runs. Not saved in model files.
 
     Attributes
     ----------
@@ -153,6 +159,7 @@ class GaussianHMM(BaseEstimator):
         random_state=None,
         verbose: bool = False,
         algorithm: str = "viterbi",
+        kernels: str = "auto",
     ):
         self.n_states = n_states
         self.topology = topology
@@ -169,6 +176,7 @@ class GaussianHMM(BaseEstimator):
         self.random_state = random_state
         self.verbose = verbose
         self.algorithm = algorithm
+        self.kernels = kernels
         self._model: Optional[_core.HMMModel] = None
 
     # fitted attributes: class-level None until fit sets them on the instance (scikit-learn's check_is_fitted
@@ -207,6 +215,7 @@ class GaussianHMM(BaseEstimator):
         p["init_iter"] = check_int(self.init_iter, "init_iter", 0, INT32_MAX)
         check_random_state(self.random_state)
         p["verbose"] = check_bool(self.verbose, "verbose")
+        p["kernels"] = check_choice(self.kernels, "kernels", _KERNELS)
         return p
 
     def _implementation_and_decoder(self) -> Tuple[str, str]:
@@ -226,6 +235,10 @@ class GaussianHMM(BaseEstimator):
     @property
     def _impl(self) -> str:
         return self._implementation_and_decoder()[0]
+
+    @property
+    def _kernels(self) -> str:
+        return check_choice(self.kernels, "kernels", _KERNELS)
 
     # ---- construction of the compiled model -----------------------------------------------------------
     def _new_model(self, n_dims: int, p: Optional[dict] = None) -> _core.HMMModel:
@@ -450,6 +463,7 @@ class GaussianHMM(BaseEstimator):
             p["implementation"],
             p["params"],
             callback,
+            kernels=p["kernels"],
         )
 
     # ---- inference ----------------------------------------------------------------------------------
@@ -485,7 +499,7 @@ class GaussianHMM(BaseEstimator):
             Before fit.
         """
         model = self._scoring_model(dims)
-        return float(np.sum(model.score_many(self._checked(as_sequences(X, lengths)), self._impl)))
+        return float(np.sum(model.score_many(self._checked(as_sequences(X, lengths)), self._impl, self._kernels)))
 
     def score_many(self, sequences, dims: Optional[Sequence[int]] = None) -> np.ndarray:
         """Log-likelihood of each sequence.
@@ -501,7 +515,7 @@ class GaussianHMM(BaseEstimator):
         numpy.ndarray of shape (N,)
         """
         model = self._scoring_model(dims)
-        return model.score_many(self._checked(as_sequences(sequences)), self._impl)
+        return model.score_many(self._checked(as_sequences(sequences)), self._impl, self._kernels)
 
     @staticmethod
     def score_models(models: Sequence[GaussianHMM], sequences, dims: Optional[Sequence[int]] = None) -> np.ndarray:
@@ -526,10 +540,11 @@ class GaussianHMM(BaseEstimator):
             if not isinstance(m, GaussianHMM):
                 raise InvalidArgumentError(f"models[{i}]: expected a GaussianHMM, got {type(m).__name__}")
         seqs = as_sequences(sequences, arg="sequences")
-        impls = {m._impl for m in models}
+        impls = {(m._impl, m._kernels) for m in models}
         if len(impls) > 1:  # one implementation per call: score model by model
             return np.stack([m.score_many(seqs, dims=dims) for m in models], axis=1)
-        return _core.HMMModel.score_models([m._scoring_model(dims) for m in models], seqs, impls.pop())
+        impl, kernels = impls.pop()
+        return _core.HMMModel.score_models([m._scoring_model(dims) for m in models], seqs, impl, kernels=kernels)
 
     def score_samples(self, X, lengths=None) -> Tuple[float, np.ndarray]:
         """Log-likelihood and state posteriors, as hmmlearn.
@@ -539,10 +554,10 @@ class GaussianHMM(BaseEstimator):
         (float, numpy.ndarray of shape (sum T_i, K))
             The total log-likelihood and the posteriors gamma (Rabiner (1989) eq. 27).
         """
-        model, impl = self._require(), self._impl
+        model, impl, kernels = self._require(), self._impl, self._kernels
         total, post = 0.0, []
         for s in self._checked(as_sequences(X, lengths)):
-            ll, gamma, _, _ = model.posteriors(s, impl)
+            ll, gamma, _, _ = model.posteriors(s, impl, kernels)
             total += ll
             post.append(gamma)
         return total, np.concatenate(post)
@@ -559,7 +574,9 @@ class GaussianHMM(BaseEstimator):
         (float, numpy.ndarray of shape (T, K), numpy.ndarray of shape (K, K))
             The log-likelihood, the state posteriors gamma and the expected transition counts sum_t xi_t.
         """
-        ll, gamma, xi, _ = self._require().posteriors(self._checked(as_sequences(x, arg="x"))[0], self._impl)
+        ll, gamma, xi, _ = self._require().posteriors(
+            self._checked(as_sequences(x, arg="x"))[0], self._impl, self._kernels
+        )
         return ll, gamma, xi
 
     def predict_proba(self, X, lengths=None) -> np.ndarray:
@@ -584,13 +601,13 @@ class GaussianHMM(BaseEstimator):
         """
         impl, default = self._implementation_and_decoder()
         algorithm = default if algorithm is None else check_choice(algorithm, "algorithm", _DECODERS)
-        model = self._require()
+        model, kernels = self._require(), self._kernels
         total, states = 0.0, []
         for s in self._checked(as_sequences(X, lengths)):
             if algorithm == "viterbi":
-                lp, path = model.viterbi(s)
+                lp, path = model.viterbi(s, kernels)
             else:
-                lp, gamma, _, _ = model.posteriors(s, impl)
+                lp, gamma, _, _ = model.posteriors(s, impl, kernels)
                 path = gamma.argmax(axis=1)
             total += lp
             states.append(path)
@@ -656,7 +673,7 @@ class GaussianHMM(BaseEstimator):
         """The parameters a model file keeps (metadata.hyperparameters), checked and JSON-ready."""
         p = self._validate_params()
         p["topology"] = p["topology"] if isinstance(p["topology"], str) else np.asarray(p["topology"]).tolist()
-        del p["verbose"]
+        del p["verbose"], p["kernels"]  # how to compute, not what the model is
         return p
 
     def to_json(self) -> str:

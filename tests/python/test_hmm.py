@@ -363,3 +363,42 @@ def test_transition_posteriors_match_hmmlearn_statistics(rng):
     np.testing.assert_allclose(gamma, post, atol=1e-9)
     np.testing.assert_allclose(xi, stats["trans"], atol=1e-8)
     assert xi.sum() == pytest.approx(len(seqs[0]) - 1)
+
+
+def test_kernels_parameter_selects_the_implementation_with_the_same_results():
+    """GaussianHMM(kernels=...) reaches the core: every choice gives the reference's numbers to rounding."""
+    rng = np.random.default_rng(14)
+    X = _data(rng, n=4, d=2)
+    fitted = {}
+    for kernels in ("auto", "reference", "scalar", "avx2"):
+        try:
+            m = GaussianHMM(n_states=4, n_iter=5, tol=float("-inf"), kernels=kernels).fit(X)
+        except InvalidArgumentError as e:  # avx2 on a CPU without AVX2+FMA
+            assert kernels == "avx2" and "kernels" in str(e)
+            continue
+        assert m.get_params()["kernels"] == kernels
+        fitted[kernels] = m
+    ref = fitted["reference"]
+    for kernels, m in fitted.items():
+        np.testing.assert_allclose(m.monitor_.history, ref.monitor_.history, rtol=1e-9, err_msg=kernels)
+        np.testing.assert_allclose(m.score_many(X), ref.score_many(X), rtol=1e-9, err_msg=kernels)
+        ll, gamma, xi = m.posteriors(X[0])
+        ll_ref, gamma_ref, xi_ref = ref.posteriors(X[0])
+        assert ll == pytest.approx(ll_ref, rel=1e-9)
+        np.testing.assert_allclose(gamma, gamma_ref, atol=1e-8, err_msg=kernels)
+        assert m.decode(X[0])[0] == pytest.approx(ref.decode(X[0])[0], rel=1e-9)
+    # the same fitted model scored with another implementation
+    m = fitted["auto"]
+    m.set_params(kernels="reference")
+    np.testing.assert_allclose(m.score_many(X), fitted["scalar"].score_many(X), rtol=1e-9)
+
+
+def test_kernels_parameter_is_checked_in_fit_and_not_saved(tmp_path):
+    rng = np.random.default_rng(15)
+    X = _data(rng, n=3, d=2)
+    with pytest.raises(InvalidArgumentError, match="kernels"):
+        GaussianHMM(n_states=3, n_iter=2, kernels="sse").fit(X)
+    m = GaussianHMM(n_states=3, n_iter=2, kernels="scalar").fit(X)
+    m.save(tmp_path / "m.json")
+    assert "kernels" not in (tmp_path / "m.json").read_text()
+    assert GaussianHMM.load(tmp_path / "m.json").kernels == "auto"
