@@ -106,7 +106,7 @@ hmmotion_add_area(core PUBLIC_LINK Eigen3::Eigen Threads::Threads)
 hmmotion_add_area(hmm DEPENDS core)
 hmmotion_add_area(trajectory DEPENDS core)
 hmmotion_add_area(frames DEPENDS core)
-hmmotion_add_area(learning DEPENDS core hmm)
+hmmotion_add_area(learning DEPENDS core hmm trajectory)
 hmmotion_add_area(robot DEPENDS core PUBLIC_LINK pinocchio::pinocchio_default pinocchio::pinocchio_parsers)
 hmmotion_add_area(control DEPENDS core hmm robot)
 # ProxQP is header-only and used only inside cpp/src/ik/: not part of the installed interface

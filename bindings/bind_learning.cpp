@@ -1,5 +1,6 @@
 // Python bindings of reference-point-weighted EM (cpp/include/hmmotion/learning/).
 #include "common.hpp"
+#include "hmmotion/learning/movement_library.hpp"
 #include "hmmotion/learning/reference_em.hpp"
 #include "py_hmm.hpp"
 
@@ -109,4 +110,117 @@ void hmmotion_bind_learning(py::module_& root) {
       },
       py::arg("model"), py::arg("candidates"), py::arg("weights") = py::none(), py::arg("algorithm") = "scaling",
       py::arg("kernels") = "auto", "(objective of seed 000 eq. 8, log P(z_{l,r}) per demonstration and candidate).");
+
+  // --- the movement library of seed 002 section 4.5.2 ---
+  py::class_<learning::MovementLibrarySettings>(
+      m, "MovementLibrarySettings", "Settings of MovementLibrary (cpp/include/hmmotion/learning/movement_library.hpp).")
+      .def(py::init<>())
+      .def_readwrite("fit", &learning::MovementLibrarySettings::fit, "the B-spline fit (trajectory.BSplineFitSettings)")
+      .def_property(
+          "query_scale",
+          [](const learning::MovementLibrarySettings& s) { return to_numpy(s.query_scale); },
+          [](learning::MovementLibrarySettings& s, const py::object& v) {
+            if (v.is_none()) {
+              s.query_scale = Vector();
+              return;
+            }
+            Array a = as_2d(v, "query_scale", 1);
+            s.query_scale = Eigen::Map<const Vector>(a.data(), a.shape(0));
+          },
+          "per query component weights (empty: ones)")
+      .def_readwrite("ends_from_samples", &learning::MovementLibrarySettings::ends_from_samples,
+                     "q_i's ends from the recorded samples (True) or from the fitted spline (False, literal)")
+      .def_readwrite("constrain_ends", &learning::MovementLibrarySettings::constrain_ends,
+                     "impose seed 002 eq. 4.14")
+      .def_readwrite("support_widening", &learning::MovementLibrarySettings::support_widening,
+                     "0: literal (no support -> error); rho > 1: widen the kernels to reach the nearest example");
+
+  using Lib = learning::MovementLibrary;
+  auto query_dict = [](const learning::MovementQueryResult& r) {
+    py::dict out;
+    out["coef"] = to_numpy(r.coef);
+    out["weights"] = to_numpy(r.weights);
+    out["scale"] = r.scale;
+    out["duration"] = r.duration;
+    return out;
+  };
+  auto as_vector = [](const py::object& o, const char* arg) {
+    Array a = as_2d(o, arg, 1);
+    return Vector(Eigen::Map<const Vector>(a.data(), a.shape(0)));
+  };
+  py::class_<Lib, std::shared_ptr<Lib>>(m, "MovementLibrary",
+                                        "Locally weighted regression over B-spline coefficients (seed 002 eqs. "
+                                        "4.10-4.18); queries are const and run without the GIL.")
+      .def(py::init([as_vector](const py::object& examples, const py::object& durations, const py::object& features,
+                                const learning::MovementLibrarySettings& st) {
+             if (py::isinstance<py::sequence>(examples) && !py::isinstance<py::str>(examples) &&
+                 py::len(examples) == 0)
+               throw InvalidArgument("examples", "expected at least one example (the library is empty)");
+             SeqArgs s = as_seq_list(examples, "examples");
+             const Vector T = as_vector(durations, "durations");
+             MatrixR F;
+             if (!features.is_none()) {
+               Array f = as_2d(features, "features");
+               F = view(f);
+             }
+             py::gil_scoped_release release;
+             return std::make_shared<Lib>(s.views, T, F, st);
+           }),
+           py::arg("examples"), py::arg("durations"), py::arg("features") = py::none(),
+           py::arg("settings") = learning::MovementLibrarySettings{})
+      .def_static(
+          "from_coefficients",
+          [](const py::object& coef, const py::object& queries, const learning::MovementLibrarySettings& st) {
+            SeqArgs c = as_seq_list(coef, "coef");
+            std::vector<MatrixR> cm;
+            for (const auto& v : c.views) cm.push_back(v);
+            Array q = as_2d(queries, "queries");
+            return std::make_shared<Lib>(Lib::from_coefficients(cm, view(q), st));
+          },
+          py::arg("coef"), py::arg("queries"), py::arg("settings") = learning::MovementLibrarySettings{})
+      .def_property_readonly("n_examples", &Lib::n_examples)
+      .def_property_readonly("dim", &Lib::dim)
+      .def_property_readonly("n_basis", &Lib::n_basis)
+      .def_property_readonly("query_size", &Lib::query_size)
+      .def_property_readonly("n_features", &Lib::n_features)
+      .def_property_readonly("coefficients",
+                             [](const Lib& l) {
+                               py::list out;
+                               for (const auto& c : l.coefficients()) out.append(to_numpy(c));
+                               return out;
+                             })
+      .def_property_readonly("queries", [](const Lib& l) { return to_numpy(l.queries()); })
+      .def_property_readonly("bandwidths", [](const Lib& l) { return to_numpy(l.bandwidths()); })
+      .def_property_readonly("fit_rms", [](const Lib& l) { return l.fit_result().rms; })
+      .def_property_readonly("cv_candidates", [](const Lib& l) { return l.fit_result().candidates; })
+      .def_property_readonly("cv_error", [](const Lib& l) { return l.fit_result().cv_error; })
+      .def(
+          "query",
+          [query_dict, as_vector](const Lib& l, const py::object& q) {
+            const Vector qv = as_vector(q, "query");
+            learning::MovementQueryResult r;
+            {
+              py::gil_scoped_release release;
+              learning::MovementQueryWorkspace ws;
+              l.query(qv, r, ws);
+            }
+            return query_dict(r);
+          },
+          py::arg("query"), "dict(coef N x D, weights, scale, duration) for q = [x_start, x_end, T, features].")
+      .def(
+          "generate",
+          [as_vector](const Lib& l, const py::object& q, Index n) {
+            const Vector qv = as_vector(q, "query");
+            MatrixR out;
+            {
+              py::gil_scoped_release release;
+              out = l.generate(qv, n);
+            }
+            return to_numpy(out);
+          },
+          py::arg("query"), py::arg("n"), "M(q; t) at n equally spaced times over [0, T] (n x D).")
+      .def(
+          "distance", [as_vector](const Lib& l, Index i, const py::object& q) { return l.distance(i, as_vector(q, "query")); },
+          py::arg("i"), py::arg("query"), "d_i(q) of seed 002 eq. 4.16.")
+      .def_static("tricube", &Lib::tricube, py::arg("d"), "K(d) of seed 002 eq. 4.17.");
 }

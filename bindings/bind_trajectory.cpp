@@ -6,8 +6,10 @@
 
 #include "common.hpp"
 #include "concurrency.hpp"
+#include "hmmotion/trajectory/bspline.hpp"
 #include "hmmotion/trajectory/durations.hpp"
 #include "hmmotion/trajectory/mlpg.hpp"
+#include "hmmotion/trajectory/path_adaptation.hpp"
 #include "hmmotion/trajectory/resample.hpp"
 #include "hmmotion/trajectory/windows.hpp"
 
@@ -184,4 +186,95 @@ void hmmotion_bind_trajectory(py::module_& root) {
         return to_numpy_index(state_sequence(index_vector(order, "order"), index_vector(counts, "counts")));
       },
       py::arg("order"), py::arg("counts"), "State order(k) repeated counts(k) times.");
+
+  // --- uniform cubic B-splines (seed 002 eq. 4.10) ---
+  py::class_<BSplineFitSettings>(m, "BSplineFitSettings",
+                                 "Settings of fit_bsplines (cpp/include/hmmotion/trajectory/bspline.hpp).")
+      .def(py::init<>())
+      .def_readwrite("n_basis", &BSplineFitSettings::n_basis, "N >= 4, or 0 to choose N by cross-validation")
+      .def_readwrite("candidates", &BSplineFitSettings::candidates, "candidate N (empty: 4 .. min(40, fit limit))")
+      .def_readwrite("cv_folds", &BSplineFitSettings::cv_folds, "folds (sample s held out in fold s mod cv_folds)")
+      .def_readwrite("through_ends", &BSplineFitSettings::through_ends,
+                     "fit subject to M(0) = first sample, M(1) = last sample");
+  m.def(
+      "bspline_basis",
+      [](Index n_basis, const py::object& t) {
+        Array a = as_2d(t, "t", 1);
+        const Vector tv = Eigen::Map<const Vector>(a.data(), a.shape(0));
+        const Matrix A = UniformCubicBSpline(n_basis).design(tv);
+        return to_numpy(MatrixR(A));
+      },
+      py::arg("n_basis"), py::arg("t"), "The len(t) x N design matrix [B_k(t_s)] of seed 002 eq. 4.10.");
+  m.def(
+      "bspline_evaluate",
+      [](const py::object& coef, const py::object& t) {
+        Array c = as_2d(coef, "coef");
+        Array a = as_2d(t, "t", 1);
+        const Vector tv = Eigen::Map<const Vector>(a.data(), a.shape(0));
+        const MatrixR cm = view(c);
+        return to_numpy(UniformCubicBSpline(cm.rows()).evaluate(cm, tv));
+      },
+      py::arg("coef"), py::arg("t"), "M(t) = sum_k b_k B_k(t) for N x D coefficients at times t in [0, 1].");
+  m.def(
+      "fit_bsplines",
+      [](const py::object& sequences, const BSplineFitSettings& st) {
+        SeqArgs s = as_seq_list(sequences, "sequences");
+        BSplineFitResult r;
+        {
+          py::gil_scoped_release release;
+          r = fit_bsplines(s.views, st);
+        }
+        py::list coef;
+        for (const auto& c : r.coef) coef.append(to_numpy(c));
+        py::dict out;
+        out["coef"] = coef;
+        out["n_basis"] = r.n_basis;
+        out["rms"] = r.rms;
+        out["candidates"] = r.candidates;
+        out["cv_error"] = r.cv_error;
+        return out;
+      },
+      py::arg("sequences"), py::arg("settings") = BSplineFitSettings{},
+      "Least-squares uniform cubic B-spline fit of time-normalised sequences, all with the same N "
+      "(dict: coef, n_basis, rms, candidates, cv_error).");
+
+  // --- adaptation relative to the linear start-end path (seed 002 sec. 4.5.1) ---
+  py::enum_<ReferencePath>(m, "ReferencePath", "The path of seed 002 sec. 4.5.1 the difference is taken against.")
+      .value("Linear", ReferencePath::Linear)
+      .value("MinimumJerk", ReferencePath::MinimumJerk);
+  py::class_<PathAdaptationSettings>(m, "PathAdaptationSettings", "Settings of PathAdaptation.")
+      .def(py::init<>())
+      .def_readwrite("n_samples", &PathAdaptationSettings::n_samples, "normalised samples of the difference")
+      .def_readwrite("reference", &PathAdaptationSettings::reference, "ReferencePath.Linear or MinimumJerk");
+  py::class_<PathAdaptation, std::shared_ptr<PathAdaptation>>(
+      m, "PathAdaptation", "The difference to the start-end path, learned and reproduced (seed 002 sec. 4.5.1).")
+      .def(py::init([](const py::object& demos, const PathAdaptationSettings& st) {
+             SeqArgs s = as_seq_list(demos, "demonstrations");
+             return std::make_shared<PathAdaptation>(s.views, st);
+           }),
+           py::arg("demonstrations"), py::arg("settings") = PathAdaptationSettings{})
+      .def_static(
+          "from_difference",
+          [](const py::object& d, const PathAdaptationSettings& st) {
+            Array a = as_2d(d, "difference");
+            return std::make_shared<PathAdaptation>(PathAdaptation::from_difference(view(a), st));
+          },
+          py::arg("difference"), py::arg("settings") = PathAdaptationSettings{})
+      .def_property_readonly("difference", [](const PathAdaptation& p) { return to_numpy(p.difference()); })
+      .def_property_readonly("reference", [](const PathAdaptation& p) { return to_numpy(p.reference()); })
+      .def(
+          "reproduce",
+          [](const PathAdaptation& p, const py::object& a, const py::object& b, Index n) {
+            Array xa = as_2d(a, "x_start", 1), xb = as_2d(b, "x_end", 1);
+            return to_numpy(p.reproduce(Eigen::Map<const Vector>(xa.data(), xa.shape(0)),
+                                        Eigen::Map<const Vector>(xb.data(), xb.shape(0)), n));
+          },
+          py::arg("x_start"), py::arg("x_end"), py::arg("n"), "The movement for a new start and end (n x D).")
+      .def(
+          "normalise",
+          [](const PathAdaptation& p, const py::object& y) {
+            Array a = as_2d(y, "y");
+            return to_numpy(p.normalise(view(a)));
+          },
+          py::arg("y"), "A demonstration in its normalised frame.");
 }

@@ -11,6 +11,7 @@ from hmmotion._base import NotFittedError
 from hmmotion._core import InvalidArgumentError, ModelFileError, NumericalError
 from hmmotion.classifier import HMMClassifier
 from hmmotion.hmm import ConvergenceMonitor, GaussianHMM
+from hmmotion.movement import MovementLibrary
 from hmmotion.reference import FrameType, MotionRecognizer, ReferencePointHMM
 from hmmotion.scenes import Demonstration, LandmarkScene
 from hmmotion.trajectory import (

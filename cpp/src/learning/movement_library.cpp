@@ -1,0 +1,207 @@
+// Movement library by locally weighted regression over B-spline coefficients
+// (cpp/include/hmmotion/learning/movement_library.hpp; derivation in docs/notes/movement.md).
+#include "hmmotion/learning/movement_library.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <limits>
+
+#include "hmmotion/core/check.hpp"
+#include "hmmotion/core/error.hpp"
+
+namespace hmmotion::learning {
+
+using trajectory::UniformCubicBSpline;
+
+double MovementLibrary::tricube(double d) {
+  const double a = std::abs(d);
+  if (!(a < 1.0)) return 0.0;
+  const double u = 1.0 - a * a * a;
+  return u * u * u;
+}
+
+MovementLibrary::MovementLibrary(const SeqList& examples, const Vector& durations, const MatrixR& features,
+                                 const MovementLibrarySettings& settings)
+    : MovementLibrary(
+          [&] {
+            HMMOTION_CHECK_ARG(!examples.empty(), "examples", "expected at least one example (the library is empty)");
+            return std::vector<MatrixR>{};
+          }(),
+          MatrixR(), settings, trajectory::BSplineFitResult{}) {
+  const Index n = static_cast<Index>(examples.size());
+  HMMOTION_CHECK_ARG(durations.size() == n, "durations", "expected ", n, " durations (one per example), got ",
+                     durations.size());
+  for (Index i = 0; i < n; ++i)
+    HMMOTION_CHECK_ARG(std::isfinite(durations(i)) && durations(i) > 0.0, "durations",
+                       "expected finite durations T_i > 0, got ", durations(i), " for example ", i);
+  HMMOTION_CHECK_ARG(features.rows() == 0 || features.rows() == n, "features", "expected ", n,
+                     " rows (one per example) or none, got ", features.rows());
+  check_finite(features, "features");
+  for (Index i = 0; i < n; ++i)
+    HMMOTION_CHECK_ARG(examples[i].rows() >= 2, "examples", "expected at least 2 samples in example ", i, ", got ",
+                       examples[i].rows());
+  trajectory::BSplineFitResult fit;
+  try {
+    fit = trajectory::fit_bsplines(examples, settings.fit);
+  } catch (const InvalidArgument& e) {
+    if (e.argument() == "sequences") throw InvalidArgument("examples", e.what() + e.argument().size() + 2);
+    throw;
+  }
+  const Index D = examples[0].cols();
+  const Index F = features.rows() == 0 ? 0 : features.cols();
+  const UniformCubicBSpline bs(fit.n_basis);
+  const RowVector B0 = bs.basis(0.0), B1 = bs.basis(1.0);
+  MatrixR Q(n, 2 * D + 1 + F);
+  for (Index i = 0; i < n; ++i) {
+    if (settings.ends_from_samples) {
+      Q.row(i).segment(0, D) = examples[i].row(0);
+      Q.row(i).segment(D, D) = examples[i].row(examples[i].rows() - 1);
+    } else {
+      Q.row(i).segment(0, D) = B0 * fit.coef[i];
+      Q.row(i).segment(D, D) = B1 * fit.coef[i];
+    }
+    Q(i, 2 * D) = durations(i);
+    if (F > 0) Q.row(i).tail(F) = features.row(i);
+  }
+  std::vector<MatrixR> coef = fit.coef;
+  *this = MovementLibrary(std::move(coef), std::move(Q), settings, std::move(fit));
+}
+
+MovementLibrary MovementLibrary::from_coefficients(const std::vector<MatrixR>& coef, const MatrixR& queries,
+                                                   const MovementLibrarySettings& settings) {
+  return MovementLibrary(coef, queries, settings, trajectory::BSplineFitResult{});
+}
+
+MovementLibrary::MovementLibrary(std::vector<MatrixR> coef, MatrixR queries, const MovementLibrarySettings& settings,
+                                 trajectory::BSplineFitResult fit)
+    : settings_(settings),
+      basis_(coef.empty() ? 4 : coef[0].rows()),
+      fit_(std::move(fit)),
+      coef_(std::move(coef)),
+      queries_(std::move(queries)) {
+  HMMOTION_CHECK_ARG(settings.support_widening == 0.0 || settings.support_widening > 1.0, "support_widening",
+                     "expected 0 (off, the literal seed 002) or a factor > 1, got ", settings.support_widening);
+  if (coef_.empty()) {  // the delegating constructor fills the library in afterwards
+    return;
+  }
+  const Index n = n_examples(), N = coef_[0].rows();
+  dim_ = coef_[0].cols();
+  HMMOTION_CHECK_ARG(dim_ > 0, "coef", "expected at least one dimension");
+  for (Index i = 0; i < n; ++i) {
+    HMMOTION_CHECK_ARG(coef_[i].rows() == N && coef_[i].cols() == dim_, "coef", "expected every example ", N, " x ",
+                       dim_, ", got ", coef_[i].rows(), " x ", coef_[i].cols(), " for example ", i);
+    check_finite(coef_[i], "coef");
+  }
+  HMMOTION_CHECK_ARG(queries_.rows() == n && queries_.cols() >= 2 * dim_ + 1, "queries", "expected ", n,
+                     " rows and at least ", 2 * dim_ + 1, " columns, got ", queries_.rows(), " x ", queries_.cols());
+  check_finite(queries_, "queries");
+  const Index Q = queries_.cols();
+  for (Index i = 0; i < n; ++i)
+    HMMOTION_CHECK_ARG(queries_(i, 2 * dim_) > 0.0, "durations", "expected T_i > 0, got ", queries_(i, 2 * dim_),
+                       " for example ", i);
+  if (settings.query_scale.size() == 0) {
+    scale_ = Vector::Ones(Q);
+  } else {
+    HMMOTION_CHECK_ARG(settings.query_scale.size() == Q, "query_scale", "expected ", Q,
+                       " weights (2 D + 1 + F), got ", settings.query_scale.size());
+    for (Index k = 0; k < Q; ++k)
+      HMMOTION_CHECK_ARG(std::isfinite(settings.query_scale(k)) && settings.query_scale(k) > 0.0, "query_scale",
+                         "expected finite weights > 0, got ", settings.query_scale(k), " at ", k);
+    scale_ = settings.query_scale;
+  }
+  a_ = Vector::Constant(n, std::numeric_limits<double>::infinity());
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double dij = (scale_.array() * (queries_.row(i) - queries_.row(j)).transpose().array()).matrix().norm();
+      HMMOTION_CHECK_ARG(dij > 0.0, "examples",
+                         detail::concat("examples ", i, " and ", j,
+                                        " have the same query point, so a_i = 0 (seed 002 eq. 4.18); seed 002 "
+                                        "eq. 4.16 needs a_i > 0: remove one or add a query feature"));
+      a_(i) = std::min(a_(i), dij);
+    }
+  ends_.resize(2, N);
+  ends_.row(0) = basis_.basis(0.0);
+  ends_.row(1) = basis_.basis(1.0);
+  ends_gram_inv_ = (ends_ * ends_.transpose()).inverse();
+}
+
+void MovementLibrary::check_query(const Eigen::Ref<const Vector>& q) const {
+  HMMOTION_CHECK_ARG(n_examples() > 0, "library", "the library is empty");
+  HMMOTION_CHECK_ARG(q.size() == query_size(), "query",
+                     detail::concat("expected ", query_size(), " entries [x_start (", dim_, "), x_end (", dim_,
+                                    "), T, ", n_features(), " features], got ", q.size()));
+  for (Index k = 0; k < q.size(); ++k)
+    HMMOTION_CHECK_ARG(std::isfinite(q(k)), "query", "expected finite values, found ", q(k), " at ", k);
+  HMMOTION_CHECK_ARG(q(2 * dim_) > 0.0, "query", "expected a duration T > 0 at index ", 2 * dim_, ", got ",
+                     q(2 * dim_));
+}
+
+double MovementLibrary::distance(Index i, const Vector& q) const {
+  check_query(q);
+  HMMOTION_CHECK_ARG(i >= 0 && i < n_examples(), "i", "expected an example index in [0, ", n_examples(), "), got ", i);
+  const double r = (scale_.array() * (q - queries_.row(i).transpose()).array()).matrix().norm();
+  return std::isinf(a_(i)) ? 0.0 : r / a_(i);
+}
+
+void MovementLibrary::query(const Eigen::Ref<const Vector>& q, MovementQueryResult& out,
+                            MovementQueryWorkspace& ws) const {
+  check_query(q);
+  const Index n = n_examples(), N = n_basis(), D = dim_, Q = query_size();
+  ws.dq.resize(Q);
+  out.weights.resize(n);
+  double dmin = std::numeric_limits<double>::infinity();
+  for (Index i = 0; i < n; ++i) {
+    double s2 = 0.0;
+    for (Index k = 0; k < Q; ++k) {
+      const double v = scale_(k) * (q(k) - queries_(i, k));
+      s2 += v * v;
+    }
+    const double d = std::isinf(a_(i)) ? 0.0 : std::sqrt(s2) / a_(i);  // seed 002 eq. 4.16
+    out.weights(i) = d;
+    dmin = std::min(dmin, d);
+  }
+  out.scale = settings_.support_widening > 0.0 ? std::max(1.0, settings_.support_widening * dmin) : 1.0;
+  double W = 0.0;
+  for (Index i = 0; i < n; ++i) {
+    out.weights(i) = tricube(out.weights(i) / out.scale);  // seed 002 eq. 4.17
+    W += out.weights(i);
+  }
+  if (!(W > 0.0))
+    throw InvalidArgument("query", detail::concat("outside the support of every example (the nearest has d_i = ", dmin,
+                                                  " >= 1, seed 002 eqs. 4.16-4.17); set support_widening > 1 to "
+                                                  "widen the kernels"));
+  // unconstrained minimiser of seed 002 eqs. 4.13 + 4.15: the weighted mean of the coefficients
+  out.coef.resize(N, D);
+  out.coef.setZero();
+  for (Index i = 0; i < n; ++i)
+    if (out.weights(i) > 0.0) out.coef.noalias() += (out.weights(i) / W) * coef_[i];
+  out.duration = q(2 * D);
+  if (!settings_.constrain_ends) return;
+  // seed 002 eq. 4.14: C b = E, C = [B(0); B(1)]; the cost is W ||b - bbar||^2 + const, so the constrained
+  // minimiser is the Euclidean projection b = bbar - C' (C C')^-1 (C bbar - E), per dimension
+  for (Index d = 0; d < D; ++d) {
+    double r0 = -q(d), r1 = -q(D + d);
+    for (Index k = 0; k < N; ++k) {
+      r0 += ends_(0, k) * out.coef(k, d);
+      r1 += ends_(1, k) * out.coef(k, d);
+    }
+    const double l0 = ends_gram_inv_(0, 0) * r0 + ends_gram_inv_(0, 1) * r1;
+    const double l1 = ends_gram_inv_(1, 0) * r0 + ends_gram_inv_(1, 1) * r1;
+    for (Index k = 0; k < N; ++k) out.coef(k, d) -= ends_(0, k) * l0 + ends_(1, k) * l1;
+  }
+}
+
+MovementQueryResult MovementLibrary::query(const Vector& q) const {
+  MovementQueryResult out;
+  MovementQueryWorkspace ws;
+  query(q, out, ws);
+  return out;
+}
+
+MatrixR MovementLibrary::generate(const Vector& q, Index n) const {
+  const MovementQueryResult r = query(q);
+  return basis_.sample(r.coef, n);
+}
+
+}  // namespace hmmotion::learning

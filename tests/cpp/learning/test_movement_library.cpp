@@ -1,0 +1,308 @@
+#define BOOST_TEST_MODULE learning_movement_library
+#include <boost/test/unit_test.hpp>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "hmmotion/core/error.hpp"
+#include "hmmotion/core/rng.hpp"
+#include "hmmotion/learning/movement_library.hpp"
+
+using namespace hmmotion;
+using namespace hmmotion::learning;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// n reaching-like 3-D examples: a bump between a random start and end, T samples
+std::vector<MatrixR> reaches(int n, Index T, Rng& rng, Vector& durations) {
+  std::vector<MatrixR> out;
+  durations.resize(n);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector3d s, e;
+    for (int k = 0; k < 3; ++k) {
+      s(k) = rng.normal();
+      e(k) = 2.0 + rng.normal();
+    }
+    const double amp = 0.5 + rng.uniform();
+    MatrixR y(T, 3);
+    for (Index t = 0; t < T; ++t) {
+      const double u = static_cast<double>(t) / (T - 1);
+      const double sm = u * u * (3 - 2 * u);
+      y.row(t) = (s + sm * (e - s)).transpose();
+      y(t, 2) += amp * std::sin(kPi * u) + 0.01 * rng.normal();
+    }
+    out.push_back(y);
+    durations(i) = 1.0 + rng.uniform();
+  }
+  return out;
+}
+
+SeqList views(const std::vector<MatrixR>& ys) {
+  SeqList v;
+  for (const auto& y : ys) v.push_back(as_seq(y));
+  return v;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(tricube_by_hand) {
+  BOOST_TEST(MovementLibrary::tricube(0.0) == 1.0);
+  BOOST_TEST(MovementLibrary::tricube(0.5) == 0.669921875);  // (1 - 1/8)^3 = (7/8)^3
+  BOOST_TEST(MovementLibrary::tricube(-0.5) == 0.669921875);
+  BOOST_TEST(std::abs(MovementLibrary::tricube(0.9) - std::pow(1 - 0.729, 3)) < 1e-15);
+  BOOST_TEST(MovementLibrary::tricube(1.0) == 0.0);
+  BOOST_TEST(MovementLibrary::tricube(3.0) == 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(bandwidths_and_distances_by_hand) {
+  // 1-D examples given by coefficients; queries [x_start, x_end, T] chosen so the distances are 3-4-5 triangles
+  std::vector<MatrixR> coef(3, MatrixR::Zero(4, 1));
+  MatrixR Q(3, 3);
+  Q << 0, 0, 1,  //
+      3, 4, 1,   // ||q1 - q0|| = 5
+      0, 0, 2;   // ||q2 - q0|| = 1, ||q2 - q1|| = sqrt(9 + 16 + 1)
+  MovementLibrarySettings st;
+  const MovementLibrary lib = MovementLibrary::from_coefficients(coef, Q, st);
+  BOOST_TEST(lib.bandwidths()(0) == 1.0);
+  BOOST_TEST(std::abs(lib.bandwidths()(1) - 5.0) < 1e-15);  // min(5, sqrt(26))
+  BOOST_TEST(lib.bandwidths()(2) == 1.0);
+  Vector q(3);
+  q << 0, 0, 1.5;
+  BOOST_TEST(lib.distance(0, q) == 0.5);
+  BOOST_TEST(lib.distance(2, q) == 0.5);
+  BOOST_TEST(std::abs(lib.distance(1, q) - std::sqrt(25.25) / 5.0) < 1e-15);
+  const MovementQueryResult r = lib.query(q);
+  BOOST_TEST(r.weights(0) == 0.669921875);
+  BOOST_TEST(r.weights(2) == 0.669921875);
+  BOOST_TEST(r.weights(1) == MovementLibrary::tricube(std::sqrt(25.25) / 5.0));
+  // query scaling: weighting T by 2 doubles the T differences
+  st.query_scale = Vector::Ones(3);
+  st.query_scale(2) = 2.0;
+  const MovementLibrary scaled = MovementLibrary::from_coefficients(coef, Q, st);
+  BOOST_TEST(scaled.bandwidths()(0) == 2.0);
+  BOOST_TEST(scaled.distance(0, q) == 0.5);
+}
+
+BOOST_AUTO_TEST_CASE(one_example_returns_it) {
+  Rng rng(1);
+  Vector T;
+  const auto ys = reaches(1, 80, rng, T);
+  for (bool through : {false, true}) {
+    MovementLibrarySettings st;
+    st.fit.n_basis = 12;
+    st.fit.through_ends = through;
+    st.ends_from_samples = through;
+    const MovementLibrary lib(views(ys), T, MatrixR(), st);
+    BOOST_TEST(std::isinf(lib.bandwidths()(0)));
+    const MovementQueryResult r = lib.query(Vector(lib.queries().row(0).transpose()));
+    BOOST_TEST((r.coef - lib.coefficients()[0]).cwiseAbs().maxCoeff() < 1e-12);
+    BOOST_TEST(r.duration == T(0));
+    // any other query: the example moved onto the new ends (still weight 1)
+    Vector q = lib.queries().row(0).transpose();
+    q.head(3).array() += 0.3;
+    const MovementQueryResult s = lib.query(q);
+    BOOST_TEST(s.weights(0) == 1.0);
+    BOOST_TEST((lib.basis().basis(0.0) * s.coef - q.head(3).transpose()).norm() < 1e-12);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(examples_are_reproduced_and_ends_are_exact) {
+  Rng rng(2);
+  Vector T;
+  const auto ys = reaches(30, 120, rng, T);
+  for (int mode = 0; mode < 2; ++mode) {
+    MovementLibrarySettings st;
+    st.fit.n_basis = 20;
+    st.fit.through_ends = mode == 1;
+    st.ends_from_samples = mode == 1;
+    const MovementLibrary lib(views(ys), T, MatrixR(), st);
+    for (Index i = 0; i < lib.n_examples(); ++i) {
+      const Vector qi = lib.queries().row(i).transpose();
+      const MovementQueryResult r = lib.query(qi);
+      BOOST_TEST((r.coef - lib.coefficients()[i]).cwiseAbs().maxCoeff() < 1e-9);  // M(q_i) = M_i
+      if (mode == 1) {  // q_i holds the recorded ends
+        BOOST_TEST((qi.head(3).transpose() - ys[i].row(0)).norm() == 0.0);
+        BOOST_TEST((lib.basis().basis(0.0) * r.coef - ys[i].row(0)).cwiseAbs().maxCoeff() < 1e-9);
+      }
+    }
+    // random queries between examples: start and end exact (with widening so that every query has support)
+    st.support_widening = 2.0;
+    const MovementLibrary wide(views(ys), T, MatrixR(), st);
+    MovementQueryResult r;
+    MovementQueryWorkspace ws;
+    for (int k = 0; k < 50; ++k) {
+      const Index i = k % 30, j = (k * 7 + 3) % 30;
+      const double u = rng.uniform();
+      Vector q = (1 - u) * wide.queries().row(i).transpose() + u * wide.queries().row(j).transpose();
+      q.head(6).array() += 0.2 * rng.normal();
+      wide.query(q, r, ws);
+      const MatrixR m = wide.basis().sample(r.coef, 50);
+      BOOST_TEST((m.row(0) - q.head(3).transpose()).cwiseAbs().maxCoeff() < 1e-9);
+      BOOST_TEST((m.row(49) - q.segment(3, 3).transpose()).cwiseAbs().maxCoeff() < 1e-9);
+    }
+    // widening leaves the examples alone
+    for (Index i = 0; i < wide.n_examples(); ++i)
+      BOOST_TEST((wide.query(Vector(wide.queries().row(i).transpose())).coef - wide.coefficients()[i])
+                     .cwiseAbs()
+                     .maxCoeff() < 1e-9);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(the_projection_matches_a_dense_kkt_solve) {
+  Rng rng(4);
+  Vector T;
+  const auto ys = reaches(12, 90, rng, T);
+  MovementLibrarySettings st;
+  st.fit.n_basis = 10;
+  st.support_widening = 3.0;  // many examples with weight
+  const MovementLibrary lib(views(ys), T, MatrixR(), st);
+  const Index N = 10, D = 3, n = lib.n_examples();
+  for (int k = 0; k < 10; ++k) {
+    Vector q = 0.5 * (lib.queries().row(k).transpose() + lib.queries().row((k + 5) % n).transpose());
+    q.head(6).array() += 0.5 * rng.normal();
+    const MovementQueryResult r = lib.query(q);
+    BOOST_TEST((r.weights.array() > 0).count() >= 2);
+    // unknowns x = vec(b) (row-major: x[k D + d] = b(k, d)); min sum_i w_i ||b_i - b||^2 s.t. B(0) b = x_s, B(1) b = x_e
+    const Index nx = N * D, nc = 2 * D;
+    Matrix K = Matrix::Zero(nx + nc, nx + nc);
+    Vector rhs = Vector::Zero(nx + nc);
+    for (Index i = 0; i < n; ++i)
+      for (Index a = 0; a < N; ++a)
+        for (Index d = 0; d < D; ++d) {
+          K(a * D + d, a * D + d) += 2.0 * r.weights(i);
+          rhs(a * D + d) += 2.0 * r.weights(i) * lib.coefficients()[i](a, d);
+        }
+    const RowVector B0 = lib.basis().basis(0.0), B1 = lib.basis().basis(1.0);
+    for (Index d = 0; d < D; ++d) {
+      for (Index a = 0; a < N; ++a) {
+        K(nx + d, a * D + d) = K(a * D + d, nx + d) = B0(a);
+        K(nx + D + d, a * D + d) = K(a * D + d, nx + D + d) = B1(a);
+      }
+      rhs(nx + d) = q(d);
+      rhs(nx + D + d) = q(D + d);
+    }
+    const Vector x = Eigen::FullPivLU<Matrix>(K).solve(rhs);
+    double err = 0.0;
+    for (Index a = 0; a < N; ++a)
+      for (Index d = 0; d < D; ++d) err = std::max(err, std::abs(x(a * D + d) - r.coef(a, d)));
+    BOOST_TEST(err < 1e-10);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(user_query_features_take_part_in_the_distance) {
+  Rng rng(6);
+  Vector T;
+  const auto ys = reaches(2, 50, rng, T);
+  // the same ends and duration for both, told apart only by the feature
+  std::vector<MatrixR> same = {ys[0], ys[0]};
+  for (Index t = 1; t + 1 < 50; ++t) same[1](t, 2) += std::sin(kPi * t / 49.0);
+  Vector TT = Vector::Constant(2, 1.5);
+  MovementLibrarySettings st;
+  st.fit.n_basis = 8;
+  st.fit.through_ends = true;
+  st.ends_from_samples = true;
+  BOOST_CHECK_THROW(MovementLibrary(views(same), TT, MatrixR(), st), InvalidArgument);  // a_i = 0
+  MatrixR f(2, 1);
+  f << 0.0, 1.0;
+  const MovementLibrary lib(views(same), TT, f, st);
+  BOOST_TEST(lib.query_size() == 8);
+  BOOST_TEST(lib.n_features() == 1);
+  for (Index i = 0; i < 2; ++i)
+    BOOST_TEST((lib.query(Vector(lib.queries().row(i).transpose())).coef - lib.coefficients()[i]).cwiseAbs().maxCoeff() <
+               1e-9);
+  Vector q = lib.queries().row(0).transpose();
+  q(7) = 0.5;  // halfway: equal weights
+  const MovementQueryResult r = lib.query(q);
+  BOOST_TEST(std::abs(r.weights(0) - r.weights(1)) < 1e-15);
+}
+
+BOOST_AUTO_TEST_CASE(bad_queries_and_libraries_give_typed_errors) {
+  Rng rng(8);
+  Vector T;
+  const auto ys = reaches(5, 60, rng, T);
+  MovementLibrarySettings st;
+  st.fit.n_basis = 8;
+  const MovementLibrary lib(views(ys), T, MatrixR(), st);
+  auto arg_of = [&](const Vector& q) {
+    try {
+      lib.query(q);
+    } catch (const InvalidArgument& e) {
+      return e.argument();
+    }
+    return std::string("none");
+  };
+  Vector q = lib.queries().row(0).transpose();
+  BOOST_TEST(arg_of(Vector::Zero(6)) == "query");  // wrong length
+  Vector bad = q;
+  bad(1) = std::numeric_limits<double>::quiet_NaN();
+  BOOST_TEST(arg_of(bad) == "query");
+  bad = q;
+  bad(6) = 0.0;
+  BOOST_TEST(arg_of(bad) == "query");  // T <= 0
+  bad(6) = -1.0;
+  BOOST_TEST(arg_of(bad) == "query");
+  bad = q;
+  bad.head(3).array() += 1e3;  // far from everything: no support (literal reading)
+  BOOST_TEST(arg_of(bad) == "query");
+  BOOST_TEST(arg_of(q) == "none");
+  BOOST_CHECK_THROW(MovementLibrary(SeqList{}, Vector(), MatrixR(), st), InvalidArgument);  // empty library
+  try {
+    MovementLibrary(SeqList{}, Vector(), MatrixR(), st);
+  } catch (const InvalidArgument& e) {
+    BOOST_TEST(e.argument() == "examples");
+  }
+  BOOST_CHECK_THROW(MovementLibrary(views(ys), Vector::Ones(4), MatrixR(), st), InvalidArgument);
+  Vector negT = T;
+  negT(2) = -1;
+  BOOST_CHECK_THROW(MovementLibrary(views(ys), negT, MatrixR(), st), InvalidArgument);
+  st.support_widening = 0.5;
+  BOOST_CHECK_THROW(MovementLibrary(views(ys), T, MatrixR(), st), InvalidArgument);
+  st.support_widening = 0.0;
+  st.query_scale = Vector::Ones(3);
+  BOOST_CHECK_THROW(MovementLibrary(views(ys), T, MatrixR(), st), InvalidArgument);
+  st.query_scale = Vector();
+  st.fit.n_basis = 80;  // longer than the examples
+  try {
+    MovementLibrary(views(ys), T, MatrixR(), st);
+    BOOST_TEST(false);
+  } catch (const InvalidArgument& e) {
+    BOOST_TEST(e.argument() == "examples");
+  }
+}
+
+BOOST_AUTO_TEST_CASE(queries_from_many_threads_agree) {
+  Rng rng(9);
+  Vector T;
+  const auto ys = reaches(30, 100, rng, T);
+  MovementLibrarySettings st;
+  st.fit.n_basis = 20;
+  st.support_widening = 2.0;
+  const MovementLibrary lib(views(ys), T, MatrixR(), st);
+  std::vector<Vector> qs;
+  for (int k = 0; k < 64; ++k) {
+    Vector q = lib.queries().row(k % 30).transpose();
+    q.head(6).array() += 0.3 * rng.normal();
+    qs.push_back(q);
+  }
+  std::vector<MatrixR> serial;
+  for (const auto& q : qs) serial.push_back(lib.query(q).coef);
+  std::vector<std::vector<MatrixR>> par(4);
+  std::vector<std::thread> th;
+  for (int t = 0; t < 4; ++t)
+    th.emplace_back([&, t] {
+      MovementQueryResult r;
+      MovementQueryWorkspace ws;
+      for (int rep = 0; rep < 20; ++rep)
+        for (const auto& q : qs) {
+          lib.query(q, r, ws);
+          if (rep == 0) par[t].push_back(r.coef);
+        }
+    });
+  for (auto& x : th) x.join();
+  for (int t = 0; t < 4; ++t)
+    for (size_t k = 0; k < qs.size(); ++k) BOOST_TEST((par[t][k] - serial[k]).cwiseAbs().maxCoeff() == 0.0);
+}
