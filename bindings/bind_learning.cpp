@@ -115,10 +115,18 @@ void hmmotion_bind_learning(py::module_& root) {
   py::class_<learning::MovementLibrarySettings>(
       m, "MovementLibrarySettings", "Settings of MovementLibrary (cpp/include/hmmotion/learning/movement_library.hpp).")
       .def(py::init<>())
-      .def_readwrite("fit", &learning::MovementLibrarySettings::fit, "the B-spline fit (trajectory.BSplineFitSettings)")
       .def_property(
-          "query_scale",
-          [](const learning::MovementLibrarySettings& s) { return to_numpy(s.query_scale); },
+          "fit",
+          [](py::object self) {
+            auto& s = self.cast<learning::MovementLibrarySettings&>();
+            return py::cast(&s.fit, py::return_value_policy::reference_internal, self);
+          },
+          [](learning::MovementLibrarySettings& s, const py::object& f) {
+            s.fit = f.cast<trajectory::BSplineFitSettings>();
+          },
+          "the B-spline fit (a trajectory.BSplineFitSettings, bound in place)")
+      .def_property(
+          "query_scale", [](const learning::MovementLibrarySettings& s) { return to_numpy(s.query_scale); },
           [](learning::MovementLibrarySettings& s, const py::object& v) {
             if (v.is_none()) {
               s.query_scale = Vector();
@@ -130,8 +138,7 @@ void hmmotion_bind_learning(py::module_& root) {
           "per query component weights (empty: ones)")
       .def_readwrite("ends_from_samples", &learning::MovementLibrarySettings::ends_from_samples,
                      "q_i's ends from the recorded samples (True) or from the fitted spline (False, literal)")
-      .def_readwrite("constrain_ends", &learning::MovementLibrarySettings::constrain_ends,
-                     "impose seed 002 eq. 4.14")
+      .def_readwrite("constrain_ends", &learning::MovementLibrarySettings::constrain_ends, "impose seed 002 eq. 4.14")
       .def_readwrite("support_widening", &learning::MovementLibrarySettings::support_widening,
                      "0: literal (no support -> error); rho > 1: widen the kernels to reach the nearest example");
 
@@ -153,8 +160,7 @@ void hmmotion_bind_learning(py::module_& root) {
                                         "4.10-4.18); queries are const and run without the GIL.")
       .def(py::init([as_vector](const py::object& examples, const py::object& durations, const py::object& features,
                                 const learning::MovementLibrarySettings& st) {
-             if (py::isinstance<py::sequence>(examples) && !py::isinstance<py::str>(examples) &&
-                 py::len(examples) == 0)
+             if (py::isinstance<py::sequence>(examples) && !py::isinstance<py::str>(examples) && py::len(examples) == 0)
                throw InvalidArgument("examples", "expected at least one example (the library is empty)");
              SeqArgs s = as_seq_list(examples, "examples");
              const Vector T = as_vector(durations, "durations");
@@ -167,7 +173,7 @@ void hmmotion_bind_learning(py::module_& root) {
              return std::make_shared<Lib>(s.views, T, F, st);
            }),
            py::arg("examples"), py::arg("durations"), py::arg("features") = py::none(),
-           py::arg("settings") = learning::MovementLibrarySettings{})
+           py::arg_v("settings", learning::MovementLibrarySettings{}, "MovementLibrarySettings()"))
       .def_static(
           "from_coefficients",
           [](const py::object& coef, const py::object& queries, const learning::MovementLibrarySettings& st) {
@@ -177,7 +183,8 @@ void hmmotion_bind_learning(py::module_& root) {
             Array q = as_2d(queries, "queries");
             return std::make_shared<Lib>(Lib::from_coefficients(cm, view(q), st));
           },
-          py::arg("coef"), py::arg("queries"), py::arg("settings") = learning::MovementLibrarySettings{})
+          py::arg("coef"), py::arg("queries"),
+          py::arg_v("settings", learning::MovementLibrarySettings{}, "MovementLibrarySettings()"))
       .def_property_readonly("n_examples", &Lib::n_examples)
       .def_property_readonly("dim", &Lib::dim)
       .def_property_readonly("n_basis", &Lib::n_basis)
@@ -220,7 +227,8 @@ void hmmotion_bind_learning(py::module_& root) {
           },
           py::arg("query"), py::arg("n"), "M(q; t) at n equally spaced times over [0, T] (n x D).")
       .def(
-          "distance", [as_vector](const Lib& l, Index i, const py::object& q) { return l.distance(i, as_vector(q, "query")); },
+          "distance",
+          [as_vector](const Lib& l, Index i, const py::object& q) { return l.distance(i, as_vector(q, "query")); },
           py::arg("i"), py::arg("query"), "d_i(q) of seed 002 eq. 4.16.")
       .def_static("tricube", &Lib::tricube, py::arg("d"), "K(d) of seed 002 eq. 4.17.");
 }

@@ -234,7 +234,7 @@ void hmmotion_bind_trajectory(py::module_& root) {
         out["cv_error"] = r.cv_error;
         return out;
       },
-      py::arg("sequences"), py::arg("settings") = BSplineFitSettings{},
+      py::arg("sequences"), py::arg_v("settings", BSplineFitSettings{}, "BSplineFitSettings()"),
       "Least-squares uniform cubic B-spline fit of time-normalised sequences, all with the same N "
       "(dict: coef, n_basis, rms, candidates, cv_error).");
 
@@ -252,14 +252,14 @@ void hmmotion_bind_trajectory(py::module_& root) {
              SeqArgs s = as_seq_list(demos, "demonstrations");
              return std::make_shared<PathAdaptation>(s.views, st);
            }),
-           py::arg("demonstrations"), py::arg("settings") = PathAdaptationSettings{})
+           py::arg("demonstrations"), py::arg_v("settings", PathAdaptationSettings{}, "PathAdaptationSettings()"))
       .def_static(
           "from_difference",
           [](const py::object& d, const PathAdaptationSettings& st) {
             Array a = as_2d(d, "difference");
             return std::make_shared<PathAdaptation>(PathAdaptation::from_difference(view(a), st));
           },
-          py::arg("difference"), py::arg("settings") = PathAdaptationSettings{})
+          py::arg("difference"), py::arg_v("settings", PathAdaptationSettings{}, "PathAdaptationSettings()"))
       .def_property_readonly("difference", [](const PathAdaptation& p) { return to_numpy(p.difference()); })
       .def_property_readonly("reference", [](const PathAdaptation& p) { return to_numpy(p.reference()); })
       .def(

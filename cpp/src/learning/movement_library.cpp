@@ -102,8 +102,8 @@ MovementLibrary::MovementLibrary(std::vector<MatrixR> coef, MatrixR queries, con
   if (settings.query_scale.size() == 0) {
     scale_ = Vector::Ones(Q);
   } else {
-    HMMOTION_CHECK_ARG(settings.query_scale.size() == Q, "query_scale", "expected ", Q,
-                       " weights (2 D + 1 + F), got ", settings.query_scale.size());
+    HMMOTION_CHECK_ARG(settings.query_scale.size() == Q, "query_scale", "expected ", Q, " weights (2 D + 1 + F), got ",
+                       settings.query_scale.size());
     for (Index k = 0; k < Q; ++k)
       HMMOTION_CHECK_ARG(std::isfinite(settings.query_scale(k)) && settings.query_scale(k) > 0.0, "query_scale",
                          "expected finite weights > 0, got ", settings.query_scale(k), " at ", k);

@@ -55,9 +55,7 @@ MatrixR UniformCubicBSpline::evaluate(const MatrixR& coef, const Vector& t) cons
   return out;
 }
 
-MatrixR UniformCubicBSpline::sample(const MatrixR& coef, Index n) const {
-  return evaluate(coef, normalised_times(n));
-}
+MatrixR UniformCubicBSpline::sample(const MatrixR& coef, Index n) const { return evaluate(coef, normalised_times(n)); }
 
 Vector normalised_times(Index T) {
   HMMOTION_CHECK_ARG(T >= 2, "T", "expected at least 2 samples, got ", T);
@@ -139,8 +137,8 @@ BSplineFitResult fit_bsplines(const SeqList& sequences, const BSplineFitSettings
     std::vector<Index> cand = settings.candidates;
     if (cand.empty())
       for (Index n = 4; n <= std::min<Index>(40, train_min - 1); ++n) cand.push_back(n);
-    HMMOTION_CHECK_ARG(!cand.empty(), "sequences", "expected sequences long enough for cross-validation (got ",
-                       T_min, " samples in the shortest)");
+    HMMOTION_CHECK_ARG(!cand.empty(), "sequences", "expected sequences long enough for cross-validation (got ", T_min,
+                       " samples in the shortest)");
     for (Index n : cand)
       HMMOTION_CHECK_ARG(n >= 4 && n < train_min, "candidates",
                          detail::concat("expected each candidate in [4, ", train_min - 1, "], got ", n));

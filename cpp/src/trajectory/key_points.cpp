@@ -31,7 +31,8 @@ KeyPoints detect_key_points(const Eigen::Ref<const MatrixR>& y, double dt, const
   for (Index s = w; s + w < T; ++s) {
     const Vector in = (y.row(s) - y.row(s - w)).transpose(), out = (y.row(s + w) - y.row(s)).transpose();
     const double ni = in.norm(), no = out.norm();
-    if (ni > 0 && no > 0) angle(s) = std::acos(std::clamp(in.dot(out) / (ni * no), -1.0, 1.0)) * (180.0 / 3.14159265358979323846);
+    if (ni > 0 && no > 0)
+      angle(s) = std::acos(std::clamp(in.dot(out) / (ni * no), -1.0, 1.0)) * (180.0 / 3.14159265358979323846);
   }
   std::vector<int> kind(static_cast<size_t>(T), 0);
   kind[0] |= kStart;
@@ -87,8 +88,7 @@ MatrixR interpolate_through(const MatrixR& p, const Vector& t, Index n_out) {
     for (Index j = 0; j + 1 < n; ++j) delta(j) = (p(j + 1, d) - p(j, d)) / (t(j + 1) - t(j));
     m(0, d) = delta(0);
     m(n - 1, d) = delta(n - 2);
-    for (Index j = 1; j + 1 < n; ++j)
-      m(j, d) = delta(j - 1) * delta(j) <= 0 ? 0.0 : 0.5 * (delta(j - 1) + delta(j));
+    for (Index j = 1; j + 1 < n; ++j) m(j, d) = delta(j - 1) * delta(j) <= 0 ? 0.0 : 0.5 * (delta(j - 1) + delta(j));
     for (Index j = 0; j + 1 < n; ++j) {
       if (delta(j) == 0) {
         m(j, d) = m(j + 1, d) = 0;

@@ -49,8 +49,7 @@ PathAdaptation::PathAdaptation(const SeqList& demos, const PathAdaptationSetting
   HMMOTION_CHECK_ARG(settings.n_samples >= 2, "n_samples", "expected at least 2 samples, got ", settings.n_samples);
   HMMOTION_CHECK_ARG(!demos.empty(), "demonstrations", "expected at least one demonstration");
   dim_ = demos[0].cols();
-  HMMOTION_CHECK_ARG(dim_ == 2 || dim_ == 3, "demonstrations", "expected 2-D or 3-D positions, got ", dim_,
-                     " columns");
+  HMMOTION_CHECK_ARG(dim_ == 2 || dim_ == 3, "demonstrations", "expected 2-D or 3-D positions, got ", dim_, " columns");
   delta_ = MatrixR::Zero(settings.n_samples, dim_);
   for (size_t i = 0; i < demos.size(); ++i) {
     HMMOTION_CHECK_ARG(demos[i].cols() == dim_ && demos[i].rows() >= 2, "demonstrations",

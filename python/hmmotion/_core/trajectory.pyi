@@ -9,9 +9,16 @@ import numpy.typing
 import typing
 
 __all__: list[str] = [
+    "BSplineFitSettings",
     "DeltaWindows",
     "MLPGWorkspace",
+    "PathAdaptation",
+    "PathAdaptationSettings",
+    "ReferencePath",
+    "bspline_basis",
+    "bspline_evaluate",
     "dynamic_features",
+    "fit_bsplines",
     "generation_error",
     "mlpg",
     "mlpg_diag",
@@ -39,6 +46,129 @@ class DeltaWindows:
     @property
     def size(self) -> int: ...
 
+class BSplineFitSettings:
+    """
+    Settings of fit_bsplines (cpp/include/hmmotion/trajectory/bspline.hpp).
+    """
+    def __init__(self) -> None: ...
+    @property
+    def candidates(self) -> list[int]:
+        """
+        candidate N (empty: 4 .. min(40, fit limit))
+        """
+    @candidates.setter
+    def candidates(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None: ...
+    @property
+    def cv_folds(self) -> int:
+        """
+        folds (sample s held out in fold s mod cv_folds)
+        """
+    @cv_folds.setter
+    def cv_folds(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def n_basis(self) -> int:
+        """
+        N >= 4, or 0 to choose N by cross-validation
+        """
+    @n_basis.setter
+    def n_basis(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def through_ends(self) -> bool:
+        """
+        fit subject to M(0) = first sample, M(1) = last sample
+        """
+    @through_ends.setter
+    def through_ends(self, arg0: bool) -> None: ...
+
+class ReferencePath:
+    """
+    The path of seed 002 sec. 4.5.1 the difference is taken against.
+
+    Members:
+
+      Linear
+
+      MinimumJerk
+    """
+
+    Linear: typing.ClassVar[ReferencePath]
+    MinimumJerk: typing.ClassVar[ReferencePath]
+    __members__: typing.ClassVar[dict[str, ReferencePath]]
+    @typing.overload
+    def __eq__(self, other: ReferencePath) -> bool: ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool: ...
+    def __getstate__(self) -> int: ...
+    def __hash__(self) -> int: ...
+    def __index__(self) -> int: ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    def __int__(self) -> int: ...
+    @typing.overload
+    def __ne__(self, other: ReferencePath) -> bool: ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool: ...
+    def __repr__(self) -> str: ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    def __str__(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+class PathAdaptationSettings:
+    """
+    Settings of PathAdaptation.
+    """
+    def __init__(self) -> None: ...
+    @property
+    def n_samples(self) -> int:
+        """
+        normalised samples of the difference
+        """
+    @n_samples.setter
+    def n_samples(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def reference(self) -> ReferencePath:
+        """
+        ReferencePath.Linear or MinimumJerk
+        """
+    @reference.setter
+    def reference(self, arg0: ReferencePath) -> None: ...
+
+class PathAdaptation:
+    """
+    The difference to the start-end path, learned and reproduced (seed 002 sec. 4.5.1).
+    """
+    @staticmethod
+    def from_difference(difference: typing.Any, settings: PathAdaptationSettings = ...) -> PathAdaptation: ...
+    def __init__(self, demonstrations: typing.Any, settings: PathAdaptationSettings = ...) -> None: ...
+    def normalise(self, y: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        A demonstration in its normalised frame.
+        """
+    def reproduce(
+        self, x_start: typing.Any, x_end: typing.Any, n: typing.SupportsInt | typing.SupportsIndex
+    ) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The movement for a new start and end (n x D).
+        """
+    @property
+    def difference(self) -> numpy.typing.NDArray[numpy.float64]: ...
+    @property
+    def reference(self) -> numpy.typing.NDArray[numpy.float64]: ...
+
+def bspline_basis(
+    n_basis: typing.SupportsInt | typing.SupportsIndex, t: typing.Any
+) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    The len(t) x N design matrix [B_k(t_s)] of seed 002 eq. 4.10.
+    """
+
+def bspline_evaluate(coef: typing.Any, t: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    M(t) = sum_k b_k B_k(t) for N x D coefficients at times t in [0, 1].
+    """
+
 def dynamic_features(
     x: typing.Any,
     windows: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]],
@@ -46,6 +176,11 @@ def dynamic_features(
 ) -> numpy.typing.NDArray[numpy.float64]:
     """
     x: T x D -> T x (D J), window-major.
+    """
+
+def fit_bsplines(sequences: typing.Any, settings: BSplineFitSettings = ...) -> dict:
+    """
+    Least-squares uniform cubic B-spline fit of time-normalised sequences, all with the same N (dict: coef, n_basis, rms, candidates, cv_error).
     """
 
 def generation_error(y: typing.Any, y_hat: typing.Any) -> float:

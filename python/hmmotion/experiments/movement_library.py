@@ -185,7 +185,9 @@ def report(cfg, args, names, err, ends, failed, elapsed):
     end_rows = []
     for m in METHODS:
         e = np.array(ends[m]) if ends[m] else np.full((1, 2), np.nan)
-        end_rows.append([m, f"{e[:, 0].max():.2e}", f"{e[:, 1].max():.2e}", f"{e[:, 0].mean():.2e}", f"{e[:, 1].mean():.2e}"])
+        end_rows.append(
+            [m, f"{e[:, 0].max():.2e}", f"{e[:, 1].max():.2e}", f"{e[:, 0].mean():.2e}", f"{e[:, 1].mean():.2e}"]
+        )
     n_folds = len(names) * len(cfg["folds"])
     text = "\n\n".join(
         [
@@ -219,8 +221,13 @@ def plot(examples, folder: Path):
     cols = min(3, len(names))
     rows = (len(names) + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(5 * cols, 4.4 * rows), squeeze=False)
-    styles = {"library-w": ("r", "-", 2), "promp": ("g", "--", 1), "dmp-near": ("c", "--", 1), "gmr": ("m", ":", 1.5),
-              "hmm": ("b", "-.", 1)}
+    styles = {
+        "library-w": ("r", "-", 2),
+        "promp": ("g", "--", 1),
+        "dmp-near": ("c", "--", 1),
+        "gmr": ("m", ":", 1.5),
+        "hmm": ("b", "-.", 1),
+    }
     for ax, name in zip(axes.ravel(), names):
         train, y, gens = examples[name]
         for j, d in enumerate(train):
@@ -228,15 +235,21 @@ def plot(examples, folder: Path):
         ax.plot(y[:, 0], y[:, 1], "k", lw=2, label="held-out demo")
         for m, (c, ls, lw) in styles.items():
             if m in gens:
-                ax.plot(gens[m][:, 0], gens[m][:, 1], color=c, ls=ls, lw=lw,
-                        label=f"{m} ({generation_error(y, gens[m]):.2f} mm)")
+                ax.plot(
+                    gens[m][:, 0],
+                    gens[m][:, 1],
+                    color=c,
+                    ls=ls,
+                    lw=lw,
+                    label=f"{m} ({generation_error(y, gens[m]):.2f} mm)",
+                )
         ax.plot(*y[0], "ko")
         ax.set_title(f"LASA {name}, fold 0")
         ax.set_xlabel("x (mm)")
         ax.set_ylabel("y (mm)")
         ax.set_aspect("equal", adjustable="datalim")
         ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
-    for ax in axes.ravel()[len(names):]:
+    for ax in axes.ravel()[len(names) :]:
         ax.set_visible(False)
     fig.suptitle("Movement library (seed 002 sec. 4.5.2) against ProMP, DMP, GMR and HMM+MLPG: leave-one-out")
     fig.tight_layout()

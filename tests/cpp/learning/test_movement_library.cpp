@@ -124,7 +124,7 @@ BOOST_AUTO_TEST_CASE(examples_are_reproduced_and_ends_are_exact) {
       const Vector qi = lib.queries().row(i).transpose();
       const MovementQueryResult r = lib.query(qi);
       BOOST_TEST((r.coef - lib.coefficients()[i]).cwiseAbs().maxCoeff() < 1e-9);  // M(q_i) = M_i
-      if (mode == 1) {  // q_i holds the recorded ends
+      if (mode == 1) {                                                            // q_i holds the recorded ends
         BOOST_TEST((qi.head(3).transpose() - ys[i].row(0)).norm() == 0.0);
         BOOST_TEST((lib.basis().basis(0.0) * r.coef - ys[i].row(0)).cwiseAbs().maxCoeff() < 1e-9);
       }
@@ -146,9 +146,9 @@ BOOST_AUTO_TEST_CASE(examples_are_reproduced_and_ends_are_exact) {
     }
     // widening leaves the examples alone
     for (Index i = 0; i < wide.n_examples(); ++i)
-      BOOST_TEST((wide.query(Vector(wide.queries().row(i).transpose())).coef - wide.coefficients()[i])
-                     .cwiseAbs()
-                     .maxCoeff() < 1e-9);
+      BOOST_TEST(
+          (wide.query(Vector(wide.queries().row(i).transpose())).coef - wide.coefficients()[i]).cwiseAbs().maxCoeff() <
+          1e-9);
   }
 }
 
@@ -166,7 +166,8 @@ BOOST_AUTO_TEST_CASE(the_projection_matches_a_dense_kkt_solve) {
     q.head(6).array() += 0.5 * rng.normal();
     const MovementQueryResult r = lib.query(q);
     BOOST_TEST((r.weights.array() > 0).count() >= 2);
-    // unknowns x = vec(b) (row-major: x[k D + d] = b(k, d)); min sum_i w_i ||b_i - b||^2 s.t. B(0) b = x_s, B(1) b = x_e
+    // unknowns x = vec(b) (row-major: x[k D + d] = b(k, d)); min sum_i w_i ||b_i - b||^2 s.t. B(0) b = x_s, B(1) b =
+    // x_e
     const Index nx = N * D, nc = 2 * D;
     Matrix K = Matrix::Zero(nx + nc, nx + nc);
     Vector rhs = Vector::Zero(nx + nc);
@@ -212,8 +213,9 @@ BOOST_AUTO_TEST_CASE(user_query_features_take_part_in_the_distance) {
   BOOST_TEST(lib.query_size() == 8);
   BOOST_TEST(lib.n_features() == 1);
   for (Index i = 0; i < 2; ++i)
-    BOOST_TEST((lib.query(Vector(lib.queries().row(i).transpose())).coef - lib.coefficients()[i]).cwiseAbs().maxCoeff() <
-               1e-9);
+    BOOST_TEST(
+        (lib.query(Vector(lib.queries().row(i).transpose())).coef - lib.coefficients()[i]).cwiseAbs().maxCoeff() <
+        1e-9);
   Vector q = lib.queries().row(0).transpose();
   q(7) = 0.5;  // halfway: equal weights
   const MovementQueryResult r = lib.query(q);

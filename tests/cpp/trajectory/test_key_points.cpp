@@ -62,7 +62,7 @@ BOOST_AUTO_TEST_CASE(interpolation_passes_through_the_points_without_overshoot) 
   BOOST_TEST(std::abs(y(20, 0) - 1.0) < 1e-12);
   BOOST_TEST(std::abs(y(70, 0) - 1.0) < 1e-12);
   for (Index s = 20; s <= 70; ++s) BOOST_TEST(std::abs(y(s, 0) - 1.0) < 1e-12);  // flat between equal points
-  for (Index s = 1; s < 101; ++s) BOOST_TEST(y(s, 0) >= y(s - 1, 0) - 1e-12);      // monotone data, monotone path
+  for (Index s = 1; s < 101; ++s) BOOST_TEST(y(s, 0) >= y(s - 1, 0) - 1e-12);    // monotone data, monotone path
   Vector bad = t;
   bad(2) = 0.1;
   BOOST_CHECK_THROW(interpolate_through(p, bad, 10), InvalidArgument);

@@ -27,7 +27,7 @@ MatrixR arc(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double h, Index 
 
 BOOST_AUTO_TEST_CASE(frames_map_e1_to_the_direction) {
   for (const Eigen::Vector3d& v : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(0, 1, 0),
-                                  Eigen::Vector3d(Eigen::Vector3d(1, 2, -2) / 3.0)}) {
+                                   Eigen::Vector3d(Eigen::Vector3d(1, 2, -2) / 3.0)}) {
     const Matrix R = frame_of_direction(v);
     BOOST_TEST((R.col(0) - v).norm() < 1e-12);
     BOOST_TEST((R.transpose() * R - Matrix::Identity(3, 3)).norm() < 1e-12);
@@ -60,7 +60,7 @@ BOOST_AUTO_TEST_CASE(an_arc_learned_in_one_direction_is_reproduced_in_another) {
   st.reference = ReferencePath::MinimumJerk;
   const PathAdaptation mj({as_seq(d1)}, st);
   BOOST_TEST((mj.reproduce(Eigen::Vector2d(0, 0), Eigen::Vector2d(10, 0), 101) - d1).cwiseAbs().maxCoeff() < 1e-9);
-  BOOST_TEST(std::abs(mj.difference()(50, 0) - (0.5 - 0.5)) < 1e-12);        // rho(1/2) = 1/2
+  BOOST_TEST(std::abs(mj.difference()(50, 0) - (0.5 - 0.5)) < 1e-12);           // rho(1/2) = 1/2
   BOOST_TEST(std::abs(mj.difference()(25, 0) - (0.25 - 0.103515625)) < 1e-12);  // rho(1/4) = 53/512
 }
 

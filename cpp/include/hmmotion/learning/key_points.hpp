@@ -18,11 +18,11 @@
 namespace hmmotion::learning {
 
 struct CommonKeyPointSettings {
-  Index n_states = 0;          ///< K (>= 2); 0: the longest key-point sequence's length
-  Index skip = 2;              ///< states a transition may skip (left-to-right topology)
-  double min_fraction = 1.0;   ///< "every (or almost every)": the fraction of sequences that must visit a state
-  int n_iter = 50;             ///< Baum-Welch iterations at most
-  double var_floor_rel = 1e-3; ///< variance floor relative to the global variance of the key points
+  Index n_states = 0;           ///< K (>= 2); 0: the longest key-point sequence's length
+  Index skip = 2;               ///< states a transition may skip (left-to-right topology)
+  double min_fraction = 1.0;    ///< "every (or almost every)": the fraction of sequences that must visit a state
+  int n_iter = 50;              ///< Baum-Welch iterations at most
+  double var_floor_rel = 1e-3;  ///< variance floor relative to the global variance of the key points
 };
 
 struct CommonKeyPointResult {

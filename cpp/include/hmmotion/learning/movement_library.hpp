@@ -43,9 +43,9 @@ struct MovementQueryWorkspace {
 };
 
 struct MovementQueryResult {
-  MatrixR coef;      ///< b(q), N x D
-  Vector weights;    ///< K(d_i(q)) of every example (after any widening), NumEx
-  double scale = 1;  ///< s(q) (1 unless support_widening applied)
+  MatrixR coef;         ///< b(q), N x D
+  Vector weights;       ///< K(d_i(q)) of every example (after any widening), NumEx
+  double scale = 1;     ///< s(q) (1 unless support_widening applied)
   double duration = 0;  ///< T of the query
 };
 
@@ -68,7 +68,7 @@ class MovementLibrary {
   Index n_features() const { return queries_.cols() - 2 * dim_ - 1; }
   const std::vector<MatrixR>& coefficients() const { return coef_; }
   const MatrixR& queries() const { return queries_; }  ///< q_i, one per row
-  const Vector& bandwidths() const { return a_; }       ///< a_i of seed 002 eq. 4.18 (inf for a single example)
+  const Vector& bandwidths() const { return a_; }      ///< a_i of seed 002 eq. 4.18 (inf for a single example)
   const MovementLibrarySettings& settings() const { return settings_; }
   const trajectory::UniformCubicBSpline& basis() const { return basis_; }
   const trajectory::BSplineFitResult& fit_result() const { return fit_; }  ///< empty coef when from_coefficients
@@ -97,9 +97,9 @@ class MovementLibrary {
   std::vector<MatrixR> coef_;
   MatrixR queries_;
   Index dim_ = 0;
-  Vector scale_;   // S, length Q
-  Vector a_;       // a_i
-  Matrix ends_;    // C = [B(0); B(1)], 2 x N
+  Vector scale_;                   // S, length Q
+  Vector a_;                       // a_i
+  Matrix ends_;                    // C = [B(0); B(1)], 2 x N
   Eigen::Matrix2d ends_gram_inv_;  // (C C')^-1
 };
 

@@ -51,11 +51,11 @@ struct BSplineFitSettings {
 };
 
 struct BSplineFitResult {
-  std::vector<MatrixR> coef;       ///< per sequence, its N x D coefficients
-  Index n_basis = 0;               ///< the N used
-  double rms = 0.0;                ///< root mean squared fit residual over all samples and dimensions
-  std::vector<Index> candidates;   ///< the N tried by the cross-validation (empty when N was given)
-  std::vector<double> cv_error;    ///< their held-out root mean squared errors
+  std::vector<MatrixR> coef;      ///< per sequence, its N x D coefficients
+  Index n_basis = 0;              ///< the N used
+  double rms = 0.0;               ///< root mean squared fit residual over all samples and dimensions
+  std::vector<Index> candidates;  ///< the N tried by the cross-validation (empty when N was given)
+  std::vector<double> cv_error;   ///< their held-out root mean squared errors
 };
 
 /// Fits every sequence (T_i x D, all the same D, T_i >= N samples) with the same N (seed 002 eq. 4.10: "linear

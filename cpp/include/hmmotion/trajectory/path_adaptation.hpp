@@ -18,7 +18,7 @@ namespace hmmotion::trajectory {
 enum class ReferencePath { Linear, MinimumJerk };
 
 struct PathAdaptationSettings {
-  Index n_samples = 200;                         ///< normalised samples of the learned difference (>= 2)
+  Index n_samples = 200;                            ///< normalised samples of the learned difference (>= 2)
   ReferencePath reference = ReferencePath::Linear;  ///< the path the difference is taken against
 };
 
