@@ -7,10 +7,17 @@ A. Fit time per EM iteration, diag and full, 7 demos x 100 frames (resampled) an
    both libraries start from the same parameters (hmmotion's HTK initialisation) and run 20 iterations with
    tolerance -inf; the time of a whole fit() is divided by 20. Median over shapes and repeats.
 B. Leave-one-out recognition over all 30 shapes: train on 6 demos of every shape, test the 7th, 7 folds, 210
-   tests, diag and full; demos resampled to --frames frames. hmmlearn is used as its users do for a
-   left-to-right model: a banded transition template, startprob on state 0, k-means init of means and
-   covariances (init_params="mc"), its default priors. A fit fails if it raises, or leaves NaN/inf parameters
-   or scores. DTW 1-NN (dtaidistance, C implementation) on the same features is the non-HMM reference.
+   tests, diag and full; demos resampled to --frames frames. Each peer runs at its best documented recipe, with
+   its naive recipe as a second row labelled "naive":
+   - hmmlearn, best: its documented way to keep a left-to-right model (hmmlearn's tutorial, "Fixing
+     parameters": parameters set by hand, letters left out of init_params are not initialised): init_params="",
+     means and covariances from a uniform segmentation of each training sequence into K parts (covariances
+     plus hmmlearn's min_covar on the diagonal, as its own initialisation), startprob on state 0 and a
+     bidiagonal transmat (0.5 stay / 0.5 move on) set by hand, params="stmc", its default priors.
+   - hmmlearn, naive: the same banded template, but k-means initialisation of means and covariances
+     (init_params="mc").
+   - DTW 1-NN (dtaidistance, C implementation), best: on the positions [x, y] only; naive: on all six features.
+   A fit fails if it raises, or leaves NaN/inf parameters or scores.
 
 Times are CPU time of this process (time.process_time; every method runs on one thread), because the 2-core
 machine is shared and wall-clock times swing with its load; section B also gives the wall-clock time.
@@ -131,7 +138,26 @@ def loo_hmmotion(names, feats, cov):
     return correct, failed, time.process_time() - c0, time.perf_counter() - t0, t_score
 
 
-def loo_hmmlearn(names, feats, cov, bar):
+def uniform_segmentation_init(h, train, cov):
+    """hmmlearn's documented left-to-right start: means and covariances of a uniform segmentation of each
+    training sequence into K parts (pooled over the sequences), min_covar on the diagonal."""
+    D = train[0].shape[1]
+    parts = [[] for _ in range(K)]
+    for x in train:
+        for k, seg in enumerate(np.array_split(x, K)):
+            parts[k].append(seg)
+    means = np.empty((K, D))
+    covs = np.empty((K, D, D))
+    for k in range(K):
+        f = np.concatenate(parts[k])
+        means[k] = f.mean(axis=0)
+        covs[k] = np.atleast_2d(np.cov(f.T)) + h.min_covar * np.eye(D)
+    h.means_ = means
+    h.covars_ = covs if cov == "full" else np.array([np.diag(c) for c in covs])
+
+
+def loo_hmmlearn(names, feats, cov, bar, recipe="best"):
+    """recipe "best": init_params="" with the uniform segmentation set by hand; "naive": k-means init."""
     correct = failed = 0
     pi, a = lr_template()
     t0, c0 = time.perf_counter(), time.process_time()
@@ -139,9 +165,11 @@ def loo_hmmlearn(names, feats, cov, bar):
         models = {}
         for n in names:
             train = [x for i, x in enumerate(feats[n]) if i != fold]
-            h = hmmlearn_model(cov, tol=-np.inf, init_params="mc", seed=fold)
+            h = hmmlearn_model(cov, tol=-np.inf, init_params="" if recipe == "best" else "mc", seed=fold)
             h.startprob_, h.transmat_ = pi.copy(), a.copy()
             try:
+                if recipe == "best":
+                    uniform_segmentation_init(h, train, cov)
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
                     h.fit(np.concatenate(train), [len(x) for x in train])
@@ -169,15 +197,19 @@ def loo_hmmlearn(names, feats, cov, bar):
     return correct, failed, time.process_time() - c0, time.perf_counter() - t0
 
 
-def loo_dtw(names, feats):
+def loo_dtw(names, feats, columns=None):
+    """DTW 1-NN; `columns`: the feature columns it compares (None: all)."""
     from dtaidistance import dtw_ndim
+
+    def sel(x):
+        return np.ascontiguousarray(x if columns is None else x[:, columns])
 
     correct = 0
     t0, c0 = time.perf_counter(), time.process_time()
     for fold in range(7):
-        train = [(n, x) for n in names for i, x in enumerate(feats[n]) if i != fold]
+        train = [(n, sel(x)) for n in names for i, x in enumerate(feats[n]) if i != fold]
         for n in names:
-            x = feats[n][fold]
+            x = sel(feats[n][fold])
             d = [dtw_ndim.distance_fast(x, y) for _, y in train]
             if train[int(np.argmin(d))][0] == n:
                 correct += 1
@@ -189,7 +221,9 @@ def main():
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "hmm.md"))
     ap.add_argument("--frames", type=int, default=100, help="frames per demo in the recognition run")
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--quick", action="store_true", help="3 shapes for timing, skip hmmlearn full-covariance LOO")
+    ap.add_argument(
+        "--quick", action="store_true", help="3 shapes for timing, skip hmmlearn's full-covariance LOO rows"
+    )
     args = ap.parse_args()
     timing_shapes = ["Angle", "GShape", "Sshape"] if args.quick else ["Angle", "CShape", "GShape", "Sshape", "WShape"]
     lines = []
@@ -225,12 +259,22 @@ def main():
             t, w = float(np.median([r[2] for r in runs])), float(np.median([r[3] for r in runs]))
             rows.append(["hmmotion", cov, f"{100 * c / 210:.1f}% ({c}/210)", f"{f}/210", f"{t:.2f}", f"{w:.2f}"])
             score_cpu[cov] = float(np.median([r[4] for r in runs]))
-        for cov in ("diag",) if args.quick else ("diag", "full"):
-            with tqdm(total=210, desc=f"B: hmmlearn {cov} fits") as bar:
-                c, f, t, w = loo_hmmlearn(names, feats, cov, bar)
-            rows.append(["hmmlearn", cov, f"{100 * c / 210:.1f}% ({c}/210)", f"{f}/210", f"{t:.2f}", f"{w:.2f}"])
-        c, t, w = loo_dtw(names, feats)
-        rows.append(["DTW 1-NN (dtaidistance)", "-", f"{100 * c / 210:.1f}% ({c}/210)", "-", f"{t:.2f}", f"{w:.2f}"])
+        for recipe in ("best", "naive"):
+            for cov in ("diag",) if args.quick else ("diag", "full"):
+                with tqdm(total=210, desc=f"B: hmmlearn {recipe} {cov} fits") as bar:
+                    c, f, t, w = loo_hmmlearn(names, feats, cov, bar, recipe)
+                label = (
+                    'hmmlearn, best: init_params="", uniform segmentation, bidiagonal transmat'
+                    if recipe == "best"
+                    else 'hmmlearn, naive: k-means init (init_params="mc"), bidiagonal transmat'
+                )
+                rows.append([label, cov, f"{100 * c / 210:.1f}% ({c}/210)", f"{f}/210", f"{t:.2f}", f"{w:.2f}"])
+        for label, columns in (
+            ("DTW 1-NN (dtaidistance), best: positions [x, y]", [0, 1]),
+            ("DTW 1-NN (dtaidistance), naive: all 6 features", None),
+        ):
+            c, t, w = loo_dtw(names, feats, columns)
+            rows.append([label, "-", f"{100 * c / 210:.1f}% ({c}/210)", "-", f"{t:.2f}", f"{w:.2f}"])
         lines.append(
             f"\n### B. Leave-one-out recognition, 30 LASA shapes x 7 folds = 210 tests, {args.frames} frames per demo\n"
         )
@@ -248,6 +292,15 @@ def main():
             "the 7 x 30 x 30 scorings take "
             + " / ".join(f"{score_cpu[c]:.2f} s ({c})" for c in score_cpu)
             + ", the 210 fits (HTK initialisation, 20 EM iterations, durations) the rest.\n"
+        )
+        lines.append(
+            "Recipes: hmmotion `HMMClassifier(n_states=18, covariance_type=cov, n_iter=20, tol=-inf)` (its "
+            "defaults: left-to-right, HTK initialisation). hmmlearn 'best' is its documented way to keep a "
+            'left-to-right model: `init_params=""`, means and covariances from a uniform segmentation of each '
+            "training sequence (plus min_covar on the diagonal), startprob on state 0 and a bidiagonal transmat "
+            'set by hand, `params="stmc"`, 20 iterations, default priors; "naive" is the same template with '
+            'k-means initialisation (`init_params="mc"`). DTW 1-NN "best" compares the positions [x, y] only, '
+            '"naive" all six features [x, y, vx, vy, ax, ay]. Every method in the same run, one thread.\n'
         )
     header = (
         f"# Gaussian HMM benchmark (bench/bench_hmm.py)\n\nMachine: {cpu_name()}, hmmotion {hmmotion.__version__}. "
