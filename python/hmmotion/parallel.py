@@ -27,6 +27,7 @@ docs/notes/distributed.md describes running on a multi-node cluster.
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import pickle
 import tempfile
@@ -56,7 +57,51 @@ __all__ = [
 #: seconds to wait for a Dask scheduler before SchedulerUnreachableError
 CONNECT_TIMEOUT = 10.0
 #: checkpoint file format; a change makes old checkpoints be ignored (recomputed), never misread
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
+
+
+# ---- checkpoint codec: plain data as JSON, lossless (floats by repr), never pickle -------------------------------
+def _encode(x):
+    """A cell result as JSON-ready data: dicts with string keys, lists, tuples, str, bool, int, float, None,
+    NumPy arrays and scalars (tagged with dtype and shape, so decoding gives back the same bytes). Anything else
+    raises TypeError (the cell is then not checkpointed)."""
+    if x is None or isinstance(x, (bool, str)):
+        return x
+    if isinstance(x, np.ndarray):
+        if x.dtype.kind not in "biuf":
+            raise TypeError(f"cannot checkpoint an array of dtype {x.dtype}")
+        return {"__ndarray__": x.ravel().tolist(), "dtype": x.dtype.str, "shape": list(x.shape)}
+    if isinstance(x, np.generic):
+        if x.dtype.kind not in "biuf":
+            raise TypeError(f"cannot checkpoint a NumPy scalar of dtype {x.dtype}")
+        return {"__npscalar__": x.item(), "dtype": x.dtype.str}
+    if isinstance(x, (int, float)):
+        return x
+    if isinstance(x, tuple):
+        return {"__tuple__": [_encode(v) for v in x]}
+    if isinstance(x, list):
+        return [_encode(v) for v in x]
+    if isinstance(x, dict):
+        if not all(isinstance(k, str) for k in x):
+            raise TypeError("cannot checkpoint a dict with non-string keys")
+        if any(k.startswith("__") and k.endswith("__") for k in x):
+            raise TypeError("cannot checkpoint a dict with a dunder key")
+        return {k: _encode(v) for k, v in x.items()}
+    raise TypeError(f"cannot checkpoint a {type(x).__name__}")
+
+
+def _decode(x):
+    if isinstance(x, list):
+        return [_decode(v) for v in x]
+    if isinstance(x, dict):
+        if "__ndarray__" in x:
+            return np.array(x["__ndarray__"], dtype=np.dtype(x["dtype"])).reshape(x["shape"])
+        if "__npscalar__" in x:
+            return np.dtype(x["dtype"]).type(x["__npscalar__"])
+        if "__tuple__" in x:
+            return tuple(_decode(v) for v in x["__tuple__"])
+        return {k: _decode(v) for k, v in x.items()}
+    return x
 
 
 class GridCellError(RuntimeError):
@@ -137,8 +182,9 @@ def _limit_blas_env() -> None:
 # ---- checkpoints ----------------------------------------------------------------------------------------------
 class _Checkpoint:
     """A directory of finished cells: one file per cell, named by a hash of (function, coordinates, arguments),
-    written atomically; a file that cannot be read is recomputed. The files are pickles (the format Dask and the
-    process pool send results in): only resume from a directory you wrote."""
+    written atomically; a file that cannot be read is recomputed. The files are JSON (`_encode`: NumPy arrays and
+    scalars tagged with dtype and shape, floats written exactly), never pickle; a result that is not plain data
+    is not checkpointed (its cell is recomputed on a rerun)."""
 
     def __init__(self, folder):
         self.folder = Path(folder)
@@ -158,26 +204,32 @@ class _Checkpoint:
         return hashlib.sha256(blob).hexdigest()[:32]
 
     def path(self, key: str) -> Path:
-        return self.folder / f"cell-{key}.pkl"
+        return self.folder / f"cell-{key}.json"
 
     def get(self, key: str):
         p = self.path(key)
         if not p.exists():
             return False, None
         try:
-            with open(p, "rb") as f:
-                version, result = pickle.load(f)
-            if version != CHECKPOINT_VERSION:
+            with open(p, encoding="utf-8") as f:
+                doc = json.load(f)
+            if doc.get("format") != "hmmotion-grid-cell" or doc.get("version") != CHECKPOINT_VERSION:
                 return False, None
-            return True, result
+            return True, _decode(doc["result"])
         except Exception:  # noqa: BLE001 - a torn or foreign file: recompute the cell
             return False, None
 
     def put(self, key: str, result) -> None:
+        try:
+            text = json.dumps(
+                {"format": "hmmotion-grid-cell", "version": CHECKPOINT_VERSION, "result": _encode(result)}
+            )
+        except (TypeError, ValueError):
+            return  # not plain data: this cell is recomputed on a rerun
         fd, tmp = tempfile.mkstemp(dir=self.folder, prefix=".cell-", suffix=".tmp")
         try:
-            with os.fdopen(fd, "wb") as f:
-                pickle.dump((CHECKPOINT_VERSION, result), f, protocol=4)
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                f.write(text)
             os.replace(tmp, self.path(key))
         except BaseException:
             try:

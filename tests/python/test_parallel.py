@@ -188,7 +188,7 @@ def test_checkpoint_resumes_without_recomputing(tmp_path, demos, default_hash):
     (flags / "fail-3").touch()  # an interruption at cell 3
     with pytest.raises(GridCellError):
         run_grid(_cells(flags, log), "serial", checkpoint=ck)
-    assert len(list(ck.glob("cell-*.pkl"))) == 3
+    assert len(list(ck.glob("cell-*.json"))) == 3
     (flags / "fail-3").unlink()
     ex = parallel.SerialExecutor()
     got = ex.map(_cells(flags, log), checkpoint=ck)
@@ -221,7 +221,32 @@ def test_cli_learn_scheduler_writes_the_default_file(tmp_path, demos, capsys):
     more = ["--scheduler", "serial", "--checkpoint", str(tmp_path / "ck")]
     assert cli.main(base + ["--out", str(tmp_path / "b.json")] + more) == 0
     assert (tmp_path / "a.json").read_bytes() == (tmp_path / "b.json").read_bytes()
-    assert len(list((tmp_path / "ck").glob("cell-*.pkl"))) == 3
+    assert len(list((tmp_path / "ck").glob("cell-*.json"))) == 3
     capsys.readouterr()
     assert cli.main(base + ["--out", str(tmp_path / "c.json"), "--scheduler", "nowhere"]) == 2
     assert "learn: error: scheduler: expected" in capsys.readouterr().err
+
+
+def test_checkpoint_files_are_json_and_round_trip_exactly(tmp_path):
+    """Checkpoints hold plain data as JSON (never pickle) and give back the same types and bytes."""
+    result = {
+        "json": '{"a": 1}',
+        "weights": [np.array([0.1, 1 / 3, 1e-300]), np.arange(6, dtype=np.int32).reshape(2, 3)],
+        "pair": (1, np.float64(2.5), None),
+        "converged": True,
+        "ll": -1234.5678901234567,
+    }
+    ck = parallel._Checkpoint(tmp_path)
+    ck.put("k", result)
+    (f,) = list(tmp_path.iterdir())
+    doc = json.loads(f.read_text())
+    assert doc["format"] == "hmmotion-grid-cell"
+    ok, back = ck.get("k")
+    assert ok
+    assert back["json"] == result["json"] and back["ll"] == result["ll"] and back["converged"] is True
+    for a, b in zip(back["weights"], result["weights"]):
+        assert a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    assert isinstance(back["pair"], tuple) and type(back["pair"][1]) is np.float64 and back["pair"][1] == 2.5
+    # not plain data: not written (recomputed on a rerun), never pickled
+    ck.put("obj", {"x": object()})
+    assert ck.get("obj") == (False, None)
