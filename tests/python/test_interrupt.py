@@ -14,6 +14,9 @@ CHILD = textwrap.dedent(r"""
     import json, os, signal, sys, threading, time
     import numpy as np
     import hmmotion
+    # Python's own Ctrl-C handler even when this process was started with SIGINT ignored (as a background job
+    # of a non-interactive shell is): the test is of hmmotion's polling, not of the caller's signal disposition
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     case = sys.argv[1]
     rng = np.random.default_rng(0)
     X = [rng.normal(size=(3000, 6)).cumsum(0) for _ in range(8)]
