@@ -1201,6 +1201,14 @@ def plot_impact(out: Path, results) -> str:
 # ---------------------------------------------------------------------------------------------------------------
 
 
+def _load_trained(out: Path, motion: str):
+    """A full run's trained model of ``motion``: (hmm, wrench profile, home joints, contact stiffness or None)."""
+    hmm = GaussianHMM.load(out / f"hmm_{motion}.json")
+    c = json.loads((out / f"controller_{motion}.json").read_text())
+    k = c.get("impact_aware", {}).get("contact_stiffness")
+    return hmm, np.array(c["wrench_profile"]), np.array(c["q_home"]), k
+
+
 def offset_sweep(out: Path, motion: str, offsets: Sequence[float], random_state: int) -> str:
     """Run the trained model of ``motion`` on boards moved along their normal; one trial per controller kind.
 
@@ -1221,10 +1229,8 @@ def offset_sweep(out: Path, motion: str, offsets: Sequence[float], random_state:
     str
         The markdown table.
     """
-    hmm = GaussianHMM.load(out / f"hmm_{motion}.json")
-    c = json.loads((out / f"controller_{motion}.json").read_text())
-    profile, q_home = np.array(c["wrench_profile"]), np.array(c["q_home"])
-    cfg = Settings(contact_stiffness=c.get("impact_aware", {}).get("contact_stiffness"))
+    hmm, profile, q_home, k = _load_trained(out, motion)
+    cfg = Settings(contact_stiffness=k)
     if cfg.contact_stiffness is None:
         cfg.kinds = tuple(k for k in cfg.kinds if not k.endswith("+gentle"))
     center = np.array([BOARD_X, 0.0, TIP_START[2]])
@@ -1273,10 +1279,7 @@ def ripple_study(out: Path, motion: str, offsets: Sequence[float], random_state:
         The markdown table: steady-contact force std, the force's 10 Hz amplitude over the 2 s after the first
         0.5 s of contact, within 1 N, shape drawn, and the largest joint speed (the ramp's instability shows there).
     """
-    hmm = GaussianHMM.load(out / f"hmm_{motion}.json")
-    c = json.loads((out / f"controller_{motion}.json").read_text())
-    profile, q_home = np.array(c["wrench_profile"]), np.array(c["q_home"])
-    k = c.get("impact_aware", {}).get("contact_stiffness")
+    hmm, profile, q_home, k = _load_trained(out, motion)
     center = np.array([BOARD_X, 0.0, TIP_START[2]])
     lines = [
         "| normal offset (cm) | controller | references | steady std (N) | 10 Hz amplitude (N) | within 1 N | "
