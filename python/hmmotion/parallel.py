@@ -26,6 +26,7 @@ docs/notes/distributed.md describes running on a multi-node cluster.
 
 from __future__ import annotations
 
+import abc
 import hashlib
 import json
 import os
@@ -246,7 +247,7 @@ def _bar(progress: bool, total: int, desc: str):
 
 
 # ---- executors ------------------------------------------------------------------------------------------------
-class Executor:
+class Executor(abc.ABC):
     """Runs a grid's cells and returns their results in grid order (subclasses implement ``_submit_all``)."""
 
     name = "executor"
@@ -299,11 +300,11 @@ class Executor:
             bar.close()
         return results
 
+    @abc.abstractmethod
     def _run(self, cells: List[Cell], todo: List[int]):
         """Yield (index, (result, seconds)) for every index in todo, in any order."""
-        raise NotImplementedError
 
-    def close(self) -> None:
+    def close(self) -> None:  # noqa: B027 - a no-op by default (the serial executor starts nothing)
         """Release what the executor started (its pool or its own Dask client)."""
 
     def __enter__(self):
