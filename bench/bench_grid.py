@@ -6,10 +6,13 @@ its own seeded random rotation about the scene centre, scaling and time warp (th
 so each variant is a motion of its own). The grid: MotionRecognizer's full reference-point model selection, the
 defaults (C1-C4 by seed 000 eq. 9, {6, 10, 14, 18} states by leave-one-out), one grid cell per label.
 
-It runs the grid serially, on 2 local processes and on a 2-worker Dask LocalCluster (one thread each, BLAS one
-thread), and reports the wall times, the speed-up, each cell's time and, from those, the projected time on N
-machines (longest-processing-time-first list scheduling of the measured cell times onto N x cores workers), plus
-the sha256 of every label's model file and CV scores on every executor: they must be the same bytes.
+It runs the grid serially, on 2 local processes and on a 2-worker Dask LocalCluster made by the library's
+``hmmotion.parallel.local_cluster`` (one thread each, BLAS one thread, DASK_WORKER_CONFIG: no malloc trimming
+forced on the workers, no worker profiler); ``dask-defaults`` adds, as a second, labelled row, a LocalCluster with
+distributed's default worker settings (the naive recipe). It reports the wall times, the speed-up, each cell's
+time and, from those, the projected time on N machines (longest-processing-time-first list scheduling of the
+measured cell times onto N x cores workers), plus the sha256 of every label's model file and CV scores on every
+executor: they must be the same bytes.
 
     python bench/bench_grid.py --labels 510                       # the full database (>= 500 labels)
     python bench/bench_grid.py --labels 12 --out /tmp/grid.md      # a small check that it runs end to end
@@ -38,7 +41,7 @@ import numpy as np  # noqa: E402
 import hmmotion  # noqa: E402
 from hmmotion import Demonstration, LandmarkScene, MotionRecognizer  # noqa: E402
 from hmmotion.datasets import lasa_scenes, verbs  # noqa: E402
-from hmmotion.parallel import DaskExecutor, ProcessExecutor, SerialExecutor  # noqa: E402
+from hmmotion.parallel import DaskExecutor, ProcessExecutor, SerialExecutor, local_cluster  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _common import cpu_name, write_markdown  # noqa: E402
@@ -124,7 +127,11 @@ def main(argv=None) -> int:
     ap.add_argument("--labels", type=int, default=510, help="labels in the database (7 verbs + LASA variants)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2, help="local processes and Dask workers")
-    ap.add_argument("--executors", default="serial,processes,dask", help="comma-separated subset, serial first")
+    ap.add_argument(
+        "--executors",
+        default="serial,processes,dask",
+        help="comma-separated subset of serial, processes, dask, dask-defaults; serial first",
+    )
     ap.add_argument("--cores", type=int, default=2, help="cores per machine of the projection")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "grid.md"))
     args = ap.parse_args(argv)
@@ -152,17 +159,23 @@ def main(argv=None) -> int:
         elif name == "processes":
             ex = ProcessExecutor(args.workers)
             ex._ensure().submit(int, 0).result()  # not timed: the pool starts on first use
-        elif name == "dask":
+        elif name in ("dask", "dask-defaults"):
             from distributed import Client, LocalCluster
 
-            cluster = LocalCluster(
-                n_workers=args.workers,
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                dashboard_address=None,
-                silence_logs=logging.ERROR,
-            )
+            if name == "dask":
+                cluster = local_cluster(args.workers)
+            else:  # distributed's own worker defaults: MALLOC_TRIM_THRESHOLD_=65536, the profiler on
+                saved = os.environ.get("MALLOC_TRIM_THRESHOLD_")
+                cluster = LocalCluster(
+                    n_workers=args.workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                    silence_logs=logging.ERROR,
+                )
+                if saved is None:  # the nanny wrote it into this process's environment: keep later pools clean
+                    os.environ.pop("MALLOC_TRIM_THRESHOLD_", None)
             client = Client(cluster)
             client.run(lambda: __import__("hmmotion") and None)  # not timed: import on every worker
             ex = DaskExecutor(client)
@@ -194,11 +207,18 @@ def main(argv=None) -> int:
     rows = []
     for n in names:
         r = runs[n]
+        label = {
+            "serial": "serial",
+            "processes": f"processes ({args.workers} workers)",
+            "dask": f"dask, local_cluster ({args.workers} workers)",
+            "dask-defaults": f"dask, distributed's default worker settings ({args.workers} workers, naive)",
+        }[n]
         rows.append(
             [
-                n if n == "serial" else f"{n} ({args.workers} workers)",
+                label,
                 f"{r['wall']:.1f}",
                 f"{ref['wall'] / r['wall']:.2f}x",
+                f"{sum(t for t in r['cell_times'] if t is not None):.1f}",
                 r["hashes"]["file"][:16],
                 "yes" if same[n] else "NO",
             ]
@@ -246,7 +266,14 @@ def main(argv=None) -> int:
         f"{n_lab} labels ({int(is_verb.sum())} seed-000 verbs x 9 demos, {n_lab - int(is_verb.sum())} LASA shape "
         f"variants x 7 demos: random rotation, scale 0.7-1.3, time warp u^0.75-1.35), MotionRecognizer defaults "
         f"(C1-C4, {{6, 10, 14, 18}} states by leave-one-out), one cell per label. Database built in {t_data:.1f} s.",
-        ["executor", "wall (s)", "speed-up", "model file sha256", "same bytes as serial"],
+        [
+            "executor",
+            "wall (s)",
+            "speed-up",
+            "sum of cell times in the workers (s)",
+            "model file sha256",
+            "same bytes as serial",
+        ],
         rows,
         footer,
     )

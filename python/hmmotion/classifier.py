@@ -55,7 +55,8 @@ init_iter, random_state
         Show a progress bar over labels.
     scheduler : optional
         Where the labels' models are trained, one grid cell per label: None (default: this process, as
-        n_jobs says), "serial", "processes[:N]", a Dask scheduler address or a ``distributed.Client``
+        n_jobs says), "serial", "processes[:N]", "dask-local[:N]" (a local Dask cluster), a Dask scheduler address or a
+        ``distributed.Client``
         (hmmotion.parallel). Every scheduler gives the same bytes: each label trains on its own (as with
         n_jobs > 1), a Generator random_state is drawn from once and each label seeded from its name
         (hmmotion.parallel.derived_seed); an int or None is passed to every label unchanged.

@@ -456,8 +456,8 @@ def _add_reference_commands(sub) -> None:
     le.add_argument(
         "--scheduler",
         default=None,
-        help="where the labels' model selections run: serial, processes[:N] or a Dask scheduler address "
-        "(tcp://host:8786); the models do not depend on it",
+        help="where the labels' model selections run: serial, processes[:N], dask-local[:N] or a Dask scheduler "
+        "address (tcp://host:8786); the models do not depend on it",
     )
     le.add_argument(
         "--checkpoint", default=None, help="folder keeping finished labels, so a rerun resumes (needs --scheduler)"

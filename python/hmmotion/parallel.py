@@ -15,18 +15,29 @@ Choose the executor with ``scheduler=`` on the learners (``ReferencePointHMM``, 
 * ``"processes"`` or ``"processes:N"``: a local ``concurrent.futures.ProcessPoolExecutor`` (N workers, default
   the CPU count), started with "spawn";
 * a Dask scheduler address (``"tcp://host:8786"``, ``"host:8786"``) or a ``distributed.Client``: every cell is a
-  Dask task; a worker lost mid-grid has its cells re-run by Dask (``retries``), with the same result;
+  Dask task; a worker lost mid-grid has its cells re-run by Dask, with the same result;
+* ``"dask-local"`` or ``"dask-local:N"``: a Dask ``LocalCluster`` of N one-thread worker processes on loopback,
+  started by :func:`local_cluster` (the worker settings below) and closed with the grid;
 * an :class:`Executor` (e.g. ``DaskExecutor(client, retries=3)``).
 
 Every executor limits BLAS to one thread per worker while a cell runs (threadpoolctl), shows progress (tqdm) as
 cells finish, raises :class:`GridCellError` naming the coordinates of a failed cell, and, with ``checkpoint=``
 (a directory), keeps every finished cell's result there so that an interrupted grid resumes where it stopped.
 docs/notes/distributed.md describes running on a multi-node cluster.
+
+Dask workers for CPU-bound grids: distributed's defaults cost this library about a fifth of its speed. The nanny
+starts each worker with ``MALLOC_TRIM_THRESHOLD_=65536`` (``distributed.nanny.pre-spawn-environ``), which also
+fixes glibc's mmap threshold, so every large temporary is mapped and unmapped again (measured: 4x the page faults
+and 1.2x the CPU time per cell), and the worker profiler samples the running task every 10 ms.
+:data:`DASK_WORKER_CONFIG` turns both off; :func:`local_cluster` applies it, and docs/notes/distributed.md shows
+the same settings for workers started with ``dask worker`` or dask-jobqueue.
 """
 
 from __future__ import annotations
 
 import abc
+import contextlib
+import copy
 import hashlib
 import json
 import os
@@ -51,12 +62,21 @@ __all__ = [
     "SerialExecutor",
     "derived_seed",
     "draw_entropy",
+    "dask_worker_config_yaml",
     "get_executor",
+    "joblib_backend",
+    "local_cluster",
     "run_grid",
 ]
 
 #: seconds to wait for a Dask scheduler before SchedulerUnreachableError
 CONNECT_TIMEOUT = 10.0
+#: Dask configuration for workers that run CPU-bound cells: no malloc trimming forced on the workers (glibc's own
+#: heuristics instead) and no statistical profiler (see the module docstring)
+DASK_WORKER_CONFIG = {
+    "distributed.nanny.pre-spawn-environ": {"MALLOC_TRIM_THRESHOLD_": None},
+    "distributed.worker.profile.enabled": False,
+}
 #: checkpoint file format; a change makes old checkpoints be ignored (recomputed), never misread
 CHECKPOINT_VERSION = 2
 
@@ -366,6 +386,80 @@ class ProcessExecutor(Executor):
             self._pool = None
 
 
+def dask_worker_config_yaml() -> str:
+    """:data:`DASK_WORKER_CONFIG` as a Dask configuration file, for workers started by ``dask worker`` or
+    dask-jobqueue: save it as ``~/.config/dask/hmmotion-workers.yaml`` on the worker machines, or in a folder that
+    ``DASK_CONFIG`` names where the workers start (docs/notes/distributed.md)."""
+    return (
+        "# hmmotion grids: CPU-bound one-thread workers (hmmotion.parallel.DASK_WORKER_CONFIG)\n"
+        "distributed:\n"
+        "  nanny:\n"
+        "    pre-spawn-environ:\n"
+        "      MALLOC_TRIM_THRESHOLD_: null   # glibc's own heuristics, not a forced 64 kB trim\n"
+        "  worker:\n"
+        "    profile:\n"
+        "      enabled: false               # no stack sampling of the running cell every 10 ms\n"
+    )
+
+
+def local_cluster(n_workers: Optional[int] = None, **kwargs):
+    """A Dask ``LocalCluster`` for grids: ``n_workers`` worker processes (default the CPU count) of one thread
+    each, on loopback (the scheduler's HTTP server on a free port), with :data:`DASK_WORKER_CONFIG`.
+
+    Parameters
+    ----------
+    n_workers : int, optional
+        Worker processes, >= 1.
+    **kwargs
+        Passed to ``distributed.LocalCluster`` (overriding the defaults above).
+
+    Returns
+    -------
+    distributed.LocalCluster
+        Close it (or use it as a context manager); ``distributed.Client(cluster)`` connects to it.
+
+    Raises
+    ------
+    InvalidArgumentError
+        For a bad ``n_workers``, or when dask's distributed is not installed.
+    """
+    if n_workers is None:
+        n_workers = os.cpu_count() or 1
+    if not isinstance(n_workers, (int, np.integer)) or isinstance(n_workers, bool) or n_workers < 1:
+        raise InvalidArgumentError(f"n_workers: expected an int >= 1, got {n_workers!r}")
+    try:
+        import dask
+        from distributed import LocalCluster
+    except ImportError:
+        raise InvalidArgumentError("local_cluster needs dask's distributed; pip install 'hmmotion[cluster]'") from None
+    import logging
+
+    options = dict(
+        n_workers=int(n_workers),
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=":0",  # its HTTP server on a free port (None still tries 8787)
+        silence_logs=logging.ERROR,
+    )
+    options.update(kwargs)
+    # the nanny writes its pre-spawn environment into this process's os.environ ("poisoning the process running
+    # the Nanny", distributed's docs): keep it out, so that later process pools here do not inherit it either
+    saved = {k: os.environ.get(k) for k in ("MALLOC_TRIM_THRESHOLD_",)}
+    try:
+        with dask.config.set(DASK_WORKER_CONFIG):
+            # a deep copy of the configuration for the nannies: theirs is a shallow merge with the global one, so a
+            # worker the nanny restarts (after a crash) would otherwise start with the settings restored here
+            options.setdefault("config", copy.deepcopy(dask.config.config))
+            return LocalCluster(**options)
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 class DaskExecutor(Executor):
     """Every cell a task on a Dask cluster (``distributed``).
 
@@ -374,18 +468,21 @@ class DaskExecutor(Executor):
     client : str or distributed.Client
         A scheduler address ("tcp://host:8786", "host:8786"; a client is opened and closed by this executor) or a
         client you own (left open).
-    retries : int, default 2
-        Times Dask re-runs a cell that raised (its own failures) besides the re-runs of cells whose worker was lost,
-        which Dask does by itself (``distributed.scheduler.allowed-failures``, default 3).
+    retries : int, default 0
+        Times Dask re-runs a cell that raised (its own failures; a cell's function is deterministic, so the default
+        reports the error at once). Cells whose worker was lost are re-run by Dask by itself, whatever this is
+        (``distributed.scheduler.allowed-failures``, default 3).
     timeout : float, default CONNECT_TIMEOUT
         Seconds to wait for the scheduler.
     """
 
     name = "dask"
 
-    def __init__(self, client, retries: int = 2, timeout: float = CONNECT_TIMEOUT):
+    def __init__(self, client, retries: int = 0, timeout: float = CONNECT_TIMEOUT):
         self.retries = int(retries)
         self.timeout = float(timeout)
+        self._cluster = None
+        self._local_workers: Optional[int] = None
         self._own = isinstance(client, str)
         self.address = (
             client if isinstance(client, str) else getattr(getattr(client, "scheduler", None), "address", None)
@@ -394,6 +491,12 @@ class DaskExecutor(Executor):
 
     @property
     def client(self):
+        if self._client is None and self._own and self.address == "local":
+            from distributed import Client
+
+            self._cluster = local_cluster(self._local_workers)
+            self._client = Client(self._cluster, set_as_default=False)
+            self.address = self._cluster.scheduler_address
         if self._client is None:
             try:
                 from distributed import Client
@@ -420,15 +523,31 @@ class DaskExecutor(Executor):
             f = client.submit(_run_cell, c.fn, c.args, pure=False, retries=self.retries)
             futures[f] = i
         try:
-            for f in as_completed(list(futures)):
+            for f in as_completed(list(futures), loop=client.loop):
                 yield futures[f], _outcome(f.result, cells[futures[f]])
         finally:
             client.cancel([f for f in futures if not f.done()])
+
+    @classmethod
+    def local(cls, n_workers: Optional[int] = None, **kwargs) -> DaskExecutor:
+        """An executor on its own :func:`local_cluster` of ``n_workers`` workers, started on first use and closed
+        by :meth:`close`."""
+        if n_workers is not None and (
+            not isinstance(n_workers, (int, np.integer)) or isinstance(n_workers, bool) or n_workers < 1
+        ):
+            raise InvalidArgumentError(f"n_workers: expected an int >= 1, got {n_workers!r}")
+        ex = cls("local", **kwargs)
+        ex._local_workers = n_workers
+        return ex
 
     def close(self):
         if self._own and self._client is not None:
             self._client.close()
             self._client = None
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
+            self.address = "local"  # a later use starts a new local cluster
 
 
 def get_executor(scheduler) -> Executor:
@@ -453,14 +572,64 @@ def get_executor(scheduler) -> Executor:
             except ValueError:
                 n = -1
             return ProcessExecutor(n)
+        if s == "dask-local" or s.startswith("dask-local:"):
+            workers: Optional[int] = None
+            if ":" in s:
+                try:
+                    workers = int(s.split(":", 1)[1])
+                except ValueError:
+                    workers = -1
+            if workers is not None and workers < 1:
+                raise InvalidArgumentError(f"scheduler: expected 'dask-local:N' with N >= 1, got {scheduler!r}")
+            return DaskExecutor.local(workers)
         if "://" in s or (":" in s and s.rsplit(":", 1)[1].isdigit()):
             return DaskExecutor(s if "://" in s else f"tcp://{s}")
     elif type(scheduler).__name__ == "Client" and type(scheduler).__module__.startswith("distributed"):
         return DaskExecutor(scheduler)
     raise InvalidArgumentError(
-        "scheduler: expected None, 'serial', 'processes', 'processes:N', a Dask scheduler address "
+        "scheduler: expected None, 'serial', 'processes', 'processes:N', 'dask-local', 'dask-local:N', a Dask "
+        "scheduler address "
         f"('tcp://host:port') or a distributed.Client, got {scheduler!r}"
     )
+
+
+@contextlib.contextmanager
+def joblib_backend(scheduler):
+    """Route joblib, and so scikit-learn's ``GridSearchCV``/``cross_val_score`` over hmmotion's estimators, to the
+    executor a ``scheduler=`` value names, inside a ``with`` block.
+
+    ``"serial"``/``None``: joblib's sequential backend; ``"processes[:N]"``: joblib's loky processes (N, default
+    the CPU count); a Dask address, ``distributed.Client``, :class:`DaskExecutor` or ``"dask-local[:N]"``: joblib's
+    ``dask`` backend on that cluster (a local cluster started here is closed at the end of the block). Leave
+    ``n_jobs`` unset (None) on the scikit-learn object so the backend's count applies. Each fit is seeded by its
+    estimator's ``random_state`` and scikit-learn combines the scores in grid order, so ``cv_results_`` and
+    ``best_params_`` are the same on every backend (tests/python/test_parallel.py pins it).
+
+    Examples
+    --------
+    >>> from sklearn.model_selection import GridSearchCV
+    >>> with joblib_backend("dask-local:2"):                                # doctest: +SKIP
+    ...     search = GridSearchCV(GaussianHMM(), {"n_states": [4, 6, 8]}).fit(sequences)
+    """
+    try:
+        import joblib
+    except ImportError:
+        raise InvalidArgumentError("joblib_backend needs joblib (it comes with scikit-learn)") from None
+
+    ex = get_executor(scheduler)
+    try:
+        if isinstance(ex, SerialExecutor):
+            with joblib.parallel_config(backend="sequential"):
+                yield ex
+        elif isinstance(ex, ProcessExecutor):
+            with joblib.parallel_config(backend="loky", n_jobs=ex.max_workers):
+                yield ex
+        else:
+            with joblib.parallel_config(backend="dask", n_jobs=-1, client=ex.client):
+                yield ex
+    finally:
+        if ex is not scheduler:
+            ex.close()
 
 
 def check_scheduler(scheduler) -> None:

@@ -778,7 +778,8 @@ verbose
         Labels are learned on this many threads (each label's model on one).
     scheduler : optional
         Where the labels' model selections run, one grid cell per label: None (default, threads with n_jobs),
-        "serial", "processes[:N]", a Dask scheduler address or a ``distributed.Client`` (hmmotion.parallel).
+        "serial", "processes[:N]", "dask-local[:N]" (a local Dask cluster), a Dask scheduler address or a
+        ``distributed.Client`` (hmmotion.parallel).
         The models do not depend on it (the same bytes).
     checkpoint : path-like, optional
         A directory keeping every finished label (hmmotion.parallel); a rerun resumes. Only with a scheduler.

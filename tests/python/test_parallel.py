@@ -3,7 +3,6 @@ same bytes as the default path; a killed worker, an unreachable scheduler, a fai
 
 import hashlib
 import json
-import logging
 import os
 import signal
 import socket
@@ -50,17 +49,11 @@ def default_hash(demos):
 
 @pytest.fixture(scope="module")
 def cluster():
-    from distributed import Client, LocalCluster
+    """The library's LocalCluster recipe (parallel.local_cluster): 2 one-thread worker processes on loopback."""
+    from distributed import Client
 
-    c = LocalCluster(
-        n_workers=2,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        silence_logs=logging.ERROR,
-    )
-    client = Client(c, timeout=30)
+    c = parallel.local_cluster(2)
+    client = Client(c, timeout=30, set_as_default=False)
     yield c, client
     client.close()
     c.close()
@@ -250,3 +243,144 @@ def test_checkpoint_files_are_json_and_round_trip_exactly(tmp_path):
     # not plain data: not written (recomputed on a rerun), never pickled
     ck.put("obj", {"x": object()})
     assert ck.get("obj") == (False, None)
+
+
+def _worker_settings():
+    import dask
+
+    return os.environ.get("MALLOC_TRIM_THRESHOLD_"), dask.config.get("distributed.worker.profile.enabled")
+
+
+def test_local_cluster_workers_run_without_forced_trim_or_profiler(cluster):
+    """distributed's defaults (MALLOC_TRIM_THRESHOLD_=65536, the 10 ms profiler) cost a fifth of a CPU-bound
+    cell's time; local_cluster's workers have neither, and this process's environment is left as it was."""
+    _, client = cluster
+    assert set(client.run(_worker_settings).values()) == {(None, False)}
+    assert "MALLOC_TRIM_THRESHOLD_" not in os.environ
+    with pytest.raises(InvalidArgumentError, match="n_workers: expected an int >= 1"):
+        parallel.local_cluster(0)
+    with pytest.raises(InvalidArgumentError, match="dask-local:N"):
+        parallel.get_executor("dask-local:0")
+
+
+def test_dask_local_scheduler_equals_serial_and_closes_its_cluster(demos, default_hash):
+    ex = parallel.get_executor("dask-local:2")
+    parallel.check_scheduler("dask-local")  # starts nothing
+    try:
+        assert recognizer_hash(MotionRecognizer(**FAST, scheduler=ex).fit(demos)) == default_hash
+        assert ex._cluster is not None
+    finally:
+        ex.close()
+    assert ex._cluster is None and ex._client is None
+    # by name: run_grid starts the cluster and closes it
+    a, b = run_grid(_cells(None, None, n=4), "dask-local:2"), run_grid(_cells(None, None, n=4), "serial")
+    assert len(a) == len(b) == 4 and all(np.array_equal(x, y) for x, y in zip(a, b))
+
+
+def test_a_failing_cell_runs_once_on_dask(tmp_path, cluster):
+    """Cell functions are deterministic: a raised error is reported at once, not retried (lost workers are
+    re-run by the scheduler whatever retries is)."""
+    counter = tmp_path / "attempts"
+    with pytest.raises(GridCellError):
+        run_grid([Cell(("y", 0), _count_and_fail, (str(counter),))], cluster[1])
+    assert counter.read_text() == "x"
+
+
+def _count_and_fail(path):
+    with open(path, "a") as f:
+        f.write("x")
+    raise RuntimeError("always fails")
+
+
+def test_workers_started_by_dask_commands_with_the_config_file(tmp_path, demos, default_hash):
+    """A scheduler and workers started by `dask scheduler` / `dask worker` (as on a multi-node cluster), the
+    workers with parallel.dask_worker_config_yaml() in DASK_CONFIG: the settings reach them and the grid gives
+    the default path's bytes."""
+    import subprocess
+    import sys
+
+    (tmp_path / "hmmotion-workers.yaml").write_text(parallel.dask_worker_config_yaml())
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    # the workers import this module's helpers by name, as a cluster's workers import installed code
+    here = os.path.dirname(os.path.abspath(__file__))
+    path = os.pathsep.join(p for p in (here, os.environ.get("PYTHONPATH")) if p)
+    env = {**os.environ, "DASK_CONFIG": str(tmp_path), "PYTHONPATH": path}
+    common = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+            **common,
+        )
+    ]
+    try:
+        procs.append(
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "dask",
+                    "worker",
+                    address,
+                    "--nworkers",
+                    "2",
+                    "--nthreads",
+                    "1",
+                    "--no-dashboard",
+                    "--host",
+                    "127.0.0.1",
+                ],
+                **common,
+            )
+        )
+        from distributed import Client
+
+        deadline = time.monotonic() + 60
+        client = None
+        while client is None:
+            try:
+                client = Client(address, timeout=5, set_as_default=False)
+            except (OSError, TimeoutError):
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.5)
+        try:
+            client.wait_for_workers(2, timeout=60)
+            assert set(client.run(_worker_settings).values()) == {(None, False)}
+            assert recognizer_hash(MotionRecognizer(**FAST, scheduler=address).fit(demos)) == default_hash
+        finally:
+            client.close()
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in reversed(procs):
+            try:
+                p.wait(20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def test_grid_search_cv_on_every_backend_gives_the_same_results():
+    """scikit-learn's GridSearchCV over GaussianHMM, routed by parallel.joblib_backend to serial, loky processes
+    and a Dask local cluster: the same cv_results_ scores and best_params_."""
+    sklearn = pytest.importorskip("sklearn")
+    from sklearn.model_selection import GridSearchCV
+
+    from hmmotion import GaussianHMM
+
+    assert sklearn
+    rng = np.random.default_rng(0)
+    # a list of sequences: the CV splitters index sequences (test_estimators.py)
+    X = [np.cumsum(rng.normal(loc=m, size=(40, 2)), axis=0) for m in (-1, -1, -1, 1, 1, 1, -1, 1, -1)]
+    y = ["down" if x[-1, 0] < x[0, 0] else "up" for x in X]
+    out = {}
+    for s in ("serial", "processes:2", "dask-local:2"):
+        with parallel.joblib_backend(s):
+            g = GridSearchCV(GaussianHMM(n_iter=5), {"n_states": [2, 3, 4]}, cv=3).fit(X)
+            c = GridSearchCV(HMMClassifier(n_iter=5), {"n_states": [1, 2]}, cv=3).fit(X, y)
+        out[s] = (
+            g.best_params_,
+            g.cv_results_["mean_test_score"].tobytes(),
+            c.cv_results_["mean_test_score"].tobytes(),
+        )
+    assert out["serial"] == out["processes:2"] == out["dask-local:2"]

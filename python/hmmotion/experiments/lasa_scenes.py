@@ -404,7 +404,8 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--scheduler",
         default=None,
-        help="where the model selections run: serial, processes[:N] or a Dask scheduler address (hmmotion.parallel)",
+        help="where the model selections run: serial, processes[:N], dask-local[:N] or a Dask scheduler address "
+        "(hmmotion.parallel)",
     )
     a = ap.parse_args(argv)
     require_optional(PEERS, ap.prog)

@@ -526,7 +526,8 @@ def run(
         Deprecated alias of ``random_state``.
     scheduler : optional
         Where the model-selection grids and the repeats' data seeds run (hmmotion.parallel: None, "serial",
-        "processes[:N]", a Dask scheduler address or Client); the results do not depend on it.
+        "processes[:N]", "dask-local[:N]" (a local Dask cluster), a Dask scheduler address or Client); the results do
+        not depend on it.
 
     Returns
     -------
@@ -603,7 +604,8 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--scheduler",
         default=None,
-        help="where the grids run: serial, processes[:N] or a Dask scheduler address (hmmotion.parallel)",
+        help="where the grids run: serial, processes[:N], dask-local[:N] or a Dask scheduler address "
+        "(hmmotion.parallel)",
     )
     a = ap.parse_args(argv)
     run(Path(a.out), a.seed, a.quick, jobs=a.jobs, repeats=a.repeats, scheduler=a.scheduler)
