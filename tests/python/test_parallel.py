@@ -384,3 +384,20 @@ def test_grid_search_cv_on_every_backend_gives_the_same_results():
             c.cv_results_["mean_test_score"].tobytes(),
         )
     assert out["serial"] == out["processes:2"] == out["dask-local:2"]
+
+
+def test_movement_library_experiment_folds_are_the_same_on_processes():
+    """experiments.movement_library's shape x fold cells: serial and 2 processes give the same errors, bit for
+    bit (the experiment's --scheduler)."""
+    import argparse
+
+    pytest.importorskip("movement_primitives")
+    pytest.importorskip("gmr")
+    from hmmotion.experiments import movement_library as ml
+
+    cfg = {**ml._config(True), "shapes": ml.QUICK_SHAPES[:1], "folds": (0, 3)}
+    args = argparse.Namespace(n_basis=20, widening=2.0, K=10, seed=0)
+    a = ml.run(cfg, args, "serial")
+    b = ml.run(cfg, args, "processes:2")
+    assert a[1] == b[1] and a[2] == b[2] and a[3] == b[3]
+    assert len(a[1]["library-w"][cfg["shapes"][0]]) == 2

@@ -111,10 +111,38 @@ def hmm_generate(train, start, end, n, dt, K, n_iter, seed):
 # ---- run ---------------------------------------------------------------------------------------------------
 
 
-def run(cfg, args):
-    from tqdm.auto import tqdm
+def fold_cell(train, y, T, dt, n, n_basis, widening, K, n_iter, seed):
+    """Grid cell ("shape", name, "fold", i): every method's generation of the held-out demonstration ``y`` from
+    the library of ``train``, as plain data ({method: (n, 2) array}, library failed). Pure: the seeds are fixed
+    arguments, so where and in which order the cells run cannot change a result."""
+    start, end = y[0], y[-1]
+    gens = {}
+    durations = np.full(len(train), T)
+    lib = MovementLibrary(n_basis=n_basis).fit(train, durations=durations)
+    q = lib.make_query(start, end, T)
+    failed = False
+    try:
+        gens["library"] = lib.generate_query(q, n)
+    except hmmotion.InvalidArgumentError:
+        failed = True
+    libw = MovementLibrary(n_basis=n_basis, support_widening=widening).fit(train, durations=durations)
+    gens["library-w"] = libw.generate_query(q, n)
+    gens["promp"] = promp_generate(train, start, end, n)
+    starts = np.array([d[0] for d in train])
+    near = train[int(np.argmin(np.linalg.norm(starts - start, axis=1)))]
+    gens["dmp-near"] = dmp_generate(near, start, end, n)
+    gens["dmp-mean"] = dmp_generate(np.mean(train, axis=0), start, end, n)
+    gens["gmr"] = gmr_generate(train, lib.queries_, q, n_basis, n, seed)
+    gens["hmm"] = hmm_generate(train, start, end, n, dt, K, n_iter, seed)
+    return {k: np.asarray(v, dtype=float) for k, v in gens.items()}, failed
 
+
+def run(cfg, args, scheduler=None):
+    """Every shape x held-out fold as a grid cell (:func:`fold_cell`) on the executor ``scheduler`` names
+    (hmmotion.parallel: None/"serial", "processes[:N]", "dask-local[:N]", a Dask address or Client); the
+    results are combined in grid order, so they do not depend on it."""
     from hmmotion.datasets import lasa_shape_names, load_lasa
+    from hmmotion.parallel import Cell, run_grid
 
     names = list(cfg["shapes"] or lasa_shape_names())
     data = load_lasa(names)
@@ -123,7 +151,7 @@ def run(cfg, args):
     ends = {m: [] for m in METHODS}
     failed = {s: 0 for s in names}
     examples = {}
-    bar = tqdm(total=len(names) * len(cfg["folds"]), desc="LASA folds", unit="fold")
+    cells, held = [], []
     for name in names:
         s = data[name]
         full = [np.asarray(p, dtype=float) for p in s.pos]
@@ -132,33 +160,18 @@ def run(cfg, args):
         small = hmmotion.time_normalize(full, n)
         for i in cfg["folds"]:
             train = [d for j, d in enumerate(small) if j != i]
-            y = full[i]
-            start, end = y[0], y[-1]
-            gens = {}
-            durations = np.full(len(train), T)
-            lib = MovementLibrary(n_basis=args.n_basis).fit(train, durations=durations)
-            q = lib.make_query(start, end, T)
-            try:
-                gens["library"] = lib.generate_query(q, n)
-            except hmmotion.InvalidArgumentError:
-                failed[name] += 1
-            libw = MovementLibrary(n_basis=args.n_basis, support_widening=args.widening).fit(train, durations=durations)
-            gens["library-w"] = libw.generate_query(q, n)
-            gens["promp"] = promp_generate(train, start, end, n)
-            starts = np.array([d[0] for d in train])
-            near = train[int(np.argmin(np.linalg.norm(starts - start, axis=1)))]
-            gens["dmp-near"] = dmp_generate(near, start, end, n)
-            gens["dmp-mean"] = dmp_generate(np.mean(train, axis=0), start, end, n)
-            gens["gmr"] = gmr_generate(train, lib.queries_, q, args.n_basis, n, args.seed)
-            gens["hmm"] = hmm_generate(train, start, end, n, dt, args.K, cfg["n_iter"], args.seed)
-            for m, g in gens.items():
-                err[m][name].append(generation_error(y, g))
-                ends[m].append((np.linalg.norm(g[0] - start), np.linalg.norm(g[-1] - end)))
-            if i == cfg["folds"][0]:
-                examples[name] = (train, y, gens)
-            bar.update(1)
-        bar.set_postfix_str(name)
-    bar.close()
+            args_i = (train, full[i], T, dt, n, args.n_basis, args.widening, args.K, cfg["n_iter"], args.seed)
+            cells.append(Cell(("shape", name, "fold", i), fold_cell, args_i))
+            held.append((name, i, train, full[i]))
+    outs = run_grid(cells, scheduler, desc="LASA folds", progress=True)
+    for (name, i, train, y), (gens, lib_failed) in zip(held, outs):
+        start, end = y[0], y[-1]
+        failed[name] += int(lib_failed)
+        for m, g in gens.items():
+            err[m][name].append(generation_error(y, g))
+            ends[m].append((np.linalg.norm(g[0] - start), np.linalg.norm(g[-1] - end)))
+        if i == cfg["folds"][0]:
+            examples[name] = (train, y, gens)
     return names, err, ends, failed, examples
 
 
@@ -278,13 +291,22 @@ def main(argv=None) -> int:
     ap.add_argument("--widening", type=float, default=2.0, help="support_widening of the library-w column")
     ap.add_argument("--K", type=int, default=10, help="states of the HMM column")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--scheduler",
+        default=None,
+        help="where the shape x fold cells run: serial, processes[:N], dask-local[:N] or a Dask scheduler address "
+        "(hmmotion.parallel); the results do not depend on it",
+    )
     a = ap.parse_args(argv)
     require_optional(PEERS, "python -m hmmotion.experiments.movement_library")
+    from hmmotion.parallel import check_scheduler
+
+    check_scheduler(a.scheduler)
     cfg = _config(a.quick)
     if a.shapes:
         cfg["shapes"] = tuple(a.shapes.split(","))
     t0 = time.perf_counter()
-    names, err, ends, failed, examples = run(cfg, a)
+    names, err, ends, failed, examples = run(cfg, a, a.scheduler)
     text, overall, best = report(cfg, a, names, err, ends, failed, time.perf_counter() - t0)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
