@@ -330,7 +330,7 @@ def plot_shape(folder, name, train, held_out, gens, model):
     ax.legend(fontsize=7, loc="best")
     fig.suptitle(f"LASA {name}: leave-one-out fold 0, K = {K}")
     fig.tight_layout()
-    fig.savefig(folder / f"{name}.png", dpi=80)
+    fig.savefig(folder / f"{name}.png", dpi=150)
     plt.close(fig)
 
 

@@ -229,9 +229,9 @@ init_iter, random_state
         bar = None
         n_jobs = check_int(self.n_jobs, "n_jobs", 1)
         if check_bool(self.verbose, "verbose"):
-            from tqdm.auto import tqdm
+            from hmmotion._progress import bar as progress_bar
 
-            bar = tqdm(total=len(items), desc=desc, unit="label")
+            bar = progress_bar(True, len(items), desc, "label")
         try:
             if n_jobs == 1:
                 out = []

@@ -14,8 +14,16 @@ import numpy as np
 MAX_INPUT_BYTES = 256 << 20  # the model-file limit of the C++ reader
 
 
-class CliError(Exception):
-    """Bad user input found by the command line itself: printed as one line, exit code 2."""
+from hmmotion._cli_tools import CliError, add_tool_commands, generate_plain  # noqa: E402
+
+
+class _FORMATTER(argparse.ArgumentDefaultsHelpFormatter):
+    """Every command's help shows each option's default (not for required options, flags or unset ones)."""
+
+    def _get_help_string(self, action):
+        if action.required or action.default in (None, False) or action.default is argparse.SUPPRESS:
+            return action.help
+        return super()._get_help_string(action)
 
 
 def _read_input(p: str) -> bytes:
@@ -181,6 +189,16 @@ def cmd_fit(args) -> int:
 
     _check_out(args.out)
     seqs = [x for _, x in _read_sequences(args.data)]
+    layout = None
+    if args.dt is not None:
+        from hmmotion import feature_layout
+
+        d = seqs[0].shape[1]
+        if not args.dt > 0 or d % 3:
+            raise CliError(
+                f"--dt: expected a frame period > 0 and [x, v, a] columns (a multiple of 3), got {args.dt} and {d}"
+            )
+        layout = feature_layout(d // 3, args.dt)
     m = GaussianHMM(
         args.states,
         topology=args.topology,
@@ -188,8 +206,8 @@ def cmd_fit(args) -> int:
         n_iter=args.iter,
         tol=args.tol,
         var_floor=args.var_floor,
-        verbose=True,
-    ).fit(seqs)
+        verbose=args.progress,
+    ).fit(seqs, feature_layout=layout)
     m.save(args.out)
     print(
         f"trained on {len(seqs)} sequences ({sum(len(x) for x in seqs)} frames, {m.n_features} dims): {m.monitor_.iter} iterations, "  # noqa: E501
@@ -209,9 +227,8 @@ def cmd_score(args) -> int:
             lp, states = m.decode(x)
         except InvalidArgumentError as e:
             raise CliError(f"{path}: {e}") from None
-        print(
-            f"{path}: {len(x)} frames, log-likelihood {m.score(x):.3f}, Viterbi {lp:.3f}, states {states.tolist() if args.path else ''}"  # noqa: E501
-        )
+        line = f"{path}: {len(x)} frames, log-likelihood {m.score(x):.3f}, Viterbi {lp:.3f}"
+        print(line + (f", states {states.tolist()}" if args.path else ""))
     return 0
 
 
@@ -220,9 +237,10 @@ def cmd_info(args) -> int:
 
     m = GaussianHMM.load(args.model)
     print(m)
-    print(
-        f"  min length {m.min_length} frames; expected durations {np.array2string(m.expected_state_durations(), precision=1)}"  # noqa: E501
-    )
+    d = m.expected_state_durations()
+    # a state that never leaves (the last of a left-to-right model) has an unbounded duration: the core says 1e300
+    shown = ", ".join("unbounded" if not np.isfinite(v) or v >= 1e299 else f"{v:.1f}" for v in d)
+    print(f"  min length {m.min_length} frames; expected state durations (frames): {shown}")
     if m.monitor_ is not None and m.monitor_.history:
         print(f"  trained: {m.monitor_.iter} iterations, final log-likelihood {m.monitor_.history[-1]:.3f}")
     return 0
@@ -257,50 +275,71 @@ def cmd_export_lasa(args) -> int:
     shape = load_lasa(args.shape)[args.shape]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    for i, x in enumerate(lasa_features(shape, n_frames=args.frames, features=args.features)):
+    feats = lasa_features(shape, n_frames=args.frames, features=args.features)
+    for i, x in enumerate(feats):
         cols = [f"{c}{a}" for c in args.features for a in "xy"]
         _write_csv(out / f"{args.shape}_{i}.csv", x, ",".join(cols))
-    print(f"wrote {shape.n_demos} CSV files to {out}")
+    # each demonstration's own period after resampling (LASA's recordings differ in length): their mean
+    periods = [shape.dt * (len(p) - 1) / (len(x) - 1) for p, x in zip(shape.pos, feats)]
+    print(f"wrote {shape.n_demos} CSV files to {out} (frame period {np.mean(periods):.4g} s on average)")
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="hmmotion", description=__doc__)
-    sub = p.add_subparsers(dest="command", required=True)
-    q = sub.add_parser("quickstart", help="train on a LASA shape, print the fit and a recognition result")
-    q.add_argument("--shape", default="GShape")
-    q.add_argument("--states", type=int, default=18)
-    q.add_argument("--frames", type=int, default=100)
-    q.add_argument("--cov", default="diag", choices=["diag", "full"])
-    q.add_argument("--iter", type=int, default=20)
-    q.add_argument("--test-demo", type=int, default=6, choices=range(7))
-    q.add_argument("--jobs", type=int, default=2)
+    from hmmotion import __version__
+
+    p = argparse.ArgumentParser(prog="hmmotion", description=__doc__, formatter_class=_FORMATTER)
+    p.add_argument("--version", action="version", version=f"hmmotion {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    q = sub.add_parser(
+        "quickstart", help="train on a LASA shape, print the fit and a recognition result", formatter_class=_FORMATTER
+    )
+    q.add_argument("--shape", default="GShape", help="the LASA shape to train on")
+    q.add_argument("--states", type=int, default=18, help="states of the left-to-right HMM")
+    q.add_argument("--frames", type=int, default=100, help="frames per demonstration (resampled)")
+    q.add_argument("--cov", default="diag", choices=["diag", "full"], help="covariance type")
+    q.add_argument("--iter", type=int, default=20, help="Baum-Welch iterations at most")
+    q.add_argument("--test-demo", type=int, default=6, choices=range(7), help="the held-out demonstration")
+    q.add_argument("--jobs", type=int, default=2, help="threads for the 30 per-shape models")
     q.set_defaults(fn=cmd_quickstart)
-    f = sub.add_parser("fit", help="train a GaussianHMM on CSV/NPY/JSON sequences and save it")
-    f.add_argument("data", nargs="+")
-    f.add_argument("--out", required=True)
-    f.add_argument("--states", type=int, default=10)
-    f.add_argument("--topology", default="left-to-right", choices=["left-to-right", "ergodic"])
-    f.add_argument("--cov", default="diag", choices=["diag", "full"])
-    f.add_argument("--iter", type=int, default=100)
-    f.add_argument("--tol", type=float, default=1e-2)
-    f.add_argument("--var-floor", type=float, default=1e-3)
+    f = sub.add_parser(
+        "fit", help="train a GaussianHMM on CSV/NPY/JSON sequences and save it", formatter_class=_FORMATTER
+    )
+    f.add_argument("data", nargs="+", help="one sequence per file (CSV with an optional header row, NPY, JSON)")
+    f.add_argument("--out", required=True, help="the model file to write (JSON)")
+    f.add_argument("--states", type=int, default=10, help="number of states")
+    f.add_argument("--topology", default="left-to-right", choices=["left-to-right", "ergodic"], help="topology")
+    f.add_argument("--cov", default="diag", choices=["diag", "full"], help="covariance type")
+    f.add_argument("--iter", type=int, default=100, help="Baum-Welch iterations at most")
+    f.add_argument("--tol", type=float, default=1e-2, help="stop when the log-likelihood gains less")
+    f.add_argument("--var-floor", type=float, default=1e-3, help="variance floor (times the data's variance)")
+    f.add_argument(
+        "--dt",
+        type=float,
+        default=None,
+        help="frame period (s) of [x, v, a] columns (export-lasa's): stores the feature layout, so that "
+        "`hmmotion generate` can run MLPG on the model",
+    )
+    f.add_argument("--progress", action="store_true", help="a progress bar (on a terminal only)")
     f.set_defaults(fn=cmd_fit)
-    s = sub.add_parser("score", help="log-likelihood and Viterbi path of sequences under a saved model")
-    s.add_argument("model")
-    s.add_argument("data", nargs="+")
+    s = sub.add_parser(
+        "score", help="log-likelihood and Viterbi path of sequences under a saved model", formatter_class=_FORMATTER
+    )
+    s.add_argument("model", help="a GaussianHMM file")
+    s.add_argument("data", nargs="+", help="sequences (CSV/NPY/JSON)")
     s.add_argument("--path", action="store_true", help="print the state path")
     s.set_defaults(fn=cmd_score)
-    i = sub.add_parser("info", help="describe a saved model")
-    i.add_argument("model")
+    i = sub.add_parser("info", help="describe a saved model", formatter_class=_FORMATTER)
+    i.add_argument("model", help="a GaussianHMM file")
     i.set_defaults(fn=cmd_info)
-    e = sub.add_parser("export-lasa", help="write a LASA shape's demos as CSV files")
-    e.add_argument("shape")
-    e.add_argument("--out", required=True)
-    e.add_argument("--frames", type=int, default=None)
-    e.add_argument("--features", default="pva")
+    e = sub.add_parser("export-lasa", help="write a LASA shape's demos as CSV files", formatter_class=_FORMATTER)
+    e.add_argument("shape", help="a LASA shape name (e.g. GShape)")
+    e.add_argument("--out", required=True, help="output folder")
+    e.add_argument("--frames", type=int, default=None, help="resample to this many frames (default: as recorded)")
+    e.add_argument("--features", default="pva", help="p, v, a: position, velocity, acceleration columns")
     e.set_defaults(fn=cmd_export_lasa)
     _add_reference_commands(sub)
+    add_tool_commands(sub, _FORMATTER)
     return p
 
 
@@ -389,6 +428,15 @@ def _point(text: str, name: str) -> List[float]:
 def cmd_generate(args) -> int:
     from hmmotion import LandmarkScene, MotionRecognizer
 
+    try:
+        kind = json.loads(Path(args.model).read_bytes()).get("type")
+    except (OSError, ValueError, AttributeError):
+        kind = None
+    if kind == "GaussianHMM":
+        return generate_plain(args)
+    for option, value in (("--label", args.label), ("--objects", args.objects), ("--trajector", args.trajector)):
+        if value is None:
+            raise CliError(f"{option}: required with a recogniser model file")
     objects = _objects(args.objects)
     centre = None if args.centre is None else _point(args.centre, "--centre")
     if args.out:
@@ -440,19 +488,27 @@ def cmd_verbs(args) -> int:
 
 
 def _add_reference_commands(sub) -> None:
-    vb = sub.add_parser("verbs", help="write the seed-000 verb demonstrations (TA-n, RA-n, RB-n, RC-n) to a file")
-    vb.add_argument("--set", default="TA-9")
-    vb.add_argument("--seed", type=int, default=0)
-    vb.add_argument("--out", required=True)
+    vb = sub.add_parser(
+        "verbs",
+        help="write the seed-000 verb demonstrations (TA-n, RA-n, RB-n, RC-n) to a file",
+        formatter_class=_FORMATTER,
+    )
+    vb.add_argument("--set", default="TA-9", help="TA-n: n training demos per verb (subject A); RA/RB/RC-n: tests")
+    vb.add_argument("--seed", type=int, default=0, help="seed of the simulated demonstrators")
+    vb.add_argument("--out", required=True, help="the demonstrations file to write (JSON)")
     vb.set_defaults(fn=cmd_verbs)
-    le = sub.add_parser("learn", help="learn reference-point-dependent motions (seed 000) from a demonstrations file")
+    le = sub.add_parser(
+        "learn",
+        help="learn reference-point-dependent motions (seed 000) from a demonstrations file",
+        formatter_class=_FORMATTER,
+    )
     le.add_argument("demos", help="JSON written by hmmotion.scenes.save_demonstrations")
-    le.add_argument("--out", required=True)
-    le.add_argument("--states", type=int, nargs="+", default=[6, 10, 14, 18])
+    le.add_argument("--out", required=True, help="the recogniser file to write (JSON)")
+    le.add_argument("--states", type=int, nargs="+", default=[6, 10, 14, 18], help="state counts compared by CV")
     le.add_argument("--types", nargs="+", default=None, help="frame types (default: every one that applies)")
-    le.add_argument("--cov", default="diag", choices=["diag", "full"])
-    le.add_argument("--jobs", type=int, default=1)
-    le.add_argument("--progress", action="store_true")
+    le.add_argument("--cov", default="diag", choices=["diag", "full"], help="covariance type")
+    le.add_argument("--jobs", type=int, default=1, help="threads (without --scheduler)")
+    le.add_argument("--progress", action="store_true", help="a progress bar (on a terminal only)")
     le.add_argument(
         "--scheduler",
         default=None,
@@ -463,20 +519,31 @@ def _add_reference_commands(sub) -> None:
         "--checkpoint", default=None, help="folder keeping finished labels, so a rerun resumes (needs --scheduler)"
     )
     le.set_defaults(fn=cmd_learn)
-    rc = sub.add_parser("recognize", help="rank (motion, reference object) for each demonstration in a file")
-    rc.add_argument("model")
-    rc.add_argument("demos")
-    rc.add_argument("--top", type=int, default=3)
+    rc = sub.add_parser(
+        "recognize", help="rank (motion, reference object) for each demonstration in a file", formatter_class=_FORMATTER
+    )
+    rc.add_argument("model", help="a recogniser file (hmmotion learn)")
+    rc.add_argument("demos", help="a demonstrations file")
+    rc.add_argument("--top", type=int, default=3, help="entries of each ranking")
     rc.set_defaults(fn=cmd_recognize)
-    ge = sub.add_parser("generate", help="generate a learned motion for a new scene (CSV to stdout or --out)")
-    ge.add_argument("model")
-    ge.add_argument("--label", required=True)
-    ge.add_argument("--objects", required=True, help="object positions 'x,y;x,y;...'")
-    ge.add_argument("--trajector", type=int, required=True)
-    ge.add_argument("--reference", type=int, default=None)
-    ge.add_argument("--centre", default=None, help="scene centre 'x,y'")
-    ge.add_argument("--frames", type=int, default=None)
-    ge.add_argument("--out", default=None)
+    ge = sub.add_parser(
+        "generate",
+        help="generate a learned motion (MLPG) for a new scene, or from a plain GaussianHMM (CSV to stdout or --out)",
+        formatter_class=_FORMATTER,
+        description="With a recogniser file: the motion --label for the scene --objects (seed 000). With a plain "
+        "GaussianHMM file (hmmotion fit on [x, v, a] features): its MLPG trajectory, optionally from --start to "
+        "--end.",
+    )
+    ge.add_argument("model", help="a recogniser file (hmmotion learn) or a GaussianHMM file (hmmotion fit)")
+    ge.add_argument("--label", default=None, help="the motion (recogniser)")
+    ge.add_argument("--objects", default=None, help="object positions 'x,y;x,y;...' (recogniser)")
+    ge.add_argument("--trajector", type=int, default=None, help="index of the moving object (recogniser)")
+    ge.add_argument("--reference", type=int, default=None, help="index of the reference object (recogniser)")
+    ge.add_argument("--centre", default=None, help="scene centre 'x,y' (recogniser)")
+    ge.add_argument("--start", default=None, help="start position 'x,y[,z]' (plain GaussianHMM)")
+    ge.add_argument("--end", default=None, help="end position 'x,y[,z]' (plain GaussianHMM)")
+    ge.add_argument("--frames", type=int, default=None, help="frames (default: the expected durations)")
+    ge.add_argument("--out", default=None, help="CSV file (default: stdout)")
     ge.set_defaults(fn=cmd_generate)
 
 
@@ -488,11 +555,14 @@ def _one_line(e: BaseException) -> str:
 def main(argv=None) -> int:
     """Run one command; bad input (a typed hmmotion error, a CliError, an unreadable or unwritable file, too little
     memory for the input) prints `hmmotion <command>: error: <one line>` to stderr and returns 2."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args, extra = parser.parse_known_args(argv)
+    if extra and not getattr(args, "pass_extra", False):
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
     from hmmotion._core import InvalidArgumentError, ModelFileError, NumericalError
 
     try:
-        return args.fn(args)
+        return args.fn(args, extra) if getattr(args, "pass_extra", False) else args.fn(args)
     except (CliError, InvalidArgumentError, ModelFileError, NumericalError) as e:
         msg = _one_line(e)
     except OSError as e:  # e.g. export-lasa --out onto a file, generate --out into a missing folder

@@ -420,9 +420,9 @@ class GaussianHMM(BaseEstimator):
         callback = None
         bar = None
         if p["verbose"]:
-            from tqdm.auto import tqdm
+            from hmmotion._progress import bar as progress_bar
 
-            bar = tqdm(total=p["n_iter"], desc="Baum-Welch", unit="it")
+            bar = progress_bar(True, p["n_iter"], "Baum-Welch", "it")
 
             def callback(it, ll):
                 bar.update(1)

@@ -261,9 +261,9 @@ class _Checkpoint:
 
 
 def _bar(progress: bool, total: int, desc: str):
-    from tqdm.auto import tqdm
+    from hmmotion._progress import bar
 
-    return tqdm(total=total, desc=desc, unit="cell", disable=not progress)
+    return bar(progress, total, desc, "cell")
 
 
 # ---- executors ------------------------------------------------------------------------------------------------

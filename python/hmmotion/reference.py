@@ -1133,6 +1133,6 @@ class _NoBar:
 def _progress(verbose: bool, total: int, desc: str):
     if not verbose:
         return _NoBar()
-    from tqdm.auto import tqdm
+    from hmmotion._progress import bar
 
-    return tqdm(total=total, desc=desc, unit="fit")
+    return bar(True, total, desc, "fit")

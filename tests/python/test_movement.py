@@ -150,6 +150,9 @@ def test_lasa_experiment_quick(tmp_path):
         assert m in text
     png = tmp_path / "movement_library_figures" / "lasa_movement_library.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
+    from figures import check_png
+
+    check_png(png)
 
 
 def test_path_adaptation_moves_an_arc_to_new_ends(tmp_path):

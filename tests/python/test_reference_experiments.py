@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 import pytest
+from figures import check_png  # noqa: E402 - tests/python/figures.py
 
 from hmmotion.datasets.lasa_scenes import SHAPE_KINDS
 from hmmotion.datasets.verbs import VERB_FRAMES
@@ -13,7 +14,7 @@ from hmmotion.datasets.verbs import VERB_FRAMES
 
 def _png(path):
     assert path.exists() and path.stat().st_size > 2000, path
-    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    check_png(path)
 
 
 @pytest.fixture(scope="module")

@@ -1,3 +1,18 @@
 """Experiments of the seed papers: one script per experiment, runnable as
 ``python -m hmmotion.experiments.<name> --out DIR --seed N`` (``--quick`` for the small version the smoke tests
-run). Each prints the paper's table beside ours and writes PNG figures (matplotlib, Agg backend)."""
+run) or ``hmmotion experiment <name> [--quick] [--out DIR]``. Each prints the paper's table beside ours and writes
+PNG figures (matplotlib, Agg backend)."""
+
+#: ``hmmotion experiment`` names: (module, what it reproduces)
+EXPERIMENTS = {
+    "verbs": ("hmmotion.experiments.verbs", "seed 000: the seven verbs, Tables 2-3 and Figs. 6, 12"),
+    "lasa-scenes": ("hmmotion.experiments.lasa_scenes", "seed 000 on real human motion: LASA shapes in scenes"),
+    "smc-drawing": (
+        "hmmotion.experiments.smc_drawing",
+        "seed 001: the particle controller drawing on a whiteboard in MuJoCo",
+    ),
+    "movement-library": (
+        "hmmotion.experiments.movement_library",
+        "seed 002 sec. 4.5.2: LASA as a B-spline movement library, against ProMP, DMP, GMR",
+    ),
+}

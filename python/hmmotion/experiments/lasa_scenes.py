@@ -1,4 +1,4 @@
-"""Experiment 2 of issue 5: real human motion (LASA) in scenes, learned as reference-point-dependent motions.
+"""Seed 000 on real human motion: LASA shapes in scenes, learned as reference-point-dependent motions.
 
 Data: hmmotion.datasets.lasa_scenes: each of the 30 LASA shapes' 7 demonstrations (resampled at 20 frames/s)
 in its own random scene, the
@@ -280,7 +280,7 @@ def _figures(cfg, data, results: dict, figs: Path) -> None:
         ax.set_aspect("equal")
         ax.tick_params(labelsize=7)
     fig.tight_layout()
-    fig.savefig(figs / "lasa_scenes_examples.png", dpi=80)
+    fig.savefig(figs / "lasa_scenes_examples.png", dpi=150)
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(5, 3))
     names = ["frame type", "landmark", "(label, landmark)", "label", "hmmlearn", "DTW-1NN"]
@@ -298,7 +298,7 @@ def _figures(cfg, data, results: dict, figs: Path) -> None:
     ax.tick_params(axis="x", labelsize=7, rotation=20)
     ax.set_title("LASA in scenes, leave-one-out", fontsize=9)
     fig.tight_layout()
-    fig.savefig(figs / "lasa_scenes_accuracy.png", dpi=80)
+    fig.savefig(figs / "lasa_scenes_accuracy.png", dpi=150)
     plt.close(fig)
 
 

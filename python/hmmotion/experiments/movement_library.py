@@ -1,4 +1,4 @@
-"""Experiment 1 of issue 16: LASA as a movement library (seed 002 sec. 4.5.2).
+"""LASA as a movement library (seed 002 sec. 4.5.2): leave-one-out generation against ProMP, DMP, GMR, HMM+MLPG.
 
 For each LASA shape and each of its 7 demonstrations: build a library of the other 6 and generate the held-out
 demonstration from its query q = [x_start, x_end, T] (seed 002 eq. 4.11); compare with the held-out
@@ -283,7 +283,11 @@ def main(argv=None) -> int:
     int
         0.
     """
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m hmmotion.experiments.movement_library",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     ap.add_argument("--out", default="bench/results", help="folder for movement_library.md and the figures")
     ap.add_argument("--quick", action="store_true", help="3 shapes, 2 folds, 100 frames (CI)")
     ap.add_argument("--shapes", default=None, help="comma-separated shape names (default: all 30)")

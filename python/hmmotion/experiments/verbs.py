@@ -128,7 +128,7 @@ def _save_curves(fig, ax, ylabel, title, path):
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=80)
+    fig.savefig(path, dpi=150)
     plt.close(fig)
 
 
@@ -305,7 +305,7 @@ def _fig8(cfg, models, figs: Path) -> None:
         f"Fig. 8: average log-likelihood per frame of each frame type (TA-{cfg['n_train']}; red: chosen)", fontsize=9
     )
     fig.tight_layout()
-    fig.savefig(figs / "verbs_fig8_type_likelihood.png", dpi=80)
+    fig.savefig(figs / "verbs_fig8_type_likelihood.png", dpi=150)
     plt.close(fig)
 
 
@@ -337,7 +337,7 @@ def _fig9(cfg, ta, models, figs: Path) -> list:
     a2.set_ylabel("average log-likelihood")
     a2.set_title("(b) C2 training-set log-likelihood", fontsize=9)
     fig.tight_layout()
-    fig.savefig(figs / "verbs_fig9_weights.png", dpi=80)
+    fig.savefig(figs / "verbs_fig9_weights.png", dpi=150)
     plt.close(fig)
     settle = next((i for i in range(len(w)) if np.allclose(w[i:], w[-1], atol=1e-3)), len(w))
     return [
