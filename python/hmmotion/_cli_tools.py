@@ -196,8 +196,10 @@ def cmd_ik(args) -> int:
     what = f"position error {1e3 * np.linalg.norm(err[:3]):.3g} mm"
     if weights is None:
         what += f", rotation error {np.linalg.norm(err[3:]):.3g} rad"
-    print(f"{args.robot} {frame}: {status}, {what}, {r.iterations} iterations, {r.restarts} restarts, "
-          f"{1e3 * r.time_s:.2f} ms")
+    print(
+        f"{args.robot} {frame}: {status}, {what}, {r.iterations} iterations, {r.restarts} restarts, "
+        f"{1e3 * r.time_s:.2f} ms"
+    )
     print("q = " + ",".join(f"{v:.6f}" for v in np.asarray(r.q)))
     return 0 if status.lower() in ("converged", "success", "solved") else 1
 
@@ -271,9 +273,7 @@ def add_tool_commands(sub, formatter) -> None:
     ex.add_argument("--quick", action="store_true", help="the small version (what the smoke tests run)")
     ex.add_argument("--out", default=None, help="output folder (default: results/NAME)")
     ex.set_defaults(fn=cmd_experiment, pass_extra=True)
-    va = sub.add_parser(
-        "validate", help="check hmmotion model and demonstration files", formatter_class=formatter
-    )
+    va = sub.add_parser("validate", help="check hmmotion model and demonstration files", formatter_class=formatter)
     va.add_argument("files", nargs="+", help="hmmotion JSON files")
     va.set_defaults(fn=cmd_validate)
     sa = sub.add_parser(

@@ -251,9 +251,7 @@ def plot_ranking(ranked, out, title: str = "Recognition ranking", dpi: int = DPI
     ranked = list(ranked)
     if not ranked:
         raise InvalidArgumentError("ranked: expected at least one entry")
-    names = [
-        f"{r[0]} (reference {'-' if r[1] is None else r[1]})" if len(r) == 3 else str(r[0]) for r in ranked
-    ]
+    names = [f"{r[0]} (reference {'-' if r[1] is None else r[1]})" if len(r) == 3 else str(r[0]) for r in ranked]
     ll = np.array([float(r[-1]) for r in ranked])
     gap = ll - ll.max()  # <= 0: how far below the best
     fig, ax = plt.subplots(figsize=(6.4, 0.45 * len(ranked) + 1.5))

@@ -142,11 +142,13 @@ def _check_demos(demos, arg: str = "demos") -> List[Demonstration]:
             raise InvalidArgumentError(f"{arg}[{i}]: expected a Demonstration, got {type(d).__name__}")
         if d.dim != demos[0].dim:
             raise InvalidArgumentError(f"{arg}[{i}]: expected {demos[0].dim}-D positions like {arg}[0], got {d.dim}-D")
-        if not np.isclose(d.dt, demos[0].dt, rtol=1e-9, atol=0):
-            raise InvalidArgumentError(
-                f"{arg}[{i}].dt: expected the sampling period of {arg}[0] ({demos[0].dt}), got {d.dt}"
-            )
     return demos
+
+
+def _model_dt(demos) -> float:
+    """The frame period a model learned from ``demos`` generates at: their median sampling period (each
+    demonstration's features use its own period, so recordings at different rates train one model)."""
+    return float(np.median([float(d.dt) for d in demos]))
 
 
 def _candidates(ft: FrameType, scene: LandmarkScene, trajector: int, y: np.ndarray, x0=None):
@@ -304,7 +306,8 @@ class ReferencePointHMM(BaseEstimator):
         Parameters
         ----------
         demos : list of Demonstration
-            All of the same dimension and dt.
+            All of the same dimension. Each may have its own sampling period ``dt`` (real recordings do): its
+            velocities and accelerations are computed with it, and the model generates at the median period.
         y : ignored
             For scikit-learn's API.
 
@@ -489,14 +492,14 @@ class ReferencePointHMM(BaseEstimator):
         hmm.feature_layout_ = {
             "static_dim": demos[0].dim,
             "windows": [list(w) for w in STANDARD_WINDOWS],
-            "dt": float(demos[0].dt),
+            "dt": _model_dt(demos),
         }
         self.hmm_ = hmm
         self.frame_type_ = best.name
         self._frame_type = best
         self.n_states_ = n_best
         self.dim_ = demos[0].dim
-        self.dt_ = float(demos[0].dt)
+        self.dt_ = _model_dt(demos)
         self.type_scores_ = scores
         self.cv_scores_ = cv
         self.candidates_ = [np.asarray([] if r == [None] else r, dtype=np.int64) for r in refs]

@@ -8,13 +8,12 @@ import sys
 
 import numpy as np
 import pytest
+from figures import check_png  # noqa: E402 - tests/python/figures.py
 
 import hmmotion
 from hmmotion import GaussianHMM, MotionRecognizer, cli
 from hmmotion.datasets import load_lasa, verbs
 from hmmotion.scenes import save_demonstrations
-
-from figures import check_png  # noqa: E402 - tests/python/figures.py
 
 
 @pytest.fixture(scope="module")
@@ -129,7 +128,9 @@ def test_ik_solves_a_reachable_pose_and_reports_an_unreachable_one(capsys):
 
     robot = robots.load("panda")
     pose = robot.frame_pose(q, robot.frame_id(robots.spec("panda").end_effector))
-    np.testing.assert_allclose(pose[0] if isinstance(pose, tuple) else np.asarray(pose)[:3, 3], [0.5, 0.1, 0.4], atol=1e-4)
+    np.testing.assert_allclose(
+        pose[0] if isinstance(pose, tuple) else np.asarray(pose)[:3, 3], [0.5, 0.1, 0.4], atol=1e-4
+    )
     assert cli.main(["ik", "panda", "--position", "3,0,0"]) == 1
     assert "infeasible" in capsys.readouterr().out
     assert cli.main(["ik", "panda", "--position", "1,2"]) == 2

@@ -259,6 +259,39 @@ def test_recognizer_ranks_label_and_landmark(demos):
     assert hits >= total - 1
 
 
+def _at_rate(d, factor: int):
+    """The same demonstration sampled ``factor`` times as often (linear interpolation, dt / factor)."""
+    T = d.n_frames
+    t = np.linspace(0.0, 1.0, T)
+    u = np.linspace(0.0, 1.0, factor * (T - 1) + 1)
+    p = np.stack([np.interp(u, t, d.positions[:, j]) for j in range(d.dim)], axis=1)
+    return Demonstration(p, d.scene, d.trajector, dt=d.dt / factor, label=d.label, landmark=d.landmark)
+
+
+def test_demonstrations_with_their_own_sampling_periods(demos):
+    """Real recordings differ in rate (issue 20): each demonstration's features use its own dt, and a model
+    learned from a mix recognises as one learned at a single rate; it generates at the median period."""
+    mixed = [_at_rate(d, 2) if i % 2 else d for k in demos for i, d in enumerate(demos[k])]
+    assert len({d.dt for d in mixed}) == 2
+    r = MotionRecognizer(**FAST).fit(mixed)
+    assert r.labels_ == ["closer", "on", "raise"]
+    for label, m in r.models_.items():
+        own = [d.dt for d in mixed if d.label == label]
+        assert m.dt_ == pytest.approx(float(np.median(own)), rel=0, abs=0)
+    rng = np.random.default_rng(5)
+    hits = total = 0
+    for kind in ("on", "closer", "raise"):
+        for j in range(4):
+            d = make_demo(kind, rng)
+            d = _at_rate(d, 2) if j % 2 else d  # test recordings at either rate too
+            hits += r.recognize(d)[0][:2] == (d.label, d.landmark)
+            total += 1
+    assert hits >= total - 1
+    # one rate: the model (and its bytes) as before
+    one = ReferencePointHMM(**FAST).fit(demos["on"])
+    assert one.dt_ == demos["on"][0].dt
+
+
 def test_save_load_round_trip(tmp_path, demos):
     m = ReferencePointHMM(**FAST).fit(demos["closer"])
     p = tmp_path / "closer.json"
@@ -350,8 +383,6 @@ def test_bad_input_gives_named_errors(demos):
     assert set(m.type_scores_) == {"C3", "C4"}
     with pytest.raises(InvalidArgumentError, match=r"demos\[1\]"):
         ReferencePointHMM(**FAST).fit([d, Demonstration(np.zeros((20, 3)), LandmarkScene(np.zeros((2, 3))), 0)])
-    with pytest.raises(InvalidArgumentError, match=r"dt"):
-        ReferencePointHMM(**FAST).fit([d, Demonstration(d.positions, d.scene, d.trajector, dt=0.5)])
     with pytest.raises(InvalidArgumentError, match="frame_types"):  # checked by fit (scikit-learn's rule)
         ReferencePointHMM(frame_types=["C7"]).fit(demos["on"])
     with pytest.raises(InvalidArgumentError, match="n_states"):
