@@ -9,6 +9,7 @@ IK, seed 003 sec. IV-D), ``robots`` (URDF robots), ``limits`` (the memory limit)
 from hmmotion import _core, control, ik, limits, metrics, robots, trajectory
 from hmmotion._base import NotFittedError
 from hmmotion._core import InvalidArgumentError, ModelFileError, NumericalError
+from hmmotion.affordance import AffordanceModel, SuccessModel
 from hmmotion.classifier import HMMClassifier
 from hmmotion.hmm import ConvergenceMonitor, GaussianHMM
 from hmmotion.movement import MovementLibrary
