@@ -33,6 +33,7 @@ HMM_PARAMS = (
     "params",
     "init_iter",
     "random_state",
+    "n_init",
 )
 
 FORMAT_VERSION = 1
@@ -44,7 +45,7 @@ class HMMClassifier(ClassifierMixin, PerLabelMixin, BaseEstimator):
     Parameters
     ----------
     n_states, topology, covariance_type, n_iter, tol, init, var_floor, skip, require_end, implementation, params, \
-init_iter, random_state
+init_iter, random_state, n_init
         The parameters of every label's GaussianHMM (see GaussianHMM; same defaults).
     n_jobs : int, default 1
         Labels are trained (and sequences scored) on this many threads; the compiled core releases the GIL,
@@ -88,7 +89,7 @@ init_iter, random_state
         covariance_type: str = "diag",
         n_iter: int = 100,
         tol: float = 1e-2,
-        init: str = "htk",
+        init: str = "auto",
         var_floor: float = 1e-3,
         skip: int = 0,
         require_end: bool = True,
@@ -96,6 +97,7 @@ init_iter, random_state
         params: str = "stmc",
         init_iter: int = 20,
         random_state=None,
+        n_init: int = 1,
         n_jobs: int = 1,
         verbose: bool = False,
         scheduler=None,
@@ -114,6 +116,7 @@ init_iter, random_state
         self.params = params
         self.init_iter = init_iter
         self.random_state = random_state
+        self.n_init = n_init
         self.n_jobs = n_jobs
         self.verbose = verbose
         self.scheduler = scheduler
@@ -167,7 +170,7 @@ init_iter, random_state
 
         if self.scheduler is not None:
             self.models_ = dict(zip(classes, self._fit_cells(template, classes, groups, verbose)))
-        elif n_jobs == 1 and not verbose and template.init == "htk":
+        elif n_jobs == 1 and not verbose and template._validate_params()["init"] == "htk":
             # every label's model in one compiled call, their sequences sharing the lockstep E-step's lanes
             self.models_ = dict(zip(classes, self._fit_together(template, [groups[c] for c in classes])))
         else:

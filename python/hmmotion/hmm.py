@@ -87,9 +87,14 @@ class GaussianHMM(BaseEstimator):
     tol : float, default 1e-2
         Stop when the log-likelihood improves by less than this (absolute, as hmmlearn); ``float("-inf")``
         runs exactly ``n_iter`` iterations.
-    init : {"htk", "random", "given"}, default "htk"
-        "htk": uniform segmentation then Viterbi re-segmentation (HTK's HInit, deterministic); "random":
-        random frames as means, drawn from `random_state`; "given": start from the parameters already set.
+    init : {"auto", "htk", "kmeans", "random", "given"}, default "auto"
+        "auto": "htk" for a left-to-right topology, "kmeans" for an ergodic one or a mask (chosen by
+        bench/bench_ergodic_init.py on real wrist-IMU gestures; model files record the resolved value).
+        "htk": uniform segmentation then Viterbi re-segmentation (HTK's HInit, deterministic); "kmeans":
+        k-means++ and Lloyd's iterations on every frame, the clusters' means and variances as the states'
+        (ordered by time for a left-to-right topology; as hmmlearn initialises), seeded by `random_state`;
+        "random": random frames as means, drawn from `random_state`; "given": start from the parameters
+        already set.
     var_floor : float, default 1e-3
         Variance floor as a fraction of the data's global variance per dimension (HTK's -v / vFloor).
         0 disables it.
@@ -119,6 +124,9 @@ class GaussianHMM(BaseEstimator):
         fastest the CPU and the problem allow, "reference" the textbook log-domain algorithms every fast path is
         tested against (slow), "scalar" the fast paths without SIMD, "avx2" as "auto" but an error on a CPU
         without AVX2+FMA. Results agree to rounding whichever runs. Not saved in model files.
+    n_init : int, default 1
+        Training runs from different initialisations (``init="kmeans"`` or ``"random"``, each seeded from
+        `random_state` and the run's index); the one with the largest training log-likelihood is kept.
 
     Attributes
     ----------
@@ -149,7 +157,7 @@ class GaussianHMM(BaseEstimator):
         covariance_type: str = "diag",
         n_iter: int = 100,
         tol: float = 1e-2,
-        init: str = "htk",
+        init: str = "auto",
         var_floor: float = 1e-3,
         skip: int = 0,
         require_end: bool = True,
@@ -160,6 +168,7 @@ class GaussianHMM(BaseEstimator):
         verbose: bool = False,
         algorithm: str = "viterbi",
         kernels: str = "auto",
+        n_init: int = 1,
     ):
         self.n_states = n_states
         self.topology = topology
@@ -177,6 +186,7 @@ class GaussianHMM(BaseEstimator):
         self.verbose = verbose
         self.algorithm = algorithm
         self.kernels = kernels
+        self.n_init = n_init
         self._model: Optional[_core.HMMModel] = None
 
     # fitted attributes: class-level None until fit sets them on the instance (scikit-learn's check_is_fitted
@@ -204,7 +214,14 @@ class GaussianHMM(BaseEstimator):
         p["n_iter"] = check_int(self.n_iter, "n_iter", 0, INT32_MAX)
         # float("-inf") runs exactly n_iter iterations
         p["tol"] = self.tol if self.tol == float("-inf") else check_float(self.tol, "tol", 0.0)
-        p["init"] = check_choice(self.init, "init", ("htk", "random", "given"))
+        p["init"] = check_choice(self.init, "init", ("auto", "htk", "kmeans", "random", "given"))
+        if p["init"] == "auto":  # bench/results/ergodic_init.md: k-means where the chain may return
+            p["init"] = "htk" if isinstance(p["topology"], str) and p["topology"] == "left-to-right" else "kmeans"
+        p["n_init"] = check_int(self.n_init, "n_init", 1, 10_000)
+        if p["n_init"] > 1 and p["init"] in ("htk", "given"):
+            raise InvalidArgumentError(
+                f"n_init: restarts need a random initialisation (init='kmeans' or 'random'), got init={p['init']!r}"
+            )
         p["var_floor"] = check_float(self.var_floor, "var_floor", 0.0)
         p["skip"] = check_int(self.skip, "skip", 0)
         p["require_end"] = check_bool(self.require_end, "require_end")
@@ -422,21 +439,43 @@ class GaussianHMM(BaseEstimator):
         if p["verbose"]:
             from hmmotion._progress import bar as progress_bar
 
-            bar = progress_bar(True, p["n_iter"], "Baum-Welch", "it")
+            bar = progress_bar(True, p["n_iter"] * p["n_init"], "Baum-Welch", "it")
 
             def callback(it, ll):
                 bar.update(1)
                 bar.set_postfix(loglik=f"{ll:.4g}")
                 return True
 
-        seed = seed_from(self.random_state) if p["init"] == "random" else 0
+        seed = seed_from(self.random_state) if p["init"] in ("random", "kmeans") else 0
+        best = None
         try:
-            history, n_done, converged, passes, init_converged, durations = self._train(
-                model, seqs, w, p, seed, callback
-            )
+            for restart in range(p["n_init"]):
+                # restart 0 keeps the seed (n_init=1 is the single run); the others derive theirs from it
+                s_r = (
+                    seed
+                    if restart == 0
+                    else int(np.random.SeedSequence([seed, restart]).generate_state(1, np.uint64)[0])
+                )
+                m_r = model if restart == 0 else self._new_model(d, p)
+                p_r = p
+                if p["init"] == "kmeans":
+                    from hmmotion._kmeans import initial_gaussians
+
+                    ltr = isinstance(p["topology"], str) and p["topology"] == "left-to-right"
+                    means, covars = initial_gaussians(
+                        seqs, p["n_states"], p["covariance_type"], ltr, p["var_floor"], np.random.default_rng(s_r)
+                    )
+                    m_r.means, m_r.covars = means, covars
+                    p_r = {**p, "init": "given"}
+                out = self._train(m_r, seqs, w, p_r, s_r, callback)
+                # the restart with the largest training log-likelihood wins (the first on a tie)
+                if best is None or (len(out[0]) and (not len(best[1][0]) or out[0][-1] > best[1][0][-1])):
+                    best = (m_r, out)
         finally:
             if bar is not None:
                 bar.close()
+        assert best is not None  # n_init >= 1
+        model, (history, n_done, converged, passes, init_converged, durations) = best
         if p["init"] == "htk":
             monitor.init_passes, monitor.init_converged = passes, init_converged
         monitor.history, monitor.iter, monitor.converged = list(history), n_done, converged
@@ -674,6 +713,8 @@ class GaussianHMM(BaseEstimator):
         p = self._validate_params()
         p["topology"] = p["topology"] if isinstance(p["topology"], str) else np.asarray(p["topology"]).tolist()
         del p["verbose"], p["kernels"]  # how to compute, not what the model is
+        if p["n_init"] == 1:
+            del p["n_init"]  # the default: model files stay as before n_init existed
         return p
 
     def to_json(self) -> str:

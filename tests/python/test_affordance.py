@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from hmmotion import InvalidArgumentError
-from hmmotion.affordance import AffordanceModel, SuccessModel, cluster_channel
 from hmmotion._base import NotFittedError
+from hmmotion.affordance import AffordanceModel, SuccessModel, cluster_channel
 
 # five percepts an action succeeded on: two dark and three light cups, four of one shape and one odd one
 PERCEPTS = [

@@ -232,7 +232,9 @@ def test_bad_training_input(bad, match):
         (dict(n_states=0), "n_states"),
         (dict(covariance_type="spherical"), "covariance_type"),
         (dict(topology="star"), "topology"),
-        (dict(init="kmeans"), "init"),
+        (dict(init="kmeans++"), "init"),
+        (dict(n_init=0), "n_init"),
+        (dict(init="htk", n_init=3), "n_init"),
         (dict(tol=float("nan")), "tol"),
         (dict(var_floor=-1.0), "var_floor"),
         (dict(params="stmx"), "params"),
@@ -402,3 +404,41 @@ def test_kernels_parameter_is_checked_in_fit_and_not_saved(tmp_path):
     m.save(tmp_path / "m.json")
     assert "kernels" not in (tmp_path / "m.json").read_text()
     assert GaussianHMM.load(tmp_path / "m.json").kernels == "auto"
+
+
+def _three_states_revisited(rng, n=5):
+    """Sequences that visit three well-separated states in runs and return to them (an ergodic chain)."""
+    return [np.concatenate([rng.normal(m, 0.3, size=(30, 2)) for m in (0, 3, -3, 3, 0)]) for _ in range(n)]
+
+
+def test_kmeans_initialisation_of_ergodic_models_and_restarts():
+    """issue 20: the uniform segmentation ('htk') lands ergodic models in a poor optimum where states recur;
+    k-means finds the three states; n_init keeps the restart with the best training log-likelihood."""
+    import json
+
+    X = _three_states_revisited(np.random.default_rng(0))
+    htk = GaussianHMM(3, topology="ergodic", init="htk", n_iter=50).fit(X)
+    km = GaussianHMM(3, topology="ergodic", init="kmeans", random_state=1, n_iter=50).fit(X)
+    assert km.monitor_.history[-1] > htk.monitor_.history[-1] + 1000
+    np.testing.assert_allclose(np.sort(km.means_[:, 0]), [-3, 0, 3], atol=0.1)
+    # "auto" (the default) is k-means for ergodic models and HTK for left-to-right ones, bytes included
+    auto = GaussianHMM(3, topology="ergodic", random_state=1, n_iter=50).fit(X)
+    assert auto.to_json() == km.to_json()
+    ltr = [x[:60] for x in X]
+    assert GaussianHMM(3).fit(ltr).to_json() == GaussianHMM(3, init="htk").fit(ltr).to_json()
+    assert json.loads(auto.to_json())["metadata"]["hyperparameters"]["init"] == "kmeans"
+    assert "n_init" not in json.loads(auto.to_json())["metadata"]["hyperparameters"]
+    # restarts: the best training log-likelihood of the runs, reproducible, and recorded in the file
+    runs = [GaussianHMM(3, topology="ergodic", init="random", random_state=s, n_iter=20) for s in range(3)]
+    best = GaussianHMM(3, topology="ergodic", init="random", random_state=0, n_init=4, n_iter=20).fit(X)
+    assert best.monitor_.history[-1] >= runs[0].fit(X).monitor_.history[-1] - 1e-9
+    again = GaussianHMM(3, topology="ergodic", init="random", random_state=0, n_init=4, n_iter=20).fit(X)
+    assert again.to_json() == best.to_json()
+    assert GaussianHMM.from_json(best.to_json()).n_init == 4
+    # the classifier passes them to every label's model
+    from hmmotion import HMMClassifier
+
+    clf = HMMClassifier(n_states=3, topology="ergodic", n_init=2, random_state=3, n_iter=10, require_end=False)
+    clf.fit(X + [x[::-1] + 10 for x in X], ["a"] * 5 + ["b"] * 5)
+    assert clf.models_["a"].n_init == 2 and clf.models_["a"].init == "auto"
+    assert clf.score(X, ["a"] * 5) == 1.0
