@@ -61,7 +61,13 @@ def folds(y: np.ndarray):
 
 def hmmotion_fit(seqs, K, init, n_init, seed):
     return hmmotion.GaussianHMM(
-        K, topology="ergodic", covariance_type="diag", n_iter=N_ITER, tol=TOL, init=init, n_init=n_init,
+        K,
+        topology="ergodic",
+        covariance_type="diag",
+        n_iter=N_ITER,
+        tol=TOL,
+        init=init,
+        n_init=n_init,
         random_state=seed,
     ).fit(seqs)
 
