@@ -41,8 +41,8 @@ import numpy as np
 from tqdm.auto import tqdm
 
 import hmmotion
-from hmmotion import trajectory
 from hmmotion.datasets import lasa_shape_names, load_lasa
+from hmmotion.generation import MotionGenerator, _Conditioned
 from hmmotion.metrics import generation_error
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -81,131 +81,6 @@ def fit_plain(train, dt, K):
     feats = [features(d, dt)[0] for d in train]
     layout = hmmotion.feature_layout(2, dt)
     return hmmotion.GaussianHMM(n_states=K, n_iter=N_ITER, random_state=0).fit(feats, feature_layout=layout)
-
-
-class StartConditionedHMM:
-    """A full-covariance HMM over [x, x', x'', x(0)]: every state learns how its features co-vary with the
-    demonstration's start point. Generation conditions each state's Gaussian on the given start point
-    (Gaussian conditioning, as seed 000 eq. 10 conditions on x^{r_traj}) and runs MLPG on the conditional
-    means and covariances, with the start point also imposed exactly on frame 0."""
-
-    def __init__(self, train, dt, K, ridge=None):
-        self.dt = dt
-        self.layout = hmmotion.feature_layout(2, dt)
-        feats = [np.hstack([features(d, dt)[0], np.tile(d[0], (len(d), 1))]) for d in train]
-        self.model = hmmotion.GaussianHMM(n_states=K, covariance_type="full", n_iter=N_ITER, random_state=0).fit(feats)
-        self.n_frames = len(train[0])
-        # with only a few demonstrations (2-3 in a Multi_Models branch) the start points' covariance is
-        # (nearly) singular and the gain explodes: a ridge of the start points' own spread (at least 1 mm^2)
-        # keeps the conditioning well posed and shrinks it towards the unconditioned model
-        starts = np.array([d[0] for d in train])
-        self.ridge = max(1.0, float(starts.var(axis=0).sum())) if ridge is None else ridge
-
-    def generate(self, start, n_frames=None, *_):
-        m = self.model
-        mu, cov = np.asarray(m.means_), np.asarray(m.covars_)
-        a, b = slice(0, 6), slice(6, 8)
-        gain = cov[:, a, b] @ np.linalg.inv(cov[:, b, b] + self.ridge * np.eye(2))  # (K, 6, 2)
-        cmu = mu[:, a] + np.einsum("kij,kj->ki", gain, np.asarray(start) - mu[:, b])
-        ccov = cov[:, a, a] - gain @ np.transpose(cov[:, a, b], (0, 2, 1))
-        stand_in = _Stand(cmu, ccov, m, self.layout)
-        return trajectory.generate(stand_in, n_frames=n_frames or self.n_frames, start=start)
-
-
-class _Stand:
-    def __init__(self, means, covars, model, layout):
-        self.means_, self.covars_ = means, covars
-        self.transmat_, self.startprob_ = model.transmat_, model.startprob_
-        self.durations_, self.feature_layout_ = model.durations_, layout
-        self.expected_durations = model.expected_state_durations
-
-
-def branches(train, gap=4.0):
-    """Split multi-modal demonstrations into branches: average-linkage clustering of the time-normalised paths
-    (RMS distance), cut at the largest jump in merge height when that merge is more than `gap` times the one
-    before it (a branch may hold a single demonstration). Returns lists of indices."""
-    n = len(train)
-    if n < 3:
-        return [list(range(n))]
-    X = np.stack([d.ravel() for d in hmmotion.time_normalize(train, 50)]) / np.sqrt(50)
-    clusters = [[i] for i in range(n)]
-    dist = np.sqrt(((X[:, None] - X[None]) ** 2).sum(-1))
-    heights, history = [], []
-    while len(clusters) > 1:
-        best = None
-        for a in range(len(clusters)):
-            for b in range(a + 1, len(clusters)):
-                h = dist[np.ix_(clusters[a], clusters[b])].mean()
-                if best is None or h < best[0]:
-                    best = (h, a, b)
-        h, a, b = best
-        history.append([list(c) for c in clusters])
-        heights.append(h)
-        clusters[a] = clusters[a] + clusters[b]
-        del clusters[b]
-    heights = np.asarray(heights)
-    ratios = heights[1:] / np.maximum(heights[:-1], 1e-12)  # ratio m: merge m + 1 against merge m
-    m = int(np.argmax(ratios))
-    if ratios[m] <= gap:
-        return [list(range(n))]
-    return history[m + 1]  # the clusters just before the big merge
-
-
-def choose_branch(train, start, gap=4.0):
-    """The training demonstrations of the branch whose start points are nearest `start` (all of them for a
-    single-motion shape)."""
-    groups = branches(train, gap)
-    if len(groups) == 1:
-        return train
-    dist = [np.min([np.linalg.norm(train[i][0] - start) for i in g]) for g in groups]
-    return [train[i] for i in groups[int(np.argmin(dist))]]
-
-
-MIN_CONDITIONED = 5  # branches with at least this many demos use StartConditionedHMM
-RIDGES = (0.25, 1.0, 4.0, np.inf)  # start-adaptation ridges (relative to the starts' variance) tried
-DURATIONS = (False, True)  # start-adapted durations off / on
-
-
-class Adapted:
-    """A left-to-right HMM with start-adapted means and durations (hmmotion.trajectory.StartAdaptedGenerator)."""
-
-    def __init__(self, train, dt, K):
-        self.model = fit_plain(train, dt, K)
-        self.gen = trajectory.StartAdaptedGenerator(self.model).fit([features(d, dt)[0] for d in train])
-        self.n_frames = len(train[0])
-
-    def generate(self, start, n_frames=None, ridge=np.inf, durations=False):
-        return self.gen.generate(start, n_frames=n_frames or self.n_frames, ridge=ridge, durations=durations)
-
-
-def hmmotion_fit(train, start, dt, Ks, gap=4.0):
-    """Branch choice, then (K, ridge, adapted durations) by leave-one-out over the branch; returns the model
-    fitted on the branch with that K and the chosen generation settings."""
-    train = choose_branch(train, start, gap)
-    if len(train) < 3:
-        return Adapted(train, dt, min(Ks)), (min(Ks), np.inf, False)
-    configs = [(K, r, dur) for K in Ks for r in RIDGES for dur in (DURATIONS if np.isfinite(r) else (False,))]
-    errs = {c: [] for c in configs}
-    for K in Ks:
-        for i in range(len(train)):
-            rest = [d for j, d in enumerate(train) if j != i]
-            try:
-                m = Adapted(rest, dt, K)
-            except (ValueError, ArithmeticError):
-                m = None
-            for c in configs:
-                if c[0] != K:
-                    continue
-                try:
-                    errs[c].append(generation_error(train[i], m.generate(train[i][0], len(train[i]), c[1], c[2])))
-                except (ValueError, ArithmeticError, AttributeError):
-                    errs[c].append(np.inf)
-    if len(train) >= MIN_CONDITIONED:
-        # a full branch: K by the plain model's inner error, then the start-conditioned full-covariance model
-        K = min(Ks, key=lambda K: np.mean(errs[(K, np.inf, False)]))
-        return StartConditionedHMM(train, dt, K), (K, "cond", False)
-    best = min(configs, key=lambda c: np.mean(errs[c]))
-    return Adapted(train, dt, best[0]), best
 
 
 class PlainHMM:
@@ -260,18 +135,21 @@ def main() -> None:
                 "promp": promp_generate(train, start, args.frames),
                 "hmm": PlainHMM(train, dt, args.K_plain).generate(start, args.frames),
             }
-            model, cfg = hmmotion_fit(train, start, dt, Ks)
+            # the library's estimator, its model selection built in (hmmotion.generation.MotionGenerator)
+            gen = MotionGenerator(n_states=Ks, n_frames=args.frames, n_iter=args.n_iter)
+            gen.fit([d for j, d in enumerate(full) if j != i], dt=s.dt)
+            b = gen.branch_of(start)
+            cfg = gen.configs_[b]
             K = cfg[0]
-            gens["hmmotion"] = model.generate(start, args.frames, cfg[1], cfg[2])
+            gens["hmmotion"] = gen.generate(start, args.frames)
             if args.start_conditioned:
-                gens["start-cond"] = StartConditionedHMM(choose_branch(train, start), dt, K).generate(
-                    start, args.frames
-                )
+                branch = [gen.train_[k] for k in gen.branches_[b]]
+                gens["start-cond"] = _Conditioned(branch, gen.dt_, K, args.n_iter).generate(start, args.frames)
             for m in methods:
                 errors[m][name].append(generation_error(y, gens[m]))
             chosen[name].append(f"{K}c" if cfg[1] == "cond" else f"{K}/{cfg[1]:g}{'d' if cfg[2] else ''}")
             if i == 0 and args.figures:
-                plot_shape(Path(args.figures), name, train, y, gens, model.model)
+                plot_shape(Path(args.figures), name, train, y, gens, gen.model_for(start))
             bar.update(1)
         bar.set_postfix_str(name)
         tqdm.write(f"{name:18s} " + "  ".join(f"{m} {np.mean(errors[m][name]):6.2f}" for m in methods))

@@ -11,6 +11,7 @@ from hmmotion._base import NotFittedError
 from hmmotion._core import InvalidArgumentError, ModelFileError, NumericalError
 from hmmotion.affordance import AffordanceModel, SuccessModel
 from hmmotion.classifier import HMMClassifier
+from hmmotion.generation import MotionGenerator
 from hmmotion.hmm import ConvergenceMonitor, GaussianHMM
 from hmmotion.movement import MovementLibrary
 from hmmotion.reference import FrameType, MotionRecognizer, ReferencePointHMM
