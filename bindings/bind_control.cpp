@@ -216,12 +216,17 @@ void hmmotion_bind_control(py::module_& root) {
                      "hold the particle controller's references from sigma = 1 until the contact observer says the "
                      "pen touches (at most hold_timeout s)")
       .def_readwrite("hold_timeout", &ContactSelectionSettings::hold_timeout, "s: the longest hold, > 0")
+      .def_readwrite("correction_iterations", &ContactSelectionSettings::correction_iterations,
+                     "Newton steps of the exact depth correction after the linear one (0: off, at most 10)")
+      .def_readwrite("depth_gravity", &ContactSelectionSettings::depth_gravity,
+                     "add W_tau (G(theta) - G(theta_c)) to seed 001 eq. 11's torque (the particle controller)")
       .def("__repr__", [](const ContactSelectionSettings& s) {
         return detail::concat("ContactSelectionSettings(damping=", s.damping, ", switch_time=", s.switch_time,
                               ", release_time=", s.release_time, ", contact_stiffness=", s.contact_stiffness,
                               ", damping_ratio=", s.damping_ratio, ", release_force_time=", s.release_force_time,
                               ", hold_until_contact=", s.hold_until_contact ? "True" : "False",
-                              ", hold_timeout=", s.hold_timeout, ")");
+                              ", hold_timeout=", s.hold_timeout, ", correction_iterations=", s.correction_iterations,
+                              ", depth_gravity=", s.depth_gravity ? "True" : "False", ")");
       });
 
   py::class_<PyController>(
@@ -322,6 +327,33 @@ void hmmotion_bind_control(py::module_& root) {
                                  return c.ctl->contact_selection() ? c.ctl->contact_selection()->sigma() : 0.0;
                                });
                              })
+      .def_property_readonly(
+          "selection_state",
+          [](PyController& c) {
+            // read under the lock (which may release the GIL), build the dict after it (with the GIL)
+            struct State {
+              bool on = false, touched = false, holding = false;
+              double v[5] = {0, 0, 0, 0, 0};
+            };
+            const State st = c.locked([&] {
+              State r;
+              const ContactSelection* s = c.ctl->contact_selection();
+              if (s == nullptr) return r;
+              r = {true, s->touched(), s->holding(),
+                   {s->sigma(), s->correction_weight(), s->press_weight(), s->normal_damping(), s->contact_estimate()}};
+              return r;
+            });
+            py::dict d;
+            if (!st.on) return d;
+            const char* names[5] = {"sigma", "correction_weight", "press_weight", "normal_damping", "contact_estimate"};
+            for (int i = 0; i < 5; ++i) d[names[i]] = st.v[i];
+            d["touched"] = st.touched;
+            d["holding"] = st.holding;
+            return d;
+          },
+          "The contact-normal selection's state after the last command (empty without the selection): sigma, "
+          "correction_weight, press_weight, normal_damping (N s/m), contact_estimate (N, the contact observer), "
+          "touched, holding.")
       .def_property_readonly("n_updates", [](PyController& c) { return c.locked([&] { return c.ctl->n_updates(); }); })
       .def_property(
           "torque_limits", [](PyController& c) { return c.locked([&] { return c.ctl->torque_limits(); }); },

@@ -216,6 +216,8 @@ def _selection_settings(
     damping_ratio=1.0,
     release_force_time=0.0,
     hold_until_contact=False,
+    correction_iterations=0,
+    depth_gravity=False,
 ) -> ContactSelectionSettings:
     """ContactSelectionSettings from the keyword values, each checked a float under its own name (the C++
     validation checks the ranges and names the field)."""
@@ -227,6 +229,8 @@ def _selection_settings(
     settings.damping_ratio = check_float(damping_ratio, "damping_ratio")
     settings.release_force_time = check_float(release_force_time, "release_force_time")
     settings.hold_until_contact = check_bool(hold_until_contact, "hold_until_contact")
+    settings.correction_iterations = check_int(correction_iterations, "correction_iterations", 0, 10)
+    settings.depth_gravity = check_bool(depth_gravity, "depth_gravity")
     return settings
 
 
@@ -296,6 +300,16 @@ class ParticleController:
         With ``contact_selection``: hold the references (skip filter steps) from the moment the selection is fully
         on until the selection's contact observer says the pen touches (5 s at most), so that a slow
         impact-aware approach does not leave the motion drawing in the air.
+    correction_iterations : int, default 0
+        With ``contact_selection``: Newton steps (0 to 10) that make the selection's depth correction exact (the
+        measured pose moved back to the reference depth, not its first-order extrapolation); 0 = the linear
+        correction, as before. An hmmotion extension (issue 21: the linear one destabilises an arm reaching a
+        board 10 cm beyond the demonstrations'; docs/notes/control.md).
+    depth_gravity : bool, default False
+        With ``contact_selection``: add W_tau (G(q) - G(q_c)) to seed 001 eq. 11's torque, q_c the depth-corrected
+        angles, so the reference torque's gravity is that of the measured pose, not of the training depth (an
+        hmmotion extension, issue 21: without it the pen sags 1-2 cm in the board plane 10 cm beyond the
+        demonstrations' board).
     """
 
     def __init__(
@@ -328,6 +342,8 @@ class ParticleController:
         damping_ratio: float = 1.0,
         release_force_time: float = 0.0,
         hold_until_contact: bool = False,
+        correction_iterations: int = 0,
+        depth_gravity: bool = False,
     ):
         from hmmotion.hmm import GaussianHMM
 
@@ -387,9 +403,13 @@ class ParticleController:
                 damping_ratio,
                 release_force_time,
                 hold_until_contact,
+                correction_iterations,
+                depth_gravity,
             )
         else:
             check_bool(hold_until_contact, "hold_until_contact")
+            check_bool(depth_gravity, "depth_gravity")
+            check_int(correction_iterations, "correction_iterations", 0, 10)
             for name, value in (
                 ("switch_time", switch_time),
                 ("release_time", release_time),
@@ -511,6 +531,13 @@ class ParticleController:
     def selection_weight(self) -> float:
         """The contact-normal selection's sigma in [0, 1] (0 when the selection is off)."""
         return self._c.selection_weight
+
+    @property
+    def selection_state(self) -> dict:
+        """The contact-normal selection after the last command (empty when it is off): "sigma",
+        "correction_weight", "press_weight", "normal_damping" (N s/m), "contact_estimate" (N, the contact observer
+        of the impact-aware approach), "touched" and "holding" (the references held until contact)."""
+        return dict(self._c.selection_state)
 
     @property
     def n_updates(self) -> int:

@@ -1,6 +1,7 @@
 // Contact-normal selection for seed 001 eq. 11 (see contact_selection.hpp for the law and why).
 #include "hmmotion/control/contact_selection.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
@@ -26,6 +27,8 @@ void ContactSelectionSettings::validate() const {
                      "expected a finite time >= 0 in s (0: no gentle release), got ", release_force_time);
   HMMOTION_CHECK_ARG(std::isfinite(hold_timeout) && hold_timeout > 0, "settings.hold_timeout",
                      "expected a finite time > 0 in s, got ", hold_timeout);
+  HMMOTION_CHECK_ARG(correction_iterations >= 0 && correction_iterations <= 10, "settings.correction_iterations",
+                     "expected 0 (the linear depth correction) to 10 Newton steps, got ", correction_iterations);
 }
 
 bool ContactSelection::holding() const {
@@ -49,6 +52,11 @@ ContactSelection::ContactSelection(const robot::Robot& robot, Index frame, const
   m_llt_.compute(Matrix::Identity(nv_, nv_));  // sizes the factor and sets its info (LLT(n) leaves info unset: UBSan)
   jn_ = jbar_ = dir_ = theta_c_ = vel_c_ = tmp_ = theta_eps_ = tau_ = Vector::Zero(nv_);
   e6_.setZero();
+  jc_ = Matrix::Zero(6, nv_);
+  minv_jct_ = Matrix::Zero(nv_, 6);
+  opc_.setIdentity();
+  opc_ldlt_.compute(opc_);
+  ec_.setZero();
 }
 
 void ContactSelection::reset(double t0) {
@@ -147,9 +155,28 @@ void ContactSelection::correct(double t, double phase, const Eigen::Ref<const Ve
   if (sigma_c_ <= 0) return;
   kinematics(theta, vel);
   if (!has_anchor_) return;
-  const double delta = n_.dot(robot::frame_pose(*robot_, rws_, theta, frame_).position - anchor_);
+  const robot::FramePose& pose = robot::frame_pose(*robot_, rws_, theta, frame_);
+  const double delta = n_.dot(pose.position - anchor_);
   theta_c_.noalias() -= (sigma_c_ * delta) * dir_;
   vel_c_.noalias() -= (sigma_ * jn_.dot(vel)) * dir_;
+  if (settings_.correction_iterations > 0) {
+    // the exact depth correction: Newton steps to the measured pose moved σ_c δ back along n (M^-1-weighted, as d)
+    const Vector3 target = pose.position - (sigma_c_ * delta) * n_;
+    const robot::Matrix3 rot = pose.rotation;
+    for (int it = 0; it < settings_.correction_iterations; ++it) {
+      jc_ = robot::frame_jacobian(*robot_, rws_, theta_c_, frame_, pose_c_);
+      ec_.head<3>() = target - pose_c_.position;
+      ec_.tail<3>() = 0.5 * (pose_c_.rotation.col(0).cross(rot.col(0)) + pose_c_.rotation.col(1).cross(rot.col(1)) +
+                             pose_c_.rotation.col(2).cross(rot.col(2)));
+      minv_jct_ = m_llt_.solve(jc_.transpose());
+      opc_.noalias() = jc_ * minv_jct_;
+      opc_ldlt_.compute(opc_);
+      ec_ = opc_ldlt_.solve(ec_);
+      tmp_.noalias() = minv_jct_ * ec_;
+      if (!tmp_.allFinite()) break;
+      theta_c_ += tmp_;
+    }
+  }
 }
 
 const Vector& ContactSelection::apply(const Eigen::Ref<const Vector>& theta, const Eigen::Ref<const Vector>& vel,

@@ -20,7 +20,7 @@ ParticleController::ParticleController(const hmm::GaussianHMM& hmm, const robot:
       rws_(robot) {
   gains_.validate(model_.nv());
   theta_prev_ = tau_in_ = Vector::Zero(model_.nv());
-  theta_from_ = tau_from_ = theta_to_ = tau_to_ = theta_cmd_ = tau_cmd_ = Vector::Zero(model_.nv());
+  theta_from_ = tau_from_ = theta_to_ = tau_to_ = theta_cmd_ = tau_cmd_ = grav_ = Vector::Zero(model_.nv());
   // the states command() accepts and the torques it may send
   const Index nv = model_.nv();
   const robot::Robot& r = model_.robot();
@@ -116,6 +116,12 @@ const Vector& ParticleController::command(double t, const Eigen::Ref<const Vecto
   command_torque(gains_, theta_cmd_, tau_cmd_, th, vl, tau_in_);
   if (pd_gravity_)
     tau_in_.array() += gains_.w_theta.array() * robot::gravity_torques(model_.robot(), rws_, theta).array();
+  if (sel && selection_->settings().depth_gravity && selection_->correction_weight() > 0) {
+    // W_τ (G(θ) - G(θ_c)): the reference torque's gravity moved from the reference depth to the measured pose
+    grav_ = robot::gravity_torques(model_.robot(), rws_, theta);
+    grav_ -= robot::gravity_torques(model_.robot(), rws_, selection_->corrected_theta());
+    tau_in_.array() += (1.0 - gains_.w_theta.array()) * grav_.array();
+  }
   if (sel) tau_in_ = selection_->apply(theta, vel, tau_in_, press_force_);
   if (!tau_in_.allFinite())
     throw NumericalError(detail::concat("ParticleController: the torque command is not finite at t = ", t,

@@ -145,6 +145,12 @@ class Settings:
     damping_ratio: float = 0.3
     release_force_time: float = 0.3
     hold_until_contact: bool = True
+    # the exact depth correction of the "+gentle" kinds (ContactSelectionSettings.correction_iterations; 0: the
+    # linear correction, which lets the arm run away on the +10 cm board, docs/notes/control.md)
+    correction_iterations: int = 2
+    # and the depth-corrected gravity (ContactSelectionSettings.depth_gravity: the reference torque's gravity at
+    # the measured pose, not the training depth's)
+    depth_gravity: bool = True
     # the particle controller's references between filter steps: held (False, the default) or ramped over the
     # period (ParticleController's ramp_references; docs/notes/control.md, "the 10 Hz ripple")
     ramp_references: bool = False
@@ -152,6 +158,8 @@ class Settings:
     # controllers
     normal_offsets: Sequence[float] = (0.0, 0.025, 0.05, 0.075, 0.10)
     normal_kinds: Sequence[str] = ("proposed+selection", "proposed+gentle")
+    # trials per cell of the kinds that are not issue 21's target (all but "proposed+gentle"); None: n_trials
+    n_trials_reference: Optional[int] = None
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -858,9 +866,12 @@ def run_trial(
     duration: float,
     board_center,
     cfg: Settings,
-    seed: int,
-    dt_frames: int,
+    random_state: Optional[int] = None,
+    dt_frames: int = 110,
     profile: Optional[np.ndarray] = None,
+    *,
+    seed: Optional[int] = None,
+    probe: Optional[List[Dict[str, Any]]] = None,
 ):
     """One trial of a controller on a board centred at ``board_center``.
 
@@ -878,12 +889,17 @@ def run_trial(
     board_center : ndarray, shape (3,)
         m, world.
     cfg : Settings
-    seed : int
+    random_state : int
         The trial's random state (controller particles or Monte Carlo sequences).
-    dt_frames : int
+    dt_frames : int, default 110
         Reference frames the baseline samples (plus 2).
     profile : ndarray, shape (K,), optional
         The desired-force profile over the states (:func:`force_profile`).
+    seed : int, optional
+        Deprecated alias of ``random_state`` (issue 14's name), with a DeprecationWarning.
+    probe : list, optional
+        If given, one dict per control tick of the particle controller's internals is appended to it (t, contact
+        phase, selection state, filter updates; :func:`_probe_row`): the diagnosis of issue 21's re-contacts.
 
     Returns
     -------
@@ -895,10 +911,18 @@ def run_trial(
     Raises
     ------
     ValueError
-        Naming ``kind`` if unknown.
+        Naming ``kind`` if unknown, or ``random_state`` if neither it nor ``seed`` is given.
     """
     if kind not in KIND_STYLE:
         raise ValueError(f"kind: expected one of {tuple(KIND_STYLE)}, got {kind!r}")
+    if seed is not None:
+        import warnings
+
+        warnings.warn("run_trial: `seed` is deprecated, use `random_state`", DeprecationWarning, stacklevel=2)
+        random_state = seed
+    if random_state is None:
+        raise ValueError("random_state: expected the trial's random state (an int), got None")
+    seed = int(random_state)
     robot, scene = make_scene(board_center)
     gentle = kind.endswith("+gentle")
     selection = kind.endswith("+selection") or gentle
@@ -912,6 +936,8 @@ def run_trial(
     }
     if gentle and kind.startswith("proposed"):
         impact["hold_until_contact"] = cfg.hold_until_contact
+        impact["correction_iterations"] = cfg.correction_iterations
+        impact["depth_gravity"] = cfg.depth_gravity
     if kind.startswith("proposed"):
         # F_des: the board pushes the pen back along its normal, [-10, 0, 0, 0, 0, 0] in the board frame
         ctl = ParticleController(
@@ -966,10 +992,152 @@ def run_trial(
             release_time=cfg.release_time,
             **impact,
         )
+    controller: Any = ctl
+    if probe is not None and kind.startswith("proposed"):
+
+        def controller(t, q, v):  # the same controller, its internals logged after every tick
+            tau = ctl(t, q, v)
+            probe.append(_probe_row(ctl, t))
+            return tau
+
     t0 = time.perf_counter()
-    rec = run(scene, ctl, duration=duration, control_rate=CONTROL_RATE, q0=q_home)
+    rec = run(scene, controller, duration=duration, control_rate=CONTROL_RATE, q0=q_home)
     wall = time.perf_counter() - t0
     return robot, rec, wall
+
+
+def _probe_row(ctl, t: float) -> Dict[str, Any]:
+    """One tick of the particle controller's internals (see :func:`run_trial`'s ``probe``)."""
+    row = {"t": float(t), "phase": ctl.contact_phase, "n_updates": ctl.n_updates, "map_state": ctl.map_state}
+    state = getattr(ctl, "selection_state", None)
+    if state is not None:
+        row.update(state)
+    else:
+        row["sigma"] = ctl.selection_weight
+    return row
+
+
+#: the traces a trial cell returns besides its metrics: q and tau every TRACE_STEP ticks (figures 12-13), the
+#: normal force and the pen tip at every tick (the force and path figures)
+TRACE_STEP = 10
+
+
+def trial_cell(spec: Dict[str, Any]) -> Dict[str, Any]:
+    """One trial as a pure function of plain data: a cell of :mod:`hmmotion.parallel` (issue 18).
+
+    Everything the trial needs comes by value (the model file's JSON text, arrays, the settings as a dict), so the
+    cell runs the same in this process, in a worker process or on a Dask worker without a shared disk, and its
+    randomness is ``spec["random_state"]`` alone (the caller derives it from the cell's coordinates with
+    :func:`hmmotion.parallel.derived_seed`).
+
+    Parameters
+    ----------
+    spec : dict
+        "kind", "motion" (str); "hmm" (GaussianHMM JSON text, :meth:`GaussianHMM.to_json`); "profile" (K),
+        "q_home" (7), "board_center" (3, m), "train_center" (3, m: where the shape is measured) arrays;
+        "duration" (s); "settings" (``dataclasses.asdict`` of a :class:`Settings`); "random_state" (int);
+        "n_frames" (int, the baseline's reference frames); optional "probe" (bool: also return the controller's
+        per-tick internals, :func:`_probe_row`).
+
+    Returns
+    -------
+    dict
+        "metrics" (:func:`path_metrics` plus "max_joint_speed" (rad/s) and "ten_hz_amplitude" (N, the force's
+        1 / DT component over the 2 s after the first STEADY_AFTER s of contact)); "force" (T, N) and "tip" (T, 3,
+        m) at every tick; "t", "q", "tau" every TRACE_STEP ticks; "path" (N, 2, the contact path on the trial
+        board's plane, m); "wall" (s, not part of the result's identity); "probe" if asked.
+    """
+    cfg = Settings(**spec["settings"])
+    hmm = GaussianHMM.from_json(spec["hmm"])
+    probe: Optional[List[Dict[str, Any]]] = [] if spec.get("probe") else None
+    center = np.asarray(spec["board_center"], dtype=float)
+    robot, rec, wall = run_trial(
+        spec["kind"],
+        hmm,
+        np.asarray(spec["q_home"], dtype=float),
+        float(spec["duration"]),
+        center,
+        cfg,
+        int(spec["random_state"]),
+        int(spec["n_frames"]),
+        np.asarray(spec["profile"], dtype=float),
+        probe=probe,
+    )
+    tip, force = tip_positions(robot, rec), board_force(rec)
+    m = path_metrics(spec["motion"], tip, force, np.asarray(spec["train_center"], dtype=float))
+    m["max_joint_speed"] = float(np.abs(rec.v).max())
+    m["ten_hz_amplitude"] = ten_hz_amplitude(force)
+    contact = force > 0.5
+    rel = tip[contact] - center
+    out = {
+        "metrics": m,
+        "force": force,
+        "tip": tip,
+        "t": rec.t[::TRACE_STEP].copy(),
+        "q": rec.q[::TRACE_STEP].copy(),
+        "tau": rec.tau[::TRACE_STEP].copy(),
+        "path": np.stack([rel @ U_AXIS, rel @ W_AXIS], axis=1),
+        "wall": wall,
+    }
+    if probe is not None:
+        out["probe"] = {k: np.array([r[k] for r in probe], dtype=float) for k in (probe[0] if probe else {})}
+    return out
+
+
+def ten_hz_amplitude(force: np.ndarray) -> float:
+    """The force's component at the filter rate 1 / DT over the 2 s after the first STEADY_AFTER s of contact.
+
+    Parameters
+    ----------
+    force : ndarray, shape (T,)
+        N at CONTROL_RATE.
+
+    Returns
+    -------
+    float
+        N (NaN without contact or with fewer than 0.2 s of it).
+    """
+    if not (force > 0.5).any():
+        return float("nan")
+    i0 = int(np.argmax(force > 0.5))
+    seg = force[i0 + int(STEADY_AFTER * CONTROL_RATE) : i0 + int((STEADY_AFTER + 2.0) * CONTROL_RATE)]
+    if len(seg) <= 200:
+        return float("nan")
+    spec = np.abs(np.fft.rfft(seg - seg.mean())) * 2 / len(seg)
+    return float(spec[np.argmin(np.abs(np.fft.rfftfreq(len(seg), 1 / CONTROL_RATE) - 1 / DT))])
+
+
+def trial_spec(
+    kind: str,
+    motion: str,
+    hmm,
+    profile: np.ndarray,
+    q_home: np.ndarray,
+    duration: float,
+    board_center: np.ndarray,
+    train_center: np.ndarray,
+    cfg: Settings,
+    random_state: int,
+    n_frames: int,
+    probe: bool = False,
+) -> Dict[str, Any]:
+    """The plain-data input of :func:`trial_cell` (the model as its JSON text, the settings as a dict)."""
+    import dataclasses
+
+    return {
+        "kind": kind,
+        "motion": motion,
+        "hmm": hmm if isinstance(hmm, str) else hmm.to_json(),
+        "profile": np.asarray(profile, dtype=float),
+        "q_home": np.asarray(q_home, dtype=float),
+        "duration": float(duration),
+        "board_center": np.asarray(board_center, dtype=float),
+        "train_center": np.asarray(train_center, dtype=float),
+        "settings": dataclasses.asdict(cfg),
+        "random_state": int(random_state),
+        "n_frames": int(n_frames),
+        "probe": bool(probe),
+    }
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -1046,7 +1214,7 @@ def plot_profiles(out: Path, motion: str, demos, trials, which: str, label: str 
     demos : list of (DemoPlan, hmmotion.sim.Recording)
         The training demonstrations.
     trials : list of dict
-        Trials with their "rec".
+        Trials (:func:`trial_cell` results: "t", "q", "tau").
     which : {"angles", "torques"}
     label : str
         The trials' legend entry.
@@ -1067,9 +1235,8 @@ def plot_profiles(out: Path, motion: str, demos, trials, which: str, label: str 
         for i in range(7):
             axes[i].plot(rec.t, getattr(rec, col)[:, i], color="gray", lw=0.8, label="training" if (k == 0) else None)
     for k, tr in enumerate(trials):
-        rec = tr["rec"]
         for i in range(7):
-            axes[i].plot(rec.t, getattr(rec, col)[:, i], color="tab:blue", lw=0.8, label=label if k == 0 else None)
+            axes[i].plot(tr["t"], tr[col][:, i], color="tab:blue", lw=0.8, label=label if k == 0 else None)
     unit = "rad" if which == "angles" else "N m"
     sym = "theta" if which == "angles" else "tau"
     for i in range(7):
@@ -1114,7 +1281,7 @@ def plot_force(out: Path, results, tag: str = "moved") -> str:
             color, ls = KIND_STYLE[kind]
             for k, tr in enumerate(trials):
                 ax.plot(
-                    tr["rec"].t,
+                    np.arange(len(tr["force"])) / CONTROL_RATE,
                     tr["force"],
                     color=color,
                     ls=ls,
@@ -1190,10 +1357,14 @@ def plot_impact(out: Path, results) -> str:
             if i == len(motions) - 1:
                 ax.set_xlabel("time since first contact (s)", fontsize=8)
     fig.suptitle("first contact on boards moved along the normal (dashed: the 15 N bound)", fontsize=10)
-    fig.legend(loc="lower center", ncol=2, fontsize=7, frameon=False)
-    fig.tight_layout(rect=(0, 0.06, 1, 0.97))
+    # the legend below the axes, in a band sized for its rows (one entry per row: the kinds' names are long), and
+    # the saved area grown to whatever it covers, so that it is never cut off
+    n_labels = len(axes[0, 0].get_legend_handles_labels()[1])
+    height = fig.get_size_inches()[1]
+    fig.legend(loc="lower center", ncol=1, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, min(0.4, (0.16 * n_labels + 0.15) / height), 1, 0.97))
     p = out / "force_first_contact.png"
-    fig.savefig(p, dpi=150)
+    fig.savefig(p, dpi=150, bbox_inches="tight")
     plt.close(fig)
     return str(p)
 
@@ -1317,6 +1488,114 @@ def ripple_study(out: Path, motion: str, offsets: Sequence[float], random_state:
     return table
 
 
+#: the zeta sweep's choice: the smallest damping ratio whose worst first-contact peak is within this fraction of
+#: IMPACT_BOUND (a margin for the trials the sweep did not run)
+ZETA_MARGIN = 0.9
+
+
+def zeta_sweep(
+    out: Path,
+    motions: Sequence[str],
+    zetas: Sequence[float],
+    offsets: Sequence[float],
+    random_state: int,
+    scheduler=None,
+    n_trials: int = 1,
+) -> Tuple[str, Optional[float]]:
+    """Choose the impact-aware approach's damping ratio: "proposed+gentle" trials of the trained models on boards
+    moved along the normal, for every damping ratio.
+
+    The chosen ratio is the smallest (the fastest approach, F / (2 zeta sqrt(k Lambda_n))) whose worst
+    first-contact peak over every motion, board and trial is at most ZETA_MARGIN * IMPACT_BOUND.
+
+    Parameters
+    ----------
+    out : Path
+        The folder of a full run (hmm_<motion>.json, controller_<motion>.json with the measured contact
+        stiffness); writes zeta_sweep.md there.
+    motions : sequence of str
+        From MOTIONS.
+    zetas : sequence of float
+        Damping ratios, > 0.
+    offsets : sequence of float
+        m along the normal, positive away from the robot.
+    random_state : int
+        The entropy the trials' random states are derived from (with their coordinates).
+    scheduler : optional
+        Where the trials run (:func:`hmmotion.parallel.get_executor`).
+    n_trials : int, default 1
+        Trials per (zeta, motion, board).
+
+    Returns
+    -------
+    table : str
+        Markdown: per zeta, the worst and mean first-contact peak, time above 15 N, within 1 N, shape drawn and the
+        mean time to first contact over the motions and boards.
+    chosen : float or None
+        The chosen damping ratio (None if none qualifies).
+
+    Raises
+    ------
+    ValueError
+        Naming ``out`` if its controller files hold no contact stiffness.
+    """
+    from hmmotion.parallel import run_grid
+
+    center = np.array([BOARD_X, 0.0, TIP_START[2]])
+    cells, per = [], []
+    for motion in motions:
+        hmm, profile, q_home, k = _load_trained(out, motion)
+        if k is None:
+            raise ValueError(f"out: {out}/controller_{motion}.json has no measured contact stiffness")
+        demo_duration = 11.0
+        for zeta in zetas:
+            cfg = Settings(contact_stiffness=k, damping_ratio=float(zeta))
+            for off in offsets:
+                board = normal_board(off)
+                spec = trial_spec(
+                    "proposed+gentle", motion, hmm, profile, q_home, demo_duration, center + off * (-NORMAL), center,
+                    cfg, 0, 110,
+                )
+                for c in _trial_cells(motion, "proposed+gentle", board, spec, n_trials, random_state):
+                    cells.append(type(c)((f"zeta {zeta:g}",) + c.coords, c.fn, c.args))
+                    per.append((float(zeta), motion, off))
+    outs = run_grid(cells, scheduler, desc="zeta sweep", progress=True)
+    lines = [
+        "| zeta | motions x boards x trials | peak first 0.3 s (N) worst / mean | above 15 N (ms) worst | "
+        "within 1 N worst / mean | shape drawn worst / mean | first contact (s) mean / worst |",
+        "|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    chosen = None
+    for zeta in zetas:
+        ms = [o["metrics"] for o, (z, _, _) in zip(outs, per) if z == float(zeta)]
+        peak = np.array([m["impact_peak"] for m in ms], dtype=float)
+        worst = float(np.nanmax(peak)) if np.isfinite(peak).any() and np.isfinite(peak).all() else float("inf")
+        within = np.array([m["within_1N"] for m in ms])
+        cover = np.array([m["coverage"] for m in ms])
+        first = np.array([m["first_contact"] for m in ms], dtype=float)
+        lines.append(
+            f"| {zeta:g} | {len(ms)} | {worst:.1f} / {np.nanmean(peak):.1f} | "
+            f"{1000 * max(m['time_above'] for m in ms):.0f} | {100 * within.min():.0f}% / {100 * within.mean():.0f}% | "
+            f"{100 * cover.min():.0f}% / {100 * cover.mean():.0f}% | {np.nanmean(first):.2f} / {np.nanmax(first):.2f} |"
+        )
+        if chosen is None and worst <= ZETA_MARGIN * IMPACT_BOUND:
+            chosen = float(zeta)
+    table = "\n".join(lines)
+    pick = (
+        f"chosen: zeta = {chosen:g}, the smallest whose worst peak is <= {ZETA_MARGIN:g} x {IMPACT_BOUND:g} N"
+        if chosen is not None
+        else f"no zeta has its worst peak <= {ZETA_MARGIN:g} x {IMPACT_BOUND:g} N"
+    )
+    (out / "zeta_sweep.md").write_text(
+        f"# The impact-aware approach's damping ratio\n\n`python -m hmmotion.experiments.smc_drawing --out {out} "
+        f"--zeta-sweep {' '.join(f'{z:g}' for z in zetas)} --normal-offsets {' '.join(f'{o:g}' for o in offsets)} "
+        f"--motions {' '.join(motions)} --trials {n_trials} --seed {random_state}` (the models of the full run; "
+        f"proposed+gentle, {n_trials} trial(s) per motion and board, boards moved along the normal by "
+        f"{[round(100 * o, 1) for o in offsets]} cm)\n\n{table}\n\n{pick}\n"
+    )
+    return table, chosen
+
+
 def q_home_pose(robot) -> np.ndarray:
     """The start pose: the pen tip at TIP_START pointing at the board (:func:`ik`).
 
@@ -1359,6 +1638,29 @@ def _parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
         "--normal-kinds", nargs="*", default=None, help="controllers on those boards (Settings.normal_kinds)"
     )
     ap.add_argument(
+        "--scheduler",
+        default=None,
+        help="where the trials run: serial (default), processes[:N] or a Dask scheduler address (hmmotion.parallel)",
+    )
+    ap.add_argument("--trials", type=int, default=None, help="trials per cell (Settings.n_trials)")
+    ap.add_argument(
+        "--reference-trials",
+        type=int,
+        default=None,
+        help="trials per cell of the kinds other than proposed+gentle (Settings.n_trials_reference)",
+    )
+    ap.add_argument(
+        "--damping-ratio", type=float, default=None, help="the impact-aware approach's zeta (Settings.damping_ratio)"
+    )
+    ap.add_argument(
+        "--zeta-sweep",
+        nargs="*",
+        type=float,
+        default=None,
+        help="only sweep the impact-aware approach's damping ratio over these values (zeta_sweep) with the trained "
+        "models of --out on boards moved along the normal by --normal-offsets",
+    )
+    ap.add_argument(
         "--ripple",
         nargs="*",
         type=float,
@@ -1395,7 +1697,20 @@ def _settings(args: argparse.Namespace) -> Settings:
         cfg.normal_offsets = tuple(args.normal_offsets)
     if args.normal_kinds is not None:
         cfg.normal_kinds = tuple(args.normal_kinds)
+    if args.trials is not None:
+        cfg.n_trials = args.trials
+    if args.reference_trials is not None:
+        cfg.n_trials_reference = args.reference_trials
+    if args.damping_ratio is not None:
+        cfg.damping_ratio = args.damping_ratio
     return cfg
+
+
+def _trials_per_kind(cfg: Settings, args: argparse.Namespace):
+    """Trials per cell of a controller kind: cfg.n_trials for the target "proposed+gentle", else
+    cfg.n_trials_reference (default cfg.n_trials)."""
+    ref = cfg.n_trials if cfg.n_trials_reference is None else cfg.n_trials_reference
+    return lambda kind: cfg.n_trials if kind == "proposed+gentle" else ref
 
 
 def _board_centres(cfg: Settings) -> Tuple[np.ndarray, Dict[str, np.ndarray]]:
@@ -1466,42 +1781,24 @@ def _train_motion(
     return robot, demos, hmm, profile
 
 
-def _run_trials(
+def _trial_cells(
     motion: str,
     kind: str,
-    hmm,
-    q_home: np.ndarray,
-    duration: float,
-    center: np.ndarray,
-    train_center: np.ndarray,
-    cfg: Settings,
+    board: str,
+    spec: Dict[str, Any],
+    n_trials: int,
     random_state: int,
-    n_frames: int,
-    profile: np.ndarray,
-    bar,
 ) -> list:
-    """Stage 3, evaluation: cfg.n_trials trials of one controller kind on one board, each with its metrics
-    against the shape where the operator drew it (the robot is not told of the shift)."""
-    trials = []
-    for k in range(cfg.n_trials):
-        trial_state = random_state * 1000 + k
-        robot, rec, wall = run_trial(kind, hmm, q_home, duration, center, cfg, trial_state, n_frames, profile)
-        tip, force = tip_positions(robot, rec), board_force(rec)
-        m = path_metrics(motion, tip, force, train_center)
-        contact = force > 0.5
-        rel = tip[contact] - center
-        trials.append(
-            {
-                "rec": rec,
-                "tip": tip,
-                "force": force,
-                "metrics": m,
-                "wall": wall,
-                "path": np.stack([rel @ U_AXIS, rel @ W_AXIS], axis=1),
-            }
-        )
-        bar.update(1)
-    return trials
+    """Stage 3, evaluation, as grid cells: ``n_trials`` trials of one controller kind on one board, each a
+    :func:`trial_cell` named (motion, board, kind, trial) whose random state is derived from those coordinates
+    (:func:`hmmotion.parallel.derived_seed`), so where and in which order they run cannot change a result."""
+    from hmmotion.parallel import Cell, derived_seed
+
+    cells = []
+    for k in range(n_trials):
+        coords = (motion, board, kind, k)
+        cells.append(Cell(coords, trial_cell, ({**spec, "kind": kind, "random_state": derived_seed(random_state, coords)},)))
+    return cells
 
 
 def _results_table(rows) -> Tuple[str, Dict]:
@@ -1589,7 +1886,9 @@ def _figures(
 def _settings_text(cfg: Settings, random_state: int, elapsed: float) -> str:
     """The paragraph under the table: every setting of the run and its wall time."""
     return (
-        f"seed {random_state}; {cfg.n_demos} demos and {cfg.n_trials}+{cfg.n_trials} trials per motion; "
+        f"seed {random_state}; {cfg.n_demos} demos per motion; {cfg.n_trials} trials per cell of proposed+gentle, "
+        f"{cfg.n_trials if cfg.n_trials_reference is None else cfg.n_trials_reference} of the other controllers "
+        f"(each trial's random state derived from its (motion, board, controller, trial) coordinates); "
         f"{cfg.n_states}-state left-to-right full-covariance HMM over [angles, torques] at {DT * 1000:.0f} ms; "
         f"{cfg.n_particles} particles ({cfg.weighting} weights, torque model-error variance {cfg.torque_noise} N^2 m^2), "  # noqa: E501
         f"{cfg.n_threads} thread(s); board moved {cfg.board_shift_normal * 100:.0f} cm "
@@ -1630,6 +1929,19 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
         ``--offsets`` only "table".
     """
     args = _parse_args(argv)
+    if args.zeta_sweep:
+        table, chosen = zeta_sweep(
+            Path(args.out),
+            args.motions or list(MOTIONS),
+            args.zeta_sweep,
+            args.normal_offsets if args.normal_offsets is not None else list(Settings().normal_offsets),
+            args.seed,
+            args.scheduler,
+            args.trials or 1,
+        )
+        print(table)
+        print(f"chosen zeta: {chosen}")
+        return {"table": table, "zeta": chosen}
     if args.ripple:
         table = ripple_study(Path(args.out), (args.motions or ["horizontal"])[0], args.ripple, args.seed)
         print(table)
@@ -1662,13 +1974,14 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
             f"{1000 * stiffness['approach_speed']:.0f} mm/s"
         )
     grid = [(b, cfg.kinds) for b in cfg.boards] + [(normal_board(o), cfg.normal_kinds) for o in cfg.normal_offsets]
+    trials_of = _trials_per_kind(cfg, args)
 
     results: Dict[str, Dict] = {}  # results[board][motion][kind]
     rows = []
-    total = len(cfg.motions) * (cfg.n_demos + cfg.n_trials * sum(len(k) for _, k in grid))
     t_start = time.perf_counter()
     demo_recs = {}
-    with tqdm(total=total, desc="smc_drawing", disable=None) as bar:
+    cells, demo_rows = [], {}
+    with tqdm(total=len(cfg.motions) * cfg.n_demos, desc="smc_drawing demos", disable=None) as bar:
         for motion in cfg.motions:
             robot, demos, hmm, profile = _train_motion(
                 motion, cfg, rng, args.seed, q_home, out, board_centers["moved"], bar
@@ -1676,38 +1989,31 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
             demo_recs[motion] = demos
             duration = round(cfg.duration_factor * float(np.mean([p.duration for p, _ in demos])) + 0.5, 1)
             n_frames = int(round(duration / DT))
-            demo_metrics = [
+            demo_rows[motion] = [
                 path_metrics(motion, tip_positions(robot, rec), board_force(rec), train_center) for _, rec in demos
             ]
-            rows.append((motion, "demos", "training", demo_metrics, float("nan")))
             for board, kinds in grid:
-                center = board_centers[board]
-                res = results.setdefault(board, {}).setdefault(motion, {})
+                spec = trial_spec(
+                    "", motion, hmm, profile, q_home, duration, board_centers[board], train_center, cfg, 0, n_frames
+                )
                 for kind in kinds:
-                    trials = _run_trials(
-                        motion,
-                        kind,
-                        hmm,
-                        q_home,
-                        duration,
-                        center,
-                        train_center,
-                        cfg,
-                        args.seed,
-                        n_frames,
-                        profile,
-                        bar,
-                    )
-                    res[kind] = trials
-                    rows.append(
-                        (
-                            motion,
-                            kind,
-                            board,
-                            [t["metrics"] for t in trials],
-                            repeatability([t["path"] for t in trials]),
-                        )
-                    )
+                    cells += _trial_cells(motion, kind, board, spec, trials_of(kind), args.seed)
+    from hmmotion.parallel import run_grid
+
+    outs = run_grid(cells, args.scheduler, desc="smc_drawing trials", progress=True)
+    by_cell: Dict[Tuple[str, str, str], list] = {}
+    for c, o in zip(cells, outs):
+        by_cell.setdefault(tuple(c.coords[:3]), []).append(o)
+    for motion in cfg.motions:
+        rows.append((motion, "demos", "training", demo_rows[motion], float("nan")))
+        for board, kinds in grid:
+            res = results.setdefault(board, {}).setdefault(motion, {})
+            for kind in kinds:
+                trials = by_cell[(motion, board, kind)]
+                res[kind] = trials
+                rows.append(
+                    (motion, kind, board, [t["metrics"] for t in trials], repeatability([t["path"] for t in trials]))
+                )
     elapsed = time.perf_counter() - t_start
 
     table, summary = _results_table(rows)

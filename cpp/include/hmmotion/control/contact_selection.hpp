@@ -49,6 +49,19 @@ struct ContactSelectionSettings {
   bool hold_until_contact = false;
   /// s: the longest hold (a board that is not there must not stop the motion) and the longest retraction; > 0.
   double hold_timeout = 5.0;
+  /// The exact depth correction (an hmmotion extension, issue 21): after the linear step θ_c = θ - σ_c d δ of
+  /// step 1, this many Newton steps θ_c += M^-1 J_c^T (J_c M^-1 J_c^T)^-1 e with J_c = J(θ_c) and e the 6-D error
+  /// from the pose at θ_c to the measured pose moved σ_c δ back along n (orientation unchanged), so θ_c is the
+  /// moved pose itself and not its first-order extrapolation, whose curvature term (∂d/∂θ) δ stiffens the PD
+  /// negatively near an outstretched arm when δ is several cm (docs/notes/control.md, "The exact depth
+  /// correction"). 0: off (step 1 as printed above); at most 10.
+  int correction_iterations = 0;
+  /// The depth-corrected gravity (an hmmotion extension, issue 21; read by ParticleController): seed 001 eq. 11's
+  /// reference torque W_τ τ_ref carries the gravity of the reference pose, at the training depth; with this on the
+  /// controller adds W_τ (G(θ) - G(θ_c)) to τ_11 (before the selection's force channel, which keeps it off the
+  /// normal), so the in-plane gravity is that of the measured pose: without it an arm reaching a board 10 cm beyond
+  /// the demonstrations' sags 1-2 cm in the plane (docs/notes/control.md). false: off.
+  bool depth_gravity = false;
   /// Throws InvalidArgument naming the field unless all are finite and >= 0.
   void validate() const;
 };
@@ -122,6 +135,12 @@ class ContactSelection {
   Eigen::LLT<Matrix> m_llt_;
   Vector jn_, jbar_, dir_, theta_c_, vel_c_, tmp_, theta_eps_, tau_;
   Eigen::Matrix<double, 6, 1> e6_;
+  // the exact depth correction's scratch (settings.correction_iterations)
+  Matrix jc_, minv_jct_;
+  Eigen::Matrix<double, 6, 6> opc_;
+  Eigen::LDLT<Eigen::Matrix<double, 6, 6>> opc_ldlt_;
+  Eigen::Matrix<double, 6, 1> ec_;
+  robot::FramePose pose_c_;
 };
 
 }  // namespace hmmotion::control

@@ -71,6 +71,7 @@ class ParticleController {
   CommandGains gains_;
   Vector theta_prev_, tau_in_;
   Vector theta_from_, tau_from_, theta_to_, tau_to_, theta_cmd_, tau_cmd_;  // (nv) the ramp's ends and value
+  Vector grav_;  // (nv) scratch of the depth-corrected gravity (ContactSelectionSettings::depth_gravity)
   bool ramp_ = false;
   std::unique_ptr<ContactSelection> selection_;
   robot::RobotWorkspace rws_;
