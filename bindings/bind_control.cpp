@@ -339,7 +339,9 @@ void hmmotion_bind_control(py::module_& root) {
               State r;
               const ContactSelection* s = c.ctl->contact_selection();
               if (s == nullptr) return r;
-              r = {true, s->touched(), s->holding(),
+              r = {true,
+                   s->touched(),
+                   s->holding(),
                    {s->sigma(), s->correction_weight(), s->press_weight(), s->normal_damping(), s->contact_estimate()}};
               return r;
             });

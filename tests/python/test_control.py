@@ -291,7 +291,8 @@ def stiffness():
 def test_impact_aware_approach_meets_the_mujoco_board_under_15_n(panda, stiffness, distance):
     """Issue 21 in MuJoCo, in the experiment's scene (frictionless pen on the board): a two-state HMM holds the pen
     at the experiment's start pose, the board `distance` m beyond the pen tip. The impact-aware approach (told the
-    stiffness the experiment measures, with the rigid-board damping ratio 1) stays under 15 N at first contact and
+    stiffness the experiment measures, with the experiment's damping ratio, which its scripted sweep chose:
+    `smc_drawing --zeta-sweep`, bench/results/smc_drawing/zeta_sweep.md) stays under 15 N at first contact and
     settles at 10 N; the selection alone hits the far boards harder."""
     pytest.importorskip("mujoco")
     from hmmotion.experiments import smc_drawing
@@ -322,6 +323,7 @@ def test_impact_aware_approach_meets_the_mujoco_board_under_15_n(panda, stiffnes
             contact_selection=True,
             pd_gravity=True,
             contact_stiffness=stiffness if gentle else 0.0,
+            damping_ratio=smc_drawing.Settings().damping_ratio,
         )
         ctl.reset(q_home)
         _, scene = smc_drawing.make_scene(center)

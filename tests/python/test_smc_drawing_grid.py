@@ -33,14 +33,13 @@ def _metric_bytes(outs) -> bytes:
 
 def test_trials_are_identical_serial_and_on_two_processes(trained):
     hmm, profile, q_home = trained
-    # a contact stiffness given (not measured) so that the gentle kind runs; 2 s trials: the first contact
+    # a contact stiffness given (not measured) so that the gentle kind runs; 4 s trials on the training board: the
+    # approach, the first contact and the start of the stroke
     cfg = sd.Settings(n_particles=100, contact_stiffness=6.3e4)
-    center = np.array([sd.BOARD_X + 0.02, 0.0, sd.TIP_START[2]])
-    spec = sd.trial_spec(
-        "", "horizontal", hmm, profile, q_home, 2.5, center, np.array([sd.BOARD_X, 0.0, sd.TIP_START[2]]), cfg, 0, 25
-    )
+    center = np.array([sd.BOARD_X, 0.0, sd.TIP_START[2]])
+    spec = sd.trial_spec("", "horizontal", hmm, profile, q_home, 4.0, center, center, cfg, 0, 40)
     pickle.dumps(spec)  # plain data: it reaches a worker without a shared disk
-    cells = sd._trial_cells("horizontal", "proposed+gentle", "normal +2.0 cm", spec, 2, 7)
+    cells = sd._trial_cells("horizontal", "proposed+gentle", "normal +0.0 cm", spec, 2, 7)
     assert cells[0].args[0]["random_state"] != cells[1].args[0]["random_state"]
     serial = run_grid(cells, "serial")
     procs = run_grid(cells, "processes:2")

@@ -150,6 +150,13 @@ class ContactSelectionSettings:
     @contact_stiffness.setter
     def contact_stiffness(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
     @property
+    def correction_iterations(self) -> int:
+        """
+        Newton steps of the exact depth correction after the linear one (0: off, at most 10)
+        """
+    @correction_iterations.setter
+    def correction_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
     def damping(self) -> float:
         """
         b (N s / m) along the normal, >= 0
@@ -163,6 +170,13 @@ class ContactSelectionSettings:
         """
     @damping_ratio.setter
     def damping_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    @property
+    def depth_gravity(self) -> bool:
+        """
+        add W_tau (G(theta) - G(theta_c)) to seed 001 eq. 11's torque (the particle controller)
+        """
+    @depth_gravity.setter
+    def depth_gravity(self, arg0: bool) -> None: ...
     @property
     def hold_timeout(self) -> float:
         """
@@ -264,6 +278,11 @@ class ParticleController:
     def particle_states(self) -> numpy.typing.NDArray[numpy.int64]: ...
     @property
     def particle_torques(self) -> numpy.typing.NDArray[numpy.float64]: ...
+    @property
+    def selection_state(self) -> dict:
+        """
+        The contact-normal selection's state after the last command (empty without the selection): sigma, correction_weight, press_weight, normal_damping (N s/m), contact_estimate (N, the contact observer), touched, holding.
+        """
     @property
     def selection_weight(self) -> float: ...
     @property

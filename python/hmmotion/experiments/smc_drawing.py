@@ -1488,6 +1488,112 @@ def ripple_study(out: Path, motion: str, offsets: Sequence[float], random_state:
     return table
 
 
+#: diagnose(): the "+gentle" variants compared (name, correction_iterations, depth_gravity)
+DIAGNOSE_VARIANTS = (
+    ("linear correction, training-depth gravity (before)", 0, False),
+    ("exact correction", 2, False),
+    ("exact correction + depth-corrected gravity (now)", 2, True),
+)
+
+
+def diagnose(out: Path, motion: str, offset: float, random_state: int, scheduler=None) -> str:
+    """Issue 21's diagnosis on one board: the "+gentle" controller with the linear depth correction and the
+    reference torque's training-depth gravity (as before), with the exact correction, and with both fixes, one
+    trial each (the same random state), and the first variant's internals logged around its first re-contact.
+
+    Parameters
+    ----------
+    out : Path
+        The folder of a full run; writes diagnose_<motion>.md there.
+    motion : str
+        One of MOTIONS.
+    offset : float
+        m along the normal, positive away from the robot.
+    random_state : int
+        The entropy the trial's random state is derived from.
+    scheduler : optional
+        Where the trials run (:func:`hmmotion.parallel.get_executor`).
+
+    Returns
+    -------
+    str
+        The markdown: one metrics row per variant, then the trace (every 10 ms from 0.15 s before the first
+        re-contact, or from 0.35 s after the first contact without one): normal force, the pen's normal speed, the
+        filter's contact-phase estimate, sigma, the press weight, the normal damping, the contact observer, the
+        elbow angle and the largest joint speed.
+    """
+    import dataclasses
+
+    from hmmotion.parallel import Cell, derived_seed, run_grid
+
+    hmm, profile, q_home, k = _load_trained(out, motion)
+    center = np.array([BOARD_X, 0.0, TIP_START[2]])
+    seed = derived_seed(random_state, (motion, normal_board(offset), "diagnose"))
+    cells = []
+    for name, iterations, gravity in DIAGNOSE_VARIANTS:
+        cfg = Settings(contact_stiffness=k, correction_iterations=iterations, depth_gravity=gravity)
+        spec = trial_spec(
+            "proposed+gentle",
+            motion,
+            hmm,
+            profile,
+            q_home,
+            12.0,
+            center + offset * (-NORMAL),
+            center,
+            cfg,
+            seed,
+            120,
+            probe=True,
+        )
+        cells.append(Cell((name,), trial_cell, (spec,)))
+    outs = run_grid(cells, scheduler, desc="diagnose")
+    lines = [
+        "| variant | within 1 N | peak first 0.3 s (N) | steady std (N) | re-contacts | shape drawn | "
+        "path dev mean (mm) | max joint speed (rad/s) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for (name, _, _), o in zip(DIAGNOSE_VARIANTS, outs):
+        m = o["metrics"]
+        lines.append(
+            f"| {name} | {100 * m['within_1N']:.0f}% | {m['impact_peak']:.1f} | {m['steady_std']:.2f} | "
+            f"{m['recontacts']:.0f} | {100 * m['coverage']:.0f}% | {1000 * m['path_dev_mean']:.1f} | "
+            f"{m['max_joint_speed']:.2f} |"
+        )
+    o = outs[0]
+    f, tip, pr = o["force"], o["tip"], o["probe"]
+    contact = f > 0.5
+    i0 = int(np.argmax(contact)) if contact.any() else 0
+    onsets = np.flatnonzero(np.diff(contact.astype(np.int8)) == 1) + 1
+    onsets = onsets[onsets > i0]  # the re-contacts
+    start = int(onsets[0]) - 150 if len(onsets) else i0 + 350
+    vn = np.gradient(tip @ NORMAL) * CONTROL_RATE
+    trace = [
+        "| t (s) | force (N) | normal speed (mm/s, + away) | phase | sigma | press | b (N s/m) | observer (N) | "
+        "elbow q4 (rad) | max joint speed (rad/s) |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for i in range(max(0, start), min(len(f), start + 300), 10):
+        j = min(i // TRACE_STEP, len(o["q"]) - 1)
+        speed = np.abs(np.diff(o["q"][max(0, j - 1) : j + 1], axis=0)).max() * CONTROL_RATE / TRACE_STEP if j else 0.0
+        trace.append(
+            f"| {i / CONTROL_RATE:.3f} | {f[i]:.2f} | {1000 * vn[i]:.1f} | {pr['phase'][i]:.3f} | "
+            f"{pr['sigma'][i]:.2f} | {pr['press_weight'][i]:.2f} | {pr['normal_damping'][i]:.0f} | "
+            f"{pr['contact_estimate'][i]:.1f} | {o['q'][j, 3]:.3f} | {speed:.2f} |"
+        )
+    text = (
+        f"# {motion}, board {offset * 100:+.1f} cm along the normal: the +gentle controller's re-contacts and "
+        f"missing shape\n\n`python -m hmmotion.experiments.smc_drawing --out {out} --diagnose {motion} {offset:g} "
+        f"--seed {random_state}` (the models of the full run; one trial per variant, the same random state; "
+        f"settings {dataclasses.asdict(Settings(contact_stiffness=k))['damping_ratio']} damping ratio)\n\n"
+        + "\n".join(lines)
+        + f"\n\nThe first variant around its first re-contact (first contact at {i0 / CONTROL_RATE:.3f} s; re-contacts "
+        f"start at {', '.join(f'{x / CONTROL_RATE:.3f}' for x in onsets[:6])} s):\n\n" + "\n".join(trace) + "\n"
+    )
+    (out / f"diagnose_{motion}.md").write_text(text)
+    return text
+
+
 #: the zeta sweep's choice: the smallest damping ratio whose worst first-contact peak is within this fraction of
 #: IMPACT_BOUND (a margin for the trials the sweep did not run)
 ZETA_MARGIN = 0.9
@@ -1547,14 +1653,23 @@ def zeta_sweep(
         hmm, profile, q_home, k = _load_trained(out, motion)
         if k is None:
             raise ValueError(f"out: {out}/controller_{motion}.json has no measured contact stiffness")
-        demo_duration = 11.0
+        demo_duration = 12.0
         for zeta in zetas:
             cfg = Settings(contact_stiffness=k, damping_ratio=float(zeta))
             for off in offsets:
                 board = normal_board(off)
                 spec = trial_spec(
-                    "proposed+gentle", motion, hmm, profile, q_home, demo_duration, center + off * (-NORMAL), center,
-                    cfg, 0, 110,
+                    "proposed+gentle",
+                    motion,
+                    hmm,
+                    profile,
+                    q_home,
+                    demo_duration,
+                    center + off * (-NORMAL),
+                    center,
+                    cfg,
+                    0,
+                    110,
                 )
                 for c in _trial_cells(motion, "proposed+gentle", board, spec, n_trials, random_state):
                     cells.append(type(c)((f"zeta {zeta:g}",) + c.coords, c.fn, c.args))
@@ -1659,6 +1774,14 @@ def _parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
         default=None,
         help="only sweep the impact-aware approach's damping ratio over these values (zeta_sweep) with the trained "
         "models of --out on boards moved along the normal by --normal-offsets",
+    )
+    ap.add_argument(
+        "--diagnose",
+        nargs=2,
+        default=None,
+        metavar=("MOTION", "OFFSET"),
+        help="only compare the +gentle controller with and without the exact depth correction and the "
+        "depth-corrected gravity on one board (diagnose), with the trained model of --out",
     )
     ap.add_argument(
         "--ripple",
@@ -1797,7 +1920,9 @@ def _trial_cells(
     cells = []
     for k in range(n_trials):
         coords = (motion, board, kind, k)
-        cells.append(Cell(coords, trial_cell, ({**spec, "kind": kind, "random_state": derived_seed(random_state, coords)},)))
+        cells.append(
+            Cell(coords, trial_cell, ({**spec, "kind": kind, "random_state": derived_seed(random_state, coords)},))
+        )
     return cells
 
 
@@ -1929,6 +2054,10 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
         ``--offsets`` only "table".
     """
     args = _parse_args(argv)
+    if args.diagnose:
+        text = diagnose(Path(args.out), args.diagnose[0], float(args.diagnose[1]), args.seed, args.scheduler)
+        print(text)
+        return {"table": text}
     if args.zeta_sweep:
         table, chosen = zeta_sweep(
             Path(args.out),

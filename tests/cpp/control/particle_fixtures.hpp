@@ -15,7 +15,7 @@ namespace hmmotion::control::test {
 // K left-to-right states over [θ; τ]: angles around q_ready (state s shifted by 0.02 s rad), torques around the
 // gravity torque minus J^T F, covariance diag(var_theta, var_tau) plus a small angle-torque correlation
 inline hmm::GaussianHMM make_hmm(Panda& p, Index K, double var_theta, double var_tau, const Vector6& F,
-                          double tau_shift = 0.0) {
+                                 double tau_shift = 0.0) {
   hmm::GaussianHMM m = hmm::GaussianHMM::make(hmm::Topology::left_to_right(K), 14, hmm::CovarianceType::Full);
   for (Index s = 0; s < K; ++s) {
     const Vector th = q_ready().array() + 0.02 * static_cast<double>(s);
@@ -51,6 +51,5 @@ inline ParticleSettings settings_for(Panda& p, Index n, int threads = 1, std::ui
   s.seed = seed;
   return s;
 }
-
 
 }  // namespace hmmotion::control::test

@@ -8,6 +8,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 
@@ -117,6 +118,49 @@ BOOST_AUTO_TEST_CASE(the_corrected_measurement_sits_at_the_anchor_depth_without_
   const Vector v = (Vector(7) << 0.1, -0.2, 0.3, 0.1, 0.0, -0.1, 0.2).finished();
   sel.correct(0.001, 1.0, q, v);
   BOOST_TEST(std::abs(normal_row(p, q, n).dot(sel.corrected_velocity())) < 1e-10);
+}
+
+BOOST_AUTO_TEST_CASE(the_exact_depth_correction_reaches_the_moved_pose_10_cm_deep) {
+  // issue 21: the measurement 10 cm beyond the anchor along the normal (and 2 cm sideways). The linear correction
+  // θ - d δ misses the anchor depth and the measured orientation by its second-order term; with Newton steps the
+  // corrected pose is the measured one moved δ back along n
+  Panda p;
+  const Vector3 n(1.0, 0.0, 0.0);
+  const Vector q_ref = q_ready();
+  const FramePose ref = frame_pose(p.robot, p.ws, q_ref, p.tcp);
+  // walk the reference 10 cm along n and 2 cm along y by small least-squares IK steps (orientation kept)
+  Vector q = q_ref;
+  for (int k = 0; k < 200; ++k) {
+    const FramePose now = frame_pose(p.robot, p.ws, q, p.tcp);
+    Vector6 e = Vector6::Zero();
+    e.head<3>() = ref.position + Vector3(0.10, 0.02, 0.0) - now.position;
+    for (int c = 0; c < 3; ++c) e.tail<3>() += 0.5 * now.rotation.col(c).cross(ref.rotation.col(c));
+    const Matrix j = frame_jacobian(p.robot, p.ws, q, p.tcp);
+    q += j.transpose() * (j * j.transpose() + 1e-9 * Matrix::Identity(6, 6)).ldlt().solve(e);
+  }
+  const FramePose meas = frame_pose(p.robot, p.ws, q, p.tcp);
+  BOOST_REQUIRE(std::abs(n.dot(meas.position - ref.position) - 0.10) < 1e-6);
+  double linear_error = 0.0;
+  for (int iterations : {0, 3}) {
+    ContactSelectionSettings s = instant(100.0);
+    s.correction_iterations = iterations;
+    ContactSelection sel(p.robot, p.tcp, n, s);
+    sel.set_anchor(q_ref);
+    sel.correct(0.0, 1.0, q, Vector::Zero(7));
+    const FramePose corr = frame_pose(p.robot, p.ws, sel.corrected_theta(), p.tcp);
+    const Vector3 target = meas.position - 0.10 * n;
+    const double err =
+        std::max((corr.position - target).cwiseAbs().maxCoeff(), (corr.rotation - meas.rotation).cwiseAbs().maxCoeff());
+    if (iterations == 0) {
+      linear_error = err;
+      BOOST_TEST(err > 1e-3, "the linear correction's error " << err);  // what the Newton steps remove
+    } else {
+      BOOST_TEST(err < 1e-8, "exact correction error " << err << " (linear " << linear_error << ")");
+    }
+  }
+  ContactSelectionSettings bad;
+  bad.correction_iterations = 11;
+  BOOST_TEST(arg_of([&] { bad.validate(); }) == "settings.correction_iterations");
 }
 
 BOOST_AUTO_TEST_CASE(sigma_ramps_with_the_phase_and_zero_leaves_eq11_alone) {
@@ -252,6 +296,8 @@ BOOST_AUTO_TEST_CASE(with_the_extension_off_the_law_is_unchanged) {
   const ContactSelectionSettings def;
   BOOST_TEST(def.contact_stiffness == 0.0);
   BOOST_TEST(def.release_force_time == 0.0);
+  BOOST_TEST(def.correction_iterations == 0);
+  BOOST_TEST(!def.depth_gravity);
   for (int trial = 0; trial < 10; ++trial) {
     const Vector q = q_ready() + random_vec(g, 7, 0.2), v = random_vec(g, 7, 0.5), tau11 = random_vec(g, 7, 5.0);
     ContactSelectionSettings s = instant(100.0);
@@ -392,6 +438,56 @@ BOOST_AUTO_TEST_CASE(pd_gravity_adds_w_theta_times_gravity_at_the_measured_angle
     const Vector a = plain.command(tick * 1e-3, q, v), b = grav.command(tick * 1e-3, q, v);
     const Vector expected = gains.w_theta.cwiseProduct(gravity_torques(p.robot, p.ws, q));
     BOOST_TEST(((b - a) - expected).cwiseAbs().maxCoeff() < 1e-10);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(depth_gravity_adds_w_tau_times_the_gravity_change_off_the_normal) {
+  // issue 21: with the selection on and the pen 3 cm beyond the reference depth, depth_gravity adds
+  // W_τ (G(θ) - G(θ_c)) to τ_11; the selection's force channel removes its normal part (J̄_n^T Δτ = 0); off by
+  // default, and nothing changes while σ = 0
+  Panda p;
+  const hmm::GaussianHMM m = resting_model(p);
+  ParticleSettings ps;
+  ps.n_particles = 20;
+  ps.frame = p.tcp;
+  ps.wrench = Vector6::Zero();
+  ps.wrench[0] = -10.0;
+  ps.wrench_profile = Vector::Ones(2);
+  CommandGains gains;
+  gains.kp = Vector::Constant(7, 100.0);
+  gains.kd = Vector::Constant(7, 10.0);
+  gains.w_theta = Vector::Constant(7, 0.3);
+  ContactSelectionSettings s = instant(100.0);
+  ParticleController plain(m, p.robot, ps, gains), grav(m, p.robot, ps, gains);
+  plain.enable_contact_selection(s);
+  s.depth_gravity = true;
+  grav.enable_contact_selection(s);
+  plain.set_torque_limits(false);
+  grav.set_torque_limits(false);
+  plain.reset(q_ready(), 4);
+  grav.reset(q_ready(), 4);
+  // the measurement: q_ready moved 3 cm along the pressing direction (+x) by least squares
+  const Matrix j = frame_jacobian(p.robot, p.ws, q_ready(), p.tcp);
+  Vector6 dx = Vector6::Zero();
+  dx[0] = 0.03;
+  const Vector q = q_ready() + j.transpose() * (j * j.transpose()).ldlt().solve(dx), v = Vector::Zero(7);
+  const Vector a0 = plain.command(0.0, q, v), b0 = grav.command(0.0, q, v);  // σ = 0 before the first phase
+  BOOST_TEST((a0 - b0).cwiseAbs().maxCoeff() == 0.0);
+  for (int tick = 1; tick < 150; ++tick) {
+    const Vector a = plain.command(tick * 1e-3, q, v), b = grav.command(tick * 1e-3, q, v);
+    if (grav.contact_selection()->correction_weight() < 1.0) continue;
+    const Vector d = b - a;
+    const Vector g_meas = gravity_torques(p.robot, p.ws, q);  // (a copy: the workspace's buffer is reused)
+    const Vector g_corr = gravity_torques(p.robot, p.ws, grav.contact_selection()->corrected_theta());
+    const Vector dg = (Vector::Ones(7) - gains.w_theta).cwiseProduct(g_meas - g_corr);
+    BOOST_TEST(dg.norm() > 1e-2);
+    // the normal channel: J̄_n^T Δτ_in = Λ_n J_n M^-1 Δτ_in = 0
+    const Matrix mm = mass_matrix(p.robot, p.ws, q);
+    const Vector jn = normal_row(p, q, Vector3(1, 0, 0));
+    BOOST_TEST(std::abs(jn.dot(mm.llt().solve(d))) < 1e-9 * std::max(1.0, d.norm()));
+    // off the normal the added torque is the gravity change: Δτ_in - W_τ ΔG is along J_n^T
+    const Vector rest = d - dg;
+    BOOST_TEST((rest - jn * (jn.dot(rest) / jn.squaredNorm())).norm() < 1e-9 * std::max(1.0, dg.norm()));
   }
 }
 
