@@ -10,7 +10,9 @@
 // tip every 0.5 s and a summary: contact force mean / std, fraction of contact time within 1 N of 10 N, first contact,
 // the peak force in the first 0.3 s of contact and the time above 15 N (issue 21). "gentle" adds the impact-aware
 // approach (told this board's stiffness, k_contact below, damping ratio 1), hold-until-contact and the gentle release
-// (the controller file's "impact_aware" release_force_time, default 0.3 s) to the selection.
+// (the controller file's "impact_aware" release_force_time, default 0.3 s) to the selection, and the file's
+// "impact_aware" correction_iterations and depth_gravity (the exact depth correction and the depth-corrected
+// gravity; off when the file has none).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -102,6 +104,12 @@ int main(int argc, char** argv) {
           const io::json::object& ia = cfg.at("impact_aware").as_object();
           if (ia.contains("release_force_time"))
             cs.release_force_time = io::get_double(ia.at("release_force_time"), "impact_aware.release_force_time");
+          // the exact depth correction and the depth-corrected gravity (issue 21; absent from older files: off)
+          if (ia.contains("correction_iterations"))
+            cs.correction_iterations = static_cast<int>(
+                io::get_int(ia.at("correction_iterations"), "impact_aware.correction_iterations", 0, 10));
+          if (ia.contains("depth_gravity") && ia.at("depth_gravity").is_bool())
+            cs.depth_gravity = ia.at("depth_gravity").as_bool();
         }
       }
       ctl.enable_contact_selection(cs);

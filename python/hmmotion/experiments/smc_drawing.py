@@ -1488,6 +1488,88 @@ def ripple_study(out: Path, motion: str, offsets: Sequence[float], random_state:
     return table
 
 
+#: issue 21's targets per cell of "proposed+gentle" (worst trial): (metric, how the worst is taken, bound, sense)
+TARGETS = (
+    ("impact_peak", "max", IMPACT_BOUND, "<="),
+    ("within_1N", "min", 0.90, ">="),
+    ("coverage", "min", 0.98, ">="),
+    ("steady_std", "max", 0.5, "<="),
+)
+
+
+def targets_table(summary: Dict[str, Any]) -> str:
+    """Issue 21's targets, cell by cell: the worst "proposed+gentle" trial of every (motion, board) against each
+    target, beside the other controllers' worst first-contact peaks.
+
+    Parameters
+    ----------
+    summary : dict
+        A full run's summary ("<motion>/<kind>/<board>" -> {"metrics": [per trial]}, as written to summary.json).
+
+    Returns
+    -------
+    str
+        Markdown: one row per (motion, board) and a last line counting the cells that meet each target.
+    """
+    cells: Dict[Tuple[str, str], Dict[str, list]] = {}
+    for key, val in summary.items():
+        if not isinstance(val, dict) or "metrics" not in val or key.count("/") != 2:
+            continue
+        motion, kind, board = key.split("/")
+        if kind != "demos":
+            cells.setdefault((motion, board), {})[kind] = val["metrics"]
+    others = [k for k in KIND_STYLE if k != "proposed+gentle"]
+    present = [k for k in others if any(k in c for c in cells.values())]
+    head = ["motion", "board"] + [f"{k}: peak (N) max" for k in present]
+    head += [
+        "+gentle: trials",
+        "peak (N) max",
+        "above 15 N (ms) max",
+        "within 1 N min",
+        "shape drawn min",
+        "steady std (N) max",
+        "re-contacts max",
+    ]
+    lines = ["| " + " | ".join(head) + " |", "|---|---|" + "---:|" * (len(head) - 2)]
+    met = {t[0]: 0 for t in TARGETS}
+    n = 0
+
+    def worst(ms, key, how):
+        v = np.array([m.get(key, np.nan) for m in ms], dtype=float)
+        if not np.isfinite(v).any():
+            return float("nan")
+        return float(np.nanmax(v) if how == "max" else np.nanmin(v))
+
+    for (motion, board), kinds in cells.items():
+        row = [motion, board]
+        for k in present:
+            row.append(f"{worst(kinds[k], 'impact_peak', 'max'):.1f}" if k in kinds else "")
+        g = kinds.get("proposed+gentle")
+        if g is None:
+            continue
+        n += 1
+        for key, how, bound, sense in TARGETS:
+            w = worst(g, key, how)
+            if np.isfinite(w) and (w <= bound if sense == "<=" else w >= bound):
+                met[key] += 1
+        row += [
+            str(len(g)),
+            f"{worst(g, 'impact_peak', 'max'):.1f}",
+            f"{1000 * worst(g, 'time_above', 'max'):.0f}",
+            f"{100 * worst(g, 'within_1N', 'min'):.0f}%",
+            f"{100 * worst(g, 'coverage', 'min'):.0f}%",
+            f"{worst(g, 'steady_std', 'max'):.2f}",
+            f"{worst(g, 'recontacts', 'max'):.0f}",
+        ]
+        lines.append("| " + " | ".join(row) + " |")
+    lines.append("")
+    lines.append(
+        f"Cells of proposed+gentle meeting each target (worst trial), of {n}: "
+        + ", ".join(f"{key} {sense} {bound:g}: {met[key]}" for key, _, bound, sense in TARGETS)
+    )
+    return "\n".join(lines)
+
+
 #: diagnose(): the "+gentle" variants compared (name, correction_iterations, depth_gravity)
 DIAGNOSE_VARIANTS = (
     ("linear correction, training-depth gravity (before)", 0, False),
@@ -1776,6 +1858,11 @@ def _parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
         "models of --out on boards moved along the normal by --normal-offsets",
     )
     ap.add_argument(
+        "--targets",
+        action="store_true",
+        help="only write OUT/targets.md: issue 21's targets per cell, from OUT/summary.json (targets_table)",
+    )
+    ap.add_argument(
         "--diagnose",
         nargs=2,
         default=None,
@@ -1897,6 +1984,8 @@ def _train_motion(
                     "contact_stiffness": cfg.contact_stiffness,
                     "damping_ratio": cfg.damping_ratio,
                     "release_force_time": cfg.release_force_time,
+                    "correction_iterations": cfg.correction_iterations,
+                    "depth_gravity": cfg.depth_gravity,
                 },
             }
         )
@@ -2054,6 +2143,14 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
         ``--offsets`` only "table".
     """
     args = _parse_args(argv)
+    if args.targets:
+        text = targets_table(json.loads((Path(args.out) / "summary.json").read_text()))
+        (Path(args.out) / "targets.md").write_text(
+            f"# Issue 21's targets, per cell\n\n`python -m hmmotion.experiments.smc_drawing --out {args.out} "
+            f"--targets` (from the run's summary.json)\n\n{text}\n"
+        )
+        print(text)
+        return {"table": text}
     if args.diagnose:
         text = diagnose(Path(args.out), args.diagnose[0], float(args.diagnose[1]), args.seed, args.scheduler)
         print(text)
@@ -2168,6 +2265,11 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict:
     if stiffness is not None:
         summary["contact_stiffness"] = stiffness
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    if any(k.endswith("/proposed+gentle/" + b) for k in summary for b in board_centers):
+        (out / "targets.md").write_text(
+            f"# Issue 21's targets, per cell\n\n(the run above; `--targets` rewrites it from summary.json)\n\n"
+            f"{targets_table(summary)}\n"
+        )
     return {"table": table, "summary": summary, "figures": figs, "elapsed": elapsed, "results": results}
 
 
