@@ -349,6 +349,28 @@ def test_impact_aware_settings_are_off_by_default_and_checked(panda):
     for name in ("contact_stiffness", "damping_ratio", "release_force_time"):
         with pytest.raises(InvalidArgumentError, match=name):
             ParticleController(hmm, "panda", **{**kw, name: -1.0})
+    # the exact depth correction and the depth-corrected gravity: off by default (the same commands), checked
+    c = ParticleController(hmm, "panda", correction_iterations=0, depth_gravity=False, **kw).reset(Q0)
+    d = ParticleController(hmm, "panda", **kw).reset(Q0)
+    for t in (0.0, 0.001, 0.1):
+        np.testing.assert_array_equal(d(t, Q0, v), c(t, Q0, v))
+    for value in (-1, 11, 2.0):
+        with pytest.raises(InvalidArgumentError, match="correction_iterations"):
+            ParticleController(hmm, "panda", correction_iterations=value, **kw)
+    with pytest.raises(InvalidArgumentError, match="depth_gravity"):
+        ParticleController(hmm, "panda", depth_gravity=1, **kw)
+    state = ParticleController(hmm, "panda", **kw).reset(Q0)
+    state(0.0, Q0, v)
+    assert set(state.selection_state) == {
+        "sigma",
+        "correction_weight",
+        "press_weight",
+        "normal_damping",
+        "contact_estimate",
+        "touched",
+        "holding",
+    }
+    assert ParticleController(hmm, "panda", frame=TIP, wrench=F, n_particles=20).selection_state == {}
     sel = ContactSelection(
         robots.urdf_path("panda"),
         list(robots.spec("panda").locked_joints),
@@ -487,7 +509,8 @@ def test_settings_objects_are_bound_with_fields_and_repr():
     c.release_time = 1.5
     assert repr(c) == (
         "ContactSelectionSettings(damping=100, switch_time=0.05, release_time=1.5, contact_stiffness=0, "
-        "damping_ratio=1, release_force_time=0, hold_until_contact=False, hold_timeout=5)"
+        "damping_ratio=1, release_force_time=0, hold_until_contact=False, hold_timeout=5, correction_iterations=0, "
+        "depth_gravity=False)"
     )
 
 
