@@ -1543,7 +1543,8 @@ def targets_table(summary: Dict[str, Any]) -> str:
     for (motion, board), kinds in cells.items():
         row = [motion, board]
         for k in present:
-            row.append(f"{worst(kinds[k], 'impact_peak', 'max'):.1f}" if k in kinds else "")
+            peak = worst(kinds[k], "impact_peak", "max") if k in kinds else None
+            row.append("" if peak is None else ("no contact" if not np.isfinite(peak) else f"{peak:.1f}"))
         g = kinds.get("proposed+gentle")
         if g is None:
             continue
