@@ -105,6 +105,17 @@ class Settings:
         Whether the extended seed 001 eq. 11 also compensates gravity in its PD term.
     duration_factor : float
         Trials run this multiple of the demonstrations' mean duration (plus 0.5 s).
+    contact_stiffness, damping_ratio, release_force_time, hold_until_contact : float or bool
+        The "+gentle" kinds' impact-aware approach (N/m, None: measured; zeta, chosen by ``--zeta-sweep``), gentle
+        release (s) and hold until contact (ContactSelectionSettings).
+    correction_iterations, depth_gravity : int, bool
+        The "+gentle" kinds' exact depth correction (Newton steps) and depth-corrected gravity.
+    ramp_references : bool
+        The particle controller's references ramped between filter steps instead of held.
+    normal_offsets, normal_kinds : sequence
+        Boards moved along the normal only (m) and the controllers run on them.
+    n_trials_reference : int, optional
+        Trials per cell of every kind but "proposed+gentle" (None: n_trials).
     """
 
     n_demos: int = 5
