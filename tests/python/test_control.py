@@ -193,8 +193,11 @@ def test_experiment_quick_mode(tmp_path):
     wall = time.perf_counter() - t0
     print(f"--quick took {wall:.0f} s")  # ~12 s on an idle 2-core machine, ~50 s with other builds running
     assert "proposed" in res["table"] and "baseline" in res["table"]
+    from figures import check_png  # tests/python/figures.py: PNG, >= 150 dpi (issue 20)
+
     for f in res["figures"]:
         assert os.path.getsize(f) > 1000
+        check_png(f)
     assert (tmp_path / "table.md").exists() and (tmp_path / "hmm_horizontal.json").exists()
     m = res["summary"]["horizontal/demos/training"]["metrics"][0]
     assert m["contact_time"] > 1.0, "the demonstrator must draw in contact"

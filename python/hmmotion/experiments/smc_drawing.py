@@ -1821,7 +1821,9 @@ def q_home_pose(robot) -> np.ndarray:
 
 def _parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
     """The command line of :func:`main`."""
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="python -m hmmotion.experiments.smc_drawing", description=__doc__.split("\n\n")[0]
+    )
     ap.add_argument("--out", default="results/smc_drawing")
     ap.add_argument("--seed", type=int, default=0, help="random_state of the demonstrations, models and trials")
     ap.add_argument("--quick", action="store_true", help="one motion, 2 demos, 1+1 trials, fewer states and particles")
