@@ -11,6 +11,7 @@ from . import control
 from . import frames
 from . import ik
 from . import learning
+from . import association
 from . import limits
 from . import robot
 from . import trajectory
@@ -20,6 +21,7 @@ __all__: list[str] = [
     "InvalidArgumentError",
     "ModelFileError",
     "NumericalError",
+    "association",
     "control",
     "frames",
     "ik",

@@ -1,0 +1,43 @@
+// The few calls of seed 003's learning code into the HMM area, in one place (private to learning/): the HMM's
+// Workspace is being split into PreparedModel + Workspace (issue 14), and these are the call sites to follow it.
+#pragma once
+
+#include "hmmotion/core/types.hpp"
+#include "hmmotion/hmm/forward_backward.hpp"
+#include "hmmotion/hmm/kernels.hpp"
+#include "hmmotion/hmm/model.hpp"
+#include "hmmotion/hmm/viterbi.hpp"
+
+namespace hmmotion::learning::hmm_calls {
+
+/// Throws InvalidArgument(arg) unless x fits the model (columns, finite, at least min_length() frames).
+inline void check_observation(const hmm::GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, const char* arg) {
+  hmm::check_sequence(model, x, arg);
+}
+
+/// log p(x | model) (forward pass).
+inline double log_likelihood(const hmm::GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, hmm::Kernels k) {
+  hmm::Workspace ws;
+  ws.prepare(model, x.rows());
+  return hmm::forward_log_likelihood(model, ws, x, hmm::Algorithm::Scaled, k);
+}
+
+/// State posteriors (T x K) into gamma; returns log p(x | model).
+inline double posteriors(const hmm::GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, hmm::Kernels k,
+                         MatrixR& gamma) {
+  hmm::Workspace ws;
+  ws.prepare(model, x.rows());
+  const hmm::PassResult r = hmm::forward_backward(model, ws, x, hmm::Algorithm::Scaled, k);
+  gamma = ws.gamma.topRows(x.rows());
+  return r.log_likelihood;
+}
+
+/// Viterbi path into path; returns its log-probability.
+inline double viterbi_path(const hmm::GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, hmm::Kernels k,
+                           VectorI& path) {
+  hmm::Workspace ws;
+  ws.prepare(model, x.rows());
+  return hmm::viterbi(model, ws, x, path, k);
+}
+
+}  // namespace hmmotion::learning::hmm_calls
