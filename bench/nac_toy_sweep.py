@@ -1,7 +1,7 @@
 """Seed 003 eqs. 4-10 on the linear-Gaussian toy of tests/cpp/learning/test_reshaping.cpp: a sweep of the NAC settings,
 literal (regression on phi alone) and with the baseline (a constant regressor).
 
-    python bench/nac_toy_sweep.py            # prints one line per setting: max |Theta - G|, updates, penalty first/last 100
+    python bench/nac_toy_sweep.py   # one line per setting: max |Theta - G|, updates, penalty first/last 100
 """
 
 import itertools
@@ -17,7 +17,14 @@ MU = np.array([1.0, 2.0])
 def run(alpha, window, tol, beta, w_max, var, baseline, seed=5, n=3000, min_episodes=20, squared=False, context=False):
     st = A.NACSettings()
     st.alpha, st.window, st.angle_tol, st.beta, st.w_max, st.baseline, st.seed = (
-        alpha, window, tol, beta, w_max, baseline, seed)
+        alpha,
+        window,
+        tol,
+        beta,
+        w_max,
+        baseline,
+        seed,
+    )
     st.min_episodes = min_episodes
     st.context_baseline = context
     nac = A.NaturalActorCritic(2, MU, np.full(2, var), st)

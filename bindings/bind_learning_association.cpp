@@ -62,16 +62,16 @@ py::dict step_dict(const learning::OnlineStep& s) {
 }  // namespace
 
 void hmmotion_bind_learning_association(py::module_& root) {
-  py::module_ m = root.def_submodule(
-      "association", "Seed 003: association, recognition from partial observation, key features, speed adaptation, "
-                     "natural actor-critic (cpp/include/hmmotion/learning)");
+  py::module_ m =
+      root.def_submodule("association",
+                         "Seed 003: association, recognition from partial observation, key features, speed adaptation, "
+                         "natural actor-critic (cpp/include/hmmotion/learning)");
 
   m.def(
       "condition_states",
       [](PyHMM& p, const std::vector<Index>& observed) {
-        const learning::StateConditionals sc = p.read([&](const hmm::GaussianHMM& g) {
-          return learning::condition_states(g, observed);
-        });
+        const learning::StateConditionals sc =
+            p.read([&](const hmm::GaussianHMM& g) { return learning::condition_states(g, observed); });
         py::dict d;
         d["observed"] = sc.observed;
         d["unobserved"] = sc.unobserved;
@@ -100,9 +100,8 @@ void hmmotion_bind_learning_association(py::module_& root) {
         st.smooth = smooth;
         st.kernels = kernels_from(kernels);
         const trajectory::DeltaWindows w(windows, dt);
-        const learning::AssociationResult r = p.read([&](const hmm::GaussianHMM& g) {
-          return learning::associate(g, w, observed, view(a), st);
-        });
+        const learning::AssociationResult r =
+            p.read([&](const hmm::GaussianHMM& g) { return learning::associate(g, w, observed, view(a), st); });
         return assoc_dict(r);
       },
       py::arg("model"), py::arg("windows"), py::arg("dt"), py::arg("observed_static"), py::arg("x_observed"),
@@ -111,10 +110,10 @@ void hmmotion_bind_learning_association(py::module_& root) {
 
   m.def(
       "associate_chain",
-      [](PyHMM& te, const std::vector<std::vector<double>>& te_windows, double te_dt, const std::vector<Index>& te_object,
-         const std::vector<Index>& te_effector, PyHMM& body, const std::vector<std::vector<double>>& body_windows,
-         double body_dt, const std::vector<Index>& body_effector, const py::object& x, const std::string& states,
-         bool smooth, const std::string& kernels) {
+      [](PyHMM& te, const std::vector<std::vector<double>>& te_windows, double te_dt,
+         const std::vector<Index>& te_object, const std::vector<Index>& te_effector, PyHMM& body,
+         const std::vector<std::vector<double>>& body_windows, double body_dt, const std::vector<Index>& body_effector,
+         const py::object& x, const std::string& states, bool smooth, const std::string& kernels) {
         Array a = as_2d(x, "x_object");
         learning::AssociationSettings st;
         st.states = states_from(states);
@@ -130,8 +129,8 @@ void hmmotion_bind_learning_association(py::module_& root) {
         return py::make_tuple(assoc_dict(r.effector), assoc_dict(r.body));
       },
       py::arg("te_model"), py::arg("te_windows"), py::arg("te_dt"), py::arg("te_object"), py::arg("te_effector"),
-      py::arg("body_model"), py::arg("body_windows"), py::arg("body_dt"), py::arg("body_effector"),
-      py::arg("x_object"), py::arg("states") = "viterbi", py::arg("smooth") = true, py::arg("kernels") = "auto",
+      py::arg("body_model"), py::arg("body_windows"), py::arg("body_dt"), py::arg("body_effector"), py::arg("x_object"),
+      py::arg("states") = "viterbi", py::arg("smooth") = true, py::arg("kernels") = "auto",
       "Object -> effector (TE-HMM) -> whole body (B-HMM), seed 003 Fig. 2: (effector dict, body dict).");
 
   m.def(
@@ -171,7 +170,8 @@ void hmmotion_bind_learning_association(py::module_& root) {
             Array a = as_2d(frame, "frame", 1);
             return step_dict(r.push(Eigen::Map<const Vector>(a.data(), a.shape(0))));
           },
-          py::arg("frame"), "Advance by one frame; dict n_frames, log_prefix, log_complete, posterior, best, confidence.")
+          py::arg("frame"),
+          "Advance by one frame; dict n_frames, log_prefix, log_complete, posterior, best, confidence.")
       .def_property_readonly("step", [](const learning::OnlineRecognizer& r) { return step_dict(r.step()); })
       .def_property_readonly("n_models", &learning::OnlineRecognizer::n_models)
       .def_property_readonly("n_observed", &learning::OnlineRecognizer::n_observed);

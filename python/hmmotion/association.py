@@ -324,9 +324,7 @@ class KeyFeatures(BaseEstimator):
             )
             self.models_[part] = m.fit([as_float_array(x, f"relative[{part!r}]") for x in relative[part]])
         dims = [] if self.dims is None else _dims(self.dims, "dims")
-        r = _core.association.key_features(
-            [self.models_[p]._require() for p in self.parts_], threshold, measure, dims
-        )
+        r = _core.association.key_features([self.models_[p]._require() for p in self.parts_], threshold, measure, dims)
         self.spread_ = {p: r["spread"][i] for i, p in enumerate(self.parts_)}
         self.key_states_ = {p: list(r["key_states"][i]) for i, p in enumerate(self.parts_)}
         self.key_parts_ = [self.parts_[i] for i in r["key_parts"]]
@@ -363,9 +361,9 @@ class KeyFeatures(BaseEstimator):
             ax.set_ylabel(f"{self.measure} [{unit}]")
         for j in range(n, rows * cols):
             axes[j // cols][j % cols].axis("off")
-        axes[0][0].legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7) if cols == 1 else axes[0][
-            -1
-        ].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
+        axes[0][0].legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7) if cols == 1 else axes[0][-1].legend(
+            loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7
+        )
         fig.suptitle(title)
         fig.tight_layout()
         fig.savefig(path, dpi=150)

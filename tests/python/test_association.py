@@ -14,7 +14,7 @@ def _data(n=6, T=60, seed=0, phase=0.0):
     """n demonstrations of a 3-D static motion whose dims 1, 2 are functions of dim 0 plus noise."""
     rng = np.random.default_rng(seed)
     out = []
-    for i in range(n):
+    for _ in range(n):
         t = np.linspace(0, 1, T + int(rng.integers(-5, 6)))
         a = np.sin(np.pi * t + phase) + 0.01 * rng.normal(size=t.size)
         b = 0.5 * np.cos(2 * np.pi * t) + 0.3 * a + 0.01 * rng.normal(size=t.size)
@@ -26,8 +26,9 @@ def _data(n=6, T=60, seed=0, phase=0.0):
 def _fit(seqs, dt=0.01, J=3, K=6):
     feats, layout = [], None
     for x in seqs:
-        f, layout = trajectory.dynamic_features(x, dt, windows=trajectory.feature_layout(3, dt)["windows"][:J],
-                                                return_layout=True)
+        f, layout = trajectory.dynamic_features(
+            x, dt, windows=trajectory.feature_layout(3, dt)["windows"][:J], return_layout=True
+        )
         feats.append(f)
     return GaussianHMM(n_states=K, covariance_type="full", n_iter=20, random_state=0).fit(feats, feature_layout=layout)
 
@@ -134,7 +135,7 @@ def test_speed_adaptation(model):
 def test_key_features_find_the_part_that_holds_the_object():
     rng = np.random.default_rng(3)
     rel = {"head": [], "right_hand": []}
-    for i in range(6):
+    for _ in range(6):
         T = 50 + int(rng.integers(-4, 5))
         t = np.linspace(0, 1, T)[:, None]
         obj = np.hstack([2 - 2 * t, 0.3 * t, 1 + 0.5 * t]) + 0.05 * rng.normal(size=(1, 3))

@@ -83,8 +83,7 @@ namespace {
 
 Index static_dims(const hmm::GaussianHMM& model, const trajectory::DeltaWindows& windows) {
   const Index J = windows.size(), D = model.n_dims();
-  HMMOTION_CHECK_ARG(D % J == 0, "windows", "the model's ", D, " dimensions are not a multiple of the ", J,
-                     " windows");
+  HMMOTION_CHECK_ARG(D % J == 0, "windows", "the model's ", D, " dimensions are not a multiple of the ", J, " windows");
   return D / J;
 }
 
@@ -97,8 +96,7 @@ AssociationResult associate(const hmm::GaussianHMM& model, const trajectory::Del
                             const AssociationSettings& settings) {
   const Index Ds = static_dims(model, windows);
   check_static(observed_static, Ds);
-  const StateConditionals sc =
-      condition_states(model, observed_feature_dims(observed_static, Ds, windows.size()));
+  const StateConditionals sc = condition_states(model, observed_feature_dims(observed_static, Ds, windows.size()));
   return associate(model, sc, windows, observed_static, x_observed, settings);
 }
 
@@ -175,8 +173,8 @@ AssociationResult associate(const hmm::GaussianHMM& model, const StateConditiona
     if (mlpg) {
       Eigen::LDLT<Matrix> ldlt(C);
       const Matrix P = ldlt.solve(Matrix::Identity(Du, Du));
-      HMMOTION_CHECK_ARG(P.allFinite(), "model",
-                         "a conditional covariance is singular at frame ", t, "; raise the variance floor");
+      HMMOTION_CHECK_ARG(P.allFinite(), "model", "a conditional covariance is singular at frame ", t,
+                         "; raise the variance floor");
       for (Index a = 0; a < Du; ++a)
         for (Index b = 0; b < Du; ++b) prec(t, a * Du + b) = 0.5 * (P(a, b) + P(b, a));
     }

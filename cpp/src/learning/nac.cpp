@@ -108,8 +108,8 @@ const NACStep& NaturalActorCritic::observe(const Eigen::Ref<const Vector>& e, co
         if (wn > settings_.w_max) w *= settings_.w_max / wn;
         for (Index a = 0; a < E_; ++a)
           for (Index b = 0; b < Dk_; ++b) theta_(a, b) += settings_.alpha * w(a * Dk_ + b);  // seed 003 eq. 8
-        F_ *= settings_.beta;  // seed 003 eq. 9
-        J_ *= settings_.beta;  // seed 003 eq. 10
+        F_ *= settings_.beta;                                                                // seed 003 eq. 9
+        J_ *= settings_.beta;                                                                // seed 003 eq. 10
         history_.clear();
         count_ = settings_.beta > 0 ? count_ : 0;
         step_.updated = true;

@@ -95,8 +95,8 @@ OnlineRecognizer::OnlineRecognizer(const std::vector<hmm::GaussianHMM>& models, 
       if (llt.info() != Eigen::Success)
         throw NumericalError("OnlineRecognizer: a marginal covariance is not positive definite");
       m.L[static_cast<size_t>(k)] = llt.matrixL();
-      m.log_norm(k) = -0.5 * (static_cast<double>(Do) * kLog2Pi) -
-                      m.L[static_cast<size_t>(k)].diagonal().array().log().sum();
+      m.log_norm(k) =
+          -0.5 * (static_cast<double>(Do) * kLog2Pi) - m.L[static_cast<size_t>(k)].diagonal().array().log().sum();
     }
     m.alpha.resize(K);
     m.next.resize(K);
@@ -142,7 +142,8 @@ const OnlineStep& OnlineRecognizer::push(const Eigen::Ref<const Vector>& frame) 
         for (Index e = m.in_off[j]; e < m.in_off[j + 1]; ++e) mx = std::max(mx, m.alpha(m.in_from[e]) + m.in_logp[e]);
         double s = 0.0;
         if (std::isfinite(mx))
-          for (Index e = m.in_off[j]; e < m.in_off[j + 1]; ++e) s += std::exp(m.alpha(m.in_from[e]) + m.in_logp[e] - mx);
+          for (Index e = m.in_off[j]; e < m.in_off[j + 1]; ++e)
+            s += std::exp(m.alpha(m.in_from[e]) + m.in_logp[e] - mx);
         m.next(j) = std::isfinite(mx) ? mx + std::log(s) + m.lb(j) : kNegInf;
       }
     }

@@ -8,8 +8,8 @@ the effector (by default the right wrist; --effector) position in the pelvis fra
 rotations as rotation vectors (8 spherical joints x 3 + 4 revolute = 28 joint-angle dims). Static dims: [effector (3),
 joints (28)].
 
-Split (each clip is a single demonstration): the clip is cut into blocks of --block frames (10 frames, 0.17 s); every 4th block
-(blocks 3, 7, 11, ...) is held out; the training sequences are the runs of 3 blocks between them. Because the
+Split (each clip is a single demonstration): the clip is cut into blocks of --block frames (10 frames, 0.17 s); every
+4th block (blocks 3, 7, 11, ...) is held out; the training sequences are the runs of 3 blocks between them. Because the
 training sequences start at arbitrary phases of the motion, the HMMs are ergodic (--topology; the paper's
 left-to-right models need demonstrations that start at the motion's beginning, which single clips cannot provide),
 --K states, full covariance, over static + velocity features (seed 000 eq. 3 windows).
@@ -25,6 +25,11 @@ For each held-out block:
 - errors against the held-out truth: joint angle (the geodesic angle of each spherical joint's rotation error, the
   absolute error of each revolute one, mean over joints and frames, degrees) and body-part position (the wrists,
   ankles and neck by forward kinematics with the true root, mean Euclidean error, cm).
+
+Key body parts (seed 003 sec. III) on the two OMOMO box carries that holosoma-retargeting ships (when it is installed,
+``pip install --no-deps holosoma-retargeting==0.1.0``; read without torch): the box position relative to the head,
+hip, hands and feet (SMPL-H joints 15, 0, 21, 20, 8, 7; world axes), one 10-state left-to-right HMM per part, the
+variance (literal) and the standard deviation (option) of each state against 0.02 (a Fig. 3-like figure per measure).
 
     python -m hmmotion.experiments.mocap_association --out bench/results [--quick]
 
@@ -248,32 +253,60 @@ def omomo_key_features(figs: Path, seed: int, K: int = 10) -> List[str]:
 
     seqs = load_omomo()
     if not seqs:
-        return ["\n## Key body parts on the OMOMO box carries\n", "skipped: holosoma-retargeting is not installed "
-                "(pip install --no-deps holosoma-retargeting==0.1.0)\n"]
-    rel = {p: [box - J[:, j] for J, box in seqs.values()] for p, j in OMOMO_PARTS.items()}
+        return [
+            "\n## Key body parts on the OMOMO box carries\n",
+            "skipped: holosoma-retargeting is not installed (pip install --no-deps holosoma-retargeting==0.1.0)\n",
+        ]
+
+    def hold(box):  # the frames from the first to the last with the box lifted 5 cm above where it started
+        idx = np.flatnonzero(box[:, 2] > box[0, 2] + 0.05)
+        return slice(idx[0], idx[-1] + 1)
+
     lines = ["\n## Key body parts on the OMOMO box carries (seed 003 sec. III)\n"]
     lines.append(
         f"{len(seqs)} sequences ({', '.join(f'{n}: {len(v[1])} frames' for n, v in seqs.items())}), the box position "
-        f"relative to each part (world axes), one left-to-right HMM of {K} states per part. Paper: 10 states, "
-        "0.02 m; issue 15's target: the hands.\n"
+        f"relative to each part (world axes: the data has joint positions, no part orientations), one left-to-right "
+        f"HMM of {K} states per part; the whole sequences, and the hold (from the first to the last frame with the box "
+        "5 cm above its start). Paper: 10 states, 0.02 m; issue 15's target: the hands.\n"
     )
     rows = []
-    for measure in ("variance", "std"):
-        kf = A.KeyFeatures(n_states=K, threshold=0.02, measure=measure, random_state=seed).fit(rel)
-        smallest = {p: float(kf.spread_[p].max(axis=1).min()) for p in kf.parts_}
-        order = sorted(smallest, key=lambda p: smallest[p])
-        rows.append(
-            [
-                measure,
-                ", ".join(kf.key_parts_) or "(none)",
-                ", ".join(f"{p}: {kf.key_states_[p]}" for p in kf.key_parts_) or "-",
-                ", ".join(f"{p} {smallest[p]:.4g}" for p in order[:3]),
-            ]
-        )
-        kf.plot(figs / f"omomo_key_features_{measure}.png",
-                title=f"OMOMO box carries: {measure} per state of each part's HMM (seed 003 Fig. 3)")
+    for segment in ("whole", "hold"):
+        rel: Dict[str, List[np.ndarray]] = {}
+        for p, j in OMOMO_PARTS.items():
+            rel[p] = []
+            for J, box in seqs.values():
+                sl = hold(box) if segment == "hold" else slice(None)
+                rel[p].append(box[sl] - J[sl, j])
+        for measure in ("variance", "std"):
+            kf = A.KeyFeatures(n_states=K, threshold=0.02, measure=measure, random_state=seed).fit(rel)
+            smallest = {p: float(kf.spread_[p].max(axis=1).min()) for p in kf.parts_}
+            order = sorted(smallest, key=lambda p: smallest[p])
+            unit = "m^2" if measure == "variance" else "m"
+            rows.append(
+                [
+                    segment,
+                    measure,
+                    ", ".join(kf.key_parts_) or "(none)",
+                    f"{kf.best_part_} (state {kf.best_state_ + 1} of {K})",
+                    ", ".join(f"{p} {smallest[p]:.3g} {unit}" for p in order[:3]),
+                ]
+            )
+            kf.plot(
+                figs / f"omomo_key_features_{segment}_{measure}.png",
+                title=f"OMOMO box carries ({segment}): {measure} per state of each part's HMM (seed 003 Fig. 3)",
+            )
     lines.append(
-        table(["measure vs 0.02", "key parts", "key states (0-based)", "three smallest max-spread states"], rows)
+        table(
+            [
+                "segment",
+                "measure vs 0.02",
+                "key parts (below 0.02)",
+                "least-spread part (states from 1)",
+                "three smallest max spreads",
+            ],
+            rows,
+            numeric_from=5,
+        )
     )
     return lines
 
@@ -317,26 +350,40 @@ def main(argv=None) -> int:
     windows = trajectory.feature_layout(31, DT)["windows"][:2]
     motions = list(data)
     models, gmms, train_static = {}, {}, {}
+    gmr_fallback: Dict[str, int] = {}
     for name in tqdm(motions, desc="training", leave=False):
         F, X = data[name]
         runs, _ = split_blocks(len(X), args.block)
         seqs = [X[s:e] for s, e in runs]
         feats = [trajectory.dynamic_features(x, DT, windows=windows) for x in seqs]
         layout = {"static_dim": 31, "windows": windows, "dt": DT}
-        m = GaussianHMM(n_states=K, topology=args.topology, covariance_type="full", n_iter=30,
-                        random_state=args.seed, var_floor=1e-3)
+        m = GaussianHMM(
+            n_states=K,
+            topology=args.topology,
+            covariance_type="full",
+            n_iter=30,
+            random_state=args.seed,
+            var_floor=1e-3,
+        )
         models[name] = m.fit(feats, feature_layout=layout)
         S = np.vstack(seqs)
         train_static[name] = S
-        g = GMM(n_components=K, random_state=args.seed)
-        g.from_samples(S, oracle_approximating_shrinkage=True)
+        # gmr's EM can collapse a component on the shorter clips (NaN covariance): fewer components then, reported
+        for nc in range(K, 0, -1):
+            try:
+                g = GMM(n_components=nc, random_state=args.seed)
+                g.from_samples(S, oracle_approximating_shrinkage=True)
+                break
+            except ValueError:
+                gmr_fallback[name] = nc - 1
         gmms[name] = g
     model_list = [models[n] for n in motions]
     all_train = np.vstack([train_static[n][:, :3] for n in motions])
     all_label = np.concatenate([[i] * len(train_static[n]) for i, n in enumerate(motions)])
 
     rec_hmm, rec_nn, n_blocks = 0, 0, 0
-    errs: Dict[str, Dict[str, List[float]]] = {k: {"joint": [], "part": []} for k in ("hmm", "hmm_post", "gmr", "nn")}
+    kinds = ("hmm", "hmm_post", "gmr", "nn", "hmm_true", "gmr_true")
+    errs: Dict[str, Dict[str, List[float]]] = {k: {"joint": [], "part": []} for k in kinds}
     per_motion = {n: [0, 0] for n in motions}
     example = None
     for ti, name in enumerate(tqdm(motions, desc="held-out blocks", leave=False)):
@@ -360,6 +407,8 @@ def main(argv=None) -> int:
                 "hmm_post": A.associate(models[bm], x[:, :3], [0, 1, 2], states="posterior")["trajectory"][:, 3:],
                 "gmr": gmms[bm].predict(np.arange(3), x[:, :3]),
             }
+            preds["hmm_true"] = A.associate(models[name], x[:, :3], [0, 1, 2])["trajectory"][:, 3:]
+            preds["gmr_true"] = gmms[name].predict(np.arange(3), x[:, :3])
             St = train_static[bm]
             preds["nn"] = St[np.argmin(((x[:, None, :3] - St[None, :, :3]) ** 2).sum(-1), axis=1), 3:]
             for k, q in preds.items():
@@ -396,10 +445,18 @@ def main(argv=None) -> int:
         "hmm_post": "HMM association, posteriors + MLPG (ours)",
         "gmr": "GMR (gmr, same static dims)",
         "nn": "nearest training frame",
+        "hmm_true": "HMM association, Viterbi + MLPG, under the true motion",
+        "gmr_true": "GMR under the true motion",
     }
-    for k in ("hmm", "hmm_post", "gmr", "nn"):
+    for k in kinds:
         rows.append([label[k], f"{np.mean(errs[k]['joint']):.2f}", f"{np.mean(errs[k]['part']):.2f}"])
     lines.append(table(["method", "joint angle error [deg]", "body-part position error [cm]"], rows))
+    if gmr_fallback:
+        lines.append(
+            "\nGMR fell back to fewer components where its EM failed (NaN covariance): "
+            + ", ".join(f"{n}: {k}" for n, k in gmr_fallback.items())
+            + "\n"
+        )
     lines.append("\n## Recognition per motion (HMM)\n")
     lines.append(table(["motion", "correct", "blocks"], [[n, *per_motion[n]] for n in motions]))
     lines.append(

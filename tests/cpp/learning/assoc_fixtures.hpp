@@ -21,8 +21,8 @@ inline hmm::GaussianHMM ltr_full_model(Index K, Index D, std::uint64_t seed, dou
     Matrix A(D, D);
     for (Index a = 0; a < D; ++a)
       for (Index b = 0; b < D; ++b) A(a, b) = rng.normal();
-    m.covariances[static_cast<size_t>(k)] = 0.1 * (A * A.transpose()) / static_cast<double>(D) +
-                                            0.05 * Matrix::Identity(D, D);
+    m.covariances[static_cast<size_t>(k)] =
+        0.1 * (A * A.transpose()) / static_cast<double>(D) + 0.05 * Matrix::Identity(D, D);
   }
   m.validate();
   return m;

@@ -87,7 +87,7 @@ BOOST_AUTO_TEST_CASE(association_recovers_a_correlated_dimension) {
 
 BOOST_AUTO_TEST_CASE(mlpg_smoothing_and_chain) {
   const trajectory::DeltaWindows w = trajectory::DeltaWindows::standard(0.01, 3);
-  const hmm::GaussianHMM te = test::ltr_full_model(4, 9, 4);    // 3 static (object 0, effector 1..2) x 3
+  const hmm::GaussianHMM te = test::ltr_full_model(4, 9, 4);     // 3 static (object 0, effector 1..2) x 3
   const hmm::GaussianHMM body = test::ltr_full_model(4, 12, 5);  // 4 static (effector 0..1, joints 2..3) x 3
   MatrixR x(30, 1);
   for (Index t = 0; t < 30; ++t) x(t, 0) = 0.1 * t;

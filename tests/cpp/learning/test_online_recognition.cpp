@@ -35,7 +35,8 @@ BOOST_AUTO_TEST_CASE(online_after_the_last_frame_equals_offline) {
     BOOST_TEST(s.n_frames == x.rows());
     for (Index m = 0; m < 3; ++m) {
       if (std::isfinite(off.log_likelihoods(m)))
-        BOOST_TEST(std::abs(s.log_complete(m) - off.log_likelihoods(m)) < 1e-9 * std::max(1.0, std::abs(off.log_likelihoods(m))));
+        BOOST_TEST(std::abs(s.log_complete(m) - off.log_likelihoods(m)) <
+                   1e-9 * std::max(1.0, std::abs(off.log_likelihoods(m))));
       else
         BOOST_TEST(!std::isfinite(s.log_complete(m)));
     }

@@ -113,7 +113,8 @@ BOOST_AUTO_TEST_CASE(nac_converges_to_the_linear_gaussian_optimum) {
     MatrixR th;
     double first, last;
     const double err = toy_run(2, seed, th, first, last);
-    BOOST_TEST_MESSAGE("baseline, seed " << seed << ": |Theta - G|max " << err << " penalty " << first << " -> " << last);
+    BOOST_TEST_MESSAGE("baseline, seed " << seed << ": |Theta - G|max " << err << " penalty " << first << " -> "
+                                         << last);
     BOOST_TEST(err < 0.05);
     BOOST_TEST(last < 0.25 * first);
   }

@@ -16,21 +16,22 @@ namespace hmmotion::learning {
 enum class SpreadMeasure { Variance, StandardDeviation };
 
 struct KeyFeatureSettings {
-  double threshold = 0.02;                           ///< > 0 (seed 003 sec. III: 0.02)
-  SpreadMeasure measure = SpreadMeasure::Variance;   ///< literal: the variance
-  std::vector<Index> dims;                           ///< the model dimensions tested (empty: all), e.g. x, y, z
+  double threshold = 0.02;                          ///< > 0 (seed 003 sec. III: 0.02)
+  SpreadMeasure measure = SpreadMeasure::Variance;  ///< literal: the variance
+  std::vector<Index> dims;                          ///< the model dimensions tested (empty: all), e.g. x, y, z
 };
 
 struct KeyFeatureResult {
-  std::vector<MatrixR> spread;           ///< per part, K x |dims|: the variance (or standard deviation) per state
+  std::vector<MatrixR> spread;                 ///< per part, K x |dims|: the variance (or standard deviation) per state
   std::vector<std::vector<Index>> key_states;  ///< per part, the states below the threshold in every tested dim
-  std::vector<Index> key_parts;          ///< parts with at least one key state, ascending
-  Index best_part = -1;                  ///< the part whose least-spread state has the smallest max spread
-  Index best_state = -1;                 ///< that state
+  std::vector<Index> key_parts;                ///< parts with at least one key state, ascending
+  Index best_part = -1;                        ///< the part whose least-spread state has the smallest max spread
+  Index best_state = -1;                       ///< that state
 };
 
 /// Seed 003 sec. III step 3 over one trained HMM per candidate part (any covariance type; same D for all).
 /// Throws InvalidArgument naming "part_models" (empty, different D), "threshold", "dims".
-KeyFeatureResult key_features(const std::vector<hmm::GaussianHMM>& part_models, const KeyFeatureSettings& settings = {});
+KeyFeatureResult key_features(const std::vector<hmm::GaussianHMM>& part_models,
+                              const KeyFeatureSettings& settings = {});
 
 }  // namespace hmmotion::learning

@@ -25,12 +25,12 @@ namespace hmmotion::learning {
 /// The paper gives no values; the defaults are those the linear-Gaussian toy test converges with
 /// (tests/cpp/learning/test_reshaping.cpp, docs/notes/association.md).
 struct NACSettings {
-  double gamma = 1.0;       ///< discount of seed 003 eq. 7, in (0, 1]
-  double alpha = 20.0;      ///< learning rate of seed 003 eq. 8, > 0
-  double beta = 0.0;        ///< forgetting of seed 003 eqs. 9-10, in [0, 1]
-  int window = 5;           ///< episodes over which w must have converged, >= 1
-  double angle_tol = 0.2;   ///< radians; w converged when angle(w_t, w_{t-window}) < angle_tol, in (0, pi]
-  double w_max = 0.01;      ///< upper limit on |w| (the paper's "upper limit on the natural gradient"), > 0
+  double gamma = 1.0;      ///< discount of seed 003 eq. 7, in (0, 1]
+  double alpha = 20.0;     ///< learning rate of seed 003 eq. 8, > 0
+  double beta = 0.0;       ///< forgetting of seed 003 eqs. 9-10, in [0, 1]
+  int window = 5;          ///< episodes over which w must have converged, >= 1
+  double angle_tol = 0.2;  ///< radians; w converged when angle(w_t, w_{t-window}) < angle_tol, in (0, pi]
+  double w_max = 0.01;     ///< upper limit on |w| (the paper's "upper limit on the natural gradient"), > 0
   /// episodes since the last update before w is solved at all (at least the number of regressors); the paper says
   /// nothing; fewer makes w an interpolation of noise that the window test can pass by chance
   int min_episodes = 20;
@@ -41,15 +41,15 @@ struct NACSettings {
   /// follows the return's dependence on e (the constant alone leaves it in the residual, whose spread grows with
   /// |Theta - Theta*| and makes the estimate random-walk away; docs/notes/association.md). Implies a constant.
   bool context_baseline = false;
-  std::uint64_t seed = 0;   ///< the exploration draws
+  std::uint64_t seed = 0;  ///< the exploration draws
 };
 
 struct NACStep {
-  Index episode = 0;      ///< episodes observed
-  bool updated = false;   ///< Theta changed by this episode (seed 003 eq. 8)
-  Index n_updates = 0;    ///< updates so far
-  double penalty = 0;     ///< r_e of this episode
-  Vector w;               ///< the current natural gradient (E Dk, Theta row-major), zero before it can be solved
+  Index episode = 0;     ///< episodes observed
+  bool updated = false;  ///< Theta changed by this episode (seed 003 eq. 8)
+  Index n_updates = 0;   ///< updates so far
+  double penalty = 0;    ///< r_e of this episode
+  Vector w;              ///< the current natural gradient (E Dk, Theta row-major), zero before it can be solved
 };
 
 /// Episodic NAC for the key-state gains. Not thread-safe (one learner per thread).

@@ -34,12 +34,12 @@ RecognitionResult recognise_partial(const std::vector<hmm::GaussianHMM>& models,
 
 /// The state after each online frame.
 struct OnlineStep {
-  Index n_frames = 0;      ///< frames seen
-  Vector log_prefix;       ///< log p(x_1..t | model m), any current state (M)
-  Vector log_complete;     ///< log p(x_1..t | model m) ending in an allowed end state (M): equals the offline score
-  Vector posterior;        ///< p(m | x_1..t) from log_prefix and the prior (M)
-  Index best = -1;         ///< argmax of the posterior (the decision)
-  double confidence = 0;   ///< posterior(best)
+  Index n_frames = 0;     ///< frames seen
+  Vector log_prefix;      ///< log p(x_1..t | model m), any current state (M)
+  Vector log_complete;    ///< log p(x_1..t | model m) ending in an allowed end state (M): equals the offline score
+  Vector posterior;       ///< p(m | x_1..t) from log_prefix and the prior (M)
+  Index best = -1;        ///< argmax of the posterior (the decision)
+  double confidence = 0;  ///< posterior(best)
 };
 
 /// Online recognition: push one observed frame at a time. The models are copied (their marginals over `observed`,
@@ -62,13 +62,13 @@ class OnlineRecognizer {
 
  private:
   struct Model {
-    Vector log_start, end_mask;         // K
+    Vector log_start, end_mask;          // K
     std::vector<Index> in_off, in_from;  // CSR of allowed transitions by destination
     std::vector<double> in_logp;
-    MatrixR mean;                       // K x Do
-    std::vector<Matrix> L;              // Cholesky factors of the marginal covariances
-    Vector log_norm;                    // -0.5 (Do log 2 pi + log det)
-    Vector alpha, next, lb, z;          // scratch: log alphas, emissions, whitening
+    MatrixR mean;               // K x Do
+    std::vector<Matrix> L;      // Cholesky factors of the marginal covariances
+    Vector log_norm;            // -0.5 (Do log 2 pi + log det)
+    Vector alpha, next, lb, z;  // scratch: log alphas, emissions, whitening
   };
   void log_emissions(Model& m, const Eigen::Ref<const Vector>& x);
   std::vector<Model> models_;
