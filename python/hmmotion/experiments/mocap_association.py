@@ -202,8 +202,8 @@ def split_blocks(T: int, block: int):
     return [r for r in train if r[1] - r[0] >= 3], held
 
 
-# SMPL-H joints of the OMOMO sequences (holosoma-retargeting's demo_data): the six candidate body parts of seed 003
-# sec. III
+# SMPL-H joints of the OMOMO sequences (holosoma-retargeting's demo_data): the six candidate body parts of
+# seed 003 sec. III
 OMOMO_PARTS = {"head": 15, "hip": 0, "right_hand": 21, "left_hand": 20, "right_foot": 8, "left_foot": 7}
 
 

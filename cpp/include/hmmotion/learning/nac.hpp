@@ -8,7 +8,7 @@
 // key state's frames of |x_mod,t - mu_i|, or any other). Per episode
 //     phi_e = sum_t gamma^t grad_Theta log pi(x_mod,t),  grad = e ((x_mod,t - mu*_i) ./ sigma_i)'   (seed 003 eq. 7)
 //     F += phi_e phi_e',  J += phi_e R_e,  w = F^-1 J                                          (seed 003 eqs. 4-6)
-// with R_e = -r_e (the paper's r_e is a penalty; eq. 8's ascent is on its negative). When w has converged over
+// with R_e = -r_e (seed 003's r_e is a penalty; seed 003 eq. 8's ascent is on its negative). When w has converged over
 // `window` episodes (the angle between w now and `window` episodes ago below angle_tol; w is solved once
 // min_episodes episodes have been seen since the last update), w is clipped to |w| <=
 // w_max and Theta += alpha w (seed 003 eq. 8), then F *= beta, J *= beta (seed 003 eqs. 9-10).
@@ -34,8 +34,8 @@ struct NACSettings {
   /// episodes since the last update before w is solved at all (at least the number of regressors); the paper says
   /// nothing; fewer makes w an interpolation of noise that the window test can pass by chance
   int min_episodes = 20;
-  /// false (literal eqs. 5-6): regress R_e on phi_e alone. true (named extension, Peters et al.'s episodic NAC):
-  /// regress on [phi_e; 1], the constant absorbing the mean return (a baseline).
+  /// false (literal seed 003 eqs. 5-6): regress R_e on phi_e alone. true (named extension, Peters et al.'s episodic
+  /// NAC): regress on [phi_e; 1], the constant absorbing the mean return (a baseline).
   bool baseline = false;
   /// true (named extension): also regress on the context, [phi_e; 1; e; the upper triangle of e e'], a baseline that
   /// follows the return's dependence on e (the constant alone leaves it in the residual, whose spread grows with
