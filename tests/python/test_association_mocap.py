@@ -33,3 +33,49 @@ def test_mocap_association_quick(tmp_path, capsys):
     text = (tmp_path / "mocap_association.md").read_text()
     assert "joint angle error" in text
     assert (tmp_path / "mocap_association_figures" / "association_errors.png").is_file()
+
+
+def _kick_model_and_punch_block():
+    from hmmotion import GaussianHMM, trajectory
+    from hmmotion import association as A
+
+    clips = M.load_clips(["kick", "punch"])
+    kin = M.Kinematics()
+    try:
+        data = {n: np.hstack([kin.parts(F, True)[:, 0], M.joint_vector(F)]) for n, F in clips.items()}
+    finally:
+        kin.close()
+    w = trajectory.feature_layout(31, M.DT)["windows"][:2]
+    X = data["kick"]
+    runs, _ = M.split_blocks(len(X), 10)
+    feats = [trajectory.dynamic_features(X[s:e], M.DT, windows=w) for s, e in runs]
+    layout = {"static_dim": 31, "windows": w, "dt": M.DT}
+    m = GaussianHMM(n_states=4, topology="ergodic", covariance_type="full", n_iter=30, var_floor=1e-3, random_state=0)
+    m.fit(feats, feature_layout=layout)
+    dims, f = A._features([m], data["punch"][70:80, :3], [0, 1, 2])
+    return m, dims, f
+
+
+def test_online_and_offline_recognition_agree_on_a_badly_explained_block():
+    from hmmotion import association as A
+
+    m, dims, f = _kick_model_and_punch_block()
+    on = A.OnlineRecognizer([m], dims)
+    for fr in f:
+        step = on.push(fr)
+    off = A.recognise([m], f[:, :3], [0, 1, 2])  # the static columns of the features are the observation itself
+    np.testing.assert_allclose(step["log_complete"], off["log_likelihoods"], rtol=1e-9)
+    exact = m.set_params(kernels="reference").score(f, dims=dims)
+    np.testing.assert_allclose(off["log_likelihoods"][0], exact, rtol=1e-9)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the HMM's scaled forward under-reports log p on this block (-5521 against the exact -3403): "
+    "the dropped-emission fallback (docs/notes/hmm.md) does not trigger; found by seed 003's online recogniser",
+)
+def test_scaled_forward_matches_the_log_domain_on_a_badly_explained_block():
+    m, dims, f = _kick_model_and_punch_block()
+    scaled = m.set_params(implementation="scaling").score(f, dims=dims)
+    log = m.set_params(implementation="log").score(f, dims=dims)
+    np.testing.assert_allclose(scaled, log, rtol=1e-9)

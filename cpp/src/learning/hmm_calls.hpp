@@ -15,11 +15,14 @@ inline void check_observation(const hmm::GaussianHMM& model, const Eigen::Ref<co
   hmm::check_sequence(model, x, arg);
 }
 
-/// log p(x | model) (forward pass).
+/// log p(x | model) (forward pass). The log-domain pass: on sequences a model explains extremely badly (the other
+/// models' data, the common case in recognition) today's scaled pass can under-report the log-likelihood (measured:
+/// -5521 against the exact -3403 on a DeepMimic block, tests/python/test_association_mocap.py), and the online
+/// recogniser, log-domain by construction, must agree with this to 1e-9.
 inline double log_likelihood(const hmm::GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, hmm::Kernels k) {
   hmm::Workspace ws;
   ws.prepare(model, x.rows());
-  return hmm::forward_log_likelihood(model, ws, x, hmm::Algorithm::Scaled, k);
+  return hmm::forward_log_likelihood(model, ws, x, hmm::Algorithm::Log, k);
 }
 
 /// State posteriors (T x K) into gamma; returns log p(x | model).
@@ -27,7 +30,7 @@ inline double posteriors(const hmm::GaussianHMM& model, const Eigen::Ref<const M
                          MatrixR& gamma) {
   hmm::Workspace ws;
   ws.prepare(model, x.rows());
-  const hmm::PassResult r = hmm::forward_backward(model, ws, x, hmm::Algorithm::Scaled, k);
+  const hmm::PassResult r = hmm::forward_backward(model, ws, x, hmm::Algorithm::Log, k);  // as log_likelihood
   gamma = ws.gamma.topRows(x.rows());
   return r.log_likelihood;
 }

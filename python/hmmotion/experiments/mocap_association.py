@@ -382,6 +382,7 @@ def main(argv=None) -> int:
     all_label = np.concatenate([[i] * len(train_static[n]) for i, n in enumerate(motions)])
 
     rec_hmm, rec_nn, n_blocks = 0, 0, 0
+    online_30, online_end, online_gap = 0, 0, 0.0
     kinds = ("hmm", "hmm_post", "gmr", "nn", "hmm_true", "gmr_true")
     errs: Dict[str, Dict[str, List[float]]] = {k: {"joint": [], "part": []} for k in kinds}
     per_motion = {n: [0, 0] for n in motions}
@@ -393,6 +394,16 @@ def main(argv=None) -> int:
             x, f = X[s:e], F[s:e]
             r = A.recognise(model_list, x[:, :3], [0, 1, 2])
             best = int(r["best"])
+            # online, frame by frame (the block's features; the last frame's velocity is clamped as offline)
+            dims, feats = A._features(model_list, x[:, :3], [0, 1, 2])
+            on = A.OnlineRecognizer(model_list, dims)
+            for fi, fr in enumerate(feats):
+                step = on.push(fr)
+                if fi + 1 == max(1, int(np.ceil(0.3 * len(feats)))):
+                    online_30 += int(step["best"]) == ti
+            online_end += int(step["best"]) == ti
+            ok = np.isfinite(r["log_likelihoods"])
+            online_gap = max(online_gap, float(np.max(np.abs(step["log_complete"][ok] - r["log_likelihoods"][ok]))))
             rec_hmm += best == ti
             per_motion[name][0] += best == ti
             per_motion[name][1] += 1
@@ -435,8 +446,22 @@ def main(argv=None) -> int:
             [
                 ["HMM marginal likelihood (seed 003 sec. II-B)", f"{rec_hmm}/{n_blocks}", f"{rec_hmm / n_blocks:.3f}"],
                 ["nearest-neighbour vote", f"{rec_nn}/{n_blocks}", f"{rec_nn / n_blocks:.3f}"],
+                [
+                    "HMM online, after 30% of the block (prefix forward, seed 003 sec. IV-B.1)",
+                    f"{online_30}/{n_blocks}",
+                    f"{online_30 / n_blocks:.3f}",
+                ],
+                [
+                    "HMM online, after the last frame (prefix posterior)",
+                    f"{online_end}/{n_blocks}",
+                    f"{online_end / n_blocks:.3f}",
+                ],
             ],
         )
+    )
+    lines.append(
+        f"\nOnline after the last frame against offline (end states honoured): max |log-likelihood difference| "
+        f"{online_gap:.2e}.\n"
     )
     lines.append("\n## Whole-body association from the effector (under the HMM-recognised motion)\n")
     rows = []
