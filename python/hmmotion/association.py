@@ -11,13 +11,15 @@ and smoothed by MLPG with its windows; a model without a layout is treated as st
 
 from __future__ import annotations
 
+import json
 from typing import List, Mapping, Sequence
 
 import numpy as np
 
 from hmmotion import _core
 from hmmotion._base import BaseEstimator, NotFittedError, clone
-from hmmotion._core import InvalidArgumentError
+from hmmotion._core import InvalidArgumentError, ModelFileError
+from hmmotion._files import check_path, read_document, write_document
 from hmmotion._validation import as_float_array, check_choice, check_float, check_int
 from hmmotion.hmm import GaussianHMM
 
@@ -37,6 +39,7 @@ __all__ = [
     "speed_scale",
 ]
 
+FORMAT_VERSION = 1
 NACSettings = _core.association.NACSettings
 NaturalActorCritic = _core.association.NaturalActorCritic
 
@@ -323,6 +326,9 @@ class KeyFeatures(BaseEstimator):
                 random_state=self.random_state,
             )
             self.models_[part] = m.fit([as_float_array(x, f"relative[{part!r}]") for x in relative[part]])
+        return self._evaluate(threshold, measure)
+
+    def _evaluate(self, threshold: float, measure: str) -> KeyFeatures:
         dims = [] if self.dims is None else _dims(self.dims, "dims")
         r = _core.association.key_features([self.models_[p]._require() for p in self.parts_], threshold, measure, dims)
         self.spread_ = {p: r["spread"][i] for i, p in enumerate(self.parts_)}
@@ -331,6 +337,33 @@ class KeyFeatures(BaseEstimator):
         self.best_part_ = self.parts_[r["best_part"]]
         self.best_state_ = int(r["best_state"])
         return self
+
+    def save(self, path) -> None:
+        """Write the fitted key features as a versioned JSON file ("type": "key_features"), atomically: the
+        parameters and every part's HMM (the results are recomputed from them on load)."""
+        self._check_fitted()
+        params = self.get_params()
+        if params["dims"] is not None:
+            params["dims"] = [int(d) for d in params["dims"]]
+        if isinstance(params["random_state"], np.integer):
+            params["random_state"] = int(params["random_state"])
+        models = {p: json.loads(self.models_[p].to_json()) for p in self.parts_}
+        write_document(path, "key_features", FORMAT_VERSION, {"params": params, "parts": self.parts_, "models": models})
+
+    @classmethod
+    def load(cls, path) -> KeyFeatures:
+        """Read a file written by save(); ModelFileError (naming the file) for a bad one."""
+        path = check_path(path)
+        doc = read_document(path, "key_features", FORMAT_VERSION)
+        try:
+            out = cls(**doc["params"])
+            out.parts_ = [str(p) for p in doc["parts"]]
+            out.models_ = {p: GaussianHMM.from_json(json.dumps(doc["models"][p])) for p in out.parts_}
+            threshold = check_float(out.threshold, "threshold", 0.0)
+            out._evaluate(threshold, check_choice(out.measure, "measure", ("variance", "std")))
+        except (InvalidArgumentError, TypeError, ValueError, KeyError) as e:
+            raise ModelFileError(f"{path}: {e}") from None
+        return out
 
     def _check_fitted(self):
         if not hasattr(self, "spread_"):

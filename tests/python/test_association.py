@@ -7,7 +7,7 @@ import pytest
 
 from hmmotion import GaussianHMM, trajectory
 from hmmotion import association as A
-from hmmotion._core import InvalidArgumentError
+from hmmotion._core import InvalidArgumentError, ModelFileError
 
 
 def _data(n=6, T=60, seed=0, phase=0.0):
@@ -132,7 +132,7 @@ def test_speed_adaptation(model):
         A.adapt_speed(model, 1e-3)
 
 
-def test_key_features_find_the_part_that_holds_the_object():
+def _fit_key_features():
     rng = np.random.default_rng(3)
     rel = {"head": [], "right_hand": []}
     for _ in range(6):
@@ -144,11 +144,26 @@ def test_key_features_find_the_part_that_holds_the_object():
         head = np.array([[0.0, 0.0, 1.6]]) + 0.3 * rng.normal(size=(1, 3)) * t
         rel["right_hand"].append(obj - hand + 0.002 * rng.normal(size=(T, 3)))
         rel["head"].append(obj - head + 0.002 * rng.normal(size=(T, 3)))
-    kf = A.KeyFeatures(n_states=5, measure="std", threshold=0.02).fit(rel)
+    return A.KeyFeatures(n_states=5, measure="std", threshold=0.02).fit(rel)
+
+
+def test_key_features_find_the_part_that_holds_the_object():
+    kf = _fit_key_features()
     assert kf.key_parts_ == ["right_hand"]
     assert kf.best_part_ == "right_hand"
     assert kf.key_states_["right_hand"][-1] == 4
     assert set(kf.get_params()) >= {"n_states", "threshold", "measure"}
+
+
+def test_key_features_save_load(tmp_path):
+    kf = _fit_key_features()
+    kf.save(tmp_path / "kf.json")
+    back = A.KeyFeatures.load(tmp_path / "kf.json")
+    assert back.key_parts_ == kf.key_parts_ and back.key_states_ == kf.key_states_
+    np.testing.assert_array_equal(back.spread_["right_hand"], kf.spread_["right_hand"])
+    (tmp_path / "bad.json").write_text('{"format": "hmmotion", "type": "key_features", "version": 1}')
+    with pytest.raises(ModelFileError):
+        A.KeyFeatures.load(tmp_path / "bad.json")
 
 
 def test_nac_toy_optimum():
