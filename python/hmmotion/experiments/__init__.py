@@ -11,6 +11,10 @@ EXPERIMENTS = {
         "hmmotion.experiments.smc_drawing",
         "seed 001: the particle controller drawing on a whiteboard in MuJoCo",
     ),
+    "mocap-association": (
+        "hmmotion.experiments.mocap_association",
+        "seed 003 on real mocap: recognise a DeepMimic motion from one wrist, associate the whole body",
+    ),
     "movement-library": (
         "hmmotion.experiments.movement_library",
         "seed 002 sec. 4.5.2: LASA as a B-spline movement library, against ProMP, DMP, GMR",

@@ -312,8 +312,12 @@ def omomo_key_features(figs: Path, seed: int, K: int = 10) -> List[str]:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", default="bench/results")
+    ap = argparse.ArgumentParser(
+        prog="python -m hmmotion.experiments.mocap_association",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    ap.add_argument("--out", default="bench/results", help="folder for mocap_association.md and the figures")
     ap.add_argument("--quick", action="store_true", help="4 clips, K = 4 (CI)")
     ap.add_argument("--clips", default=None, help="comma-separated clip names (default: all 15)")
     ap.add_argument("--effector", default="right_wrist", choices=PARTS)
