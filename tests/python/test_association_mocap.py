@@ -50,7 +50,10 @@ def _kick_model_and_punch_block():
     runs, _ = M.split_blocks(len(X), 10)
     feats = [trajectory.dynamic_features(X[s:e], M.DT, windows=w) for s, e in runs]
     layout = {"static_dim": 31, "windows": w, "dt": M.DT}
-    m = GaussianHMM(n_states=4, topology="ergodic", covariance_type="full", n_iter=30, var_floor=1e-3, random_state=0)
+    # init="htk": the reproducer needs this model (k-means, the ergodic default since issue 20, gives another one)
+    m = GaussianHMM(
+        n_states=4, topology="ergodic", covariance_type="full", n_iter=30, var_floor=1e-3, random_state=0, init="htk"
+    )
     m.fit(feats, feature_layout=layout)
     dims, f = A._features([m], data["punch"][70:80, :3], [0, 1, 2])
     return m, dims, f
