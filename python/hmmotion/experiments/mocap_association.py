@@ -324,6 +324,12 @@ def main(argv=None) -> int:
     ap.add_argument("--K", type=int, default=6, help="states per HMM and GMM components")
     ap.add_argument("--block", type=int, default=10, help="frames per block of the split (60 Hz)")
     ap.add_argument("--topology", default="ergodic", choices=("ergodic", "left-to-right"))
+    ap.add_argument(
+        "--init",
+        default="htk",
+        choices=("htk", "kmeans", "auto"),
+        help="the HMMs' initialisation (htk: the run in bench/results; kmeans: GaussianHMM's ergodic default)",
+    )
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
     prog = "python -m hmmotion.experiments.mocap_association"
@@ -364,6 +370,7 @@ def main(argv=None) -> int:
         m = GaussianHMM(
             n_states=K,
             topology=args.topology,
+            init=args.init,
             covariance_type="full",
             n_iter=30,
             random_state=args.seed,
@@ -441,6 +448,7 @@ def main(argv=None) -> int:
     lines = [header, ""]
     lines.append(
         f"{len(motions)} clips, 60 Hz, effector {args.effector} (pelvis frame), K = {K}, topology {args.topology}, "
+        f"init {args.init}, "
         f"blocks of {args.block} frames, every 4th held out: {n_blocks} held-out blocks. CPU {cpu:.1f} s.\n"
     )
     lines.append("## Recognition of the motion from the effector alone\n")
