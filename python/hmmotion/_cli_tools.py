@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import List, Optional
+from typing import Any, List, Optional
 
 import numpy as np
 
@@ -259,6 +259,89 @@ def cmd_plot(args) -> int:
     return 0
 
 
+# ---- simulate ---------------------------------------------------------------------------------------------------
+def _write_frames_out(frames: List[np.ndarray], out: str, fps: int) -> str:
+    """PNG frames into a folder, or a video (.mp4 through imageio-ffmpeg, .gif through imageio)."""
+    if out.lower().endswith((".mp4", ".gif")):
+        try:
+            import imageio.v2 as imageio
+        except ImportError:
+            raise CliError(
+                f"--out {out}: a video needs imageio (pip install 'hmmotion[video]'); or give a folder"
+            ) from None
+        from hmmotion.cli import _check_out
+
+        _check_out(out)
+        try:
+            io: Any = imageio  # its stubs do not know the per-format writers' methods
+            if out.lower().endswith(".mp4"):
+                with io.get_writer(out, fps=fps, codec="libx264", quality=7, macro_block_size=8) as w:
+                    for f in frames:
+                        w.append_data(f)
+            else:
+                io.mimsave(out, frames, duration=1.0 / fps, loop=0)
+        except (ImportError, RuntimeError) as e:
+            raise CliError(f"--out {out}: {e} (pip install 'hmmotion[video]' for the ffmpeg writer)") from None
+        return f"{out} ({len(frames)} frames at {fps} fps)"
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    for i, f in enumerate(frames):
+        plt.imsave(folder / f"frame_{i:05d}.png", f)
+    return f"{len(frames)} PNG frames in {folder}"
+
+
+def cmd_simulate(args) -> int:
+    import hmmotion.sim  # noqa: F401 - sets MUJOCO_GL before mujoco is imported
+    from hmmotion.experiments import smc_drawing as sd
+    from hmmotion.sim import rendering_available
+
+    models = Path(args.models)
+    if not (models / f"hmm_{args.motion}.json").is_file() or not (models / f"controller_{args.motion}.json").is_file():
+        raise CliError(
+            f"models: {models} has no hmm_{args.motion}.json and controller_{args.motion}.json (write them with "
+            "`hmmotion experiment smc-drawing --out DIR`)"
+        )
+    if args.kind not in sd.KIND_STYLE:
+        raise CliError(f"--kind: expected one of {', '.join(sd.KIND_STYLE)}, got {args.kind!r}")
+    if not args.duration > 0 or args.fps < 1 or args.width < 16 or args.height < 16:
+        raise CliError("--duration, --fps, --width, --height: expected positive values (at least 16 pixels)")
+    ok, why = rendering_available()
+    if not ok:
+        raise CliError(f"cannot render: {why}")
+    hmm, profile, q_home, k = sd._load_trained(models, args.motion)
+    cfg = sd.Settings(contact_stiffness=k)
+    if args.kind.endswith("+gentle") and k is None:
+        raise CliError("--kind: the +gentle controllers need the contact stiffness the full run records")
+    center = np.array([sd.BOARD_X, 0.0, sd.TIP_START[2]]) + args.board_offset * (-sd.NORMAL)
+    robot, rec, wall = sd.run_trial(args.kind, hmm, q_home, args.duration, center, cfg, args.random_state, 110, profile)
+    f = sd.board_force(rec)
+    touch = f > 1.0
+    within = float(np.mean(np.abs(f[touch] - sd.F_DES) < 1.0)) if touch.any() else 0.0
+    print(
+        f"{args.motion}, {args.kind}, board {100 * args.board_offset:+.1f} cm along its normal: contact "
+        f"{touch.mean() * args.duration:.2f} s, peak {f.max():.1f} N, within 1 N of {sd.F_DES:g} N for "
+        f"{100 * within:.0f}% of the contact ({wall:.1f} s to simulate)"
+    )
+    # the recorded motion replayed in the same scene: every video frame is the simulated state at that time
+    _, scene = sd.make_scene(center)
+    import mujoco
+
+    frames = []
+    nq = rec.q.shape[1]
+    for t in np.arange(0.0, args.duration + 1e-9, 1.0 / args.fps):
+        i = min(int(round(t / (rec.t[1] - rec.t[0]))), len(rec.t) - 1) if len(rec.t) > 1 else 0
+        scene.data.qpos[:nq] = rec.q[i]
+        mujoco.mj_forward(scene.model, scene.data)
+        frames.append(scene.render(args.width, args.height))
+    print(f"wrote {_write_frames_out(frames, args.out, args.fps)}")
+    return 0
+
+
 # ---- registration -------------------------------------------------------------------------------------------------
 def add_tool_commands(sub, formatter) -> None:
     """Add experiment / validate / sample / ik / plot to the subparsers ``sub``."""
@@ -310,3 +393,19 @@ def add_tool_commands(sub, formatter) -> None:
     pl.add_argument("--index", type=int, default=0, help="which demonstration of --rank")
     pl.add_argument("--top", type=int, default=8, help="entries of the ranking")
     pl.set_defaults(fn=cmd_plot)
+    si = sub.add_parser(
+        "simulate",
+        help="run a learned drawing controller (seed 001) on the Panda in MuJoCo, write a video or PNG frames",
+        formatter_class=formatter,
+    )
+    si.add_argument("models", help="a folder of the drawing experiment's trained files (hmm_*.json, controller_*.json)")
+    si.add_argument("--motion", default="horizontal", help="horizontal, vertical, diagonal or circle")
+    si.add_argument("--kind", default="proposed+gentle", help="the controller (the experiment's kinds)")
+    si.add_argument("--board-offset", type=float, default=0.0, help="the board moved along its normal (m, + away)")
+    si.add_argument("--duration", type=float, default=11.0, help="simulated time (s)")
+    si.add_argument("--out", required=True, help="a .mp4 or .gif file, or a folder for PNG frames")
+    si.add_argument("--fps", type=int, default=25, help="frames per second of the output")
+    si.add_argument("--width", type=int, default=640, help="pixels")
+    si.add_argument("--height", type=int, default=480, help="pixels")
+    si.add_argument("--random-state", type=int, default=0, help="the controller's particles")
+    si.set_defaults(fn=cmd_simulate)

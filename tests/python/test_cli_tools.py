@@ -9,6 +9,7 @@ import sys
 import numpy as np
 import pytest
 from figures import check_png  # noqa: E402 - tests/python/figures.py
+from PIL import Image as PIL_Image  # noqa: E402
 
 import hmmotion
 from hmmotion import GaussianHMM, MotionRecognizer, cli
@@ -174,3 +175,28 @@ def test_progress_bars_off_in_pipes_and_ci_and_end_at_the_true_count(monkeypatch
     monkeypatch.setenv("HMMOTION_PROGRESS", "0")
     GaussianHMM(3, n_iter=5, verbose=True).fit(X)
     assert "Baum-Welch" not in capsys.readouterr().err
+
+
+def test_simulate_writes_frames_and_a_video(tmp_path, capsys):
+    """hmmotion simulate: the drawing experiment's committed models run in MuJoCo, replayed to PNG frames and MP4."""
+    from pathlib import Path
+
+    sim = pytest.importorskip("hmmotion.sim")
+    ok, why = sim.rendering_available()
+    if not ok:
+        pytest.skip(why)
+    models = Path(__file__).resolve().parents[2] / "bench" / "results" / "smc_drawing"
+    frames = tmp_path / "frames"
+    argv = ["simulate", str(models), "--duration", "1.0", "--fps", "5", "--width", "160", "--height", "120"]
+    assert cli.main([*argv, "--out", str(frames)]) == 0
+    out = capsys.readouterr().out
+    assert "horizontal, proposed+gentle, board +0.0 cm" in out and "wrote 6 PNG frames" in out
+    pngs = sorted(frames.glob("frame_*.png"))
+    assert len(pngs) == 6
+    with PIL_Image.open(pngs[0]) as im:
+        assert im.size == (160, 120)
+    pytest.importorskip("imageio_ffmpeg")
+    assert cli.main([*argv, "--out", str(tmp_path / "run.mp4")]) == 0
+    assert (tmp_path / "run.mp4").stat().st_size > 1000
+    assert cli.main(["simulate", str(tmp_path), "--out", str(frames)]) == 2  # no models there
+    assert "has no hmm_horizontal.json" in capsys.readouterr().err

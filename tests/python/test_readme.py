@@ -56,7 +56,9 @@ def shell_steps(body: str):
 
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory):
-    return tmp_path_factory.mktemp("readme")
+    d = tmp_path_factory.mktemp("readme")
+    (d / "bench").symlink_to(README.parent / "bench")  # README's commands run from the repository's root
+    return d
 
 
 def _env():
