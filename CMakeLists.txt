@@ -197,6 +197,7 @@ endif()
 
 # --- standalone demos: cpp/demos/<name>.cpp -> hmmotion_<name> -------------------------------------
 if(HMMOTION_BUILD_DEMOS)
+  include(GNUInstallDirs)
   file(GLOB HMMOTION_DEMO_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/cpp/demos/*.cpp")
   foreach(_src IN LISTS HMMOTION_DEMO_SOURCES)
     get_filename_component(_name "${_src}" NAME_WE)
@@ -204,6 +205,11 @@ if(HMMOTION_BUILD_DEMOS)
     target_link_libraries(hmmotion_${_name} PRIVATE hmmotion)
     hmmotion_strict_warnings(hmmotion_${_name})
     target_compile_definitions(hmmotion_${_name} PRIVATE HMMOTION_CMEEL_PREFIX="${HMMOTION_CMEEL_PREFIX}")
+    # `cmake --install <build> --component demos --prefix <prefix>` puts them in <prefix>/bin, keeping the
+    # run-time path to the cmeel libraries (Pinocchio, Boost) they were linked against
+    set_target_properties(hmmotion_${_name} PROPERTIES INSTALL_RPATH "${HMMOTION_CMEEL_PREFIX}/lib"
+                                                       INSTALL_RPATH_USE_LINK_PATH TRUE)
+    install(TARGETS hmmotion_${_name} RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT demos)
   endforeach()
 endif()
 
@@ -273,6 +279,18 @@ write_basic_package_version_file("${PROJECT_BINARY_DIR}/hmmotionConfigVersion.cm
                                  COMPATIBILITY SameMinorVersion)
 install(FILES "${PROJECT_BINARY_DIR}/hmmotionConfig.cmake" "${PROJECT_BINARY_DIR}/hmmotionConfigVersion.cmake"
         DESTINATION "${HMMOTION_INSTALL_CMAKEDIR}" COMPONENT dev)
+
+# --- the demos install into a prefix and run from there (README: cmake --install ... --component demos) ------------
+if(HMMOTION_BUILD_TESTS AND HMMOTION_BUILD_DEMOS AND NOT HMMOTION_SANITIZE)
+  add_test(
+    NAME demos/install
+    COMMAND
+      sh -c
+      "\"${CMAKE_COMMAND}\" --install \"${PROJECT_BINARY_DIR}\" --component demos --prefix \
+\"${PROJECT_BINARY_DIR}/demos-prefix\" > /dev/null && \"${PROJECT_BINARY_DIR}/demos-prefix/bin/hmmotion_hmm_train\" --help"
+  )
+  set_tests_properties(demos/install PROPERTIES PASS_REGULAR_EXPRESSION "usage: hmmotion_hmm_train")
+endif()
 
 # --- a downstream project against the installed package (tests/cmake/downstream/) ----------------------------
 # Installs this build (no rebuild of the library) into <build>/downstream/prefix, then configures, builds and runs
