@@ -234,6 +234,35 @@ def _selection_settings(
     return settings
 
 
+def _robot_source(robot):
+    """(URDF path, locked joints, default contact frame or None, floating base, name) of a robot given by name,
+    URDF path or loaded ``hmmotion.robots.Robot``."""
+    import os
+
+    if isinstance(robot, str) and robot in robots.ROBOTS:
+        spec = robots.spec(robot)
+        return robots.urdf_path(robot), list(spec.locked_joints), spec.end_effector, spec.floating_base, robot
+    if isinstance(robot, robots.Robot):
+        full = robots.Robot(robot.urdf_path)
+        kept = set(robot.joint_names)
+        locked = [j for j in full.joint_names if j not in kept]
+        spec = robots.ROBOTS.get(robot.name)
+        same = spec is not None and os.path.realpath(robots.urdf_path(robot.name)) == os.path.realpath(robot.urdf_path)
+        return robot.urdf_path, locked, spec.end_effector if same else None, bool(robot.floating_base), robot.name
+    if isinstance(robot, (str, os.PathLike)):
+        path = os.fspath(robot)
+        if not os.path.isfile(path):
+            raise InvalidArgumentError(
+                f"robot: expected one of {', '.join(robots.ROBOTS)}, a URDF file or a hmmotion.robots.Robot, got "
+                f"{path!r}"
+            )
+        loaded = robots.Robot(path)
+        return path, [], None, bool(loaded.floating_base), loaded.name
+    raise InvalidArgumentError(
+        f"robot: expected a robot name, a URDF path or a hmmotion.robots.Robot, got {type(robot).__name__}"
+    )
+
+
 class ParticleController:
     """The particle controller of seed 001 around an example-robot-data robot (see ``hmmotion.robots.ROBOTS``).
 
@@ -246,10 +275,11 @@ class ParticleController:
     ----------
     hmm : hmmotion.GaussianHMM
         A fitted HMM over [angles, torques] (2 nv columns).
-    robot : str
-        A fixed-base robot name of ``hmmotion.robots``.
+    robot : str, path-like or hmmotion.robots.Robot
+        A fixed-base robot: a name of ``hmmotion.robots``, a URDF file, or a loaded ``Robot`` (its locked joints and
+        sub-chain are kept: the joints the full URDF has beyond the Robot's are locked).
     frame : str, optional
-        The contact frame of the desired wrench (default: the robot's end effector).
+        The contact frame of the desired wrench (default: a named robot's end effector; required otherwise).
     wrench : array of shape (6,)
         F_des, what the environment should apply to the robot at ``frame`` (world axes).
     n_particles : int
@@ -349,8 +379,9 @@ class ParticleController:
 
         if not isinstance(hmm, GaussianHMM):
             raise InvalidArgumentError(f"hmm: expected a fitted hmmotion.GaussianHMM, got {type(hmm).__name__}")
-        if not isinstance(robot, str):
-            raise InvalidArgumentError(f"robot: expected a robot name (str), got {type(robot).__name__}")
+        urdf, locked, default_frame, floating, robot_name = _robot_source(robot)
+        if frame is None and default_frame is None:
+            raise InvalidArgumentError(f"frame: a robot given as {type(robot).__name__} needs the contact frame's name")
         if frame is not None and not isinstance(frame, str):
             raise InvalidArgumentError(f"frame: expected a frame name (str) or None, got {type(frame).__name__}")
         n_particles = check_int(n_particles, "n_particles")  # (>= 1: the C++ settings check names it)
@@ -378,9 +409,10 @@ class ParticleController:
             8.0 * max(n_particles, 0) * (4.0 * hmm.n_features + hmm.n_states + 16.0),
             f"{n_particles} particles",
         )
-        spec = robots.spec(robot)
-        if spec.floating_base:
-            raise InvalidArgumentError(f"robot: the particle controller needs a fixed-base arm, {robot!r} is floating")
+        if floating:
+            raise InvalidArgumentError(
+                f"robot: the particle controller needs a fixed-base arm, {robot_name!r} is floating"
+            )
         settings = ParticleSettings()
         settings.n_particles = n_particles
         settings.dt = dt
@@ -418,13 +450,13 @@ class ParticleController:
                 ("release_force_time", release_force_time),
             ):
                 check_float(value, name)
-        self.robot_name = robot
-        self.frame = frame or spec.end_effector
+        self.robot_name = robot_name
+        self.frame = frame or default_frame
         self.random_state = random_state
         self._c = _control.ParticleController(
             hmm.to_json(),
-            robots.urdf_path(robot),
-            list(spec.locked_joints),
+            urdf,
+            locked,
             self.frame,
             settings,
             command_gains(kp, kd, w_theta, dt),

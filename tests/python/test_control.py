@@ -56,6 +56,39 @@ def test_one_particle_gives_the_inverse_dynamics_torque(panda):
     assert ctl.weights[0] == 1.0 and ctl.ess == 1.0
 
 
+def test_any_robot_a_loaded_robot_or_a_urdf_gives_the_named_robots_controller(panda, tmp_path):
+    """issue 20: ParticleController takes a loaded Robot (its locked joints kept) or a URDF path, not only a name;
+    the same filter and references as the name gives."""
+    hmm = make_hmm(panda)
+
+    def refs(robot, **kw):
+        ctl = ParticleController(hmm, robot, frame=TIP, wrench=F, n_particles=200, random_state=5, **kw)
+        out = [ctl.step(Q0 + 0.01 * i, Q0, np.zeros(7)) for i in range(3)]
+        return np.concatenate([np.concatenate(o) for o in out]), ctl
+
+    by_name, _ = refs("panda")
+    by_robot, ctl = refs(panda)
+    np.testing.assert_array_equal(by_robot, by_name)
+    assert ctl.robot_name == "panda" and ctl.frame == TIP
+    # a URDF file with the fingers as fixed joints (a user's own file): the same 7-joint arm
+    text = open(robots.urdf_path("panda")).read()
+    for finger in ("panda_finger_joint1", "panda_finger_joint2"):
+        head, rest = text.split(f'<joint name="{finger}"', 1)
+        tag, tail = rest.split(">", 1)
+        tag = tag.replace('type="prismatic"', 'type="fixed"')
+        text = head + f'<joint name="{finger}"' + tag + ">" + tail
+    urdf = tmp_path / "panda_fixed_fingers.urdf"
+    urdf.write_text(text)
+    by_path, _ = refs(str(urdf))
+    np.testing.assert_allclose(by_path, by_name, rtol=1e-12, atol=1e-9)
+    with pytest.raises(InvalidArgumentError, match="frame: a robot given as str needs"):
+        ParticleController(hmm, str(urdf), wrench=F, n_particles=10)
+    with pytest.raises(InvalidArgumentError, match="robot: expected one of panda"):
+        ParticleController(hmm, str(tmp_path / "missing.urdf"), frame=TIP, wrench=F, n_particles=10)
+    with pytest.raises(InvalidArgumentError, match="robot: expected a robot name"):
+        ParticleController(hmm, 3.5, frame=TIP, wrench=F, n_particles=10)
+
+
 def test_weights_and_references_match_numpy(panda):
     hmm = make_hmm(panda)
     ctl = ParticleController(hmm, "panda", frame=TIP, wrench=F, n_particles=300, random_state=3)
