@@ -17,7 +17,21 @@ With ``--bench-hmm``, each round also runs ``bench/bench_hmm.py --quick`` of eac
 A_PYTHON, B_REPO with B_PYTHON, output to a temporary file) and compares hmmotion's rows: section A's ms per
 EM iteration and section B's whole-run CPU seconds and accuracy.
 
-e.g. ``python bench/compare_builds.py /work/main/.venv/bin/python .venv/bin/python`` from the repository root.
+With ``--cpp A_REPO B_REPO``, each round also runs the C++ bench binaries of each repository's ``build/release``
+(A, B alternately): ``hmmotion_mlpg_bench`` (bench_mlpg.py's solver cases; its own per-call medians),
+``hmmotion_control_bench - 1`` (bench_control.py's particle steps, fixed work), ``hmmotion_ik_bench 500 0``
+(bench_ik.py's protocol with an iteration cap instead of the clock: fixed work) and ``profile_loo`` (bench_hmm.py
+section B's leave-one-out run in C++, compiled from each repository's ``bench/profile_loo.cpp`` against its own
+libraries; fixed work), each timed by the child's CPU time (user + system, from wait4), and compares the numbers the
+binaries print (the results must be identical; their times are wall-clock medians).
+
+With ``--callgrind A_REPO B_REPO``, the same binaries with small fixed inputs run once per build under
+``valgrind --tool=callgrind`` and the report gives their instruction counts (Ir, the whole process): independent
+of the machine's load, so a B / A above 1.03 is a real 3% regression on this code path, whatever the load.
+
+e.g. ``python bench/compare_builds.py /work/main/.venv/bin/python .venv/bin/python`` from the repository root;
+``python bench/compare_builds.py --callgrind /work/main . --out bench/results/compare_builds_callgrind.md`` (no
+pythons needed for the C++-only modes).
 """
 
 from __future__ import annotations
@@ -25,7 +39,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
+import shlex
+import struct
 import subprocess
+import tempfile
 import time
 from pathlib import Path
 
@@ -103,6 +121,151 @@ def run_bench_hmm(python: str, repo: str) -> dict:
     return res
 
 
+# ---- the C++ bench binaries (--cpp, --callgrind) ----
+
+# small fixed inputs of each binary: (name, arguments) for the CPU-time rounds and for callgrind
+CPP_RUNS = {
+    "mlpg": ["hmmotion_mlpg_bench", "0.2"],
+    "control": ["hmmotion_control_bench", "-", "1"],
+    "ik": ["hmmotion_ik_bench", "500", "0", "1"],
+}
+CALLGRIND_RUNS = {
+    "mlpg": ["hmmotion_mlpg_bench", "0"],
+    "control": ["hmmotion_control_bench", "-", "1"],
+    "ik": ["hmmotion_ik_bench", "2000", "0", "1"],
+}
+
+
+def build_profile_loo(repo: Path, out_dir: Path) -> Path:
+    """Compile repo's bench/profile_loo.cpp against repo's build/release (into out_dir, never into repo)."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from profile_loo import ninja_flags
+
+    build = repo / "build" / "release"
+    cflags, libs = ninja_flags(build)
+    exe = out_dir / "profile_loo"
+    cmd = f"c++ {cflags} {repo / 'bench' / 'profile_loo.cpp'} -o {exe} {libs}"
+    subprocess.run(shlex.split(cmd), check=True, cwd=build)
+    return exe
+
+
+def write_loo_data(path: Path, n_shapes: int) -> None:
+    """The LASA features of bench_hmm.py section B (100 frames per demo) of the first n_shapes shapes."""
+    import numpy as np
+
+    from hmmotion.datasets import lasa_features, lasa_shape_names, load_lasa
+
+    names = list(lasa_shape_names())[:n_shapes]
+    data = load_lasa(names)
+    feats = [lasa_features(data[n], n_frames=100) for n in names]
+    with open(path, "wb") as f:
+        f.write(struct.pack("4i", len(names), len(feats[0]), 100, feats[0][0].shape[1]))
+        for demos in feats:
+            for x in demos:
+                f.write(np.ascontiguousarray(x, dtype=np.float64).tobytes())
+
+
+def _run_timed(cmd: list[str]) -> tuple[str, float]:
+    """(stdout, CPU seconds user + system of the child) of one run."""
+    with tempfile.TemporaryFile("w+") as out:
+        p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.DEVNULL, cwd="/tmp")
+        _, status, ru = os.wait4(p.pid, 0)
+        p.returncode = os.waitstatus_to_exitcode(status)
+        if p.returncode != 0:
+            raise SystemExit(f"{' '.join(cmd)} failed ({p.returncode})")
+        out.seek(0)
+        return out.read(), ru.ru_utime + ru.ru_stime
+
+
+def parse_cpp(name: str, text: str) -> dict:
+    """The numbers a bench binary printed: times (compared as ratios) and results (prefixed '_', must be equal)."""
+    res: dict = {}
+    for line in text.splitlines():
+        f = line.split()
+        if name == "mlpg" and len(f) == 3:
+            res[f"mlpg T={f[0]} D={f[1]} (us, wall)"] = float(f[2])
+        elif name == "control" and f[:1] == ["step"]:
+            kv = dict(zip(f[1::2], f[2::2]))
+            res[f"control {kv['dynamics']} {kv['particles']} particles {kv['threads']} thr (us, wall)"] = float(
+                kv["us"]
+            )
+        elif name == "ik" and len(f) == 8:
+            res[f"ik {f[0]} {f[1]} median (us, wall)"] = float(f[4])
+            res[f"_ik {f[0]} {f[1]} solved %"] = f[3]
+        elif name.startswith("loo") and "total" in line:
+            res[f"{name} total (s, thread CPU)"] = float(re.search(r"total ([0-9.]+)", line).group(1))
+            res[f"_{name} checksum"] = re.search(r"checksum ([-0-9.e+]+)", line).group(1)
+    return res
+
+
+def run_cpp(repo: Path, loo: Path, data: Path) -> dict:
+    """One round of the C++ benches of one build: child CPU seconds of each, and the numbers each printed."""
+    build = repo / "build" / "release"
+    res: dict = {}
+    for name, cmd in CPP_RUNS.items():
+        text, cpu = _run_timed([str(build / cmd[0]), *cmd[1:]])
+        res[f"{name} process (s CPU)"] = cpu
+        res.update(parse_cpp(name, text))
+    for cov in ("diag", "full"):
+        text, cpu = _run_timed([str(loo), str(data), cov, "1"])
+        res[f"loo {cov} process (s CPU)"] = cpu
+        res.update(parse_cpp(f"loo {cov}", text))
+    return res
+
+
+def callgrind_ir(cmd: list[str]) -> int:
+    """Instructions executed (Ir) by one run of cmd under callgrind."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "cg.out"
+        subprocess.run(
+            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", *cmd],
+            check=True,
+            cwd="/tmp",
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        for line in out.read_text().splitlines():
+            if line.startswith(("summary:", "totals:")):
+                return int(line.split()[1])
+    raise SystemExit(f"no instruction count from {cmd}")
+
+
+def run_callgrind(repos: dict, tmp: Path, progress) -> list[str]:
+    data = tmp / "lasa_loo.bin"
+    write_loo_data(data, n_shapes=3)
+    loo = {}
+    for side, repo in repos.items():
+        d = tmp / side
+        d.mkdir()
+        loo[side] = build_profile_loo(repo, d)
+    cases = [
+        (k, lambda side, v=v: [str(repos[side] / "build" / "release" / v[0]), *v[1:]])
+        for k, v in CALLGRIND_RUNS.items()
+    ]
+    cases += [(f"loo {cov}", lambda side, cov=cov: [str(loo[side]), str(data), cov, "1"]) for cov in ("diag", "full")]
+    lines = [
+        f"A: {repos['A']}, B: {repos['B']}; instructions executed (Ir, whole process, valgrind --tool=callgrind), "
+        "one run each (deterministic inputs)\n",
+        "| run | command (B) | A Ir | B Ir | B / A |",
+        "|---|---|---|---|---|",
+    ]
+    worst = 0.0
+    for name, cmd in progress(cases):
+        ir = {side: callgrind_ir(cmd(side)) for side in ("A", "B")}
+        ratio = ir["B"] / ir["A"]
+        worst = max(worst, ratio)
+        shown = " ".join(Path(c).name if c.startswith("/") else c for c in cmd("B"))
+        lines.append(f"| {name} | `{shown}` | {ir['A']:,} | {ir['B']:,} | {ratio:.4f} |")
+    lines.append(
+        f"\nloo = bench/profile_loo.cpp (bench_hmm.py section B in C++: HTK init, Baum-Welch of every label's model "
+        f"together, durations, scoring) on the first 3 LASA shapes x 7 demos x 100 frames, 1 repeat. Largest B / A: "
+        f"{worst:.4f} ({'within' if worst <= 1.03 else 'ABOVE'} 3%)."
+    )
+    return lines
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("a_python", nargs="?")
@@ -110,28 +273,54 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3, help="alternations A, B (at least 3)")
     ap.add_argument("--out", default=None, help="also write the markdown table here")
     ap.add_argument("--bench-hmm", nargs=2, metavar=("A_REPO", "B_REPO"), help="also run bench/bench_hmm.py --quick")
+    ap.add_argument("--cpp", nargs=2, metavar=("A_REPO", "B_REPO"), help="also time the C++ bench binaries")
+    ap.add_argument(
+        "--callgrind", nargs=2, metavar=("A_REPO", "B_REPO"), help="instruction counts of the C++ benches only"
+    )
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
         worker()
         return
-    if not args.a_python or not args.b_python:
-        ap.error("give the two pythons (A: baseline, B: candidate)")
-    import numpy as np
     from tqdm.auto import tqdm
+
+    if args.callgrind:
+        with tempfile.TemporaryDirectory() as tmp:
+            repos = {"A": Path(args.callgrind[0]).resolve(), "B": Path(args.callgrind[1]).resolve()}
+            lines = run_callgrind(repos, Path(tmp), lambda xs: tqdm(xs, desc="callgrind (A, B)"))
+        text = "\n".join(lines)
+        print(text)
+        if args.out:
+            Path(args.out).write_text(text + "\n")
+        return
+    if (not args.a_python or not args.b_python) and not args.cpp:
+        ap.error("give the two pythons (A: baseline, B: candidate), or --cpp / --callgrind")
+    import numpy as np
+
+    tmp_dir = tempfile.TemporaryDirectory()
+    if args.cpp:
+        cpp_repos = {"A": Path(args.cpp[0]).resolve(), "B": Path(args.cpp[1]).resolve()}
+        loo_data = Path(tmp_dir.name) / "lasa_loo.bin"
+        write_loo_data(loo_data, n_shapes=6)
+        loo_exe = {}
+        for side, repo in cpp_repos.items():
+            (Path(tmp_dir.name) / side).mkdir()
+            loo_exe[side] = build_profile_loo(repo, Path(tmp_dir.name) / side)
 
     runs: dict = {"A": [], "B": []}
     for _ in tqdm(range(args.rounds), desc="rounds (A, B)"):
         for side, python in (("A", args.a_python), ("B", args.b_python)):
-            r = run_worker(python)
+            r = {"version": "?"} if not python else run_worker(python)
+            if args.cpp:
+                r.update(run_cpp(cpp_repos[side], loo_exe[side], loo_data))
             if args.bench_hmm:
                 r.update(run_bench_hmm(python, args.bench_hmm[0 if side == "A" else 1]))
             runs[side].append(r)
     keys = [k for k in runs["A"][0] if not k.startswith("_") and k != "version"]
     lines = [
-        f"A: {args.a_python} (hmmotion {runs['A'][0]['version']}), B: {args.b_python} "
+        f"A: {args.a_python or args.cpp[0]} (hmmotion {runs['A'][0]['version']}), B: {args.b_python or args.cpp[1]} "
         f"(hmmotion {runs['B'][0]['version']}); {args.rounds} alternations, medians of per-call CPU time "
-        "(each the best of its batches)\n",
+        "(each the best of its batches; the C++ rows: the child's CPU time, or the binary's own wall-clock median)\n",
         "| call | A | B | B / A |",
         "|---|---|---|---|",
     ]

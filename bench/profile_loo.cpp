@@ -105,9 +105,10 @@ int main(int argc, char** argv) {
       for (int s = 0; s < S; ++s) tests.push_back(as_seq(X[static_cast<size_t>(s * N + fold)]));
       std::vector<double> ll(static_cast<size_t>(S));
       for (int c = 0; c < S; ++c) {
-        hmm::Workspace& fb = wss[static_cast<size_t>(c)].fb;
-        fb.prepare(models[static_cast<size_t>(c)], T);
-        hmm::forward_log_likelihoods(models[static_cast<size_t>(c)], fb, tests, ll.data());
+        hmm::TrainWorkspace& tw = wss[static_cast<size_t>(c)];
+        tw.prepared.prepare(models[static_cast<size_t>(c)]);
+        tw.fb.reserve(tw.prepared, T);
+        hmm::forward_log_likelihoods(models[static_cast<size_t>(c)], tw.prepared, tw.fb, tests, ll.data());
         for (double v : ll) checksum += 1e-9 * v;
       }
       t_score += cpu_now() - t0;

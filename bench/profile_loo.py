@@ -1,7 +1,7 @@
 """Builds and runs bench/profile_loo.cpp: the leave-one-out run of bench_hmm.py section B split by part in C++.
 
 It writes the LASA features (100 frames per demo, as section B) to a data file, compiles the harness against
-build/release/libhmmotion.a with the include and link flags CMake gave the demo hmmotion_hmm_train (so build the
+build/release's libhmmotion_*.a with the include and link flags CMake gave the demo hmmotion_hmm_train (so build the
 project first: bash tools/test.sh, or cmake --build build/release), and runs it. The binary keeps its symbols, so
 `perf record BINARY DATA full` profiles the run by kernel.
 
@@ -36,7 +36,8 @@ def ninja_flags(build: Path):
         raise SystemExit(f"{build}/build.ninja: no hmmotion_hmm_train target (configure with HMMOTION_BUILD_DEMOS=ON)")
     var = lambda block, name: (re.search(rf"^  {name} = (.*)$", block, re.M) or [None, ""])[1]  # noqa: E731
     cflags = " ".join(var(obj.group(1), n) for n in ("DEFINES", "INCLUDES", "FLAGS"))
-    libs = var(exe.group(1), "LINK_LIBRARIES").replace("libhmmotion.a", str(build / "libhmmotion.a"))
+    # the area libraries (libhmmotion_core.a, ...) are relative to the build folder
+    libs = re.sub(r"(?<!\S)(libhmmotion\w*\.a)", lambda m: str(build / m.group(1)), var(exe.group(1), "LINK_LIBRARIES"))
     return cflags, libs
 
 
@@ -60,7 +61,7 @@ def main():
     cflags, libs = ninja_flags(Path(args.build))
     exe = out / "profile_loo"
     cmd = f"c++ -g {cflags} {ROOT / 'bench' / 'profile_loo.cpp'} -o {exe} {libs}"
-    subprocess.run(shlex.split(cmd), check=True)
+    subprocess.run(shlex.split(cmd), check=True, cwd=args.build)  # (the include paths are relative to it)
     for cov in args.cov:
         subprocess.run([str(exe), str(out / "lasa100.bin"), cov, str(args.repeats)], check=True)
     print(f"binary and data in {out} (perf record {exe} {out / 'lasa100.bin'} full)")

@@ -309,10 +309,11 @@ void hmmotion_bind_hmm(py::module_& m) {
             Array a = as_2d(x, "X");
             const hmm::Algorithm al = algorithm_from(algo);
             const hmm::Kernels kr = kernels_from(kernels);
-            return p.with_workspace(a.shape(0), [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
-              hmm::check_sequence(m, view(a), "X");
-              return hmm::forward_log_likelihood(m, ws, view(a), al, kr);
-            });
+            return p.with_workspace(a.shape(0),
+                                    [&](const hmm::GaussianHMM& m, const hmm::PreparedModel& pm, hmm::Workspace& ws) {
+                                      hmm::check_sequence(m, view(a), "X");
+                                      return hmm::forward_log_likelihood(m, pm, ws, view(a), al, kr);
+                                    });
           },
           py::arg("X"), py::arg("algorithm") = "scaling", py::arg("kernels") = "auto")
       .def(
@@ -322,11 +323,12 @@ void hmmotion_bind_hmm(py::module_& m) {
             const hmm::Algorithm al = algorithm_from(algo);
             const hmm::Kernels kr = kernels_from(kernels);
             Vector out(static_cast<Index>(s.views.size()));
-            p.with_workspace(max_rows(s.views), [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
+            p.with_workspace(max_rows(s.views), [&](const hmm::GaussianHMM& m, const hmm::PreparedModel& pm,
+                                                    hmm::Workspace& ws) {
               const Index min_len = m.topology.min_length();
               for (size_t n = 0; n < s.views.size(); ++n)
                 hmm::check_sequence(m, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str(), min_len);
-              hmm::forward_log_likelihoods(m, ws, s.views, out.data(), 1, al, kr);
+              hmm::forward_log_likelihoods(m, pm, ws, s.views, out.data(), 1, al, kr);
               return 0;
             });
             return to_numpy(out);
@@ -347,11 +349,12 @@ void hmmotion_bind_hmm(py::module_& m) {
             MatrixR out(static_cast<Index>(s.views.size()), static_cast<Index>(models.size()));
             const Index max_len = max_rows(s.views);
             for (size_t c = 0; c < models.size(); ++c)  // column c: four sequences at a time
-              models[c]->with_workspace(max_len, [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
+              models[c]->with_workspace(max_len, [&](const hmm::GaussianHMM& m, const hmm::PreparedModel& pm,
+                                                     hmm::Workspace& ws) {
                 const Index min_len = m.topology.min_length();
                 for (size_t n = 0; n < s.views.size(); ++n)  // the values once, the shapes per model
                   hmm::check_sequence(m, s.views[n], ("sequences[" + std::to_string(n) + "]").c_str(), min_len, c == 0);
-                hmm::forward_log_likelihoods(m, ws, s.views, out.data() + c, out.cols(), a, kr);
+                hmm::forward_log_likelihoods(m, pm, ws, s.views, out.data() + c, out.cols(), a, kr);
                 return 0;
               });
             return to_numpy(out);
@@ -367,13 +370,14 @@ void hmmotion_bind_hmm(py::module_& m) {
             hmm::PassResult r;
             MatrixR gamma;
             Matrix xi;
-            p.with_workspace(a.shape(0), [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
-              hmm::check_sequence(m, view(a), "X");
-              r = hmm::forward_backward(m, ws, view(a), al, kr);
-              gamma = ws.gamma.topRows(a.shape(0));
-              xi = ws.xi_sum;
-              return 0;
-            });
+            p.with_workspace(a.shape(0),
+                             [&](const hmm::GaussianHMM& m, const hmm::PreparedModel& pm, hmm::Workspace& ws) {
+                               hmm::check_sequence(m, view(a), "X");
+                               r = hmm::forward_backward(m, pm, ws, view(a), al, kr);
+                               gamma = ws.gamma.topRows(a.shape(0));
+                               xi = ws.xi_sum;
+                               return 0;
+                             });
             return py::make_tuple(r.log_likelihood, to_numpy(gamma), to_numpy(MatrixR(xi)), r.used_log_domain);
           },
           py::arg("X"), py::arg("algorithm") = "scaling", py::arg("kernels") = "auto",
@@ -385,9 +389,10 @@ void hmmotion_bind_hmm(py::module_& m) {
             Array a = as_2d(x, "X");
             const hmm::Kernels kr = kernels_from(kernels);
             VectorI path;
-            const double lp = p.with_workspace(a.shape(0), [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
+            const double lp = p.with_workspace(a.shape(0), [&](const hmm::GaussianHMM& m, const hmm::PreparedModel& pm,
+                                                               hmm::Workspace& ws) {
               hmm::check_sequence(m, view(a), "X");
-              return hmm::viterbi(m, ws, view(a), path, kr);
+              return hmm::viterbi(m, pm, ws, view(a), path, kr);
             });
             return py::make_tuple(lp, path_to_numpy(path));
           },
@@ -398,14 +403,15 @@ void hmmotion_bind_hmm(py::module_& m) {
             Array a = as_2d(x, "X");
             const hmm::Kernels kr = kernels_from(kernels);
             MatrixR out;
-            p.with_workspace(a.shape(0), [&](const hmm::GaussianHMM& m, hmm::Workspace& ws) {
+            p.with_workspace(a.shape(0), [&](const hmm::GaussianHMM& m, const hmm::PreparedModel& pm,
+                                             hmm::Workspace& ws) {
               HMMOTION_CHECK_ARG(a.shape(1) == m.n_dims(), "X", "expected ", m.n_dims(), " columns, got ", a.shape(1));
               if (kr == hmm::Kernels::Reference) {
                 out = hmm::reference::log_emissions(m, view(a));
                 return 0;
               }
-              ws.reserve(a.shape(0), m.n_states());
-              hmm::log_emissions(m, ws.emission, view(a), ws.log_b, kr);
+              ws.reserve(pm, a.shape(0));
+              hmm::log_emissions(m, pm.emission, view(a), ws.log_b, kr);
               out = ws.log_b.topRows(a.shape(0));
               return 0;
             });

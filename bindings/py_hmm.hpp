@@ -57,33 +57,39 @@ inline hmm::TrainSettings settings_from(int n_iter, double tol, const std::strin
 }
 
 /// A model shared by any number of Python threads (bindings/concurrency.hpp): the parameters under a
-/// reader/writer lock, one forward-backward workspace per concurrent read-only call from a pool (each stamped
-/// with the parameter version it was prepared for), training serialised and done on a copy that is committed
-/// only when it finishes (so an interrupted or failed fit leaves the model as it was).
+/// reader/writer lock, one PreparedModel (the derived values, stamped with the model's version and re-prepared by
+/// the first read-only call after a change) shared by the concurrent read-only calls, one scratch workspace per
+/// concurrent call from a pool, training serialised and done on a copy that is committed only when it finishes (so
+/// an interrupted or failed fit leaves the model as it was). Every change of `model` goes through update, assign or
+/// commit_unlocked_gil, which touch() it (a new version), so `prepared` is never used stale (it would throw).
 struct PyHMM {
   hmm::GaussianHMM model;              ///< guarded by mtx
   mutable std::shared_mutex mtx;       ///< shared: reading the model; exclusive: changing it
   std::mutex train_mtx;                ///< one training at a time (it owns train_ws)
-  std::uint64_t version = 0;           ///< bumped (under the exclusive lock) at every change of the model
   hmm::TrainWorkspace train_ws;        ///< training scratch, under train_mtx
-  WorkspacePool<hmm::Workspace> pool;  ///< forward-backward workspaces of the read-only calls
+  WorkspacePool<hmm::Workspace> pool;  ///< scratch of the read-only calls (any slot serves any model version)
+  std::mutex prepared_mtx;             ///< guards re-preparing `prepared` (readers share the model's lock)
+  hmm::PreparedModel prepared;         ///< model's derived values; read-only between two changes of model
 
   /// Workspaces whose per-frame buffers exceed this are freed after the call instead of kept idle.
   static constexpr double kKeepBytes = 64.0 * (1 << 20);
 
-  /// f(const model&, prepared Workspace&) with the GIL released and the shared lock held; for sequences up to
-  /// `max_len` frames (the passes grow the workspace to each sequence themselves).
+  /// f(const model&, const PreparedModel&, Workspace&) with the GIL released and the shared lock held; for
+  /// sequences up to `max_len` frames (the passes grow the workspace to each sequence themselves).
   template <typename F>
   auto with_workspace(Index max_len, F&& f) {
     return read_locked(mtx, [&] {
-      auto lease = pool.borrow();
-      if (lease->version != version) {
-        lease->ws.prepare(model, max_len);
-        lease->version = version;
+      {
+        // the model cannot change while the shared lock is held, so once prepared for its version, `prepared` is
+        // only read until the last reader is gone (a writer waits for it)
+        std::lock_guard<std::mutex> lk(prepared_mtx);
+        if (prepared.version() != model.version()) prepared.prepare(model);
       }
+      auto lease = pool.borrow();
       const double bytes = 8.0 * 8.0 * static_cast<double>(max_len) * static_cast<double>(model.n_states());
       if (bytes > kKeepBytes) lease.discard();
-      return f(static_cast<const hmm::GaussianHMM&>(model), lease->ws);
+      return f(static_cast<const hmm::GaussianHMM&>(model), static_cast<const hmm::PreparedModel&>(prepared),
+               lease->ws);
     });
   }
   /// f(const model&) with the GIL released and the shared lock held.
@@ -104,14 +110,14 @@ struct PyHMM {
       f(copy);
       copy.validate();
       model = std::move(copy);
-      ++version;
+      model.touch();
     });
   }
   /// Replace the model (no validation: for trusted results such as a marginal or a loaded file).
   void assign(hmm::GaussianHMM m) {
     write_locked(mtx, [&] {
       model = std::move(m);
-      ++version;
+      model.touch();
     });
   }
   /// Free the training workspace if it grew past kKeepBytes (a long sequence), so a fitted model does not keep
@@ -127,7 +133,7 @@ struct PyHMM {
   void commit_unlocked_gil(hmm::GaussianHMM m) {
     std::unique_lock<std::shared_mutex> lk(mtx);
     model = std::move(m);
-    ++version;
+    model.touch();
   }
   /// Training: f(GaussianHMM& copy, TrainWorkspace&) with the GIL released, Ctrl-C polled, one training at a
   /// time per model; the copy replaces the model when f returns (not when it throws).

@@ -150,11 +150,11 @@ int main(int argc, char** argv) {
     if (!test.empty()) {
       const MatrixR x = read_csv(test);
       hmm::check_sequence(model, x, test.c_str());
+      const hmm::PreparedModel prepared(model);
       hmm::Workspace fb;
-      fb.prepare(model, x.rows());
-      const double ll = hmm::forward_log_likelihood(model, fb, x);
+      const double ll = hmm::forward_log_likelihood(model, prepared, fb, x);
       VectorI path;
-      const double lp = hmm::viterbi(model, fb, x, path);
+      const double lp = hmm::viterbi(model, prepared, fb, x, path);
       std::cout << "test " << test << ": log-likelihood " << ll << ", best path log-probability " << lp << "\n  path:";
       for (Index t = 0; t < path.size(); ++t) std::cout << ' ' << path(t);
       std::cout << "\n";

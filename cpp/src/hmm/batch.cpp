@@ -36,8 +36,8 @@ void replicate(Workspace::Lanes& lanes, const EmissionCache& c, Index k) {
 double* lane_work(Workspace::Lanes& lanes, Index k) { return aligned(lanes.work_raw, static_cast<size_t>(16 * k)); }
 
 // the lockstep kernels run on a left-to-right band without skips (width 2, nothing below the diagonal)
-bool lockstep(const Workspace& ws, Kernels kernels) {
-  return ws.banded && ws.band_lo == 0 && ws.log_band.rows() == 2 && use_avx2(kernels);
+bool lockstep(const PreparedModel& pm, Kernels kernels) {
+  return pm.banded && pm.band_lo == 0 && pm.log_band.rows() == 2 && use_avx2(kernels);
 }
 
 // the states that can lie on a complete path at frame t of a T-frame sequence under a left-to-right band without
@@ -45,17 +45,17 @@ bool lockstep(const Workspace& ws, Kernels kernels) {
 // [e_lo, e_hi)) in the T - 1 - t steps left. Only their densities matter: the other cells are -inf (no path
 // reaches them) or feed only cells that cannot end (no complete path leaves them), so a density of 0 there
 // changes neither the Viterbi path nor its value nor the likelihood.
-void live_states(const Workspace& ws, Index k, Index e_lo, Index e_hi, Index T, Index t, Index& lo, Index& hi) {
-  lo = std::max<Index>({ws.start_lo, e_lo - (T - 1 - t), 0});
-  hi = std::min<Index>({ws.start_hi + t, e_hi, k});
+void live_states(const PreparedModel& pm, Index k, Index e_lo, Index e_hi, Index T, Index t, Index& lo, Index& hi) {
+  lo = std::max<Index>({pm.start_lo, e_lo - (T - 1 - t), 0});
+  hi = std::min<Index>({pm.start_hi + t, e_hi, k});
 }
 
 // log densities of up to four sequences (first + l, l < n; lanes n..3 repeat the last one) interleaved into lb4,
 // zero outside the live states (live_states); lengths into T. Returns the longest length. With `reuse`, group
 // `group`'s frames, ranges and densities live there: kept frames are not interleaved again, and kept densities
 // are recomputed for the changed states only (for every state where the ranges differ from the kept ones).
-Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, size_t first, int n, Index* T,
-                 double*& lb4_out, DensityReuse* reuse = nullptr, size_t group = 0) {
+Index interleave(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, const SeqList& seqs, size_t first,
+                 int n, Index* T, double*& lb4_out, DensityReuse* reuse = nullptr, size_t group = 0) {
   const Index k = model.n_states(), d = model.n_dims();
   Index tmax = 0;
   for (int l = 0; l < 4; ++l) {
@@ -72,7 +72,7 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
   const size_t need = static_cast<size_t>(4 * tmax * k);
   if (lb4.size() < need) lb4.resize(need);
   lb4_out = lb4.data();
-  EmissionCache& c = ws.emission;
+  const EmissionCache& c = pm.emission;
   if (!c.full || d <= 16) {
     // the frames interleaved (zeros past a lane's end), then the densities straight into the lane layout over the
     // union of the lanes' live states
@@ -100,7 +100,7 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
       for (int l = 0; l < 4; ++l) {
         if (t >= T[l]) continue;
         Index a, b;
-        live_states(ws, k, e_lo, e_hi, T[l], t, a, b);
+        live_states(pm, k, e_lo, e_hi, T[l], t, a, b);
         if (a < b) {
           lo = std::min(lo, a);
           hi = std::max(hi, b);
@@ -133,7 +133,7 @@ Index interleave(const GaussianHMM& model, Workspace& ws, const SeqList& seqs, s
     const Index ld = ws.log_b.cols();
     for (Index t = 0; t < T[l]; ++t) {
       Index lo, hi;
-      live_states(ws, k, e_lo, e_hi, T[l], t, lo, hi);
+      live_states(pm, k, e_lo, e_hi, T[l], t, lo, hi);
       hi = std::max(lo, hi);
       range[static_cast<size_t>(2 * t)] = lo;
       range[static_cast<size_t>(2 * t + 1)] = hi;
@@ -168,25 +168,25 @@ bool lanes_pay(const SeqList& seqs, size_t first, int m, Index k) {
 }
 
 // ready the workspace and the lanes' scratch for sequences (as long as the longest); returns the kernels' work
-double* begin_lanes(const GaussianHMM& model, Workspace& ws, const SeqList& sequences) {
+double* begin_lanes(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, const SeqList& sequences) {
   const Index k = model.n_states();
   Index max_len = 0;
   for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
-  ws.reserve(max_len, k);
-  if (!ws.emission.full || model.n_dims() <= 16) replicate(ws.lanes, ws.emission, k);
+  ws.reserve(pm, max_len);
+  if (!pm.emission.full || model.n_dims() <= 16) replicate(ws.lanes, pm.emission, k);
   return lane_work(ws.lanes, k);
 }
 
 }  // namespace
 
-void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, double* out,
-                             Index stride, Algorithm algorithm, Kernels kernels) {
-  ws.check_prepared(model);
+void forward_log_likelihoods(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, const SeqList& sequences,
+                             double* out, Index stride, Algorithm algorithm, Kernels kernels) {
+  pm.check(model);
   const size_t n = sequences.size();
   size_t done = 0;
-  if (lockstep(ws, kernels)) {
+  if (lockstep(pm, kernels)) {
     const Index k = model.n_states();
-    double* work = begin_lanes(model, ws, sequences);
+    double* work = begin_lanes(model, pm, ws, sequences);
     // alphas as mantissa and binary exponent per state (no exp/log chain) unless a probability of the band or of
     // the start is below 1e-300 (then the log domain, which takes any)
     auto& as = ws.lanes.a_stay;
@@ -196,9 +196,9 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
     bool exponents = true;
     auto usable = [](double p) { return p == 0.0 || (p >= 1e-300 && p <= 1.0); };
     for (Index j = 0; j < k; ++j) {
-      as[static_cast<size_t>(j)] = ws.band_in(0, j);
-      am[static_cast<size_t>(j)] = ws.band_in(1, j);
-      exponents = exponents && usable(ws.band_in(0, j)) && usable(ws.band_in(1, j)) && usable(model.startprob(j));
+      as[static_cast<size_t>(j)] = pm.band_in(0, j);
+      am[static_cast<size_t>(j)] = pm.band_in(1, j);
+      exponents = exponents && usable(pm.band_in(0, j)) && usable(pm.band_in(1, j)) && usable(model.startprob(j));
     }
     // groups of four; a group of two or three still beats as many single passes (measured), one does not
     for (; done + 2 <= n; done += 4) {
@@ -206,12 +206,12 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
       if (!lanes_pay(sequences, done, m, k)) {
         for (int l = 0; l < m; ++l)
           out[static_cast<Index>(done + static_cast<size_t>(l)) * stride] =
-              forward_log_likelihood(model, ws, sequences[done + static_cast<size_t>(l)], algorithm, kernels);
+              forward_log_likelihood(model, pm, ws, sequences[done + static_cast<size_t>(l)], algorithm, kernels);
         continue;
       }
       Index T[4];
       double* lb4 = nullptr;
-      const Index tmax = interleave(model, ws, sequences, done, m, T, lb4);
+      const Index tmax = interleave(model, pm, ws, sequences, done, m, T, lb4);
       double ll[4];
       if (ws.lanes.split.size() < static_cast<size_t>(8 * tmax * k))
         ws.lanes.split.resize(static_cast<size_t>(8 * tmax * k));
@@ -219,33 +219,33 @@ void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqL
           !kernels::scaled_forward_ltr2_lanes_avx2(lb4, T, k, model.startprob.data(), model.topology.end.data(),
                                                    ws.lanes.a_stay.data(), ws.lanes.a_move.data(), work,
                                                    ws.lanes.split.data(), ll))
-        kernels::log_forward_ltr2_lanes_avx2(lb4, T, k, ws.log_startprob.data(), ws.log_end.data(), ws.log_band.data(),
-                                             ws.log_band.cols(), work, ll);
+        kernels::log_forward_ltr2_lanes_avx2(lb4, T, k, pm.log_startprob.data(), pm.log_end.data(), pm.log_band.data(),
+                                             pm.log_band.cols(), work, ll);
       for (int l = 0; l < m; ++l) {
         const size_t i = done + static_cast<size_t>(l);
         // a NaN (densities outside the double range): the per-sequence pass reports it with its remedy
         out[static_cast<Index>(i) * stride] =
-            std::isnan(ll[l]) ? forward_log_likelihood(model, ws, sequences[i], algorithm, kernels) : ll[l];
+            std::isnan(ll[l]) ? forward_log_likelihood(model, pm, ws, sequences[i], algorithm, kernels) : ll[l];
       }
     }
     done = std::min(done, n);
   }
   for (; done < n; ++done)
-    out[static_cast<Index>(done) * stride] = forward_log_likelihood(model, ws, sequences[done], algorithm, kernels);
+    out[static_cast<Index>(done) * stride] = forward_log_likelihood(model, pm, ws, sequences[done], algorithm, kernels);
 }
 
-void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, std::vector<VectorI>& paths,
-                   std::vector<double>* log_probs, DensityReuse* reuse, Kernels kernels) {
-  ws.check_prepared(model);
+void viterbi_paths(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, const SeqList& sequences,
+                   std::vector<VectorI>& paths, std::vector<double>* log_probs, DensityReuse* reuse, Kernels kernels) {
+  pm.check(model);
   const size_t n = sequences.size();
   if (paths.size() != n) paths.resize(n);
   if (log_probs) log_probs->resize(n);
   size_t done = 0;
-  if (lockstep(ws, kernels)) {
+  if (lockstep(pm, kernels)) {
     const Index k = model.n_states(), d = model.n_dims();
-    double* work = begin_lanes(model, ws, sequences);
+    double* work = begin_lanes(model, pm, ws, sequences);
     double* last4 = work + 4 * k;
-    if (reuse && ws.emission.full && d > 16) reuse = nullptr;  // (that path interleaves sequence by sequence)
+    if (reuse && pm.emission.full && d > 16) reuse = nullptr;  // (that path interleaves sequence by sequence)
     if (reuse && reuse->filled && reuse->changed.size() != static_cast<size_t>(k)) reuse->filled = false;
     if (reuse && !reuse->filled) {
       // each group of the loop below keeps its own longest length of frames (not the longest of all: one long
@@ -271,17 +271,17 @@ void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& seque
       if (!lanes_pay(sequences, done, m, k)) {  // (its own pass; kept densities are not used)
         for (int l = 0; l < m; ++l) {
           const size_t s = done + static_cast<size_t>(l);
-          const double lp = viterbi(model, ws, sequences[s], paths[s], kernels);
+          const double lp = viterbi(model, pm, ws, sequences[s], paths[s], kernels);
           if (log_probs) (*log_probs)[s] = lp;
         }
         continue;
       }
       Index T[4];
       double* lb4 = nullptr;
-      const Index tmax = interleave(model, ws, sequences, done, m, T, lb4, reuse, done / 4);
+      const Index tmax = interleave(model, pm, ws, sequences, done, m, T, lb4, reuse, done / 4);
       auto& moves = ws.lanes.moves;
       if (moves.size() < static_cast<size_t>(tmax * k)) moves.resize(static_cast<size_t>(tmax * k));
-      kernels::viterbi_ltr2_lanes_avx2(lb4, T, k, ws.log_startprob.data(), ws.log_band.data(), ws.log_band.cols(), work,
+      kernels::viterbi_ltr2_lanes_avx2(lb4, T, k, pm.log_startprob.data(), pm.log_band.data(), pm.log_band.cols(), work,
                                        moves.data(), last4);
       for (int l = 0; l < m; ++l) {
         const size_t s = done + static_cast<size_t>(l);
@@ -293,7 +293,7 @@ void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& seque
         double best = kNegInf;
         Index last = -1;
         for (Index i = 0; i < k; ++i) {
-          const double v = last4[4 * i + l] + ws.log_end(i);
+          const double v = last4[4 * i + l] + pm.log_end(i);
           if (v > best) {
             best = v;
             last = i;
@@ -316,7 +316,7 @@ void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& seque
     done = std::min(done, n);
   }
   for (; done < n; ++done) {
-    const double lp = viterbi(model, ws, sequences[done], paths[done], kernels);
+    const double lp = viterbi(model, pm, ws, sequences[done], paths[done], kernels);
     if (log_probs) (*log_probs)[done] = lp;
   }
 }

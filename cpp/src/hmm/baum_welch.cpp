@@ -148,7 +148,7 @@ void add_sequence(const GaussianHMM& model, TrainWorkspace& ws, const SeqView& x
 
 double sequence_pass(const GaussianHMM& model, TrainWorkspace& ws, const SeqView& x, size_t n, double w,
                      Algorithm algorithm, Kernels kernels) {
-  const PassResult r = forward_backward(model, ws.fb, x, algorithm, kernels);
+  const PassResult r = forward_backward(model, ws.prepared, ws.fb, x, algorithm, kernels);
   if (r.log_likelihood == kNegInf)
     throw NumericalError(
         detail::concat("sequences[", n, "] has zero probability under the model (", "its topology cannot emit it)"));
@@ -180,7 +180,7 @@ bool lockstep_fills_lanes(const GaussianHMM& model, const SeqList& sequences) {
 }
 
 bool lockstep_applies(const GaussianHMM& model, const TrainWorkspace& ws, Algorithm algorithm, Kernels kernels) {
-  return algorithm == Algorithm::Scaled && ws.fb.lockstep_band && use_avx2(kernels) &&
+  return algorithm == Algorithm::Scaled && ws.prepared.lockstep_band && use_avx2(kernels) &&
          (model.covariance_type == CovarianceType::Diagonal || model.n_dims() <= 16);
 }
 
@@ -204,7 +204,7 @@ void lockstep_groups(const Models& mm, TrainWorkspace::Lockstep& ls, double* v, 
   const Index K = model.n_states(), D = model.n_dims();
   const bool diag = model.covariance_type == CovarianceType::Diagonal;
   const Index n_feat = moment_length(model), F = kernels::padded(n_feat);
-  const Workspace& fb0 = mm.ws[0]->fb;
+  const PreparedModel& fb0 = mm.ws[0]->prepared;
   std::sort(ls.order.begin(), ls.order.end(), [&](Index a, Index b) {  // (std::stable_sort allocates)
     const Index ra = mm.x(a).rows(), rb = mm.x(b).rows();
     return ra != rb ? ra > rb : a < b;
@@ -212,8 +212,8 @@ void lockstep_groups(const Models& mm, TrainWorkspace::Lockstep& ls, double* v, 
   const Index width = fb0.band_in.rows();
   Index start_lo = K, start_hi = 0;
   for (Index m = 0; m < mm.M; ++m) {
-    start_lo = std::min(start_lo, mm.ws[m]->fb.start_lo);
-    start_hi = std::max(start_hi, mm.ws[m]->fb.start_hi);
+    start_lo = std::min(start_lo, mm.ws[m]->prepared.start_lo);
+    start_hi = std::max(start_hi, mm.ws[m]->prepared.start_hi);
   }
   const bool reuse = ls.fit_id != 0 && ls.features_for == ls.fit_id;
   Index v_off = 0;
@@ -240,7 +240,7 @@ void lockstep_groups(const Models& mm, TrainWorkspace::Lockstep& ls, double* v, 
       // unused lanes run a copy of lane 0 (same model, same data) with weight 0, so that every frame has four
       // live lanes and no lane-end blends or exp-skipping exceptions apply
       const Index m = ls.order[g0 + static_cast<size_t>(l < lanes ? l : 0)] / mm.S;
-      const Workspace& fb = mm.ws[m]->fb;
+      const PreparedModel& fb = mm.ws[m]->prepared;
       const EmissionCache& e = fb.emission;
       kernels::LockstepParams& q = p.params[l];
       q.mean = e.mean.data();
@@ -327,7 +327,7 @@ void add_lanes(const GaussianHMM& model, TrainWorkspace& ws, const kernels::Lock
       double s = 0.0;
       for (int l = 0; l < 4; ++l)
         if (w[l] != 0.0) s += w[l] * a[l];
-      st.trans(i, i + o) += ws.fb.band_out(d, i) * s;
+      st.trans(i, i + o) += ws.prepared.band_out(d, i) * s;
     }
   }
 }
@@ -367,7 +367,8 @@ double e_step(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& seque
               const std::vector<double>& weights, Algorithm algorithm, Kernels kernels) {
   ws.log_domain_reruns = 0;
   if (kernels == Kernels::Reference) return reference::e_step(model, sequences, weights, ws.stats);
-  ws.fb.prepare(model, longest(sequences));
+  ws.prepared.prepare(model);
+  ws.fb.reserve(ws.prepared, longest(sequences));
   ws.stats.reset(model);
   begin_moments(model, ws);
   double total = 0.0;
@@ -400,7 +401,8 @@ void e_step_each(const GaussianHMM& model, TrainWorkspace& ws, const SeqList& se
     }
     return;
   }
-  ws.fb.prepare(model, longest(sequences));
+  ws.prepared.prepare(model);
+  ws.fb.reserve(ws.prepared, longest(sequences));
   ws.log_domain_reruns = 0;
   ws.stats.reset(model);
   begin_moments(model, ws);  // sizes ws.frame and ws.moments before the groups use them
@@ -641,6 +643,7 @@ bool floor_covariance_checked(Matrix& cov, const Vector& floor) {
 void floor_covariance(Matrix& cov, const Vector& floor) { floor_covariance_checked(cov, floor); }
 
 void m_step(GaussianHMM& model, const Statistics& st, const TrainSettings& settings) {
+  model.touch();  // (first: also when it throws half-way)
   const Index k = model.n_states(), d = model.n_dims();
   if (settings.update_startprob) {
     const double s = st.start.sum();
@@ -738,7 +741,10 @@ void joint_e_step(const std::vector<EMJob>& jobs, const std::vector<char>& activ
   for (size_t m = 0; m < jobs.size(); ++m) {
     if (!active[m]) continue;
     const EMJob& j = jobs[m];
-    if (!first) j.ws->fb.prepare(*j.model, longest(*j.sequences));
+    if (!first) {
+      j.ws->prepared.prepare(*j.model);
+      j.ws->fb.reserve(j.ws->prepared, longest(*j.sequences));
+    }
     j.ws->stats.reset(*j.model);
     begin_moments(*j.model, *j.ws);
     j.ws->log_domain_reruns = 0;
@@ -876,12 +882,15 @@ std::vector<TrainResult> baum_welch_many(const std::vector<GaussianHMM*>& models
   // the lanes can mix models that share K, D, the covariance type and the band, all taking the lockstep pass
   bool together = M > 1 && !settings.progress;
   if (together) {
-    for (size_t m = 0; m < M; ++m) workspaces[m]->fb.prepare(*models[m], longest(sequences[m]));
+    for (size_t m = 0; m < M; ++m) {
+      workspaces[m]->prepared.prepare(*models[m]);
+      workspaces[m]->fb.reserve(workspaces[m]->prepared, longest(sequences[m]));
+    }
     const GaussianHMM& m0 = *models[0];
-    const Workspace& f0 = workspaces[0]->fb;
+    const PreparedModel& f0 = workspaces[0]->prepared;
     for (size_t m = 0; m < M && together; ++m) {
       const GaussianHMM& a = *models[m];
-      const Workspace& f = workspaces[m]->fb;
+      const PreparedModel& f = workspaces[m]->prepared;
       together = lockstep_applies(a, *workspaces[m], settings.algorithm, settings.kernels) &&
                  a.n_states() == m0.n_states() && a.n_dims() == m0.n_dims() &&
                  a.covariance_type == m0.covariance_type && f.band_lo == f0.band_lo &&

@@ -37,9 +37,10 @@ Vector mean_viterbi_durations(const GaussianHMM& model, const SeqList& sequences
                               Workspace& ws) {
   Index max_len = 0;
   for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
-  ws.prepare(model, max_len);
+  const PreparedModel prepared(model);
+  ws.reserve(prepared, max_len);
   std::vector<VectorI> paths(sequences.size());
-  viterbi_paths(model, ws, sequences, paths);
+  viterbi_paths(model, prepared, ws, sequences, paths);
   return mean_path_durations(model, paths, weights);
 }
 

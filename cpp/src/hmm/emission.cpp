@@ -83,7 +83,6 @@ void EmissionCache::prepare(const GaussianHMM& model) {
   ensure_exact(mean, k, ld);
   mean.leftCols(d) = model.means;
   mean.rightCols(ld - d).setZero();
-  scratch.setZero(2 * ld);  // no allocation once sized; the padding lanes must be zero
   if (!full) {
     ensure_exact(half_precision, k, ld);
     half_precision.setZero();
@@ -190,28 +189,39 @@ void diag_kernel(const EmissionCache& c, Index d_rt, const double* x, Index k0, 
 }
 
 template <int D>
-void full_kernel(EmissionCache& c, Index d_rt, const double* x, Index k0, Index k1, double* out) {
+void full_kernel(const EmissionCache& c, Index d_rt, const double* x, Index k0, Index k1, double* out) {
   const Index d = D > 0 ? D : d_rt, ld = c.ld;
   const double* mu = c.mean.data();
-  double local[D > 0 ? D : 1];
-  double* e = D > 0 ? local : c.scratch.data() + ld;
+  // the differences x - mu on the stack (the cache is shared between threads: no scratch in it); above
+  // kStack dimensions they are recomputed where used (the same values)
+  constexpr Index kStack = D > 0 ? D : 64;
+  double local[kStack];
+  const bool kept = d <= kStack;
   for (Index i = k0; i < k1; ++i) {
     // z = (x - mu)' U, z_q = sum_{p <= q} (x_p - mu_p) U(p, q); log N = log_norm - |z|^2 / 2
     const double* m = mu + i * ld;
     const double* u = c.whiten.data() + i * d * ld;
-    for (Index j = 0; j < d; ++j) e[j] = x[j] - m[j];
     double s = 0.0;
-    for (Index q = 0; q < d; ++q) {
-      double z = 0.0;
-      for (Index p = 0; p <= q; ++p) z += e[p] * u[p * ld + q];
-      s += z * z;
+    if (kept) {
+      for (Index j = 0; j < d; ++j) local[j] = x[j] - m[j];
+      for (Index q = 0; q < d; ++q) {
+        double z = 0.0;
+        for (Index p = 0; p <= q; ++p) z += local[p] * u[p * ld + q];
+        s += z * z;
+      }
+    } else {
+      for (Index q = 0; q < d; ++q) {
+        double z = 0.0;
+        for (Index p = 0; p <= q; ++p) z += (x[p] - m[p]) * u[p * ld + q];
+        s += z * z;
+      }
     }
     out[i] = c.log_norm(i) - 0.5 * s;
   }
 }
 
 template <int D>
-void kernel(EmissionCache& c, Index d, const double* x, Index k0, Index k1, double* out) {
+void kernel(const EmissionCache& c, Index d, const double* x, Index k0, Index k1, double* out) {
   if (c.full)
     full_kernel<D>(c, d, x, k0, k1, out);
   else
@@ -222,7 +232,8 @@ void kernel(EmissionCache& c, Index d, const double* x, Index k0, Index k1, doub
 #pragma GCC pop_options
 #endif
 
-void log_emissions_frame(EmissionCache& cache, const double* x, Index k0, Index k1, double* out, Kernels kernels) {
+void log_emissions_frame(const EmissionCache& cache, const double* x, Index k0, Index k1, double* out,
+                         Kernels kernels) {
   if (k1 <= k0) return;
   const Index d = cache.n_dims;
   if (use_avx2(kernels) && (!cache.full || d <= 16)) {
@@ -248,8 +259,8 @@ void log_emissions_frame(EmissionCache& cache, const double* x, Index k0, Index 
   }
 }
 
-void log_emissions(const GaussianHMM& model, EmissionCache& cache, const Eigen::Ref<const MatrixR>& x, MatrixR& log_b,
-                   Kernels kernels) {
+void log_emissions(const GaussianHMM& model, const EmissionCache& cache, const Eigen::Ref<const MatrixR>& x,
+                   MatrixR& log_b, Kernels kernels) {
   const Index t = x.rows(), k = model.n_states();
   ensure(log_b, t, k);
   const Index stride = x.outerStride();

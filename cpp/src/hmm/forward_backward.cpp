@@ -50,8 +50,16 @@ bool drops_negligible(const Drops& d, double c_end, Index T) {
 }
 }  // namespace
 
-void Workspace::reserve(Index max_len, Index k) {
+StaleModel::StaleModel()
+    : InvalidArgument("prepared",
+                      "prepared for another model or an older version of this one (the model changed since): call "
+                      "prepared.prepare(model) again; C++ callers that write a GaussianHMM's fields must call "
+                      "model.touch() afterwards") {}
+
+void Workspace::reserve(const PreparedModel& pm, Index max_len) {
+  const Index k = pm.n_states;
   max_len = std::max<Index>(max_len, 1);
+  const Index v_row = pm.banded ? pm.v_row : 0;
   // T x K for the emissions, scaled emissions, alpha, beta, gamma and Viterbi back-pointers, and a few per frame
   if (log_b.rows() < max_len || log_b.cols() != k)
     check_allocation("X", static_cast<double>(max_len), 8.0 * (6.0 * static_cast<double>(k) + 6.0 + 3.0 * v_row),
@@ -63,14 +71,25 @@ void Workspace::reserve(Index max_len, Index k) {
   ensure(gamma, max_len, k);
   ensure(b_max, max_len);
   ensure(scale, max_len);
-  if (xi_sum.rows() != k) xi_sum.resize(k, k);
+  if (xi_sum.rows() != k || xi_sum.cols() != k) xi_sum.resize(k, k);
   if (tmp.size() != k) tmp.resize(k);
   if (psi.rows() < max_len || psi.cols() != k) psi.resize(std::max(max_len, psi.rows()), k);
-  if (banded && v_row > 0 && v_alpha.rows() < max_len) {
-    v_alpha.resize(max_len, v_row);
-    v_b.resize(max_len, v_row);
-    v_beta.resize(max_len, v_row);
+  if (pm.lockstep_band) {
+    const Index width = pm.band_in.rows();
+    if (band_acc.rows() != width || band_acc.cols() != k) band_acc.resize(width, k);
   }
+  if (v_row > 0) {
+    const Index width = pm.band_in.rows();
+    if (v_acc.rows() != width || v_acc.cols() != pm.v_kp) v_acc.resize(width, pm.v_kp);
+    if (v_lb.size() < pm.v_kp + 4) v_lb.resize(pm.v_kp + 4);
+    if (v_alpha.rows() < max_len || v_alpha.cols() != v_row) {
+      const Index rows = v_alpha.cols() == v_row ? std::max(max_len, v_alpha.rows()) : max_len;
+      v_alpha.resize(rows, v_row);
+      v_b.resize(rows, v_row);
+      v_beta.resize(rows, v_row);
+    }
+  }
+  if (log_work.size() < pm.log_work_size) log_work.resize(pm.log_work_size);
   if (win_lo.size() < max_len) {
     win_lo.resize(max_len);
     win_hi.resize(max_len);
@@ -82,17 +101,12 @@ void full_windows(Workspace& ws, Index T, Index n_states) {
   ws.win_hi.head(T).setConstant(n_states);
 }
 
-void Workspace::check_prepared(const GaussianHMM& model) const {
-  const Index k = model.n_states();
-  HMMOTION_CHECK_ARG(static_cast<Index>(in_offsets.size()) == k + 1 && emission.log_norm.size() == k &&
-                         log_transmat.rows() == k,
-                     "workspace", "not prepared for this model: call prepare(model) after changing it");
-}
-
-void Workspace::prepare(const GaussianHMM& model, Index max_len) {
+void PreparedModel::prepare(const GaussianHMM& model) {
+  version_ = 0;  // (until it is done: a prepare that throws leaves it stale)
   const Index k = model.n_states();
   emission.prepare(model);
-
+  n_states = k;
+  n_dims = model.n_dims();
   // edge lists of the non-zero transitions, their logs computed once (log a_ij on the edges only, the rest -inf:
   // a left-to-right model has 2K edges of K^2 entries)
   const Matrix& a = model.transmat;
@@ -145,7 +159,6 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
   if (lockstep_band) {
     band_in.setZero(width, k);
     band_out.setZero(width, k);
-    band_acc.setZero(width, k);
     for (Index w = 0; w < width; ++w) {
       const Index o = w - band_lo;
       for (Index j = 0; j < k; ++j)
@@ -161,8 +174,7 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
     for (Index w = 0; w < width; ++w)
       for (Index j = 0; j < k; ++j)
         if (band_in(w, j) > 0.0) log_band(w, j) = log_transmat(j - (w - band_lo), j);
-    const Index n = kernels::banded_log_forward_work(width, band_lo, kp);
-    if (log_work.size() < n) log_work.resize(n);
+    log_work_size = kernels::banded_log_forward_work(width, band_lo, kp);
     // the vectorised scaled pass
     v_kp = kp;
     v_mg = kernels::padded(std::max(band_lo, band_hi));
@@ -171,19 +183,13 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
     v_band_in.leftCols(k) = band_in;
     v_band_out.setZero(width, kp);
     v_band_out.leftCols(k) = band_out;
-    if (v_acc.rows() != width || v_acc.cols() != kp) v_acc.resize(width, kp);
     v_pi.setZero(kp);
     v_pi.head(k) = model.startprob;
     v_end.setZero(kp);
     v_end.head(k) = model.topology.end;
-    if (v_lb.size() != kp + 4) v_lb.resize(kp + 4);
-    if (v_alpha.cols() != v_row) {
-      v_alpha.resize(0, v_row);
-      v_b.resize(0, v_row);
-      v_beta.resize(0, v_row);
-    }
   } else {
     v_row = 0;
+    log_work_size = 0;
   }
   start_lo = k;
   start_hi = 0;
@@ -192,9 +198,9 @@ void Workspace::prepare(const GaussianHMM& model, Index max_len) {
       start_lo = std::min(start_lo, j);
       start_hi = j + 1;
     }
-  reserve(max_len, k);
   log_startprob = model.startprob.array().log().matrix();
   log_end = model.topology.end.array().log().matrix();
+  version_ = model.version();
 }
 
 void check_sequence(const GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, const char* arg) {
@@ -221,7 +227,7 @@ namespace {
 // ---- scaled pass ---------------------------------------------------------------------------------
 // Raw loops over row-major buffers: K is small (tens), where Eigen's per-row expression overhead dominates.
 // returns false when a scaling factor underflows (the caller then uses the log domain)
-bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& loglik) {
+bool scaled_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T, double& loglik) {
   const Index k = model.n_states();
   const Index ld = ws.log_b.cols();  // == k
   // scaled emissions b_t = exp(log_b_t - max_k log_b_t), one vectorised exp over the block
@@ -236,9 +242,9 @@ bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& lo
     for (Index j = 0; j < k; ++j) bt[j] = lb[j] - m;
   }
   exp_inplace(ws.b.data(), T * ld);
-  const Index* in_off = ws.in_offsets.data();
-  const Index* in_from = ws.in_from.data();
-  const double* in_p = ws.in_p.data();
+  const Index* in_off = pm.in_offsets.data();
+  const Index* in_from = pm.in_from.data();
+  const double* in_p = pm.in_p.data();
   // alpha_0 = pi .* b_0, normalised (Rabiner (1989) eq. 19 with the scaling of eq. 91)
   double* a0 = ws.alpha.data();
   double c = 0.0;
@@ -259,14 +265,14 @@ bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& lo
     double* an = ws.alpha.data() + t * ld;
     const double* bt = ws.b.data() + t * ld;
     c = 0.0;
-    if (ws.banded) {
+    if (pm.banded) {
       // one contiguous loop per diagonal o: an[j] += alpha_{t-1}(j - o) a(j - o, j)
       for (Index j = 0; j < k; ++j) an[j] = 0.0;
-      const Index width = ws.band_in.rows();
+      const Index width = pm.band_in.rows();
       for (Index w = 0; w < width; ++w) {
-        const Index o = w - ws.band_lo;
+        const Index o = w - pm.band_lo;
         const Index j0 = std::max<Index>(0, o), j1 = std::min<Index>(k, k + o);
-        for (Index j = j0; j < j1; ++j) an[j] += ap[j - o] * ws.band_in(w, j);
+        for (Index j = j0; j < j1; ++j) an[j] += ap[j - o] * pm.band_in(w, j);
       }
       for (Index j = 0; j < k; ++j) {
         an[j] *= bt[j];
@@ -300,13 +306,13 @@ bool scaled_forward(const GaussianHMM& model, Workspace& ws, Index T, double& lo
   return std::isfinite(loglik);
 }
 
-bool scaled_backward(const GaussianHMM& model, Workspace& ws, Index T) {
+bool scaled_backward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T) {
   const Index k = model.n_states();
   const Index ld = ws.beta.cols();
   const double c_end = ws.c_end;
-  const Index* out_off = ws.out_offsets.data();
-  const Index* out_to = ws.out_to.data();
-  const double* out_p = ws.out_p.data();
+  const Index* out_off = pm.out_offsets.data();
+  const Index* out_to = pm.out_to.data();
+  const double* out_p = pm.out_p.data();
   double* bl = ws.beta.data() + (T - 1) * ld;
   for (Index j = 0; j < k; ++j) bl[j] = model.topology.end(j) / c_end;
   bool finite = true;
@@ -318,14 +324,14 @@ bool scaled_backward(const GaussianHMM& model, Workspace& ws, Index T) {
     const double inv = 1.0 / ws.scale(t + 1);
     for (Index j = 0; j < k; ++j) w[j] *= bn[j] * inv;
     double* bc = ws.beta.data() + t * ld;
-    if (ws.banded) {
+    if (pm.banded) {
       // bc[i] = sum_o a(i, i + o) w[i + o], one contiguous loop per diagonal
       for (Index i = 0; i < k; ++i) bc[i] = 0.0;
-      const Index width = ws.band_out.rows();
+      const Index width = pm.band_out.rows();
       for (Index d = 0; d < width; ++d) {
-        const Index o = d - ws.band_lo;
+        const Index o = d - pm.band_lo;
         const Index i0 = std::max<Index>(0, -o), i1 = std::min<Index>(k, k - o);
-        for (Index i = i0; i < i1; ++i) bc[i] += ws.band_out(d, i) * w[i + o];
+        for (Index i = i0; i < i1; ++i) bc[i] += pm.band_out(d, i) * w[i + o];
       }
       for (Index i = 0; i < k; ++i) finite = finite && bc[i] <= std::numeric_limits<double>::max();
     } else {
@@ -340,7 +346,7 @@ bool scaled_backward(const GaussianHMM& model, Workspace& ws, Index T) {
   return finite;
 }
 
-void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
+void scaled_posteriors(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T) {
   const Index k = model.n_states();
   const Index ld = ws.gamma.cols();
   // gamma_t = alpha_t .* beta_t (rows sum to one up to rounding; renormalised)
@@ -364,20 +370,20 @@ void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
     ws.xi_sum.setZero();
     return;
   }
-  if (ws.dense) {
+  if (pm.dense) {
     ws.xi_sum.noalias() = ws.alpha.topRows(T - 1).transpose() * ws.b.middleRows(1, T - 1);
     ws.xi_sum.array() *= model.transmat.array();
     return;
   }
-  if (ws.banded) {
+  if (pm.banded) {
     // acc(d, i) = sum_t alpha_t(i) w_{t+1}(i + o): contiguous in i, then xi(i, i + o) = a(i, i + o) acc(d, i)
-    const Index width = ws.band_out.rows();
+    const Index width = pm.band_out.rows();
     ws.band_acc.setZero();
     for (Index t = 0; t + 1 < T; ++t) {
       const double* a = ws.alpha.data() + t * ld;
       const double* wn = ws.b.data() + (t + 1) * ld;
       for (Index d = 0; d < width; ++d) {
-        const Index o = d - ws.band_lo;
+        const Index o = d - pm.band_lo;
         const Index i0 = std::max<Index>(0, -o), i1 = std::min<Index>(k, k - o);
         double* acc = &ws.band_acc(d, 0);
         for (Index i = i0; i < i1; ++i) acc[i] += a[i] * wn[i + o];
@@ -385,21 +391,21 @@ void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
     }
     ws.xi_sum.setZero();
     for (Index d = 0; d < width; ++d) {
-      const Index o = d - ws.band_lo;
+      const Index o = d - pm.band_lo;
       for (Index i = std::max<Index>(0, -o); i < std::min<Index>(k, k - o); ++i)
-        ws.xi_sum(i, i + o) = ws.band_out(d, i) * ws.band_acc(d, i);
+        ws.xi_sum(i, i + o) = pm.band_out(d, i) * ws.band_acc(d, i);
     }
     return;
   }
   ws.xi_sum.setZero();
-  const Index* out_off = ws.out_offsets.data();
-  const Index* out_to = ws.out_to.data();
+  const Index* out_off = pm.out_offsets.data();
+  const Index* out_to = pm.out_to.data();
   for (Index i = 0; i < k; ++i) {
     for (Index e = out_off[i]; e < out_off[i + 1]; ++e) {
       const Index j = out_to[e];
       double acc = 0.0;
       for (Index t = 0; t + 1 < T; ++t) acc += ws.alpha(t, i) * ws.b(t + 1, j);
-      ws.xi_sum(i, j) = acc * ws.out_p[e];
+      ws.xi_sum(i, j) = acc * pm.out_p[e];
     }
   }
 }
@@ -415,12 +421,12 @@ void scaled_posteriors(const GaussianHMM& model, Workspace& ws, Index T) {
 #pragma GCC push_options
 #pragma GCC optimize("no-tree-vectorize", "no-tree-loop-distribute-patterns")
 #endif
-bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, double& loglik,
-                      Kernels kernels, Drops& drops) {
+bool windowed_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws,
+                      const Eigen::Ref<const MatrixR>& x, double& loglik, Kernels kernels, Drops& drops) {
   const Index k = model.n_states(), T = x.rows();
   const Index ld = ws.alpha.cols();  // == k
-  const Index width = ws.band_in.rows(), blo = ws.band_lo, bhi = ws.band_hi;
-  const double* bin = ws.band_in.data();
+  const Index width = pm.band_in.rows(), blo = pm.band_lo, bhi = pm.band_hi;
+  const double* bin = pm.band_in.data();
   const double* pi = model.startprob.data();
   const Index xs = x.outerStride();
   Index* wlo = ws.win_lo.data();
@@ -431,8 +437,8 @@ bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<
   for (Index t = 0; t < T; ++t) {
     double* an = ws.alpha.data() + t * ld;
     double* bt = ws.b.data() + t * ld;
-    const Index plo = t == 0 ? ws.start_lo : std::max<Index>(0, wlo[t - 1] - blo);
-    const Index phi = t == 0 ? ws.start_hi : std::min<Index>(k, whi[t - 1] + bhi);
+    const Index plo = t == 0 ? pm.start_lo : std::max<Index>(0, wlo[t - 1] - blo);
+    const Index phi = t == 0 ? pm.start_hi : std::min<Index>(k, whi[t - 1] + bhi);
     // pre_j = sum_i alpha_{t-1}(i) a_ij over the previous window (Rabiner (1989) eq. 20), or pi_j (eq. 19), into an
     if (t == 0) {
       for (Index j = plo; j < phi; ++j) an[j] = pi[j];
@@ -453,7 +459,7 @@ bool windowed_forward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<
     // other state, c_t < kTiny is what tells that exact zeros from underflow may have dropped the paths
     // that matter, and the sequence is redone in the log domain (a maximum over the reachable states only,
     // or any scaling that keeps c_t near 1, would hide it: tested). The exps run over the window only.
-    log_emissions_frame(ws.emission, x.data() + t * xs, 0, k, bt, kernels);
+    log_emissions_frame(pm.emission, x.data() + t * xs, 0, k, bt, kernels);
     double m = bt[0];
     for (Index j = 1; j < k; ++j) m = std::max(m, bt[j]);
     for (Index j = plo; j < phi; ++j) bt[j] -= m;
@@ -509,10 +515,10 @@ inline void windowed_gamma(Workspace& ws, Index t, Index k) {
 }
 
 // backward pass, state posteriors and transition posteriors in one sweep over the windows
-bool windowed_backward(const GaussianHMM& model, Workspace& ws, Index T) {
+bool windowed_backward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T) {
   const Index k = model.n_states(), ld = ws.beta.cols();
-  const Index width = ws.band_out.rows(), blo = ws.band_lo;
-  const double* bout = ws.band_out.data();
+  const Index width = pm.band_out.rows(), blo = pm.band_lo;
+  const double* bout = pm.band_out.data();
   const Index* wlo = ws.win_lo.data();
   const Index* whi = ws.win_hi.data();
   double* bl = ws.beta.data() + (T - 1) * ld;
@@ -597,43 +603,43 @@ double banded_log_forward_scalar(const double* lb, Index ldb, Index T, Index K, 
   return mx + std::log(s);
 }
 
-double log_forward(const GaussianHMM& model, Workspace& ws, Index T) {
+double log_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T) {
   const Index k = model.n_states();
-  ws.alpha.row(0) = ws.log_startprob.transpose() + ws.log_b.row(0);
+  ws.alpha.row(0) = pm.log_startprob.transpose() + ws.log_b.row(0);
   for (Index t = 1; t < T; ++t) {
     for (Index j = 0; j < k; ++j) {
       double m = kNegInf;
-      for (Index e = ws.in_offsets[j]; e < ws.in_offsets[j + 1]; ++e)
-        m = std::max(m, ws.alpha(t - 1, ws.in_from[e]) + ws.in_logp[e]);
+      for (Index e = pm.in_offsets[j]; e < pm.in_offsets[j + 1]; ++e)
+        m = std::max(m, ws.alpha(t - 1, pm.in_from[e]) + pm.in_logp[e]);
       double s = 0.0;
       if (m > kNegInf)
-        for (Index e = ws.in_offsets[j]; e < ws.in_offsets[j + 1]; ++e)
-          s += std::exp(ws.alpha(t - 1, ws.in_from[e]) + ws.in_logp[e] - m);
+        for (Index e = pm.in_offsets[j]; e < pm.in_offsets[j + 1]; ++e)
+          s += std::exp(ws.alpha(t - 1, pm.in_from[e]) + pm.in_logp[e] - m);
       ws.alpha(t, j) = (m > kNegInf ? m + std::log(s) : kNegInf) + ws.log_b(t, j);
     }
   }
-  return logsumexp(ws.alpha.row(T - 1) + ws.log_end.transpose());
+  return logsumexp(ws.alpha.row(T - 1) + pm.log_end.transpose());
 }
 
-void log_backward(const GaussianHMM& model, Workspace& ws, Index T) {
+void log_backward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T) {
   const Index k = model.n_states();
-  ws.beta.row(T - 1) = ws.log_end.transpose();
+  ws.beta.row(T - 1) = pm.log_end.transpose();
   for (Index t = T - 2; t >= 0; --t) {
     ws.tmp = ws.log_b.row(t + 1) + ws.beta.row(t + 1);
     for (Index i = 0; i < k; ++i) {
       double m = kNegInf;
-      for (Index e = ws.out_offsets[i]; e < ws.out_offsets[i + 1]; ++e)
-        m = std::max(m, ws.out_logp[e] + ws.tmp(ws.out_to[e]));
+      for (Index e = pm.out_offsets[i]; e < pm.out_offsets[i + 1]; ++e)
+        m = std::max(m, pm.out_logp[e] + ws.tmp(pm.out_to[e]));
       double s = 0.0;
       if (m > kNegInf)
-        for (Index e = ws.out_offsets[i]; e < ws.out_offsets[i + 1]; ++e)
-          s += std::exp(ws.out_logp[e] + ws.tmp(ws.out_to[e]) - m);
+        for (Index e = pm.out_offsets[i]; e < pm.out_offsets[i + 1]; ++e)
+          s += std::exp(pm.out_logp[e] + ws.tmp(pm.out_to[e]) - m);
       ws.beta(t, i) = m > kNegInf ? m + std::log(s) : kNegInf;
     }
   }
 }
 
-void log_posteriors(const GaussianHMM& model, Workspace& ws, Index T, double loglik) {
+void log_posteriors(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T, double loglik) {
   const Index k = model.n_states();
   ws.gamma.topRows(T) = (ws.alpha.topRows(T) + ws.beta.topRows(T)).array() - loglik;
   // exactly 0 where the log posterior is -inf (or below the normal range): Eigen's vectorised exp clamps its
@@ -648,9 +654,9 @@ void log_posteriors(const GaussianHMM& model, Workspace& ws, Index T, double log
   for (Index t = 0; t + 1 < T; ++t) {
     ws.tmp = ws.log_b.row(t + 1) + ws.beta.row(t + 1);
     for (Index i = 0; i < k; ++i)
-      for (Index e = ws.out_offsets[i]; e < ws.out_offsets[i + 1]; ++e) {
-        const Index j = ws.out_to[e];
-        ws.xi_sum(i, j) += std::exp(ws.alpha(t, i) + ws.out_logp[e] + ws.tmp(j) - loglik);
+      for (Index e = pm.out_offsets[i]; e < pm.out_offsets[i + 1]; ++e) {
+        const Index j = pm.out_to[e];
+        ws.xi_sum(i, j) += std::exp(ws.alpha(t, i) + pm.out_logp[e] + ws.tmp(j) - loglik);
       }
   }
 }
@@ -659,48 +665,51 @@ void log_posteriors(const GaussianHMM& model, Workspace& ws, Index T, double log
 
 namespace {
 // log p(x) by the banded log-domain forward (no scaling, nothing underflows), vectorised over states with AVX2
-double banded_log_likelihood(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, bool avx2) {
-  log_emissions(model, ws.emission, x, ws.log_b, avx2 ? Kernels::Avx2 : Kernels::Scalar);
+double banded_log_likelihood(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws,
+                             const Eigen::Ref<const MatrixR>& x, bool avx2) {
+  log_emissions(model, pm.emission, x, ws.log_b, avx2 ? Kernels::Avx2 : Kernels::Scalar);
   const auto run = avx2 ? kernels::banded_log_forward_avx2 : banded_log_forward_scalar;
-  return run(ws.log_b.data(), ws.log_b.cols(), x.rows(), model.n_states(), ws.log_startprob.data(), ws.log_end.data(),
-             ws.log_band.data(), ws.log_band.rows(), ws.band_lo, ws.log_band.cols(), ws.log_work.data());
+  return run(ws.log_b.data(), ws.log_b.cols(), x.rows(), model.n_states(), pm.log_startprob.data(), pm.log_end.data(),
+             pm.log_band.data(), pm.log_band.rows(), pm.band_lo, pm.log_band.cols(), ws.log_work.data());
 }
 
 // Whether a banded scaled forward that dropped emissions (`d`) kept all the mass that matters. First the bound of
 // drops_negligible (no work); when it does not hold (a sequence far from the model, or thousands of frames), the
 // exact log-likelihood: the scaled pass stands when it lost at most 1e-12 max(1, |log p(x)|) of the mass (its
 // posteriors are then off by at most twice that), else the caller redoes the sequence in the log domain.
-bool scaled_pass_kept_the_mass(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
-                               const Drops& d, double c_end, double loglik, bool avx2) {
+bool scaled_pass_kept_the_mass(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws,
+                               const Eigen::Ref<const MatrixR>& x, const Drops& d, double c_end, double loglik,
+                               bool avx2) {
   if (drops_negligible(d, c_end, x.rows())) return true;
-  const double exact = banded_log_likelihood(model, ws, x, avx2);
+  const double exact = banded_log_likelihood(model, pm, ws, x, avx2);
   return std::abs(exact - loglik) <= 1e-12 * std::max(1.0, std::abs(exact));
 }
 
 // the windowed scaled pass, vectorised over whole rows of states (kernels::banded_forward/backward_avx2)
-bool vector_pass(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, double& loglik) {
+bool vector_pass(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
+                 double& loglik) {
   const Index T = x.rows(), k = model.n_states();
   kernels::BandedPass p;
   p.T = T;
   p.K = k;
-  p.kp = ws.v_kp;
-  p.mg = ws.v_mg;
-  p.row = ws.v_row;
-  p.width = ws.band_in.rows();
-  p.blo = ws.band_lo;
+  p.kp = pm.v_kp;
+  p.mg = pm.v_mg;
+  p.row = pm.v_row;
+  p.width = pm.band_in.rows();
+  p.blo = pm.band_lo;
   p.x = x.data();
   p.xs = x.outerStride();
   p.d = x.cols();
-  const EmissionCache& e = ws.emission;
+  const EmissionCache& e = pm.emission;
   p.full = e.full;
   p.mu_t = e.mean_t.data();
   p.cov_t = e.full ? e.whiten_t.data() : e.half_precision_t.data();
   p.log_norm_t = e.log_norm_t.data();
   p.ekp = e.kp;
-  p.pi = ws.v_pi.data();
-  p.end = ws.v_end.data();
-  p.band_in = ws.v_band_in.data();
-  p.band_out = ws.v_band_out.data();
+  p.pi = pm.v_pi.data();
+  p.end = pm.v_end.data();
+  p.band_in = pm.v_band_in.data();
+  p.band_out = pm.v_band_out.data();
   p.alpha = ws.v_alpha.data();
   p.b = ws.v_b.data();
   p.beta = ws.v_beta.data();
@@ -711,7 +720,7 @@ bool vector_pass(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const
   p.acc = ws.v_acc.data();
   p.lb = ws.v_lb.data();
   if (!kernels::banded_forward_avx2(p)) return false;
-  if (p.dropped && !scaled_pass_kept_the_mass(model, ws, x, Drops{true, p.drop_mantissa, p.drop_exponent, p.log_c},
+  if (p.dropped && !scaled_pass_kept_the_mass(model, pm, ws, x, Drops{true, p.drop_mantissa, p.drop_exponent, p.log_c},
                                               p.c_end, p.loglik, true))
     return false;
   if (!kernels::banded_backward_avx2(p)) return false;
@@ -721,7 +730,7 @@ bool vector_pass(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const
   for (Index d = 0; d < width; ++d) {
     const Index o = d - p.blo;
     for (Index i = std::max<Index>(0, -o); i < std::min<Index>(k, k - o); ++i)
-      ws.xi_sum(i, i + o) = ws.v_band_out(d, i) * ws.v_acc(d, i);
+      ws.xi_sum(i, i + o) = pm.v_band_out(d, i) * ws.v_acc(d, i);
   }
   loglik = p.loglik;
   return true;
@@ -736,34 +745,45 @@ double checked(double ll) {
 }
 }  // namespace
 
-double forward_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, Algorithm algorithm) {
+namespace {
+// forward_from_log_b on a checked PreparedModel and a reserved workspace
+double forward_on_log_b(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T,
+                        Algorithm algorithm) {
   double ll = 0.0;
-  if (algorithm == Algorithm::Scaled && scaled_forward(model, ws, T, ll)) return ll;
-  return checked(log_forward(model, ws, T));
+  if (algorithm == Algorithm::Scaled && scaled_forward(model, pm, ws, T, ll)) return ll;
+  return checked(log_forward(model, pm, ws, T));
+}
+}  // namespace
+
+double forward_from_log_b(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T,
+                          Algorithm algorithm) {
+  pm.check(model);
+  ws.reserve(pm, T);
+  return forward_on_log_b(model, pm, ws, T, algorithm);
 }
 
-double forward_log_likelihood(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
-                              Algorithm algorithm, Kernels kernels) {
-  ws.check_prepared(model);
+double forward_log_likelihood(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws,
+                              const Eigen::Ref<const MatrixR>& x, Algorithm algorithm, Kernels kernels) {
+  pm.check(model);
   if (kernels == Kernels::Reference) return checked(reference::log_likelihood(model, x));
   const bool avx2 = use_avx2(kernels);
   const Kernels resolved = avx2 ? Kernels::Avx2 : Kernels::Scalar;
-  ws.reserve(x.rows(), model.n_states());
-  if (ws.banded) {
+  ws.reserve(pm, x.rows());
+  if (pm.banded) {
     // the banded log-domain forward, vectorised over states, for either algorithm: no scaling to underflow, so
     // no second pass for sequences far from the model (the common case when a classifier scores a sequence
     // under every other label's model), and about as fast as the scaled pass for the rest
-    return checked(banded_log_likelihood(model, ws, x, avx2));
+    return checked(banded_log_likelihood(model, pm, ws, x, avx2));
   }
-  log_emissions(model, ws.emission, x, ws.log_b, resolved);
-  return forward_from_log_b(model, ws, x.rows(), algorithm);
+  log_emissions(model, pm.emission, x, ws.log_b, resolved);
+  return forward_on_log_b(model, pm, ws, x.rows(), algorithm);
 }
 
-PassResult forward_backward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
-                            Algorithm algorithm, Kernels kernels) {
+PassResult forward_backward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws,
+                            const Eigen::Ref<const MatrixR>& x, Algorithm algorithm, Kernels kernels) {
   const Index T = x.rows();
-  ws.check_prepared(model);
-  ws.reserve(T, model.n_states());
+  pm.check(model);
+  ws.reserve(pm, T);
   PassResult r;
   if (kernels == Kernels::Reference) {
     const reference::Posteriors p = reference::forward_backward(model, x);
@@ -776,16 +796,16 @@ PassResult forward_backward(const GaussianHMM& model, Workspace& ws, const Eigen
   }
   const bool avx2 = use_avx2(kernels);
   const Kernels resolved = avx2 ? Kernels::Avx2 : Kernels::Scalar;
-  if (algorithm == Algorithm::Scaled && ws.banded && avx2 && (!ws.emission.full || x.cols() <= 16)) {
-    if (vector_pass(model, ws, x, r.log_likelihood)) return r;
+  if (algorithm == Algorithm::Scaled && pm.banded && avx2 && (!pm.emission.full || x.cols() <= 16)) {
+    if (vector_pass(model, pm, ws, x, r.log_likelihood)) return r;
     algorithm = Algorithm::Log;  // the scalar windowed pass would underflow too
     r.used_log_domain = true;
   }
-  if (algorithm == Algorithm::Scaled && ws.banded) {
+  if (algorithm == Algorithm::Scaled && pm.banded) {
     double ll = 0.0;
     Drops drops;
-    if (windowed_forward(model, ws, x, ll, resolved, drops) &&
-        scaled_pass_kept_the_mass(model, ws, x, drops, ws.c_end, ll, avx2) && windowed_backward(model, ws, T)) {
+    if (windowed_forward(model, pm, ws, x, ll, resolved, drops) &&
+        scaled_pass_kept_the_mass(model, pm, ws, x, drops, ws.c_end, ll, avx2) && windowed_backward(model, pm, ws, T)) {
       r.log_likelihood = ll;
       return r;
     }
@@ -793,24 +813,24 @@ PassResult forward_backward(const GaussianHMM& model, Workspace& ws, const Eigen
     r.used_log_domain = true;
   }
   full_windows(ws, T, model.n_states());
-  log_emissions(model, ws.emission, x, ws.log_b, resolved);
+  log_emissions(model, pm.emission, x, ws.log_b, resolved);
   if (algorithm == Algorithm::Scaled) {
     double ll = 0.0;
-    if (scaled_forward(model, ws, T, ll) && scaled_backward(model, ws, T)) {
-      scaled_posteriors(model, ws, T);
+    if (scaled_forward(model, pm, ws, T, ll) && scaled_backward(model, pm, ws, T)) {
+      scaled_posteriors(model, pm, ws, T);
       r.log_likelihood = ll;
       return r;
     }
     r.used_log_domain = true;
   }
-  r.log_likelihood = checked(log_forward(model, ws, T));
+  r.log_likelihood = checked(log_forward(model, pm, ws, T));
   if (r.log_likelihood == kNegInf) {
     ws.gamma.topRows(T).setZero();
     ws.xi_sum.setZero();
     return r;
   }
-  log_backward(model, ws, T);
-  log_posteriors(model, ws, T, r.log_likelihood);
+  log_backward(model, pm, ws, T);
+  log_posteriors(model, pm, ws, T, r.log_likelihood);
   return r;
 }
 

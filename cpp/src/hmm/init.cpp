@@ -47,6 +47,7 @@ void set_global(GaussianHMM& model, const SeqList& sequences, const std::vector<
     else
       model.covariances[static_cast<size_t>(k)] = cov;
   }
+  model.touch();
 }
 
 // one frame's w x and w x x' (upper triangle, column-major (a, b) at a + b d) added to state sums f and c (the
@@ -187,10 +188,12 @@ InitResult init_segmental(GaussianHMM& model, const SeqList& sequences, const st
   };
   for (int it = 0; it < max_iter; ++it) {
     poll_interrupt();
-    ws.fb.prepare(model, max_len);
+    ws.prepared.prepare(model);
+    ws.fb.reserve(ws.prepared, max_len);
     bool changed = false;
     if (it > 0) mark_changed();
-    viterbi_paths(model, ws.fb, sequences, next, &log_probs, &reuse);  // four sequences at a time where it can
+    viterbi_paths(model, ws.prepared, ws.fb, sequences, next, &log_probs,
+                  &reuse);  // four sequences at a time where it can
     for (size_t n = 0; n < sequences.size(); ++n) {
       if (log_probs[n] == -std::numeric_limits<double>::infinity()) {
         next[n] = paths[n];  // keep the previous alignment for a sequence no path can emit
@@ -240,6 +243,7 @@ void init_random(GaussianHMM& model, const SeqList& sequences, const std::vector
     s += model.startprob(i);
   }
   model.startprob /= s;
+  model.touch();
 }
 
 }  // namespace hmmotion::hmm

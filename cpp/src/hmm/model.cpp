@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <deque>
 
@@ -144,6 +145,14 @@ void GaussianHMM::set_covariance(Index k, const Matrix& c) {
     variances.row(k) = c.diagonal().transpose();
   else
     covariances[static_cast<size_t>(k)] = c;
+  touch();
+}
+
+std::uint64_t GaussianHMM::next_version() {
+  // one counter for every model of the process (not scratch: a version identifies parameter values), so a
+  // PreparedModel of one model never passes for another's
+  static std::atomic<std::uint64_t> counter{0};
+  return counter.fetch_add(1, std::memory_order_relaxed) + 1;
 }
 
 namespace {

@@ -7,22 +7,25 @@
 
 namespace hmmotion::hmm {
 
-double viterbi_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, VectorI& path, Kernels kernels) {
+namespace {
+// viterbi_from_log_b on a checked PreparedModel and a reserved workspace
+double viterbi_on_log_b(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T, VectorI& path,
+                        Kernels kernels) {
   const Index k = model.n_states();
   if (path.size() != T) path.resize(T);
   auto& delta = ws.alpha;  // reuse the forward buffer
   // delta_0 = log pi + log b_0 (Rabiner (1989) eq. 32a)
-  delta.row(0) = ws.log_startprob.transpose() + ws.log_b.row(0);
+  delta.row(0) = pm.log_startprob.transpose() + ws.log_b.row(0);
   ws.psi.row(0).setConstant(-1);
-  if (ws.banded && ws.band_lo == 0 && ws.band_in.rows() == 2 && k <= 64 && T > 1 && use_avx2(kernels)) {
+  if (pm.banded && pm.band_lo == 0 && pm.band_in.rows() == 2 && k <= 64 && T > 1 && use_avx2(kernels)) {
     // left-to-right without skips: the recursion vectorised over states (same maxima, same tie rule)
-    kernels::viterbi_ltr2_avx2(ws.log_b.data(), ws.log_b.cols(), T, k, delta.data(), ws.log_band.data(),
-                               ws.log_band.cols(), ws.psi.data(), ws.psi.cols(), delta.data() + (T - 1) * delta.cols());
-  } else if (ws.banded) {
+    kernels::viterbi_ltr2_avx2(ws.log_b.data(), ws.log_b.cols(), T, k, delta.data(), pm.log_band.data(),
+                               pm.log_band.cols(), ws.psi.data(), ws.psi.cols(), delta.data() + (T - 1) * delta.cols());
+  } else if (pm.banded) {
     // banded transitions: the candidates of state j are i = j - o for the band's diagonals o, visited in
     // increasing i so that ties go to the smallest i as in the edge-list loop below
-    const Index width = ws.band_in.rows(), blo = ws.band_lo, ld = delta.cols();
-    const double* lt = ws.log_transmat.data();  // column-major: log a_ij at i + j k
+    const Index width = pm.band_in.rows(), blo = pm.band_lo, ld = delta.cols();
+    const double* lt = pm.log_transmat.data();  // column-major: log a_ij at i + j k
     for (Index t = 1; t < T; ++t) {
       const double* dp = delta.data() + (t - 1) * ld;
       double* dn = delta.data() + t * ld;
@@ -51,11 +54,11 @@ double viterbi_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, Vect
       for (Index j = 0; j < k; ++j) {
         double best = kNegInf;
         Index arg = -1;
-        for (Index e = ws.in_offsets[j]; e < ws.in_offsets[j + 1]; ++e) {
-          const double v = delta(t - 1, ws.in_from[e]) + ws.in_logp[e];
+        for (Index e = pm.in_offsets[j]; e < pm.in_offsets[j + 1]; ++e) {
+          const double v = delta(t - 1, pm.in_from[e]) + pm.in_logp[e];
           if (v > best) {
             best = v;
-            arg = ws.in_from[e];
+            arg = pm.in_from[e];
           }
         }
         delta(t, j) = best + ws.log_b(t, j);
@@ -67,7 +70,7 @@ double viterbi_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, Vect
   double best = kNegInf;
   Index last = -1;
   for (Index i = 0; i < k; ++i) {
-    const double v = delta(T - 1, i) + ws.log_end(i);
+    const double v = delta(T - 1, i) + pm.log_end(i);
     if (v > best) {
       best = v;
       last = i;
@@ -82,13 +85,22 @@ double viterbi_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, Vect
   return best;
 }
 
-double viterbi(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x, VectorI& path,
-               Kernels kernels) {
-  ws.check_prepared(model);
+}  // namespace
+
+double viterbi_from_log_b(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T, VectorI& path,
+                          Kernels kernels) {
+  pm.check(model);
+  ws.reserve(pm, T);
+  return viterbi_on_log_b(model, pm, ws, T, path, kernels);
+}
+
+double viterbi(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
+               VectorI& path, Kernels kernels) {
+  pm.check(model);
   if (kernels == Kernels::Reference) return reference::viterbi(model, x, path);
-  ws.reserve(x.rows(), model.n_states());
-  log_emissions(model, ws.emission, x, ws.log_b, kernels);
-  return viterbi_from_log_b(model, ws, x.rows(), path, kernels);
+  ws.reserve(pm, x.rows());
+  log_emissions(model, pm.emission, x, ws.log_b, kernels);
+  return viterbi_on_log_b(model, pm, ws, x.rows(), path, kernels);
 }
 
 }  // namespace hmmotion::hmm

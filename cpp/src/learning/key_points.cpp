@@ -41,11 +41,11 @@ CommonKeyPointResult common_key_points(const SeqList& seqs, const CommonKeyPoint
   std::vector<int> visits(static_cast<size_t>(K), 0);
   MatrixR sum = MatrixR::Zero(K, F);
   Vector count = Vector::Zero(K);
+  const hmm::PreparedModel prepared(out.model);
   hmm::Workspace fb;
-  fb.prepare(out.model);
   for (const SeqView& x : seqs) {
     VectorI path;
-    const double lp = hmm::viterbi(out.model, fb, x, path);
+    const double lp = hmm::viterbi(out.model, prepared, fb, x, path);
     if (!std::isfinite(lp))
       throw NumericalError("common_key_points: a key-point sequence has no Viterbi path (too short for the topology?)");
     std::vector<bool> seen(static_cast<size_t>(K), false);

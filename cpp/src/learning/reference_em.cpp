@@ -101,7 +101,8 @@ double reference_log_likelihood(const hmm::GaussianHMM& model, const CandidateSe
                                 hmm::Algorithm algorithm, hmm::Kernels kernels) {
   Index max_len = 0;
   for (const auto& c : candidates) max_len = std::max(max_len, c.front().rows());
-  ws.train.fb.prepare(model, max_len);
+  ws.train.prepared.prepare(model);
+  ws.train.fb.reserve(ws.train.prepared, max_len);
   ws.loglik.resize(candidates.size());
   double J = 0.0;
   for (size_t l = 0; l < candidates.size(); ++l) {
@@ -109,7 +110,8 @@ double reference_log_likelihood(const hmm::GaussianHMM& model, const CandidateSe
     double m = kNegInf;
     for (size_t r = 0; r < candidates[l].size(); ++r) {
       if (weights[l][r] <= 0.0) continue;
-      ws.loglik[l][r] = hmm::forward_log_likelihood(model, ws.train.fb, candidates[l][r], algorithm, kernels);
+      ws.loglik[l][r] =
+          hmm::forward_log_likelihood(model, ws.train.prepared, ws.train.fb, candidates[l][r], algorithm, kernels);
       m = logaddexp(m, std::log(weights[l][r]) + ws.loglik[l][r]);
     }
     J += m;

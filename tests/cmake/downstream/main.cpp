@@ -23,9 +23,9 @@ int main() {
   hmm::TrainSettings settings;
   settings.n_iter = 10;
   const hmm::TrainResult r = hmm::baum_welch(model, seqs, {}, settings, ws);
+  const hmm::PreparedModel prepared(model);
   hmm::Workspace fb;
-  fb.prepare(model, a.rows());
-  const double ll = hmm::forward_log_likelihood(model, fb, a);
+  const double ll = hmm::forward_log_likelihood(model, prepared, fb, a);
   std::cout << "hmmotion " << version() << ": " << r.n_iter << " EM iterations, log-likelihood " << ll << "\n";
   if (std::strcmp(version(), EXPECTED_VERSION) != 0) {
     std::cerr << "version() is " << version() << ", the package config says " << EXPECTED_VERSION << "\n";

@@ -82,9 +82,9 @@ BOOST_AUTO_TEST_CASE(entry_points_refuse_sizes_over_the_limit_naming_the_argumen
   BOOST_TEST(refused([&] { trajectory::state_sequence(order, counts); }) == "counts");
   MatrixR x = MatrixR::Zero(3, 2);
   BOOST_TEST(refused([&] { trajectory::resample(x, Index(1) << 40); }) == "n");
+  const hmm::PreparedModel prepared(model);
   hmm::Workspace ws;
-  ws.prepare(model, 10);
-  BOOST_TEST(refused([&] { ws.reserve(Index(1) << 40, 2); }) == "X");
+  BOOST_TEST(refused([&] { ws.reserve(prepared, Index(1) << 40); }) == "X");
   // sizes within the limit still work
   BOOST_CHECK_NO_THROW(hmm::sample(model, 100, rng, states, obs));
   BOOST_TEST(obs.rows() == 100);

@@ -33,6 +33,7 @@ inline hmm::GaussianHMM random_model(const hmm::Topology& topo, Index d, hmm::Co
     s += m.startprob(i);
   }
   m.startprob /= s;
+  m.touch();  // the fields were written directly
   return m;
 }
 

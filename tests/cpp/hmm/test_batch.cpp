@@ -73,21 +73,21 @@ BOOST_AUTO_TEST_CASE(batch_scoring_and_viterbi_equal_the_per_sequence_passes) {
       const auto data = make_data(m, n, ++seed);
       const SeqList s = views(data);
       Workspace ws, ref;
-      ws.prepare(m, 10);  // smaller than the sequences: the batch calls grow the buffers themselves
-      ref.prepare(m, 100);
+      PreparedModel pm(m);  // smaller than the sequences: the batch calls grow the buffers themselves
+      PreparedModel ref_pm(m);
       std::vector<double> ll(2 * static_cast<size_t>(n), 123.0);
-      forward_log_likelihoods(m, ws, s, ll.data(), 2);  // every other entry: the stride
+      forward_log_likelihoods(m, pm, ws, s, ll.data(), 2);  // every other entry: the stride
       std::vector<VectorI> paths;
       std::vector<double> lp;
-      viterbi_paths(m, ws, s, paths, &lp);
+      viterbi_paths(m, pm, ws, s, paths, &lp);
       BOOST_REQUIRE_EQUAL(paths.size(), s.size());
       for (int i = 0; i < n; ++i) {
         BOOST_TEST_CONTEXT("K " << m.n_states() << " D " << c.d << " full " << (c.cov == CovarianceType::Full) << " n "
                                 << n << " sequence " << i << " T " << s[i].rows()) {
-          BOOST_TEST(ll[2 * i] == forward_log_likelihood(m, ref, s[i]), boost::test_tools::tolerance(1e-13));
+          BOOST_TEST(ll[2 * i] == forward_log_likelihood(m, ref_pm, ref, s[i]), boost::test_tools::tolerance(1e-13));
           BOOST_TEST(ll[2 * i + 1] == 123.0);
           VectorI path;
-          const double v = viterbi(m, ref, s[i], path);
+          const double v = viterbi(m, ref_pm, ref, s[i], path);
           BOOST_TEST(lp[i] == v);
           BOOST_TEST(paths[i] == path);
         }
@@ -106,25 +106,26 @@ BOOST_AUTO_TEST_CASE(viterbi_density_reuse_recomputes_the_marked_states_only) {
       const auto data = make_data(m, 7, 21);
       const SeqList s = views(data);
       Workspace ws, ref;
-      ws.prepare(m, 100);
+      PreparedModel pm(m);
       DensityReuse reuse;
       std::vector<VectorI> paths, want;
       std::vector<double> lp, want_lp;
-      viterbi_paths(m, ws, s, paths, &lp, &reuse);
-      ref.prepare(m, 100);
-      viterbi_paths(m, ref, s, want, &want_lp);
+      viterbi_paths(m, pm, ws, s, paths, &lp, &reuse);
+      PreparedModel ref_pm(m);
+      viterbi_paths(m, ref_pm, ref, s, want, &want_lp);
       BOOST_TEST(lp == want_lp);
       auto m2 = m;  // states 3 and 11 move onto the data
       for (Index j : {3, 11}) m2.means.row(j) = data[0].row(data[0].rows() / 2);
-      ws.prepare(m2, 100);
-      viterbi_paths(m2, ws, s, paths, &lp, &reuse);  // nothing marked: the old densities of 3 and 11
+      m2.touch();
+      PreparedModel pm2(m2);                              // the same workspace ws: scratch only, it serves m2 as well
+      viterbi_paths(m2, pm2, ws, s, paths, &lp, &reuse);  // nothing marked: the old densities of 3 and 11
       BOOST_TEST(lp == want_lp);
       reuse.changed[3] = reuse.changed[11] = 1;
       std::vector<VectorI> paths2;
       std::vector<double> lp2;
-      viterbi_paths(m2, ws, s, paths2, &lp2, &reuse);
-      ref.prepare(m2, 100);
-      viterbi_paths(m2, ref, s, want, &want_lp);
+      viterbi_paths(m2, pm2, ws, s, paths2, &lp2, &reuse);
+      PreparedModel ref_pm2(m2);
+      viterbi_paths(m2, ref_pm2, ref, s, want, &want_lp);
       BOOST_TEST_CONTEXT("D " << d << " full " << (cov == CovarianceType::Full)) {
         BOOST_TEST(lp2 == want_lp);
         BOOST_TEST(lp2 != lp);  // the move changed the result, so the check above can fail
@@ -166,8 +167,8 @@ BOOST_AUTO_TEST_CASE(init_segmental_with_kept_densities_equals_the_plain_loop) {
     estimate_from_alignment(b, s, {}, paths, wb);
     int passes = 0;
     for (; passes < 20; ++passes) {
-      wb.fb.prepare(b, 200);
-      viterbi_paths(b, wb.fb, s, next);
+      wb.prepared.prepare(b);
+      viterbi_paths(b, wb.prepared, wb.fb, s, next);
       bool changed = false;
       for (size_t n = 0; n < s.size(); ++n) changed = changed || next[n] != paths[n];
       if (!changed) break;
@@ -193,15 +194,14 @@ BOOST_AUTO_TEST_CASE(batch_kernels_agree_with_the_scalar_passes) {
   const auto data = make_data(m, 7, 3);
   const SeqList s = views(data);
   Workspace ws;
-  ws.prepare(m, 100);
+  PreparedModel pm(m);
   std::vector<double> fast(7), slow(7);
   std::vector<VectorI> pf, ps;
   std::vector<double> lf, ls;
-  forward_log_likelihoods(m, ws, s, fast.data());
-  viterbi_paths(m, ws, s, pf, &lf);
-  ws.prepare(m, 100);
-  forward_log_likelihoods(m, ws, s, slow.data(), 1, Algorithm::Scaled, Kernels::Scalar);
-  viterbi_paths(m, ws, s, ps, &ls, nullptr, Kernels::Scalar);
+  forward_log_likelihoods(m, pm, ws, s, fast.data());
+  viterbi_paths(m, pm, ws, s, pf, &lf);
+  forward_log_likelihoods(m, pm, ws, s, slow.data(), 1, Algorithm::Scaled, Kernels::Scalar);
+  viterbi_paths(m, pm, ws, s, ps, &ls, nullptr, Kernels::Scalar);
   for (size_t i = 0; i < s.size(); ++i) {
     BOOST_TEST(fast[i] == slow[i], boost::test_tools::tolerance(1e-12));
     BOOST_TEST(lf[i] == ls[i], boost::test_tools::tolerance(1e-10));
@@ -216,15 +216,15 @@ BOOST_AUTO_TEST_CASE(batch_calls_allocate_nothing_after_the_first) {
     const auto data = make_data(m, 6, 5);
     const SeqList s = views(data);
     Workspace ws;
-    ws.prepare(m, 100);
+    PreparedModel pm(m);
     std::vector<double> ll(6), lp;
     std::vector<VectorI> paths;
-    forward_log_likelihoods(m, ws, s, ll.data());
-    viterbi_paths(m, ws, s, paths, &lp);
+    forward_log_likelihoods(m, pm, ws, s, ll.data());
+    viterbi_paths(m, pm, ws, s, paths, &lp);
     BOOST_TEST(count_allocations([&] {
                  for (int r = 0; r < 3; ++r) {
-                   forward_log_likelihoods(m, ws, s, ll.data());
-                   viterbi_paths(m, ws, s, paths, &lp);
+                   forward_log_likelihoods(m, pm, ws, s, ll.data());
+                   viterbi_paths(m, pm, ws, s, paths, &lp);
                  }
                }) == 0);
   }

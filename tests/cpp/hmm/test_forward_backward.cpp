@@ -56,18 +56,18 @@ void check_against_brute(const Topology& topo, CovarianceType cov, std::uint64_t
   const MatrixR x = test::random_data(frames, 2, seed + 100);
   const Brute b = enumerate(m, x);
   Workspace ws;
-  ws.prepare(m, x.rows());
-  if (topo.n_states() >= 6) BOOST_TEST(ws.banded);
+  PreparedModel pm(m);
+  if (topo.n_states() >= 6) BOOST_TEST(pm.banded);
   for (Algorithm a : {Algorithm::Scaled, Algorithm::Log}) {
-    const PassResult r = forward_backward(m, ws, x, a);
+    const PassResult r = forward_backward(m, pm, ws, x, a);
     BOOST_TEST(r.log_likelihood == b.loglik, tt::tolerance(1e-10));
-    BOOST_TEST(forward_log_likelihood(m, ws, x, a) == b.loglik, tt::tolerance(1e-10));
-    forward_backward(m, ws, x, a);
+    BOOST_TEST(forward_log_likelihood(m, pm, ws, x, a) == b.loglik, tt::tolerance(1e-10));
+    forward_backward(m, pm, ws, x, a);
     for (Index t = 0; t < x.rows(); ++t)
       for (Index i = 0; i < m.n_states(); ++i) BOOST_TEST(ws.gamma(t, i) == b.gamma(t, i), tt::tolerance(1e-9));
   }
   VectorI path;
-  const double lp = viterbi(m, ws, x, path);
+  const double lp = viterbi(m, pm, ws, x, path);
   BOOST_TEST(lp == b.best, tt::tolerance(1e-10));
   BOOST_TEST((path == b.best_path));
 }
@@ -97,12 +97,12 @@ BOOST_AUTO_TEST_CASE(scaled_and_log_domain_agree_on_posteriors_and_transitions) 
       const auto m = test::random_model(topo, 3, cov, 7);
       const MatrixR x = test::random_data(200, 3, 8);
       Workspace ws;
-      ws.prepare(m, 200);
-      const PassResult a = forward_backward(m, ws, x, Algorithm::Scaled);
+      PreparedModel pm(m);
+      const PassResult a = forward_backward(m, pm, ws, x, Algorithm::Scaled);
       BOOST_TEST(!a.used_log_domain);
       const MatrixR g = ws.gamma.topRows(200);
       const Matrix xi = ws.xi_sum;
-      const PassResult b = forward_backward(m, ws, x, Algorithm::Log);
+      const PassResult b = forward_backward(m, pm, ws, x, Algorithm::Log);
       BOOST_TEST(a.log_likelihood == b.log_likelihood, tt::tolerance(1e-11));
       BOOST_TEST((g - ws.gamma.topRows(200)).cwiseAbs().maxCoeff() < 1e-9);
       BOOST_TEST((xi - ws.xi_sum).cwiseAbs().maxCoeff() < 1e-8);
@@ -117,11 +117,11 @@ BOOST_AUTO_TEST_CASE(no_underflow_on_100000_frames) {
   const auto m = test::random_model(Topology::left_to_right(10), 2, CovarianceType::Diagonal, 3);
   const MatrixR x = test::random_data(100000, 2, 4);
   Workspace ws;
-  ws.prepare(m, x.rows());
-  const PassResult a = forward_backward(m, ws, x, Algorithm::Scaled);
+  PreparedModel pm(m);
+  const PassResult a = forward_backward(m, pm, ws, x, Algorithm::Scaled);
   BOOST_TEST(std::isfinite(a.log_likelihood));
   BOOST_TEST(ws.gamma.topRows(x.rows()).allFinite());
-  const double b = forward_log_likelihood(m, ws, x, Algorithm::Log);
+  const double b = forward_log_likelihood(m, pm, ws, x, Algorithm::Log);
   BOOST_TEST(a.log_likelihood == b, tt::tolerance(1e-9));
 }
 
@@ -133,9 +133,9 @@ BOOST_AUTO_TEST_CASE(scaled_pass_falls_back_to_log_domain_when_scaling_underflow
   MatrixR x(6, 1);
   x << 0.0, 2000.0, 2000.0, 2000.0, 2000.0, 2000.0;  // state 1 must be visited although it explains nothing
   Workspace ws;
-  ws.prepare(m, 6);
-  const PassResult a = forward_backward(m, ws, x, Algorithm::Scaled);
-  const PassResult b = forward_backward(m, ws, x, Algorithm::Log);
+  PreparedModel pm(m);
+  const PassResult a = forward_backward(m, pm, ws, x, Algorithm::Scaled);
+  const PassResult b = forward_backward(m, pm, ws, x, Algorithm::Log);
   BOOST_TEST(a.used_log_domain);
   BOOST_TEST(std::isfinite(a.log_likelihood));
   BOOST_TEST(a.log_likelihood == b.log_likelihood, tt::tolerance(1e-12));
@@ -156,8 +156,9 @@ BOOST_AUTO_TEST_CASE(bad_sequences_are_rejected_with_the_argument_named) {
     return std::string(e.what()).find("finite") != std::string::npos;
   });
   Workspace unprepared;
+  const PreparedModel unprepared_pm;  // never prepared: stale for every model
   MatrixR ok = test::random_data(10, 2, 2);
-  BOOST_CHECK_THROW(forward_log_likelihood(m, unprepared, ok), InvalidArgument);
+  BOOST_CHECK_THROW(forward_log_likelihood(m, unprepared_pm, unprepared, ok), InvalidArgument);
 }
 
 BOOST_AUTO_TEST_CASE(banded_pass_matches_the_log_domain_on_sequences_the_model_explains_badly) {
@@ -169,16 +170,16 @@ BOOST_AUTO_TEST_CASE(banded_pass_matches_the_log_domain_on_sequences_the_model_e
       const auto m = test::random_model(Topology::left_to_right(12, seed == 3 ? 1 : 0), 3, cov, seed);
       const MatrixR x = test::random_data(150, 3, seed + 50, 20.0);
       Workspace ws;
-      ws.prepare(m, 150);
-      BOOST_TEST(ws.banded);
-      const PassResult a = forward_backward(m, ws, x, Algorithm::Scaled);
+      PreparedModel pm(m);
+      BOOST_TEST(pm.banded);
+      const PassResult a = forward_backward(m, pm, ws, x, Algorithm::Scaled);
       const MatrixR g = ws.gamma.topRows(150);
       const Matrix xi = ws.xi_sum;
       for (Index t = 0; t < 150; ++t)
         for (Index j = 0; j < m.n_states(); ++j)
           if (j < ws.win_lo(t) || j >= ws.win_hi(t)) BOOST_TEST(g(t, j) == 0.0);
-      const double scored = forward_log_likelihood(m, ws, x, Algorithm::Scaled);
-      const PassResult b = forward_backward(m, ws, x, Algorithm::Log);
+      const double scored = forward_log_likelihood(m, pm, ws, x, Algorithm::Scaled);
+      const PassResult b = forward_backward(m, pm, ws, x, Algorithm::Log);
       BOOST_TEST(a.log_likelihood == b.log_likelihood, tt::tolerance(1e-10));
       BOOST_TEST(scored == b.log_likelihood, tt::tolerance(1e-10));
       BOOST_TEST((g - ws.gamma.topRows(150)).cwiseAbs().maxCoeff() < 1e-8);
@@ -189,8 +190,9 @@ BOOST_AUTO_TEST_CASE(banded_pass_matches_the_log_domain_on_sequences_the_model_e
 
 BOOST_AUTO_TEST_CASE(emission_kernels_match_the_direct_density) {
   // the AVX2 and the baseline kernels, for dimensions with compile-time kernels (<= 8), the generic one
-  // (9) and one beyond the AVX2 full-covariance kernel's reach (17)
-  for (Index d : {1, 2, 3, 5, 6, 8, 9, 17}) {
+  // (9), one beyond the AVX2 full-covariance kernel's reach (17) and one beyond the generic kernel's stack buffer
+  // (70: the differences x - mu recomputed where used)
+  for (Index d : {1, 2, 3, 5, 6, 8, 9, 17, 70}) {
     for (auto cov : {CovarianceType::Diagonal, CovarianceType::Full}) {
       const auto m = test::random_model(Topology::left_to_right(5), d, cov, static_cast<std::uint64_t>(d));
       const MatrixR x = test::random_data(7, d, static_cast<std::uint64_t>(d) + 9);
@@ -220,16 +222,15 @@ BOOST_AUTO_TEST_CASE(banded_log_domain_forward_matches_the_dense_log_domain_pass
         if (skip == 1) m.startprob.setConstant(1.0 / 13);  // any start state
         const MatrixR x = test::random_data(120, 3, 60 + static_cast<std::uint64_t>(skip), scale);
         Workspace ws;
-        ws.prepare(m, 120);
-        BOOST_TEST(ws.banded);
-        const double dense = forward_backward(m, ws, x, Algorithm::Log).log_likelihood;
+        PreparedModel pm(m);
+        BOOST_TEST(pm.banded);
+        const double dense = forward_backward(m, pm, ws, x, Algorithm::Log).log_likelihood;
         BOOST_TEST(std::isfinite(dense));
         // the far sequences are ones where the scaled forward-backward underflows (and falls back)
-        if (scale > 10.0) BOOST_TEST(forward_backward(m, ws, x, Algorithm::Scaled).used_log_domain);
+        if (scale > 10.0) BOOST_TEST(forward_backward(m, pm, ws, x, Algorithm::Scaled).used_log_domain);
         for (Kernels kr : {Kernels::Auto, Kernels::Scalar}) {
-          ws.prepare(m, 120);
           for (Algorithm a : {Algorithm::Scaled, Algorithm::Log})
-            BOOST_TEST(forward_log_likelihood(m, ws, x, a, kr) == dense, tt::tolerance(1e-12));
+            BOOST_TEST(forward_log_likelihood(m, pm, ws, x, a, kr) == dense, tt::tolerance(1e-12));
         }
       }
     }
@@ -241,10 +242,10 @@ BOOST_AUTO_TEST_CASE(banded_log_domain_forward_gives_minus_infinity_when_no_path
   const auto m = test::random_model(Topology::left_to_right(12, 0, true), 2, CovarianceType::Diagonal, 4);
   const MatrixR x = test::random_data(12, 2, 5);
   Workspace ws;
-  ws.prepare(m, 12);
+  PreparedModel pm(m);
   for (Kernels kr : {Kernels::Auto, Kernels::Scalar}) {
-    BOOST_TEST(std::isfinite(forward_log_likelihood(m, ws, x, Algorithm::Scaled, kr)));
-    BOOST_TEST(forward_log_likelihood(m, ws, x.topRows(11), Algorithm::Scaled, kr) == kNegInf);
+    BOOST_TEST(std::isfinite(forward_log_likelihood(m, pm, ws, x, Algorithm::Scaled, kr)));
+    BOOST_TEST(forward_log_likelihood(m, pm, ws, x.topRows(11), Algorithm::Scaled, kr) == kNegInf);
   }
 }
 
@@ -264,13 +265,13 @@ BOOST_AUTO_TEST_CASE(vectorised_banded_pass_matches_the_scalar_windowed_pass) {
       const auto m = test::random_model(topos[n], 3, cov, 30 + n);
       const MatrixR x = test::random_data(90, 3, 40 + n);
       Workspace ws;
-      ws.prepare(m, 90);
-      BOOST_TEST(ws.banded);
-      const PassResult a = forward_backward(m, ws, x, Algorithm::Scaled, Kernels::Scalar);
+      PreparedModel pm(m);
+      BOOST_TEST(pm.banded);
+      const PassResult a = forward_backward(m, pm, ws, x, Algorithm::Scaled, Kernels::Scalar);
       const MatrixR g = ws.gamma.topRows(90);
       const Matrix xi = ws.xi_sum;
       const VectorI lo = ws.win_lo.head(90), hi = ws.win_hi.head(90);
-      const PassResult b = forward_backward(m, ws, x);
+      const PassResult b = forward_backward(m, pm, ws, x);
       BOOST_TEST(!a.used_log_domain);
       BOOST_TEST(!b.used_log_domain);
       BOOST_TEST(a.log_likelihood == b.log_likelihood, tt::tolerance(1e-12));
@@ -278,7 +279,7 @@ BOOST_AUTO_TEST_CASE(vectorised_banded_pass_matches_the_scalar_windowed_pass) {
       BOOST_TEST((xi - ws.xi_sum).cwiseAbs().maxCoeff() < 1e-10);
       BOOST_TEST((lo == ws.win_lo.head(90)));
       BOOST_TEST((hi == ws.win_hi.head(90)));
-      const PassResult c = forward_backward(m, ws, x, Algorithm::Log);
+      const PassResult c = forward_backward(m, pm, ws, x, Algorithm::Log);
       BOOST_TEST(b.log_likelihood == c.log_likelihood, tt::tolerance(1e-11));
     }
   }
@@ -293,10 +294,10 @@ BOOST_AUTO_TEST_CASE(vectorised_viterbi_matches_the_scalar_viterbi) {
         const auto m = test::random_model(Topology::left_to_right(18, 0, end), 3, cov, 70);
         const MatrixR x = test::random_data(80, 3, 71, scale);
         Workspace ws;
-        ws.prepare(m, 80);
+        PreparedModel pm(m);
         VectorI p_scalar, p_simd;
-        const double a = viterbi(m, ws, x, p_scalar, Kernels::Scalar);
-        const double b = viterbi(m, ws, x, p_simd);
+        const double a = viterbi(m, pm, ws, x, p_scalar, Kernels::Scalar);
+        const double b = viterbi(m, pm, ws, x, p_simd);
         BOOST_TEST(std::isfinite(a));
         BOOST_TEST(a == b, tt::tolerance(1e-12));
         BOOST_TEST((p_scalar == p_simd));

@@ -134,10 +134,10 @@ void check_far_case(const FarCase& f) {
   const reference::Posteriors ref = reference::forward_backward(m, x);
   const double post_tol = 1e-8 + 1e-12 * std::abs(ref.log_likelihood);
   Workspace ws;
-  ws.prepare(m, f.T);
-  BOOST_REQUIRE(ws.banded);
+  PreparedModel pm(m);
+  BOOST_REQUIRE(pm.banded);
   for (Kernels kr : fast_kernels()) BOOST_TEST_CONTEXT(f.name << " kernels " << to_string(kr)) {
-      const PassResult r = forward_backward(m, ws, x, Algorithm::Scaled, kr);
+      const PassResult r = forward_backward(m, pm, ws, x, Algorithm::Scaled, kr);
       BOOST_TEST(close(r.log_likelihood, ref.log_likelihood, 1e-9));
       BOOST_TEST((ws.gamma.topRows(f.T) - ref.gamma).cwiseAbs().maxCoeff() < post_tol);
       BOOST_TEST(rel_diff(ws.xi_sum, ref.xi_sum) < post_tol);
@@ -167,27 +167,27 @@ BOOST_AUTO_TEST_CASE(single_sequence_passes_match_the_reference) {
         const double post_tol = 1e-8 + 1e-12 * std::abs(ref.log_likelihood);
         BOOST_TEST(close(reference::log_likelihood(m, x), ref.log_likelihood, 1e-12));
         Workspace ws;
-        ws.prepare(m, T);
+        PreparedModel pm(m);
         for (Kernels kr : fast_kernels())
           for (Algorithm algo : {Algorithm::Scaled, Algorithm::Log}) {
             BOOST_TEST_CONTEXT(c.name << " T " << T << (far ? " far" : " near") << " kernels " << to_string(kr)
                                       << (algo == Algorithm::Log ? " log" : " scaled")) {
               // forward-only scoring
-              BOOST_TEST(close(forward_log_likelihood(m, ws, x, algo, kr), ref.log_likelihood, 1e-9));
+              BOOST_TEST(close(forward_log_likelihood(m, pm, ws, x, algo, kr), ref.log_likelihood, 1e-9));
               // forward-backward: log-likelihood, gamma (T x K), summed xi (K x K)
-              const PassResult r = forward_backward(m, ws, x, algo, kr);
+              const PassResult r = forward_backward(m, pm, ws, x, algo, kr);
               BOOST_TEST(close(r.log_likelihood, ref.log_likelihood, 1e-9));
               BOOST_TEST((ws.gamma.topRows(T) - ref.gamma).cwiseAbs().maxCoeff() < post_tol);
               BOOST_TEST(rel_diff(ws.xi_sum, ref.xi_sum) < post_tol);
               // Viterbi: the same score; the same path unless two paths tie to rounding
               VectorI path;
-              const double vit = viterbi(m, ws, x, path, kr);
+              const double vit = viterbi(m, pm, ws, x, path, kr);
               BOOST_TEST(close(vit, ref_vit, 1e-9));
               if (path != ref_path) BOOST_TEST(close(path_score(m, x, path), ref_vit, 1e-9));
             }
           }
         // the Reference kernels through the fast entry points are the reference
-        BOOST_TEST(forward_backward(m, ws, x, Algorithm::Scaled, Kernels::Reference).log_likelihood ==
+        BOOST_TEST(forward_backward(m, pm, ws, x, Algorithm::Scaled, Kernels::Reference).log_likelihood ==
                    ref.log_likelihood);
         BOOST_TEST((ws.gamma.topRows(T) == ref.gamma));
       }
@@ -226,14 +226,14 @@ BOOST_AUTO_TEST_CASE(batch_scoring_and_viterbi_match_the_reference) {
         ref_vit.push_back(reference::viterbi(m, data[n], ref_paths[n]));
       }
       Workspace ws;
-      ws.prepare(m, 120);
+      PreparedModel pm(m);
       for (Kernels kr : fast_kernels()) {
         BOOST_TEST_CONTEXT(c.name << (far ? " far" : " near") << " kernels " << to_string(kr)) {
           std::vector<double> ll(s.size());
-          forward_log_likelihoods(m, ws, s, ll.data(), 1, Algorithm::Scaled, kr);
+          forward_log_likelihoods(m, pm, ws, s, ll.data(), 1, Algorithm::Scaled, kr);
           std::vector<VectorI> paths;
           std::vector<double> lp;
-          viterbi_paths(m, ws, s, paths, &lp, nullptr, kr);
+          viterbi_paths(m, pm, ws, s, paths, &lp, nullptr, kr);
           for (size_t n = 0; n < s.size(); ++n) {
             BOOST_TEST(close(ll[n], ref_ll[n], 1e-9));
             BOOST_TEST(close(lp[n], ref_vit[n], 1e-9));
@@ -271,7 +271,6 @@ BOOST_AUTO_TEST_CASE(e_step_statistics_match_the_reference) {
             // (the lockstep pass accepts a lane whose sum_j alpha_t beta_t is within 1e-8 of 1: on data far from
             // the model its statistics carry that error)
             const double tol = far ? 1e-7 : 1e-8;
-            ws.fb.prepare(m);
             // (the per-sequence scaled banded passes; the lockstep pass, where it runs, is checked as well)
             const double total = e_step(m, ws, s, w, algo, kr);
             BOOST_TEST(close(total, ref_total, 1e-9));

@@ -1,4 +1,5 @@
-// Concurrency of the read-only algorithms: one const model shared by 8 threads, each with its own workspace,
+// Concurrency of the read-only algorithms: one const model and one const PreparedModel shared by 8 threads, each
+// with its own workspace,
 // gives exactly the serial results (scaled and log forward, forward-backward, Viterbi, the lockstep scoring),
 // and independent trainings in parallel threads equal the serial ones (the per-thread lockstep buffers). Run under
 // ThreadSanitizer by `HMMOTION_TSAN=1 bash tools/test.sh` (and CI) to catch races the comparisons might miss.
@@ -40,20 +41,20 @@ struct Answers {
   Vector batch;
 };
 
-Answers run(const GaussianHMM& m, const std::vector<MatrixR>& xs, Workspace& ws) {
+Answers run(const GaussianHMM& m, const PreparedModel& pm, const std::vector<MatrixR>& xs, Workspace& ws) {
   Answers a;
   for (const auto& x : xs) {
-    a.scaled.push_back(forward_log_likelihood(m, ws, x, Algorithm::Scaled));
-    a.log.push_back(forward_log_likelihood(m, ws, x, Algorithm::Log));
-    a.fb.push_back(forward_backward(m, ws, x, Algorithm::Scaled).log_likelihood);
+    a.scaled.push_back(forward_log_likelihood(m, pm, ws, x, Algorithm::Scaled));
+    a.log.push_back(forward_log_likelihood(m, pm, ws, x, Algorithm::Log));
+    a.fb.push_back(forward_backward(m, pm, ws, x, Algorithm::Scaled).log_likelihood);
     a.gammas.push_back(ws.gamma.topRows(x.rows()));
     VectorI p;
-    viterbi(m, ws, x, p);
+    viterbi(m, pm, ws, x, p);
     a.paths.push_back(p);
   }
   const SeqList views = views_of(xs);
   a.batch.resize(static_cast<Index>(xs.size()));
-  forward_log_likelihoods(m, ws, views, a.batch.data(), 1, Algorithm::Scaled);
+  forward_log_likelihoods(m, pm, ws, views, a.batch.data(), 1, Algorithm::Scaled);
   return a;
 }
 
@@ -87,17 +88,16 @@ BOOST_AUTO_TEST_CASE(shared_const_model_per_thread_workspaces) {
       const Topology topo = ergodic ? Topology::ergodic(6) : Topology::left_to_right(8, 1, false);
       const GaussianHMM m = random_model(topo, 3, cov, 11);
       const auto xs = data(9, 3, 5);
+      const PreparedModel pm(m);  // one, read by every thread
       Workspace ws0;
-      ws0.prepare(m);
-      const Answers serial = run(m, xs, ws0);
+      const Answers serial = run(m, pm, xs, ws0);
       std::atomic<int> bad{0};
       std::vector<std::thread> threads;
       for (int t = 0; t < kThreads; ++t)
         threads.emplace_back([&] {
           Workspace ws;
-          ws.prepare(m);
           for (int rep = 0; rep < 3; ++rep)
-            if (!same(run(m, xs, ws), serial)) ++bad;
+            if (!same(run(m, pm, xs, ws), serial)) ++bad;
         });
       for (auto& th : threads) th.join();
       BOOST_TEST(bad.load() == 0);

@@ -15,12 +15,12 @@
 
 namespace hmmotion::hmm {
 
-/// out[n * stride] = forward_log_likelihood(model, ws, sequences[n], algorithm, kernels) for every n (to rounding).
-/// `ws` must be prepared for `model`; the sequences must pass check_sequence. Allocation-free after the first call with
-/// as many frames. The lockstep passes run with Auto or Avx2 kernels only.
-void forward_log_likelihoods(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, double* out,
-                             Index stride = 1, Algorithm algorithm = Algorithm::Scaled,
-                             Kernels kernels = Kernels::Auto);
+/// out[n * stride] = forward_log_likelihood(model, prepared, ws, sequences[n], algorithm, kernels) for every n (to
+/// rounding). `prepared` must be prepared for `model` (else StaleModel); the sequences must pass check_sequence.
+/// Allocation-free after the first call with as many frames. The lockstep passes run with Auto or Avx2 kernels only.
+void forward_log_likelihoods(const GaussianHMM& model, const PreparedModel& prepared, Workspace& ws,
+                             const SeqList& sequences, double* out, Index stride = 1,
+                             Algorithm algorithm = Algorithm::Scaled, Kernels kernels = Kernels::Auto);
 
 /// The lane-interleaved frames and log densities of one viterbi_paths call, kept for the next call on the same
 /// sequences (HTK initialisation's passes): that call recomputes only the densities of the states marked in
@@ -38,12 +38,12 @@ struct DensityReuse {
   std::vector<Index> range;
 };
 
-/// viterbi(model, ws, sequences[n], paths[n]) for every n: paths[n] (T_n) and, when log_probs is not null,
-/// (*log_probs)[n] = log p(x_n, path_n | model), -inf (and a path of -1) when no path can emit x_n. `ws` must be
-/// prepared for `model`. With `reuse` (the same sequences as its last call), unchanged states' densities are kept
-/// (lockstep passes only: Auto or Avx2 kernels).
-void viterbi_paths(const GaussianHMM& model, Workspace& ws, const SeqList& sequences, std::vector<VectorI>& paths,
-                   std::vector<double>* log_probs = nullptr, DensityReuse* reuse = nullptr,
+/// viterbi(model, prepared, ws, sequences[n], paths[n]) for every n: paths[n] (T_n) and, when log_probs is not null,
+/// (*log_probs)[n] = log p(x_n, path_n | model), -inf (and a path of -1) when no path can emit x_n. `prepared` must be
+/// prepared for `model` (else StaleModel). With `reuse` (the same sequences as its last call), unchanged states'
+/// densities are kept (lockstep passes only: Auto or Avx2 kernels).
+void viterbi_paths(const GaussianHMM& model, const PreparedModel& prepared, Workspace& ws, const SeqList& sequences,
+                   std::vector<VectorI>& paths, std::vector<double>* log_probs = nullptr, DensityReuse* reuse = nullptr,
                    Kernels kernels = Kernels::Auto);
 
 }  // namespace hmmotion::hmm

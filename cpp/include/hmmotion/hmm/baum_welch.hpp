@@ -43,8 +43,11 @@ struct Statistics {
   void reset(const GaussianHMM& model);
 };
 
-/// Scratch for training; reused across calls.
+/// Scratch for training; reused across calls. Training changes the model every iteration, so the E-steps
+/// (e_step, e_step_each, baum_welch, init_segmental) re-prepare `prepared` from the model they are given at every
+/// call: it is theirs, not an input.
 struct TrainWorkspace {
+  PreparedModel prepared;  ///< the model of the current E-step, prepared by it
   Workspace fb;
   DensityReuse viterbi_reuse;  ///< the densities kept between init_segmental's Viterbi passes
   Statistics stats;

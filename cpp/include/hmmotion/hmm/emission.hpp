@@ -30,9 +30,8 @@ struct EmissionCache {
   MatrixR half_precision_t;             ///< (D x kp), diagonal models
   MatrixR whiten_t;                     ///< (D (D + 1) / 2 x kp), full models
   Vector log_norm_t;                    ///< (kp)
-  Vector scratch;                       ///< per-frame scratch (2 ld)
   std::vector<Eigen::LLT<Matrix>> llt;  ///< Cholesky factorisations, kept to reuse their storage
-  Matrix inv;                           ///< scratch (D x D)
+  Matrix inv;                           ///< scratch of prepare (D x D)
 
   /// Throws NumericalError if a covariance is not positive definite.
   void prepare(const GaussianHMM& model);
@@ -40,9 +39,9 @@ struct EmissionCache {
 
 /// out[k] = log N(x; mu_k, Sigma_k) for one frame x (D values) and the states k in [k0, k1) (direct form:
 /// differences to the means, then the diagonal precision or the whitening triangle). `cache` must be
-/// prepared; allocation-free. `kernels`: Reference and Scalar take the baseline kernel, Auto and Avx2 the AVX2 one
-/// (where the CPU has it; Avx2 throws InvalidArgument otherwise).
-void log_emissions_frame(EmissionCache& cache, const double* x, Index k0, Index k1, double* out,
+/// prepared; allocation-free; `cache` is only read (shareable between threads). `kernels`: Reference and Scalar take
+/// the baseline kernel, Auto and Avx2 the AVX2 one (where the CPU has it; Avx2 throws InvalidArgument otherwise).
+void log_emissions_frame(const EmissionCache& cache, const double* x, Index k0, Index k1, double* out,
                          Kernels kernels = Kernels::Auto);
 
 /// log N(x; mu_k, Sigma_k) of one state k of a full-covariance cache (cache.full), for one frame x (D values);
@@ -52,7 +51,7 @@ double full_state_log_density(const EmissionCache& cache, Index k, const double*
 
 /// log_b(t, k) = log N(x_t; mu_k, Sigma_k) for a sequence x (T x D). Writes the top T rows of `log_b`
 /// (resized to at least T x K). Allocation-free once `log_b` is large enough.
-void log_emissions(const GaussianHMM& model, EmissionCache& cache, const Eigen::Ref<const MatrixR>& x, MatrixR& log_b,
-                   Kernels kernels = Kernels::Auto);
+void log_emissions(const GaussianHMM& model, const EmissionCache& cache, const Eigen::Ref<const MatrixR>& x,
+                   MatrixR& log_b, Kernels kernels = Kernels::Auto);
 
 }  // namespace hmmotion::hmm

@@ -15,8 +15,10 @@
 // (docs/notes/hmm.md, "Dropped emissions").
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
+#include "hmmotion/core/error.hpp"
 #include "hmmotion/core/types.hpp"
 #include "hmmotion/hmm/emission.hpp"
 #include "hmmotion/hmm/model.hpp"
@@ -25,24 +27,41 @@ namespace hmmotion::hmm {
 
 enum class Algorithm { Scaled, Log };
 
-/// Scratch memory for forward-backward and Viterbi. Reused across calls: after the first call with the
-/// longest sequence, further calls allocate nothing. Not shared between threads.
-struct Workspace {
-  EmissionCache emission;
-  MatrixR log_b;       ///< log emission densities (T x K)
-  MatrixR b;           ///< exp(log_b - row max) (T x K)
-  Vector b_max;        ///< row maxima of log_b (T)
-  MatrixR alpha;       ///< scaled or log forward variables (T x K)
-  MatrixR beta;        ///< scaled or log backward variables (T x K)
-  Vector scale;        ///< scaling factors c_t (T)
-  double c_end = 1.0;  ///< sum_i alpha_T(i) e(i), the end-state factor of the last scaled pass
-  MatrixR gamma;       ///< state posteriors gamma_t(k) (T x K)
-  Matrix xi_sum;       ///< transition posteriors summed over t (K x K)
-  RowVector tmp;       ///< scratch (K)
+/// Thrown when a PreparedModel is used with a model whose parameter version differs from the one it was prepared
+/// for (another model, or this model after a change): re-prepare it. An InvalidArgument naming "prepared".
+class StaleModel : public InvalidArgument {
+ public:
+  StaleModel();
+};
+
+/// Everything the fast paths derive from a model's parameter values (docs/architecture.md, "Model / PreparedModel /
+/// Workspace"): the emission factors, the transitions as edge lists, bands and their logs, the padded AVX2
+/// layouts. Stamped with the model's version (GaussianHMM::version): every algorithm taking a PreparedModel throws
+/// StaleModel unless `prepared.version() == model.version()`, so a PreparedModel cannot compute with stale values
+/// (C++ callers writing a model's public fields must call model.touch(), model.hpp). Read-only once prepared: one
+/// PreparedModel may be used by any number of threads at once, each with its own Workspace. The fields are the
+/// internal layouts of the passes (read them, do not write them).
+struct PreparedModel {
+  PreparedModel() = default;
+  /// prepare(model).
+  explicit PreparedModel(const GaussianHMM& model) { prepare(model); }
+  /// Derive everything from the model's current parameters and take its version (reuses this object's storage:
+  /// no allocation when the sizes did not change). Throws NumericalError if a covariance is not positive definite.
+  void prepare(const GaussianHMM& model);
+  /// The model version this was prepared for (0: never prepared).
+  std::uint64_t version() const { return version_; }
+  /// Throws StaleModel unless prepared for `model`'s current version.
+  void check(const GaussianHMM& model) const {
+    if (version_ != model.version()) throw StaleModel();
+  }
+
+  Index n_states = 0, n_dims = 0;  ///< K, D
+  EmissionCache emission;          ///< per-state emission factors
   // transitions with a_ij > 0 as edge lists, grouped by destination (in_*) and by source (out_*)
   std::vector<Index> in_offsets, in_from, out_offsets, out_to;
   std::vector<double> in_p, in_logp, out_p, out_logp;
   Vector log_startprob, log_end;  ///< (K)
+  Matrix log_transmat;            ///< log a_ij (K x K)
   bool dense = true;              ///< use dense products (mask density above one quarter)
   // banded transitions (a_ij = 0 unless -band_lo <= j - i <= band_hi), e.g. left-to-right with skips: the
   // scaled passes then run as contiguous, vectorisable loops over diagonals instead of edge lists
@@ -51,22 +70,44 @@ struct Workspace {
   Index band_lo = 0, band_hi = 0;
   MatrixR band_in;   ///< band_in(w, j) = a(j - o, j), o = w - band_lo ((band_lo + band_hi + 1) x K)
   MatrixR band_out;  ///< band_out(w, i) = a(i, i + o) ((band_lo + band_hi + 1) x K)
-  MatrixR band_acc;  ///< scratch for transition posteriors ((band_lo + band_hi + 1) x K)
-  // the vectorised banded scaled pass (AVX2): rows of whole padded state vectors (kernels.hpp, BandedPass)
-  Index v_kp = 0, v_mg = 0, v_row = 0;   ///< K rounded up to 4, margin, row stride (v_kp + 2 v_mg)
-  MatrixR v_band_in, v_band_out, v_acc;  ///< band_in, band_out padded to v_kp columns; scratch ((width) x v_kp)
-  Vector v_pi, v_end, v_lb;              ///< startprob, topology.end padded (v_kp); emission scratch (v_kp + 4)
-  MatrixR v_alpha, v_b, v_beta;          ///< (T x v_row)
   MatrixR log_band;  ///< log band_in padded with -inf to a multiple of 4 columns, for the banded log-domain forward
-  Vector log_work;   ///< two padded rows of log alphas for the banded log-domain forward
+  Index log_work_size = 0;  ///< doubles of Workspace::log_work the banded log-domain forward needs
+  // the vectorised banded scaled pass (AVX2): rows of whole padded state vectors (kernels.hpp, BandedPass)
+  Index v_kp = 0, v_mg = 0, v_row = 0;  ///< K rounded up to 4, margin, row stride (v_kp + 2 v_mg)
+  MatrixR v_band_in, v_band_out;        ///< band_in, band_out padded to v_kp columns
+  Vector v_pi, v_end;                   ///< startprob, topology.end padded (v_kp)
+  Index start_lo = 0, start_hi = 0;     ///< hull of the states with startprob > 0
+
+ private:
+  std::uint64_t version_ = 0;
+};
+
+/// Scratch memory for forward-backward and Viterbi, sized from K, D, T (and the band of the PreparedModel in use):
+/// no parameter values, so one Workspace serves any sequence of models (every pass grows it to what it needs).
+/// Reused across calls: after the first call with the longest sequence, further calls with the same model shape
+/// allocate nothing. Not shared between threads (one per thread; the PreparedModel may be shared).
+struct Workspace {
+  MatrixR log_b;                 ///< log emission densities (T x K)
+  MatrixR b;                     ///< exp(log_b - row max) (T x K)
+  Vector b_max;                  ///< row maxima of log_b (T)
+  MatrixR alpha;                 ///< scaled or log forward variables (T x K)
+  MatrixR beta;                  ///< scaled or log backward variables (T x K)
+  Vector scale;                  ///< scaling factors c_t (T)
+  double c_end = 1.0;            ///< sum_i alpha_T(i) e(i), the end-state factor of the last scaled pass
+  MatrixR gamma;                 ///< state posteriors gamma_t(k) (T x K)
+  Matrix xi_sum;                 ///< transition posteriors summed over t (K x K)
+  RowVector tmp;                 ///< scratch (K)
+  MatrixR band_acc;              ///< scratch for transition posteriors ((band_lo + band_hi + 1) x K)
+  MatrixR v_acc;                 ///< the vectorised banded pass's transition posteriors (width x v_kp)
+  Vector v_lb;                   ///< its emission scratch (v_kp + 4)
+  MatrixR v_alpha, v_b, v_beta;  ///< its rows (T x v_row)
+  Vector log_work;               ///< two padded rows of log alphas for the banded log-domain forward
   // windows of the banded scaled pass: alpha_t and gamma_t are exactly zero outside the states
   // [win_lo(t), win_hi(t)) (states whose scaled emission underflows against the frame's best state drop
   // out, and a banded model can only move a band's width per frame), so emissions, exps, recursions and
   // the statistics of e_step run over these windows only (beta_t is computed inside them only). After a pass that fell
   // back to the log domain, or on a non-banded topology, every window is the whole range [0, K).
-  VectorI win_lo, win_hi;            ///< (T)
-  Index start_lo = 0, start_hi = 0;  ///< hull of the states with startprob > 0
-  Matrix log_transmat;               ///< log a_ij (K x K)
+  VectorI win_lo, win_hi;  ///< (T)
   // Viterbi
   Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> psi;  ///< back pointers (T x K)
   /// scratch of the lockstep batch kernels (batch.hpp: four sequences per AVX2 vector); grows to the longest group
@@ -83,13 +124,9 @@ struct Workspace {
     std::vector<unsigned char> moves;    ///< T K
   } lanes;
 
-  /// Read the model (transitions, covariance factors) and size for sequences up to `max_len` frames. Call
-  /// again whenever the model's parameters change; the passes below assume a prepared workspace.
-  void prepare(const GaussianHMM& model, Index max_len = 0);
-  /// Grow the per-frame buffers to at least T frames (no-op, no allocation, when already large enough).
-  void reserve(Index T, Index n_states);
-  /// Throws InvalidArgument("workspace") unless prepared for a model with this many states and dims.
-  void check_prepared(const GaussianHMM& model) const;
+  /// Grow the buffers to at least T frames of `prepared`'s shape (no-op, no allocation, when already large
+  /// enough). Every pass calls it; callers may call it ahead to allocate up front.
+  void reserve(const PreparedModel& prepared, Index T);
 };
 
 /// Set every window of the first T frames to the whole range [0, K).
@@ -101,18 +138,24 @@ struct PassResult {
   bool used_log_domain = false;  ///< the scaled pass underflowed and the log-domain pass was used
 };
 
-/// log p(x | model) by the forward pass only (x: T x D). `ws` must be prepared for `model`. `kernels` selects
-/// the implementation (hmm/kernels.hpp; Reference: reference::log_likelihood).
-double forward_log_likelihood(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
-                              Algorithm algorithm = Algorithm::Scaled, Kernels kernels = Kernels::Auto);
+/// log p(x | model) by the forward pass only (x: T x D). `prepared` must be prepared for `model` (else StaleModel);
+/// `ws` is any Workspace (grown as needed). `kernels` selects the implementation (hmm/kernels.hpp; Reference:
+/// reference::log_likelihood).
+double forward_log_likelihood(const GaussianHMM& model, const PreparedModel& prepared, Workspace& ws,
+                              const Eigen::Ref<const MatrixR>& x, Algorithm algorithm = Algorithm::Scaled,
+                              Kernels kernels = Kernels::Auto);
 
 /// Full pass: log-likelihood, ws.gamma (top T rows, T x K) and ws.xi_sum (K x K) (Rabiner (1989) eqs. 27 and
-/// 37; seed 000 eqs. A.9, A.13). Reference kernels: reference::forward_backward, copied into ws.
-PassResult forward_backward(const GaussianHMM& model, Workspace& ws, const Eigen::Ref<const MatrixR>& x,
-                            Algorithm algorithm = Algorithm::Scaled, Kernels kernels = Kernels::Auto);
+/// 37; seed 000 eqs. A.9, A.13). Reference kernels: reference::forward_backward, copied into ws. Throws StaleModel
+/// unless `prepared` is prepared for `model`.
+PassResult forward_backward(const GaussianHMM& model, const PreparedModel& prepared, Workspace& ws,
+                            const Eigen::Ref<const MatrixR>& x, Algorithm algorithm = Algorithm::Scaled,
+                            Kernels kernels = Kernels::Auto);
 
-/// Forward pass on precomputed log emissions (top T rows of ws.log_b), for callers that build their own.
-double forward_from_log_b(const GaussianHMM& model, Workspace& ws, Index T, Algorithm algorithm);
+/// Forward pass on precomputed log emissions (top T rows of ws.log_b, T x K), for callers that build their own.
+/// Throws StaleModel unless `prepared` is prepared for `model`.
+double forward_from_log_b(const GaussianHMM& model, const PreparedModel& prepared, Workspace& ws, Index T,
+                          Algorithm algorithm);
 
 /// Throws InvalidArgument(arg) unless x is T x D with finite entries and T >= the topology's min_length().
 void check_sequence(const GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, const char* arg);

@@ -1,7 +1,9 @@
 // The Gaussian HMM model: start and transition probabilities with a topology mask, one Gaussian per state.
-// Read-only for every algorithm (docs/architecture.md: a Model is read, a Workspace is written).
+// Read-only for every algorithm (docs/architecture.md: a Model is read, a PreparedModel is derived from it, a
+// Workspace is written).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -36,6 +38,14 @@ struct Topology {
 };
 
 /// A hidden Markov model with one Gaussian per state.
+///
+/// Versioning: every GaussianHMM carries a parameter version (`version()`), which a PreparedModel
+/// (forward_backward.hpp) records when it is prepared; the algorithms throw StaleModel when the two differ.
+/// The parameters are public fields, so **a C++ caller that writes a field (means, variances, covariances,
+/// startprob, transmat, topology, covariance_type) must call `touch()` afterwards**; the library's own
+/// mutation paths do (set_covariance, m_step, the initialisers, baum_welch). Versions are drawn from one
+/// process-wide counter, so two models share a version only when one is an unmodified copy of the other (equal
+/// parameters). var_floor is read by training only and needs no touch().
 struct GaussianHMM {
   CovarianceType covariance_type = CovarianceType::Diagonal;
   Topology topology;
@@ -55,8 +65,14 @@ struct GaussianHMM {
 
   /// The covariance of state k as a D x D matrix, whatever the covariance type.
   Matrix covariance(Index k) const;
-  /// Set the covariance of state k from a D x D matrix (its diagonal when Diagonal).
+  /// Set the covariance of state k from a D x D matrix (its diagonal when Diagonal); calls touch().
   void set_covariance(Index k, const Matrix& c);
+
+  /// The parameter version (see above): equal versions mean equal parameters, as long as every writer of the
+  /// public fields called touch().
+  std::uint64_t version() const { return version_; }
+  /// Mark the parameters as changed (a new version): call after writing any public field.
+  void touch() { version_ = next_version(); }
 
   /// Checks every parameter: shapes, finite, probabilities on the mask summing to one, covariances
   /// symmetric positive definite. Throws InvalidArgument naming the parameter.
@@ -69,6 +85,10 @@ struct GaussianHMM {
   /// The same model over a subset of the dimensions (marginal Gaussians), for scoring partial observations
   /// (seed 003 sec. II-B). `dims` are distinct indices in [0, D).
   GaussianHMM marginal(const std::vector<Index>& dims) const;
+
+ private:
+  static std::uint64_t next_version();
+  std::uint64_t version_ = next_version();
 };
 
 }  // namespace hmmotion::hmm
