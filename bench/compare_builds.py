@@ -93,6 +93,54 @@ def worker() -> None:
     print(json.dumps(out))
 
 
+def call_worker(call: str, cov: str, n: int) -> None:
+    """n calls of one GaussianHMM method on one LASA demo (for --callgrind-py: the instructions of n calls minus
+    those of 0 calls are the calls' own)."""
+    import numpy as np
+
+    import hmmotion
+    from hmmotion.datasets import lasa_features, load_lasa
+
+    demos = lasa_features(load_lasa(["GShape"])["GShape"], 100)
+    hmm = hmmotion.GaussianHMM(n_states=K, covariance_type=cov, n_iter=5, tol=-np.inf).fit(demos)
+    fn = getattr(hmm, call)
+    for _ in range(n):
+        fn(demos[0] if call != "score_many" else demos)
+
+
+def run_callgrind_py(pythons: dict, n: int, progress) -> list[str]:
+    lines = [
+        f"A: {pythons['A']}, B: {pythons['B']}; instructions (Ir, valgrind --tool=callgrind) per call of GaussianHMM "
+        f"methods through the bindings: (Ir of {n} calls - Ir of 0 calls) / {n}, 18 states, LASA GShape, 100 frames\n",
+        "| call | A Ir per call | B Ir per call | B / A |",
+        "|---|---|---|---|",
+    ]
+    from concurrent.futures import ThreadPoolExecutor
+
+    script = str(Path(__file__).resolve())
+    jobs = [(side, call, cov, m) for cov in ("diag", "full") for side in pythons for call, m in [("score", 0)]]
+    jobs += [
+        (side, call, cov, n)
+        for cov in ("diag", "full")
+        for side in pythons
+        for call in ("score", "posteriors", "score_many")
+    ]
+    # two runs at once (valgrind runs one thread: the counts do not depend on what else runs)
+    with ThreadPoolExecutor(2) as pool:
+        irs = list(
+            progress(
+                pool.map(lambda j: callgrind_ir([pythons[j[0]], script, "--call-worker", j[1], j[2], str(j[3])]), jobs),
+                len(jobs),
+            )
+        )
+    got = {j: ir for j, ir in zip(jobs, irs)}
+    for cov in ("diag", "full"):
+        for call in ("score", "posteriors", "score_many"):
+            per = {side: (got[(side, call, cov, n)] - got[(side, "score", cov, 0)]) / n for side in pythons}
+            lines.append(f"| {call} {cov} | {per['A']:,.0f} | {per['B']:,.0f} | {per['B'] / per['A']:.4f} |")
+    return lines
+
+
 def run_worker(python: str) -> dict:
     r = subprocess.run(
         [python, str(Path(__file__).resolve()), "--worker"], capture_output=True, text=True, check=True, cwd="/tmp"
@@ -134,6 +182,9 @@ CALLGRIND_RUNS = {
     "control": ["hmmotion_control_bench", "-", "1"],
     "ik": ["hmmotion_ik_bench", "2000", "0", "1"],
 }
+# instructions counted inside these functions only (callgrind --toggle-collect): hmmotion_ik_bench also runs KDL's
+# solver when the build found liborocos-kdl, which two builds of the same code need not agree on
+CALLGRIND_COLLECT = {"ik": "hmmotion::ik::solve*"}
 
 
 def build_profile_loo(repo: Path, out_dir: Path) -> Path:
@@ -209,18 +260,19 @@ def run_cpp(repo: Path, loo: Path, data: Path) -> dict:
         res[f"{name} process (s CPU)"] = cpu
         res.update(parse_cpp(name, text))
     for cov in ("diag", "full"):
-        text, cpu = _run_timed([str(loo), str(data), cov, "1"])
+        text, cpu = _run_timed([str(loo), str(data), cov, "5"])
         res[f"loo {cov} process (s CPU)"] = cpu
         res.update(parse_cpp(f"loo {cov}", text))
     return res
 
 
-def callgrind_ir(cmd: list[str]) -> int:
-    """Instructions executed (Ir) by one run of cmd under callgrind."""
+def callgrind_ir(cmd: list[str], collect: str | None = None) -> int:
+    """Instructions executed (Ir) by one run of cmd under callgrind (inside `collect` only, when given)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "cg.out"
+        only = [f"--toggle-collect={collect}"] if collect else []
         subprocess.run(
-            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", *cmd],
+            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", *only, *cmd],
             check=True,
             cwd="/tmp",
             stdout=subprocess.DEVNULL,
@@ -232,19 +284,24 @@ def callgrind_ir(cmd: list[str]) -> int:
     raise SystemExit(f"no instruction count from {cmd}")
 
 
-def run_callgrind(repos: dict, tmp: Path, progress) -> list[str]:
+def run_callgrind(repos: dict, tmp: Path, progress, only: list[str]) -> list[str]:
     data = tmp / "lasa_loo.bin"
-    write_loo_data(data, n_shapes=3)
     loo = {}
-    for side, repo in repos.items():
-        d = tmp / side
-        d.mkdir()
-        loo[side] = build_profile_loo(repo, d)
+    if "loo" in only:
+        write_loo_data(data, n_shapes=3)
+        for side, repo in repos.items():
+            d = tmp / side
+            d.mkdir()
+            loo[side] = build_profile_loo(repo, d)
     cases = [
         (k, lambda side, v=v: [str(repos[side] / "build" / "release" / v[0]), *v[1:]])
         for k, v in CALLGRIND_RUNS.items()
+        if k in only
     ]
-    cases += [(f"loo {cov}", lambda side, cov=cov: [str(loo[side]), str(data), cov, "1"]) for cov in ("diag", "full")]
+    if "loo" in only:
+        cases += [
+            (f"loo {cov}", lambda side, cov=cov: [str(loo[side]), str(data), cov, "1"]) for cov in ("diag", "full")
+        ]
     lines = [
         f"A: {repos['A']}, B: {repos['B']}; instructions executed (Ir, whole process, valgrind --tool=callgrind), "
         "one run each (deterministic inputs)\n",
@@ -253,16 +310,19 @@ def run_callgrind(repos: dict, tmp: Path, progress) -> list[str]:
     ]
     worst = 0.0
     for name, cmd in progress(cases):
-        ir = {side: callgrind_ir(cmd(side)) for side in ("A", "B")}
+        ir = {side: callgrind_ir(cmd(side), CALLGRIND_COLLECT.get(name)) for side in ("A", "B")}
         ratio = ir["B"] / ir["A"]
         worst = max(worst, ratio)
-        shown = " ".join(Path(c).name if c.startswith("/") else c for c in cmd("B"))
-        lines.append(f"| {name} | `{shown}` | {ir['A']:,} | {ir['B']:,} | {ratio:.4f} |")
-    lines.append(
-        f"\nloo = bench/profile_loo.cpp (bench_hmm.py section B in C++: HTK init, Baum-Welch of every label's model "
-        f"together, durations, scoring) on the first 3 LASA shapes x 7 demos x 100 frames, 1 repeat. Largest B / A: "
-        f"{worst:.4f} ({'within' if worst <= 1.03 else 'ABOVE'} 3%)."
-    )
+        shown = "`" + " ".join(Path(c).name if c.startswith("/") else c for c in cmd("B")) + "`"
+        if name in CALLGRIND_COLLECT:
+            shown += f" (inside `{CALLGRIND_COLLECT[name]}` only)"
+        lines.append(f"| {name} | {shown} | {ir['A']:,} | {ir['B']:,} | {ratio:.4f} |")
+    if "loo" in only:
+        lines.append(
+            "\nloo = bench/profile_loo.cpp (bench_hmm.py section B in C++: HTK init, Baum-Welch of every label's model "
+            "together, durations, scoring) on the first 3 LASA shapes x 7 demos x 100 frames, 1 repeat."
+        )
+    lines.append(f"\nLargest B / A: {worst:.4f} ({'within' if worst <= 1.03 else 'ABOVE'} 3%).")
     return lines
 
 
@@ -277,17 +337,43 @@ def main() -> None:
     ap.add_argument(
         "--callgrind", nargs=2, metavar=("A_REPO", "B_REPO"), help="instruction counts of the C++ benches only"
     )
+    ap.add_argument(
+        "--runs",
+        nargs="+",
+        default=["mlpg", "control", "ik", "loo"],
+        choices=["mlpg", "control", "ik", "loo"],
+        help="with --callgrind: which benches (control takes ~7 min per build under callgrind)",
+    )
+    ap.add_argument(
+        "--callgrind-py",
+        nargs=2,
+        metavar=("A_PYTHON", "B_PYTHON"),
+        help="instructions per Python call (score, posteriors, score_many) under callgrind",
+    )
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--call-worker", nargs=3, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
         worker()
         return
+    if args.call_worker:
+        call_worker(args.call_worker[0], args.call_worker[1], int(args.call_worker[2]))
+        return
     from tqdm.auto import tqdm
 
+    if args.callgrind_py:
+        pys = {"A": os.path.abspath(args.callgrind_py[0]), "B": os.path.abspath(args.callgrind_py[1])}
+        text = "\n".join(
+            run_callgrind_py(pys, 200, lambda xs, total: tqdm(xs, total=total, desc="callgrind python (A, B)"))
+        )
+        print(text)
+        if args.out:
+            Path(args.out).write_text(text + "\n")
+        return
     if args.callgrind:
         with tempfile.TemporaryDirectory() as tmp:
             repos = {"A": Path(args.callgrind[0]).resolve(), "B": Path(args.callgrind[1]).resolve()}
-            lines = run_callgrind(repos, Path(tmp), lambda xs: tqdm(xs, desc="callgrind (A, B)"))
+            lines = run_callgrind(repos, Path(tmp), lambda xs: tqdm(xs, desc="callgrind (A, B)"), args.runs)
         text = "\n".join(lines)
         print(text)
         if args.out:
@@ -297,6 +383,9 @@ def main() -> None:
         ap.error("give the two pythons (A: baseline, B: candidate), or --cpp / --callgrind")
     import numpy as np
 
+    # absolute (the workers run in /tmp), not resolved: a venv's python is a symlink to the base interpreter
+    args.a_python = os.path.abspath(args.a_python) if args.a_python else None
+    args.b_python = os.path.abspath(args.b_python) if args.b_python else None
     tmp_dir = tempfile.TemporaryDirectory()
     if args.cpp:
         cpp_repos = {"A": Path(args.cpp[0]).resolve(), "B": Path(args.cpp[1]).resolve()}
@@ -327,7 +416,7 @@ def main() -> None:
     for k in keys:
         a = float(np.median([r[k] for r in runs["A"]]))
         b = float(np.median([r[k] for r in runs["B"]]))
-        lines.append(f"| {k} | {a:.2f} | {b:.2f} | {b / a:.3f} |")
+        lines.append(f"| {k} | {a:.4g} | {b:.4g} | {b / a:.3f} |")
     same = True
     for k in (k for k in runs["A"][0] if k.startswith("_")):
         va, vb = np.atleast_1d(runs["A"][0][k]), np.atleast_1d(runs["B"][0][k])

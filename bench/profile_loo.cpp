@@ -94,8 +94,9 @@ int main(int argc, char** argv) {
       const double t5 = cpu_now();
       t_bw += t5 - t4;
       for (int s = 0; s < S; ++s) {
-        const Vector dur = hmm::mean_viterbi_durations(models[static_cast<size_t>(s)], seqs[static_cast<size_t>(s)], w,
-                                                       wss[static_cast<size_t>(s)].fb);
+        const Vector dur =
+            hmm::mean_viterbi_durations(models[static_cast<size_t>(s)], seqs[static_cast<size_t>(s)], w,
+                                        wss[static_cast<size_t>(s)].prepared, wss[static_cast<size_t>(s)].fb);
         checksum += rs[static_cast<size_t>(s)].history.back() + dur.sum();
       }
       t_dur += cpu_now() - t5;

@@ -292,7 +292,7 @@ void hmmotion_bind_hmm(py::module_& m) {
               else if (init == "random")
                 hmm::init_random(m, s.views, weights, seed);
               r = hmm::baum_welch(m, s.views, weights, st, ws);
-              durations = hmm::mean_viterbi_durations(m, s.views, weights, ws.fb);
+              durations = hmm::mean_viterbi_durations(m, s.views, weights, ws.prepared, ws.fb);
               return 0;
             });
             return py::make_tuple(r.history, r.n_iter, r.converged, ir.n_iter, ir.converged, to_numpy(durations));

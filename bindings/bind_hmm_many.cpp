@@ -80,7 +80,8 @@ void hmmotion_bind_hmm_many(py::module_& m) {
           auto lanes = lane_pool().borrow();
           rs = hmm::baum_welch_many(ms, views, st, ws, &lanes->ws);
           for (size_t i = 0; i < M; ++i)
-            durations[i] = hmm::mean_viterbi_durations(copies[i], views[i], {}, ps[i]->train_ws.fb);
+            durations[i] =
+                hmm::mean_viterbi_durations(copies[i], views[i], {}, ps[i]->train_ws.prepared, ps[i]->train_ws.fb);
           for (size_t i = 0; i < M; ++i) {
             ps[i]->commit_unlocked_gil(std::move(copies[i]));
             ps[i]->trim_train_ws();

@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
               << ", log-likelihood " << r.history.front() << " -> " << r.history.back() << "\n";
     io::HMMFile file;
     file.model = model;
-    file.durations = hmm::mean_viterbi_durations(model, seqs, {}, ws.fb);
+    file.durations = hmm::mean_viterbi_durations(model, seqs, {}, ws.prepared, ws.fb);
     file.metadata["trained_by"] = "hmmotion_hmm_train";
     io::save_hmm(out, file);
     std::cout << "  wrote " << out << "\n";

@@ -35,9 +35,15 @@ Vector mean_path_durations(const GaussianHMM& model, const std::vector<VectorI>&
 
 Vector mean_viterbi_durations(const GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
                               Workspace& ws) {
+  PreparedModel prepared;
+  return mean_viterbi_durations(model, sequences, weights, prepared, ws);
+}
+
+Vector mean_viterbi_durations(const GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
+                              PreparedModel& prepared, Workspace& ws) {
   Index max_len = 0;
   for (const auto& s : sequences) max_len = std::max(max_len, s.rows());
-  const PreparedModel prepared(model);
+  prepared.prepare(model);
   ws.reserve(prepared, max_len);
   std::vector<VectorI> paths(sequences.size());
   viterbi_paths(model, prepared, ws, sequences, paths);

@@ -17,10 +17,11 @@
 namespace hmmotion::hmm {
 
 namespace {
-void ensure(MatrixR& m, Index rows, Index cols) {
+// (always inlined: Workspace::reserve runs before every pass, and out of line these were a call per buffer)
+__attribute__((always_inline)) inline void ensure(MatrixR& m, Index rows, Index cols) {
   if (m.rows() < rows || m.cols() != cols) m.resize(std::max(rows, m.rows()), cols);
 }
-void ensure(Vector& v, Index n) {
+__attribute__((always_inline)) inline void ensure(Vector& v, Index n) {
   if (v.size() < n) v.resize(n);
 }
 // below this a scaling factor has lost precision: recompute in the log domain

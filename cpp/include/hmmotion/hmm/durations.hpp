@@ -12,6 +12,10 @@ namespace hmmotion::hmm {
 /// 1/(1 - a_ii), capped at the longest sequence. Result: (K), frames.
 Vector mean_viterbi_durations(const GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
                               Workspace& ws);
+/// The same, preparing `prepared` for `model` (reusing its storage: a trainer's TrainWorkspace::prepared, so the
+/// durations after training allocate nothing new).
+Vector mean_viterbi_durations(const GaussianHMM& model, const SeqList& sequences, const std::vector<double>& weights,
+                              PreparedModel& prepared, Workspace& ws);
 
 /// Mean frames per visit to each state along the given state paths (as mean_viterbi_durations).
 Vector mean_path_durations(const GaussianHMM& model, const std::vector<VectorI>& paths,
