@@ -27,7 +27,11 @@ binaries print (the results must be identical; their times are wall-clock median
 
 With ``--callgrind A_REPO B_REPO``, the same binaries with small fixed inputs run once per build under
 ``valgrind --tool=callgrind`` and the report gives their instruction counts (Ir, the whole process): independent
-of the machine's load, so a B / A above 1.03 is a real 3% regression on this code path, whatever the load.
+of the machine's load, so a B / A above 1.03 is a real 3% regression on this code path, whatever the load
+(``--runs`` picks some of mlpg, control, ik, loo: control takes about 7 minutes per build under callgrind; ik counts
+inside ``hmmotion::ik::solve`` only, as the binary also runs KDL when the build found it). With ``--callgrind-py
+A_PYTHON B_PYTHON``, the instructions per call of ``score``, ``posteriors`` and ``score_many`` through the bindings
+(2000 calls minus none, under callgrind, PYTHONHASHSEED=0 so the interpreter's own work repeats exactly).
 
 e.g. ``python bench/compare_builds.py /work/main/.venv/bin/python .venv/bin/python`` from the repository root;
 ``python bench/compare_builds.py --callgrind /work/main . --out bench/results/compare_builds_callgrind.md`` (no
@@ -118,6 +122,7 @@ def run_callgrind_py(pythons: dict, n: int, progress) -> list[str]:
     from concurrent.futures import ThreadPoolExecutor
 
     script = str(Path(__file__).resolve())
+    env = dict(os.environ, PYTHONHASHSEED="0", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     jobs = [(side, call, cov, m) for cov in ("diag", "full") for side in pythons for call, m in [("score", 0)]]
     jobs += [
         (side, call, cov, n)
@@ -129,7 +134,10 @@ def run_callgrind_py(pythons: dict, n: int, progress) -> list[str]:
     with ThreadPoolExecutor(2) as pool:
         irs = list(
             progress(
-                pool.map(lambda j: callgrind_ir([pythons[j[0]], script, "--call-worker", j[1], j[2], str(j[3])]), jobs),
+                pool.map(
+                    lambda j: callgrind_ir([pythons[j[0]], script, "--call-worker", j[1], j[2], str(j[3])], env=env),
+                    jobs,
+                ),
                 len(jobs),
             )
         )
@@ -266,7 +274,7 @@ def run_cpp(repo: Path, loo: Path, data: Path) -> dict:
     return res
 
 
-def callgrind_ir(cmd: list[str], collect: str | None = None) -> int:
+def callgrind_ir(cmd: list[str], collect: str | None = None, env: dict | None = None) -> int:
     """Instructions executed (Ir) by one run of cmd under callgrind (inside `collect` only, when given)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "cg.out"
@@ -277,6 +285,7 @@ def callgrind_ir(cmd: list[str], collect: str | None = None) -> int:
             cwd="/tmp",
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
+            env=env,
         )
         for line in out.read_text().splitlines():
             if line.startswith(("summary:", "totals:")):
@@ -364,7 +373,7 @@ def main() -> None:
     if args.callgrind_py:
         pys = {"A": os.path.abspath(args.callgrind_py[0]), "B": os.path.abspath(args.callgrind_py[1])}
         text = "\n".join(
-            run_callgrind_py(pys, 200, lambda xs, total: tqdm(xs, total=total, desc="callgrind python (A, B)"))
+            run_callgrind_py(pys, 2000, lambda xs, total: tqdm(xs, total=total, desc="callgrind python (A, B)"))
         )
         print(text)
         if args.out:
