@@ -143,18 +143,18 @@ int main(int argc, char** argv) {
               << ", log-likelihood " << r.history.front() << " -> " << r.history.back() << "\n";
     io::HMMFile file;
     file.model = model;
-    file.durations = hmm::mean_viterbi_durations(model, seqs, {}, ws.fb);
+    file.durations = hmm::mean_viterbi_durations(model, seqs, {}, ws.prepared, ws.fb);
     file.metadata["trained_by"] = "hmmotion_hmm_train";
     io::save_hmm(out, file);
     std::cout << "  wrote " << out << "\n";
     if (!test.empty()) {
       const MatrixR x = read_csv(test);
       hmm::check_sequence(model, x, test.c_str());
+      const hmm::PreparedModel prepared(model);
       hmm::Workspace fb;
-      fb.prepare(model, x.rows());
-      const double ll = hmm::forward_log_likelihood(model, fb, x);
+      const double ll = hmm::forward_log_likelihood(model, prepared, fb, x);
       VectorI path;
-      const double lp = hmm::viterbi(model, fb, x, path);
+      const double lp = hmm::viterbi(model, prepared, fb, x, path);
       std::cout << "test " << test << ": log-likelihood " << ll << ", best path log-probability " << lp << "\n  path:";
       for (Index t = 0; t < path.size(); ++t) std::cout << ' ' << path(t);
       std::cout << "\n";
