@@ -1,5 +1,5 @@
-// The few calls of seed 003's learning code into the HMM area, in one place (private to learning/): the HMM's
-// Workspace is being split into PreparedModel + Workspace (issue 14), and these are the call sites to follow it.
+// The few calls of seed 003's learning code into the HMM area, in one place (private to learning/): each builds
+// the model's PreparedModel (the values derived from its parameters) and a scratch Workspace per call.
 #pragma once
 
 #include "hmmotion/core/types.hpp"
@@ -20,17 +20,17 @@ inline void check_observation(const hmm::GaussianHMM& model, const Eigen::Ref<co
 /// -5521 against the exact -3403 on a DeepMimic block, tests/python/test_association_mocap.py), and the online
 /// recogniser, log-domain by construction, must agree with this to 1e-9.
 inline double log_likelihood(const hmm::GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, hmm::Kernels k) {
+  const hmm::PreparedModel prepared(model);
   hmm::Workspace ws;
-  ws.prepare(model, x.rows());
-  return hmm::forward_log_likelihood(model, ws, x, hmm::Algorithm::Log, k);
+  return hmm::forward_log_likelihood(model, prepared, ws, x, hmm::Algorithm::Log, k);
 }
 
 /// State posteriors (T x K) into gamma; returns log p(x | model).
 inline double posteriors(const hmm::GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, hmm::Kernels k,
                          MatrixR& gamma) {
+  const hmm::PreparedModel prepared(model);
   hmm::Workspace ws;
-  ws.prepare(model, x.rows());
-  const hmm::PassResult r = hmm::forward_backward(model, ws, x, hmm::Algorithm::Log, k);  // as log_likelihood
+  const hmm::PassResult r = hmm::forward_backward(model, prepared, ws, x, hmm::Algorithm::Log, k);  // as above
   gamma = ws.gamma.topRows(x.rows());
   return r.log_likelihood;
 }
@@ -38,9 +38,9 @@ inline double posteriors(const hmm::GaussianHMM& model, const Eigen::Ref<const M
 /// Viterbi path into path; returns its log-probability.
 inline double viterbi_path(const hmm::GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, hmm::Kernels k,
                            VectorI& path) {
+  const hmm::PreparedModel prepared(model);
   hmm::Workspace ws;
-  ws.prepare(model, x.rows());
-  return hmm::viterbi(model, ws, x, path, k);
+  return hmm::viterbi(model, prepared, ws, x, path, k);
 }
 
 }  // namespace hmmotion::learning::hmm_calls
