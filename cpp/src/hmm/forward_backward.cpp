@@ -227,8 +227,13 @@ namespace {
 
 // ---- scaled pass ---------------------------------------------------------------------------------
 // Raw loops over row-major buffers: K is small (tens), where Eigen's per-row expression overhead dominates.
-// returns false when a scaling factor underflows (the caller then uses the log domain)
-bool scaled_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T, double& loglik) {
+// returns false when a scaling factor underflows (the caller then uses the log domain); `drops` gets what the pass
+// dropped (a state with predecessor mass, or a start state, whose scaled emission underflowed to 0: the rule of the
+// banded passes, docs/notes/hmm.md "Dropped emissions"), which the caller checks with dense_pass_kept_the_mass. The
+// check costs a compare per state only where an emission is exactly 0.
+bool scaled_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T, double& loglik,
+                    Drops& drops) {
+  drops = Drops{};
   const Index k = model.n_states();
   const Index ld = ws.log_b.cols();  // == k
   // scaled emissions b_t = exp(log_b_t - max_k log_b_t), one vectorised exp over the block
@@ -249,11 +254,15 @@ bool scaled_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace
   // alpha_0 = pi .* b_0, normalised (Rabiner (1989) eq. 19 with the scaling of eq. 91)
   double* a0 = ws.alpha.data();
   double c = 0.0;
+  bool drop = false;
   for (Index j = 0; j < k; ++j) {
-    a0[j] = model.startprob(j) * ws.b(0, j);
+    const double bj = ws.b(0, j);
+    if (bj == 0.0) drop |= model.startprob(j) > 0.0;
+    a0[j] = model.startprob(j) * bj;
     c += a0[j];
   }
   if (!(c > kTiny)) return false;
+  if (drop) drops = Drops{true, 1.0, 0};
   double inv = 1.0 / c;
   for (Index j = 0; j < k; ++j) a0[j] *= inv;
   ws.scale(0) = c;
@@ -276,6 +285,7 @@ bool scaled_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace
         for (Index j = j0; j < j1; ++j) an[j] += ap[j - o] * pm.band_in(w, j);
       }
       for (Index j = 0; j < k; ++j) {
+        if (bt[j] == 0.0) drop |= an[j] > 0.0;
         an[j] *= bt[j];
         c += an[j];
       }
@@ -283,12 +293,15 @@ bool scaled_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace
       for (Index j = 0; j < k; ++j) {
         double acc = 0.0;
         for (Index e = in_off[j]; e < in_off[j + 1]; ++e) acc += ap[in_from[e]] * in_p[e];
+        if (bt[j] == 0.0) drop |= acc > 0.0;
         acc *= bt[j];
         an[j] = acc;
         c += acc;
       }
     }
     if (!(c > kTiny) || !std::isfinite(c)) return false;
+    // prod_{s < t} c_s at the first frame with a drop
+    if (drop && !drops.any) drops = Drops{true, mantissa, static_cast<long>(exponent)};
     inv = 1.0 / c;
     for (Index j = 0; j < k; ++j) an[j] *= inv;
     ws.scale(t) = c;
@@ -303,6 +316,7 @@ bool scaled_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace
   for (Index j = 0; j < k; ++j) c_end += al[j] * model.topology.end(j);
   if (!(c_end > kTiny)) return false;
   ws.c_end = c_end;  // kept for beta_{T-1}
+  drops.log_c = log_c;
   loglik = log_c + std::log(c_end) + offset;
   return std::isfinite(loglik);
 }
@@ -604,22 +618,27 @@ double banded_log_forward_scalar(const double* lb, Index ldb, Index T, Index K, 
   return mx + std::log(s);
 }
 
-double log_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T) {
+// the log-domain forward into `la` (T x K log alphas; ws.alpha, or ws.beta as scratch)
+double log_forward_into(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T, MatrixR& la) {
   const Index k = model.n_states();
-  ws.alpha.row(0) = pm.log_startprob.transpose() + ws.log_b.row(0);
+  la.row(0) = pm.log_startprob.transpose() + ws.log_b.row(0);
   for (Index t = 1; t < T; ++t) {
     for (Index j = 0; j < k; ++j) {
       double m = kNegInf;
       for (Index e = pm.in_offsets[j]; e < pm.in_offsets[j + 1]; ++e)
-        m = std::max(m, ws.alpha(t - 1, pm.in_from[e]) + pm.in_logp[e]);
+        m = std::max(m, la(t - 1, pm.in_from[e]) + pm.in_logp[e]);
       double s = 0.0;
       if (m > kNegInf)
         for (Index e = pm.in_offsets[j]; e < pm.in_offsets[j + 1]; ++e)
-          s += std::exp(ws.alpha(t - 1, pm.in_from[e]) + pm.in_logp[e] - m);
-      ws.alpha(t, j) = (m > kNegInf ? m + std::log(s) : kNegInf) + ws.log_b(t, j);
+          s += std::exp(la(t - 1, pm.in_from[e]) + pm.in_logp[e] - m);
+      la(t, j) = (m > kNegInf ? m + std::log(s) : kNegInf) + ws.log_b(t, j);
     }
   }
-  return logsumexp(ws.alpha.row(T - 1) + pm.log_end.transpose());
+  return logsumexp(la.row(T - 1) + pm.log_end.transpose());
+}
+
+double log_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T) {
+  return log_forward_into(model, pm, ws, T, ws.alpha);
 }
 
 void log_backward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T) {
@@ -684,6 +703,18 @@ bool scaled_pass_kept_the_mass(const GaussianHMM& model, const PreparedModel& pm
   if (drops_negligible(d, c_end, x.rows())) return true;
   const double exact = banded_log_likelihood(model, pm, ws, x, avx2);
   return std::abs(exact - loglik) <= 1e-12 * std::max(1.0, std::abs(exact));
+}
+
+// The same two stages for the dense scaled forward (scaled_forward, non-banded topologies): the bound of
+// drops_negligible, then the exact log-likelihood by the log-domain forward, into ws.beta (scratch here: the scaled
+// backward overwrites it). `exact` is set when stage 2 ran (then ws.beta holds the log alphas).
+bool dense_pass_kept_the_mass(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T, const Drops& d,
+                              double loglik, bool& exact) {
+  exact = false;
+  if (drops_negligible(d, ws.c_end, T)) return true;
+  const double ll = log_forward_into(model, pm, ws, T, ws.beta);
+  exact = true;
+  return std::abs(ll - loglik) <= 1e-12 * std::max(1.0, std::abs(ll));
 }
 
 // the windowed scaled pass, vectorised over whole rows of states (kernels::banded_forward/backward_avx2)
@@ -751,7 +782,11 @@ namespace {
 double forward_on_log_b(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T,
                         Algorithm algorithm) {
   double ll = 0.0;
-  if (algorithm == Algorithm::Scaled && scaled_forward(model, pm, ws, T, ll)) return ll;
+  Drops drops;
+  // a pass that dropped emissions stands when the bound holds; otherwise the exact log-domain forward is the answer
+  if (algorithm == Algorithm::Scaled && scaled_forward(model, pm, ws, T, ll, drops) &&
+      drops_negligible(drops, ws.c_end, T))
+    return ll;
   return checked(log_forward(model, pm, ws, T));
 }
 }  // namespace
@@ -815,16 +850,27 @@ PassResult forward_backward(const GaussianHMM& model, const PreparedModel& pm, W
   }
   full_windows(ws, T, model.n_states());
   log_emissions(model, pm.emission, x, ws.log_b, resolved);
+  bool have_log_alpha = false;  // stage 2 of the drop check left the log alphas in ws.beta
   if (algorithm == Algorithm::Scaled) {
     double ll = 0.0;
-    if (scaled_forward(model, pm, ws, T, ll) && scaled_backward(model, pm, ws, T)) {
+    Drops drops;
+    bool exact = false;
+    const bool kept =
+        scaled_forward(model, pm, ws, T, ll, drops) && dense_pass_kept_the_mass(model, pm, ws, T, drops, ll, exact);
+    if (kept && scaled_backward(model, pm, ws, T)) {
       scaled_posteriors(model, pm, ws, T);
       r.log_likelihood = ll;
       return r;
     }
+    have_log_alpha = exact && !kept;  // (when kept, the scaled backward has overwritten ws.beta)
     r.used_log_domain = true;
   }
-  r.log_likelihood = checked(log_forward(model, pm, ws, T));
+  if (have_log_alpha) {
+    ws.alpha.swap(ws.beta);  // (same shapes: swaps the buffers, copies nothing)
+    r.log_likelihood = checked(logsumexp(ws.alpha.row(T - 1) + pm.log_end.transpose()));
+  } else {
+    r.log_likelihood = checked(log_forward(model, pm, ws, T));
+  }
   if (r.log_likelihood == kNegInf) {
     ws.gamma.topRows(T).setZero();
     ws.xi_sum.setZero();

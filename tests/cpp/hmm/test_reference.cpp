@@ -209,6 +209,57 @@ BOOST_AUTO_TEST_CASE(far_data_free_end_diag_45_frames) {
   check_far_case({"left-to-right free end, diag, 45 frames far", cases()[2], 3007, 3009 + 17 * 8, 45});
 }
 
+// The dense (ergodic) scaled pass once dropped the dominating path too (found by seed 003's recogniser on a
+// DeepMimic block a full-covariance ergodic model explains very badly: log p -5521 against the exact -3403). Two
+// states, one dimension: state B starts with probability 1 - 1e-100 but explains frame 0 720 nats worse than A
+// (its scaled emission underflows to 0), and explains every later frame 600 nats better than A; A -> B has
+// probability 1e-300. The dominating path stays in B (about -720 nats); the scaled pass kept only the paths that
+// start in A (about -230 - 600 T or -230 - 691), and no c_t fell below 1e-290 (docs/notes/hmm.md, "Dropped
+// emissions").
+BOOST_AUTO_TEST_CASE(far_data_dense_ergodic_dropped_start) {
+  GaussianHMM m = GaussianHMM::make(Topology::ergodic(2), 1, CovarianceType::Diagonal);
+  const double d = std::sqrt(1440.0);  // log b(A) - log b(B) = d^2 / 2 - x d at x (unit variances)
+  m.means << 0.0, d;
+  m.set_covariance(0, Matrix::Identity(1, 1));
+  m.set_covariance(1, Matrix::Identity(1, 1));
+  m.startprob << 1e-100, 1.0 - 1e-100;
+  m.transmat << 1.0 - 1e-300, 1e-300, 0.5, 0.5;
+  m.touch();
+  const Index T = 4;
+  MatrixR x(T, 1);
+  x << 0.0, (0.5 * d * d + 600.0) / d, (0.5 * d * d + 600.0) / d, (0.5 * d * d + 600.0) / d;
+  const reference::Posteriors ref = reference::forward_backward(m, x);
+  BOOST_REQUIRE(ref.log_likelihood > -760.0);  // the path through B
+  const double post_tol = 1e-8 + 1e-12 * std::abs(ref.log_likelihood);
+  PreparedModel pm(m);
+  BOOST_REQUIRE(!pm.banded);
+  Workspace ws;
+  for (Kernels kr : fast_kernels()) BOOST_TEST_CONTEXT("dense dropped start, kernels " << to_string(kr)) {
+      BOOST_TEST(close(forward_log_likelihood(m, pm, ws, x, Algorithm::Scaled, kr), ref.log_likelihood, 1e-9));
+      const PassResult r = forward_backward(m, pm, ws, x, Algorithm::Scaled, kr);
+      BOOST_TEST(close(r.log_likelihood, ref.log_likelihood, 1e-9));
+      BOOST_TEST((ws.gamma.topRows(T) - ref.gamma).cwiseAbs().maxCoeff() < post_tol);
+      BOOST_TEST(rel_diff(ws.xi_sum, ref.xi_sum) < post_tol);
+      BOOST_TEST(r.used_log_domain);
+      // forward_from_log_b (the scaled pass on emissions the caller computed)
+      Workspace ws2;
+      ws2.reserve(pm, T);
+      ws2.log_b.topRows(T) = reference::log_emissions(m, x);
+      BOOST_TEST(close(forward_from_log_b(m, pm, ws2, T, Algorithm::Scaled), ref.log_likelihood, 1e-9));
+      // the E-step (per-sequence and, with enough sequences for its lanes, lockstep) and batch scoring
+      const std::vector<MatrixR> data(5, x);
+      const SeqList s = views(data);
+      Statistics ref_stats;
+      const double ref_total = reference::e_step(m, s, {}, ref_stats);
+      TrainWorkspace tw;
+      BOOST_TEST(close(e_step(m, tw, s, {}, Algorithm::Scaled, kr), ref_total, 1e-9));
+      BOOST_TEST(same_statistics(tw.stats, ref_stats, 1e-8));
+      std::vector<double> ll(s.size());
+      forward_log_likelihoods(m, pm, ws, s, ll.data(), 1, Algorithm::Scaled, kr);
+      for (double v : ll) BOOST_TEST(close(v, ref.log_likelihood, 1e-9));
+    }
+}
+
 BOOST_AUTO_TEST_CASE(batch_scoring_and_viterbi_match_the_reference) {
   std::uint64_t seed = 2000;
   for (const Case& c : cases()) {
