@@ -232,18 +232,24 @@ namespace {
 // banded passes, docs/notes/hmm.md "Dropped emissions"), which the caller checks with dense_pass_kept_the_mass. The
 // check costs a compare per state only where an emission is exactly 0.
 bool scaled_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace& ws, Index T, double& loglik,
-                    Drops& drops) {
-  drops = Drops{};
+                    Drops& dropped) {
+  Drops drops;  // (a local: written through the reference, it would be reloaded every frame)
   const Index k = model.n_states();
   const Index ld = ws.log_b.cols();  // == k
-  // scaled emissions b_t = exp(log_b_t - max_k log_b_t), one vectorised exp over the block
+  // scaled emissions b_t = exp(log_b_t - max_k log_b_t), one vectorised exp over the block; may_drop: some b_t(j)
+  // is exactly 0 (only then does the pass look for dropped emissions)
   double offset = 0.0;
+  bool may_drop = false;
   for (Index t = 0; t < T; ++t) {
     const double* lb = ws.log_b.data() + t * ld;
-    double m = lb[0];
-    for (Index j = 1; j < k; ++j) m = std::max(m, lb[j]);
+    double m = lb[0], lo = lb[0];
+    for (Index j = 1; j < k; ++j) {
+      m = std::max(m, lb[j]);
+      lo = std::min(lo, lb[j]);
+    }
     ws.b_max(t) = m;
     offset += m;
+    may_drop |= lo - m <= kExpFloor;  // the exp gives exactly 0 there (fast_exp.hpp)
     double* bt = ws.b.data() + t * ld;
     for (Index j = 0; j < k; ++j) bt[j] = lb[j] - m;
   }
@@ -293,11 +299,19 @@ bool scaled_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace
       for (Index j = 0; j < k; ++j) {
         double acc = 0.0;
         for (Index e = in_off[j]; e < in_off[j + 1]; ++e) acc += ap[in_from[e]] * in_p[e];
-        if (bt[j] == 0.0) drop |= acc > 0.0;
         acc *= bt[j];
         an[j] = acc;
         c += acc;
       }
+      // a drop: a state whose scaled emission is 0 although its predecessors have mass; looked for (until the
+      // first) in blocks with a zero emission only, the predecessor mass recomputed for the zero states only
+      if (may_drop && !drop)
+        for (Index j = 0; j < k; ++j) {
+          if (bt[j] != 0.0) continue;
+          double pre = 0.0;
+          for (Index e = in_off[j]; e < in_off[j + 1]; ++e) pre += ap[in_from[e]] * in_p[e];
+          drop |= pre > 0.0;
+        }
     }
     if (!(c > kTiny) || !std::isfinite(c)) return false;
     // prod_{s < t} c_s at the first frame with a drop
@@ -317,6 +331,7 @@ bool scaled_forward(const GaussianHMM& model, const PreparedModel& pm, Workspace
   if (!(c_end > kTiny)) return false;
   ws.c_end = c_end;  // kept for beta_{T-1}
   drops.log_c = log_c;
+  dropped = drops;
   loglik = log_c + std::log(c_end) + offset;
   return std::isfinite(loglik);
 }

@@ -216,25 +216,31 @@ BOOST_AUTO_TEST_CASE(far_data_free_end_diag_45_frames) {
 // probability 1e-300. The dominating path stays in B (about -720 nats); the scaled pass kept only the paths that
 // start in A (about -230 - 600 T or -230 - 691), and no c_t fell below 1e-290 (docs/notes/hmm.md, "Dropped
 // emissions").
-BOOST_AUTO_TEST_CASE(far_data_dense_ergodic_dropped_start) {
+namespace {
+// two states, one dimension, unit variances, means 0 (A) and d = sqrt(1440) (B): log b(A) - log b(B) = d^2 / 2 - x d
+// at x, so x = 0 puts B 720 nats below A (its scaled emission underflows), x = (d^2 / 2 + 600) / d puts A 600 below B
+GaussianHMM two_state_far_model(double pi_a, double a_ab, double a_ba) {
   GaussianHMM m = GaussianHMM::make(Topology::ergodic(2), 1, CovarianceType::Diagonal);
-  const double d = std::sqrt(1440.0);  // log b(A) - log b(B) = d^2 / 2 - x d at x (unit variances)
-  m.means << 0.0, d;
+  m.means << 0.0, std::sqrt(1440.0);
   m.set_covariance(0, Matrix::Identity(1, 1));
   m.set_covariance(1, Matrix::Identity(1, 1));
-  m.startprob << 1e-100, 1.0 - 1e-100;
-  m.transmat << 1.0 - 1e-300, 1e-300, 0.5, 0.5;
+  m.startprob << pi_a, 1.0 - pi_a;
+  m.transmat << 1.0 - a_ab, a_ab, a_ba, 1.0 - a_ba;
   m.touch();
-  const Index T = 4;
-  MatrixR x(T, 1);
-  x << 0.0, (0.5 * d * d + 600.0) / d, (0.5 * d * d + 600.0) / d, (0.5 * d * d + 600.0) / d;
+  return m;
+}
+constexpr double kAWorse = (720.0 + 600.0) / 37.94733192202055;  // (d^2 / 2 + 600) / d
+
+// `floor`: the reference's log p is above it (the path that stays in B), the best path through A well below
+void check_dense_far_case(const char* name, const GaussianHMM& m, const MatrixR& x, double floor) {
+  const Index T = x.rows();
   const reference::Posteriors ref = reference::forward_backward(m, x);
-  BOOST_REQUIRE(ref.log_likelihood > -760.0);  // the path through B
+  BOOST_REQUIRE(ref.log_likelihood > floor);
   const double post_tol = 1e-8 + 1e-12 * std::abs(ref.log_likelihood);
   PreparedModel pm(m);
   BOOST_REQUIRE(!pm.banded);
   Workspace ws;
-  for (Kernels kr : fast_kernels()) BOOST_TEST_CONTEXT("dense dropped start, kernels " << to_string(kr)) {
+  for (Kernels kr : fast_kernels()) BOOST_TEST_CONTEXT(name << ", kernels " << to_string(kr)) {
       BOOST_TEST(close(forward_log_likelihood(m, pm, ws, x, Algorithm::Scaled, kr), ref.log_likelihood, 1e-9));
       const PassResult r = forward_backward(m, pm, ws, x, Algorithm::Scaled, kr);
       BOOST_TEST(close(r.log_likelihood, ref.log_likelihood, 1e-9));
@@ -258,6 +264,27 @@ BOOST_AUTO_TEST_CASE(far_data_dense_ergodic_dropped_start) {
       forward_log_likelihoods(m, pm, ws, s, ll.data(), 1, Algorithm::Scaled, kr);
       for (double v : ll) BOOST_TEST(close(v, ref.log_likelihood, 1e-9));
     }
+}
+}  // namespace
+
+// The dense (ergodic) scaled pass once dropped the dominating path too (found by seed 003's recogniser on a
+// DeepMimic block a full-covariance ergodic model explains very badly: log p -5521 against the exact -3403;
+// docs/notes/hmm.md, "Dropped emissions"). Here B starts with probability 1 - 1e-100, frame 0 puts it 720 nats
+// below A (dropped) and the later frames 600 above; A -> B has probability 1e-300. The dominating path stays in B
+// (about -740 nats); the scaled pass kept only the paths that start in A (-230 - 691 and below), and no c_t fell
+// below 1e-290.
+BOOST_AUTO_TEST_CASE(far_data_dense_ergodic_dropped_start) {
+  MatrixR x(4, 1);
+  x << 0.0, kAWorse, kAWorse, kAWorse;
+  check_dense_far_case("dense, drop at frame 0", two_state_far_model(1e-100, 1e-300, 0.5), x, -760.0);
+}
+// The same with the drop inside the sequence: frame 0 explained equally by both, frame 1 puts B 720 nats below A
+// (dropped), B -> A and the start in A have probability 1e-100: the paths through A at frame 1 are 230 + 691 nats
+// down, the one that stays in B 720 (about -920 nats in all, frame 0 costing both states 181).
+BOOST_AUTO_TEST_CASE(far_data_dense_ergodic_dropped_inside) {
+  MatrixR x(5, 1);
+  x << 0.5 * std::sqrt(1440.0), 0.0, kAWorse, kAWorse, kAWorse;
+  check_dense_far_case("dense, drop at frame 1", two_state_far_model(1e-100, 1e-300, 1e-100), x, -940.0);
 }
 
 BOOST_AUTO_TEST_CASE(batch_scoring_and_viterbi_match_the_reference) {
