@@ -72,12 +72,9 @@ def test_online_and_offline_recognition_agree_on_a_badly_explained_block():
     np.testing.assert_allclose(off["log_likelihoods"][0], exact, rtol=1e-9)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the HMM's scaled forward under-reports log p on this block (-5521 against the exact -3403): "
-    "the dropped-emission fallback (docs/notes/hmm.md) does not trigger; found by seed 003's online recogniser",
-)
 def test_scaled_forward_matches_the_log_domain_on_a_badly_explained_block():
+    """Found by seed 003's online recogniser: the dense scaled forward under-reported log p on this block (-5521
+    against the exact -3403) until it detected dropped emissions (docs/notes/hmm.md, "Dropped emissions")."""
     m, dims, f = _kick_model_and_punch_block()
     scaled = m.set_params(implementation="scaling").score(f, dims=dims)
     log = m.set_params(implementation="log").score(f, dims=dims)

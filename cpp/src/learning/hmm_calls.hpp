@@ -15,10 +15,9 @@ inline void check_observation(const hmm::GaussianHMM& model, const Eigen::Ref<co
   hmm::check_sequence(model, x, arg);
 }
 
-/// log p(x | model) (forward pass). The log-domain pass: on sequences a model explains extremely badly (the other
-/// models' data, the common case in recognition) today's scaled pass can under-report the log-likelihood (measured:
-/// -5521 against the exact -3403 on a DeepMimic block, tests/python/test_association_mocap.py), and the online
-/// recogniser, log-domain by construction, must agree with this to 1e-9.
+/// log p(x | model) (forward pass), in the log domain: the online recogniser, log-domain by construction, must
+/// agree with it to 1e-9 on sequences a model explains extremely badly (the other models' data, the common case in
+/// recognition; the scaled pass detects the emissions it drops there and falls back to the log domain too).
 inline double log_likelihood(const hmm::GaussianHMM& model, const Eigen::Ref<const MatrixR>& x, hmm::Kernels k) {
   const hmm::PreparedModel prepared(model);
   hmm::Workspace ws;
