@@ -62,6 +62,11 @@ StateConditionals condition_states(const hmm::GaussianHMM& model, const std::vec
     if (llt.info() != Eigen::Success)
       throw NumericalError(detail::concat("condition_states: the observed block of state ", k,
                                           "'s covariance is not positive definite; raise the variance floor"));
+    if (Du == 0) {  // every dimension observed: nothing to condition (and no zero-column solve, which Eigen
+      sc.gain[static_cast<size_t>(k)] = Matrix(0, Do);  // does not define)
+      sc.cov[static_cast<size_t>(k)] = Matrix(0, 0);
+      continue;
+    }
     const Matrix V = llt.matrixL().solve(Sou);  // L^-1 Sigma_ou
     // gain = Sigma_uo Sigma_oo^-1 = (L^-T V)'
     sc.gain[static_cast<size_t>(k)] = llt.matrixU().solve(V).transpose();
