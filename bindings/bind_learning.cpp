@@ -1,5 +1,6 @@
 // Python bindings of reference-point-weighted EM (cpp/include/hmmotion/learning/).
 #include "common.hpp"
+#include "hmmotion/learning/key_points.hpp"
 #include "hmmotion/learning/movement_library.hpp"
 #include "hmmotion/learning/reference_em.hpp"
 #include "py_hmm.hpp"
@@ -112,6 +113,9 @@ void hmmotion_bind_learning(py::module_& root) {
       py::arg("kernels") = "auto", "(objective of seed 000 eq. 8, log P(z_{l,r}) per demonstration and candidate).");
 
   // --- the movement library of seed 002 section 4.5.2 ---
+  py::enum_<learning::EndCorrection>(m, "EndCorrection", "How MovementLibrary imposes seed 002 eq. 4.14.")
+      .value("Projection", learning::EndCorrection::Projection)
+      .value("LinearBlend", learning::EndCorrection::LinearBlend);
   py::class_<learning::MovementLibrarySettings>(
       m, "MovementLibrarySettings", "Settings of MovementLibrary (cpp/include/hmmotion/learning/movement_library.hpp).")
       .def(py::init<>())
@@ -140,7 +144,13 @@ void hmmotion_bind_learning(py::module_& root) {
                      "q_i's ends from the recorded samples (True) or from the fitted spline (False, literal)")
       .def_readwrite("constrain_ends", &learning::MovementLibrarySettings::constrain_ends, "impose seed 002 eq. 4.14")
       .def_readwrite("support_widening", &learning::MovementLibrarySettings::support_widening,
-                     "0: literal (no support -> error); rho > 1: widen the kernels to reach the nearest example");
+                     "0: literal (no support -> error); rho > 1: widen the kernels to reach the nearest example")
+      .def_readwrite("bandwidth_neighbours", &learning::MovementLibrarySettings::bandwidth_neighbours,
+                     "k of a_i (1: seed 002 eq. 4.18; k > 1: k-th nearest example; 0: by leave-one-out)")
+      .def_readwrite("bandwidth_candidates", &learning::MovementLibrarySettings::bandwidth_candidates,
+                     "candidate k for bandwidth_neighbours = 0 (empty: 1 .. min(NumEx - 1, 10))")
+      .def_readwrite("end_correction", &learning::MovementLibrarySettings::end_correction,
+                     "EndCorrection.Projection (literal) or LinearBlend");
 
   using Lib = learning::MovementLibrary;
   auto query_dict = [](const learning::MovementQueryResult& r) {
@@ -198,6 +208,9 @@ void hmmotion_bind_learning(py::module_& root) {
                              })
       .def_property_readonly("queries", [](const Lib& l) { return to_numpy(l.queries()); })
       .def_property_readonly("bandwidths", [](const Lib& l) { return to_numpy(l.bandwidths()); })
+      .def_property_readonly("bandwidth_neighbours", &Lib::bandwidth_neighbours)
+      .def_property_readonly("bandwidth_cv_candidates", &Lib::bandwidth_cv_candidates)
+      .def_property_readonly("bandwidth_cv_error", &Lib::bandwidth_cv_error)
       .def_property_readonly("fit_rms", [](const Lib& l) { return l.fit_result().rms; })
       .def_property_readonly("cv_candidates", [](const Lib& l) { return l.fit_result().candidates; })
       .def_property_readonly("cv_error", [](const Lib& l) { return l.fit_result().cv_error; })
@@ -231,4 +244,41 @@ void hmmotion_bind_learning(py::module_& root) {
           [as_vector](const Lib& l, Index i, const py::object& q) { return l.distance(i, as_vector(q, "query")); },
           py::arg("i"), py::arg("query"), "d_i(q) of seed 002 eq. 4.16.")
       .def_static("tricube", &Lib::tricube, py::arg("d"), "K(d) of seed 002 eq. 4.17.");
+
+  // --- common key points (seed 002 sec. 4.4) ---
+  py::class_<learning::CommonKeyPointSettings>(
+      m, "CommonKeyPointSettings", "Settings of common_key_points (cpp/include/hmmotion/learning/key_points.hpp).")
+      .def(py::init<>())
+      .def_readwrite("n_states", &learning::CommonKeyPointSettings::n_states, "K (0: the longest sequence's length)")
+      .def_readwrite("skip", &learning::CommonKeyPointSettings::skip, "states a transition may skip")
+      .def_readwrite("min_fraction", &learning::CommonKeyPointSettings::min_fraction,
+                     "fraction of the sequences whose Viterbi path must visit a common state")
+      .def_readwrite("n_iter", &learning::CommonKeyPointSettings::n_iter, "Baum-Welch iterations at most")
+      .def_readwrite("var_floor_rel", &learning::CommonKeyPointSettings::var_floor_rel,
+                     "variance floor relative to the global variance");
+  m.def(
+      "common_key_points",
+      [](const py::object& seqs, const learning::CommonKeyPointSettings& st) {
+        SeqArgs s = as_seq_list(seqs, "sequences");
+        learning::CommonKeyPointResult r;
+        {
+          py::gil_scoped_release release;
+          r = learning::common_key_points(s.views, st);
+        }
+        py::dict out;
+        out["means"] = to_numpy(r.model.means);
+        out["variances"] = to_numpy(r.model.variances);
+        out["transmat"] = to_numpy(MatrixR(r.model.transmat));
+        out["startprob"] = to_numpy(r.model.startprob);
+        py::list paths;
+        for (const auto& p : r.paths) paths.append(std::vector<Index>(p.data(), p.data() + p.size()));
+        out["paths"] = paths;
+        out["common_states"] = r.common_states;
+        out["points"] = to_numpy(r.points);
+        out["history"] = r.history;
+        return out;
+      },
+      py::arg("sequences"), py::arg_v("settings", learning::CommonKeyPointSettings{}, "CommonKeyPointSettings()"),
+      "Baum-Welch over every key-point sequence, the Viterbi path of each and the common key points: dict(means, "
+      "variances, transmat, startprob, paths, common_states, points, history).");
 }

@@ -8,6 +8,7 @@
 #include "concurrency.hpp"
 #include "hmmotion/trajectory/bspline.hpp"
 #include "hmmotion/trajectory/durations.hpp"
+#include "hmmotion/trajectory/key_points.hpp"
 #include "hmmotion/trajectory/mlpg.hpp"
 #include "hmmotion/trajectory/path_adaptation.hpp"
 #include "hmmotion/trajectory/resample.hpp"
@@ -277,4 +278,58 @@ void hmmotion_bind_trajectory(py::module_& root) {
             return to_numpy(p.normalise(view(a)));
           },
           py::arg("y"), "A demonstration in its normalised frame.");
+
+  // --- key points (seed 002 sec. 4.4) ---
+  py::class_<KeyPointSettings>(m, "KeyPointSettings",
+                               "Thresholds of the key-point detector (cpp/include/hmmotion/trajectory/key_points.hpp).")
+      .def(py::init<>())
+      .def_readwrite("velocity_fraction", &KeyPointSettings::velocity_fraction,
+                     "a speed minimum counts below this fraction of the peak speed")
+      .def_readwrite("angle_deg", &KeyPointSettings::angle_deg, "a direction change counts beyond this angle (deg)")
+      .def_readwrite("window", &KeyPointSettings::window, "half width of the neighbourhoods (samples)")
+      .def_readwrite("min_separation", &KeyPointSettings::min_separation,
+                     "minimum distance between key points (samples)");
+  m.attr("KEY_POINT_START") = static_cast<int>(kStart);
+  m.attr("KEY_POINT_END") = static_cast<int>(kEnd);
+  m.attr("KEY_POINT_VELOCITY_MINIMUM") = static_cast<int>(kVelocityMinimum);
+  m.attr("KEY_POINT_DIRECTION_CHANGE") = static_cast<int>(kDirectionChange);
+  m.def(
+      "detect_key_points",
+      [](const py::object& y, double dt, const KeyPointSettings& st) {
+        Array a = as_2d(y, "y");
+        KeyPoints kp;
+        {
+          py::gil_scoped_release release;
+          kp = detect_key_points(view(a), dt, st);
+        }
+        py::dict out;
+        out["index"] = kp.index;
+        out["kind"] = kp.kind;
+        return out;
+      },
+      py::arg("y"), py::arg("dt"), py::arg_v("settings", KeyPointSettings{}, "KeyPointSettings()"),
+      "Key points of y (T x D): dict(index: increasing sample indices, kind: KEY_POINT_* bits).");
+  m.def(
+      "key_point_sequence",
+      [](const py::object& y, const std::vector<Index>& index) {
+        Array a = as_2d(y, "y");
+        KeyPoints kp;
+        kp.index = index;
+        kp.kind.assign(index.size(), 0);
+        for (size_t j = 0; j < index.size(); ++j)
+          HMMOTION_CHECK_ARG(index[j] >= 0 && index[j] < a.shape(0) && (j == 0 || index[j] > index[j - 1]), "index",
+                             "expected increasing sample indices in [0, ", a.shape(0), ")");
+        return to_numpy(key_point_sequence(view(a), kp));
+      },
+      py::arg("y"), py::arg("index"), "Rows [y(index_j), index_j / (T - 1)] (n x (D + 1)).");
+  m.def(
+      "interpolate_through",
+      [](const py::object& points, const py::object& times, Index n_out) {
+        Array p = as_2d(points, "points"), t = as_2d(times, "times", 1);
+        const MatrixR pm = view(p);
+        const Vector tv = Eigen::Map<const Vector>(t.data(), t.shape(0));
+        return to_numpy(interpolate_through(pm, tv, n_out));
+      },
+      py::arg("points"), py::arg("times"), py::arg("n_out"),
+      "A monotone cubic Hermite path through points (n x D) at increasing times, n_out samples over [t_0, t_n-1].");
 }

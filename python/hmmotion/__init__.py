@@ -13,7 +13,7 @@ from hmmotion.affordance import AffordanceModel, SuccessModel
 from hmmotion.classifier import HMMClassifier
 from hmmotion.generation import MotionGenerator
 from hmmotion.hmm import ConvergenceMonitor, GaussianHMM
-from hmmotion.movement import MovementLibrary
+from hmmotion.movement import ArmActionModel, KeyPointHMM, MovementLibrary
 from hmmotion.reference import FrameType, MotionRecognizer, ReferencePointHMM
 from hmmotion.scenes import Demonstration, LandmarkScene
 from hmmotion.trajectory import (

@@ -18,11 +18,19 @@ from hmmotion import _core
 from hmmotion._base import BaseEstimator, NotFittedError
 from hmmotion._core import InvalidArgumentError, ModelFileError
 from hmmotion._files import check_path, read_document, write_document
-from hmmotion._validation import as_float_array, as_sequences, check_bool, check_float, check_int
+from hmmotion._validation import as_float_array, as_sequences, check_bool, check_choice, check_float, check_int
 
-__all__ = ["MovementLibrary", "PathAdaptation"]
+__all__ = [
+    "ArmActionModel",
+    "KeyPointHMM",
+    "MovementLibrary",
+    "PathAdaptation",
+    "detect_key_points",
+    "orientation_angles",
+]
 
 FORMAT_VERSION = 1
+END_CORRECTIONS = ("projection", "linear")
 
 
 class MovementLibrary(BaseEstimator):
@@ -54,6 +62,17 @@ class MovementLibrary(BaseEstimator):
         has weight while every example still reproduces itself.
     query_scale : array-like or None, default=None
         Per component weights of the query in the distance (length 2 D + 1 + F; None: ones, the literal metric).
+    bandwidth_neighbours : int or "loo", default=1
+        k of the bandwidths: a_i is the distance from q_i to its k-th nearest other example. 1 is seed 002
+        eq. 4.18 (literal); k > 1 (extension) widens every kernel so that about k neighbours blend (then
+        M(q_i) = M_i only approximately); "loo" chooses k by leave-one-out over the examples
+        (``bandwidth_candidates``; the errors are in ``bandwidth_cv_error_``).
+    bandwidth_candidates : sequence of int or None, default=None
+        Candidate k for ``bandwidth_neighbours="loo"`` (None: 1 .. min(n_examples - 1, 10)).
+    end_correction : {"projection", "linear"}, default="projection"
+        How seed 002 eq. 4.14 is imposed on the weighted mean: "projection" (literal: the constrained least-squares
+        minimiser, which bends only the first and last spline segments) or "linear" (extension: add the straight-line
+        blend (1 - t) e_start + t e_end of the end residuals, sec. 4.5.1's linear path). Both are exact.
 
     Attributes
     ----------
@@ -65,6 +84,10 @@ class MovementLibrary(BaseEstimator):
         Each example's query point q_i.
     bandwidths_ : ndarray (n_examples,)
         a_i of seed 002 eq. 4.18 (inf for a one-example library).
+    bandwidth_neighbours_ : int
+        The k used for a_i.
+    bandwidth_cv_error_ : dict
+        k -> leave-one-out error (``bandwidth_neighbours="loo"``; empty otherwise).
     """
 
     def __init__(
@@ -76,6 +99,9 @@ class MovementLibrary(BaseEstimator):
         constrain_ends: bool = True,
         support_widening: float = 0.0,
         query_scale=None,
+        bandwidth_neighbours=1,
+        bandwidth_candidates: Optional[Sequence[int]] = None,
+        end_correction: str = "projection",
     ):
         self.n_basis = n_basis
         self.cv_candidates = cv_candidates
@@ -84,6 +110,9 @@ class MovementLibrary(BaseEstimator):
         self.constrain_ends = constrain_ends
         self.support_widening = support_widening
         self.query_scale = query_scale
+        self.bandwidth_neighbours = bandwidth_neighbours
+        self.bandwidth_candidates = bandwidth_candidates
+        self.end_correction = end_correction
 
     def _settings(self):
         st = _core.learning.MovementLibrarySettings()
@@ -105,6 +134,24 @@ class MovementLibrary(BaseEstimator):
         st.support_widening = w
         if self.query_scale is not None:
             st.query_scale = as_float_array(self.query_scale, "query_scale").ravel()
+        if isinstance(self.bandwidth_neighbours, str):
+            if self.bandwidth_neighbours != "loo":
+                raise InvalidArgumentError(
+                    f"bandwidth_neighbours: expected an int >= 1 or 'loo', got {self.bandwidth_neighbours!r}"
+                )
+            st.bandwidth_neighbours = 0
+        else:
+            st.bandwidth_neighbours = check_int(self.bandwidth_neighbours, "bandwidth_neighbours", minimum=1)
+        if self.bandwidth_candidates is not None:
+            st.bandwidth_candidates = [
+                check_int(k, "bandwidth_candidates", minimum=1) for k in self.bandwidth_candidates
+            ]
+        corr = check_choice(self.end_correction, "end_correction", END_CORRECTIONS)
+        st.end_correction = (
+            _core.learning.EndCorrection.Projection
+            if corr == "projection"
+            else _core.learning.EndCorrection.LinearBlend
+        )
         return st
 
     def fit(self, X, y=None, durations=None, features=None) -> MovementLibrary:
@@ -149,6 +196,8 @@ class MovementLibrary(BaseEstimator):
         self.queries_ = lib.queries
         self.bandwidths_ = lib.bandwidths
         self.cv_error_ = dict(zip(lib.cv_candidates, lib.cv_error))
+        self.bandwidth_neighbours_ = int(lib.bandwidth_neighbours)
+        self.bandwidth_cv_error_ = dict(zip(lib.bandwidth_cv_candidates, lib.bandwidth_cv_error))
 
     def _require(self):
         if not hasattr(self, "library_"):
@@ -203,8 +252,9 @@ class MovementLibrary(BaseEstimator):
         params = self.get_params()
         if params["query_scale"] is not None:
             params["query_scale"] = [float(v) for v in np.ravel(params["query_scale"])]
-        if params["cv_candidates"] is not None:
-            params["cv_candidates"] = [int(v) for v in params["cv_candidates"]]
+        for key in ("cv_candidates", "bandwidth_candidates"):
+            if params[key] is not None:
+                params[key] = [int(v) for v in params[key]]
         write_document(
             path,
             "movement_library",
@@ -325,3 +375,285 @@ class PathAdaptation(BaseEstimator):
             raise ModelFileError(f"{path}: {e}") from None
         out.difference_ = out.model_.difference
         return out
+
+
+# --- key points and common key points (seed 002 sec. 4.4) -------------------------------------------------------
+
+
+def _key_point_settings(velocity_fraction, angle_deg, window, min_separation):
+    st = _core.trajectory.KeyPointSettings()
+    st.velocity_fraction = check_float(velocity_fraction, "velocity_fraction", minimum=0.0)
+    st.angle_deg = check_float(angle_deg, "angle_deg", minimum=0.0)
+    st.window = check_int(window, "window", minimum=1)
+    st.min_separation = check_int(min_separation, "min_separation", minimum=1)
+    return st
+
+
+def detect_key_points(
+    y,
+    dt: float = 1.0,
+    velocity_fraction: float = 0.2,
+    angle_deg: float = 45.0,
+    window: int = 5,
+    min_separation: int = 5,
+):
+    """The key points of one demonstration (seed 002 sec. 4.4; the rule: docs/notes/movement.md).
+
+    Parameters
+    ----------
+    y : array-like (T, D)
+        The demonstration (TCP position, orientation angles or joint angles), sampled every ``dt``.
+    dt : float, default=1.0
+        The sampling period.
+    velocity_fraction, angle_deg, window, min_separation
+        The detector's thresholds (``_core.trajectory.KeyPointSettings``).
+
+    Returns
+    -------
+    index : ndarray of int
+        Increasing sample indices (the first is 0, the last T - 1).
+    kind : ndarray of int
+        Bits of each: 1 start, 2 end, 4 velocity minimum, 8 direction change.
+    """
+    st = _key_point_settings(velocity_fraction, angle_deg, window, min_separation)
+    r = _core.trajectory.detect_key_points(as_float_array(y, "y"), check_float(dt, "dt"), st)
+    return np.asarray(r["index"], dtype=np.int64), np.asarray(r["kind"], dtype=np.int64)
+
+
+def orientation_angles(rotations) -> np.ndarray:
+    """A TCP orientation path as three angles per frame (seed 002 sec. 4.4: "described by three angles").
+
+    Parameters
+    ----------
+    rotations : array-like (T, 3, 3) or (T, 4)
+        Rotation matrices, or unit quaternions as (w, x, y, z).
+
+    Returns
+    -------
+    ndarray (T, 3)
+        Roll, pitch, yaw (extrinsic x-y-z, R = Rz(yaw) Ry(pitch) Rx(roll)) in radians, unwrapped along time so that
+        the path has no 2 pi jumps.
+    """
+    R = as_float_array(rotations, "rotations")
+    if R.ndim == 2 and R.shape[1] == 4:
+        q = R / np.linalg.norm(R, axis=1, keepdims=True)
+        w, x, y, z = q.T
+        R = np.stack(
+            [
+                np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+                np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+                np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+            ],
+            1,
+        )
+    if R.ndim != 3 or R.shape[1:] != (3, 3):
+        raise InvalidArgumentError(f"rotations: expected (T, 3, 3) matrices or (T, 4) quaternions, got {R.shape}")
+    roll = np.arctan2(R[:, 2, 1], R[:, 2, 2])
+    pitch = np.arcsin(np.clip(-R[:, 2, 0], -1.0, 1.0))
+    yaw = np.arctan2(R[:, 1, 0], R[:, 0, 0])
+    return np.unwrap(np.stack([roll, pitch, yaw], 1), axis=0)
+
+
+class KeyPointHMM(BaseEstimator):
+    """One channel of seed 002 sec. 4.4: the key points of each demonstration, an HMM trained on the key-point
+    sequences (Baum-Welch for multiple observations), the common key points (the states that the Viterbi paths of
+    every, or almost every, demonstration visit) and the reproduction through them.
+
+    The computation is C++ (``_core.trajectory.detect_key_points``, ``_core.learning.common_key_points``;
+    cpp/include/hmmotion/{trajectory,learning}/key_points.hpp). Each key point is [value, normalised time], so the
+    HMM's output has D + 1 dimensions; the HMM is left-to-right with skips and diagonal Gaussians.
+
+    Parameters
+    ----------
+    n_states : int, default=0
+        K (>= 2), or 0 for the length of the longest key-point sequence, capped so that the shortest can still pass
+        from the first to the last state: min(longest, (shortest - 1) (skip + 1) + 1).
+    skip : int, default=2
+        States a transition may skip (a demonstration may lack some key points).
+    min_fraction : float, default=1.0
+        The fraction of demonstrations whose Viterbi path must visit a state for it to be common (1: "every",
+        the literal reading; lower: "almost every").
+    n_iter : int, default=50
+        Baum-Welch iterations at most.
+    var_floor_rel : float, default=1e-3
+        Variance floor relative to the global variance of the key points.
+    velocity_fraction, angle_deg, window, min_separation
+        The key-point detector's thresholds (see :func:`detect_key_points`).
+
+    Attributes
+    ----------
+    key_points_ : list of ndarray of int
+        Each demonstration's key-point sample indices.
+    sequences_ : list of ndarray (n_d, D + 1)
+        The training sequences [value, normalised time].
+    means_, variances_ : ndarray (K, D + 1)
+        The trained HMM's state Gaussians.
+    transmat_ : ndarray (K, K)
+    startprob_ : ndarray (K,)
+    paths_ : list of ndarray of int
+        The Viterbi state path of each sequence.
+    common_states_ : ndarray of int
+        The common states, increasing.
+    common_points_ : ndarray (n_common, D)
+        The common key points (the mean of the key points the paths assign to each common state).
+    common_times_ : ndarray (n_common,)
+        Their normalised times.
+    history_ : list of float
+        Baum-Welch log-likelihoods.
+    """
+
+    def __init__(
+        self,
+        n_states: int = 0,
+        skip: int = 2,
+        min_fraction: float = 1.0,
+        n_iter: int = 50,
+        var_floor_rel: float = 1e-3,
+        velocity_fraction: float = 0.2,
+        angle_deg: float = 45.0,
+        window: int = 5,
+        min_separation: int = 5,
+    ):
+        self.n_states = n_states
+        self.skip = skip
+        self.min_fraction = min_fraction
+        self.n_iter = n_iter
+        self.var_floor_rel = var_floor_rel
+        self.velocity_fraction = velocity_fraction
+        self.angle_deg = angle_deg
+        self.window = window
+        self.min_separation = min_separation
+
+    def _settings(self):
+        st = _core.learning.CommonKeyPointSettings()
+        n = check_int(self.n_states, "n_states", minimum=0)
+        if n == 1:
+            raise InvalidArgumentError("n_states: expected 0 or at least 2, got 1")
+        st.n_states = n
+        st.skip = check_int(self.skip, "skip", minimum=0)
+        f = check_float(self.min_fraction, "min_fraction", minimum=0.0)
+        if not 0.0 < f <= 1.0:
+            raise InvalidArgumentError(f"min_fraction: expected a fraction in (0, 1], got {f}")
+        st.min_fraction = f
+        st.n_iter = check_int(self.n_iter, "n_iter", minimum=0)
+        st.var_floor_rel = check_float(self.var_floor_rel, "var_floor_rel", minimum=0.0)
+        return st
+
+    def fit(self, X, y=None, dt: float = 1.0) -> KeyPointHMM:
+        """Detect the key points of every demonstration, train the HMM and find the common key points.
+
+        Parameters
+        ----------
+        X : list of array-like (T_d, D)
+            The demonstrations of one channel (TCP positions, orientation angles or joint angles).
+        y : ignored
+        dt : float, default=1.0
+            The sampling period (the speed of the velocity-minimum rule).
+
+        Raises
+        ------
+        InvalidArgumentError
+            Naming the argument: no demonstrations, mixed D, non-finite values, a bad parameter.
+        """
+        st = self._settings()
+        kst = _key_point_settings(self.velocity_fraction, self.angle_deg, self.window, self.min_separation)
+        seqs = as_sequences(X, arg="X")
+        dt = check_float(dt, "dt")
+        self.key_points_, self.sequences_ = [], []
+        for s in seqs:
+            r = _core.trajectory.detect_key_points(s, dt, kst)
+            idx = np.asarray(r["index"], dtype=np.int64)
+            self.key_points_.append(idx)
+            self.sequences_.append(np.asarray(_core.trajectory.key_point_sequence(s, [int(i) for i in idx])))
+        if st.n_states == 0:
+            lens = [len(k) for k in self.key_points_]
+            st.n_states = max(2, min(max(lens), (min(lens) - 1) * (st.skip + 1) + 1))
+        r = _core.learning.common_key_points(self.sequences_, st)
+        self.n_features_in_ = int(seqs[0].shape[1])
+        self.means_ = np.asarray(r["means"])
+        self.variances_ = np.asarray(r["variances"])
+        self.transmat_ = np.asarray(r["transmat"])
+        self.startprob_ = np.asarray(r["startprob"])
+        self.paths_ = [np.asarray(p, dtype=np.int64) for p in r["paths"]]
+        self.common_states_ = np.asarray(r["common_states"], dtype=np.int64)
+        pts = np.asarray(r["points"])
+        self.common_points_ = pts[:, :-1]
+        self.common_times_ = pts[:, -1]
+        self.history_ = list(r["history"])
+        return self
+
+    def _require(self):
+        if not hasattr(self, "common_points_"):
+            raise NotFittedError("KeyPointHMM: call fit first")
+
+    def reproduce(self, n_samples: int) -> np.ndarray:
+        """The movement through the common key points (monotone cubic Hermite in time, seed 002's "smooth
+        interpolation"), ``n_samples`` samples from the first common key point's time to the last one's.
+
+        Raises
+        ------
+        InvalidArgumentError
+            Fewer than two common key points (lower ``min_fraction``), or ``n_samples`` < 2.
+        """
+        self._require()
+        n = check_int(n_samples, "n_samples", minimum=2)
+        if len(self.common_times_) < 2:
+            raise InvalidArgumentError(
+                f"min_fraction: only {len(self.common_times_)} common key point(s); lower min_fraction "
+                "(states in almost every demonstration) to reproduce"
+            )
+        return np.asarray(_core.trajectory.interpolate_through(self.common_points_, self.common_times_, n))
+
+
+CHANNELS = ("position", "orientation", "joints")
+
+
+class ArmActionModel(BaseEstimator):
+    """Seed 002 sec. 4.4's three HMMs per arm: the TCP position (3-D), the TCP orientation (three angles, see
+    :func:`orientation_angles`) and the joint angles, each a :class:`KeyPointHMM` over its own key points.
+
+    Parameters
+    ----------
+    channel : KeyPointHMM or None, default=None
+        The template of every channel (cloned per channel; None: ``KeyPointHMM()``).
+
+    Attributes
+    ----------
+    channels_ : dict
+        Channel name ("position", "orientation", "joints") -> fitted KeyPointHMM, for the channels given to fit.
+    """
+
+    def __init__(self, channel: Optional[KeyPointHMM] = None):
+        self.channel = channel
+
+    def fit(self, position=None, orientation=None, joints=None, dt: float = 1.0) -> ArmActionModel:
+        """Train one KeyPointHMM per given channel (each a list of T_d x D demonstrations of one arm).
+
+        Raises
+        ------
+        InvalidArgumentError
+            No channel given, or one channel's error (naming it).
+        """
+        template = self.channel if self.channel is not None else KeyPointHMM()
+        if not isinstance(template, KeyPointHMM):
+            raise InvalidArgumentError(f"channel: expected a KeyPointHMM or None, got {type(template).__name__}")
+        given = {"position": position, "orientation": orientation, "joints": joints}
+        self.channels_ = {}
+        for name in CHANNELS:
+            if given[name] is None:
+                continue
+            m = KeyPointHMM(**template.get_params(deep=False))
+            try:
+                m.fit(given[name], dt=dt)
+            except InvalidArgumentError as e:
+                raise InvalidArgumentError(f"{name}: {e}") from None
+            self.channels_[name] = m
+        if not self.channels_:
+            raise InvalidArgumentError("position: expected at least one channel (position, orientation or joints)")
+        return self
+
+    def reproduce(self, n_samples: int) -> dict:
+        """Channel name -> its reproduction through its common key points (``n_samples`` x D each)."""
+        if not hasattr(self, "channels_"):
+            raise NotFittedError("ArmActionModel: call fit first")
+        return {k: m.reproduce(n_samples) for k, m in self.channels_.items()}

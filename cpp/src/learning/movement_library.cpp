@@ -3,6 +3,7 @@
 #include "hmmotion/learning/movement_library.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -109,21 +110,78 @@ MovementLibrary::MovementLibrary(std::vector<MatrixR> coef, MatrixR queries, con
                          "expected finite weights > 0, got ", settings.query_scale(k), " at ", k);
     scale_ = settings.query_scale;
   }
-  a_ = Vector::Constant(n, std::numeric_limits<double>::infinity());
+  HMMOTION_CHECK_ARG(settings.bandwidth_neighbours >= 0, "bandwidth_neighbours",
+                     "expected 1 (seed 002 eq. 4.18), k > 1, or 0 (leave-one-out), got ",
+                     settings.bandwidth_neighbours);
+  for (Index c : settings.bandwidth_candidates)
+    HMMOTION_CHECK_ARG(c >= 1, "bandwidth_candidates", "expected candidates >= 1, got ", c);
+  dist_.resize(n, n);
   for (Index i = 0; i < n; ++i)
     for (Index j = 0; j < n; ++j) {
-      if (j == i) continue;
       const double dij = (scale_.array() * (queries_.row(i) - queries_.row(j)).transpose().array()).matrix().norm();
+      dist_(i, j) = dij;
+      if (j == i) continue;
       HMMOTION_CHECK_ARG(dij > 0.0, "examples",
                          detail::concat("examples ", i, " and ", j,
                                         " have the same query point, so a_i = 0 (seed 002 eq. 4.18); seed 002 "
                                         "eq. 4.16 needs a_i > 0: remove one or add a query feature"));
-      a_(i) = std::min(a_(i), dij);
     }
+  order_.assign(n, {});
+  for (Index i = 0; i < n; ++i) {
+    for (Index j = 0; j < n; ++j)
+      if (j != i) order_[i].push_back(j);
+    std::stable_sort(order_[i].begin(), order_[i].end(), [&](Index x, Index y) { return dist_(i, x) < dist_(i, y); });
+  }
   ends_.resize(2, N);
   ends_.row(0) = basis_.basis(0.0);
   ends_.row(1) = basis_.basis(1.0);
   ends_gram_inv_ = (ends_ * ends_.transpose()).inverse();
+  // the coefficients of f(t) = t: the uniform cubic B-spline's Greville abscissae, b_k centred on knot (k - 1) h
+  greville_.resize(N);
+  for (Index k = 0; k < N; ++k) greville_(k) = (static_cast<double>(k) - 1.0) / static_cast<double>(N - 3);
+  k_ = settings.bandwidth_neighbours;
+  if (k_ == 0) {
+    k_candidates_ = settings.bandwidth_candidates;
+    if (k_candidates_.empty())
+      for (Index c = 1; c <= std::min<Index>(n - 1, 10); ++c) k_candidates_.push_back(c);
+    if (k_candidates_.empty()) k_candidates_.push_back(1);  // one example: nothing to hold out
+    const Index S = 50;
+    const Matrix design = basis_.design(trajectory::normalised_times(S));
+    MovementQueryResult r;
+    double best = std::numeric_limits<double>::infinity();
+    k_ = k_candidates_.front();
+    for (Index c : k_candidates_) {
+      double err = n > 1 ? 0.0 : std::numeric_limits<double>::infinity();
+      for (Index i = 0; i < n && n > 1; ++i) {
+        if (!answer(queries_.row(i).transpose(), bandwidths_for(c, i), i, r)) {
+          err = std::numeric_limits<double>::infinity();
+          break;
+        }
+        err += (design * (r.coef - coef_[i])).rowwise().norm().mean() / static_cast<double>(n);
+      }
+      k_error_.push_back(err);
+      if (err < best) {
+        best = err;
+        k_ = c;
+      }
+    }
+  }
+  a_ = bandwidths_for(k_, -1);
+}
+
+Vector MovementLibrary::bandwidths_for(Index k, Index exclude) const {
+  const Index n = n_examples();
+  Vector a = Vector::Constant(n, std::numeric_limits<double>::infinity());
+  for (Index j = 0; j < n; ++j) {
+    if (j == exclude) continue;
+    Index seen = 0;
+    for (Index l : order_[j]) {
+      if (l == exclude) continue;
+      a(j) = dist_(j, l);  // capped at the farthest other example when fewer than k remain
+      if (++seen == k) break;
+    }
+  }
+  return a;
 }
 
 void MovementLibrary::check_query(const Eigen::Ref<const Vector>& q) const {
@@ -147,49 +205,69 @@ double MovementLibrary::distance(Index i, const Vector& q) const {
 void MovementLibrary::query(const Eigen::Ref<const Vector>& q, MovementQueryResult& out,
                             MovementQueryWorkspace& ws) const {
   check_query(q);
+  ws.dq.resize(query_size());
+  if (!answer(q, a_, -1, out))
+    throw InvalidArgument("query",
+                          detail::concat("outside the support of every example (the nearest has d_i = ", out.scale,
+                                         " >= 1, seed 002 eqs. 4.16-4.17); set "
+                                         "support_widening > 1 to widen the kernels"));
+}
+
+bool MovementLibrary::answer(const Eigen::Ref<const Vector>& q, const Vector& a, Index exclude,
+                             MovementQueryResult& out) const {
   const Index n = n_examples(), N = n_basis(), D = dim_, Q = query_size();
-  ws.dq.resize(Q);
   out.weights.resize(n);
   double dmin = std::numeric_limits<double>::infinity();
   for (Index i = 0; i < n; ++i) {
+    if (i == exclude) {
+      out.weights(i) = std::numeric_limits<double>::infinity();
+      continue;
+    }
     double s2 = 0.0;
     for (Index k = 0; k < Q; ++k) {
       const double v = scale_(k) * (q(k) - queries_(i, k));
       s2 += v * v;
     }
-    const double d = std::isinf(a_(i)) ? 0.0 : std::sqrt(s2) / a_(i);  // seed 002 eq. 4.16
+    const double d = std::isinf(a(i)) ? 0.0 : std::sqrt(s2) / a(i);  // seed 002 eq. 4.16
     out.weights(i) = d;
     dmin = std::min(dmin, d);
   }
   out.scale = settings_.support_widening > 0.0 ? std::max(1.0, settings_.support_widening * dmin) : 1.0;
   double W = 0.0;
   for (Index i = 0; i < n; ++i) {
-    out.weights(i) = tricube(out.weights(i) / out.scale);  // seed 002 eq. 4.17
+    out.weights(i) = tricube(out.weights(i) / out.scale);  // seed 002 eq. 4.17 (0 for the excluded example)
     W += out.weights(i);
   }
-  if (!(W > 0.0))
-    throw InvalidArgument("query", detail::concat("outside the support of every example (the nearest has d_i = ", dmin,
-                                                  " >= 1, seed 002 eqs. 4.16-4.17); set support_widening > 1 to "
-                                                  "widen the kernels"));
+  if (!(W > 0.0)) {
+    out.scale = dmin;  // reported by query()'s error
+    return false;
+  }
   // unconstrained minimiser of seed 002 eqs. 4.13 + 4.15: the weighted mean of the coefficients
   out.coef.resize(N, D);
   out.coef.setZero();
   for (Index i = 0; i < n; ++i)
     if (out.weights(i) > 0.0) out.coef.noalias() += (out.weights(i) / W) * coef_[i];
   out.duration = q(2 * D);
-  if (!settings_.constrain_ends) return;
-  // seed 002 eq. 4.14: C b = E, C = [B(0); B(1)]; the cost is W ||b - bbar||^2 + const, so the constrained
-  // minimiser is the Euclidean projection b = bbar - C' (C C')^-1 (C bbar - E), per dimension
+  if (!settings_.constrain_ends) return true;
+  // seed 002 eq. 4.14: C b = E, C = [B(0); B(1)]; residuals r = C bbar - E per dimension
   for (Index d = 0; d < D; ++d) {
     double r0 = -q(d), r1 = -q(D + d);
     for (Index k = 0; k < N; ++k) {
       r0 += ends_(0, k) * out.coef(k, d);
       r1 += ends_(1, k) * out.coef(k, d);
     }
+    if (settings_.end_correction == EndCorrection::LinearBlend) {
+      // B(t) (1 - g) = 1 - t and B(t) g = t: the straight-line blend of the residuals, exact at both ends
+      for (Index k = 0; k < N; ++k) out.coef(k, d) -= (1.0 - greville_(k)) * r0 + greville_(k) * r1;
+      continue;
+    }
+    // the cost is W ||b - bbar||^2 + const, so the constrained minimiser is the Euclidean projection
+    // b = bbar - C' (C C')^-1 (C bbar - E)
     const double l0 = ends_gram_inv_(0, 0) * r0 + ends_gram_inv_(0, 1) * r1;
     const double l1 = ends_gram_inv_(1, 0) * r0 + ends_gram_inv_(1, 1) * r1;
     for (Index k = 0; k < N; ++k) out.coef(k, d) -= ends_(0, k) * l0 + ends_(1, k) * l1;
   }
+  return true;
 }
 
 MovementQueryResult MovementLibrary::query(const Vector& q) const {

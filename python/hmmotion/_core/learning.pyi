@@ -3,18 +3,57 @@ Reference-point-weighted EM of seed 000 (cpp/include/hmmotion/learning)
 """
 
 from __future__ import annotations
+import collections.abc
 import hmmotion._core
 import numpy
 import numpy.typing
 import typing
 
 __all__: list[str] = [
+    "CommonKeyPointSettings",
+    "EndCorrection",
     "MovementLibrary",
     "MovementLibrarySettings",
+    "common_key_points",
     "init_reference",
     "reference_em",
     "reference_log_likelihood",
 ]
+
+class EndCorrection:
+    """
+    How MovementLibrary imposes seed 002 eq. 4.14.
+
+    Members:
+
+      Projection
+
+      LinearBlend
+    """
+
+    LinearBlend: typing.ClassVar[EndCorrection]
+    Projection: typing.ClassVar[EndCorrection]
+    __members__: typing.ClassVar[dict[str, EndCorrection]]
+    @typing.overload
+    def __eq__(self, other: EndCorrection) -> bool: ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool: ...
+    def __getstate__(self) -> int: ...
+    def __hash__(self) -> int: ...
+    def __index__(self) -> int: ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    def __int__(self) -> int: ...
+    @typing.overload
+    def __ne__(self, other: EndCorrection) -> bool: ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool: ...
+    def __repr__(self) -> str: ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    def __str__(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
 
 class MovementLibrarySettings:
     """
@@ -22,12 +61,35 @@ class MovementLibrarySettings:
     """
     def __init__(self) -> None: ...
     @property
+    def bandwidth_candidates(self) -> list[int]:
+        """
+        candidate k for bandwidth_neighbours = 0 (empty: 1 .. min(NumEx - 1, 10))
+        """
+    @bandwidth_candidates.setter
+    def bandwidth_candidates(
+        self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]
+    ) -> None: ...
+    @property
+    def bandwidth_neighbours(self) -> int:
+        """
+        k of a_i (1: seed 002 eq. 4.18; k > 1: k-th nearest example; 0: by leave-one-out)
+        """
+    @bandwidth_neighbours.setter
+    def bandwidth_neighbours(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
     def constrain_ends(self) -> bool:
         """
         impose seed 002 eq. 4.14
         """
     @constrain_ends.setter
     def constrain_ends(self, arg0: bool) -> None: ...
+    @property
+    def end_correction(self) -> EndCorrection:
+        """
+        EndCorrection.Projection (literal) or LinearBlend
+        """
+    @end_correction.setter
+    def end_correction(self, arg0: EndCorrection) -> None: ...
     @property
     def ends_from_samples(self) -> bool:
         """
@@ -92,6 +154,12 @@ class MovementLibrary:
         dict(coef N x D, weights, scale, duration) for q = [x_start, x_end, T, features].
         """
     @property
+    def bandwidth_cv_candidates(self) -> list[int]: ...
+    @property
+    def bandwidth_cv_error(self) -> list[float]: ...
+    @property
+    def bandwidth_neighbours(self) -> int: ...
+    @property
     def bandwidths(self) -> numpy.typing.NDArray[numpy.float64]: ...
     @property
     def coefficients(self) -> list: ...
@@ -113,6 +181,52 @@ class MovementLibrary:
     def queries(self) -> numpy.typing.NDArray[numpy.float64]: ...
     @property
     def query_size(self) -> int: ...
+
+class CommonKeyPointSettings:
+    """
+    Settings of common_key_points (cpp/include/hmmotion/learning/key_points.hpp).
+    """
+    def __init__(self) -> None: ...
+    @property
+    def min_fraction(self) -> float:
+        """
+        fraction of the sequences whose Viterbi path must visit a common state
+        """
+    @min_fraction.setter
+    def min_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    @property
+    def n_iter(self) -> int:
+        """
+        Baum-Welch iterations at most
+        """
+    @n_iter.setter
+    def n_iter(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def n_states(self) -> int:
+        """
+        K (0: the longest sequence's length)
+        """
+    @n_states.setter
+    def n_states(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def skip(self) -> int:
+        """
+        states a transition may skip
+        """
+    @skip.setter
+    def skip(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def var_floor_rel(self) -> float:
+        """
+        variance floor relative to the global variance
+        """
+    @var_floor_rel.setter
+    def var_floor_rel(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+
+def common_key_points(sequences: typing.Any, settings: CommonKeyPointSettings = ...) -> dict:
+    """
+    Baum-Welch over every key-point sequence, the Viterbi path of each and the common key points: dict(means, variances, transmat, startprob, paths, common_states, points, history).
+    """
 
 def init_reference(
     model: hmmotion._core.HMMModel,

@@ -11,15 +11,23 @@ import typing
 __all__: list[str] = [
     "BSplineFitSettings",
     "DeltaWindows",
+    "KEY_POINT_DIRECTION_CHANGE",
+    "KEY_POINT_END",
+    "KEY_POINT_START",
+    "KEY_POINT_VELOCITY_MINIMUM",
+    "KeyPointSettings",
     "MLPGWorkspace",
     "PathAdaptation",
     "PathAdaptationSettings",
     "ReferencePath",
     "bspline_basis",
     "bspline_evaluate",
+    "detect_key_points",
     "dynamic_features",
     "fit_bsplines",
     "generation_error",
+    "interpolate_through",
+    "key_point_sequence",
     "mlpg",
     "mlpg_diag",
     "resample",
@@ -157,6 +165,40 @@ class PathAdaptation:
     @property
     def reference(self) -> numpy.typing.NDArray[numpy.float64]: ...
 
+class KeyPointSettings:
+    """
+    Thresholds of the key-point detector (cpp/include/hmmotion/trajectory/key_points.hpp).
+    """
+    def __init__(self) -> None: ...
+    @property
+    def angle_deg(self) -> float:
+        """
+        a direction change counts beyond this angle (deg)
+        """
+    @angle_deg.setter
+    def angle_deg(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    @property
+    def min_separation(self) -> int:
+        """
+        minimum distance between key points (samples)
+        """
+    @min_separation.setter
+    def min_separation(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def velocity_fraction(self) -> float:
+        """
+        a speed minimum counts below this fraction of the peak speed
+        """
+    @velocity_fraction.setter
+    def velocity_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    @property
+    def window(self) -> int:
+        """
+        half width of the neighbourhoods (samples)
+        """
+    @window.setter
+    def window(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+
 def bspline_basis(
     n_basis: typing.SupportsInt | typing.SupportsIndex, t: typing.Any
 ) -> numpy.typing.NDArray[numpy.float64]:
@@ -167,6 +209,13 @@ def bspline_basis(
 def bspline_evaluate(coef: typing.Any, t: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     """
     M(t) = sum_k b_k B_k(t) for N x D coefficients at times t in [0, 1].
+    """
+
+def detect_key_points(
+    y: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, settings: KeyPointSettings = ...
+) -> dict:
+    """
+    Key points of y (T x D): dict(index: increasing sample indices, kind: KEY_POINT_* bits).
     """
 
 def dynamic_features(
@@ -186,6 +235,20 @@ def fit_bsplines(sequences: typing.Any, settings: BSplineFitSettings = ...) -> d
 def generation_error(y: typing.Any, y_hat: typing.Any) -> float:
     """
     Seed 000, seed 000 eq. 14.
+    """
+
+def interpolate_through(
+    points: typing.Any, times: typing.Any, n_out: typing.SupportsInt | typing.SupportsIndex
+) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    A monotone cubic Hermite path through points (n x D) at increasing times, n_out samples over [t_0, t_n-1].
+    """
+
+def key_point_sequence(
+    y: typing.Any, index: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]
+) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Rows [y(index_j), index_j / (T - 1)] (n x (D + 1)).
     """
 
 def mlpg(
@@ -236,3 +299,8 @@ def window_orders(
     """
     Order of each window (its lowest non-vanishing moment); checks the windows.
     """
+
+KEY_POINT_DIRECTION_CHANGE: int
+KEY_POINT_END: int
+KEY_POINT_START: int
+KEY_POINT_VELOCITY_MINIMUM: int

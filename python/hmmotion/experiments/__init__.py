@@ -19,4 +19,12 @@ EXPERIMENTS = {
         "hmmotion.experiments.movement_library",
         "seed 002 sec. 4.5.2: LASA as a B-spline movement library, against ProMP, DMP, GMR",
     ),
+    "climbing-library": (
+        "hmmotion.experiments.climbing_library",
+        "seed 002 sec. 4.5.2 on real 3-D hand transports (climbing mocap), against ProMP, DMP, GMR",
+    ),
+    "key-points": (
+        "hmmotion.experiments.key_points",
+        "seed 002 sec. 4.4: key points and common key points on LASA",
+    ),
 }

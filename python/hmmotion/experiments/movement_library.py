@@ -9,7 +9,12 @@ time-normalised to --frames frames and is told the held-out start and end:
 - library: hmmotion.MovementLibrary (N = --n-basis uniform cubic B-splines, tricube LWR with seed 002 eqs.
   4.16/4.18, start and end imposed by seed 002 eq. 4.14). Literal (support_widening = 0): a held-out query outside
   every example's support has no answer (counted, and left out of that column's mean); "library-w": the named
-  extension support_widening = --widening, which answers every query.
+  extension support_widening = --widening, which answers every query; "library-x": the named extensions of
+  docs/notes/movement.md together, support_widening = --widening, bandwidth_neighbours = "loo" (a_i = the distance
+  to the k-th nearest example, k chosen by leave-one-out over the 6 training examples, inside the fold) and
+  end_correction = "linear" (eq. 4.14 imposed by the straight-line blend of the end residuals); the ablations
+  "library-k" (widening + k by leave-one-out, the literal projection) and "library-l" (widening + the linear end
+  correction, the literal k = 1).
 - promp: movement_primitives' ProMP (20 weights per dimension, its default recipe: imitate all demonstrations),
   conditioned on the start at t = 0 and on the end at t = 1 (condition_position twice, as its documentation does
   for via-points).
@@ -43,8 +48,9 @@ from hmmotion.movement import MovementLibrary
 
 PEERS = ("movement_primitives", "gmr")
 QUICK_SHAPES = ("Angle", "CShape", "Sine")
-METHODS = ("library", "library-w", "promp", "dmp-near", "dmp-mean", "gmr", "hmm")
+METHODS = ("library", "library-w", "library-k", "library-l", "library-x", "promp", "dmp-near", "dmp-mean", "gmr", "hmm")
 PEER_METHODS = ("promp", "dmp-near", "dmp-mean", "gmr")
+LIBRARY_METHODS = ("library", "library-w", "library-k", "library-l", "library-x")
 
 
 def _config(quick: bool) -> dict:
@@ -108,6 +114,17 @@ def hmm_generate(train, start, end, n, dt, K, n_iter, seed):
     return m.generate(n_frames=n, start=start, end=end)
 
 
+def extended_library(n_basis, widening, bandwidth_neighbours="loo", end_correction="linear"):
+    """The library with the named extensions (the "library-x" column by default): widened support, k by
+    leave-one-out, linear end correction."""
+    return MovementLibrary(
+        n_basis=n_basis,
+        support_widening=widening,
+        bandwidth_neighbours=bandwidth_neighbours,
+        end_correction=end_correction,
+    )
+
+
 # ---- run ---------------------------------------------------------------------------------------------------
 
 
@@ -127,6 +144,9 @@ def fold_cell(train, y, T, dt, n, n_basis, widening, K, n_iter, seed):
         failed = True
     libw = MovementLibrary(n_basis=n_basis, support_widening=widening).fit(train, durations=durations)
     gens["library-w"] = libw.generate_query(q, n)
+    for m, k, corr in (("library-k", "loo", "projection"), ("library-l", 1, "linear"), ("library-x", "loo", "linear")):
+        lib_m = extended_library(n_basis, widening, k, corr).fit(train, durations=durations)
+        gens[m] = lib_m.generate_query(q, n)
     gens["promp"] = promp_generate(train, start, end, n)
     starts = np.array([d[0] for d in train])
     near = train[int(np.argmin(np.linalg.norm(starts - start, axis=1)))]
@@ -189,7 +209,7 @@ def report(cfg, args, names, err, ends, failed, elapsed):
     answered = [(s, k) for s in names for k in range(len(err["library"][s]))]
     best_peer = min(PEER_METHODS, key=lambda m: overall[m])
     ratio_rows = []
-    for m in ("library", "library-w"):
+    for m in LIBRARY_METHODS:
         ratio_rows.append(
             [m]
             + [f"{overall[m] / overall[p]:.3f}" for p in PEER_METHODS]
@@ -236,6 +256,7 @@ def plot(examples, folder: Path):
     fig, axes = plt.subplots(rows, cols, figsize=(5 * cols, 4.4 * rows), squeeze=False)
     styles = {
         "library-w": ("r", "-", 2),
+        "library-x": ("orange", "-", 2),
         "promp": ("g", "--", 1),
         "dmp-near": ("c", "--", 1),
         "gmr": ("m", ":", 1.5),

@@ -2,6 +2,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <thread>
@@ -307,4 +308,110 @@ BOOST_AUTO_TEST_CASE(queries_from_many_threads_agree) {
   for (auto& x : th) x.join();
   for (int t = 0; t < 4; ++t)
     for (size_t k = 0; k < qs.size(); ++k) BOOST_TEST((par[t][k] - serial[k]).cwiseAbs().maxCoeff() == 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(kth_neighbour_bandwidths_by_hand) {
+  // the 3-4-5 library of bandwidths_and_distances_by_hand: distances d01 = 5, d02 = 1, d12 = sqrt(26)
+  std::vector<MatrixR> coef(3, MatrixR::Zero(4, 1));
+  MatrixR Q(3, 3);
+  Q << 0, 0, 1,  //
+      3, 4, 1,   //
+      0, 0, 2;
+  MovementLibrarySettings st;
+  st.bandwidth_neighbours = 2;
+  const MovementLibrary lib = MovementLibrary::from_coefficients(coef, Q, st);
+  BOOST_TEST(lib.bandwidth_neighbours() == 2);
+  BOOST_TEST(std::abs(lib.bandwidths()(0) - 5.0) < 1e-15);              // second nearest of 0: example 1
+  BOOST_TEST(std::abs(lib.bandwidths()(1) - std::sqrt(26.0)) < 1e-15);  // second nearest of 1: example 2
+  BOOST_TEST(std::abs(lib.bandwidths()(2) - std::sqrt(26.0)) < 1e-15);
+  st.bandwidth_neighbours = 7;  // more than there are: capped at the farthest
+  const MovementLibrary capped = MovementLibrary::from_coefficients(coef, Q, st);
+  BOOST_TEST(std::abs(capped.bandwidths()(0) - 5.0) < 1e-15);
+  st.bandwidth_neighbours = -1;
+  try {
+    MovementLibrary::from_coefficients(coef, Q, st);
+    BOOST_TEST(false);
+  } catch (const InvalidArgument& e) {
+    BOOST_TEST(e.argument() == "bandwidth_neighbours");
+  }
+  st.bandwidth_neighbours = 0;
+  st.bandwidth_candidates = {0};
+  try {
+    MovementLibrary::from_coefficients(coef, Q, st);
+    BOOST_TEST(false);
+  } catch (const InvalidArgument& e) {
+    BOOST_TEST(e.argument() == "bandwidth_candidates");
+  }
+}
+
+BOOST_AUTO_TEST_CASE(linear_end_correction_is_exact_and_keeps_the_examples) {
+  Rng rng(12);
+  Vector T;
+  const auto ys = reaches(20, 100, rng, T);
+  MovementLibrarySettings st;
+  st.fit.n_basis = 12;
+  st.support_widening = 2.0;
+  st.end_correction = EndCorrection::LinearBlend;
+  const MovementLibrary lib(views(ys), T, MatrixR(), st);
+  // the correction is the straight line: B(t) (g e1 + (1 - g) e0) = (1 - t) e0 + t e1, so the ends are exact
+  for (Index i = 0; i < lib.n_examples(); ++i) {
+    const Vector qi = lib.queries().row(i).transpose();
+    BOOST_TEST((lib.query(qi).coef - lib.coefficients()[i]).cwiseAbs().maxCoeff() < 1e-9);  // M(q_i) = M_i, k = 1
+  }
+  MovementLibrarySettings proj = st;
+  proj.end_correction = EndCorrection::Projection;
+  const MovementLibrary plib(views(ys), T, MatrixR(), proj);
+  for (int k = 0; k < 30; ++k) {
+    Vector q = lib.queries().row(k % 20).transpose();
+    q.head(6).array() += 0.3 * rng.normal();
+    const MovementQueryResult r = lib.query(q), p = plib.query(q);
+    const MatrixR m = lib.basis().sample(r.coef, 41);
+    BOOST_TEST((m.row(0) - q.head(3).transpose()).cwiseAbs().maxCoeff() < 1e-9);
+    BOOST_TEST((m.row(40) - q.segment(3, 3).transpose()).cwiseAbs().maxCoeff() < 1e-9);
+    // both start from the same weighted mean: their difference is a straight line minus the projection's bend
+    BOOST_TEST((r.weights - p.weights).cwiseAbs().maxCoeff() == 0.0);
+    const MatrixR diff = lib.basis().sample(MatrixR(r.coef - p.coef), 41);
+    BOOST_TEST(diff.allFinite());
+  }
+}
+
+BOOST_AUTO_TEST_CASE(bandwidth_by_leave_one_out) {
+  Rng rng(13);
+  Vector T;
+  const auto ys = reaches(15, 80, rng, T);
+  MovementLibrarySettings st;
+  st.fit.n_basis = 10;
+  st.support_widening = 2.0;
+  st.bandwidth_neighbours = 0;
+  st.bandwidth_candidates = {1, 2, 4};
+  const MovementLibrary lib(views(ys), T, MatrixR(), st);
+  BOOST_TEST(lib.bandwidth_cv_candidates().size() == 3u);
+  BOOST_TEST(lib.bandwidth_cv_error().size() == 3u);
+  // the chosen k has the smallest error, and that error is the held-out error computed here by hand
+  const auto& err = lib.bandwidth_cv_error();
+  const size_t best = static_cast<size_t>(std::min_element(err.begin(), err.end()) - err.begin());
+  BOOST_TEST(lib.bandwidth_neighbours() == lib.bandwidth_cv_candidates()[best]);
+  const Index k = lib.bandwidth_neighbours();
+  double byhand = 0.0;
+  for (Index i = 0; i < 15; ++i) {
+    std::vector<MatrixR> c;
+    MatrixR Q(14, lib.query_size());
+    Index r = 0;
+    for (Index j = 0; j < 15; ++j)
+      if (j != i) {
+        c.push_back(lib.coefficients()[j]);
+        Q.row(r++) = lib.queries().row(j);
+      }
+    MovementLibrarySettings sk = st;
+    sk.bandwidth_neighbours = k;
+    const MovementLibrary sub = MovementLibrary::from_coefficients(c, Q, sk);
+    const MovementQueryResult a = sub.query(Vector(lib.queries().row(i).transpose()));
+    const MatrixR e = lib.basis().sample(MatrixR(a.coef - lib.coefficients()[i]), 50);
+    byhand += e.rowwise().norm().mean() / 15.0;
+  }
+  BOOST_TEST(std::abs(byhand - err[best]) < 1e-12);
+  // the literal k = 1 reproduces the examples exactly; the chosen k only approximately: the library says which k
+  st.bandwidth_candidates.clear();
+  const MovementLibrary dflt(views(ys), T, MatrixR(), st);
+  BOOST_TEST(dflt.bandwidth_cv_candidates().size() == 10u);  // 1 .. min(14, 10)
 }

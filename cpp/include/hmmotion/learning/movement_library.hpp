@@ -12,6 +12,13 @@
 // (S = diag(query_scale), the identity by default). The generated movement lasts T (the query's duration).
 // Since a_j <= ||q_i - q_j||, only example i has weight at q = q_i, so M(q_i) = M_i whenever M_i itself meets
 // its start and end (true by construction: q_i is read from the spline, or the fit goes through the ends).
+//
+// Named extensions (defaults are the literal paper): bandwidth_neighbours = k > 1 sets a_i to the distance to the
+// k-th nearest other example (k = 1 is seed 002 eq. 4.18), or k chosen by leave-one-out over the examples
+// (bandwidth_neighbours = 0); with k > 1 M(q_i) = M_i holds only approximately. end_correction = LinearBlend imposes
+// seed 002 eq. 4.14 by adding the straight-line blend (1 - t) e_0 + t e_1 of the start and end residuals (the
+// correction of sec. 4.5.1's linear path) instead of the minimum-norm projection, which bends only the first and
+// last spline segments.
 #pragma once
 
 #include <vector>
@@ -20,6 +27,15 @@
 #include "hmmotion/trajectory/bspline.hpp"
 
 namespace hmmotion::learning {
+
+/// How seed 002 eq. 4.14 is imposed on the weighted mean bbar (both exact; both leave an example that meets its
+/// ends unchanged).
+enum class EndCorrection : int {
+  /// literal: the constrained least-squares minimiser of seed 002 eqs. 4.13-4.15, the Euclidean projection of bbar
+  Projection = 0,
+  /// extension: bbar + g (x) e_1 + (1 - g) (x) e_0, e = the start/end residuals, g the spline coefficients of t
+  LinearBlend = 1,
+};
 
 struct MovementLibrarySettings {
   /// The spline fit (N, or N = 0 for cross-validation, and whether the fit goes through the recorded ends).
@@ -35,6 +51,14 @@ struct MovementLibrarySettings {
   /// extension): distances are divided by s(q) = max(1, rho min_i d_i(q)), which is 1 near the examples (so
   /// M(q_i) = M_i still holds) and widens every support just enough that the nearest example has d = 1/rho.
   double support_widening = 0.0;
+  /// k of a_i = the distance from q_i to its k-th nearest other example. 1 (literal): seed 002 eq. 4.18. k > 1
+  /// (named extension): wider kernels (capped at the farthest example). 0: k chosen by leave-one-out over the
+  /// examples from bandwidth_candidates (the smallest held-out error, see bandwidth_cv_error()).
+  Index bandwidth_neighbours = 1;
+  /// Candidates for bandwidth_neighbours = 0 (each >= 1); empty: 1 .. min(NumEx - 1, 10).
+  std::vector<Index> bandwidth_candidates;
+  /// How seed 002 eq. 4.14 is imposed (when constrain_ends).
+  EndCorrection end_correction = EndCorrection::Projection;
 };
 
 /// Scratch of one query; reuse it across queries (no allocation after the first for the same library).
@@ -69,6 +93,13 @@ class MovementLibrary {
   const std::vector<MatrixR>& coefficients() const { return coef_; }
   const MatrixR& queries() const { return queries_; }  ///< q_i, one per row
   const Vector& bandwidths() const { return a_; }      ///< a_i of seed 002 eq. 4.18 (inf for a single example)
+  /// The k used for a_i (settings().bandwidth_neighbours, or the leave-one-out choice when that is 0).
+  Index bandwidth_neighbours() const { return k_; }
+  /// The leave-one-out candidates and their errors (mean over examples of the mean Euclidean distance between the
+  /// held-out example and the library's answer for its query, 50 samples; a held-out query with no support counts
+  /// as +inf). Empty unless bandwidth_neighbours = 0.
+  const std::vector<Index>& bandwidth_cv_candidates() const { return k_candidates_; }
+  const std::vector<double>& bandwidth_cv_error() const { return k_error_; }
   const MovementLibrarySettings& settings() const { return settings_; }
   const trajectory::UniformCubicBSpline& basis() const { return basis_; }
   const trajectory::BSplineFitResult& fit_result() const { return fit_; }  ///< empty coef when from_coefficients
@@ -90,6 +121,11 @@ class MovementLibrary {
   MovementLibrary(std::vector<MatrixR> coef, MatrixR queries, const MovementLibrarySettings& settings,
                   trajectory::BSplineFitResult fit);
   void check_query(const Eigen::Ref<const Vector>& q) const;
+  /// a_j for every example j != exclude with k-th nearest neighbours among the examples other than j and exclude
+  /// (inf where there is none; a_exclude = inf).
+  Vector bandwidths_for(Index k, Index exclude) const;
+  /// The answer for q from the examples other than exclude with bandwidths a; false when no example has weight.
+  bool answer(const Eigen::Ref<const Vector>& q, const Vector& a, Index exclude, MovementQueryResult& out) const;
 
   MovementLibrarySettings settings_;
   trajectory::UniformCubicBSpline basis_;
@@ -97,10 +133,16 @@ class MovementLibrary {
   std::vector<MatrixR> coef_;
   MatrixR queries_;
   Index dim_ = 0;
-  Vector scale_;                   // S, length Q
-  Vector a_;                       // a_i
-  Matrix ends_;                    // C = [B(0); B(1)], 2 x N
-  Eigen::Matrix2d ends_gram_inv_;  // (C C')^-1
+  Vector scale_;  // S, length Q
+  Vector a_;      // a_i
+  Index k_ = 1;   // the bandwidth neighbours used
+  std::vector<Index> k_candidates_;
+  std::vector<double> k_error_;
+  MatrixR dist_;                           // ||S (q_i - q_j)||
+  std::vector<std::vector<Index>> order_;  // per example, the others by increasing distance
+  Vector greville_;                        // g: B(t) g = t
+  Matrix ends_;                            // C = [B(0); B(1)], 2 x N
+  Eigen::Matrix2d ends_gram_inv_;          // (C C')^-1
 };
 
 }  // namespace hmmotion::learning
