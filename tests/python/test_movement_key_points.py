@@ -148,7 +148,9 @@ def test_climbing_segmentation_and_experiment_quick(tmp_path):
     # the segmentation on a synthetic hand path: rest, move 0.5 m, rest, a slow 5 cm shift (below the rest speed), rest
     u = np.linspace(0, 1, 40)[:, None]
     leg = (u * u * (3 - 2 * u)) * np.array([[0.5, 0.0, 0.0]])
-    p = np.vstack([np.zeros((30, 3)), leg, np.tile(leg[-1], (30, 1)), leg[-1] + 0.1 * leg, np.tile(1.1 * leg[-1], (30, 1))])
+    p = np.vstack(
+        [np.zeros((30, 3)), leg, np.tile(leg[-1], (30, 1)), leg[-1] + 0.1 * leg, np.tile(1.1 * leg[-1], (30, 1))]
+    )
     segs = cl.segment_transports(p)
     assert len(segs) == 1 and abs(segs[0][0] - 30) <= 3 and abs(segs[0][1] - 69) <= 3
     items = cl.transports(cl.load_climbs())
@@ -159,3 +161,23 @@ def test_climbing_segmentation_and_experiment_quick(tmp_path):
     from figures import check_png
 
     check_png(tmp_path / "climbing_library_figures" / "climbing_library.png")
+
+
+def test_reaching_experiment_quick(tmp_path):
+    pytest.importorskip("mujoco")
+    from hmmotion.experiments import reaching
+
+    assert reaching.main(["--out", str(tmp_path), "--quick"]) == 0
+    text = (tmp_path / "reaching.md").read_text()
+    rows = {line.split("|")[1].strip(): line for line in text.splitlines() if line.startswith("| h")}
+    assert set(rows) == {"hmm", "home"}
+
+    def mean(row, col):
+        return float(row.split("|")[col].split()[0])
+
+    # the goal is reached in MuJoCo, and the HMM posture is closer to the demonstrator's joints than the held start
+    assert mean(rows["hmm"], 2) < 1.0 and mean(rows["home"], 2) < 1.0
+    assert mean(rows["hmm"], 4) < mean(rows["home"], 4)
+    from figures import check_png
+
+    check_png(tmp_path / "reaching_figures" / "reaching.png")

@@ -23,6 +23,10 @@ EXPERIMENTS = {
         "hmmotion.experiments.climbing_library",
         "seed 002 sec. 4.5.2 on real 3-D hand transports (climbing mocap), against ProMP, DMP, GMR",
     ),
+    "reaching": (
+        "hmmotion.experiments.reaching",
+        "seed 002 sec. 4.5, Fig. 4.3: Panda reaches from a movement library, redundancy from the joint-angle HMM",
+    ),
     "key-points": (
         "hmmotion.experiments.key_points",
         "seed 002 sec. 4.4: key points and common key points on LASA",

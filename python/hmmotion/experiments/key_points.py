@@ -102,9 +102,9 @@ def main(argv=None) -> int:
             "# Key points and common key points on LASA (seed 002 sec. 4.4)",
             provenance(module_argv("hmmotion.experiments.key_points")),
             f"{len(names)} shapes x 7 demonstrations, each time-normalised to {a.frames} frames; detector: "
-            f"velocity_fraction 0.2, direction change above {a.angle:g} deg (the detector's default is 45; LASA's smooth "
-            f"curves turn slowly), window 5, min_separation 5 samples; HMM: left-to-right with skips of 2, K = the "
-            f"longest key-point sequence (capped so that the shortest can traverse); "
+            f"velocity_fraction 0.2, direction change above {a.angle:g} deg (the detector's default is 45; LASA's "
+            "smooth curves turn slowly), window 5, min_separation 5 samples; HMM: left-to-right with skips of 2, "
+            "K = the longest key-point sequence (capped so that the shortest can traverse); "
             f"'every': min_fraction = 1 (literal), 'almost every': min_fraction = {a.min_fraction}; D: seed 000 "
             f"eq. 14 of the reproduction through the common key points to each demonstration, mean over the 7 (mm); "
             f"{elapsed:.1f} s.",
@@ -146,11 +146,20 @@ def plot(fitted, folder: Path):
         for j, (d, idx) in enumerate(zip(demos, every.key_points_)):
             ax.plot(d[:, 0], d[:, 1], color="0.7", lw=1, label="demonstrations" if j == 0 else None)
             ax.plot(d[idx, 0], d[idx, 1], ".", color="tab:blue", ms=5, label="key points" if j == 0 else None)
-        for m, (c, mk, lab) in ((every, ("tab:red", "*", "common (every demo)")),
-                                (almost, ("tab:green", "o", "common (almost every)"))):
+        for m, (c, mk, lab) in (
+            (every, ("tab:red", "*", "common (every demo)")),
+            (almost, ("tab:green", "o", "common (almost every)")),
+        ):
             if len(m.common_times_):
-                ax.plot(m.common_points_[:, 0], m.common_points_[:, 1], mk, color=c, ms=11 if mk == "*" else 6,
-                        mfc="none" if mk == "o" else c, label=lab)
+                ax.plot(
+                    m.common_points_[:, 0],
+                    m.common_points_[:, 1],
+                    mk,
+                    color=c,
+                    ms=11 if mk == "*" else 6,
+                    mfc="none" if mk == "o" else c,
+                    label=lab,
+                )
         if len(every.common_times_) >= 2:
             r = every.reproduce(200)
             ax.plot(r[:, 0], r[:, 1], color="tab:red", lw=1.5, label="through common key points")
@@ -158,7 +167,7 @@ def plot(fitted, folder: Path):
         ax.set_xlabel("x (mm)")
         ax.set_ylabel("y (mm)")
         ax.set_aspect("equal", adjustable="datalim")
-    for ax in axes.ravel()[len(names):]:
+    for ax in axes.ravel()[len(names) :]:
         ax.set_visible(False)
     h, lab = axes.ravel()[0].get_legend_handles_labels()
     fig.legend(h, lab, loc="lower center", ncol=len(lab), fontsize=8, bbox_to_anchor=(0.5, 0.0))
