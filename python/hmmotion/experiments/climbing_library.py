@@ -1,4 +1,4 @@
-"""Experiment 2 of issue 16: real 3-D hand movements as a movement library (seed 002 sec. 4.5.2).
+"""Real 3-D hand movements as a movement library (seed 002 sec. 4.5.2).
 
 The data: the five climbing motion-capture sequences that holosoma-retargeting ships (``demo_data/climb/
 mocap_climb_seq_{0..4}/*.npy``, 2300-3000 frames x 53 joints x 3 world positions in metres; LeftHand is joint 8,
@@ -144,8 +144,11 @@ def run(args, scheduler=None):
         train = [s for j, s in enumerate(small) if j != i]
         tT = np.delete(Ts, i)
         cells.append(
-            Cell(("transport", i), fold_cell, (train, tT, items[i]["path"], n, args.n_basis, args.widening, args.K,
-                                                args.n_iter, args.seed))
+            Cell(
+                ("transport", i),
+                fold_cell,
+                (train, tT, items[i]["path"], n, args.n_basis, args.widening, args.K, args.n_iter, args.seed),
+            )
         )
     outs = run_grid(cells, scheduler, desc="climbing folds", progress=True)
     return items, folds, outs
@@ -191,7 +194,8 @@ def report(args, items, folds, outs, elapsed):
             f"kernel support) for {failed} folds, left out of its mean.",
             table(["sequence", *[f"{h} hand transports" for h in HANDS]], per_seq),
             table(["method", "mean D (mm)", "median D (mm)", "folds"], rows),
-            f"Ratio of the library's mean error to each peer's (below 1: the library is better); best peer: {best_peer}.",
+            "Ratio of the library's mean error to each peer's (below 1: the library is better); best peer: "
+            f"{best_peer}.",
             table(["library", *PEER_METHODS, "hmm", "best peer"], ratio_rows),
             "Start and end errors (mm), max over folds.",
             table(["method", "start max", "end max"], end_rows),
@@ -216,8 +220,13 @@ def plot(items, folds, outs, folder: Path):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
-    styles = {"library-x": ("orange", "-"), "library-w": ("r", "-"), "gmr": ("m", ":"), "dmp-near": ("c", "--"),
-              "promp": ("g", "--")}
+    styles = {
+        "library-x": ("orange", "-"),
+        "library-w": ("r", "-"),
+        "gmr": ("m", ":"),
+        "dmp-near": ("c", "--"),
+        "promp": ("g", "--"),
+    }
     for k, (i, (gens, _)) in enumerate(list(zip(folds, outs))[:2]):
         y = items[i]["path"]
         ax = fig.add_subplot(1, 3, 2 + k, projection="3d")
@@ -232,7 +241,7 @@ def plot(items, folds, outs, folder: Path):
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.02), ncol=2)
     fig.suptitle("Climbing hand transports: movement library against ProMP, DMP, GMR (leave-one-out)")
     fig.tight_layout()
-    fig.savefig(folder / "climbing_library.png", dpi=150)
+    fig.savefig(folder / "climbing_library.png", dpi=150, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -261,7 +270,9 @@ def main(argv=None) -> int:
     ap.add_argument("--widening", type=float, default=2.0, help="support_widening of the extended library columns")
     ap.add_argument("--K", type=int, default=8, help="states of the HMM column")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--scheduler", default=None, help="where the folds run (hmmotion.parallel); results do not depend on it")
+    ap.add_argument(
+        "--scheduler", default=None, help="where the folds run (hmmotion.parallel); results do not depend on it"
+    )
     a = ap.parse_args(argv)
     require_optional(PEERS, "python -m hmmotion.experiments.climbing_library")
     if climb_root() is None:

@@ -1,4 +1,4 @@
-"""Experiment 5 of issue 16: key points and common key points on real demonstrations (seed 002 sec. 4.4).
+"""Key points and common key points on real demonstrations (seed 002 sec. 4.4).
 
 For each LASA shape (7 real handwriting demonstrations): the key points of every demonstration (start, end,
 velocity minima, direction changes; the rule and thresholds in docs/notes/movement.md), one HMM trained on the

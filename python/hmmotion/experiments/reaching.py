@@ -1,4 +1,4 @@
-"""Experiment 3 of issue 16: reaching with a 7-DOF arm from a movement library, the redundancy resolved by the
+"""Reaching with a 7-DOF arm from a movement library, the redundancy resolved by the
 joint-angle HMM (seed 002 sec. 4.5 and Fig. 4.3: "the joint trajectory ... could be used to solve the problem of the
 redundancy in computing the inverse kinematics").
 
@@ -6,7 +6,8 @@ The demonstrator: the Panda (example-robot-data URDF, fingers locked) in MuJoCo 
 target in front of it along a human-like path (minimum-jerk from start to goal with a sin-shaped lift of --lift m),
 the gripper pointing down. Its joint trajectory comes from the differential IK (hmmotion.ik.DifferentialIK: the TCP
 pose as the priority-0 task) with its own redundancy style, a priority-1 posture task towards ``STYLE`` (the
-elbow-rotation joints 1, 3 and 5 turned), and is executed in MuJoCo by computed-torque control (MuJoCo's mass matrix and bias forces);
+elbow-rotation joints 1, 3 and 5 turned), and is executed in MuJoCo by computed-torque control (MuJoCo's mass
+matrix and bias forces);
 the recorded TCP (the scene's tool site) and joint angles are the demonstrations.
 
 Learned from --demos demonstrations: a movement library of the TCP paths (hmmotion.MovementLibrary with the named
@@ -65,8 +66,9 @@ def ik_track(robot, P, R, postures, dt, weight=0.1):
     d = ik.DifferentialIK(robot, dt=dt)
     t = d.add(ik.FrameTask(TCP, (P[0], R), priority=0))
     pt = d.add(ik.PostureTask(postures[0], weight=weight, priority=1))
-    out = d.track_path(t, P, np.repeat(R[None], len(P), 0), HOME, max_steps=20, tol=1e-6, postures=postures,
-                       posture_task=pt)
+    out = d.track_path(
+        t, P, np.repeat(R[None], len(P), 0), HOME, max_steps=20, tol=1e-6, postures=postures, posture_task=pt
+    )
     return np.asarray(out["q"]), float(np.max(out["position_error"]))
 
 
@@ -236,10 +238,10 @@ def plot(results, train, folder: Path, dt):
     ax = fig.add_subplot(1, 3, 1, projection="3d")
     for j, (tcp, _) in enumerate(train):
         ax.plot(tcp[:, 0], tcp[:, 1], tcp[:, 2], color="0.75", lw=0.8, label="demonstrations" if j == 0 else None)
-    for k, (h, o) in enumerate(zip(results["hmm"][:3], results["home"][:3])):
-        d = h["demo"][0]
+    for k, h in enumerate(results["hmm"][:3]):
+        d, e = h["demo"][0], h["tcp"]
         ax.plot(d[:, 0], d[:, 1], d[:, 2], "k", lw=2, label="demonstrator, new target" if k == 0 else None)
-        ax.plot(h["tcp"][:, 0], h["tcp"][:, 1], h["tcp"][:, 2], "r--", lw=1.5, label="executed (HMM posture)" if k == 0 else None)
+        ax.plot(e[:, 0], e[:, 1], e[:, 2], "r--", lw=1.5, label="executed (HMM posture)" if k == 0 else None)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <thread>
 
 #include "hmmotion/core/error.hpp"
@@ -327,21 +328,21 @@ BOOST_AUTO_TEST_CASE(kth_neighbour_bandwidths_by_hand) {
   st.bandwidth_neighbours = 7;  // more than there are: capped at the farthest
   const MovementLibrary capped = MovementLibrary::from_coefficients(coef, Q, st);
   BOOST_TEST(std::abs(capped.bandwidths()(0) - 5.0) < 1e-15);
+  const auto refused = [&](const MovementLibrarySettings& bad) {  // the argument the typed error names
+    try {
+      MovementLibrary::from_coefficients(coef, Q, bad);
+    } catch (const InvalidArgument& e) {
+      return e.argument();
+    }
+    return std::string("none");
+  };
   st.bandwidth_neighbours = -1;
-  try {
-    MovementLibrary::from_coefficients(coef, Q, st);
-    BOOST_TEST(false);
-  } catch (const InvalidArgument& e) {
-    BOOST_TEST(e.argument() == "bandwidth_neighbours");
-  }
+  BOOST_TEST(refused(st) == "bandwidth_neighbours");
   st.bandwidth_neighbours = 0;
   st.bandwidth_candidates = {0};
-  try {
-    MovementLibrary::from_coefficients(coef, Q, st);
-    BOOST_TEST(false);
-  } catch (const InvalidArgument& e) {
-    BOOST_TEST(e.argument() == "bandwidth_candidates");
-  }
+  BOOST_TEST(refused(st) == "bandwidth_candidates");
+  st.bandwidth_candidates = {1};
+  BOOST_TEST(refused(st) == "none");
 }
 
 BOOST_AUTO_TEST_CASE(linear_end_correction_is_exact_and_keeps_the_examples) {
