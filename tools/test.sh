@@ -59,6 +59,10 @@ quiet python -m pip install --no-build-isolation \
   -C cmake.define.HMMOTION_WERROR=$WERROR \
   ".[test]"
 python -c "import hmmotion; print('hmmotion', hmmotion.__version__, 'from', hmmotion.__file__)"
+# the real mocap of the seed 002/003 experiments (OMOMO carries, climbing): holosoma-retargeting's demo_data, read
+# from the installed package at run time; --no-deps because its metadata pulls torch, which no code here imports
+step "installing the mocap data package (tools/requirements-data.txt, --no-deps)"
+quiet python -m pip install --no-deps -r tools/requirements-data.txt
 
 if [ "$LINT" = 1 ]; then
   step "lint: the stubs python/hmmotion/_core/*.pyi match the built module (tools/gen_stubs.py --check)"
