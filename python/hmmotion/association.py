@@ -36,6 +36,7 @@ __all__ = [
     "observed_state_durations",
     "prediction_errors",
     "recognise",
+    "reshape_whole_body",
     "speed_scale",
 ]
 
@@ -401,3 +402,74 @@ class KeyFeatures(BaseEstimator):
         fig.tight_layout()
         fig.savefig(path, dpi=150)
         plt.close(fig)
+
+
+def reshape_whole_body(
+    robot,
+    effector: str,
+    effector_path,
+    postures,
+    q0,
+    feet: Sequence[str] = ("left_sole_link", "right_sole_link"),
+    support_polygon=None,
+    polygon_margin: float = 0.0,
+    dt: float = 0.005,
+    max_steps: int = 20,
+    tol: float = 1e-6,
+    posture_weight: float = 1e-2,
+    velocity_scale: float = 1.0,
+) -> dict:
+    """Seed 003 sec. IV-D: the associated whole-body motion reshaped by constrained IK.
+
+    Per frame, one prioritised differential-IK solve (:class:`hmmotion.ik.DifferentialIK`, up to `max_steps` QP
+    steps): the feet held at their poses in `q0` (hard equality constraints), the CoM's ground projection inside
+    the support polygon (hard), the effector's position on `effector_path` (priority 0: exact where the robot can
+    reach it), and the associated B-HMM posture (priority 1, weight `posture_weight`).
+
+    Parameters
+    ----------
+    robot : hmmotion.robots.Robot
+        A floating-base humanoid.
+    effector : str
+        The frame that follows the path (the key body part).
+    effector_path : array of shape (T, 3)
+        The reshaped effector positions, world axes (m).
+    postures : array of shape (T, nq)
+        The associated postures (the B-HMM's joints; the base entries are ignored).
+    q0 : array of shape (nq,)
+        The start configuration; the feet stay where they are in it.
+    feet : sequence of str
+        The foot frames held fixed.
+    support_polygon : array of shape (k, 2), optional
+        Default :func:`hmmotion.ik.feet_support_polygon` at q0 (Talos's sole rectangles).
+    polygon_margin : float
+        Metres the polygon is shrunk by.
+    dt, max_steps, tol, posture_weight, velocity_scale
+        As :class:`hmmotion.ik.DifferentialIK` and :func:`hmmotion.ik.track_path`.
+
+    Returns
+    -------
+    dict
+        As :func:`hmmotion.ik.track_path` (q (T, nq), position_error (T, m), constraint_error (T), com_margin (T, m),
+        status (T; 0 solved, 1 budget exhausted, 2 infeasible), ...).
+    """
+    from hmmotion import ik
+
+    path = as_float_array(effector_path, "effector_path")
+    post = as_float_array(postures, "postures")
+    q0 = as_float_array(q0, "q0")
+    if path.ndim != 2 or path.shape[1] != 3:
+        raise InvalidArgumentError(f"effector_path: expected shape (T, 3), got {path.shape}")
+    if post.shape != (len(path), robot.nq):
+        raise InvalidArgumentError(f"postures: expected shape ({len(path)}, {robot.nq}), got {post.shape}")
+    dik = ik.DifferentialIK(robot, dt=dt, velocity_scale=velocity_scale)
+    for f in feet:
+        dik.add(ik.FrameConstraint(f, robot.frame_pose(q0, f)))
+    poly = ik.feet_support_polygon(robot, q0, feet) if support_polygon is None else support_polygon
+    dik.set_support_polygon(poly, polygon_margin)
+    task = dik.add(ik.FrameTask(effector, robot.frame_pose(q0, effector), weights=[1, 1, 1, 0, 0, 0], priority=0))
+    post_task = dik.add(ik.PostureTask(post[0], weight=check_float(posture_weight, "posture_weight", 0.0), priority=1))
+    rot = np.repeat(np.eye(3)[None], len(path), axis=0)
+    return ik.track_path(
+        dik, (path, rot), q0, task=task, max_steps=max_steps, tol=tol, postures=post, posture_task=post_task
+    )

@@ -19,4 +19,8 @@ EXPERIMENTS = {
         "hmmotion.experiments.movement_library",
         "seed 002 sec. 4.5.2: LASA as a B-spline movement library, against ProMP, DMP, GMR",
     ),
+    "ball-catching": (
+        "hmmotion.experiments.ball_catching",
+        "seed 003 Experiment 1: ball catching in MuJoCo, key features, NAC Table I, speed adaptation, catch rate",
+    ),
 }
