@@ -5,12 +5,12 @@ import pytest
 
 pytest.importorskip("mujoco")
 
+from figures import check_png  # noqa: E402
+
 from hmmotion import association as A  # noqa: E402
 from hmmotion._core import InvalidArgumentError  # noqa: E402
 from hmmotion.experiments import _catching_sim as S  # noqa: E402
 from hmmotion.experiments import ball_catching as B  # noqa: E402
-
-from figures import check_png  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -77,3 +77,22 @@ def test_ball_catching_quick(tmp_path):
     assert "least spread: right_hand state 10 of 10" in text
     for name in ("fig3_key_features.png", "fig8_policy_learning.png", "fig10_speed_adaptation.png"):
         check_png(tmp_path / name)
+
+
+def test_prediction_errors_are_observed_minus_expected_state_means():
+    obs = np.arange(12.0).reshape(6, 2)
+    oq = np.array([0, 1, 1, 2, 2, 2])
+    exp = np.ones((4, 2))
+    eq = np.array([0, 1, 2, 2])
+    e = A.prediction_errors(obs, oq, exp, eq, [1, 2])
+    np.testing.assert_allclose(e, np.concatenate([obs[1:3].mean(0) - 1, obs[3:].mean(0) - 1]))
+    with pytest.raises(InvalidArgumentError, match="states"):
+        A.prediction_errors(obs, oq, exp, eq, [3])
+
+
+def test_ballistic_fit_recovers_the_release(human):
+    rng = np.random.default_rng(1)
+    th = S.sample_throw("over", rng)
+    ball = S.simulate_ball(th.release, th.velocity, 20)
+    p0, v, _ = B.ballistic_fit(ball)
+    assert np.linalg.norm(p0 - th.release) < 2e-3 and np.linalg.norm(v - th.velocity) < 0.05

@@ -107,7 +107,11 @@ def sample_throw(kind: str, rng: np.random.Generator, speed: float = 1.0, spread
     )
 
 
-_BULGE = {"under": np.array([0.0, 0.0, -0.05]), "over": np.array([-0.05, 0.0, 0.08]), "side": np.array([-0.04, -0.05, 0.03])}
+_BULGE = {
+    "under": np.array([0.0, 0.0, -0.05]),
+    "over": np.array([-0.05, 0.0, 0.08]),
+    "side": np.array([-0.04, -0.05, 0.03]),
+}
 
 
 def _ball_model(extra_bodies: str = ""):
@@ -236,7 +240,9 @@ class Humanoid:
                 q = dik.step(q).q
             Q[t] = q
             herr[t] = np.linalg.norm(self.frame(q, HAND)[0] - hand_path[t])
-            ferr[t] = max(np.linalg.norm(self.frame(q, f)[0] - p) for f, p in zip(("left_sole_link", "right_sole_link"), feet0))
+            ferr[t] = max(
+                np.linalg.norm(self.frame(q, f)[0] - p) for f, p in zip(("left_sole_link", "right_sole_link"), feet0)
+            )
             cm[t] = _polygon_margin(poly, self.robot.center_of_mass(q)[:2])
         return {"q": Q, "hand_error": herr, "foot_error": ferr, "com_margin": cm}
 
@@ -277,9 +283,10 @@ def demonstrate(human: Humanoid, throw: Throw) -> Demonstration:
     vdir /= np.linalg.norm(vdir)
     g = _min_jerk((t - F) / HOLD_FRAMES)[:, None] * throw.give * vdir
     path = path + np.where((t >= F)[:, None], g, 0.0)
-    base = human.base_rest + _min_jerk((t - throw.reaction_frames) / max(arrive - throw.reaction_frames, 1))[
-        :, None
-    ] * throw.sway
+    base = (
+        human.base_rest
+        + _min_jerk((t - throw.reaction_frames) / max(arrive - throw.reaction_frames, 1))[:, None] * throw.sway
+    )
     r = human.track(path, base)
     parts, rots = human.record(r["q"])
     full_ball = np.vstack([ball, parts["right_hand"][F + 1 :]])  # held: the ball sits at the catching point
@@ -336,7 +343,11 @@ class CatchScene:
             b.explicitinertial = True
             b.add_freejoint(name=f"{name}_free")
             b.add_geom(
-                name=name, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[BALL_RADIUS, 0, 0], contype=bits, conaffinity=bits,
+                name=name,
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[BALL_RADIUS, 0, 0],
+                contype=bits,
+                conaffinity=bits,
                 rgba=rgba,
             )
         self.mj = mujoco
@@ -351,7 +362,9 @@ class CatchScene:
         self._ball_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ball")
         self.worst_joint = ""
 
-    def execute(self, q_plan: np.ndarray, release, velocity, n_frames: Optional[int] = None, frames_every: int = 0) -> dict:
+    def execute(
+        self, q_plan: np.ndarray, release, velocity, n_frames: Optional[int] = None, frames_every: int = 0
+    ) -> dict:
         """Run the plan (T x nq at 5 ms, held after its end) with a ball thrown at frame 0.
 
         Returns closest (m, the ghost ball's closest approach to the catching point), touched (the real ball touched

@@ -32,12 +32,14 @@ import sys
 import time
 from typing import Dict, List
 
-import numpy as np
+os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: Fig. 9 renders offscreen
 
-from hmmotion import GaussianHMM, trajectory
-from hmmotion import association as A
-from hmmotion.experiments import _catching_sim as S
-from hmmotion.experiments._catching_sim import CATCH_TYPES, DT, PARTS
+import numpy as np  # noqa: E402
+
+from hmmotion import GaussianHMM, trajectory  # noqa: E402
+from hmmotion import association as A  # noqa: E402
+from hmmotion.experiments import _catching_sim as S  # noqa: E402
+from hmmotion.experiments._catching_sim import CATCH_TYPES, DT, PARTS  # noqa: E402
 
 BALL = [0, 1, 2]
 HAND_DIMS = [3, 4, 5]
@@ -128,23 +130,38 @@ def expected_motion(model: GaussianHMM, rng=None, durations=None):
 class Catcher:
     """The learned models of one run: TE-HMMs, B-HMMs, key features, the NAC policies."""
 
-    def __init__(self, human: S.Humanoid, train: Dict[str, List[S.Demonstration]], all_patterns, measure: str, seed: int):
+    def __init__(
+        self,
+        human: S.Humanoid,
+        train: Dict[str, List[S.Demonstration]],
+        all_patterns,
+        measure: str,
+        seed: int,
+        te_var_floor: float = 1e-3,
+    ):
         self.human = human
         names, idx = body_joint_index(human)
         Q = np.vstack([d.q[:, idx] for v in train.values() for d in v])
         moving = Q.std(axis=0) > 1e-3  # joints the demonstrator never moves are held at the ready stance
         self.joint_names, self.jidx = [n for n, k in zip(names, moving) if k], idx[moving]
+        # the TE-HMMs (a variance floor that generalises across throws: recognition, NAC, speed, generation) and, for
+        # the association of the catching point from a predicted ball, TE-HMMs with a small floor, which keeps the
+        # ball-hand cross-covariance of the hold state (with 0.03 the associated hand is pulled to the state mean)
         self.te = {k: fit_hmm([te_static(d) for d in v], TE_VAR_FLOOR, seed) for k, v in train.items()}
+        self.te_assoc = {k: fit_hmm([te_static(d) for d in v], te_var_floor, seed) for k, v in train.items()}
         self.body = {
             k: fit_hmm([np.hstack([d.hand, d.q[:, self.jidx]]) for d in v], BODY_VAR_FLOOR, seed)
             for k, v in train.items()
         }
         rel = {p: [d.ball - d.parts[p] for d in all_patterns] for p in PARTS}  # world axes, as the reward's
-        self.key_features = A.KeyFeatures(n_states=N_STATES, dims=[0, 1, 2], measure=measure, random_state=seed).fit(rel)
+        self.key_features = A.KeyFeatures(n_states=N_STATES, dims=[0, 1, 2], measure=measure, random_state=seed).fit(
+            rel
+        )
         self.key_part = self.key_features.best_part_
         self.key = self.key_features.best_state_
         self.mu_rel = self.key_features.models_[self.key_part].means_[self.key, :3]
         self.policies: Dict[str, A.NaturalActorCritic] = {}
+        self.smooth_hand = False
         self.train = train
 
     # seed 003 sec. IV-B.2: context, penalty
@@ -243,8 +260,35 @@ class Catcher:
         """B-HMM association (seed 003 sec. II-B) of the whole body from the catching point: (T, nq) postures."""
         a = A.associate(self.body[kind], hand, [0, 1, 2], states="posterior", smooth=False)
         Q = np.repeat(self.human.q_rest[None], len(hand), axis=0)
-        Q[:, self.jidx] = np.asarray(a["trajectory"])[:, 3:]
+        Q[:, self.jidx] = _smooth(np.asarray(a["trajectory"])[:, 3:])
         return Q
+
+    def plan_hand_predicted(self, kind: str, ball: np.ndarray, n_dec: int, path: np.ndarray, n_total: int):
+        """Extension (named "reshaped+prediction"): the ball's future predicted ballistically from the prefix; the
+        catch where the predicted path passes closest to the policy's key-state catching point (seed 003 eq. 1),
+        the ball held there for the hold frames; the TE-HMM's association (seed 003 sec. II-B) of the catching
+        point from that ball trajectory. Returns (hand path from frame 0, the predicted catch frame / the model's
+        mean catch frame, a speed ratio)."""
+        m = self.te[kind]
+        e = self.context(kind, ball[:n_dec], path)
+        target = self.policies[kind].key_mean(e)
+        p0, v, g = ballistic_fit(ball[:n_dec])
+        t = np.arange(n_total) * DT
+        pred = p0 + v * t[:, None] + 0.5 * g * t[:, None] ** 2
+        pred[:n_dec] = ball[:n_dec]
+        k = n_dec + int(np.argmin(np.linalg.norm(pred[n_dec:] - target, axis=1)))
+        obs = np.vstack([pred[: k + 1], np.repeat(pred[k : k + 1], S.HOLD_FRAMES, axis=0)])
+        a = A.associate(self.te_assoc[kind], obs, BALL, smooth=self.smooth_hand)
+        mean_catch = float(np.sum(np.round(m.durations_[: self.key])))
+        return np.asarray(a["trajectory"])[:, HAND_DIMS], k / max(mean_catch, 1.0)
+
+
+def _smooth(x: np.ndarray, half: int = 4) -> np.ndarray:
+    """A centred moving average over 2 half + 1 frames (edges held): the per-frame posterior conditionals of the
+    B-HMM change quickly at state changes, which the stiff joint servos would follow."""
+    P = np.concatenate([np.repeat(x[:1], half, 0), x, np.repeat(x[-1:], half, 0)])
+    c = np.cumsum(np.vstack([np.zeros((1, x.shape[1])), P]), axis=0)
+    return (c[2 * half + 1 :] - c[: -2 * half - 1]) / (2 * half + 1)
 
 
 def _blend(path: np.ndarray, start: np.ndarray, n_dec: int, n_total: int, frames: int = 8) -> np.ndarray:
@@ -302,8 +346,11 @@ def run_throw(catcher: Catcher, scene: S.CatchScene, d: S.Demonstration, method:
         )
         Q = r["q"]
     else:
-        full = method == "reshaped"
-        hand, s = catcher.plan_hand(kind, d.ball, n_dec, path, reshape=full, adapt=full)
+        full = method in ("reshaped", "reshaped+prediction")
+        if method == "reshaped+prediction":
+            hand, s = catcher.plan_hand_predicted(kind, d.ball, n_dec, path, n_total)
+        else:
+            hand, s = catcher.plan_hand(kind, d.ball, n_dec, path, reshape=full, adapt=full)
         out["s"] = s
         hand = _blend(hand, human.hand_rest, n_dec, n_total)
         post = catcher.postures(kind, hand)
@@ -417,7 +464,9 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0, help="generator seed of the demonstrations")
     ap.add_argument("--quick", action="store_true", help="small run for CI")
     ap.add_argument("--episodes", type=int, default=4000, help="NAC episodes per policy")
-    ap.add_argument("--policy-observations", type=int, default=30, help="new under throws the extended policy learns on")
+    ap.add_argument(
+        "--policy-observations", type=int, default=30, help="new under throws the extended policy learns on"
+    )
     ap.add_argument("--recognition-throws", type=int, default=40, help="held-out throws per catch type for recognition")
     ap.add_argument("--catch-throws", type=int, default=60, help="new throws the robot executes (all catch types)")
     ap.add_argument("--measure", default="std", choices=("variance", "std"), help="key-feature spread measure")
@@ -450,7 +499,9 @@ def main(argv=None) -> int:
             f"demonstrator IK: hand error max {max(d.ik_error for d in paper[k]):.2e} m, feet "
             f"{max(d.foot_error for d in paper[k]):.2e} m, CoM margin min {min(d.com_margin for d in paper[k]):.3f} m"
         )
-    say(f"- mean duration of the 11 patterns: {np.mean([d.n_frames for d in all_patterns]) * DT * 1000:.0f} ms (paper 341 ms)")
+    say(
+        f"- mean duration of the 11 patterns: {np.mean([d.n_frames for d in all_patterns]) * DT * 1000:.0f} ms (paper 341 ms)"
+    )
 
     catcher = Catcher(human, train, all_patterns, args.measure, args.seed)
     kf = catcher.key_features
@@ -461,11 +512,15 @@ def main(argv=None) -> int:
         f"{kf.best_state_ + 1} of {N_STATES} (paper: the right hand, the 10th state)"
     )
     for p in PARTS:
-        say(f"  - {p}: smallest per-state max spread {kf.spread_[p].max(1).min():.4f}, key states {[s + 1 for s in kf.key_states_[p]]}")
+        say(
+            f"  - {p}: smallest per-state max spread {kf.spread_[p].max(1).min():.4f}, key states {[s + 1 for s in kf.key_states_[p]]}"
+        )
     lit = A.KeyFeatures(n_states=N_STATES, dims=[0, 1, 2], measure="variance", random_state=args.seed).fit(
         {p: [d.ball - d.parts[p] for d in all_patterns] for p in PARTS}
     )
-    say(f"- literal (variance against 0.02): key parts {lit.key_parts_}; least spread {lit.best_part_} state {lit.best_state_ + 1}")
+    say(
+        f"- literal (variance against 0.02): key parts {lit.key_parts_}; least spread {lit.best_part_} state {lit.best_state_ + 1}"
+    )
     kf.plot(os.path.join(args.out, "fig3_key_features.png"))
 
     # recognition from 30% of the flight
@@ -516,9 +571,7 @@ def main(argv=None) -> int:
             f"{a[1][t]:.4f} | {b[0][t]:.4f} | {b[1][t]:.4f} |"
         )
     a, b = tables[names[0]], tables[names[1]]
-    say(
-        f"| average | 0.402 | 0.715 | {a[0].mean():.4f} | {a[1].mean():.4f} | {b[0].mean():.4f} | {b[1].mean():.4f} |"
-    )
+    say(f"| average | 0.402 | 0.715 | {a[0].mean():.4f} | {a[1].mean():.4f} | {b[0].mean():.4f} | {b[1].mean():.4f} |")
     say(
         f"- ratio with / without: paper 0.56; literal {a[0].mean() / a[1].mean():.2f}; extension "
         f"{b[0].mean() / b[1].mean():.2f} (target <= 0.45); penalties in m"
@@ -543,8 +596,8 @@ def main(argv=None) -> int:
         s_star = catcher.speed("over", path)
         # extension: eq. 11's ratio over every state completed by the decision frame (states 1-3)
         t_dec, _, path_dec = catcher.decision_frame(d.ball)
-        D = A.observed_state_durations(path_dec, N_STATES)[: int(path_dec[-1])]
-        E = 1.0 / (1.0 - np.diag(m.transmat_)[: len(D)])
+        D = A.observed_state_durations(path_dec, N_STATES)[: max(int(path_dec[-1]), 1)]
+        E = 1.0 / (1.0 - np.minimum(np.diag(m.transmat_)[: len(D)], 1 - 1e-12))
         s_ext = float(D.sum() / E.sum())
         true = d.flight_frames / mean_flight
         hand, _ = catcher.plan_hand("over", d.ball, t, path, reshape=False, adapt=True)
@@ -571,7 +624,7 @@ def main(argv=None) -> int:
     per = max(args.catch_throws // 3, 1)
     new = S.make_demonstrations({k: per for k in CATCH_TYPES}, args.seed + 500, human, spread=1.2)
     throws = [d for k in CATCH_TYPES for d in new[k]]
-    methods = ("reshaped", "association", "baseline")
+    methods = ("reshaped", "reshaped+prediction", "association", "baseline")
     res: Dict[str, List[dict]] = {m: [] for m in methods}
     with _bar(True, len(throws), "throws") as tb:
         for i, d in enumerate(throws):
