@@ -500,7 +500,8 @@ def main(argv=None) -> int:
             f"{max(d.foot_error for d in paper[k]):.2e} m, CoM margin min {min(d.com_margin for d in paper[k]):.3f} m"
         )
     say(
-        f"- mean duration of the 11 patterns: {np.mean([d.n_frames for d in all_patterns]) * DT * 1000:.0f} ms (paper 341 ms)"
+        f"- mean duration of the 11 patterns: {np.mean([d.n_frames for d in all_patterns]) * DT * 1000:.0f} ms "
+        "(paper 341 ms)"
     )
 
     catcher = Catcher(human, train, all_patterns, args.measure, args.seed)
@@ -513,13 +514,15 @@ def main(argv=None) -> int:
     )
     for p in PARTS:
         say(
-            f"  - {p}: smallest per-state max spread {kf.spread_[p].max(1).min():.4f}, key states {[s + 1 for s in kf.key_states_[p]]}"
+            f"  - {p}: smallest per-state max spread {kf.spread_[p].max(1).min():.4f}, key states "
+            f"{[s + 1 for s in kf.key_states_[p]]}"
         )
     lit = A.KeyFeatures(n_states=N_STATES, dims=[0, 1, 2], measure="variance", random_state=args.seed).fit(
         {p: [d.ball - d.parts[p] for d in all_patterns] for p in PARTS}
     )
     say(
-        f"- literal (variance against 0.02): key parts {lit.key_parts_}; least spread {lit.best_part_} state {lit.best_state_ + 1}"
+        f"- literal (variance against 0.02): key parts {lit.key_parts_}; least spread {lit.best_part_} state "
+        f"{lit.best_state_ + 1}"
     )
     kf.plot(os.path.join(args.out, "fig3_key_features.png"))
 
@@ -639,7 +642,8 @@ def main(argv=None) -> int:
         r = res[mth]
         c = np.array([x["closest"] for x in r])
         say(
-            f"| {mth} | {np.mean(c < 0.05):.3f} | {np.mean([x['touched'] for x in r]):.3f} | {np.median(c) * 100:.1f} | "
+            f"| {mth} | {np.mean(c < 0.05):.3f} | {np.mean([x['touched'] for x in r]):.3f} | "
+            f"{np.median(c) * 100:.1f} | "
             f"{np.mean([x['kind'] == x['true_kind'] for x in r]):.3f} |"
         )
     rs = res["reshaped"]
