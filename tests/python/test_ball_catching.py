@@ -1,8 +1,11 @@
 """Seed 003 Experiment 1 (ball catching in MuJoCo): the simulated data, the whole-body reshaping, the quick run."""
 
+import os
+
 import numpy as np
 import pytest
 
+os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: later tests render offscreen
 pytest.importorskip("mujoco")
 
 from figures import check_png  # noqa: E402

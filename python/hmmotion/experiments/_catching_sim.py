@@ -22,10 +22,13 @@ The seed's data are motion capture of a right-handed person catching a ball (11 
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from typing import Dict, List, Optional
 
 import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported (CatchScene renders offscreen)
 
 DT = 0.005
 HOLD_FRAMES = 10
