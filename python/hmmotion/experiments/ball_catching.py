@@ -524,7 +524,11 @@ def main(argv=None) -> int:
         f"- literal (variance against 0.02): key parts {lit.key_parts_}; least spread {lit.best_part_} state "
         f"{lit.best_state_ + 1}"
     )
-    kf.plot(os.path.join(args.out, "fig3_key_features.png"))
+    spread = "Standard deviation" if args.measure == "std" else "Variance"
+    kf.plot(
+        os.path.join(args.out, "fig3_key_features.png"),
+        title=f"{spread} per state of each body part's HMM, ball catching (seed 003 Fig. 3)",
+    )
 
     # recognition from 30% of the flight
     rec = S.make_demonstrations({k: args.recognition_throws for k in CATCH_TYPES}, args.seed + 100, human, spread=1.3)
