@@ -31,4 +31,8 @@ EXPERIMENTS = {
         "hmmotion.experiments.key_points",
         "seed 002 sec. 4.4: key points and common key points on LASA",
     ),
+    "ball-catching": (
+        "hmmotion.experiments.ball_catching",
+        "seed 003 Experiment 1: ball catching in MuJoCo, key features, NAC Table I, speed adaptation, catch rate",
+    ),
 }
