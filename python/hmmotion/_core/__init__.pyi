@@ -13,6 +13,7 @@ from . import ik
 from . import learning
 from . import association
 from . import limits
+from . import perception
 from . import robot
 from . import trajectory
 
@@ -27,6 +28,7 @@ __all__: list[str] = [
     "ik",
     "learning",
     "limits",
+    "perception",
     "robot",
     "train_many",
     "trajectory",
