@@ -44,6 +44,7 @@ __all__ = [
     "reach_motion",
     "MarkerlessTracker",
     "arm_angles_from_rotation",
+    "arm_rotation",
 ]
 
 N_DOF = _P.N_DOF

@@ -86,8 +86,8 @@ void gradient_image(const std::uint8_t* rgb, int W, int H, const CueSettings& se
   }
   float mx = 0.0f;
   for (int i = 0; i < W * H; ++i) mx = std::max(mx, out[i]);
-  if (mx > 0.0f)
-    for (int i = 0; i < W * H; ++i) out[i] /= mx;
+  const float inv = mx > 0.0f ? 1.0f / mx : 0.0f;
+  for (int i = 0; i < W * H; ++i) out[i] = std::max(0.0f, out[i] * inv);  // the running sums' rounding can dip below 0
 }
 
 bool is_skin(std::uint8_t R, std::uint8_t G, std::uint8_t B) {
