@@ -19,4 +19,8 @@ EXPERIMENTS = {
         "hmmotion.experiments.movement_library",
         "seed 002 sec. 4.5.2: LASA as a B-spline movement library, against ProMP, DMP, GMR",
     ),
+    "markerless-mocap": (
+        "hmmotion.experiments.markerless_mocap",
+        "seed 002 sec. 4.3.1: stereo markerless motion capture by a particle filter (eq. 4.1) in MuJoCo",
+    ),
 }
