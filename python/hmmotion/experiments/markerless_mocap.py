@@ -67,11 +67,15 @@ def errors(S: np.ndarray, E: np.ndarray, H: np.ndarray, body) -> Dict[str, float
     return out
 
 
-def track(rig, frames, S, *, n_particles, cues, seed, n_layers=1, reset_at=None, far=None):
+def track(rig, frames, S, *, n_particles, cues, seed, n_layers=1, hands="labeled", diffusion=None, reset_at=None,
+          far=None):
     """Runs a tracker over rendered frames; returns estimates (T, 8), hands (T, 2, 3), head cue errors, CPU s/frame."""
     from hmmotion import perception as P
 
-    tr = P.MarkerlessTracker(rig.calibration, n_particles=n_particles, cues=cues, n_layers=n_layers, random_state=seed)
+    tr = P.MarkerlessTracker(
+        rig.calibration, n_particles=n_particles, cues=cues, n_layers=n_layers, hands=hands, diffusion=diffusion,
+        random_state=seed,
+    )
     tr.reset(S[0], 0.5)
     E, H, head = [], [], []
     cpu = 0.0
@@ -156,14 +160,152 @@ def angles_figure(path: Path, S, runs: Dict[str, np.ndarray], title: str) -> Non
     plt.close(fig)
 
 
+def perceive_act(out: Path, *, quick: bool, seed: int, n_particles: int, layers: int, diffusion: float) -> str:
+    """Perceive -> act: rendered reaches captured by the tracker become the demonstrations of a movement model
+    (hmmotion.MotionGenerator: left-to-right HMM + MLPG) whose reproduction the Panda executes in MuJoCo.
+
+    The captured right-hand trajectories (images only) are mapped into the Panda's workspace (relative to the hand's
+    start, scaled by 0.6, from the Panda's home pose of the hand), learnt, generated from the home pose, turned into
+    joint angles by PoseIK (position only, each frame from the previous solution) and tracked in MuJoCo by
+    computed-torque control (MuJoCo's mass matrix and bias forces). Returns the report section; writes markerless_mocap_figures/perceive_act.png."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hmmotion import MotionGenerator, perception as P, robots
+    from hmmotion._core import perception as C
+    from hmmotion.ik import PoseIK
+    from hmmotion.sim import robot_scene
+
+    rng = np.random.default_rng(seed)
+    n_demos, T = (3, 40) if quick else (5, 60)
+    rig = P.StereoRig()
+    base = np.array([1.3, 0.25, 0.2, 0.9])
+    demos, truths, last = [], [], None
+    for d in range(n_demos):
+        S = P.reach_motion(T, arm="right", target=base + rng.normal(0, 0.08, 4), hold=0.1)
+        frames = [rig.render(s) for s in S]
+        E, H, _, _ = track(
+            rig, frames, S, n_particles=n_particles, cues="both", seed=seed + d, n_layers=layers, hands="best",
+            diffusion=[diffusion] * 8,
+        )
+        demos.append(H[:, 1])
+        truths.append(np.array([C.forward_kinematics(rig.body, s)["hand"][1] for s in S]))
+        last = (frames[T // 2][0], E[T // 2], S[T // 2])
+    capture_cm = 100 * float(np.mean([np.linalg.norm(a - b, axis=1).mean() for a, b in zip(demos, truths)]))
+    rig.close()
+
+    panda = robots.load("panda")
+    frame = "panda_hand_tcp"
+    q_home = np.array([0.0, -0.6, 0.0, -2.2, 0.0, 1.6, 0.785])
+    p_home, R_home = panda.frame_pose(q_home, frame)
+    scale = 0.6
+    robot_demos = [p_home + scale * (h - h[0]) for h in demos]
+    dt = 1.0 / 25.0
+    gen = MotionGenerator(n_states=(6,), ridges=(float("inf"),), n_frames=T).fit(robot_demos, dt=dt)
+    path = gen.generate(p_home, n_frames=T)
+    # the position only (a 7-DOF arm keeps its orientation near the previous frame's), continuous from q0
+    ik = PoseIK(panda, frame, weights=[1, 1, 1, 0, 0, 0], budget_s=0.05, random_state=seed)
+    qs, q = [], q_home
+    for p in path:
+        r = ik.solve((p, R_home), q0=q)
+        q = np.asarray(r.q)
+        qs.append(q)
+    Q = np.array(qs)
+    Qd = np.gradient(Q, dt, axis=0)
+    Qdd = np.gradient(Qd, dt, axis=0)
+    import mujoco
+
+    _, scene = robot_scene("panda")
+    scene.reset(Q[0])
+    steps = int(round(dt / scene.timestep))
+    kp, kd = 400.0, 40.0  # computed torque: 20 rad/s, critically damped
+    di = scene.dof_index
+    M = np.zeros((scene.model.nv, scene.model.nv))
+    ee = []
+    for k in range(T):
+        for _ in range(steps):
+            q, v = scene.q(), scene.v()
+            mujoco.mj_fullM(scene.model, scene.data, M)
+            acc = Qdd[k] + kp * (Q[k] - q) + kd * (Qd[k] - v)
+            scene.set_torques(M[np.ix_(di, di)] @ acc + scene.data.qfrc_bias[di])
+            scene.step()
+        ee.append(panda.frame_pose(scene.q(), frame)[0])
+    EE = np.array(ee)
+    track_cm = 100 * float(np.linalg.norm(EE - path, axis=1).mean())
+    img = scene.render(480, 360)
+
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.4))
+    left, est, tru = last
+    ax[0].imshow(left)
+    pts = C.contour_points(P.upper_body_model(), P.StereoRig().calibration, est)
+    pts = pts[pts[:, 2] == 0]
+    ax[0].plot(pts[:, 0] - 0.5, pts[:, 1] - 0.5, ".", ms=2.5, color="yellow", label="estimate's contour")
+    ax[0].set_xlabel("u (pixels)")
+    ax[0].set_ylabel("v (pixels)")
+    ax[0].set_title("the person reaching, estimate over the left image")
+    ax[0].legend(loc="lower left", fontsize=7)
+    for i, (h, t) in enumerate(zip(demos, truths)):
+        ax[1].plot(h[:, 0], h[:, 2], "-", color=f"C{i}", label="captured" if i == 0 else None)
+        ax[1].plot(t[:, 0], t[:, 2], "--", color=f"C{i}", lw=0.8, label="truth" if i == 0 else None)
+    ax[1].set_xlabel("x (m, forward)")
+    ax[1].set_ylabel("z (m, up)")
+    ax[1].set_title(f"captured right-hand paths ({n_demos} reaches)")
+    ax[1].legend(fontsize=7)
+    for i, d in enumerate(robot_demos):
+        ax[2].plot(d[:, 0], d[:, 2], "-", color="0.75", lw=1, label="demonstrations (robot frame)" if i == 0 else None)
+    ax[2].plot(path[:, 0], path[:, 2], "b-", lw=2, label="HMM + MLPG reproduction")
+    ax[2].plot(EE[:, 0], EE[:, 2], "r--", lw=1.5, label="Panda in MuJoCo")
+    ax[2].set_xlabel("x (m)")
+    ax[2].set_ylabel("z (m)")
+    ax[2].set_title("the robot's reproduction")
+    ax[2].legend(fontsize=7)
+    ins = ax[2].inset_axes([0.62, 0.02, 0.37, 0.37])
+    ins.imshow(img)
+    ins.set_axis_off()
+    fig.suptitle("Perceive -> act: markerless capture of a reach, learnt and reproduced by the Panda")
+    fig.tight_layout()
+    figs = out / "markerless_mocap_figures"
+    figs.mkdir(parents=True, exist_ok=True)
+    fig.savefig(figs / "perceive_act.png", dpi=150)
+    plt.close(fig)
+    return "\n".join(
+        [
+            "## Perceive -> act",
+            "",
+            f"{n_demos} rendered right-arm reaches of {T} frames captured from the images (N = {n_particles}, "
+            f"{layers} layers): captured hand path error {capture_cm:.1f} cm against the truth; learnt by "
+            f"MotionGenerator (K = 6, HMM + MLPG) in the Panda's frame (x {scale}), generated from its home pose, "
+            f"PoseIK per frame, computed-torque tracking in MuJoCo: end-effector error {track_cm:.1f} cm against the "
+            "generated path. Figure: markerless_mocap_figures/perceive_act.png.",
+            "",
+        ]
+    )
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="bench/results", help="folder for markerless_mocap.md and the figures")
     ap.add_argument("--quick", action="store_true", help="one clip and one reach of 40 frames (CI)")
-    ap.add_argument("--particles", type=int, default=500, help="N for the cue comparison")
+    ap.add_argument("--particles", type=int, default=1000, help="N for the cue comparison")
+    ap.add_argument("--layers", type=int, default=4, help="annealing layers of the working filter")
+    ap.add_argument("--diffusion", type=float, default=0.3, help="diffusion std of its first layer (rad)")
     ap.add_argument("--clips", default=None, help="comma-separated DeepMimic clip names")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--act", action="store_true", help="only perceive -> act (the Panda reproduces captured reaches)")
     args = ap.parse_args(argv)
+    if args.act:
+        text = perceive_act(
+            Path(args.out), quick=args.quick, seed=args.seed, n_particles=args.particles, layers=args.layers,
+            diffusion=args.diffusion,
+        )
+        (Path(args.out) / "markerless_mocap_act.md").write_text(
+            "# Seed 002: perceive -> act\n\n" + provenance(module_argv("hmmotion.experiments.markerless_mocap"))
+            + "\n\n" + text
+        )
+        print(text)
+        return 0
     from tqdm import tqdm
 
     from hmmotion import perception as P
@@ -179,29 +321,39 @@ def main(argv=None) -> int:
         rendered[name] = [rig.render(s) for s in S]
     render_s = (time.time() - t0) / sum(len(S) for S in seqs.values())
 
+    # the working filter (annealed, either hand pairing) and the paper's literal one (one layer, labelled hands)
+    work = dict(n_layers=args.layers, hands="best", diffusion=[args.diffusion] * 8)
+    literal: Dict = dict(n_layers=1, hands="labeled", diffusion=None)
     # 1. the three cue variants at N particles over every sequence
     cue_rows, per_seq = [], []
-    example = {}
-    for cues in ("distance", "gradient", "both"):
+    example: Dict[str, Dict[str, np.ndarray]] = {}
+    for variant, cues, cfg in (
+        ("literal", "both", literal),
+        ("annealed", "distance", work),
+        ("annealed", "gradient", work),
+        ("annealed", "both", work),
+    ):
         acc: Dict[str, List[float]] = {}
         heads: List[float] = []
-        for name, S in tqdm(seqs.items(), desc=f"tracking ({cues})", leave=False):
-            E, H, head, _ = track(rig, rendered[name], S, n_particles=args.particles, cues=cues, seed=args.seed)
+        for name, S in tqdm(seqs.items(), desc=f"tracking ({variant}, {cues})", leave=False):
+            E, H, head, _ = track(
+                rig, rendered[name], S, n_particles=args.particles, cues=cues, seed=args.seed, **cfg
+            )
             e = errors(S, E, H, rig.body)
             for k, v in e.items():
                 acc.setdefault(k, []).append(v)
             heads += head
-            if cues == "both":
+            if cues == "both" and variant == "annealed":
                 per_seq.append([name, len(S)] + [f"{e[k]:.1f}" for k in ("elevation", "abduction", "elbow", "twist")])
                 per_seq[-1].append(f"{e['hand_cm']:.1f}")
-            example.setdefault(name, {})[cues] = E
+            example.setdefault(name, {})[f"{variant}, {cues}"] = E
         m = {k: float(np.mean(v)) for k, v in acc.items()}
         cue_rows.append(
-            [cues]
+            [variant, cues]
             + [f"{m[k]:.1f}" for k in ("elevation", "abduction", "elbow", "twist")]
             + [f"{m['hand_cm']:.1f}", f"{100 * np.mean(heads):.1f}" if heads else "-"]
         )
-        if cues == "both":
+        if cues == "both" and variant == "annealed":
             both = m
 
     # 2. frames per second on one core (CPU time of cues + filter) against N, with the accuracy at each N
@@ -211,7 +363,7 @@ def main(argv=None) -> int:
     for N in tqdm(counts, desc="particle counts", leave=False):
         acc, cpus = {}, []
         for name, S in seqs.items():
-            E, H, _, cpu = track(rig, rendered[name], S, n_particles=N, cues="both", seed=args.seed)
+            E, H, _, cpu = track(rig, rendered[name], S, n_particles=N, cues="both", seed=args.seed, **work)
             for k, v in errors(S, E, H, rig.body).items():
                 acc.setdefault(k, []).append(v)
             cpus.append(cpu)
@@ -233,15 +385,15 @@ def main(argv=None) -> int:
 
     Ht = np.array([C.forward_kinematics(rig.body, s)["hand"] for s in S])
     rec_rows = []
-    for layers in (1, 3):
+    for label, cfg in (("literal (1 layer)", literal), (f"annealed ({args.layers} layers)", work)):
         E, H, _, _ = track(
-            rig, rendered[reach], S, n_particles=args.particles, cues="both", seed=args.seed, n_layers=layers,
-            reset_at=k0, far=far,
+            rig, rendered[reach], S, n_particles=args.particles, cues="both", seed=args.seed, reset_at=k0, far=far,
+            **cfg,
         )
         herr = np.linalg.norm(H - Ht, axis=2).max(axis=1)
         back = np.nonzero(herr[k0:] < 0.05)[0]
         rec_rows.append(
-            [layers, f"{100 * herr[k0]:.0f}", str(int(back[0])) if len(back) else f"> {len(S) - k0}"]
+            [label, f"{100 * herr[k0]:.0f}", str(int(back[0])) if len(back) else f"> {len(S) - k0}"]
         )
 
     # figures
@@ -249,12 +401,12 @@ def main(argv=None) -> int:
     S0 = seqs[name0]
     k = len(S0) // 2
     overlay_figure(
-        figs / "estimate_overlay.png", rig, rendered[name0][k][0], example[name0]["both"][k], S0[k],
+        figs / "estimate_overlay.png", rig, rendered[name0][k][0], example[name0]["annealed, both"][k], S0[k],
         f"{name0}, frame {k}: the estimate (N = {args.particles}, both cues) over the left image",
     )
     angles_figure(
-        figs / "joint_angles.png", S0, {c: example[name0][c] for c in ("distance", "gradient", "both")},
-        f"{name0}: right-arm joint angles, truth and the three cue variants (N = {args.particles})",
+        figs / "joint_angles.png", S0, example[name0],
+        f"{name0}: right-arm joint angles, truth and the filter variants (N = {args.particles})",
     )
 
     lines = [
@@ -268,13 +420,16 @@ def main(argv=None) -> int:
         "",
         f"## Cues (N = {args.particles}): mean absolute error (deg), hand error (cm), head cue (cm)",
         "",
-        table(["cues", "elevation", "abduction", "elbow", "twist", "hand", "head cue"], cue_rows),
+        table(["filter", "cues", "elevation", "abduction", "elbow", "twist", "hand", "head cue"], cue_rows, 2),
+        "",
+        f"literal: seed 002's filter as printed (one layer, default diffusion, c_1/c_2 labelled by side); annealed: "
+        f"{args.layers} annealing layers from {args.diffusion} rad diffusion, the cheaper hand pairing.",
         "",
         "Per sequence (both cues):",
         "",
         table(["sequence", "frames", "elevation", "abduction", "elbow", "twist", "hand"], per_seq, 1),
         "",
-        "## Speed: frames per second on one core (CPU time of cues + filter per frame), both cues",
+        "## Speed: frames per second on one core (CPU time of cues + filter per frame), annealed, both cues",
         "",
         table(["N", "fps", "elevation", "abduction", "elbow", "hand cm"], fps_rows),
         "",
@@ -283,7 +438,7 @@ def main(argv=None) -> int:
         "",
         f"## Recovery after a reset to the arms overhead at frame {k0} of {reach} (N = {args.particles})",
         "",
-        table(["annealing layers", "hand error after reset (cm)", "frames until both hands < 5 cm"], rec_rows),
+        table(["filter", "hand error after reset (cm)", "frames until both hands < 5 cm"], rec_rows),
         "",
         "Figures: markerless_mocap_figures/estimate_overlay.png, markerless_mocap_figures/joint_angles.png.",
     ]
