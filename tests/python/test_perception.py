@@ -214,3 +214,20 @@ def test_reach_motion_starts_and_ends_at_rest():
     assert np.abs(S[25] - S[0]).max() > 0.3
     with pytest.raises(InvalidArgumentError, match="arm"):
         P.reach_motion(arm="middle")
+
+
+@pytest.mark.slow
+@needs_gl
+def test_experiment_quick_runs_and_writes_its_table_and_figures(tmp_path):
+    pytest.importorskip("pybullet")
+    from figures import check_png  # tests/python/figures.py
+
+    from hmmotion.experiments import markerless_mocap as X
+
+    assert X.main(["--quick", "--out", str(tmp_path), "--particles", "300", "--layers", "2"]) == 0
+    text = (tmp_path / "markerless_mocap.md").read_text()
+    assert "clip:punch" in text and "reach:right0" in text and "| annealed | both |" in text
+    assert X.main(["--act", "--quick", "--out", str(tmp_path), "--particles", "300", "--layers", "2"]) == 0
+    assert "Perceive -> act" in (tmp_path / "markerless_mocap_act.md").read_text()
+    for name in ("estimate_overlay", "joint_angles", "perceive_act"):
+        check_png(tmp_path / "markerless_mocap_figures" / f"{name}.png")

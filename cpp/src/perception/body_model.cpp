@@ -62,4 +62,12 @@ void clamp_to_limits(const UpperBodyModel& m, double* s) {
   for (int i = 0; i < kBodyDof; ++i) s[i] = std::min(std::max(s[i], m.lower[i]), m.upper[i]);
 }
 
+void reflect_into_limits(const UpperBodyModel& m, double* s) {
+  for (int i = 0; i < kBodyDof; ++i) {
+    if (s[i] > m.upper[i]) s[i] = 2 * m.upper[i] - s[i];
+    if (s[i] < m.lower[i]) s[i] = 2 * m.lower[i] - s[i];
+  }
+  clamp_to_limits(m, s);
+}
+
 }  // namespace hmmotion::perception

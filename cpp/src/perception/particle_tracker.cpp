@@ -178,7 +178,7 @@ const TrackResult& ParticleTracker::step(const Observation& obs) {
   return result_;
 }
 
-// diffuse (seed 002 sec. 4.3.1's motion model: Gaussian, clamped to the limits) and weigh (seed 002 eq. 4.1, raised
+// diffuse (seed 002 sec. 4.3.1's motion model: Gaussian, reflected at the limits) and weigh (seed 002 eq. 4.1, raised
 // to the layer's β) the particles of chunk c
 void ParticleTracker::run_chunk(int c) {
     Chunk& ch = *chunks_[static_cast<size_t>(c)];
@@ -195,7 +195,7 @@ void ParticleTracker::run_chunk(int c) {
         s[i] += scale * sigma_[i] * a;
         s[i + 1] += scale * sigma_[i + 1] * b;
       }
-      clamp_to_limits(model_, s);
+      reflect_into_limits(model_, s);
       log_w_[k] = beta * log_likelihood(model_, calib_, *current_, s, settings_.likelihood, ch.pose);
     }
 }

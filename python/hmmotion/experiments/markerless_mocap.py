@@ -40,7 +40,7 @@ def sequences(quick: bool, seed: int, clip_names=None) -> Dict[str, np.ndarray]:
     """name -> (T, 8) true configurations at 25 Hz: DeepMimic clips (when pybullet is installed) and reaches."""
     from hmmotion import perception as P
 
-    n = 40 if quick else 75
+    n = 20 if quick else 75
     out: Dict[str, np.ndarray] = {}
     try:
         from hmmotion.experiments.mocap_association import load_clips
@@ -179,7 +179,7 @@ def perceive_act(out: Path, *, quick: bool, seed: int, n_particles: int, layers:
     from hmmotion.sim import robot_scene
 
     rng = np.random.default_rng(seed)
-    n_demos, T = (3, 40) if quick else (5, 60)
+    n_demos, T = (2, 30) if quick else (5, 60)
     rig = P.StereoRig()
     base = np.array([1.3, 0.25, 0.2, 0.9])
     demos, truths, last = [], [], None
@@ -287,7 +287,7 @@ def perceive_act(out: Path, *, quick: bool, seed: int, n_particles: int, layers:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="bench/results", help="folder for markerless_mocap.md and the figures")
-    ap.add_argument("--quick", action="store_true", help="one clip and one reach of 40 frames (CI)")
+    ap.add_argument("--quick", action="store_true", help="one clip and one reach of 20 frames, N = 100 and 250 (CI)")
     ap.add_argument("--particles", type=int, default=1000, help="N for the cue comparison")
     ap.add_argument("--layers", type=int, default=4, help="annealing layers of the working filter")
     ap.add_argument("--diffusion", type=float, default=0.3, help="diffusion std of its first layer (rad)")
@@ -357,7 +357,7 @@ def main(argv=None) -> int:
             both = m
 
     # 2. frames per second on one core (CPU time of cues + filter) against N, with the accuracy at each N
-    counts = (100, 250, 500) if args.quick else (100, 250, 500, 1000, 2000)
+    counts = (100, 250) if args.quick else (100, 250, 500, 1000, 2000)
     fps_rows = []
     first_ok = None
     for N in tqdm(counts, desc="particle counts", leave=False):

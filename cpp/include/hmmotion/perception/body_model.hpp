@@ -8,7 +8,8 @@
 // and both segments hang along -z at s = 0. Body axes: x forward, y to the person's left, z up. The forward
 // kinematics f_i(s) of seed 002 eq. 4.1 are the two hand centres (and the fixed head). The same chain is the MJCF
 // that hmmotion.perception renders (tests/python/test_perception.py checks them against each other). Own chain, not
-// robot::Robot: 8 hinges with a fixed base take ~40 ns here, against ~1 us for a Pinocchio pass (notes/perception.md).
+// robot::Robot: two 4-hinge chains on a fixed torso are a few rotations each, cheaper than a Pinocchio pass over a URDF
+// (docs/notes/perception.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -53,5 +54,9 @@ void forward_kinematics(const UpperBodyModel& model, const double* s, BodyPose& 
 
 /// s clamped into [model.lower, model.upper] (kBodyDof values, in place).
 void clamp_to_limits(const UpperBodyModel& model, double* s);
+
+/// s reflected at the limits (a value past a limit by d becomes the limit minus d), then clamped (in place): the
+/// diffusion's boundary, which keeps the particles off the limits instead of piling them up there.
+void reflect_into_limits(const UpperBodyModel& model, double* s);
 
 }  // namespace hmmotion::perception

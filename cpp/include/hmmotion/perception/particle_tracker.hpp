@@ -1,5 +1,5 @@
 // Seed 002 sec. 4.3.1's particle filter in configuration space: N configurations s of the upper-body model
-// (body_model.hpp), a motion model of Gaussian diffusion clamped to the joint limits, weights from seed 002 eq. 4.1
+// (body_model.hpp), a motion model of Gaussian diffusion reflected at the joint limits, weights from seed 002 eq. 4.1
 // (likelihood.hpp) in the log domain, optionally several annealing layers per frame (Deutscher's annealed particle
 // filter, see TrackerSettings), resampling, and as the estimate the weighted
 // mean over all particles (as the paper). One frame: [resample, diffuse, weight] per layer, then the estimate.
