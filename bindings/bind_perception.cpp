@@ -28,10 +28,20 @@ U8 as_image(const py::handle& obj, const char* arg, int W, int H) {
   if (!a || a.ndim() != 3 || a.shape(0) != H || a.shape(1) != W || a.shape(2) != 3) {
     std::string got = "a ";
     for (py::ssize_t i = 0; a && i < a.ndim(); ++i) got += (i ? " x " : "") + std::to_string(a.shape(i));
-    throw InvalidArgument(arg, hmmotion::detail::concat("expected a ", H, " x ", W, " x 3 uint8 image (the calibration's size), got ",
-                                              got, " array"));
+    throw InvalidArgument(arg,
+                          hmmotion::detail::concat("expected a ", H, " x ", W,
+                                                   " x 3 uint8 image (the calibration's size), got ", got, " array"));
   }
   return a;
+}
+
+// an H x W x 3 uint8 image of any size (W, H returned)
+U8 any_image(const py::handle& obj, const char* arg, int& W, int& H) {
+  const py::array a = py::array::ensure(obj);
+  if (!a || a.ndim() != 3) throw InvalidArgument(arg, "expected an H x W x 3 uint8 image");
+  H = static_cast<int>(a.shape(0));
+  W = static_cast<int>(a.shape(1));
+  return as_image(obj, arg, W, H);
 }
 
 F32 as_gradient(const py::handle& obj, const char* arg, int W, int H) {
@@ -104,8 +114,9 @@ struct PyTracker {
 }  // namespace
 
 void hmmotion_bind_perception(py::module_& root) {
-  py::module_ m = root.def_submodule(
-      "perception", "Seed 002 sec. 4.3.1: stereo markerless motion capture (cpp/include/hmmotion/perception)");
+  py::module_ m =
+      root.def_submodule("perception",
+                         "Seed 002 sec. 4.3.1: stereo markerless motion capture (cpp/include/hmmotion/perception)");
   m.attr("N_DOF") = kBodyDof;
 
   py::class_<Camera>(m, "Camera", "A calibrated pinhole camera: x_cam = R p + t, u = fx x/z + cx, v = fy y/z + cy")
@@ -118,13 +129,14 @@ void hmmotion_bind_perception(py::module_& root) {
       .def_readwrite("cy", &Camera::cy)
       .def_readwrite("R", &Camera::R, "(3, 3) world -> camera rotation")
       .def_readwrite("t", &Camera::t, "(3) world -> camera translation, m")
-      .def("project",
-           [](const Camera& c, const Eigen::Vector3d& p) -> py::object {
-             double u, v;
-             if (!c.project(p, u, v)) return py::none();
-             return py::make_tuple(u, v);
-           },
-           py::arg("p"), "(u, v) of world point p (3), or None behind the camera")
+      .def(
+          "project",
+          [](const Camera& c, const Eigen::Vector3d& p) -> py::object {
+            double u, v;
+            if (!c.project(p, u, v)) return py::none();
+            return py::make_tuple(u, v);
+          },
+          py::arg("p"), "(u, v) of world point p (3), or None behind the camera")
       .def("center", &Camera::center, "the optical centre (3), world");
 
   py::class_<StereoCalibration>(m, "StereoCalibration", "Two calibrated cameras of the same image size")
@@ -139,7 +151,8 @@ void hmmotion_bind_perception(py::module_& root) {
       .def_readwrite("right", &StereoCalibration::right)
       .def("validate", &StereoCalibration::validate);
 
-  py::class_<UpperBodyModel>(m, "UpperBodyModel", "The 8-DOF upper body (cpp/include/hmmotion/perception/body_model.hpp)")
+  py::class_<UpperBodyModel>(m, "UpperBodyModel",
+                             "The 8-DOF upper body (cpp/include/hmmotion/perception/body_model.hpp)")
       .def(py::init<>())
       .def_readwrite("shoulder_left", &UpperBodyModel::shoulder_left)
       .def_readwrite("shoulder_right", &UpperBodyModel::shoulder_right)
@@ -218,10 +231,8 @@ void hmmotion_bind_perception(py::module_& root) {
       "gradient_image",
       [](const py::handle& rgb, const CueSettings& settings) {
         settings.validate();
-        const py::array a = py::array::ensure(rgb);
-        if (!a || a.ndim() != 3) throw InvalidArgument("rgb", "expected an H x W x 3 uint8 image");
-        const int H = static_cast<int>(a.shape(0)), W = static_cast<int>(a.shape(1));
-        const U8 img = as_image(rgb, "rgb", W, H);
+        int W = 0, H = 0;
+        const U8 img = any_image(rgb, "rgb", W, H);
         py::array_t<float> out({H, W});
         CueWorkspace ws;
         {
@@ -230,16 +241,15 @@ void hmmotion_bind_perception(py::module_& root) {
         }
         return out;
       },
-      py::arg("rgb"), py::arg_v("settings", CueSettings(), "CueSettings()"), "the smoothed gradient image (H x W, float32 in [0, 1])");
+      py::arg("rgb"), py::arg_v("settings", CueSettings(), "CueSettings()"),
+      "the smoothed gradient image (H x W, float32 in [0, 1])");
 
   m.def(
       "skin_blobs",
       [](const py::handle& rgb, const CueSettings& settings) {
         settings.validate();
-        const py::array a = py::array::ensure(rgb);
-        if (!a || a.ndim() != 3) throw InvalidArgument("rgb", "expected an H x W x 3 uint8 image");
-        const int H = static_cast<int>(a.shape(0)), W = static_cast<int>(a.shape(1));
-        const U8 img = as_image(rgb, "rgb", W, H);
+        int W = 0, H = 0;
+        const U8 img = any_image(rgb, "rgb", W, H);
         CueWorkspace ws;
         std::vector<Blob> blobs;
         skin_blobs(img.data(), W, H, settings, ws, blobs);
@@ -248,7 +258,8 @@ void hmmotion_bind_perception(py::module_& root) {
           out.row(static_cast<Index>(i)) << blobs[i].u, blobs[i].v, static_cast<double>(blobs[i].pixels);
         return out;
       },
-      py::arg("rgb"), py::arg_v("settings", CueSettings(), "CueSettings()"), "skin blobs, largest first: (n, 3) of u, v, pixels");
+      py::arg("rgb"), py::arg_v("settings", CueSettings(), "CueSettings()"),
+      "skin blobs, largest first: (n, 3) of u, v, pixels");
 
   m.def(
       "stereo_cues",
@@ -264,7 +275,8 @@ void hmmotion_bind_perception(py::module_& root) {
         return cues_tuple(c);
       },
       py::arg("left"), py::arg("right"), py::arg("calibration"), py::arg("model"),
-      py::arg_v("settings", CueSettings(), "CueSettings()"), "(c (3 x 3: left hand, right hand, head; zero rows when not found), found (3))");
+      py::arg_v("settings", CueSettings(), "CueSettings()"),
+      "(c (3 x 3: left hand, right hand, head; zero rows when not found), found (3))");
 
   m.def(
       "likelihood_terms",
@@ -300,7 +312,8 @@ void hmmotion_bind_perception(py::module_& root) {
         MatrixR out = Eigen::Map<const MatrixR>(pts.data(), static_cast<Index>(pts.size() / 3), 3);
         return out;
       },
-      py::arg("model"), py::arg("calibration"), py::arg("s"), py::arg_v("settings", LikelihoodSettings(), "LikelihoodSettings()"),
+      py::arg("model"), py::arg("calibration"), py::arg("s"),
+      py::arg_v("settings", LikelihoodSettings(), "LikelihoodSettings()"),
       "the projected contour points of s: (M, 3) of u, v, image (0 left, 1 right)");
 
   py::class_<PyTracker>(m, "ParticleTracker",

@@ -118,7 +118,7 @@ def _geometry() -> Dict[str, Any]:
     }
 
 
-def upper_body_model() -> "_P.UpperBodyModel":
+def upper_body_model() -> _P.UpperBodyModel:
     """The 8-DOF upper body with the DeepMimic humanoid's geometry.
 
     Returns
@@ -287,7 +287,10 @@ class StereoRig:
         self.mjmodel = mujoco.MjModel.from_xml_string(self.xml)
         self.mjdata = mujoco.MjData(self.mjmodel)
         self._qadr = np.array(
-            [self.mjmodel.jnt_qposadr[mujoco.mj_name2id(self.mjmodel, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in JOINT_NAMES]
+            [
+                self.mjmodel.jnt_qposadr[mujoco.mj_name2id(self.mjmodel, mujoco.mjtObj.mjOBJ_JOINT, n)]
+                for n in JOINT_NAMES
+            ]
         )
         # cameras are placed by mj_forward (mj_kinematics alone leaves them at the origin)
         mujoco.mj_forward(self.mjmodel, self.mjdata)
@@ -438,7 +441,7 @@ def reach_motion(
     n_frames: int = 75,
     *,
     arm: str = "right",
-    target: Optional[Sequence[float]] = None,
+    target: Optional[Any] = None,
     hold: float = 0.2,
     random_state: Optional[int] = 0,
 ) -> np.ndarray:

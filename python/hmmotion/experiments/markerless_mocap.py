@@ -67,13 +67,19 @@ def errors(S: np.ndarray, E: np.ndarray, H: np.ndarray, body) -> Dict[str, float
     return out
 
 
-def track(rig, frames, S, *, n_particles, cues, seed, n_layers=1, hands="labeled", diffusion=None, reset_at=None,
-          far=None):
+def track(
+    rig, frames, S, *, n_particles, cues, seed, n_layers=1, hands="labeled", diffusion=None, reset_at=None, far=None
+):
     """Runs a tracker over rendered frames; returns estimates (T, 8), hands (T, 2, 3), head cue errors, CPU s/frame."""
     from hmmotion import perception as P
 
     tr = P.MarkerlessTracker(
-        rig.calibration, n_particles=n_particles, cues=cues, n_layers=n_layers, hands=hands, diffusion=diffusion,
+        rig.calibration,
+        n_particles=n_particles,
+        cues=cues,
+        n_layers=n_layers,
+        hands=hands,
+        diffusion=diffusion,
         random_state=seed,
     )
     tr.reset(S[0], 0.5)
@@ -121,8 +127,8 @@ def overlay_figure(path: Path, rig, left, est, truth, title: str) -> None:
     for s, col, lab in ((truth, "lime", "truth"), (est, "red", "estimate")):
         fk = C.forward_kinematics(rig.body, s)
         for a in range(2):
-            chain = np.array([fk["shoulder"][a], fk["elbow"][a], fk["hand"][a]])
-            ax[1].plot(chain[:, 1], chain[:, 2], "-o", color=col, ms=3, label=lab if a == 0 else None)
+            arm = np.array([fk["shoulder"][a], fk["elbow"][a], fk["hand"][a]])
+            ax[1].plot(arm[:, 1], arm[:, 2], "-o", color=col, ms=3, label=lab if a == 0 else None)
     ax[1].plot([0], [rig.body.head[2]], "o", ms=18, mfc="none", color="gray", label="head")
     ax[1].set_aspect("equal")
     ax[1].invert_xaxis()
@@ -167,13 +173,15 @@ def perceive_act(out: Path, *, quick: bool, seed: int, n_particles: int, layers:
     The captured right-hand trajectories (images only) are mapped into the Panda's workspace (relative to the hand's
     start, scaled by 0.6, from the Panda's home pose of the hand), learnt, generated from the home pose, turned into
     joint angles by PoseIK (position only, each frame from the previous solution) and tracked in MuJoCo by
-    computed-torque control (MuJoCo's mass matrix and bias forces). Returns the report section; writes markerless_mocap_figures/perceive_act.png."""
+    computed-torque control (MuJoCo's mass matrix and bias forces). Returns the report section; writes
+    markerless_mocap_figures/perceive_act.png."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from hmmotion import MotionGenerator, perception as P, robots
+    from hmmotion import MotionGenerator, robots
+    from hmmotion import perception as P
     from hmmotion._core import perception as C
     from hmmotion.ik import PoseIK
     from hmmotion.sim import robot_scene
@@ -187,13 +195,21 @@ def perceive_act(out: Path, *, quick: bool, seed: int, n_particles: int, layers:
         S = P.reach_motion(T, arm="right", target=base + rng.normal(0, 0.08, 4), hold=0.1)
         frames = [rig.render(s) for s in S]
         E, H, _, _ = track(
-            rig, frames, S, n_particles=n_particles, cues="both", seed=seed + d, n_layers=layers, hands="best",
+            rig,
+            frames,
+            S,
+            n_particles=n_particles,
+            cues="both",
+            seed=seed + d,
+            n_layers=layers,
+            hands="best",
             diffusion=[diffusion] * 8,
         )
         demos.append(H[:, 1])
         truths.append(np.array([C.forward_kinematics(rig.body, s)["hand"][1] for s in S]))
         last = (frames[T // 2][0], E[T // 2], S[T // 2])
     capture_cm = 100 * float(np.mean([np.linalg.norm(a - b, axis=1).mean() for a, b in zip(demos, truths)]))
+    calib, body = rig.calibration, rig.body
     rig.close()
 
     panda = robots.load("panda")
@@ -237,9 +253,10 @@ def perceive_act(out: Path, *, quick: bool, seed: int, n_particles: int, layers:
     img = scene.render(480, 360)
 
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.4))
-    left, est, tru = last
+    assert last is not None
+    left, est, _ = last
     ax[0].imshow(left)
-    pts = C.contour_points(P.upper_body_model(), P.StereoRig().calibration, est)
+    pts = C.contour_points(body, calib, est)
     pts = pts[pts[:, 2] == 0]
     ax[0].plot(pts[:, 0] - 0.5, pts[:, 1] - 0.5, ".", ms=2.5, color="yellow", label="estimate's contour")
     ax[0].set_xlabel("u (pixels)")
@@ -297,12 +314,18 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.act:
         text = perceive_act(
-            Path(args.out), quick=args.quick, seed=args.seed, n_particles=args.particles, layers=args.layers,
+            Path(args.out),
+            quick=args.quick,
+            seed=args.seed,
+            n_particles=args.particles,
+            layers=args.layers,
             diffusion=args.diffusion,
         )
         (Path(args.out) / "markerless_mocap_act.md").write_text(
-            "# Seed 002: perceive -> act\n\n" + provenance(module_argv("hmmotion.experiments.markerless_mocap"))
-            + "\n\n" + text
+            "# Seed 002: perceive -> act\n\n"
+            + provenance(module_argv("hmmotion.experiments.markerless_mocap"))
+            + "\n\n"
+            + text
         )
         print(text)
         return 0
@@ -336,9 +359,7 @@ def main(argv=None) -> int:
         acc: Dict[str, List[float]] = {}
         heads: List[float] = []
         for name, S in tqdm(seqs.items(), desc=f"tracking ({variant}, {cues})", leave=False):
-            E, H, head, _ = track(
-                rig, rendered[name], S, n_particles=args.particles, cues=cues, seed=args.seed, **cfg
-            )
+            E, H, head, _ = track(rig, rendered[name], S, n_particles=args.particles, cues=cues, seed=args.seed, **cfg)
             e = errors(S, E, H, rig.body)
             for k, v in e.items():
                 acc.setdefault(k, []).append(v)
@@ -387,25 +408,36 @@ def main(argv=None) -> int:
     rec_rows = []
     for label, cfg in (("literal (1 layer)", literal), (f"annealed ({args.layers} layers)", work)):
         E, H, _, _ = track(
-            rig, rendered[reach], S, n_particles=args.particles, cues="both", seed=args.seed, reset_at=k0, far=far,
+            rig,
+            rendered[reach],
+            S,
+            n_particles=args.particles,
+            cues="both",
+            seed=args.seed,
+            reset_at=k0,
+            far=far,
             **cfg,
         )
         herr = np.linalg.norm(H - Ht, axis=2).max(axis=1)
         back = np.nonzero(herr[k0:] < 0.05)[0]
-        rec_rows.append(
-            [label, f"{100 * herr[k0]:.0f}", str(int(back[0])) if len(back) else f"> {len(S) - k0}"]
-        )
+        rec_rows.append([label, f"{100 * herr[k0]:.0f}", str(int(back[0])) if len(back) else f"> {len(S) - k0}"])
 
     # figures
     name0 = next(iter(seqs))
     S0 = seqs[name0]
-    k = len(S0) // 2
+    kf = len(S0) // 2
     overlay_figure(
-        figs / "estimate_overlay.png", rig, rendered[name0][k][0], example[name0]["annealed, both"][k], S0[k],
-        f"{name0}, frame {k}: the estimate (N = {args.particles}, both cues) over the left image",
+        figs / "estimate_overlay.png",
+        rig,
+        rendered[name0][kf][0],
+        example[name0]["annealed, both"][kf],
+        S0[kf],
+        f"{name0}, frame {kf}: the estimate (N = {args.particles}, both cues) over the left image",
     )
     angles_figure(
-        figs / "joint_angles.png", S0, example[name0],
+        figs / "joint_angles.png",
+        S0,
+        example[name0],
         f"{name0}: right-arm joint angles, truth and the filter variants (N = {args.particles})",
     )
 
