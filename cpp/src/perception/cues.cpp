@@ -65,8 +65,7 @@ void gradient_image(const std::uint8_t* rgb, int W, int H, const CueSettings& se
       float m = 0.0f;
       if (x > 0 && y > 0 && x < W - 1 && y < H - 1) {
         const float* p = g + static_cast<size_t>(y) * W + x;
-        const float a = p[-W - 1], b = p[-W], c = p[-W + 1], d = p[-1], f = p[1], h = p[W - 1], i = p[W],
-                    j = p[W + 1];
+        const float a = p[-W - 1], b = p[-W], c = p[-W + 1], d = p[-1], f = p[1], h = p[W - 1], i = p[W], j = p[W + 1];
         const float sx = (c + 2 * f + j) - (a + 2 * d + h), sy = (h + 2 * i + j) - (a + 2 * b + c);
         m = 0.25f * std::sqrt(sx * sx + sy * sy);
       }
@@ -174,7 +173,8 @@ void stereo_cues(const std::uint8_t* left_rgb, const std::uint8_t* right_rgb, co
     }
     if (best < 0) continue;
     double gap = 0.0;
-    const Vector3 p = triangulate(calib, a.u, a.v, R[static_cast<size_t>(best)].u, R[static_cast<size_t>(best)].v, &gap);
+    const Vector3 p =
+        triangulate(calib, a.u, a.v, R[static_cast<size_t>(best)].u, R[static_cast<size_t>(best)].v, &gap);
     double u, v;
     if (!(gap < settings.max_ray_gap) || !calib.left.project(p, u, v) || !calib.right.project(p, u, v)) continue;
     used[best] = true;

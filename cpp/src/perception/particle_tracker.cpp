@@ -181,23 +181,23 @@ const TrackResult& ParticleTracker::step(const Observation& obs) {
 // diffuse (seed 002 sec. 4.3.1's motion model: Gaussian, reflected at the limits) and weigh (seed 002 eq. 4.1, raised
 // to the layer's β) the particles of chunk c
 void ParticleTracker::run_chunk(int c) {
-    Chunk& ch = *chunks_[static_cast<size_t>(c)];
-    const int L = settings_.n_layers, l = layer_;
-    const double scale = std::pow(settings_.layer_sigma_factor, l);
-    const double beta = std::pow(settings_.layer_beta, L - 1 - l);
-    const std::uint64_t frame = static_cast<std::uint64_t>(result_.frame);
-    for (Index k = ch.begin; k < ch.end; ++k) {
-      Stream rng(seed_, frame, static_cast<std::uint64_t>(l), static_cast<std::uint64_t>(k));
-      double* s = particles_.row(k).data();
-      for (int i = 0; i < kBodyDof; i += 2) {
-        double a, b;
-        rng.normal2(a, b);
-        s[i] += scale * sigma_[i] * a;
-        s[i + 1] += scale * sigma_[i + 1] * b;
-      }
-      reflect_into_limits(model_, s);
-      log_w_[k] = beta * log_likelihood(model_, calib_, *current_, s, settings_.likelihood, ch.pose);
+  Chunk& ch = *chunks_[static_cast<size_t>(c)];
+  const int L = settings_.n_layers, l = layer_;
+  const double scale = std::pow(settings_.layer_sigma_factor, l);
+  const double beta = std::pow(settings_.layer_beta, L - 1 - l);
+  const std::uint64_t frame = static_cast<std::uint64_t>(result_.frame);
+  for (Index k = ch.begin; k < ch.end; ++k) {
+    Stream rng(seed_, frame, static_cast<std::uint64_t>(l), static_cast<std::uint64_t>(k));
+    double* s = particles_.row(k).data();
+    for (int i = 0; i < kBodyDof; i += 2) {
+      double a, b;
+      rng.normal2(a, b);
+      s[i] += scale * sigma_[i] * a;
+      s[i + 1] += scale * sigma_[i + 1] * b;
     }
+    reflect_into_limits(model_, s);
+    log_w_[k] = beta * log_likelihood(model_, calib_, *current_, s, settings_.likelihood, ch.pose);
+  }
 }
 
 void ParticleTracker::worker(int c) {

@@ -86,9 +86,9 @@ BOOST_AUTO_TEST_CASE(forward_kinematics_at_known_poses) {
   const double L = m.upper_arm_length + m.forearm_length;
   BOOST_TEST((p.hand[0] - (m.shoulder_left - Vector3(0, 0, L))).norm() < 1e-12);
   BOOST_TEST((p.hand[1] - (m.shoulder_right - Vector3(0, 0, L))).norm() < 1e-12);
-  s[0] = M_PI / 2;  // left arm raised forward
+  s[0] = M_PI / 2;             // left arm raised forward
   s[4 + 1] = M_PI / 2 - 1e-9;  // right arm abducted outward (to -y)
-  s[4 + 3] = M_PI / 2;  // right elbow bent 90 deg: forearm forward
+  s[4 + 3] = M_PI / 2;         // right elbow bent 90 deg: forearm forward
   forward_kinematics(m, s.data(), p);
   BOOST_TEST((p.hand[0] - (m.shoulder_left + Vector3(L, 0, 0))).norm() < 1e-12);
   BOOST_TEST((p.elbow[1] - (m.shoulder_right + Vector3(0, -m.upper_arm_length, 0))).norm() < 1e-6);
@@ -174,7 +174,10 @@ BOOST_AUTO_TEST_CASE(a_static_scene_is_tracked_to_its_configuration) {
   const TrackResult& r = tr.result();
   BOOST_TEST((r.pose.hand[0] - syn.obs.cues.c.row(0).transpose()).norm() < 0.03);
   BOOST_TEST((r.pose.hand[1] - syn.obs.cues.c.row(1).transpose()).norm() < 0.03);
-  for (int i : {0, 1, 3, 4, 5, 7}) BOOST_TEST(std::abs(r.estimate[i] - s[i]) < 0.1, "joint " << i << ": " << r.estimate[i] << " vs " << s[i] << " hands " << (r.pose.hand[1] - syn.obs.cues.c.row(1).transpose()).norm());
+  for (int i : {0, 1, 3, 4, 5, 7})
+    BOOST_TEST(std::abs(r.estimate[i] - s[i]) < 0.1,
+               "joint " << i << ": " << r.estimate[i] << " vs " << s[i] << " hands "
+                        << (r.pose.hand[1] - syn.obs.cues.c.row(1).transpose()).norm());
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_names_the_argument) {

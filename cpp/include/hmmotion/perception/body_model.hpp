@@ -24,17 +24,17 @@ using BodyVector = Eigen::Matrix<double, kBodyDof, 1>;
 
 /// Geometry and joint limits of the upper body (world coordinates: the torso does not move).
 struct UpperBodyModel {
-  Vector3 shoulder_left = Vector3(-0.024, 0.183, 1.48);   ///< left shoulder joint centre (3), m
-  Vector3 shoulder_right = Vector3(-0.024, -0.183, 1.48); ///< right shoulder joint centre (3), m
-  Vector3 head = Vector3(0.0, 0.0, 1.635);                ///< head sphere centre (3), m
+  Vector3 shoulder_left = Vector3(-0.024, 0.183, 1.48);    ///< left shoulder joint centre (3), m
+  Vector3 shoulder_right = Vector3(-0.024, -0.183, 1.48);  ///< right shoulder joint centre (3), m
+  Vector3 head = Vector3(0.0, 0.0, 1.635);                 ///< head sphere centre (3), m
   double head_radius = 0.1025;                             ///< m
   double upper_arm_length = 0.2748;                        ///< shoulder -> elbow, m
   double forearm_length = 0.2589;                          ///< elbow -> hand centre, m
   double upper_arm_radius = 0.045;                         ///< capsule radius, m
   double forearm_radius = 0.04;                            ///< capsule radius, m
   double hand_radius = 0.04;                               ///< hand sphere radius, m
-  BodyVector lower;  ///< joint lower limits (8), rad
-  BodyVector upper;  ///< joint upper limits (8), rad
+  BodyVector lower;                                        ///< joint lower limits (8), rad
+  BodyVector upper;                                        ///< joint upper limits (8), rad
   UpperBodyModel();
   /// Throws InvalidArgument naming the field unless lengths and radii are positive, positions finite and
   /// lower <= upper.

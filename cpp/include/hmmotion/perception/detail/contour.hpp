@@ -7,7 +7,9 @@ namespace hmmotion::perception {
 
 namespace detail {
 /// Number of contour points per image for these settings (visited or outside): M_g / 2.
-inline int contour_points_per_image(const LikelihoodSettings& s) { return 2 * 2 * 2 * s.edge_samples + 2 * s.circle_samples; }
+inline int contour_points_per_image(const LikelihoodSettings& s) {
+  return 2 * 2 * 2 * s.edge_samples + 2 * s.circle_samples;
+}
 }  // namespace detail
 
 template <typename Visit>
