@@ -135,7 +135,7 @@ def overlay_figure(path: Path, rig, left, est, truth, title: str) -> None:
     ax[1].set_xlabel("y (m, person's left)")
     ax[1].set_ylabel("z (m)")
     ax[1].set_title("arms seen from the front (Fig. 4.2 right)")
-    ax[1].legend(loc="lower right", fontsize=7)
+    ax[1].legend(loc="best", fontsize=7)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=150)
