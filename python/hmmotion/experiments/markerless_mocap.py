@@ -170,8 +170,8 @@ def perceive_act(out: Path, *, quick: bool, seed: int, n_particles: int, layers:
     """Perceive -> act: rendered reaches captured by the tracker become the demonstrations of a movement model
     (hmmotion.MotionGenerator: left-to-right HMM + MLPG) whose reproduction the Panda executes in MuJoCo.
 
-    The captured right-hand trajectories (images only) are mapped into the Panda's workspace (relative to the hand's
-    start, scaled by 0.6, from the Panda's home pose of the hand), learnt, generated from the home pose, turned into
+    The captured right-hand trajectories (images only) are mapped into the Panda's workspace (relative to the model's
+    rest hand, scaled by 0.6, from the Panda's home pose of the hand), learnt, generated from the home pose, turned into
     joint angles by PoseIK (position only, each frame from the previous solution) and tracked in MuJoCo by
     computed-torque control (MuJoCo's mass matrix and bias forces). Returns the report section; writes
     markerless_mocap_figures/perceive_act.png."""
@@ -217,9 +217,14 @@ def perceive_act(out: Path, *, quick: bool, seed: int, n_particles: int, layers:
     q_home = np.array([0.0, -0.6, 0.0, -2.2, 0.0, 1.6, 0.785])
     p_home, R_home = panda.frame_pose(q_home, frame)
     scale = 0.6
-    robot_demos = [p_home + scale * (h - h[0]) for h in demos]
+    # relative to the model's rest hand (not each demo's first frame: identical starts leave the start-conditioned
+    # model a singular start covariance, and its path jumped by 0.55 m)
+    rest = C.forward_kinematics(body, np.array([0.1, 0.1, 0.0, 0.3] * 2))["hand"][1]
+    robot_demos = [p_home + scale * (h - rest) for h in demos]
     dt = 1.0 / 25.0
-    gen = MotionGenerator(n_states=(6,), ridges=(float("inf"),), n_frames=T).fit(robot_demos, dt=dt)
+    # a left-to-right HMM (K = 10) and MLPG from the start, unadapted
+    gen = MotionGenerator(n_states=(10,), ridges=(float("inf"),), n_frames=T, min_conditioned=len(demos) + 1)
+    gen.fit(robot_demos, dt=dt)
     path = gen.generate(p_home, n_frames=T)
     # the position only (a 7-DOF arm keeps its orientation near the previous frame's), continuous from q0
     ik = PoseIK(panda, frame, weights=[1, 1, 1, 0, 0, 0], budget_s=0.05, random_state=seed)
@@ -293,9 +298,9 @@ def perceive_act(out: Path, *, quick: bool, seed: int, n_particles: int, layers:
             "",
             f"{n_demos} rendered right-arm reaches of {T} frames captured from the images (N = {n_particles}, "
             f"{layers} layers): captured hand path error {capture_cm:.1f} cm against the truth; learnt by "
-            f"MotionGenerator (K = 6, HMM + MLPG) in the Panda's frame (x {scale}), generated from its home pose, "
-            f"PoseIK per frame, computed-torque tracking in MuJoCo: end-effector error {track_cm:.1f} cm against the "
-            "generated path. Figure: markerless_mocap_figures/perceive_act.png.",
+            f"MotionGenerator (left-to-right HMM, K = 10, MLPG) in the Panda's frame (x {scale}), generated from its "
+            f"home pose, PoseIK per frame, computed-torque tracking in MuJoCo: end-effector error {track_cm:.1f} cm "
+            "against the generated path. Figure: markerless_mocap_figures/perceive_act.png.",
             "",
         ]
     )
