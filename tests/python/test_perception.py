@@ -231,3 +231,45 @@ def test_experiment_quick_runs_and_writes_its_table_and_figures(tmp_path):
     assert "Perceive -> act" in (tmp_path / "markerless_mocap_act.md").read_text()
     for name in ("estimate_overlay", "joint_angles", "perceive_act"):
         check_png(tmp_path / "markerless_mocap_figures" / f"{name}.png")
+
+
+@needs_gl
+def test_trackers_in_threads_match_serial_runs(rig, pair):
+    # the binding releases the GIL for a frame; trackers in threads (one each, and two threads on one) stay correct
+    import threading
+
+    pairs = [pair, rig.render(S_TRUE + 0.05)]
+
+    def run(seed):
+        t = P.MarkerlessTracker(rig.calibration, n_particles=150, random_state=seed)
+        return t.track(pairs * 3)
+
+    serial = [run(s) for s in range(4)]
+    out = [None] * 4
+
+    def work(i):
+        out[i] = run(i)
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    for a, b in zip(serial, out):
+        assert np.array_equal(a, b)
+    shared = P.MarkerlessTracker(rig.calibration, n_particles=150)
+    errs = []
+
+    def hammer():
+        try:
+            for _ in range(5):
+                shared.update(*pair)
+        except Exception as e:  # pragma: no cover - reported below
+            errs.append(e)
+
+    hs = [threading.Thread(target=hammer) for _ in range(2)]
+    for th in hs:
+        th.start()
+    for th in hs:
+        th.join()
+    assert not errs and np.isfinite(shared.weights).all() and shared.weights.sum() == pytest.approx(1.0)
