@@ -13,6 +13,8 @@
 using namespace hmmotion;
 using namespace hmmotion::perception;
 
+#include "../robot/alloc_counter.hpp"
+
 namespace {
 // a stereo pair 1.5 m in front of the body looking along -x, 6.5 cm apart (the rig of hmmotion.perception)
 StereoCalibration rig() {
@@ -203,3 +205,44 @@ BOOST_AUTO_TEST_CASE(bad_input_names_the_argument) {
   o.height = 480;
   BOOST_CHECK_THROW(tr.step(o), InvalidArgument);
 }
+
+#ifdef HMMOTION_COUNT_MALLOC
+BOOST_AUTO_TEST_CASE(a_frame_allocates_nothing_after_the_first) {
+  const UpperBodyModel m;
+  const StereoCalibration c = rig();
+  // grey images with two skin-coloured squares where the hands project
+  std::vector<std::uint8_t> img[2];
+  BodyPose p;
+  const BodyVector s = truth();
+  forward_kinematics(m, s.data(), p);
+  const Camera* cams[2] = {&c.left, &c.right};
+  for (int i = 0; i < 2; ++i) {
+    img[i].assign(320 * 240 * 3, 128);
+    for (int h = 0; h < 2; ++h) {
+      double u = 0, v = 0;
+      BOOST_REQUIRE(cams[i]->project(p.hand[h], u, v));
+      for (int y = static_cast<int>(v) - 4; y <= static_cast<int>(v) + 4; ++y)
+        for (int x = static_cast<int>(u) - 4; x <= static_cast<int>(u) + 4; ++x) {
+          std::uint8_t* q = &img[i][(static_cast<size_t>(y) * 320 + x) * 3];
+          q[0] = 230;
+          q[1] = 158;
+          q[2] = 122;
+        }
+    }
+  }
+  for (int threads : {1, 2}) {
+    TrackerSettings st;
+    st.n_particles = 300;
+    st.n_layers = 2;
+    st.n_threads = threads;
+    ParticleTracker tr(m, c, st);
+    const TrackResult& first = tr.update(img[0].data(), img[1].data());
+    BOOST_TEST(first.cues.found[0]);
+    BOOST_TEST(first.cues.found[1]);
+    const long n = count_allocations([&] {
+      for (int f = 0; f < 5; ++f) tr.update(img[0].data(), img[1].data());
+    });
+    BOOST_TEST(n == 0);
+  }
+}
+#endif
