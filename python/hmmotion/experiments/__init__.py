@@ -35,4 +35,8 @@ EXPERIMENTS = {
         "hmmotion.experiments.ball_catching",
         "seed 003 Experiment 1: ball catching in MuJoCo, key features, NAC Table I, speed adaptation, catch rate",
     ),
+    "markerless-mocap": (
+        "hmmotion.experiments.markerless_mocap",
+        "seed 002 sec. 4.3.1: stereo markerless motion capture by a particle filter (eq. 4.1) in MuJoCo",
+    ),
 }
