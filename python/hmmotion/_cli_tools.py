@@ -295,10 +295,9 @@ def _write_frames_out(frames: List[np.ndarray], out: str, fps: int) -> str:
     return f"{len(frames)} PNG frames in {folder}"
 
 
-def cmd_simulate(args) -> int:
-    import hmmotion.sim  # noqa: F401 - sets MUJOCO_GL before mujoco is imported
+def check_drawing(args) -> None:
+    """CliError naming ``models``, ``--kind`` or ``--duration`` when :func:`run_drawing` cannot run them."""
     from hmmotion.experiments import smc_drawing as sd
-    from hmmotion.sim import rendering_available
 
     models = Path(args.models)
     if not (models / f"hmm_{args.motion}.json").is_file() or not (models / f"controller_{args.motion}.json").is_file():
@@ -308,17 +307,57 @@ def cmd_simulate(args) -> int:
         )
     if args.kind not in sd.KIND_STYLE:
         raise CliError(f"--kind: expected one of {', '.join(sd.KIND_STYLE)}, got {args.kind!r}")
-    if not args.duration > 0 or args.fps < 1 or args.width < 16 or args.height < 16:
-        raise CliError("--duration, --fps, --width, --height: expected positive values (at least 16 pixels)")
-    ok, why = rendering_available()
-    if not ok:
-        raise CliError(f"cannot render: {why}")
+    if not args.duration > 0:
+        raise CliError("--duration: expected a positive time")
+
+
+def run_drawing(args):
+    """The drawing experiment's learned controller of ``args.motion`` (``args.kind``) run in MuJoCo on the board
+    moved ``args.board_offset`` along its normal, for ``args.duration`` s (``hmmotion simulate`` and ``view``).
+
+    Returns
+    -------
+    rec : hmmotion.sim.Recording
+    center : ndarray, shape (3,)
+        The board's centre, m.
+    wall : float
+        s to simulate.
+    q_home : ndarray, shape (7,)
+    """
+    import hmmotion.sim  # noqa: F401 - sets MUJOCO_GL before mujoco is imported
+    from hmmotion.experiments import smc_drawing as sd
+
+    check_drawing(args)
+    models = Path(args.models)
     hmm, profile, q_home, k = sd._load_trained(models, args.motion)
     cfg = sd.Settings(contact_stiffness=k)
     if args.kind.endswith("+gentle") and k is None:
         raise CliError("--kind: the +gentle controllers need the contact stiffness the full run records")
     center = np.array([sd.BOARD_X, 0.0, sd.TIP_START[2]]) + args.board_offset * (-sd.NORMAL)
-    robot, rec, wall = sd.run_trial(args.kind, hmm, q_home, args.duration, center, cfg, args.random_state, 110, profile)
+    _, rec, wall = sd.run_trial(args.kind, hmm, q_home, args.duration, center, cfg, args.random_state, 110, profile)
+    return rec, center, wall, q_home
+
+
+def add_drawing_options(p) -> None:
+    """The options of :func:`run_drawing` on the parser ``p``."""
+    p.add_argument("--motion", default="horizontal", help="horizontal, vertical, diagonal or circle")
+    p.add_argument("--kind", default="proposed+gentle", help="the controller (the experiment's kinds)")
+    p.add_argument("--board-offset", type=float, default=0.0, help="the board moved along its normal (m, + away)")
+    p.add_argument("--duration", type=float, default=11.0, help="simulated time (s)")
+    p.add_argument("--random-state", type=int, default=0, help="the controller's particles")
+
+
+def cmd_simulate(args) -> int:
+    from hmmotion.experiments import smc_drawing as sd
+    from hmmotion.sim import rendering_available
+
+    check_drawing(args)
+    if not args.duration > 0 or args.fps < 1 or args.width < 16 or args.height < 16:
+        raise CliError("--duration, --fps, --width, --height: expected positive values (at least 16 pixels)")
+    ok, why = rendering_available()
+    if not ok:
+        raise CliError(f"cannot render: {why}")
+    rec, center, wall, _ = run_drawing(args)
     f = sd.board_force(rec)
     touch = f > 1.0
     within = float(np.mean(np.abs(f[touch] - sd.F_DES) < 1.0)) if touch.any() else 0.0
@@ -399,13 +438,9 @@ def add_tool_commands(sub, formatter) -> None:
         formatter_class=formatter,
     )
     si.add_argument("models", help="a folder of the drawing experiment's trained files (hmm_*.json, controller_*.json)")
-    si.add_argument("--motion", default="horizontal", help="horizontal, vertical, diagonal or circle")
-    si.add_argument("--kind", default="proposed+gentle", help="the controller (the experiment's kinds)")
-    si.add_argument("--board-offset", type=float, default=0.0, help="the board moved along its normal (m, + away)")
-    si.add_argument("--duration", type=float, default=11.0, help="simulated time (s)")
+    add_drawing_options(si)
     si.add_argument("--out", required=True, help="a .mp4 or .gif file, or a folder for PNG frames")
     si.add_argument("--fps", type=int, default=25, help="frames per second of the output")
     si.add_argument("--width", type=int, default=640, help="pixels")
     si.add_argument("--height", type=int, default=480, help="pixels")
-    si.add_argument("--random-state", type=int, default=0, help="the controller's particles")
     si.set_defaults(fn=cmd_simulate)

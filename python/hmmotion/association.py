@@ -196,6 +196,8 @@ class OnlineRecognizer:
         :func:`observed_feature_dims`); each pushed frame holds these entries.
     log_prior : array of shape (M,), optional
 
+    Notes
+    -----
     After each :meth:`push`, ``step`` holds n_frames, log_prefix (log p(x_1..t | m), any state), log_complete (ending
     in an allowed end state: equal to the offline score after the last frame), posterior, best, confidence.
     """

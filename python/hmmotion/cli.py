@@ -340,6 +340,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(fn=cmd_export_lasa)
     _add_reference_commands(sub)
     add_tool_commands(sub, _FORMATTER)
+    from hmmotion.viz import add_view_command  # the 3-D viewer (viser is imported only when it runs)
+
+    add_view_command(sub, _FORMATTER)
     return p
 
 

@@ -39,8 +39,13 @@ def blocks(text: str):
     return out
 
 
+# what C libraries write on standard output by themselves (pybullet's URDF loader, the seed 003 tutorial)
+NOISE = re.compile(r"^(b3Warning\[|urdfdom: )")
+
+
 def norm(text: str) -> list:
-    return [TIME.sub("<time>", line.rstrip()) for line in text.strip("\n").splitlines()]
+    lines = text.strip("\n").splitlines()
+    return [TIME.sub("<time>", line.rstrip()) for line in lines if not NOISE.match(line)]
 
 
 def shell_steps(body: str):
@@ -68,14 +73,15 @@ def _env():
     return env
 
 
-def test_readme_blocks_run_and_print_what_readme_shows(workdir):
-    bs = blocks(README.read_text())
-    assert len(bs) > 10
+def run_markdown(path: Path, workdir: Path) -> int:
+    """Run every block of the Markdown file ``path`` in ``workdir`` as the module docstring says (README.md and
+    the docs/tutorials pages, tests/python/test_docs.py); asserts what each prints; returns how many ran."""
+    bs = blocks(path.read_text())
     ran = 0
     for k, (lang, body, line) in enumerate(bs):
         nxt = bs[k + 1] if k + 1 < len(bs) else None
         expected = nxt[1] if nxt and nxt[0] == "" and not nxt[1].startswith(("$ ", ">>>")) else None
-        where = f"README.md line {line}"
+        where = f"{path.name} line {line}"
         if lang == "bash":
             if "hmmotion quickstart" in body and expected is not None:
                 r = subprocess.run(["hmmotion", "quickstart"], cwd=workdir, env=_env(), capture_output=True, text=True)
@@ -106,7 +112,7 @@ def test_readme_blocks_run_and_print_what_readme_shows(workdir):
                     assert norm(r.stdout) == norm(exp), f"{where}: `{cmd}`"
                 ran += 1
         elif lang == "" and body.startswith(">>>"):
-            test = doctest.DocTestParser().get_doctest(body, {}, where, str(README), line)
+            test = doctest.DocTestParser().get_doctest(body, {}, where, str(path), line)
             runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
             cwd = os.getcwd()
             os.chdir(workdir)
@@ -116,4 +122,9 @@ def test_readme_blocks_run_and_print_what_readme_shows(workdir):
                 os.chdir(cwd)
             assert runner.failures == 0, f"{where}: {runner.failures} doctest failures (see the output above)"
             ran += 1
-    assert ran >= 20
+    return ran
+
+
+def test_readme_blocks_run_and_print_what_readme_shows(workdir):
+    assert len(blocks(README.read_text())) > 10
+    assert run_markdown(README, workdir) >= 20
