@@ -22,6 +22,8 @@ http://127.0.0.1:8080
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import shutil
 import signal
@@ -323,8 +325,12 @@ class MotionViewer:
         self._poses = geom_poses(scene, q[keep], self.geoms)
         moving = [j for j, g in enumerate(self.geoms) if g.body != 0]
         self._moving = moving
+        # every argument checked before the server starts (a refused viewer leaves no server behind)
+        pa = None if path is None else _as_path(path, "path")
+        demos = [_as_path(d, f"demonstrations[{k}]") for k, d in enumerate(demonstrations)]
 
-        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        with contextlib.redirect_stdout(io.StringIO()):  # its banner (hmmotion says where it listens: url)
+            self.server = viser.ViserServer(host=host, port=port, verbose=False)
         s = self.server
         s.scene.set_up_direction("+z")
         s.gui.configure_theme(control_width="small", show_logo=False, show_share_button=False)
@@ -345,11 +351,9 @@ class MotionViewer:
                 wxyz=p[3:],
             )
             self._handles.append(h)
-        if path is not None:
-            pa = _as_path(path, "path")
+        if pa is not None:
             s.scene.add_line_segments("/path", _segments(pa), PATH_COLOR, thickness=4.0, thickness_units="screen")
-        for k, d in enumerate(demonstrations):
-            da = _as_path(d, f"demonstrations[{k}]")
+        for k, da in enumerate(demos):
             color = DEMO_COLORS[k % len(DEMO_COLORS)]
             s.scene.add_line_segments(
                 f"/demonstrations/{k}", _segments(da), color, thickness=2.0, thickness_units="screen"
@@ -494,7 +498,8 @@ class MotionViewer:
         """Stop the playback thread and the server."""
         self._stop.set()
         self._thread.join(timeout=2.0)
-        self.server.stop()
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.server.stop()
 
     def __enter__(self) -> MotionViewer:
         return self
@@ -639,6 +644,7 @@ def _drawing_viewer(args, kwargs) -> MotionViewer:
         demos = [r for _, r in recorded]
     _, scene = sd.make_scene(center)
     kwargs.setdefault("title", f"{args.motion} ({args.kind}), board {100 * args.board_offset:+.1f} cm")
+    kwargs.setdefault("camera", ((-0.35, -1.1, 0.95), (0.55, 0.0, 0.42)))  # over the robot's shoulder, onto the board
     return view_recording(scene, rec, demos, **kwargs)
 
 

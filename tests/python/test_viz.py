@@ -68,6 +68,12 @@ def test_bad_input_names_the_argument(panda):
         viz.MotionViewer(scene, _trajectory(robot, 4), t=[0, 1, 1, 2], port=8190)
     with pytest.raises(InvalidArgumentError, match="path:"):
         viz.MotionViewer(scene, _trajectory(robot, 4), path=np.zeros((4, 2)), port=8190)
+    with pytest.raises(InvalidArgumentError, match=r"demonstrations\[1\]:"):
+        viz.MotionViewer(scene, _trajectory(robot, 4), demonstrations=[np.zeros((3, 3)), np.ones((1, 3))], port=8190)
+    import socket
+
+    with socket.socket() as sock:  # no server was left behind by the refused viewers
+        sock.bind(("127.0.0.1", 8190))
     with pytest.raises(InvalidArgumentError, match="robot:"):
         viz.robot_trajectory_scene("no-such-robot")
 
