@@ -60,6 +60,22 @@ def test_geometry_is_the_robots_meshes_posed_by_forward_kinematics(panda):
     assert np.ptp(poses[:, board, :3], axis=0).max() == 0.0  # static objects do not move
 
 
+def test_any_urdf_file(tmp_path):
+    from hmmotion import robots
+
+    urdf = robots.urdf_path("xarm7")  # as a file, not by name: its movable joints, no tool frame
+    robot, scene = viz.robot_trajectory_scene(urdf)
+    assert scene.nq == robot.nq == 7
+    links = [g for g in viz.scene_geometry(scene) if g.body != 0]
+    assert len(links) >= 7
+    q = np.zeros((3, 7))
+    q[:, 0] = [0.0, 0.5, 1.0]
+    with viz.view_trajectory(urdf, q, frame="link_eef", port=8196) as v:
+        assert v.n_frames == 3
+    with pytest.raises(InvalidArgumentError, match="q:"):
+        viz.view_trajectory(urdf, np.zeros((3, 6)), port=8196)
+
+
 def test_bad_input_names_the_argument(panda):
     robot, scene = panda
     with pytest.raises(InvalidArgumentError, match="q:"):
