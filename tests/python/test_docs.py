@@ -50,6 +50,15 @@ def test_one_tutorial_per_paper():
         assert any(a[0] == "python" and b[0] == "" for a, b in zip(bs, bs[1:])), t.name
 
 
+def test_every_picture_of_the_site_is_a_figure():
+    from figures import check_png  # tests/python/figures.py: PNG, >= 150 dpi, a readable size
+
+    pictures = sorted((ROOT / "docs").rglob("*.png"))
+    assert pictures
+    for p in pictures:
+        check_png(p)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("page", TUTORIALS, ids=[t.stem for t in TUTORIALS])
 def test_tutorial_runs_and_prints_what_it_shows(page, tmp_path):
