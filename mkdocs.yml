@@ -51,6 +51,7 @@ nav:
       - Reference-point motions (seed 000): api/reference.md
       - Robots, simulation, control (seed 001): api/control.md
       - Movements and affordances (seed 002): api/perception.md
+      - Markerless motion capture (seed 002): api/markerless.md
       - Association (seed 003): api/association.md
       - Inverse kinematics: api/ik.md
       - hmmlearn drop-in: api/compat.md
@@ -68,6 +69,7 @@ nav:
       - ik: notes/ik.md
       - io: notes/io.md
       - movement: notes/movement.md
+      - perception: notes/perception.md
       - python_api: notes/python_api.md
       - robot: notes/robot.md
       - trajectory: notes/trajectory.md
