@@ -19,4 +19,8 @@ EXPERIMENTS = {
         "hmmotion.experiments.movement_library",
         "seed 002 sec. 4.5.2: LASA as a B-spline movement library, against ProMP, DMP, GMR",
     ),
+    "cup-filling": (
+        "hmmotion.experiments.cup_filling",
+        "seed 002 sec. 4.3.2: cup filling in MuJoCo, affordance and success models learned by exploration",
+    ),
 }
