@@ -14,15 +14,15 @@ simulated. Per seed 002 sec. 4.3.2:
   every 40 ms from the start of the roll).
 
 Exploration: the arm pours into every training cup; a pour succeeded if at least --success-fill of the spheres
-end inside (the assistant's judgement of sec. 4.3.2). hmmotion.affordance.AffordanceModel learns from the
+end inside (the assistant's judgement of seed 002 sec. 4.3.2). hmmotion.affordance.AffordanceModel learns from the
 invariant features of the cups it succeeded on (seed 002 eqs. 4.2-4.7) and SuccessModel from the fill courses of
-the successful pours (d_n(t) = g_n(t + lag) - g_n(t) on a common time basis, eqs. 4.8-4.9). On unseen cups (new
+the successful pours (d_n(t) = g_n(t + lag) - g_n(t) on a common time basis, seed 002 eqs. 4.8-4.9). On unseen cups (new
 shapes, colours, sizes and poses, drawn with another seed) the experiment reports afford_A(X) and its decision
 before any pour, then pours (also beside some affording cups: a pour that misses) and reports the success
 decision from the fill course alone, both against the truth (affords = open and upright; success = the fill
-criterion). Two readings: "literal" (alpha = 1, min_radius = 0: eq. 4.5 as written with the factor 1) and
-"widened": the affordance model with the named option min_radius (a floor on the cluster radii d of eq. 4.5,
---feature-floor) and the success model with eq. 4.5's alpha = --course-alpha.
+criterion). Two readings: "literal" (alpha = 1, min_radius = 0: seed 002 eq. 4.5 as written) and
+"widened": the affordance model with the named option min_radius (a floor on the cluster radii d of seed 002 eq. 4.5,
+--feature-floor) and the success model with seed 002 eq. 4.5's alpha = --course-alpha.
 
     python -m hmmotion.experiments.cup_filling --out bench/results [--quick] [--seed 0]
 
@@ -174,7 +174,8 @@ def run(a) -> Dict:
     good = [r for r in out["train"] if r["success"]]
     if not good:
         raise SystemExit("cup_filling: no training pour succeeded; nothing to learn from")
-    results = {"rows": out, "settings": settings, "models": {}}
+    models: Dict[str, Tuple[AffordanceModel, SuccessModel]] = {}
+    results = {"rows": out, "settings": settings, "models": models}
     for reading, literal in (("literal", True), ("widened", False)):
         kw = dict(min_relevance=a.min_relevance, threshold=a.threshold)
         aff = AffordanceModel(
@@ -187,7 +188,7 @@ def run(a) -> Dict:
             alpha=1.0 if literal else a.course_alpha,
             **kw,
         ).fit([{"fill": r["fill"]} for r in good])
-        results["models"][reading] = (aff, suc)
+        models[reading] = (aff, suc)
     return results
 
 
@@ -257,7 +258,9 @@ def report(results: Dict, ev: Dict, a, seconds: float) -> str:
                 f"{e['success_right']:.1%} ({len(e['success'])})",
             ]
         )
-    lines += [table(["reading", "eq. 4.5 options (affordance / success)", "afford_A right", "success right"], summ)]
+    lines += [
+        table(["reading", "seed 002 eq. 4.5 options (affordance / success)", "afford_A right", "success right"], summ)
+    ]
     lines += ["", "Target: >= 95% right on unseen cups for both.", "", "## Exploration (training cups)", ""]
     tr = []
     for r in rows["train"]:
@@ -277,7 +280,7 @@ def report(results: Dict, ev: Dict, a, seconds: float) -> str:
     lines += [
         table(["cup", "shape", "pose", "colour", "aspect", "opening", "final fill", "success"], tr, numeric_from=3)
     ]
-    lines += ["", "## Learned signatures (eqs. 4.2-4.4) and inner models (eqs. 4.7, 4.9)", ""]
+    lines += ["", "## Learned signatures (seed 002 eqs. 4.2-4.4) and inner models (seed 002 eqs. 4.7, 4.9)", ""]
     sig = []
     for reading, (aff, suc) in results["models"].items():
         if reading != "literal":
@@ -302,7 +305,7 @@ def report(results: Dict, ev: Dict, a, seconds: float) -> str:
         f"min_relevance {a.min_relevance}; cluster distances {CLUSTER_DISTANCE} (features), {a.course_distance} "
         f"(fill courses: lag {a.lag} samples, {a.n_samples} points); decision threshold {a.threshold}.",
         "",
-        "## Unseen cups: afford_A(X) (eq. 4.6) before pouring",
+        "## Unseen cups: afford_A(X) (seed 002 eq. 4.6) before pouring",
         "",
     ]
     te = []
@@ -539,14 +542,16 @@ def main(argv=None) -> int:
         "--success-fill", type=float, default=0.4, help="a pour succeeded if this share of spheres ends in the cup"
     )
     ap.add_argument(
-        "--min-relevance", type=float, default=0.5, help="eqs. 4.7/4.9: channels with R_n above this are kept"
+        "--min-relevance", type=float, default=0.5, help="seed 002 eqs. 4.7/4.9: channels with R_n above this are kept"
     )
     ap.add_argument("--threshold", type=float, default=0.5, help="afford_A / success score at or above this: yes")
     ap.add_argument("--course-distance", type=float, default=1.0, help="cluster distance of the fill courses")
     ap.add_argument("--lag", type=int, default=25, help="d(t) = g(t + lag) - g(t), in samples of 40 ms (25: 1 s)")
     ap.add_argument("--n-samples", type=int, default=20, help="the common time basis of d(t)")
     ap.add_argument("--feature-floor", type=float, default=0.15, help="min_radius of the widened affordance model")
-    ap.add_argument("--course-alpha", type=float, default=1.5, help="alpha (eq. 4.5) of the widened success model")
+    ap.add_argument(
+        "--course-alpha", type=float, default=1.5, help="alpha (seed 002 eq. 4.5) of the widened success model"
+    )
     a = ap.parse_args(argv)
     from hmmotion.sim import rendering_available
 

@@ -426,24 +426,23 @@ class CupWorld:
             raise InvalidArgumentError(f"roll_time: expected > 0 s, got {roll_time}")
         ahead = np.array([s.container_radius + 0.004, 0.0, 0.0])  # the lip is this far ahead of the TCP
         lo, hi = self._ik.lower, self._ik.upper
-        side, q, res = 1.0, q0, None
+        side, q, status, direction = 1.0, q0, "", 1.0
         for _ in range(2):  # solve, find which way the opening tips, solve again if the lip must move
             lip = self.lip_position(name, offset, side)
             res = self._ik.solve((lip - ahead, POUR_ROTATION), q0=q)
-            q = np.asarray(res.q, dtype=float)
+            q, status = np.asarray(res.q, dtype=float), str(res.status)
             direction = 1.0 if q[6] + s.roll <= hi[6] else -1.0
             qt = q.copy()
             qt[6] += direction * 0.1
-            R = self.robot.frame_pose(qt, "panda_hand_tcp")
-            R = np.asarray(R[1] if isinstance(R, tuple) else np.asarray(R)[:3, :3])
-            new_side = float(np.sign(-R[1, 0]))  # the opening is the hand's -x: its world y after a small turn
+            rot = np.asarray(self.robot.frame_pose(qt, "panda_hand_tcp")[1])
+            new_side = float(np.sign(-rot[1, 0]))  # the opening is the hand's -x: its world y after a small turn
             if new_side == side:
                 break
             side = new_side
         t = np.arange(0.0, T_roll + 1e-9, s.plan_dt)
         qp = np.repeat(q[None], len(t), axis=0)
         qp[:, 6] += direction * s.roll * _min_jerk(t / T_roll)[0]
-        ok = str(res.status) == "solved" and lo[6] - 1e-9 <= qp[-1, 6] <= hi[6] + 1e-9
+        ok = status == "solved" and lo[6] - 1e-9 <= qp[-1, 6] <= hi[6] + 1e-9
         return t, qp, side, ok
 
     def pour(
