@@ -38,6 +38,10 @@ def test_bad_cups_and_pours_give_typed_errors():
         Cup("a", "round", radius=0.01, wall=0.006)
     with pytest.raises(InvalidArgumentError, match="cups"):
         CupWorld([Cup("a", "round"), Cup("a", "square")])
+    with pytest.raises(InvalidArgumentError, match="settings.n_spheres"):
+        CupWorld([Cup("a", "round")], PourSettings(n_spheres=40))
+    with pytest.raises(InvalidArgumentError, match="settings.timestep"):
+        CupWorld([Cup("a", "round")], PourSettings(timestep=0.0))
     w = CupWorld([Cup("a", "round")])
     with pytest.raises(InvalidArgumentError, match="name"):
         w.pour("b")

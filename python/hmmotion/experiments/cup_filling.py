@@ -227,6 +227,12 @@ def _pose(c: Cup) -> str:
     return "upside down" if c.upside_down else ("lidded" if c.lid else "upright")
 
 
+def _cup_cells(r: Dict) -> List[str]:
+    """A cup's name, shape, pose and invariant features, as table cells."""
+    c, f = r["cup"], r["features"]
+    return [c.name, c.shape, _pose(c), _fmt(f["colour"]), _fmt(f["aspect"]), _fmt(f["opening"])]
+
+
 def report(results: Dict, ev: Dict, a, seconds: float) -> str:
     rows = results["rows"]
     s = results["settings"]
@@ -264,19 +270,7 @@ def report(results: Dict, ev: Dict, a, seconds: float) -> str:
     lines += ["", "Target: >= 95% right on unseen cups for both.", "", "## Exploration (training cups)", ""]
     tr = []
     for r in rows["train"]:
-        c, f = r["cup"], r["features"]
-        tr.append(
-            [
-                c.name,
-                c.shape,
-                _pose(c),
-                _fmt(f["colour"]),
-                _fmt(f["aspect"]),
-                _fmt(f["opening"]),
-                f"{r['fill'][-1]:.2f}",
-                "yes" if r["success"] else "no",
-            ]
-        )
+        tr.append(_cup_cells(r) + [f"{r['fill'][-1]:.2f}", "yes" if r["success"] else "no"])
     lines += [
         table(["cup", "shape", "pose", "colour", "aspect", "opening", "final fill", "success"], tr, numeric_from=3)
     ]
@@ -310,16 +304,7 @@ def report(results: Dict, ev: Dict, a, seconds: float) -> str:
     ]
     te = []
     for i, r in enumerate(rows["test"]):
-        c, f = r["cup"], r["features"]
-        row = [
-            c.name,
-            c.shape,
-            _pose(c),
-            _fmt(f["colour"]),
-            _fmt(f["aspect"]),
-            _fmt(f["opening"]),
-            "yes" if c.affords_filling else "no",
-        ]
+        row = _cup_cells(r) + ["yes" if r["cup"].affords_filling else "no"]
         for reading, e in ev.items():
             _, sc, truth = e["afford"][i]
             ok = (sc >= results["models"][reading][0].threshold) == truth
@@ -487,12 +472,12 @@ def plot(results: Dict, ev: Dict, a, folder: Path) -> List[Path]:
             col = "tab:green" if r["cup"].affords_filling else "tab:red"
             ax1.scatter(f["aspect"][0], f["opening"][0], marker=marker, color=col, alpha=0.7)
             ax2.scatter(f["colour"][0], f["colour"][1], marker=marker, color=col, alpha=0.7)
-    for axi in (ax1, ax2):
+    for axi, where in ((ax1, "center right"), (ax2, "center")):  # where the panels have no points
         axi.scatter([], [], marker="o", color="0.4", label="training")
         axi.scatter([], [], marker="^", color="0.4", label="unseen")
         axi.scatter([], [], marker="s", color="tab:green", label="affords (truth)")
         axi.scatter([], [], marker="s", color="tab:red", label="does not")
-        axi.legend(loc="center right", fontsize=8)
+        axi.legend(loc=where, fontsize=8)
     ax1.set(
         title="Shape channels", xlabel="aspect: silhouette height / width (1)", ylabel="opening: recessed share (1)"
     )

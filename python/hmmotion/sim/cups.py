@@ -260,6 +260,28 @@ class PourResult:
     snapshots: List[np.ndarray] = field(default_factory=list)
 
 
+def _check_settings(s: PourSettings) -> None:
+    """InvalidArgumentError naming the first bad field of ``s``."""
+    for f in ("sphere_radius", "sphere_mass", "container_radius", "container_height", "pour_height", "roll"):
+        if not getattr(s, f) > 0:
+            raise InvalidArgumentError(f"settings.{f}: expected > 0, got {getattr(s, f)}")
+    for f in ("plan_dt", "roll_time", "timestep"):
+        if not getattr(s, f) > 0:
+            raise InvalidArgumentError(f"settings.{f}: expected > 0 s, got {getattr(s, f)}")
+    for f in ("settle", "hold"):
+        if not getattr(s, f) >= 0:
+            raise InvalidArgumentError(f"settings.{f}: expected >= 0 s, got {getattr(s, f)}")
+    if not (isinstance(s.sample_every, int) and s.sample_every >= 1):
+        raise InvalidArgumentError(f"settings.sample_every: expected a whole number >= 1, got {s.sample_every!r}")
+    if not s.container_radius > 3.2 * s.sphere_radius:
+        raise InvalidArgumentError("settings.container_radius: expected > 3.2 sphere radii (a ring of six around one)")
+    layers = int((s.container_height / s.sphere_radius - 2.2) // 2.2) + 1  # layers of 7 below the rim
+    if not (isinstance(s.n_spheres, int) and 1 <= s.n_spheres <= 7 * layers):
+        raise InvalidArgumentError(
+            f"settings.n_spheres: expected 1 to {7 * layers} (the container), got {s.n_spheres!r}"
+        )
+
+
 class CupWorld:
     """The Panda on a table with a container of spheres at its TCP and the given cups (static bodies).
 
@@ -277,6 +299,7 @@ class CupWorld:
 
     def __init__(self, cups: Sequence[Cup], settings: Optional[PourSettings] = None):
         self.settings = s = settings or PourSettings()
+        _check_settings(s)
         self.cups = {c.name: c for c in cups}
         if len(self.cups) != len(cups):
             raise InvalidArgumentError("cups: expected unique names")
