@@ -472,12 +472,13 @@ def plot(results: Dict, ev: Dict, a, folder: Path) -> List[Path]:
             col = "tab:green" if r["cup"].affords_filling else "tab:red"
             ax1.scatter(f["aspect"][0], f["opening"][0], marker=marker, color=col, alpha=0.7)
             ax2.scatter(f["colour"][0], f["colour"][1], marker=marker, color=col, alpha=0.7)
-    for axi, where in ((ax1, "center right"), (ax2, "center")):  # where the panels have no points
+    for axi in (ax1, ax2):
         axi.scatter([], [], marker="o", color="0.4", label="training")
         axi.scatter([], [], marker="^", color="0.4", label="unseen")
         axi.scatter([], [], marker="s", color="tab:green", label="affords (truth)")
         axi.scatter([], [], marker="s", color="tab:red", label="does not")
-        axi.legend(loc=where, fontsize=8)
+    ax1.legend(loc="center right", fontsize=8)  # where the panels have no points
+    ax2.legend(loc="center", fontsize=8)
     ax1.set(
         title="Shape channels", xlabel="aspect: silhouette height / width (1)", ylabel="opening: recessed share (1)"
     )
