@@ -403,7 +403,8 @@ def plot(results: Dict, ev: Dict, a, folder: Path) -> List[Path]:
         xlabel="normalised time",
         ylabel="change of fill over the lag",
     )
-    ax[1].legend(loc="upper right", fontsize=8)
+    ax[1].set_ylim(-0.1, 1.35)  # room for the legend above the courses
+    ax[1].legend(loc="upper left", fontsize=8)
     thr = suc.threshold
     execs = rows["test"] + rows["miss"]
     for i, r in enumerate(execs):
@@ -421,7 +422,8 @@ def plot(results: Dict, ev: Dict, a, folder: Path) -> List[Path]:
     ax[2].set(
         title="Unseen executions (literal reading)", xlabel="normalised time", ylabel="change of fill over the lag"
     )
-    ax[2].legend(loc="upper right", fontsize=8)
+    ax[2].set_ylim(-0.1, 1.35)
+    ax[2].legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     p = folder / "cup_filling_courses.png"
     fig.savefig(p, dpi=150)
@@ -456,7 +458,7 @@ def plot(results: Dict, ev: Dict, a, folder: Path) -> List[Path]:
         axi.set_xticks(x)
         axi.set_xticklabels([n for n, _, _ in items], rotation=60, ha="right", fontsize=7)
         axi.set(title=title + " (green: truth yes, red: truth no)", ylabel="score", ylim=(0, 1.25))
-        axi.legend(loc="upper right", fontsize=8, ncol=3)
+        axi.legend(loc="upper right", fontsize=8, ncol=3)  # above the bars (ylim 1.25)
     fig.tight_layout()
     p = folder / "cup_filling_decisions.png"
     fig.savefig(p, dpi=150)
