@@ -57,6 +57,7 @@ nav:
       - hmmlearn drop-in: api/compat.md
       - Figures, viewer, parallel: api/tools.md
   - Design notes:
+      - affordance: notes/affordance.md
       - association: notes/association.md
       - build: notes/build.md
       - compat: notes/compat.md

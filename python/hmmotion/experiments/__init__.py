@@ -39,4 +39,8 @@ EXPERIMENTS = {
         "hmmotion.experiments.markerless_mocap",
         "seed 002 sec. 4.3.1: stereo markerless motion capture by a particle filter (eq. 4.1) in MuJoCo",
     ),
+    "cup-filling": (
+        "hmmotion.experiments.cup_filling",
+        "seed 002 sec. 4.3.2: cup filling in MuJoCo, affordance and success models learned by exploration",
+    ),
 }
