@@ -13,7 +13,13 @@
 2. Whole body: Talos (example-robot-data talos_reduced, free-flyer) tracks a right-hand path with both feet fixed
    (6-D equalities) and the CoM over the support polygon: tracking error, constraint violation, time per frame.
 
+3. `--cpu-check`: PoseIK without a time budget (at most --max-iterations iterations per solve, so the run is
+   deterministic) on the Panda, the xArm7 and the Kinova Jaco2 (three continuous joints, nq 9, nv 6): CPU time per
+   solve (time.process_time), the solved share and a sha256 of every returned q. Two builds give the same digest when
+   their results are bit-identical; alternate them to compare CPU times on a shared machine.
+
     python bench/bench_ik.py [--n 10000] [--mink-n 500] [--out bench/results/ik.md]
+    python bench/bench_ik.py --cpu-check [--n 2000] [--max-iterations 300]
 """
 
 from __future__ import annotations
@@ -190,6 +196,69 @@ def bench_mink(robot, rname, tip, targets, mid, lo, hi):
     return stats(times, ok)
 
 
+CPU_ARMS = {
+    # name: (a robots.load name or a URDF below example-robot-data's robots folder, tip frame)
+    "panda": ("panda", "panda_hand_tcp"),
+    "xarm7": ("xarm7", "link_eef"),
+    "jaco2": ("kinova_description/robots/kinova.urdf", "j2s6s200_end_effector"),
+}
+
+
+def random_configuration(robot, rng):
+    """A configuration drawn uniformly inside the limits: one uniform per joint (bounded joints in their limits,
+    a continuous joint's angle in [-pi, pi] as (cos, sin)), so nq == nv arms draw exactly as before."""
+    q = robot.neutral()
+    lo, hi = robot.lower_position_limit, robot.upper_position_limit
+    qi = list(robot.joint_q_index) + [robot.nq]
+    for k in range(len(robot.joint_names)):
+        i, nq_k = qi[k], qi[k + 1] - qi[k]
+        if nq_k == 2:
+            a = -np.pi + 2 * np.pi * rng.random()
+            q[i], q[i + 1] = np.cos(a), np.sin(a)
+        else:
+            lo_i = lo[i] if abs(lo[i]) < 1e300 else -np.pi
+            hi_i = hi[i] if abs(hi[i]) < 1e300 else np.pi
+            q[i] = lo_i + rng.random() * (hi_i - lo_i)
+    return q
+
+
+def cpu_check(n, seed, max_iterations):
+    """Deterministic PoseIK runs (no time budget, ``max_iterations`` iterations at most per solve): CPU time
+    (time.process_time) per solve, solved share and a sha256 of every returned q, per arm. Two builds give the same
+    digest when their results are bit-identical; run them interleaved to compare CPU times."""
+    import hashlib
+
+    from hmmotion import ik, robots
+
+    lines = []
+    for name, (src, tip) in CPU_ARMS.items():
+        robot = robots.load(src) if src in robots.names() else robots.Robot(os.path.join(robots.robots_dir(), src))
+        try:
+            solver = ik.PoseIK(robot, tip, tolerance=TOL, budget_s=0.0, max_iterations=max_iterations)
+        except ValueError as e:  # a build without continuous-joint support refuses the Jaco2
+            lines.append(f"{name:6s} not supported: {str(e)[:80]}")
+            print(lines[-1], flush=True)
+            continue
+        rng = np.random.default_rng(seed)
+        targets = [robot.frame_pose(random_configuration(robot, rng), tip) for _ in range(n)]
+        mid = solver.midpoint
+        solve = solver.solve
+        digest = hashlib.sha256()
+        solved = 0
+        c0 = time.process_time()
+        results = [solve(t, mid) for t in targets]
+        cpu = time.process_time() - c0
+        for r in results:
+            digest.update(np.ascontiguousarray(r.q).tobytes())
+            solved += r.status == "solved"
+        lines.append(
+            f"{name:6s} nq {robot.nq} nv {robot.nv}: {n} poses, {100.0 * solved / n:.2f}% solved, "
+            f"{1e6 * cpu / n:.1f} µs CPU per solve, q sha256 {digest.hexdigest()[:16]}"
+        )
+        print(lines[-1], flush=True)
+    return lines
+
+
 def bench_whole_body(frames=200):
     from hmmotion import ik
 
@@ -257,7 +326,17 @@ def main():
     ap.add_argument("--mink-n", type=int, default=500)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default=os.path.join(HERE, "results", "ik.md"))
+    ap.add_argument(
+        "--cpu-check",
+        action="store_true",
+        help="only the deterministic CPU-time check (no time budget, --max-iterations per solve): CPU time per solve "
+        "and a digest of every returned q per arm, the Jaco2 (continuous joints) included; for A/B runs of two builds",
+    )
+    ap.add_argument("--max-iterations", type=int, default=300, help="iterations per solve of --cpu-check")
     args = ap.parse_args()
+    if args.cpu_check:
+        cpu_check(args.n, args.seed, args.max_iterations)
+        return
 
     import hmmotion
 

@@ -192,12 +192,19 @@ void hmmotion_bind_ik(py::module_& root) {
              return out;
            }),
            py::arg("robot"), py::arg("frame"), py::arg("settings") = PoseIKSettings(),
-           "robot: an hmmotion.robots.Robot with nq == nv; frame: name or index; settings: PoseIKSettings "
-           "(checked here).")
+           "robot: an hmmotion.robots.Robot with revolute, prismatic or continuous joints (a continuous joint is "
+           "(cos, sin) in q); frame: name or index; settings: PoseIKSettings (checked here).")
       .def_property_readonly("nq", [](const PyPoseIK& p) { return p.robot->nq(); })
+      .def_property_readonly("nv", [](const PyPoseIK& p) { return p.robot->nv(); })
       .def_property_readonly("frame", [](const PyPoseIK& p) { return p.ik->frame(); })
       .def_property_readonly("lower", [](const PyPoseIK& p) { return to_numpy(p.ik->lower()); })
       .def_property_readonly("upper", [](const PyPoseIK& p) { return to_numpy(p.ik->upper()); })
+      .def_property_readonly(
+          "sample_lower", [](const PyPoseIK& p) { return to_numpy(p.ik->sample_lower()); },
+          "(nv) the box restarts draw each joint's coordinate from (a continuous joint's angle in [-pi, pi])")
+      .def_property_readonly(
+          "sample_upper", [](const PyPoseIK& p) { return to_numpy(p.ik->sample_upper()); },
+          "(nv) the upper side of the restarts' box")
       .def_property_readonly(
           "midpoint", [](const PyPoseIK& p) { return to_numpy(p.ik->midpoint()); },
           "(nq) the middle of the joint ranges (TRAC-IK's benchmark seed)")

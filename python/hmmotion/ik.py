@@ -126,7 +126,10 @@ class PoseIK:
     Parameters
     ----------
     robot : hmmotion.robots.Robot
-        A robot with nq == nv (an arm).
+        A fixed-base robot whose joints are revolute, prismatic or continuous (a continuous joint is
+        (cos, sin) in q, so nq > nv: the step is taken on the configuration manifold and only bounded joints are
+        clamped; Kinova Jaco2 of example-robot-data has three). Floating bases are refused: use
+        :class:`DifferentialIK`.
     frame : str or int
         The frame to place, by name or index.
     tolerance : float
@@ -190,7 +193,7 @@ class PoseIK:
 
     @property
     def lower(self) -> np.ndarray:
-        """(nq) the lower joint limits used for q."""
+        """(nq) the lower joint limits used for q (-inf for a continuous joint's (cos, sin) entries)."""
         return self._s.lower
 
     @property
@@ -200,7 +203,8 @@ class PoseIK:
 
     @property
     def midpoint(self) -> np.ndarray:
-        """(nq) the middle of the joint ranges: TRAC-IK's benchmark start, the default ``q0``."""
+        """(nq) the middle of the joint ranges: TRAC-IK's benchmark start, the default ``q0`` (a continuous
+        joint at angle 0, (cos, sin) = (1, 0))."""
         return self._s.midpoint
 
     @property
@@ -216,7 +220,8 @@ class PoseIK:
         target : pose
             A (position, rotation) pair or a 4 x 4 matrix (see :func:`as_pose`).
         q0 : array of shape (nq,), optional
-            The start joint vector (default: the midpoint of the joint ranges).
+            The start joint vector (default: the midpoint of the joint ranges); clamped into the limits, a
+            continuous joint's (cos, sin) pair normalised.
         seed : array of shape (nq,), optional
             Deprecated alias of ``q0``.
 

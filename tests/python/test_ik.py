@@ -204,3 +204,135 @@ def test_settings_objects_and_the_renamed_arguments(panda, panda_ik):
     np.testing.assert_array_equal(r.q, r_old.q)
     dik = ik.DifferentialIK(panda, dt=0.02, qp_max_iter=50)
     assert dik.settings.dt == 0.02 and dik.settings.qp_max_iter == 50
+
+
+# --- continuous joints (issue 20): Kinova Jaco2, joints 1, 4 and 6 continuous, (cos, sin) in q ------------------
+
+JACO_TIP = "j2s6s200_end_effector"
+
+
+@pytest.fixture(scope="module")
+def jaco():
+    import os
+
+    return robots.Robot(os.path.join(robots.robots_dir(), "kinova_description", "robots", "kinova.urdf"))
+
+
+@pytest.fixture(scope="module")
+def jaco_ik(jaco):
+    return ik.PoseIK(jaco, JACO_TIP, budget_s=0.05)
+
+
+def jaco_q(robot, angles):
+    """The configuration (nq 9) of the 6 joint angles: continuous joints as (cos, sin)."""
+    q = np.empty(robot.nq)
+    qi = list(robot.joint_q_index) + [robot.nq]
+    for k, a in enumerate(angles):
+        i = qi[k]
+        if qi[k + 1] - i == 2:
+            q[i], q[i + 1] = np.cos(a), np.sin(a)
+        else:
+            q[i] = a
+    return q
+
+
+def jaco_angles(robot, rng):
+    """6 angles uniform in the limits, [-pi, pi] for the continuous joints."""
+    lo, hi = robot.lower_position_limit, robot.upper_position_limit
+    qi = list(robot.joint_q_index) + [robot.nq]
+    out = []
+    for k in range(len(robot.joint_names)):
+        i = qi[k]
+        lo_k, hi_k = (-np.pi, np.pi) if qi[k + 1] - i == 2 else (lo[i], hi[i])
+        out.append(lo_k + rng.random() * (hi_k - lo_k))
+    return out
+
+
+def check_jaco_q(robot, q):
+    """Bounded joints inside their limits, continuous (cos, sin) pairs on the unit circle."""
+    qi = list(robot.joint_q_index) + [robot.nq]
+    for k in range(len(robot.joint_names)):
+        i = qi[k]
+        if qi[k + 1] - i == 2:
+            assert abs(np.hypot(q[i], q[i + 1]) - 1.0) < 1e-12
+        else:
+            assert robot.lower_position_limit[i] <= q[i] <= robot.upper_position_limit[i]
+
+
+def test_continuous_joints_random_reachable_poses_jaco2(jaco, jaco_ik):
+    """PoseIK on a robot with nq != nv: every returned q is valid, a solved one is at the target by an
+    independent forward kinematics call (success rate and worst error in the message)."""
+    assert (jaco.nq, jaco.nv) == (9, 6)
+    np.testing.assert_array_equal(jaco_ik.midpoint[[0, 1]], [1.0, 0.0])  # a continuous joint at angle 0
+    assert np.all(np.isinf(jaco_ik.lower[[0, 1, 4, 5, 7, 8]]))
+    rng = np.random.default_rng(0)
+    solved, worst, n = 0, 0.0, 100
+    for _ in range(n):
+        target = jaco.frame_pose(jaco_q(jaco, jaco_angles(jaco, rng)), JACO_TIP)
+        r = jaco_ik.solve(target)
+        check_jaco_q(jaco, r.q)
+        p, R = jaco.frame_pose(r.q, JACO_TIP)
+        if r.status == "solved":
+            solved += 1
+            worst = max(worst, np.abs(p - target[0]).max())
+            assert np.abs(p - target[0]).max() <= 1e-5
+            assert np.abs(R - target[1]).max() <= 3e-5
+    print(f"jaco2: {solved}/{n} solved, worst position error {worst:.2e} m")
+    assert solved >= n - 2
+    out = jaco_ik.solve_batch(np.array([target[0]]), np.array([target[1]]))
+    assert out["q"].shape == (1, 9)
+
+
+@settings(max_examples=25, deadline=None)
+@given(u=st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6), position_only=st.booleans())
+def test_property_continuous_joints_any_reachable_pose_is_solved(jaco, jaco_ik, u, position_only):
+    lo, hi = jaco_ik.lower, jaco_ik.upper
+    qi = list(jaco.joint_q_index) + [jaco.nq]
+    angles = [
+        -np.pi + 2 * np.pi * x if qi[k + 1] - qi[k] == 2 else lo[qi[k]] + x * (hi[qi[k]] - lo[qi[k]])
+        for k, x in enumerate(u)
+    ]
+    target = jaco.frame_pose(jaco_q(jaco, angles), JACO_TIP)
+    solver = ik.PoseIK(jaco, JACO_TIP, budget_s=0.05, weights=[1, 1, 1, 0, 0, 0]) if position_only else jaco_ik
+    r = solver.solve(target)
+    assert r.status == "solved"
+    check_jaco_q(jaco, r.q)
+    p, _ = jaco.frame_pose(r.q, JACO_TIP)
+    assert np.abs(p - target[0]).max() <= 1e-5
+    # a start off the unit circle is projected onto it: from the target's own configuration with every (cos, sin)
+    # pair scaled, the solve needs no iteration
+    q0 = jaco_q(jaco, angles)
+    for k in range(len(angles)):
+        if qi[k + 1] - qi[k] == 2:
+            q0[qi[k] : qi[k] + 2] *= 1.0 + 2.0 * u[k]
+    r0 = solver.solve(target, q0=q0)
+    assert r0.status == "solved" and r0.iterations == 0
+
+
+def test_continuous_joints_trajectory_and_cli(jaco, jaco_ik, capsys):
+    from hmmotion import cli
+
+    q0 = jaco_q(jaco, [3.0, 2.5, 2.0, 3.1, 3.0, -3.1])  # continuous joints near the ±pi seam
+    p0, R0 = jaco.frame_pose(q0, JACO_TIP)
+    t = np.linspace(0, 1, 30)
+    positions = p0 + 0.05 * np.stack([np.sin(2 * np.pi * t), np.cos(2 * np.pi * t) - 1, 0 * t], axis=1)
+    out = ik.track_path(jaco_ik, (positions, np.repeat(R0[None], len(t), axis=0)), q0)
+    assert out["q"].shape == (30, 9) and np.all(out["status"] == 0)
+    # the joint-space jump is measured on the manifold: a continuous joint's angle difference wrapped into
+    # [-pi, pi] (so crossing the seam is the small step it is), recomputed here from the (cos, sin) pairs
+    qi = list(jaco.joint_q_index) + [jaco.nq]
+    angles = np.stack(
+        [np.arctan2(out["q"][:, i + 1], out["q"][:, i]) if j - i == 2 else out["q"][:, i] for i, j in zip(qi, qi[1:])],
+        axis=1,
+    )
+    steps = np.diff(angles, axis=0)
+    steps = (steps + np.pi) % (2 * np.pi) - np.pi
+    assert out["max_joint_jump"] == pytest.approx(np.abs(steps).max(), abs=1e-9)
+    assert out["max_joint_jump"] < 1.0
+    urdf = jaco.urdf_path
+    assert cli.main(["ik", urdf, "--frame", JACO_TIP, "--position=" + ",".join(f"{v:.6f}" for v in p0)]) == 0
+    text = capsys.readouterr().out
+    assert "solved" in text
+    q = np.array([float(v) for v in text.splitlines()[1].split("=")[1].split(",")])
+    assert q.shape == (9,)
+    np.testing.assert_allclose(jaco.frame_pose(q, JACO_TIP)[0], p0, atol=1e-4)

@@ -717,7 +717,7 @@ TrackResult track_path(const PoseIK& ik, PoseIKWorkspace& ws, const std::vector<
   out.com_margin = Vector::Constant(T, std::numeric_limits<double>::quiet_NaN());
   out.steps.resize(T);
   out.status.resize(T);
-  Vector q = q0;
+  Vector q = q0, dv(rb.nv());
   for (Index t = 0; t < T; ++t) {
     poll_interrupt();
     const PoseIKResult& r = solve(ik, ws, path[static_cast<std::size_t>(t)], q);
@@ -725,7 +725,15 @@ TrackResult track_path(const PoseIK& ik, PoseIKWorkspace& ws, const std::vector<
     out.rotation_error[t] = r.error.tail<3>().norm();
     out.steps[t] = r.iterations;
     out.status[t] = static_cast<Index>(r.status);
-    if (t > 0) out.max_joint_jump = std::max(out.max_joint_jump, (r.q - q).cwiseAbs().maxCoeff());
+    // the jump on the configuration manifold: q_t ⊖ q_{t-1} (a continuous joint crossing ±π is a small step)
+    if (t > 0) {
+      if (ik.flat()) {
+        out.max_joint_jump = std::max(out.max_joint_jump, (r.q - q).cwiseAbs().maxCoeff());
+      } else {
+        robot::difference(rb, q, r.q, dv);
+        out.max_joint_jump = std::max(out.max_joint_jump, dv.cwiseAbs().maxCoeff());
+      }
+    }
     q = r.q;
     out.q.row(t) = q.transpose();
   }

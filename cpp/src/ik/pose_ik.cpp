@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "hmmotion/core/error.hpp"
 
@@ -57,24 +58,73 @@ const char* to_string(IKStatus s) {
 
 PoseIK::PoseIK(const robot::Robot& robot, Index frame, const PoseIKSettings& settings)
     : robot_(&robot), frame_(frame), settings_(settings) {
-  HMMOTION_CHECK_ARG(robot.nq() == robot.nv(), "robot",
-                     "PoseIK needs a robot whose configuration is its joint vector (nq == nv); '", robot.name(),
-                     "' has nq ", robot.nq(), ", nv ", robot.nv(),
-                     " (a floating base or continuous joints): use DifferentialIK");
   robot.check_frame(frame);
   check_settings(settings);
-  const Index n = robot.nq();
+  const Index nq = robot.nq(), nv = robot.nv();
+  const auto& names = robot.joint_names();
+  const auto& qi = robot.joint_q_index();
+  const auto& vi = robot.joint_v_index();
+  const Index nj = static_cast<Index>(names.size());
   lower_ = robot.lower_position_limit();
   upper_ = robot.upper_position_limit();
-  sample_lo_.resize(n);
-  sample_hi_.resize(n);
-  for (Index i = 0; i < n; ++i) {
-    HMMOTION_CHECK_ARG(!(lower_[i] > upper_[i]), "robot", "joint limits of q[", i, "] are empty: [", lower_[i], ", ",
-                       upper_[i], "]");
-    sample_lo_[i] = finite_bound(lower_[i]) ? lower_[i] : -kPi;
-    sample_hi_[i] = finite_bound(upper_[i]) ? upper_[i] : kPi;
+  sample_lo_.resize(nv);
+  sample_hi_.resize(nv);
+  v_to_q_.resize(nv);
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  for (Index k = 0; k < nj; ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    const Index nq_k = (k + 1 < nj ? qi[ku + 1] : nq) - qi[ku];
+    const Index nv_k = (k + 1 < nj ? vi[ku + 1] : nv) - vi[ku];
+    const Index iq = qi[ku], iv = vi[ku];
+    if (nq_k == 1 && nv_k == 1) {  // revolute or prismatic: q = x
+      HMMOTION_CHECK_ARG(!(lower_[iq] > upper_[iq]), "robot", "joint limits of q[", iq, "] are empty: [", lower_[iq],
+                         ", ", upper_[iq], "]");
+      v_to_q_[iv] = iq;
+      sample_lo_[iv] = finite_bound(lower_[iq]) ? lower_[iq] : -kPi;
+      sample_hi_[iv] = finite_bound(upper_[iq]) ? upper_[iq] : kPi;
+    } else if (nq_k == 2 && nv_k == 1) {  // continuous: q = (cos x, sin x), no limits
+      v_to_q_[iv] = -1;
+      continuous_q_.push_back(iq);
+      lower_.segment(iq, 2).setConstant(-inf);
+      upper_.segment(iq, 2).setConstant(inf);
+      sample_lo_[iv] = -kPi;
+      sample_hi_[iv] = kPi;
+    } else {
+      HMMOTION_CHECK_ARG(false, "robot", "PoseIK takes revolute, prismatic and continuous joints; joint '", names[ku],
+                         "' of '", robot.name(), "' has nq ", nq_k, ", nv ", nv_k,
+                         " (a floating base, spherical or planar joint): use DifferentialIK");
+    }
   }
+  flat_ = continuous_q_.empty();
+  midpoint_.resize(nq);
+  configuration(0.5 * (sample_lo_ + sample_hi_), midpoint_);
   reach_ = robot::frame_reach(robot, frame);
+}
+
+void PoseIK::configuration(const robot::ConstVectorRef& x, Eigen::Ref<Vector> q_out) const {
+  const Index nv = robot_->nv();
+  const auto& qi = robot_->joint_q_index();
+  const auto& vi = robot_->joint_v_index();
+  for (Index j = 0; j < nv; ++j)
+    if (v_to_q_[j] >= 0) q_out[v_to_q_[j]] = x[j];
+  for (std::size_t k = 0; k < vi.size(); ++k) {
+    const Index nq_k = (k + 1 < vi.size() ? qi[k + 1] : robot_->nq()) - qi[k];
+    if (nq_k == 2) {
+      q_out[qi[k]] = std::cos(x[vi[k]]);
+      q_out[qi[k] + 1] = std::sin(x[vi[k]]);
+    }
+  }
+}
+
+void PoseIK::project(Eigen::Ref<Vector> q, const char* arg) const {
+  q = q.cwiseMax(lower_).cwiseMin(upper_);
+  for (const Index i : continuous_q_) {
+    const double n = std::hypot(q[i], q[i + 1]);
+    HMMOTION_CHECK_ARG(n > 1e-12, arg, "the (cos, sin) entries q[", i, "], q[", i + 1,
+                       "] of a continuous joint are (0, 0): expected a unit pair");
+    q[i] /= n;
+    q[i + 1] /= n;
+  }
 }
 
 void PoseIK::set_settings(const PoseIKSettings& settings) {
@@ -87,6 +137,7 @@ PoseIKWorkspace::PoseIKWorkspace(const PoseIK& ik)
       q(ik.robot().nq()),
       q_try(ik.robot().nq()),
       dq(ik.robot().nv()),
+      x(ik.robot().nv()),
       Jw(6, ik.robot().nv()),
       frozen(ik.robot().nv()) {
   result.q = Vector::Zero(ik.robot().nq());
@@ -97,7 +148,7 @@ const PoseIKResult& solve(const PoseIK& ik, PoseIKWorkspace& ws, const FramePose
   const auto t0 = Clock::now();
   const robot::Robot& robot = ik.robot();
   const PoseIKSettings& s = ik.settings();
-  const Index n = robot.nq();
+  const Index n = robot.nq(), nv = robot.nv();
   HMMOTION_CHECK_ARG(ws.q.size() == n && ws.robot_ws.built_for(robot), "ws",
                      "this PoseIKWorkspace was built for another solver");
   robot.check_size(q0, n, "q0");
@@ -109,10 +160,12 @@ const PoseIKResult& solve(const PoseIK& ik, PoseIKWorkspace& ws, const FramePose
   const Vector6& w = s.weights;
   const Vector& lo = ik.lower();
   const Vector& hi = ik.upper();
+  const bool flat = ik.flat();
+  const VectorI& bq = ik.bounded_q_index();
   const auto clamp_into = [&](Vector& q) { q = q.cwiseMax(lo).cwiseMin(hi); };
 
   ws.q = q0;
-  clamp_into(ws.q);
+  ik.project(ws.q, "q0");
   res.q = ws.q;
 
   // a position outside the reach ball cannot be attained by any configuration
@@ -168,8 +221,14 @@ const PoseIKResult& solve(const PoseIK& ik, PoseIKWorkspace& ws, const FramePose
     stall = cost > 0.99 * prev_cost ? stall + 1 : 0;
     prev_cost = cost;
     if (++attempt_it > s.attempt_iterations || stall >= s.stall_iterations) {
-      for (Index i = 0; i < n; ++i)
-        ws.q[i] = ik.sample_lower()[i] + ws.rng.uniform() * (ik.sample_upper()[i] - ik.sample_lower()[i]);
+      if (flat) {
+        for (Index i = 0; i < n; ++i)
+          ws.q[i] = ik.sample_lower()[i] + ws.rng.uniform() * (ik.sample_upper()[i] - ik.sample_lower()[i]);
+      } else {
+        for (Index i = 0; i < nv; ++i)
+          ws.x[i] = ik.sample_lower()[i] + ws.rng.uniform() * (ik.sample_upper()[i] - ik.sample_lower()[i]);
+        ik.configuration(ws.x, ws.q);
+      }
       ++res.restarts;
       attempt_it = 0;
       stall = 0;
@@ -183,25 +242,32 @@ const PoseIKResult& solve(const PoseIK& ik, PoseIKWorkspace& ws, const FramePose
     ws.frozen.setConstant(false);
     for (int pass = 0; pass < 3; ++pass) {
       Matrix6 A = Matrix6::Zero();
-      for (Index j = 0; j < n; ++j)
+      for (Index j = 0; j < nv; ++j)
         if (!ws.frozen[j]) A.noalias() += ws.Jw.col(j) * ws.Jw.col(j).transpose();
       A.diagonal().array() += lambda;
       const Vector6 y = A.llt().solve(ew);
       bool changed = false;
-      for (Index j = 0; j < n; ++j) {
+      for (Index j = 0; j < nv; ++j) {
         ws.dq[j] = ws.frozen[j] ? 0.0 : ws.Jw.col(j).dot(y);
-        // a joint at its bound whose step points out of the box is frozen and the step recomputed
-        if (!ws.frozen[j] && ((ws.q[j] <= lo[j] && ws.dq[j] < 0.0) || (ws.q[j] >= hi[j] && ws.dq[j] > 0.0))) {
+        // a joint at its bound whose step points out of the box is frozen and the step recomputed (a
+        // continuous joint has no bound)
+        const Index i = bq[j];
+        if (i < 0) continue;
+        if (!ws.frozen[j] && ((ws.q[i] <= lo[i] && ws.dq[j] < 0.0) || (ws.q[i] >= hi[i] && ws.dq[j] > 0.0))) {
           ws.frozen[j] = true;
           changed = true;
         }
       }
       if (!changed) break;
       if (pass == 2)
-        for (Index j = 0; j < n; ++j)
+        for (Index j = 0; j < nv; ++j)
           if (ws.frozen[j]) ws.dq[j] = 0.0;
     }
-    ws.q += ws.dq;
+    // q ⊕ dq on the configuration manifold (q + dq when every joint is revolute or prismatic)
+    if (flat)
+      ws.q += ws.dq;
+    else
+      robot::integrate(robot, ws.q, ws.dq, ws.q);
     clamp_into(ws.q);
   }
   res.time_s = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -194,7 +194,7 @@ class PoseIK:
     """
     def __init__(self, robot: typing.Any, frame: typing.Any, settings: PoseIKSettings = ...) -> None:
         """
-        robot: an hmmotion.robots.Robot with nq == nv; frame: name or index; settings: PoseIKSettings (checked here).
+        robot: an hmmotion.robots.Robot with revolute, prismatic or continuous joints (a continuous joint is (cos, sin) in q); frame: name or index; settings: PoseIKSettings (checked here).
         """
     def solve(self, position: typing.Any, rotation: typing.Any, q0: typing.Any = None) -> PoseIKResult:
         """
@@ -222,9 +222,21 @@ class PoseIK:
     @property
     def nq(self) -> int: ...
     @property
+    def nv(self) -> int: ...
+    @property
     def reach(self) -> tuple[numpy.typing.NDArray[numpy.float64], float]:
         """
         (centre (3), radius): a ball holding every reachable position of the frame
+        """
+    @property
+    def sample_lower(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (nv) the box restarts draw each joint's coordinate from (a continuous joint's angle in [-pi, pi])
+        """
+    @property
+    def sample_upper(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (nv) the upper side of the restarts' box
         """
     @property
     def settings(self) -> PoseIKSettings:
