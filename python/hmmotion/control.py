@@ -263,6 +263,14 @@ def _robot_source(robot):
     )
 
 
+def _resolve_robot(robot):
+    """(loaded ``hmmotion.robots.Robot``, URDF path, locked joints, default contact frame or None, name) of a robot
+    given as :func:`_robot_source` takes it; a given ``Robot`` is used as it is."""
+    urdf, locked, default_frame, floating, name = _robot_source(robot)
+    loaded = robot if isinstance(robot, robots.Robot) else robots.Robot(urdf, locked, floating_base=floating)
+    return loaded, urdf, locked, default_frame, name
+
+
 class ParticleController:
     """The particle controller of seed 001 around an example-robot-data robot (see ``hmmotion.robots.ROBOTS``).
 
@@ -638,14 +646,15 @@ class ReferenceController:
         The reference period (s), > 0.
     kp, kd, w_theta : float or array of shape (nv,)
         The gains of seed 001 eq. 11 (see :func:`command_gains`).
-    robot : str, optional
-        The robot's name in ``hmmotion.robots``; needed by ``pd_gravity`` and ``contact_selection``.
+    robot : str, path-like or hmmotion.robots.Robot, optional
+        A name of ``hmmotion.robots``, a URDF file (with ``frame``) or a loaded ``Robot`` (its locked joints kept),
+        as :class:`ParticleController` takes it; needed by ``pd_gravity`` and ``contact_selection``.
     pd_gravity : bool
         Add W_theta G(theta) at the measured angles, as :class:`ParticleController`'s option of the same name.
     contact_selection : bool
         Apply the contact-normal selection.
     frame : str, optional
-        The selection's contact frame (default: the robot's end effector).
+        The selection's contact frame (default: a named robot's end effector; required otherwise).
     normal : array of shape (3,), optional
         The direction to press in (world axes); required with ``contact_selection``.
     phase : array of shape (T,), optional
@@ -666,7 +675,7 @@ class ReferenceController:
         kp=100.0,
         kd=10.0,
         w_theta=0.5,
-        robot: Optional[str] = None,
+        robot: Any = None,
         pd_gravity=False,
         contact_selection: bool = False,
         frame: Optional[str] = None,
@@ -717,19 +726,24 @@ class ReferenceController:
             release_time = selection.get("release_time", 2.0)
         contact_selection = check_bool(contact_selection, "contact_selection")
         if (pd_gravity or contact_selection) and robot is None:
-            raise InvalidArgumentError("robot: pd_gravity and contact_selection need the robot's name")
+            raise InvalidArgumentError("robot: pd_gravity and contact_selection need the robot")
         n = self.theta_ref.shape[1]
         self.dt, self.kp, self.kd, self.w_theta = float(dt), _g(kp, n), _g(kd, n), _g(w_theta, n)
         self.gains = command_gains(self.kp, self.kd, self.w_theta, self.dt)
-        self.robot_name = robot
         self.pd_gravity = pd_gravity
-        self._robot = robots.load(robot) if robot is not None and (pd_gravity or contact_selection) else None
+        self._robot = None
+        self.robot_name = robot if robot is None or isinstance(robot, str) else None
+        urdf, locked, default_frame = "", [], None
+        if robot is not None and (pd_gravity or contact_selection):
+            self._robot, urdf, locked, default_frame, self.robot_name = _resolve_robot(robot)
         self._grav = self._robot if pd_gravity else None
         self._sel = None
         if contact_selection:
-            assert robot is not None  # checked above
-            spec = robots.spec(robot)
-            self._frame = frame or spec.end_effector
+            if frame is None and default_frame is None:
+                raise InvalidArgumentError(
+                    f"frame: a robot given as {type(robot).__name__} needs the contact frame's name"
+                )
+            self._frame: str = frame if frame is not None else str(default_frame)
             if normal is None or phase is None:
                 raise InvalidArgumentError("normal: contact_selection needs normal (3) and phase (T)")
             self._normal = np.asarray(normal, dtype=float)
@@ -739,8 +753,8 @@ class ReferenceController:
                     f"phase: expected the shape ({len(self.theta_ref)},), got {self._phase.shape} (selection)"
                 )
             self._sel = ContactSelection(
-                robots.urdf_path(robot),
-                list(spec.locked_joints),
+                urdf,
+                locked,
                 self._frame,
                 self._normal,
                 damping=normal_damping,

@@ -596,3 +596,58 @@ def test_the_python_classes_expose_their_attributes_and_deprecate_seed(panda):
     assert grav.pd_gravity is True and grav.robot_name == "panda"
     with pytest.raises(InvalidArgumentError, match="^robot:"):
         ReferenceController(th, tau, pd_gravity=True)
+
+
+def test_reference_controller_takes_a_robot_its_name_or_its_urdf(panda, tmp_path):
+    """issue 20: ReferenceController's robot= accepts a name, a URDF path (with frame=) or a loaded Robot, resolved
+    as ParticleController resolves it; the same commands from each, with gravity and the contact selection on."""
+    hmm = make_hmm(panda)
+    th, tau, phase = monte_carlo_references(hmm, 12, n_sequences=3, random_state=2, state_profile=np.ones(4))
+
+    def commands(robot, **kw):
+        ctl = ReferenceController(
+            th,
+            tau,
+            dt=0.1,
+            w_theta=0.3,
+            robot=robot,
+            pd_gravity=True,
+            contact_selection=True,
+            normal=(1.0, 0, 0),
+            phase=phase,
+            switch_time=0.0,
+            **kw,
+        )
+        out = [ctl(0.1 * i, Q0 + 0.01 * i, np.full(7, 0.05)) for i in range(4)]
+        return np.concatenate(out), ctl
+
+    by_name, ctl = commands("panda")
+    assert ctl.robot_name == "panda" and ctl.selection_weight == 1.0
+    by_robot, ctl = commands(panda)
+    np.testing.assert_array_equal(by_robot, by_name)
+    assert ctl.robot_name == "panda"
+    # a URDF path: the fingers are joints there, so lock them as the name does through a Robot of the path
+    locked = robots.Robot(robots.urdf_path("panda"), list(robots.spec("panda").locked_joints))
+    by_loaded_path, _ = commands(locked, frame=TIP)
+    np.testing.assert_array_equal(by_loaded_path, by_name)
+    # a user's URDF file with the fingers as fixed joints: the same 7-joint arm
+    text = open(robots.urdf_path("panda")).read()
+    for finger in ("panda_finger_joint1", "panda_finger_joint2"):
+        head, rest = text.split(f'<joint name="{finger}"', 1)
+        tag, tail = rest.split(">", 1)
+        text = head + f'<joint name="{finger}"' + tag.replace('type="prismatic"', 'type="fixed"') + ">" + tail
+    urdf = tmp_path / "panda_fixed_fingers.urdf"
+    urdf.write_text(text)
+    by_path, _ = commands(str(urdf), frame=TIP)
+    np.testing.assert_allclose(by_path, by_name, rtol=1e-12, atol=1e-9)
+    with pytest.raises(InvalidArgumentError, match="frame: a robot given as str needs"):
+        commands(str(urdf))
+    with pytest.raises(InvalidArgumentError, match="robot: expected a robot name"):
+        commands(3.5)
+    # gravity alone through a loaded robot is that robot's gravity
+    grav = ReferenceController(th, tau, dt=0.1, w_theta=0.3, robot=panda, pd_gravity=True)
+    plain = ReferenceController(th, tau, dt=0.1, w_theta=0.3)
+    q = Q0 + 0.05
+    np.testing.assert_allclose(
+        grav(0.05, q, np.zeros(7)) - plain(0.05, q, np.zeros(7)), 0.3 * panda.gravity_torques(q), atol=1e-10
+    )
