@@ -3,6 +3,9 @@
 :class:`MotionGenerator` is the recipe that reached 2.43 mm on LASA's leave-one-out (bench/bench_lasa_generation.py,
 seed 000 eq. 14), as one estimator: ``fit(demos, dt=...)`` then ``generate(start)``.
 
+The clustering and the start conditioning are C++ (``cpp/include/hmmotion/learning/motion_generator.hpp``, bound as
+``hmmotion._core.generation``); the model selection loop drives the C++ HMM fits and generators.
+
 1. **Branches.** Demonstrations of one motion may take different routes (LASA's Multi_Models shapes): the
    time-normalised paths are clustered by average linkage (RMS distance) and cut where one merge is more than
    ``gap`` times higher than the one before; otherwise the motion is one branch. ``generate`` uses the branch
@@ -26,6 +29,7 @@ import numpy as np
 
 from hmmotion._base import BaseEstimator, NotFittedError
 from hmmotion._core import InvalidArgumentError
+from hmmotion._core import generation as _gen
 from hmmotion._validation import check_float, check_int
 
 __all__ = ["MotionGenerator", "branches"]
@@ -34,35 +38,15 @@ __all__ = ["MotionGenerator", "branches"]
 def branches(paths: Sequence[np.ndarray], gap: float = 4.0) -> List[List[int]]:
     """Split demonstrations into branches: average-linkage clustering of the paths time-normalised to 50 frames
     (RMS distance), cut at the largest jump in merge height when that merge is more than ``gap`` times the one
-    before it (a branch may hold a single demonstration). Returns lists of indices; one list for fewer than 3."""
+    before it (a branch may hold a single demonstration). Returns lists of indices; one list for fewer than 3.
+    The clustering is C++ (``cpp/include/hmmotion/learning/motion_generator.hpp``, ``split_branches``)."""
     from hmmotion.trajectory import time_normalize
 
     n = len(paths)
     if n < 3:
         return [list(range(n))]
     X = np.stack([d.ravel() for d in time_normalize(list(paths), 50)]) / np.sqrt(50)
-    clusters = [[i] for i in range(n)]
-    dist = np.sqrt(((X[:, None] - X[None]) ** 2).sum(-1))
-    heights, history = [], []
-    while len(clusters) > 1:
-        best = None
-        for a in range(len(clusters)):
-            for b in range(a + 1, len(clusters)):
-                h = dist[np.ix_(clusters[a], clusters[b])].mean()
-                if best is None or h < best[0]:
-                    best = (h, a, b)
-        assert best is not None
-        h, a, b = best
-        history.append([list(c) for c in clusters])
-        heights.append(h)
-        clusters[a] = clusters[a] + clusters[b]
-        del clusters[b]
-    hs = np.asarray(heights)
-    ratios = hs[1:] / np.maximum(hs[:-1], 1e-12)  # ratio m: merge m + 1 against merge m
-    m = int(np.argmax(ratios))
-    if ratios[m] <= gap:
-        return [list(range(n))]
-    return history[m + 1]  # the clusters just before the big merge
+    return [list(b) for b in _gen.split_branches(np.ascontiguousarray(X), float(gap))["branches"]]
 
 
 def _features(demo, dt):
@@ -109,12 +93,10 @@ class _Conditioned:
     def generate(self, start, n_frames):
         from hmmotion import trajectory
 
-        m, D = self.model, self.D
-        mu, cov = np.asarray(m.means_), np.asarray(m.covars_)
-        a, b = slice(0, 3 * D), slice(3 * D, 4 * D)
-        gain = cov[:, a, b] @ np.linalg.inv(cov[:, b, b] + self.ridge * np.eye(D))
-        cmu = mu[:, a] + np.einsum("kij,kj->ki", gain, np.asarray(start) - mu[:, b])
-        ccov = cov[:, a, a] - gain @ np.transpose(cov[:, a, b], (0, 2, 1))
+        m = self.model
+        # each state's Gaussian over [x, x', x''] conditioned on x(0) = start, with the ridge (C++:
+        # learning::condition_on_start)
+        cmu, ccov = _gen.condition_on_start(m._require(), self.D, np.asarray(start, dtype=np.float64), self.ridge)
         return trajectory.generate(_Stand(cmu, ccov, m, self.layout), n_frames=n_frames, start=start)
 
 

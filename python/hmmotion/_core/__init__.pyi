@@ -12,6 +12,7 @@ from . import frames
 from . import ik
 from . import learning
 from . import association
+from . import generation
 from . import limits
 from . import robot
 from . import trajectory
@@ -24,6 +25,7 @@ __all__: list[str] = [
     "association",
     "control",
     "frames",
+    "generation",
     "ik",
     "learning",
     "limits",
