@@ -43,6 +43,7 @@ from _common import cpu_name, write_table  # noqa: E402
 
 import hmmotion  # noqa: E402
 from hmmotion.datasets import lasa_features, lasa_shape_names, load_lasa  # noqa: E402
+from hmmotion.experiments._peers import left_to_right_template, uniform_segmentation_init  # noqa: E402
 
 K = 18
 N_ITER = 20
@@ -64,12 +65,7 @@ def hmmlearn_model(cov, n_iter=N_ITER, tol=-np.inf, init_params="", seed=0):
 
 
 def lr_template():
-    a = np.zeros((K, K))
-    for i in range(K):
-        a[i, i] = 0.5 if i < K - 1 else 1.0
-        if i < K - 1:
-            a[i, i + 1] = 0.5
-    return np.eye(K)[0], a
+    return left_to_right_template(K)
 
 
 # ---- A. time per EM iteration -----------------------------------------------------------------------
@@ -138,24 +134,6 @@ def loo_hmmotion(names, feats, cov):
     return correct, failed, time.process_time() - c0, time.perf_counter() - t0, t_score
 
 
-def uniform_segmentation_init(h, train, cov):
-    """hmmlearn's documented left-to-right start: means and covariances of a uniform segmentation of each
-    training sequence into K parts (pooled over the sequences), min_covar on the diagonal."""
-    D = train[0].shape[1]
-    parts = [[] for _ in range(K)]
-    for x in train:
-        for k, seg in enumerate(np.array_split(x, K)):
-            parts[k].append(seg)
-    means = np.empty((K, D))
-    covs = np.empty((K, D, D))
-    for k in range(K):
-        f = np.concatenate(parts[k])
-        means[k] = f.mean(axis=0)
-        covs[k] = np.atleast_2d(np.cov(f.T)) + h.min_covar * np.eye(D)
-    h.means_ = means
-    h.covars_ = covs if cov == "full" else np.array([np.diag(c) for c in covs])
-
-
 def loo_hmmlearn(names, feats, cov, bar, recipe="best"):
     """recipe "best": init_params="" with the uniform segmentation set by hand; "naive": k-means init."""
     correct = failed = 0
@@ -169,7 +147,7 @@ def loo_hmmlearn(names, feats, cov, bar, recipe="best"):
             h.startprob_, h.transmat_ = pi.copy(), a.copy()
             try:
                 if recipe == "best":
-                    uniform_segmentation_init(h, train, cov)
+                    uniform_segmentation_init(h, train)
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
                     h.fit(np.concatenate(train), [len(x) for x in train])

@@ -5,7 +5,12 @@ held-out demonstration's start point, and compare with the held-out demonstratio
 distance in mm after resampling to its 1000 frames). Methods, all in this one run:
 
 - mean: the mean of the time-normalised training demonstrations (ignores the start point);
-- promp: movement_primitives' ProMP, 20 weights per dimension, conditioned on the start point at t = 0;
+- promp: movement_primitives' ProMP conditioned on the start point at t = 0, with model selection by the same
+  inner leave-one-out the generator uses (each training demonstration generated from its own start point by a
+  ProMP fitted on the others, scored by seed 000 eq. 14): the number of basis functions per dimension
+  (--promp-weights) and the start observation's variance in `condition_position` (y_cov, --promp-ycov, mm^2;
+  0: exact conditioning), the regularisation of the conditioning (ProMP's `imitate` has none to set);
+- promp-20: the naive recipe, 20 weights per dimension and exact conditioning (labelled; issue 3's column);
 - hmm: a plain left-to-right GaussianHMM on [x, x', x''] (diag), MLPG from the start point with the mean
   Viterbi durations (seed 000 as published), K states;
 - hmmotion: first the branch: average-linkage clustering of the training paths, cut where one merge is more
@@ -27,7 +32,8 @@ against the full 1000-frame held-out demonstration (the generated trajectory is 
 `--figures DIR` writes one PNG per shape (fold 0: training demos, held-out demo, generated trajectories, the
 hmmotion model's state Gaussians as 1-sigma ellipses of x, x', x'' like seed 000's Fig. 5).
 
-    python bench/bench_lasa_generation.py [--shapes Angle,Sine] [--frames 200] [--out bench/results/lasa_generation.md]
+    python bench/bench_lasa_generation.py [--shapes Angle,Sine | --quick] [--frames 200]
+        [--out bench/results/lasa_generation.md]
 """
 
 from __future__ import annotations
@@ -50,6 +56,7 @@ from _common import write_markdown  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 N_ITER = 30  # EM iterations (set from --n-iter)
+QUICK_SHAPES = ("Angle", "CShape", "Sine", "Multi_Models_1", "Multi_Models_2")  # --quick
 
 
 # ---- baselines ----------------------------------------------------------------------------------------
@@ -59,15 +66,46 @@ def mean_demo(train, n):
     return np.mean(hmmotion.time_normalize(train, n), axis=0)
 
 
-def promp_generate(train, start, n, n_weights=20):
+PROMP_WEIGHTS = (5, 10, 20)  # basis functions per dimension compared (set from --promp-weights)
+PROMP_YCOV = (0.0, 1.0, 4.0, 16.0)  # start observation variances compared, mm^2 (set from --promp-ycov)
+
+
+def promp_fit(train, n, n_weights):
     from movement_primitives.promp import ProMP
 
     Ys = np.stack(hmmotion.time_normalize(train, n))
     Ts = np.tile(np.linspace(0.0, 1.0, n), (len(train), 1))
     p = ProMP(n_dims=Ys.shape[2], n_weights_per_dim=n_weights)
     p.imitate(Ts, Ys)
-    c = p.condition_position(np.asarray(start), t=0.0, t_max=1.0)
+    return p
+
+
+def promp_condition(p, start, n, y_cov=0.0):
+    start = np.asarray(start, dtype=float)
+    cov = None if y_cov == 0 else y_cov * np.eye(start.size)
+    c = p.condition_position(start, y_cov=cov, t=0.0, t_max=1.0)
     return c.mean_trajectory(np.linspace(0.0, 1.0, n))
+
+
+def promp_generate(train, start, n, n_weights=20):
+    """The naive recipe: a fixed number of weights, exact conditioning on the start."""
+    return promp_condition(promp_fit(train, n, n_weights), start, n)
+
+
+def promp_select(train, start, n, weights=None, y_covs=None):
+    """ProMP at its best: (n_weights, y_cov) chosen by the generator's inner leave-one-out over ``train`` (each
+    left-out demonstration generated from its own start by a ProMP fitted on the others, scored by seed 000
+    eq. 14), then fitted on all of ``train`` and conditioned on ``start``. Returns (trajectory, (n_weights, y_cov))."""
+    weights = PROMP_WEIGHTS if weights is None else weights
+    y_covs = PROMP_YCOV if y_covs is None else y_covs
+    errs = {(w, y): [] for w in weights for y in y_covs}
+    for w in weights:
+        for i in range(len(train)):
+            p = promp_fit([d for j, d in enumerate(train) if j != i], n, w)
+            for y in y_covs:
+                errs[(w, y)].append(generation_error(train[i], promp_condition(p, train[i][0], n, y)))
+    best = min(errs, key=lambda c: np.mean(errs[c]))
+    return promp_condition(promp_fit(train, n, best[0]), start, n, best[1]), best
 
 
 # ---- hmmotion -----------------------------------------------------------------------------------------
@@ -98,24 +136,35 @@ class PlainHMM:
 
 
 def main() -> None:
-    global N_ITER
+    global N_ITER, PROMP_WEIGHTS, PROMP_YCOV
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--shapes", default=None, help="comma-separated shape names (default: all 30)")
+    ap.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"only the shapes {','.join(QUICK_SHAPES)} (single-motion and Multi_Models), for a loaded machine",
+    )
     ap.add_argument("--frames", type=int, default=200, help="frames per demonstration for every model")
     ap.add_argument("--n-iter", type=int, default=30, help="EM iterations at most")
     ap.add_argument("--K-plain", type=int, default=10, help="states of the plain HMM")
     ap.add_argument("--K", default="6,10,14", help="state counts hmmotion chooses from")
     ap.add_argument("--start-conditioned", action="store_true", help="add the StartConditionedHMM column")
+    ap.add_argument("--promp-weights", default="5,10,20", help="ProMP basis functions per dimension compared")
+    ap.add_argument("--promp-ycov", default="0,1,4,16", help="ProMP start observation variances compared (mm^2)")
     ap.add_argument("--out", default=str(RESULTS / "lasa_generation.md"))
     ap.add_argument("--figures", default=str(RESULTS / "lasa_figures"), help="PNG folder ('' for none)")
     args = ap.parse_args()
     N_ITER = args.n_iter
-    names = args.shapes.split(",") if args.shapes else list(lasa_shape_names())
+    PROMP_WEIGHTS = tuple(int(w) for w in args.promp_weights.split(","))
+    PROMP_YCOV = tuple(float(y) for y in args.promp_ycov.split(","))
+    names = args.shapes.split(",") if args.shapes else list(QUICK_SHAPES if args.quick else lasa_shape_names())
     Ks = [int(k) for k in args.K.split(",")]
     data = load_lasa(names)
-    methods = ["mean", "promp", "hmm", "hmmotion"] + (["start-cond"] if args.start_conditioned else [])
+    methods = ["mean", "promp", "promp-20", "hmm", "hmmotion"] + (["start-cond"] if args.start_conditioned else [])
     errors = {m: {} for m in methods}
     chosen = {}
+    promp_chosen = {}
+    cpu = {m: 0.0 for m in methods}  # CPU seconds (time.process_time) per method, fit and generation
     t0 = time.perf_counter()
     bar = tqdm(total=len(names) * 7, desc="LASA folds", unit="fold")
     for name in names:
@@ -127,21 +176,32 @@ def main() -> None:
         for m in methods:
             errors[m][name] = []
         chosen[name] = []
+        promp_chosen[name] = []
         for i in range(len(full)):
             train = [d for j, d in enumerate(small) if j != i]
             y, start = full[i], full[i][0]
-            gens = {
-                "mean": mean_demo(train, args.frames),
-                "promp": promp_generate(train, start, args.frames),
-                "hmm": PlainHMM(train, dt, args.K_plain).generate(start, args.frames),
-            }
+            c0 = time.process_time()
+            promp_best, promp_cfg = promp_select(train, start, args.frames)
+            cpu["promp"] += time.process_time() - c0
+            promp_chosen[name].append(f"{promp_cfg[0]}/{promp_cfg[1]:g}")
+            gens = {"promp": promp_best}
+            for m, make in (
+                ("mean", lambda: mean_demo(train, args.frames)),
+                ("promp-20", lambda: promp_generate(train, start, args.frames)),
+                ("hmm", lambda: PlainHMM(train, dt, args.K_plain).generate(start, args.frames)),
+            ):
+                c0 = time.process_time()
+                gens[m] = make()
+                cpu[m] += time.process_time() - c0
             # the library's estimator, its model selection built in (hmmotion.generation.MotionGenerator)
+            c0 = time.process_time()
             gen = MotionGenerator(n_states=Ks, n_frames=args.frames, n_iter=args.n_iter)
             gen.fit([d for j, d in enumerate(full) if j != i], dt=s.dt)
             b = gen.branch_of(start)
             cfg = gen.configs_[b]
             K = cfg[0]
             gens["hmmotion"] = gen.generate(start, args.frames)
+            cpu["hmmotion"] += time.process_time() - c0
             if args.start_conditioned:
                 branch = [gen.train_[k] for k in gen.branches_[b]]
                 gens["start-cond"] = _Conditioned(branch, gen.dt_, K, args.n_iter).generate(start, args.frames)
@@ -155,7 +215,7 @@ def main() -> None:
         tqdm.write(f"{name:18s} " + "  ".join(f"{m} {np.mean(errors[m][name]):6.2f}" for m in methods))
     bar.close()
     elapsed = time.perf_counter() - t0
-    write_results(args, names, methods, errors, chosen, elapsed)
+    write_results(args, names, methods, errors, chosen, elapsed, promp_chosen, cpu)
 
 
 def plot_shape(folder, name, train, held_out, gens, model):
@@ -212,34 +272,45 @@ def plot_shape(folder, name, train, held_out, gens, model):
     plt.close(fig)
 
 
-def write_results(args, names, methods, errors, chosen, elapsed):
+def write_results(args, names, methods, errors, chosen, elapsed, promp_chosen, cpu):
     multi = [n for n in names if n.startswith("Multi_Models")]
     single = [n for n in names if n not in multi]
-    rows = [[n] + [f"{np.mean(errors[m][n]):.2f}" for m in methods] + [",".join(map(str, chosen[n]))] for n in names]
+    rows = [
+        [n]
+        + [f"{np.mean(errors[m][n]):.2f}" for m in methods]
+        + [",".join(map(str, chosen[n])), ",".join(promp_chosen[n])]
+        for n in names
+    ]
 
     def agg(group):
         return [f"**{np.mean([np.mean(errors[m][n]) for n in group]):.2f}**" for m in methods]
 
-    rows.append([f"**mean, all {len(names)}**"] + agg(names) + [""])
+    rows.append([f"**mean, all {len(names)}**"] + agg(names) + ["", ""])
     if single and multi:
-        rows.append([f"**mean, {len(single)} single-motion**"] + agg(single) + [""])
-        rows.append([f"**mean, {len(multi)} Multi_Models**"] + agg(multi) + [""])
+        rows.append([f"**mean, {len(single)} single-motion**"] + agg(single) + ["", ""])
+        rows.append([f"**mean, {len(multi)} Multi_Models**"] + agg(multi) + ["", ""])
     cmd = (
-        f"python bench/bench_lasa_generation.py --frames {args.frames} --n-iter {args.n_iter} "
-        f"--K-plain {args.K_plain} --K {args.K}" + (" --start-conditioned" if args.start_conditioned else "")
+        "python bench/bench_lasa_generation.py "
+        + (f"--shapes {args.shapes} " if args.shapes else "--quick " if args.quick else "")
+        + f"--frames {args.frames} --n-iter {args.n_iter} "
+        f"--K-plain {args.K_plain} --K {args.K} --promp-weights {args.promp_weights} --promp-ycov {args.promp_ycov}"
+        + (" --start-conditioned" if args.start_conditioned else "")
     )
     intro = (
         f"`{cmd}` — {len(names)} shapes x 7 demonstrations, train on 6, generate from the held-out start point; "
         f"{elapsed / 60:.1f} min. Every model sees the demonstrations time-normalised to {args.frames} frames; "
         "errors are against the held-out 1000-frame demonstration. Columns: mean of the time-normalised training "
-        "demos; movement_primitives ProMP (20 weights/dim) conditioned on the start; plain HMM+MLPG "
+        "demos; promp: movement_primitives ProMP conditioned on the start, at its best: basis functions per dimension "
+        f"in {{{args.promp_weights}}} and the start observation variance y_cov in {{{args.promp_ycov}}} mm^2 chosen by "
+        "the generator's inner leave-one-out on the training demos; promp-20: the naive recipe (20 weights/dim, "
+        "exact conditioning); plain HMM+MLPG "
         f"(left-to-right, diag, K={args.K_plain}, Viterbi durations, start constraint); hmmotion (branch by a "
         "4x merge-height gap of average-linkage clustering, the one nearest the start; then an inner "
         f"leave-one-out on the branch's training demos over K in {{{args.K}}} and the start adaptation; "
         "branches of >= 5 demos use the start-conditioned full-covariance HMM with the K the plain model "
         "scored best, smaller ones the best (K, ridge, durations) of StartAdaptedGenerator; see the script's "
         'docstring). "chosen": per fold, Kc = start-conditioned with K states, K/r = StartAdaptedGenerator '
-        "with ridge r (inf: unadapted), d = start-adapted durations"
+        'with ridge r (inf: unadapted), d = start-adapted durations; "promp chosen": per fold, n_weights/y_cov'
         + (
             "; start-cond: the experimental start-conditioned full-covariance HMM on the chosen branch."
             if args.start_conditioned
@@ -248,18 +319,22 @@ def write_results(args, names, methods, errors, chosen, elapsed):
     )
     mean_all = {m: np.mean([np.mean(errors[m][n]) for n in names]) for m in methods}
     footer = (
-        "Issue 3 reference numbers measured elsewhere: ProMP 2.97 mm, plain HMM+MLPG 3.65 mm (2.69 single, "
+        "Issue 3 reference numbers measured elsewhere: ProMP (20 weights, the promp-20 recipe) 2.97 mm, plain HMM+MLPG "
+        "3.65 mm (2.69 single, "
         f"9.9 Multi_Models). Target: hmmotion <= 2.5 mm over all 30: "
-        f"{'met' if mean_all['hmmotion'] <= 2.5 else 'not met'} here ({mean_all['hmmotion']:.2f} mm)."
+        f"{'met' if mean_all['hmmotion'] <= 2.5 else 'not met'} here ({mean_all['hmmotion']:.2f} mm). CPU time "
+        "(time.process_time, fit and generation over every fold): "
+        + ", ".join(f"{m} {cpu[m]:.1f} s" for m in methods)
+        + "."
     )
     text = write_markdown(
         Path(args.out),
         "LASA generation error, leave-one-out (seed 000 eq. 14, mm)",
         intro,
-        ["shape"] + methods + ["chosen"],
+        ["shape"] + methods + ["chosen", "promp chosen"],
         rows,
         footer,
-        align=["---"] + ["---:"] * len(methods) + ["---"],
+        align=["---"] + ["---:"] * len(methods) + ["---", "---"],
     )
     print(text)
 

@@ -9,8 +9,9 @@ using namespace hmmotion;
 using namespace hmmotion::bind;
 
 void hmmotion_bind_learning_generation(py::module_& root) {
-  py::module_ m = root.def_submodule(
-      "generation", "The motion generator's branches and start conditioning (cpp/include/hmmotion/learning)");
+  py::module_ m =
+      root.def_submodule("generation",
+                         "The motion generator's branches and start conditioning (cpp/include/hmmotion/learning)");
 
   m.def(
       "split_branches",

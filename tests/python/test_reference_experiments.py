@@ -55,8 +55,11 @@ def test_lasa_scenes_quick(tmp_path):
     assert res["frame_type_accuracy"] >= 5 / 6
     assert res["landmark_accuracy"] >= 0.9
     assert res["recognition"] >= 0.8
-    for k in ("hmmlearn", "dtw"):
+    for k in ("hmmlearn", "hmmlearn_naive", "dtw"):
         assert 0.0 <= res[k] <= 1.0
+    # issue 20: hmmlearn at its best documented recipe, the naive one as a labelled second column
+    assert "hmmlearn best label" in text and "hmmlearn naive label" in text and 'init_params=\\"\\"' not in text
+    assert 'init_params=""' in text
     per = res["per_shape"]
     assert sum(r["n"] for r in per.values()) == len(res["config"]["folds"]) * len(per)
 

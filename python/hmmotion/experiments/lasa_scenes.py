@@ -11,7 +11,10 @@ Protocol: 7 leave-one-out folds; fold j trains on demonstrations i != j of every
   accuracy (weight argmax = the true landmark, over the training demos of C1/C2 shapes), (label, landmark)
   recognition of the held-out demo (seed 000 eqs. 12-13; C3 shapes need the label only) and label-only recognition;
 - hmmlearn: one GaussianHMM per shape (diag, left-to-right, the same state count ours chose for that shape and
-  fold) on [x, x', x''] in the fixed scene frame; label by the highest score (it has no notion of a landmark);
+  fold) on [x, x', x''] in the fixed scene frame; label by the highest score (it has no notion of a landmark). Two
+  recipes (hmmotion.experiments._peers): its best documented one for a left-to-right model (init_params="", means
+  and covariances from a uniform segmentation, startprob and a bidiagonal transmat set by hand, params="stmc") and
+  the naive one (the same template, k-means init, init_params="mc"), labelled;
 - DTW-1NN: dtaidistance's multi-dimensional DTW on the scene-frame positions, label of the nearest training demo.
 
     python -m hmmotion.experiments.lasa_scenes --out bench/results --seed 0 [--quick]
@@ -46,40 +49,22 @@ def _config(quick: bool) -> dict:
     return dict(shapes=tuple(SHAPE_KINDS), folds=tuple(range(7)), n_states=(6, 10, 14, 18), n_iter=30, dt=0.05)
 
 
-def _hmmlearn_model(n_states: int, n_iter: int, random_state: int):
-    """An unfitted left-to-right diagonal hmmlearn GaussianHMM (start in state 0, stay or move on with 1/2)."""
-    from hmmlearn.hmm import GaussianHMM
-
-    m = GaussianHMM(
-        n_components=n_states,
-        covariance_type="diag",
-        n_iter=n_iter,
-        tol=1e-3,
-        random_state=random_state,
-        init_params="mc",
-        params="stmc",
-    )
-    m.startprob_ = np.eye(n_states)[0]
-    a = np.zeros((n_states, n_states))
-    for i in range(n_states):
-        a[i, i] = 0.5 if i < n_states - 1 else 1.0
-        if i < n_states - 1:
-            a[i, i + 1] = 0.5
-    m.transmat_ = a
-    return m
-
-
-def _hmmlearn_classify(train, tests, n_states, n_iter, random_state):
-    """{label: fitted GaussianHMM} on scene-frame features, then the best-scoring label of every test demo;
-    also the number of labels whose fit failed (they score -inf)."""
+def _hmmlearn_classify(train, tests, n_states, n_iter, random_state, recipe="best"):
+    """{label: fitted GaussianHMM} on scene-frame features at one of hmmlearn's recipes ("best" or "naive",
+    hmmotion.experiments._peers), then the best-scoring label of every test demo; also the number of labels whose
+    fit failed (they score -inf)."""
     import logging
     import warnings
+
+    from hmmotion.experiments._peers import hmmlearn_left_to_right
 
     logging.getLogger("hmmlearn").setLevel(logging.ERROR)  # "rows of transmat_ have zero sum": counted below
     models = {}
     for label, demos in train.items():
         x = [d.features() for d in demos]
-        m = _hmmlearn_model(n_states[label], n_iter, random_state)
+        m = hmmlearn_left_to_right(
+            n_states[label], x, recipe, "diag", n_iter=n_iter, tol=1e-3, random_state=random_state
+        )
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             try:
@@ -128,9 +113,10 @@ def _model_kwargs(cfg, jobs: int, scheduler=None) -> dict:
     )
 
 
-def _fold(j: int, cfg, data, kw: dict, random_state: int, per_shape: dict, fit_times: list, mistakes: list) -> int:
+def _fold(j: int, cfg, data, kw: dict, random_state: int, per_shape: dict, fit_times: list, mistakes: list) -> dict:
     """One leave-one-out fold (train on the demos != j, test demo j): training, then evaluation of ours,
-    hmmlearn and DTW-1NN. Adds to ``per_shape``, ``fit_times`` and ``mistakes``; returns the failed hmmlearn fits."""
+    hmmlearn (best and naive recipes) and DTW-1NN. Adds to ``per_shape``, ``fit_times`` and ``mistakes``; returns
+    the failed hmmlearn fits per recipe."""
     from hmmotion import MotionRecognizer
 
     shapes = cfg["shapes"]
@@ -148,11 +134,13 @@ def _fold(j: int, cfg, data, kw: dict, random_state: int, per_shape: dict, fit_t
         if SHAPE_KINDS[s] in ("C1", "C2"):
             r["land_n"] += len(train[s])
             r["land_ok"] += sum(int(a == d.landmark) for a, d in zip(m.landmarks_, train[s]))
-    hmm_labels, failed = _hmmlearn_classify(
-        train, tests, {s: rec.models_[s].n_states_ for s in shapes}, cfg["n_iter"], random_state
-    )
+    n_states = {s: rec.models_[s].n_states_ for s in shapes}
+    failed = {}
+    labels = {}
+    for recipe in ("best", "naive"):
+        labels[recipe], failed[recipe] = _hmmlearn_classify(train, tests, n_states, cfg["n_iter"], random_state, recipe)
     dtw_labels = _dtw_classify(train, tests)
-    for d, hl, dl in zip(tests, hmm_labels, dtw_labels):
+    for d, hb, hl, dl in zip(tests, labels["best"], labels["naive"], dtw_labels):
         label, ref, _ = rec.recognize(d, top_k=1)[0]
         r = per_shape[d.label]
         r["n"] += 1
@@ -160,6 +148,7 @@ def _fold(j: int, cfg, data, kw: dict, random_state: int, per_shape: dict, fit_t
         ok = ok_label and (ref == d.landmark if SHAPE_KINDS[d.label] in ("C1", "C2") else True)
         r["rec_ok"] += int(ok)
         r["label_ok"] += int(ok_label)
+        r["hmm_best_ok"] += int(hb == d.label)
         r["hmm_ok"] += int(hl == d.label)
         r["dtw_ok"] += int(dl == d.label)
         if not ok:
@@ -169,7 +158,7 @@ def _fold(j: int, cfg, data, kw: dict, random_state: int, per_shape: dict, fit_t
     return failed
 
 
-def _table(cfg, data, per_shape: dict, fit_times: list, mistakes: list, hmm_failed: int, quick: bool) -> tuple:
+def _table(cfg, data, per_shape: dict, fit_times: list, mistakes: list, hmm_failed: dict, quick: bool) -> tuple:
     """The per-shape table and totals: (results dict without "report", report lines)."""
     shapes = cfg["shapes"]
     nf = len(cfg["folds"])
@@ -186,13 +175,14 @@ def _table(cfg, data, per_shape: dict, fit_times: list, mistakes: list, hmm_fail
                 "-" if not r["land_n"] else f"{r['land_ok']}/{r['land_n']}",
                 f"{r['rec_ok']}/{r['n']}",
                 f"{r['label_ok']}/{r['n']}",
+                f"{r['hmm_best_ok']}/{r['n']}",
                 f"{r['hmm_ok']}/{r['n']}",
                 f"{r['dtw_ok']}/{r['n']}",
             ]
         )
     tot = {
         k: sum(per_shape[s][k] for s in shapes)
-        for k in ("type_ok", "land_ok", "land_n", "rec_ok", "label_ok", "hmm_ok", "dtw_ok", "n")
+        for k in ("type_ok", "land_ok", "land_n", "rec_ok", "label_ok", "hmm_best_ok", "hmm_ok", "dtw_ok", "n")
     }
     n_models = nf * len(shapes)
 
@@ -208,6 +198,7 @@ def _table(cfg, data, per_shape: dict, fit_times: list, mistakes: list, hmm_fail
             pct(tot["land_ok"], tot["land_n"]),
             pct(tot["rec_ok"], tot["n"]),
             pct(tot["label_ok"], tot["n"]),
+            pct(tot["hmm_best_ok"], tot["n"]),
             pct(tot["hmm_ok"], tot["n"]),
             pct(tot["dtw_ok"], tot["n"]),
         ]
@@ -218,7 +209,8 @@ def _table(cfg, data, per_shape: dict, fit_times: list, mistakes: list, hmm_fail
         "landmark_accuracy": tot["land_ok"] / tot["land_n"] if tot["land_n"] else float("nan"),
         "recognition": tot["rec_ok"] / tot["n"],
         "label_recognition": tot["label_ok"] / tot["n"],
-        "hmmlearn": tot["hmm_ok"] / tot["n"],
+        "hmmlearn": tot["hmm_best_ok"] / tot["n"],
+        "hmmlearn_naive": tot["hmm_ok"] / tot["n"],
         "dtw": tot["dtw_ok"] / tot["n"],
         "per_shape": per_shape,
     }
@@ -233,7 +225,10 @@ def _table(cfg, data, per_shape: dict, fit_times: list, mistakes: list, hmm_fail
         f"demos per shape, test the held-out one). Ours: ReferencePointHMM per shape over C1-C4, states by "
         f"leave-one-out over {list(cfg['n_states'])}, {cfg['n_iter']} EM iterations at most; "
         f"{np.median(fit_times):.2f} s per shape (median over folds; all types and the CV). hmmlearn "
-        f"(GaussianHMM, left-to-right, diag, our state count) and DTW-1NN (dtaidistance) work in the fixed "
+        f'(GaussianHMM, left-to-right, diag, our state count; best recipe: init_params="", means and '
+        f"covariances from a uniform segmentation, startprob and a bidiagonal transmat set by hand, "
+        f'params="stmc"; naive: the same template, k-means init, init_params="mc") and DTW-1NN '
+        f"(dtaidistance) work in the fixed "
         f"scene frame and give a label only. Target: >= 98% for ours. The issue reports hmmlearn and DTW "
         f"at about 5% on a plain rotate+translate version.",
         "",
@@ -246,7 +241,8 @@ def _table(cfg, data, per_shape: dict, fit_times: list, mistakes: list, hmm_fail
                 "landmark ok (train)",
                 "(label, landmark) ok",
                 "label ok",
-                "hmmlearn label",
+                "hmmlearn best label",
+                "hmmlearn naive label",
                 "DTW-1NN label",
             ],
             rows,
@@ -254,7 +250,11 @@ def _table(cfg, data, per_shape: dict, fit_times: list, mistakes: list, hmm_fail
         ),
         "",
     ]
-    report += [f"hmmlearn fits that raised (scored -inf): {hmm_failed} of {len(shapes) * nf}.", ""]
+    report += [
+        f"hmmlearn fits that raised (scored -inf): best recipe {hmm_failed['best']}, naive recipe "
+        f"{hmm_failed['naive']} of {len(shapes) * nf} each.",
+        "",
+    ]
     if mistakes:
         report += ["Recognition mistakes:", ""] + [f"- {m}" for m in mistakes] + [""]
     return results, report
@@ -283,16 +283,17 @@ def _figures(cfg, data, results: dict, figs: Path) -> None:
     fig.savefig(figs / "lasa_scenes_examples.png", dpi=150)
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(5, 3))
-    names = ["frame type", "landmark", "(label, landmark)", "label", "hmmlearn", "DTW-1NN"]
+    names = ["frame type", "landmark", "(label, landmark)", "label", "hmmlearn", "hmmlearn\n(naive)", "DTW-1NN"]
     vals = [
         results["frame_type_accuracy"],
         results["landmark_accuracy"],
         results["recognition"],
         results["label_recognition"],
         results["hmmlearn"],
+        results["hmmlearn_naive"],
         results["dtw"],
     ]
-    ax.bar(names, 100 * np.nan_to_num(np.array(vals)), color=["tab:red"] * 4 + ["tab:gray"] * 2)
+    ax.bar(names, 100 * np.nan_to_num(np.array(vals)), color=["tab:red"] * 4 + ["tab:gray"] * 3)
     ax.axhline(98, ls="--", color="k", lw=0.8)
     ax.set_ylabel("accuracy (%)")
     ax.tick_params(axis="x", labelsize=7, rotation=20)
@@ -335,8 +336,8 @@ def run(
     Returns
     -------
     dict
-        "config", "frame_type_accuracy", "landmark_accuracy", "recognition", "label_recognition", "hmmlearn",
-        "dtw", "per_shape" and "report" (the markdown text, also printed).
+        "config", "frame_type_accuracy", "landmark_accuracy", "recognition", "label_recognition", "hmmlearn"
+        (its best recipe), "hmmlearn_naive", "dtw", "per_shape" and "report" (the markdown text, also printed).
 
     Raises
     ------
@@ -363,14 +364,16 @@ def run(
         executor = get_executor(scheduler)
     kw = _model_kwargs(cfg, jobs, executor)
     per_shape = {
-        s: dict(type_ok=0, land_ok=0, land_n=0, rec_ok=0, label_ok=0, hmm_ok=0, dtw_ok=0, n=0, types=[]) for s in shapes
+        s: dict(type_ok=0, land_ok=0, land_n=0, rec_ok=0, label_ok=0, hmm_best_ok=0, hmm_ok=0, dtw_ok=0, n=0, types=[])
+        for s in shapes
     }
     fit_times: List[float] = []
     mistakes: List[Any] = []
-    hmm_failed = 0
+    hmm_failed = {"best": 0, "naive": 0}
     try:
         for j in tqdm(cfg["folds"], desc="LASA scene folds", disable=not progress):
-            hmm_failed += _fold(j, cfg, data, kw, random_state, per_shape, fit_times, mistakes)
+            for recipe, k in _fold(j, cfg, data, kw, random_state, per_shape, fit_times, mistakes).items():
+                hmm_failed[recipe] += k
     finally:
         if executor is not None and executor is not scheduler:
             executor.close()

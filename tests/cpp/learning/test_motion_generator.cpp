@@ -132,6 +132,7 @@ BOOST_AUTO_TEST_CASE(start_conditioning_bad_input_names_the_argument) {
   StartConditioningSettings st;
   st.ridge = -1.0;
   BOOST_TEST(arg_of([&] { condition_on_start(m, 1, s, st); }) == "settings.ridge");
-  const hmm::GaussianHMM diag = hmm::GaussianHMM::make(hmm::Topology::left_to_right(3), 4, hmm::CovarianceType::Diagonal);
+  const hmm::GaussianHMM diag =
+      hmm::GaussianHMM::make(hmm::Topology::left_to_right(3), 4, hmm::CovarianceType::Diagonal);
   BOOST_TEST(arg_of([&] { condition_on_start(diag, 1, s); }) == "model");
 }

@@ -34,8 +34,8 @@ struct BranchResult {
   /// The demonstrations (row indices of `paths`) of each branch, in cluster order; one branch of 0..n-1 when
   /// the motion does not split.
   std::vector<std::vector<Index>> branches;
-  Vector heights;   ///< (n - 1) the merge heights in merge order (mean pairwise distance; 0 rows for n < 2)
-  Index split = -1; ///< m: the cut is after merge m (0-based), -1 when the motion is one branch
+  Vector heights;    ///< (n - 1) the merge heights in merge order (mean pairwise distance; 0 rows for n < 2)
+  Index split = -1;  ///< m: the cut is after merge m (0-based), -1 when the motion is one branch
 };
 
 /// Splits the demonstrations `paths` (n x F: one time-normalised, flattened path per row, finite) into branches.
