@@ -106,7 +106,9 @@ def test_property_any_reachable_pose_is_solved(panda, panda_ik, u, position_only
 
 def test_agrees_with_trac_ik(panda, panda_ik):
     trac_ik = pytest.importorskip("trac_ik")
-    solver = trac_ik.TracIK("panda_link0", "panda_hand_tcp", robots.urdf_path("panda"), timeout=0.005, epsilon=1e-5)
+    # the agreement test, not the speed one (bench/bench_ik.py times both at TRAC-IK's 5 ms default): a 50 ms budget
+    # so a loaded machine cannot starve TRAC-IK below the count (at 5 ms it solved 24 of 30 under a load of 10)
+    solver = trac_ik.TracIK("panda_link0", "panda_hand_tcp", robots.urdf_path("panda"), timeout=0.05, epsilon=1e-5)
     # pytracik 0.0.3 reads this URDF's limits as 0 (only panda_joint4's upper survives): give it the URDF's
     solver.joint_limits = (panda_ik.lower, panda_ik.upper)
     rng = np.random.default_rng(2)
