@@ -75,7 +75,7 @@ def test_ball_catching_quick(tmp_path):
     assert B.main(["--quick", "--out", str(tmp_path)]) == 0
     text = (tmp_path / "ball_catching.md").read_text()
     assert "| average | 0.402 | 0.715 |" in text
-    assert "catch rate" in text
+    assert "catch rate" in text and "| reshaped+timed |" in text
     # the key part and timing of seed 003 sec. III on the simulated data
     assert "least spread: right_hand state 10 of 10" in text
     for name in ("fig3_key_features.png", "fig8_policy_learning.png", "fig10_speed_adaptation.png"):
@@ -99,3 +99,17 @@ def test_ballistic_fit_recovers_the_release(human):
     ball = S.simulate_ball(th.release, th.velocity, 20)
     p0, v, _ = B.ballistic_fit(ball)
     assert np.linalg.norm(p0 - th.release) < 2e-3 and np.linalg.norm(v - th.velocity) < 0.05
+
+
+def test_speed_from_the_predicted_arrival_is_within_ten_percent(human):
+    # the extension "arrival" of seed 003 eq. 11 on a fast and a slow over catch of a generator seed the experiment
+    # does not use; the literal eq. 11 on these is reported by the experiment, not asserted
+    paper = S.make_demonstrations(S.PAPER_SET, 11, human)
+    train = {k: (v[1:] if k == "under" else v) for k, v in paper.items()}
+    c = B.Catcher(human, train, [d for v in paper.values() for d in v], "std", 0)
+    mean_flight = np.mean([d.flight_frames for d in train["over"]])
+    for speed in (1.25, 0.8):
+        for d in S.make_demonstrations({"over": 2}, 17 + int(speed * 10), human, speed=speed)["over"]:
+            t_dec, _, _ = c.decision_frame(d.ball)
+            true = d.flight_frames / mean_flight
+            assert abs(c.speed_arrival("over", d.ball[:t_dec]) - true) / true < 0.1

@@ -17,11 +17,16 @@ docs/notes/association.md ("Ball catching"). Steps, in the paper's order:
    that state's mean relative position). The literal run (the 3 training observations, eqs. 5-6 without a
    baseline) and the extension (``--policy-observations`` new training throws, ``context_baseline``) are both
    reported; 10 trials on the held-out under catch with and without the policy.
-4. **Speed adaptation** (seed 003 eqs. 11-12, Fig. 10) on a fast and a slow over catch.
+4. **Speed adaptation** (seed 003 eqs. 11-12, Fig. 10) on a fast and a slow over catch: s* of eq. 11 as written
+   (Viterbi durations of states 1-2 at the trigger) and the extension "arrival" (``Catcher.speed_arrival``: the
+   ball's predicted time to the key state over the TE-HMM's expected time to it).
 5. **Whole-body reshaping by constrained IK** (seed 003 sec. IV-D, :func:`hmmotion.association.reshape_whole_body`).
-6. **Execution** by Talos in MuJoCo over new throws: reshaped + speed-adapted, association only, and a plain
-   baseline (IK of the hand to the ballistically predicted ball); the catch rate and whether the ball touches the
-   hand. Fig. 9 snapshots when MuJoCo can render offscreen.
+6. **Execution** by Talos in MuJoCo over new throws: reshaped + speed-adapted (literal), the extensions
+   "reshaped+timed" (s* from the arrival, the adapted durations in the executed plan with the key state at the
+   predicted arrival, ``Catcher.plan_hand_timed``), "reshaped+timed+path" (the key mean moved onto the predicted
+   ball path) and "reshaped+prediction", association only, and a plain baseline (IK of the hand to the
+   ballistically predicted ball); the catch rate and whether the ball touches the hand. Fig. 9 snapshots when
+   MuJoCo can render offscreen.
 """
 
 from __future__ import annotations
@@ -263,6 +268,67 @@ class Catcher:
         Q[:, self.jidx] = _smooth(np.asarray(a["trajectory"])[:, 3:])
         return Q
 
+    def arrival(self, kind: str, ball_prefix: np.ndarray, n_total: int, target=None) -> int:
+        """The frame at which the ball's path, fitted ballistically to the observed prefix and extrapolated, passes
+        closest to `target` (default: the key state's catching-point mean), searched after the prefix."""
+        m = self.te[kind]
+        target = m.means_[self.key, HAND_DIMS] if target is None else np.asarray(target)
+        n = len(ball_prefix)
+        p0, v, g = ballistic_fit(ball_prefix)
+        t = np.arange(n, max(n_total, n + 1)) * DT
+        pred = p0 + v * t[:, None] + 0.5 * g * t[:, None] ** 2
+        return n + int(np.argmin(np.linalg.norm(pred - target, axis=1)))
+
+    def speed_arrival(self, kind: str, ball_prefix: np.ndarray, n_total: int = 200, target=None) -> float:
+        """Extension of seed 003 eq. 11 (named "arrival"): s* = the ball's predicted time to the key state (frames
+        from the release to `arrival`) over the TE-HMM's expected time to it, sum_{j < key} 1 / (1 - a_jj); eq. 11
+        applies the same ratio to the observed durations of states 1-2."""
+        a = np.diag(self.te[kind].transmat_)[: self.key]
+        expected = float(np.sum(1.0 / (1.0 - np.minimum(a, 1 - 1e-12))))
+        return self.arrival(kind, ball_prefix, n_total, target) / expected
+
+    def plan_hand_timed(
+        self, kind: str, ball: np.ndarray, n_dec: int, path: np.ndarray, n_total: int, key_on_path: bool = False
+    ):
+        """Extension (named "reshaped+timed"; "reshaped+timed+path" with `key_on_path`): reshaping (the key state's
+        mean from the policy, seed 003 eq. 1) and speed adaptation (seed 003 eq. 12 with s* from `speed_arrival`),
+        the speed-adapted durations in the executed plan: the states already observed keep their observed
+        durations, the remaining states before the key state are the adapted durations rescaled so that the key
+        state starts at the predicted arrival at the policy's catching point; MLPG constrained (``via``) through
+        the key mean at the arrival frame and the one before (the demonstrator's hand waits one frame). With
+        `key_on_path` the key state's mean is the ballistically predicted ball at that arrival (the policy's point
+        moved onto the ball's predicted path). Returns (hand path from frame 0, s*)."""
+        m = self.te[kind]
+        e = self.context(kind, ball[:n_dec], path)
+        target = self.policies[kind].key_mean(e)
+        k = self.arrival(kind, ball[:n_dec], n_total, target)
+        s = self.speed_arrival(kind, ball[:n_dec], n_total, target)
+        model = A.adapt_speed(m, s, clamp=True)
+        means = model.means_.copy()
+        if key_on_path:
+            p0, v, g = ballistic_fit(ball[:n_dec])
+            target = p0 + v * (k * DT) + 0.5 * g * (k * DT) ** 2
+        # the ball is held in the hand in the key state: its mean moves with the catching point's (else the
+        # full-covariance MLPG trades the moved hand mean against the ball's old one)
+        means[self.key, BALL] += target - means[self.key, HAND_DIMS]
+        means[self.key, HAND_DIMS] = target
+        model.means_ = means
+        dur = np.maximum(np.round(model.durations_), 1).astype(float)
+        obs = A.observed_state_durations(path, N_STATES).astype(int)
+        last = min(int(path[-1]), self.key - 1)
+        dur[:last] = obs[:last]
+        dur[last] = max(dur[last], obs[last] + 1)
+        left = max(k - obs[:last].sum(), self.key - last)  # frames from the current state's start to the catch
+        rest = dur[last : self.key]
+        scaled = np.maximum(np.round(rest * left / rest.sum()), 1)
+        scaled[0] = max(scaled[0], obs[last] + 1)
+        dur[last : self.key] = scaled
+        # MLPG through the key mean as the key state begins (the ball in the hand): without it the key state's few
+        # frames and its delta features leave the generated hand centimetres short of the moved mean
+        via = {f: np.concatenate([target, target]) for f in (k - 1, k) if 0 < f < int(dur.sum())}
+        G = model.generate(durations=dur.astype(int), via=via)
+        return G[:, HAND_DIMS], s
+
     def plan_hand_predicted(self, kind: str, ball: np.ndarray, n_dec: int, path: np.ndarray, n_total: int):
         """Extension (named "reshaped+prediction"): the ball's future predicted ballistically from the prefix; the
         catch where the predicted path passes closest to the policy's key-state catching point (seed 003 eq. 1),
@@ -346,9 +412,11 @@ def run_throw(catcher: Catcher, scene: S.CatchScene, d: S.Demonstration, method:
         )
         Q = r["q"]
     else:
-        full = method in ("reshaped", "reshaped+prediction")
+        full = method.startswith("reshaped")
         if method == "reshaped+prediction":
             hand, s = catcher.plan_hand_predicted(kind, d.ball, n_dec, path, n_total)
+        elif method.startswith("reshaped+timed"):
+            hand, s = catcher.plan_hand_timed(kind, d.ball, n_dec, path, n_total, key_on_path=method.endswith("path"))
         else:
             hand, s = catcher.plan_hand(kind, d.ball, n_dec, path, reshape=full, adapt=full)
         out["s"] = s
@@ -607,6 +675,7 @@ def main(argv=None) -> int:
         E = 1.0 / (1.0 - np.minimum(np.diag(m.transmat_)[: len(D)], 1 - 1e-12))
         s_ext = float(D.sum() / E.sum())
         true = d.flight_frames / mean_flight
+        s_arr = catcher.speed_arrival("over", d.ball[:t_dec])
         hand, _ = catcher.plan_hand("over", d.ball, t, path, reshape=False, adapt=True)
         a = A.associate(catcher.body["over"], hand, [0, 1, 2], states="posterior", smooth=False)
         rows.append({"name": name, "ball_x": d.ball[:, 0], "joint": np.asarray(a["trajectory"])[:, 3 + j_body]})
@@ -614,7 +683,9 @@ def main(argv=None) -> int:
             f"- {name} ball (speed x{speed}): trigger at frame {t} ({t * DT * 1000:.0f} ms), s* = {s_star:.3f}, true "
             f"duration ratio {true:.3f} (flight {d.flight_frames} frames / training mean {mean_flight:.1f}), error "
             f"{abs(s_star - true) / true * 100:.1f}% (target <= 10%); over states 1-3 at the decision frame {t_dec}: "
-            f"s = {s_ext:.3f}, error {abs(s_ext - true) / true * 100:.1f}%"
+            f's = {s_ext:.3f}, error {abs(s_ext - true) / true * 100:.1f}%; extension "arrival" (the ball\'s '
+            f"predicted time to the key state over the TE-HMM's expected one) at frame {t_dec}: s* = {s_arr:.3f}, "
+            f"error {abs(s_arr - true) / true * 100:.1f}%"
         )
     fig10(rows, jname, os.path.join(args.out, "fig10_speed_adaptation.png"))
 
@@ -631,7 +702,7 @@ def main(argv=None) -> int:
     per = max(args.catch_throws // 3, 1)
     new = S.make_demonstrations({k: per for k in CATCH_TYPES}, args.seed + 500, human, spread=1.2)
     throws = [d for k in CATCH_TYPES for d in new[k]]
-    methods = ("reshaped", "reshaped+prediction", "association", "baseline")
+    methods = ("reshaped", "reshaped+timed", "reshaped+timed+path", "reshaped+prediction", "association", "baseline")
     res: Dict[str, List[dict]] = {m: [] for m in methods}
     with _bar(True, len(throws), "throws") as tb:
         for i, d in enumerate(throws):
@@ -640,15 +711,23 @@ def main(argv=None) -> int:
             tb.update(1)
     say("")
     say(f"## Execution by Talos in MuJoCo: {len(throws)} new throws ({per} per catch type)")
-    say("| method | catch rate (closest approach < 5 cm) | ball touches the hand | median closest [cm] | type right |")
-    say("|---|---|---|---|---|")
+    flight = {k: np.mean([d.flight_frames for d in train[k]]) for k in CATCH_TYPES}
+    true_s = np.array([d.flight_frames / flight[d.kind] for d in throws])
+    say(
+        "| method | catch rate (closest approach < 5 cm) | ball touches the hand | median closest [cm] | type right | "
+        "s* within 10% of the true ratio | median s* error |"
+    )
+    say("|---|---|---|---|---|---|---|")
     for mth in methods:
         r = res[mth]
         c = np.array([x["closest"] for x in r])
+        err = np.abs(np.array([x["s"] for x in r]) - true_s) / true_s
+        adapted = mth.startswith("reshaped")
+        sw, se = (f"{np.mean(err <= 0.1):.3f}", f"{np.median(err) * 100:.1f}%") if adapted else ("-", "-")
         say(
             f"| {mth} | {np.mean(c < 0.05):.3f} | {np.mean([x['touched'] for x in r]):.3f} | "
             f"{np.median(c) * 100:.1f} | "
-            f"{np.mean([x['kind'] == x['true_kind'] for x in r]):.3f} |"
+            f"{np.mean([x['kind'] == x['true_kind'] for x in r]):.3f} | {sw} | {se} |"
         )
     rs = res["reshaped"]
     say(
