@@ -84,31 +84,38 @@ def fit_hmm(seqs: List[np.ndarray], var_floor: float, seed: int = 0) -> Gaussian
     return m.fit(feats, feature_layout=layout)
 
 
-def viterbi_prefix(model: GaussianHMM, x_static: np.ndarray, dims=BALL, static_only: bool = False) -> np.ndarray:
-    """The Viterbi path of a prefix of the observed static dimensions `dims` under the model's marginal, ending in any
-    state (the motion is still going; the library's decoders require the end state)."""
+def marginal_log_densities(model: GaussianHMM, x_static: np.ndarray, dims=BALL, static_only: bool = False):
+    """(T, K) log densities (up to a constant) of the observed static dimensions `dims` and their dynamic features
+    under each state's marginal Gaussian."""
     feats = trajectory.dynamic_features(x_static, DT, windows=WINDOWS)
     layout = model.feature_layout_ or {}
     mdims = A.observed_feature_dims(dims, int(layout["static_dim"]), len(WINDOWS))
     if static_only:
         mdims, feats = mdims[: len(dims)], feats[:, : len(dims)]
     mu, cov = model.means_[:, mdims], model.covars_[:, mdims][:, :, mdims]
-    K = len(mu)
-    logb = np.empty((len(feats), K))
-    for k in range(K):
+    logb = np.empty((len(feats), len(mu)))
+    for k in range(len(mu)):
         L = np.linalg.cholesky(cov[k])
         z = np.linalg.solve(L, (feats - mu[k]).T)
         logb[:, k] = -0.5 * (z * z).sum(0) - np.log(np.diag(L)).sum()
+    return logb
+
+
+def viterbi_prefix(model: GaussianHMM, x_static: np.ndarray, dims=BALL, static_only: bool = False) -> np.ndarray:
+    """The Viterbi path of a prefix of the observed static dimensions `dims` under the model's marginal, ending in any
+    state (the motion is still going; the library's decoders require the end state)."""
+    logb = marginal_log_densities(model, x_static, dims, static_only)
+    T, K = logb.shape
     with np.errstate(divide="ignore"):
         logA, lp = np.log(model.transmat_), np.log(model.startprob_) + logb[0]
-    back = np.zeros((len(feats), K), dtype=int)
-    for t in range(1, len(feats)):
+    back = np.zeros((T, K), dtype=int)
+    for t in range(1, T):
         s = lp[:, None] + logA
         back[t] = s.argmax(0)
         lp = s.max(0) + logb[t]
-    path = np.empty(len(feats), dtype=int)
+    path = np.empty(T, dtype=int)
     path[-1] = int(lp.argmax())
-    for t in range(len(feats) - 1, 0, -1):
+    for t in range(T - 1, 0, -1):
         path[t - 1] = back[t, path[t]]
     return path
 
