@@ -736,13 +736,14 @@ def main(argv=None) -> int:
             f"{np.median(c) * 100:.1f} | "
             f"{np.mean([x['kind'] == x['true_kind'] for x in r]):.3f} | {sw} | {se} |"
         )
-    rs = res["reshaped"]
-    say(
-        f"- whole-body IK (reshaped): hand on the path max {np.nanmax([x['hand_error'] for x in rs]):.2e} m over "
-        f"the solved frames ({np.mean([x['reachable'] for x in rs]) * 100:.1f}% of the frames), feet max "
-        f"{max(x['foot_error'] for x in rs):.2e} m, CoM margin min {min(x['com_margin'] for x in rs):.3f} m"
-    )
-    say(f"- joint tracking in MuJoCo: max {max(x['tracking'] for x in rs):.3f} rad (reshaped)")
+    for mth in (m for m in methods if m.startswith("reshaped")):
+        rs = res[mth]
+        say(
+            f"- whole-body IK ({mth}): hand on the path max {np.nanmax([x['hand_error'] for x in rs]):.2e} m over "
+            f"the solved frames ({np.mean([x['reachable'] for x in rs]) * 100:.1f}% of the frames), feet max "
+            f"{max(x['foot_error'] for x in rs):.2e} m, CoM margin min {min(x['com_margin'] for x in rs):.3f} m; "
+            f"joint tracking in MuJoCo max {max(x['tracking'] for x in rs):.3f} rad"
+        )
     rendered = fig9(scene, {m: res[m][0] for m in methods}, os.path.join(args.out, "fig9_snapshots.png"))
     if not rendered:
         say("- Fig. 9 not rendered: no offscreen GL")
