@@ -111,7 +111,8 @@ hmmotion_add_area(robot DEPENDS core PUBLIC_LINK pinocchio::pinocchio_default pi
 hmmotion_add_area(control DEPENDS core hmm robot)
 # ProxQP is header-only and used only inside cpp/src/ik/: not part of the installed interface
 hmmotion_add_area(ik DEPENDS core robot PRIVATE_LINK $<BUILD_INTERFACE:proxsuite::proxsuite>)
-# seed 002 sec. 4.3.1 markerless motion capture: its own 8-hinge chain (no URDF, no Pinocchio pass per particle)
+# seed 002 sec. 4.3.1 markerless motion capture: its own 8-hinge chain (no Pinocchio pass per particle; equal to the
+# robot layer on the URDF hmmotion.perception.upper_body_urdf writes, tests/python/test_perception.py)
 hmmotion_add_area(perception DEPENDS core)
 hmmotion_add_area(io DEPENDS core hmm PUBLIC_LINK Boost::json)
 # the version string reaches only version.cpp, so a version bump recompiles one file

@@ -201,6 +201,9 @@ void hmmotion_bind_perception(py::module_& root) {
       .def_readwrite("n_layers", &TrackerSettings::n_layers)
       .def_readwrite("layer_sigma_factor", &TrackerSettings::layer_sigma_factor)
       .def_readwrite("layer_beta", &TrackerSettings::layer_beta)
+      .def_readwrite(
+          "redraw_fraction", &TrackerSettings::redraw_fraction,
+          "recovery: fraction of particles with one arm re-drawn from its triangulated hand per frame (0 off)")
       .def_readwrite("n_threads", &TrackerSettings::n_threads)
       .def_readwrite("seed", &TrackerSettings::seed)
       .def_readwrite("likelihood", &TrackerSettings::likelihood)

@@ -45,6 +45,8 @@ __all__ = [
     "MarkerlessTracker",
     "arm_angles_from_rotation",
     "arm_rotation",
+    "upper_body_urdf",
+    "upper_body_robot",
 ]
 
 N_DOF = _P.N_DOF
@@ -133,6 +135,103 @@ def upper_body_model() -> _P.UpperBodyModel:
             setattr(m, k, v)
     m.validate()
     return m
+
+
+def upper_body_urdf(model=None) -> str:
+    """The upper body as a URDF document, for the robot layer (``hmmotion.robots.Robot``).
+
+    Same geometry and joint limits as `model` (and so as :func:`human_mjcf` and the C++ chain): a fixed ``torso``
+    link at the world origin; per arm (``l``, ``r``) a fixed joint to ``{side}_shoulder`` at the shoulder centre,
+    then the revolute joints ``{side}_elevation`` (axis -y), ``{side}_abduction`` (σ x), ``{side}_twist`` (σ z) into
+    ``{side}_upper_arm``, ``{side}_elbow`` (axis -y, origin (0, 0, -upper_arm_length)) into ``{side}_forearm`` and a
+    fixed joint to ``{side}_hand`` at (0, 0, -forearm_length); a fixed ``head`` link at the head centre. The
+    revolute joints are in :data:`JOINT_NAMES` order, so q (8) is the tracker's configuration s. Links carry a small
+    nominal inertia (0.1 kg; the model has no masses): only kinematics is meant.
+
+    Parameters
+    ----------
+    model : UpperBodyModel, optional
+        Default :func:`upper_body_model`.
+
+    Returns
+    -------
+    str
+    """
+    m = model if model is not None else upper_body_model()
+
+    def _vx(x) -> str:  # full precision (repr), so the robot layer's FK equals the C++ chain to rounding
+        return " ".join(repr(float(a)) for a in np.ravel(x))
+
+    lo, hi = np.asarray(m.lower), np.asarray(m.upper)
+    inertial = (
+        '<inertial><origin xyz="0 0 0"/><mass value="0.1"/>'
+        '<inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>'
+    )
+
+    def link(name: str) -> str:
+        return f'  <link name="{name}">{inertial}</link>\n'
+
+    def fixed(name: str, parent: str, child: str, xyz) -> str:
+        return (
+            f'  <joint name="{name}" type="fixed"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="{_vx(xyz)}" rpy="0 0 0"/></joint>\n'
+        )
+
+    def revolute(i: int, parent: str, child: str, xyz, axis) -> str:
+        return (
+            f'  <joint name="{JOINT_NAMES[i]}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="{_vx(xyz)}" rpy="0 0 0"/><axis xyz="{_vx(axis)}"/>'
+            f'<limit lower="{float(lo[i])!r}" upper="{float(hi[i])!r}" effort="100" velocity="10"/></joint>\n'
+        )
+
+    out = ['<?xml version="1.0"?>\n<robot name="hmmotion_upper_body">\n', link("torso"), link("head")]
+    out.append(fixed("neck", "torso", "head", m.head))
+    for k, (side, shoulder, sg) in enumerate((("l", m.shoulder_left, 1.0), ("r", m.shoulder_right, -1.0))):
+        i = 4 * k
+        chain = [f"{side}_shoulder", f"{side}_elevation_link", f"{side}_abduction_link", f"{side}_upper_arm"]
+        chain += [f"{side}_forearm", f"{side}_hand"]
+        out += [link(n) for n in chain]
+        out.append(fixed(f"{side}_shoulder_mount", "torso", chain[0], shoulder))
+        out.append(revolute(i, chain[0], chain[1], (0, 0, 0), (0, -1, 0)))
+        out.append(revolute(i + 1, chain[1], chain[2], (0, 0, 0), (sg, 0, 0)))
+        out.append(revolute(i + 2, chain[2], chain[3], (0, 0, 0), (0, 0, sg)))
+        out.append(revolute(i + 3, chain[3], chain[4], (0, 0, -m.upper_arm_length), (0, -1, 0)))
+        out.append(fixed(f"{side}_wrist", chain[4], chain[5], (0, 0, -m.forearm_length)))
+    out.append("</robot>\n")
+    return "".join(out)
+
+
+def upper_body_robot(model=None, path: Optional[os.PathLike] = None):
+    """The upper body loaded into the robot layer (``hmmotion.robots.Robot``, Pinocchio) from :func:`upper_body_urdf`.
+
+    Parameters
+    ----------
+    model : UpperBodyModel, optional
+        Default :func:`upper_body_model`.
+    path : path-like, optional
+        Where the URDF is written (kept); default a temporary file, removed after loading.
+
+    Returns
+    -------
+    hmmotion.robots.Robot
+        nq = nv = 8 in :data:`JOINT_NAMES` order; frames ``{l,r}_shoulder``, ``{l,r}_forearm`` (elbow),
+        ``{l,r}_hand`` (hand centre), ``head``.
+    """
+    import tempfile
+
+    from hmmotion.robots import Robot
+
+    text = upper_body_urdf(model)
+    if path is not None:
+        Path(path).write_text(text)
+        return Robot(str(path))
+    fd, tmp = tempfile.mkstemp(suffix=".urdf", prefix="hmmotion_upper_body_")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        return Robot(tmp)
+    finally:
+        os.unlink(tmp)
 
 
 def _torso(model) -> Tuple[Tuple[np.ndarray, float], Tuple[np.ndarray, float]]:
@@ -517,6 +616,9 @@ class MarkerlessTracker:
         The literal labelled distance term, or the cheaper of the two hand pairings (when the hands cross).
     diffusion : sequence of 8 floats, optional
         Standard deviation of the Gaussian diffusion per DOF (rad).
+    redraw : float, default 0
+        Recovery (ours; 0 = the paper's filter): the fraction of particles that have one arm re-drawn each frame from
+        the poses consistent with that arm's triangulated hand (C++ ``TrackerSettings.redraw_fraction``), in [0, 0.5].
     n_threads : int, default 1
     random_state : int, default 0
 
@@ -538,6 +640,7 @@ class MarkerlessTracker:
         sigma_g: float = 0.15,
         hands: str = "labeled",
         diffusion: Optional[Sequence[float]] = None,
+        redraw: float = 0.0,
         n_threads: int = 1,
         random_state: int = 0,
     ):
@@ -556,6 +659,7 @@ class MarkerlessTracker:
         st.n_layers = int(n_layers)
         st.n_threads = int(n_threads)
         st.seed = int(random_state)
+        st.redraw_fraction = float(redraw)
         if diffusion is not None:
             st.sigma = np.asarray(diffusion, dtype=float)
         lk = st.likelihood
@@ -566,6 +670,7 @@ class MarkerlessTracker:
         st.likelihood = lk
         self.settings = st
         self.random_state = int(random_state)
+        self.redraw = float(redraw)
         self._t = _P.ParticleTracker(self.model, calibration, st)
         self.reset()
 

@@ -42,6 +42,38 @@ def test_forward_kinematics_matches_mujoco(rig):
         assert np.abs(fk["elbow"] - mj["elbow"]).max() < 1e-5
 
 
+@pytest.mark.parametrize("scaled", [False, True])
+def test_own_chain_equals_the_robot_layer_fk_on_the_generated_urdf(tmp_path, scaled):
+    # issue 17: the tracker keeps its own chain (perception sits below robot); the robot layer (Pinocchio) on the
+    # URDF generated from the same model must give the same shoulders, elbows, hands and head
+    m = P.upper_body_model()
+    if scaled:  # a different body: the URDF must follow the model, not the defaults
+        m.upper_arm_length, m.forearm_length = 0.31, 0.23
+        m.shoulder_left, m.shoulder_right, m.head = [0.01, 0.2, 1.4], [0.02, -0.17, 1.41], [0.03, 0.0, 1.6]
+    robot = P.upper_body_robot(m, path=tmp_path / "upper_body.urdf")
+    assert robot.nq == robot.nv == P.N_DOF and tuple(robot.joint_names) == P.JOINT_NAMES
+    assert np.array_equal(robot.lower_position_limit, m.lower) and np.array_equal(robot.upper_position_limit, m.upper)
+    rng = np.random.default_rng(1)
+    lo, hi = np.asarray(m.lower), np.asarray(m.upper)
+    for _ in range(50):
+        s = rng.uniform(lo, hi)
+        fk = C.forward_kinematics(m, s)
+        for k, side in enumerate("lr"):
+            for key, frame in (("shoulder", "_shoulder"), ("elbow", "_forearm"), ("hand", "_hand")):
+                pos, _ = robot.frame_pose(s, side + frame)
+                assert np.abs(pos - fk[key][k]).max() < 1e-9, (side, key)
+            _, R = robot.frame_pose(s, side + "_upper_arm")
+            sign = 1 if side == "l" else -1
+            assert np.abs(R - P.arm_rotation(*s[4 * k : 4 * k + 3], sign)).max() < 1e-9
+        pos, _ = robot.frame_pose(s, "head")
+        assert np.abs(pos - fk["head"]).max() < 1e-9
+    # and a wrong chain is caught: perturbing one joint moves that arm's hand in the robot layer
+    s = rng.uniform(lo, hi)
+    s2 = s.copy()
+    s2[7] += 0.3
+    assert np.abs(robot.frame_pose(s2, "r_hand")[0] - C.forward_kinematics(m, s)["hand"][1]).max() > 1e-3
+
+
 @pytest.mark.skipif(pytest.importorskip("pybullet") is None, reason="pybullet")
 def test_model_geometry_comes_from_the_deepmimic_humanoid():
     m = P.upper_body_model()
@@ -134,6 +166,23 @@ def test_one_and_many_particles_agree_on_a_static_scene(rig, pair):
     assert np.linalg.norm(em["hand"] - e1["hand"], axis=1).max() < 0.05
     big = [0, 1, 3, 4, 5, 7]  # elevation, abduction, elbow of both arms
     assert np.degrees(np.abs(em["estimate"] - e1["estimate"])[big]).max() < 15
+
+
+@needs_gl
+def test_redraw_option_reacquires_after_a_far_reset(rig, pair):
+    # issue 17: the annealed filter reset with both arms overhead; with the recovery option (particles re-drawn from
+    # the poses consistent with the triangulated hands) both hands are back within 5 cm in a few frames
+    far = np.array([2.9, 0.3, 0.0, 0.2] * 2)
+    truth = C.forward_kinematics(rig.body, S_TRUE)["hand"]
+    t = P.MarkerlessTracker(
+        rig.calibration, n_particles=300, n_layers=4, hands="best", diffusion=[0.3] * 8, redraw=0.05
+    )
+    assert t.settings.redraw_fraction == 0.05
+    t.reset(far, 0.5)
+    errs = [np.linalg.norm(t.update(*pair)["hand"] - truth, axis=1).max() for _ in range(8)]
+    assert errs[-1] < 0.05, errs
+    with pytest.raises(InvalidArgumentError, match="redraw_fraction"):
+        P.MarkerlessTracker(rig.calibration, redraw=0.7)
 
 
 @needs_gl

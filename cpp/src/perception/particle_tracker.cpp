@@ -6,6 +6,8 @@
 #include <limits>
 #include <string>
 
+#include <Eigen/Geometry>
+
 #include "hmmotion/core/error.hpp"
 
 namespace hmmotion::perception {
@@ -33,6 +35,45 @@ struct Stream {
   }
 };
 constexpr std::uint64_t kResetFrame = ~std::uint64_t{0};
+constexpr std::uint64_t kRedrawLayer = 0x5EED0000ULL;
+
+// one arm (q: elevation, abduction, twist, elbow; sg = +1 left, -1 right) re-drawn so that its hand is at c: the
+// elbow flexion from the shoulder-hand distance, a uniform swivel of the elbow about the shoulder-hand line, and the
+// shoulder angles from the upper arm's rotation R_s = Ry(-e) Rx(sg a) Rz(sg t) (body_model.hpp), whose -z column is
+// the upper arm's direction and whose x column follows from the forearm's direction (sf x - cf z)
+void arm_from_hand(const UpperBodyModel& m, const Vector3& shoulder, const Vector3& c, double sg, Stream& rng,
+                   double* q) {
+  const double lu = m.upper_arm_length, lf = m.forearm_length;
+  Vector3 u = c - shoulder;
+  double d = u.norm();
+  const double dmin = std::abs(lu - lf) + 1e-6, dmax = lu + lf - 1e-6;
+  if (d < 1e-9) u = Vector3(0, 0, -1), d = dmin;
+  u /= d;
+  d = std::min(std::max(d, dmin), dmax);
+  const double cf = std::min(1.0, std::max(-1.0, (d * d - lu * lu - lf * lf) / (2 * lu * lf)));
+  const double sf = std::sqrt(1.0 - cf * cf);
+  const double x = (lu * lu - lf * lf + d * d) / (2 * d), r = std::sqrt(std::max(0.0, lu * lu - x * x));
+  Vector3 v1 = u.cross(Vector3(1, 0, 0));
+  if (v1.norm() < 1e-6) v1 = u.cross(Vector3(0, 1, 0));
+  v1.normalize();
+  const Vector3 v2 = u.cross(v1);
+  const double phi = 6.283185307179586 * rng.uniform();
+  const Vector3 elbow = shoulder + x * u + r * (std::cos(phi) * v1 + std::sin(phi) * v2);
+  const Vector3 hand = shoulder + d * u;
+  const Vector3 zc = -(elbow - shoulder) / lu;
+  const Vector3 df = (hand - elbow) / lf;
+  Vector3 xc = sf > 1e-9 ? Vector3((df + cf * zc) / sf) : Vector3(zc.unitOrthogonal());
+  xc = (xc - xc.dot(zc) * zc).normalized();
+  const Vector3 yc = zc.cross(xc);
+  // R = Ry(α) Rx(β) Rz(γ) with α = -e, β = sg a, γ = sg t (python hmmotion.perception.arm_angles_from_rotation)
+  const double beta = std::asin(std::min(1.0, std::max(-1.0, -zc[1])));
+  const double alpha = std::atan2(zc[0], zc[2]);
+  const double gamma = std::atan2(xc[1], yc[1]);
+  q[0] = -alpha;
+  q[1] = sg * beta;
+  q[2] = sg * gamma;
+  q[3] = std::acos(cf);
+}
 }  // namespace
 
 void TrackerSettings::validate() const {
@@ -46,6 +87,8 @@ void TrackerSettings::validate() const {
   HMMOTION_CHECK_ARG(layer_sigma_factor > 0 && layer_sigma_factor <= 1, "settings.layer_sigma_factor",
                      "expected (0, 1], got ", layer_sigma_factor);
   HMMOTION_CHECK_ARG(layer_beta > 0 && layer_beta <= 1, "settings.layer_beta", "expected (0, 1], got ", layer_beta);
+  HMMOTION_CHECK_ARG(std::isfinite(redraw_fraction) && redraw_fraction >= 0 && redraw_fraction <= 0.5,
+                     "settings.redraw_fraction", "expected [0, 0.5], got ", redraw_fraction);
   HMMOTION_CHECK_ARG(n_threads >= 1 && n_threads <= 256, "settings.n_threads", "expected 1..256, got ", n_threads);
   likelihood.validate();
   cues.validate();
@@ -67,6 +110,9 @@ ParticleTracker::ParticleTracker(const UpperBodyModel& model, const StereoCalibr
   } else {
     sigma_ << 0.08, 0.08, 0.08, 0.1, 0.08, 0.08, 0.08, 0.1;
   }
+  redraw_stride_ = settings_.redraw_fraction > 0
+                       ? std::max<Index>(1, static_cast<Index>(std::llround(1.0 / settings_.redraw_fraction)))
+                       : 0;
   const Index N = settings_.n_particles;
   particles_.resize(N, kBodyDof);
   spare_.resize(N, kBodyDof);
@@ -189,6 +235,19 @@ void ParticleTracker::run_chunk(int c) {
   for (Index k = ch.begin; k < ch.end; ++k) {
     Stream rng(seed_, frame, static_cast<std::uint64_t>(l), static_cast<std::uint64_t>(k));
     double* s = particles_.row(k).data();
+    if (l == 0 && redraw_stride_ > 0 && (k + static_cast<Index>(frame)) % redraw_stride_ == 0) {
+      const int arm = static_cast<int>((k / redraw_stride_ + static_cast<Index>(frame)) % 2);
+      Stream rd(seed_, frame, kRedrawLayer, static_cast<std::uint64_t>(k));
+      double* q = s + 4 * arm;
+      if (current_->cues.found[arm]) {
+        arm_from_hand(model_, arm == 0 ? model_.shoulder_left : model_.shoulder_right,
+                      current_->cues.c.row(arm).transpose(), arm == 0 ? 1.0 : -1.0, rd, q);
+      } else {
+        for (int i = 0; i < 4; ++i)
+          q[i] = model_.lower[4 * arm + i] + rd.uniform() * (model_.upper[4 * arm + i] - model_.lower[4 * arm + i]);
+      }
+      clamp_to_limits(model_, s);
+    }
     for (int i = 0; i < kBodyDof; i += 2) {
       double a, b;
       rng.normal2(a, b);

@@ -275,6 +275,13 @@ class TrackerSettings:
     @n_threads.setter
     def n_threads(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
     @property
+    def redraw_fraction(self) -> float:
+        """
+        recovery: fraction of particles with one arm re-drawn from its triangulated hand per frame (0 off)
+        """
+    @redraw_fraction.setter
+    def redraw_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    @property
     def seed(self) -> int: ...
     @seed.setter
     def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...

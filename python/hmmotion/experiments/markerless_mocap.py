@@ -13,7 +13,8 @@ Printed and written to OUT/markerless_mocap.md:
 - frames per second on one core (CPU time of the whole frame: cues and filter) for 100-2000 particles, with the
   accuracy at each count;
 - recovery: the estimate reset far from the truth (arms raised overhead) in the middle of a reach, frames until the
-  hands are within 5 cm again;
+  hands are within 5 cm again, without and with the recovery option (``--redraw``: particles re-drawn from the poses
+  consistent with the triangulated hands);
 - figures (OUT/markerless_mocap_figures/): the estimate's projected contour over the left image (like Fig. 4.2),
   and the joint angles over time.
 
@@ -68,7 +69,19 @@ def errors(S: np.ndarray, E: np.ndarray, H: np.ndarray, body) -> Dict[str, float
 
 
 def track(
-    rig, frames, S, *, n_particles, cues, seed, n_layers=1, hands="labeled", diffusion=None, reset_at=None, far=None
+    rig,
+    frames,
+    S,
+    *,
+    n_particles,
+    cues,
+    seed,
+    n_layers=1,
+    hands="labeled",
+    diffusion=None,
+    reset_at=None,
+    far=None,
+    redraw=0.0,
 ):
     """Runs a tracker over rendered frames; returns estimates (T, 8), hands (T, 2, 3), head cue errors, CPU s/frame."""
     from hmmotion import perception as P
@@ -80,6 +93,7 @@ def track(
         n_layers=n_layers,
         hands=hands,
         diffusion=diffusion,
+        redraw=redraw,
         random_state=seed,
     )
     tr.reset(S[0], 0.5)
@@ -314,6 +328,12 @@ def main(argv=None) -> int:
     ap.add_argument("--layers", type=int, default=4, help="annealing layers of the working filter")
     ap.add_argument("--diffusion", type=float, default=0.3, help="diffusion std of its first layer (rad)")
     ap.add_argument("--clips", default=None, help="comma-separated DeepMimic clip names")
+    ap.add_argument(
+        "--redraw",
+        type=float,
+        default=0.05,
+        help="recovery option: fraction of particles with one arm re-drawn from its triangulated hand per frame",
+    )
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--act", action="store_true", help="only perceive -> act (the Panda reproduces captured reaches)")
     args = ap.parse_args(argv)
@@ -360,6 +380,8 @@ def main(argv=None) -> int:
         ("annealed", "distance", work),
         ("annealed", "gradient", work),
         ("annealed", "both", work),
+        (f"literal + redraw {args.redraw:g}", "both", dict(literal, redraw=args.redraw)),
+        (f"annealed + redraw {args.redraw:g}", "both", dict(work, redraw=args.redraw)),
     ):
         acc: Dict[str, List[float]] = {}
         heads: List[float] = []
@@ -411,7 +433,12 @@ def main(argv=None) -> int:
 
     Ht = np.array([C.forward_kinematics(rig.body, s)["hand"] for s in S])
     rec_rows = []
-    for label, cfg in (("literal (1 layer)", literal), (f"annealed ({args.layers} layers)", work)):
+    for label, cfg in (
+        ("literal (1 layer)", literal),
+        (f"annealed ({args.layers} layers)", work),
+        (f"literal + redraw {args.redraw:g}", dict(literal, redraw=args.redraw)),
+        (f"annealed + redraw {args.redraw:g}", dict(work, redraw=args.redraw)),
+    ):
         E, H, _, _ = track(
             rig,
             rendered[reach],
@@ -460,7 +487,9 @@ def main(argv=None) -> int:
         table(["filter", "cues", "elevation", "abduction", "elbow", "twist", "hand", "head cue"], cue_rows, 2),
         "",
         f"literal: seed 002's filter as printed (one layer, default diffusion, c_1/c_2 labelled by side); annealed: "
-        f"{args.layers} annealing layers from {args.diffusion} rad diffusion, the cheaper hand pairing.",
+        f"{args.layers} annealing layers from {args.diffusion} rad diffusion, the cheaper hand pairing; + redraw: the "
+        f"recovery option (each frame a fraction {args.redraw:g} of the particles has one arm re-drawn from the poses "
+        "consistent with its triangulated hand).",
         "",
         "Per sequence (both cues):",
         "",

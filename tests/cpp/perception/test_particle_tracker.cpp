@@ -1,6 +1,6 @@
 // The perception area: triangulation of a known point, forward kinematics at known poses, seed 002 eq. 4.1's terms
 // (distance exact, gradient maximal on the true contour), the tracker's determinism (same seed, any thread count),
-// a static scene tracked to its configuration, and typed errors.
+// a static scene tracked to its configuration, the recovery option (re-drawn arms on the hand cues), and typed errors.
 #define BOOST_TEST_MODULE perception_particle_tracker
 #include <boost/test/unit_test.hpp>
 
@@ -180,6 +180,68 @@ BOOST_AUTO_TEST_CASE(a_static_scene_is_tracked_to_its_configuration) {
     BOOST_TEST(std::abs(r.estimate[i] - s[i]) < 0.1,
                "joint " << i << ": " << r.estimate[i] << " vs " << s[i] << " hands "
                         << (r.pose.hand[1] - syn.obs.cues.c.row(1).transpose()).norm());
+}
+
+// the recovery option: the re-drawn arms put their hands on the triangulated hands (before the diffusion, which is
+// ~0 here), the other particles keep theirs; a tracker reset far away re-acquires with it; same result whatever the
+// thread count
+BOOST_AUTO_TEST_CASE(redrawn_arms_put_their_hands_on_the_cues_and_recover_from_a_far_reset) {
+  const UpperBodyModel m;
+  const StereoCalibration c = rig();
+  TrackerSettings st;
+  st.n_particles = 200;
+  st.sigma = Vector::Constant(kBodyDof, 1e-12);
+  st.redraw_fraction = 0.5;  // stride 2: even particles in frame 0, one arm each, alternating
+  const BodyVector s = truth();
+  Synthetic syn(m, c, s, st.likelihood);
+  for (bool& f : syn.obs.cues.found) f = true;
+  ParticleTracker tr(m, c, st);
+  BodyVector far;
+  far << 2.9, 0.3, 0.0, 0.2, 2.9, 0.3, 0.0, 0.2;
+  tr.reset(far, 0.0, 7);
+  tr.step(syn.obs);
+  int on_cue = 0, redrawn = 0;
+  BodyPose p;
+  for (Index k = 0; k < st.n_particles; ++k) {
+    forward_kinematics(m, tr.particles().row(k).data(), p);
+    if (k % 2 == 0) {
+      const int arm = static_cast<int>((k / 2) % 2);
+      ++redrawn;
+      // a swivel whose shoulder angles fall outside the limits is clamped and misses; most do not
+      if ((p.hand[arm] - syn.obs.cues.c.row(arm).transpose()).norm() < 1e-6) ++on_cue;
+      const BodyVector q = tr.particles().row(k).transpose();
+      BOOST_TEST((q.segment<4>(4 * (1 - arm)) - far.segment<4>(4 * (1 - arm))).cwiseAbs().maxCoeff() < 1e-9);
+    } else {
+      BOOST_TEST((tr.particles().row(k).transpose() - far).cwiseAbs().maxCoeff() < 1e-9);
+    }
+  }
+  BOOST_TEST(on_cue > redrawn / 3, on_cue << " of " << redrawn << " re-drawn hands on the cue");
+
+  // recovery: annealed, reset with both arms overhead; with the option both hands within 5 cm after 5 frames;
+  // with and without it, the same estimate for 1 and 2 threads
+  TrackerSettings an;
+  an.n_particles = 300;
+  an.n_layers = 4;
+  an.sigma = Vector::Constant(kBodyDof, 0.3);
+  an.likelihood.hands = HandAssignment::Best;
+  for (double fraction : {0.0, 0.05}) {
+    an.redraw_fraction = fraction;
+    std::vector<BodyVector> runs;
+    for (int threads : {1, 2}) {
+      an.n_threads = threads;
+      ParticleTracker t(m, c, an);
+      t.reset(far, 0.5, 3);
+      for (int f = 0; f < 5; ++f) t.step(syn.obs);
+      runs.push_back(t.result().estimate);
+      if (fraction > 0) {
+        for (int arm = 0; arm < 2; ++arm)
+          BOOST_TEST((t.result().pose.hand[arm] - syn.obs.cues.c.row(arm).transpose()).norm() < 0.05);
+      }
+    }
+    BOOST_TEST((runs[0] - runs[1]).cwiseAbs().maxCoeff() == 0.0);
+  }
+  an.redraw_fraction = 0.6;
+  BOOST_CHECK_THROW(ParticleTracker(m, c, an), InvalidArgument);
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_names_the_argument) {

@@ -8,8 +8,9 @@
 // and both segments hang along -z at s = 0. Body axes: x forward, y to the person's left, z up. The forward
 // kinematics f_i(s) of seed 002 eq. 4.1 are the two hand centres (and the fixed head). The same chain is the MJCF
 // that hmmotion.perception renders (tests/python/test_perception.py checks them against each other). Own chain, not
-// robot::Robot: two 4-hinge chains on a fixed torso are a few rotations each, cheaper than a Pinocchio pass over a URDF
-// (docs/notes/perception.md).
+// robot::Robot (perception sits below robot in the layer order; two 4-hinge chains on a fixed torso are a few
+// rotations each): hmmotion.perception.upper_body_urdf writes the same body as a URDF, and the robot layer's FK on it
+// equals this function to 1e-9 m at random configurations (tests/python/test_perception.py; docs/notes/perception.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -35,7 +35,14 @@ struct TrackerSettings {
   int n_layers = 1;
   double layer_sigma_factor = 0.5;  ///< in (0, 1]
   double layer_beta = 0.5;          ///< in (0, 1]
-  int n_threads = 1;                ///< >= 1; the result does not depend on it
+  /// Recovery (ours, not the paper's; 0 = off, the literal filter): in the first layer of every frame, after the
+  /// resampling, every round(1/redraw_fraction)-th particle (offset by the frame) has one arm (alternating) re-drawn
+  /// from the poses consistent with that arm's triangulated hand c_i: elbow flexion from |c_i - shoulder|, a uniform
+  /// swivel of the elbow about the shoulder-hand line, the shoulder angles from that (clamped to the limits); from the
+  /// uniform prior over the arm's joint limits when the hand is not found. A proposal mixture without the importance
+  /// correction (the weights stay p(z|s)^β). In [0, 0.5].
+  double redraw_fraction = 0.0;
+  int n_threads = 1;  ///< >= 1; the result does not depend on it
   std::uint64_t seed = 0;
   LikelihoodSettings likelihood;
   CueSettings cues;
@@ -92,6 +99,7 @@ class ParticleTracker {
   StereoCalibration calib_;
   TrackerSettings settings_;
   BodyVector sigma_;
+  Index redraw_stride_ = 0;  // every redraw_stride_-th particle re-drawn in layer 0 (0 = off)
   MatrixR particles_, spare_;
   Vector log_w_, p_, cdf_;
   std::vector<std::unique_ptr<Chunk>> chunks_;
