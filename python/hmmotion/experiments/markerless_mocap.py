@@ -394,7 +394,8 @@ def main(argv=None) -> int:
             if cues == "both" and variant == "annealed":
                 per_seq.append([name, len(S)] + [f"{e[k]:.1f}" for k in ("elevation", "abduction", "elbow", "twist")])
                 per_seq[-1].append(f"{e['hand_cm']:.1f}")
-            example.setdefault(name, {})[f"{variant}, {cues}"] = E
+            if "redraw" not in variant:  # the figure keeps the four variants (the recovery rows are in the table)
+                example.setdefault(name, {})[f"{variant}, {cues}"] = E
         m = {k: float(np.mean(v)) for k, v in acc.items()}
         cue_rows.append(
             [variant, cues]
