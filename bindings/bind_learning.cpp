@@ -116,6 +116,10 @@ void hmmotion_bind_learning(py::module_& root) {
   py::enum_<learning::EndCorrection>(m, "EndCorrection", "How MovementLibrary imposes seed 002 eq. 4.14.")
       .value("Projection", learning::EndCorrection::Projection)
       .value("LinearBlend", learning::EndCorrection::LinearBlend);
+  py::enum_<learning::ResidualCorrection>(m, "ResidualCorrection",
+                                          "Whether MovementLibrary makes every example reproduce itself for k > 1.")
+      .value("None_", learning::ResidualCorrection::None)
+      .value("Exact", learning::ResidualCorrection::Exact);
   py::class_<learning::MovementLibrarySettings>(
       m, "MovementLibrarySettings", "Settings of MovementLibrary (cpp/include/hmmotion/learning/movement_library.hpp).")
       .def(py::init<>())
@@ -150,7 +154,10 @@ void hmmotion_bind_learning(py::module_& root) {
       .def_readwrite("bandwidth_candidates", &learning::MovementLibrarySettings::bandwidth_candidates,
                      "candidate k for bandwidth_neighbours = 0 (empty: 1 .. min(NumEx - 1, 10))")
       .def_readwrite("end_correction", &learning::MovementLibrarySettings::end_correction,
-                     "EndCorrection.Projection (literal) or LinearBlend");
+                     "EndCorrection.Projection (literal) or LinearBlend")
+      .def_readwrite(
+          "residual_correction", &learning::MovementLibrarySettings::residual_correction,
+          "ResidualCorrection.None_ (literal) or Exact (k = 1 interpolation of the k-th-neighbour residuals)");
 
   using Lib = learning::MovementLibrary;
   auto query_dict = [](const learning::MovementQueryResult& r) {
@@ -208,6 +215,12 @@ void hmmotion_bind_learning(py::module_& root) {
                              })
       .def_property_readonly("queries", [](const Lib& l) { return to_numpy(l.queries()); })
       .def_property_readonly("bandwidths", [](const Lib& l) { return to_numpy(l.bandwidths()); })
+      .def_property_readonly("residuals",
+                             [](const Lib& l) {
+                               py::list out;
+                               for (const auto& r : l.residuals()) out.append(to_numpy(r));
+                               return out;
+                             })
       .def_property_readonly("bandwidth_neighbours", &Lib::bandwidth_neighbours)
       .def_property_readonly("bandwidth_cv_candidates", &Lib::bandwidth_cv_candidates)
       .def_property_readonly("bandwidth_cv_error", &Lib::bandwidth_cv_error)

@@ -31,6 +31,7 @@ __all__ = [
 
 FORMAT_VERSION = 1
 END_CORRECTIONS = ("projection", "linear")
+RESIDUAL_CORRECTIONS = ("none", "exact")
 
 
 class MovementLibrary(BaseEstimator):
@@ -73,6 +74,11 @@ class MovementLibrary(BaseEstimator):
         How seed 002 eq. 4.14 is imposed on the weighted mean: "projection" (literal: the constrained least-squares
         minimiser, which bends only the first and last spline segments) or "linear" (extension: add the straight-line
         blend (1 - t) e_start + t e_end of the end residuals, sec. 4.5.1's linear path). Both are exact.
+    residual_correction : {"none", "exact"}, default="none"
+        "none" (literal). "exact" (extension): add to the k-th-neighbour weighted mean the literal k = 1 tricube
+        interpolation of its residuals at the examples, sum_i w_i(q) r_i / max(1, sum_i w_i(q)) with
+        r_i = b_i - bbar_k(q_i), so that M(q_i) = M_i holds for every ``bandwidth_neighbours`` (before the end
+        correction, which keeps it).
 
     Attributes
     ----------
@@ -102,6 +108,7 @@ class MovementLibrary(BaseEstimator):
         bandwidth_neighbours=1,
         bandwidth_candidates: Optional[Sequence[int]] = None,
         end_correction: str = "projection",
+        residual_correction: str = "none",
     ):
         self.n_basis = n_basis
         self.cv_candidates = cv_candidates
@@ -113,6 +120,7 @@ class MovementLibrary(BaseEstimator):
         self.bandwidth_neighbours = bandwidth_neighbours
         self.bandwidth_candidates = bandwidth_candidates
         self.end_correction = end_correction
+        self.residual_correction = residual_correction
 
     def _settings(self):
         st = _core.learning.MovementLibrarySettings()
@@ -151,6 +159,10 @@ class MovementLibrary(BaseEstimator):
             _core.learning.EndCorrection.Projection
             if corr == "projection"
             else _core.learning.EndCorrection.LinearBlend
+        )
+        res = check_choice(self.residual_correction, "residual_correction", RESIDUAL_CORRECTIONS)
+        st.residual_correction = (
+            _core.learning.ResidualCorrection.None_ if res == "none" else _core.learning.ResidualCorrection.Exact
         )
         return st
 

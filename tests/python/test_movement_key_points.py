@@ -127,6 +127,38 @@ def test_library_extensions_meet_the_ends_and_report_the_bandwidth_choice(tmp_pa
         MovementLibrary(bandwidth_neighbours=0).fit(ys)
 
 
+def test_exact_residual_correction_reproduces_every_example_with_k_by_leave_one_out(tmp_path):
+    rng = np.random.default_rng(4)
+    ys = reaches(12, rng)
+    kw = dict(n_basis=10, support_widening=2.0, bandwidth_neighbours=4, end_correction="linear")
+    plain = MovementLibrary(**kw).fit(ys)
+    lib = MovementLibrary(**kw, residual_correction="exact").fit(ys)
+    worst_plain = 0.0
+    for i in range(12):
+        b = lib.library_.coefficients[i]
+        worst_plain = max(worst_plain, np.abs(plain.query(plain.queries_[i])["coef"] - b).max())
+        np.testing.assert_allclose(lib.query(lib.queries_[i])["coef"], b, rtol=0, atol=1e-9)
+    assert worst_plain > 1e-3  # k = 4 alone does not reproduce the examples
+    # the residuals are r_i = b_i - (the uncorrected k = 4 weighted mean at q_i), that of constrain_ends=False
+    raw = MovementLibrary(**kw, constrain_ends=False).fit(ys)
+    for i in range(12):
+        np.testing.assert_allclose(
+            lib.library_.residuals[i], lib.library_.coefficients[i] - raw.query(raw.queries_[i])["coef"], atol=1e-12
+        )
+    for _ in range(5):
+        a, b = rng.normal(size=3), 2 + rng.normal(size=3)
+        g = lib.generate(a, b, 79.0, n_samples=60)
+        np.testing.assert_allclose(g[0], a, atol=1e-9)
+        np.testing.assert_allclose(g[-1], b, atol=1e-9)
+    lib.save(tmp_path / "lib.json")
+    back = MovementLibrary.load(tmp_path / "lib.json")
+    assert back.residual_correction == "exact"
+    q = lib.make_query(ys[0][0] + 0.1, ys[0][-1], 79.0)
+    np.testing.assert_array_equal(back.query(q)["coef"], lib.query(q)["coef"])
+    with pytest.raises(hmmotion.InvalidArgumentError, match="residual_correction"):
+        MovementLibrary(residual_correction="approximate").fit(ys)
+
+
 def test_key_points_experiment_quick(tmp_path):
     from hmmotion.experiments import key_points
 

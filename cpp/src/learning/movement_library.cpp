@@ -113,6 +113,14 @@ MovementLibrary::MovementLibrary(std::vector<MatrixR> coef, MatrixR queries, con
   HMMOTION_CHECK_ARG(settings.bandwidth_neighbours >= 0, "bandwidth_neighbours",
                      "expected 1 (seed 002 eq. 4.18), k > 1, or 0 (leave-one-out), got ",
                      settings.bandwidth_neighbours);
+  HMMOTION_CHECK_ARG(settings.end_correction == EndCorrection::Projection ||
+                         settings.end_correction == EndCorrection::LinearBlend,
+                     "end_correction", "expected Projection or LinearBlend, got ",
+                     static_cast<int>(settings.end_correction));
+  HMMOTION_CHECK_ARG(settings.residual_correction == ResidualCorrection::None ||
+                         settings.residual_correction == ResidualCorrection::Exact,
+                     "residual_correction", "expected None or Exact, got ",
+                     static_cast<int>(settings.residual_correction));
   for (Index c : settings.bandwidth_candidates)
     HMMOTION_CHECK_ARG(c >= 1, "bandwidth_candidates", "expected candidates >= 1, got ", c);
   dist_.resize(n, n);
@@ -167,6 +175,17 @@ MovementLibrary::MovementLibrary(std::vector<MatrixR> coef, MatrixR queries, con
     }
   }
   a_ = bandwidths_for(k_, -1);
+  if (settings.residual_correction == ResidualCorrection::Exact) {
+    // r_i = b_i - bbar_k(q_i), the same computation query() does at q_i (the widening is 1 there: min_i d_i = 0)
+    a1_ = bandwidths_for(1, -1);
+    MovementQueryResult r;
+    std::vector<MatrixR> res(n);
+    for (Index i = 0; i < n; ++i) {
+      answer(queries_.row(i).transpose(), a_, -1, r, false);  // example i has weight K(0) = 1: always an answer
+      res[i] = coef_[i] - r.coef;
+    }
+    residuals_ = std::move(res);  // non-empty from here on: answer() applies the correction
+  }
 }
 
 Vector MovementLibrary::bandwidths_for(Index k, Index exclude) const {
@@ -195,6 +214,15 @@ void MovementLibrary::check_query(const Eigen::Ref<const Vector>& q) const {
                      q(2 * dim_));
 }
 
+double MovementLibrary::raw_distance(const Eigen::Ref<const Vector>& q, Index i) const {
+  double s2 = 0.0;
+  for (Index k = 0; k < q.size(); ++k) {
+    const double v = scale_(k) * (q(k) - queries_(i, k));
+    s2 += v * v;
+  }
+  return std::sqrt(s2);
+}
+
 double MovementLibrary::distance(Index i, const Vector& q) const {
   check_query(q);
   HMMOTION_CHECK_ARG(i >= 0 && i < n_examples(), "i", "expected an example index in [0, ", n_examples(), "), got ", i);
@@ -214,8 +242,8 @@ void MovementLibrary::query(const Eigen::Ref<const Vector>& q, MovementQueryResu
 }
 
 bool MovementLibrary::answer(const Eigen::Ref<const Vector>& q, const Vector& a, Index exclude,
-                             MovementQueryResult& out) const {
-  const Index n = n_examples(), N = n_basis(), D = dim_, Q = query_size();
+                             MovementQueryResult& out, bool finish) const {
+  const Index n = n_examples(), N = n_basis(), D = dim_;
   out.weights.resize(n);
   double dmin = std::numeric_limits<double>::infinity();
   for (Index i = 0; i < n; ++i) {
@@ -223,12 +251,7 @@ bool MovementLibrary::answer(const Eigen::Ref<const Vector>& q, const Vector& a,
       out.weights(i) = std::numeric_limits<double>::infinity();
       continue;
     }
-    double s2 = 0.0;
-    for (Index k = 0; k < Q; ++k) {
-      const double v = scale_(k) * (q(k) - queries_(i, k));
-      s2 += v * v;
-    }
-    const double d = std::isinf(a(i)) ? 0.0 : std::sqrt(s2) / a(i);  // seed 002 eq. 4.16
+    const double d = std::isinf(a(i)) ? 0.0 : raw_distance(q, i) / a(i);  // seed 002 eq. 4.16
     out.weights(i) = d;
     dmin = std::min(dmin, d);
   }
@@ -248,6 +271,17 @@ bool MovementLibrary::answer(const Eigen::Ref<const Vector>& q, const Vector& a,
   for (Index i = 0; i < n; ++i)
     if (out.weights(i) > 0.0) out.coef.noalias() += (out.weights(i) / W) * coef_[i];
   out.duration = q(2 * D);
+  if (!finish) return true;
+  if (!residuals_.empty() && exclude < 0) {
+    // + sum_i w_i(q) r_i / max(1, sum_i w_i(q)), w_i the literal k = 1 tricube weights (no widening)
+    double W1 = 0.0;
+    for (Index i = 0; i < n; ++i) W1 += tricube(std::isinf(a1_(i)) ? 0.0 : raw_distance(q, i) / a1_(i));
+    const double denom = std::max(1.0, W1);
+    for (Index i = 0; i < n; ++i) {
+      const double w = tricube(std::isinf(a1_(i)) ? 0.0 : raw_distance(q, i) / a1_(i));
+      if (w > 0.0) out.coef.noalias() += (w / denom) * residuals_[i];
+    }
+  }
   if (!settings_.constrain_ends) return true;
   // seed 002 eq. 4.14: C b = E, C = [B(0); B(1)]; residuals r = C bbar - E per dimension
   for (Index d = 0; d < D; ++d) {

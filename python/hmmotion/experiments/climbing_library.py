@@ -39,13 +39,13 @@ from hmmotion.experiments.movement_library import (
     METHODS,
     PEER_METHODS,
     dmp_generate,
-    extended_library,
     gmr_generate,
     hmm_generate,
+    library_columns,
     promp_generate,
+    self_rows,
 )
 from hmmotion.metrics import generation_error
-from hmmotion.movement import MovementLibrary
 
 PEERS = ("movement_primitives", "gmr")
 HANDS = {"left": 8, "right": 27}
@@ -104,20 +104,10 @@ def transports(climbs):
 
 def fold_cell(train, train_T, y, n, n_basis, widening, K, n_iter, seed):
     """Every method's generation of the held-out transport ``y`` (T x 3, mm) from the examples ``train``
-    (time-normalised to n frames, durations ``train_T`` in frames): {method: (n, 3)}, library failed."""
+    (time-normalised to n frames, durations ``train_T`` in frames): {method: (n, 3)}, library failed,
+    {library column: self_error}."""
     start, end, T = y[0], y[-1], float(y.shape[0] - 1)
-    gens = {}
-    lib = MovementLibrary(n_basis=n_basis).fit(train, durations=train_T)
-    q = lib.make_query(start, end, T)
-    failed = False
-    try:
-        gens["library"] = lib.generate_query(q, n)
-    except hmmotion.InvalidArgumentError:
-        failed = True
-    gens["library-w"] = MovementLibrary(n_basis=n_basis, support_widening=widening).fit(train, durations=train_T)
-    gens["library-w"] = gens["library-w"].generate_query(q, n)
-    for m, k, corr in (("library-k", "loo", "projection"), ("library-l", 1, "linear"), ("library-x", "loo", "linear")):
-        gens[m] = extended_library(n_basis, widening, k, corr).fit(train, durations=train_T).generate_query(q, n)
+    lib, q, gens, failed, selfe = library_columns(train, train_T, start, end, T, n, n_basis, widening)
     gens["promp"] = promp_generate(train, start, end, n)
     d = np.linalg.norm(lib.queries_ - q, axis=1)
     near = train[int(np.argmin(d))]
@@ -125,7 +115,7 @@ def fold_cell(train, train_T, y, n, n_basis, widening, K, n_iter, seed):
     gens["dmp-mean"] = dmp_generate(np.mean(train, axis=0), start, end, n)
     gens["gmr"] = gmr_generate(train, lib.queries_, q, n_basis, n, seed)
     gens["hmm"] = hmm_generate(train, start, end, n, T / (n - 1), K, n_iter, seed)
-    return {k: np.asarray(v, dtype=float) for k, v in gens.items()}, failed
+    return {k: np.asarray(v, dtype=float) for k, v in gens.items()}, failed, selfe
 
 
 def run(args, scheduler=None):
@@ -158,9 +148,12 @@ def report(args, items, folds, outs, elapsed):
     err = {m: [] for m in METHODS}
     ends = {m: [] for m in METHODS}
     failed = 0
-    for i, (gens, lib_failed) in zip(folds, outs):
+    selfe = {m: [] for m in LIBRARY_METHODS}
+    for i, (gens, lib_failed, self_i) in zip(folds, outs):
         y = items[i]["path"]
         failed += int(lib_failed)
+        for m, v in self_i.items():
+            selfe[m].append(v)
         for m, g in gens.items():
             err[m].append(generation_error(y, g))
             ends[m].append((np.linalg.norm(g[0] - y[0]), np.linalg.norm(g[-1] - y[-1])))
@@ -199,6 +192,9 @@ def report(args, items, folds, outs, elapsed):
             table(["library", *PEER_METHODS, "hmm", "best peer"], ratio_rows),
             "Start and end errors (mm), max over folds.",
             table(["method", "start max", "end max"], end_rows),
+            "M(q_i) = M_i: max over every fold's training examples of max |b(q_i) - b_i| (mm, spline coefficients); "
+            "issue 16's target is 1e-9.",
+            table(["library", "max abs", "<= 1e-9"], self_rows(selfe)),
         ]
     )
     return text
@@ -222,12 +218,13 @@ def plot(items, folds, outs, folder: Path):
     ax.set_zlabel("z (m)")
     styles = {
         "library-x": ("orange", "-"),
+        "library-e": ("brown", "--"),
         "library-w": ("r", "-"),
         "gmr": ("m", ":"),
         "dmp-near": ("c", "--"),
         "promp": ("g", "--"),
     }
-    for k, (i, (gens, _)) in enumerate(list(zip(folds, outs))[:2]):
+    for k, (i, (gens, _, _)) in enumerate(list(zip(folds, outs))[:2]):
         y = items[i]["path"]
         ax = fig.add_subplot(1, 3, 2 + k, projection="3d")
         ax.plot(y[:, 0], y[:, 1], y[:, 2], "k", lw=2, label="recorded")

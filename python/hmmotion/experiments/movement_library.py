@@ -14,7 +14,11 @@ time-normalised to --frames frames and is told the held-out start and end:
   to the k-th nearest example, k chosen by leave-one-out over the 6 training examples, inside the fold) and
   end_correction = "linear" (eq. 4.14 imposed by the straight-line blend of the end residuals); the ablations
   "library-k" (widening + k by leave-one-out, the literal projection) and "library-l" (widening + the linear end
-  correction, the literal k = 1).
+  correction, the literal k = 1); "library-e": library-x with residual_correction = "exact" (the k = 1 tricube
+  interpolation of the k-th-neighbour residuals at the examples, so that every example reproduces itself: the
+  configuration meant to meet both of issue 16's targets). The 'M(q_i) = M_i' table gives, per library column,
+  the largest |b(q_i) - b_i| over every fold's training examples (spline coefficients in mm; the B-splines sum
+  to 1, so it bounds the sampled difference).
 - promp: movement_primitives' ProMP (20 weights per dimension, its default recipe: imitate all demonstrations),
   conditioned on the start at t = 0 and on the end at t = 1 (condition_position twice, as its documentation does
   for via-points).
@@ -48,9 +52,28 @@ from hmmotion.movement import MovementLibrary
 
 PEERS = ("movement_primitives", "gmr")
 QUICK_SHAPES = ("Angle", "CShape", "Sine")
-METHODS = ("library", "library-w", "library-k", "library-l", "library-x", "promp", "dmp-near", "dmp-mean", "gmr", "hmm")
+METHODS = (
+    "library",
+    "library-w",
+    "library-k",
+    "library-l",
+    "library-x",
+    "library-e",
+    "promp",
+    "dmp-near",
+    "dmp-mean",
+    "gmr",
+    "hmm",
+)
 PEER_METHODS = ("promp", "dmp-near", "dmp-mean", "gmr")
-LIBRARY_METHODS = ("library", "library-w", "library-k", "library-l", "library-x")
+LIBRARY_METHODS = ("library", "library-w", "library-k", "library-l", "library-x", "library-e")
+#: the extension columns: (column, bandwidth_neighbours, end_correction, residual_correction)
+EXTENSIONS = (
+    ("library-k", "loo", "projection", "none"),
+    ("library-l", 1, "linear", "none"),
+    ("library-x", "loo", "linear", "none"),
+    ("library-e", "loo", "linear", "exact"),
+)
 
 
 def _config(quick: bool) -> dict:
@@ -114,28 +137,36 @@ def hmm_generate(train, start, end, n, dt, K, n_iter, seed):
     return m.generate(n_frames=n, start=start, end=end)
 
 
-def extended_library(n_basis, widening, bandwidth_neighbours="loo", end_correction="linear"):
+def extended_library(
+    n_basis, widening, bandwidth_neighbours="loo", end_correction="linear", residual_correction="none"
+):
     """The library with the named extensions (the "library-x" column by default): widened support, k by
-    leave-one-out, linear end correction."""
+    leave-one-out, linear end correction (and, "library-e", the exact residual correction)."""
     return MovementLibrary(
         n_basis=n_basis,
         support_widening=widening,
         bandwidth_neighbours=bandwidth_neighbours,
         end_correction=end_correction,
+        residual_correction=residual_correction,
     )
+
+
+def self_error(lib) -> float:
+    """max_i max |b(q_i) - b_i| of a fitted library (M(q_i) = M_i of issue 16's first target, in the data's unit)."""
+    core = lib.library_
+    return max(float(np.abs(core.query(q)["coef"] - b).max()) for q, b in zip(core.queries, core.coefficients))
 
 
 # ---- run ---------------------------------------------------------------------------------------------------
 
 
-def fold_cell(train, y, T, dt, n, n_basis, widening, K, n_iter, seed):
-    """Grid cell ("shape", name, "fold", i): every method's generation of the held-out demonstration ``y`` from
-    the library of ``train``, as plain data ({method: (n, 2) array}, library failed). Pure: the seeds are fixed
-    arguments, so where and in which order the cells run cannot change a result."""
-    start, end = y[0], y[-1]
+def library_columns(train, durations, start, end, T, n, n_basis, widening):
+    """Every library column's generation for the query [start, end, T] from the examples ``train`` (durations
+    ``durations``): the literal library (for its query points), {column: (n, D)}, literal failed (no kernel
+    support), {column: :func:`self_error`}."""
     gens = {}
-    durations = np.full(len(train), T)
     lib = MovementLibrary(n_basis=n_basis).fit(train, durations=durations)
+    selfe = {"library": self_error(lib)}
     q = lib.make_query(start, end, T)
     failed = False
     try:
@@ -144,9 +175,21 @@ def fold_cell(train, y, T, dt, n, n_basis, widening, K, n_iter, seed):
         failed = True
     libw = MovementLibrary(n_basis=n_basis, support_widening=widening).fit(train, durations=durations)
     gens["library-w"] = libw.generate_query(q, n)
-    for m, k, corr in (("library-k", "loo", "projection"), ("library-l", 1, "linear"), ("library-x", "loo", "linear")):
-        lib_m = extended_library(n_basis, widening, k, corr).fit(train, durations=durations)
+    selfe["library-w"] = self_error(libw)
+    for m, k, corr, res in EXTENSIONS:
+        lib_m = extended_library(n_basis, widening, k, corr, res).fit(train, durations=durations)
         gens[m] = lib_m.generate_query(q, n)
+        selfe[m] = self_error(lib_m)
+    return lib, q, gens, failed, selfe
+
+
+def fold_cell(train, y, T, dt, n, n_basis, widening, K, n_iter, seed):
+    """Grid cell ("shape", name, "fold", i): every method's generation of the held-out demonstration ``y`` from
+    the library of ``train``, as plain data ({method: (n, 2) array}, library failed, {library column:
+    :func:`self_error`}). Pure: the seeds are fixed arguments, so where and in which order the cells run cannot
+    change a result."""
+    start, end = y[0], y[-1]
+    lib, q, gens, failed, selfe = library_columns(train, np.full(len(train), T), start, end, T, n, n_basis, widening)
     gens["promp"] = promp_generate(train, start, end, n)
     starts = np.array([d[0] for d in train])
     near = train[int(np.argmin(np.linalg.norm(starts - start, axis=1)))]
@@ -154,7 +197,12 @@ def fold_cell(train, y, T, dt, n, n_basis, widening, K, n_iter, seed):
     gens["dmp-mean"] = dmp_generate(np.mean(train, axis=0), start, end, n)
     gens["gmr"] = gmr_generate(train, lib.queries_, q, n_basis, n, seed)
     gens["hmm"] = hmm_generate(train, start, end, n, dt, K, n_iter, seed)
-    return {k: np.asarray(v, dtype=float) for k, v in gens.items()}, failed
+    return {k: np.asarray(v, dtype=float) for k, v in gens.items()}, failed, selfe
+
+
+def self_rows(selfe):
+    """The 'M(q_i) = M_i' table rows from {library column: [self_error per fold]}."""
+    return [[m, f"{max(selfe[m]):.2e}", "yes" if max(selfe[m]) <= 1e-9 else "no"] for m in LIBRARY_METHODS]
 
 
 def run(cfg, args, scheduler=None):
@@ -170,6 +218,7 @@ def run(cfg, args, scheduler=None):
     err = {m: {s: [] for s in names} for m in METHODS}
     ends = {m: [] for m in METHODS}
     failed = {s: 0 for s in names}
+    selfe = {m: [] for m in LIBRARY_METHODS}
     examples = {}
     cells, held = [], []
     for name in names:
@@ -184,18 +233,20 @@ def run(cfg, args, scheduler=None):
             cells.append(Cell(("shape", name, "fold", i), fold_cell, args_i))
             held.append((name, i, train, full[i]))
     outs = run_grid(cells, scheduler, desc="LASA folds", progress=True)
-    for (name, i, train, y), (gens, lib_failed) in zip(held, outs):
+    for (name, i, train, y), (gens, lib_failed, self_i) in zip(held, outs):
         start, end = y[0], y[-1]
         failed[name] += int(lib_failed)
+        for m, v in self_i.items():
+            selfe[m].append(v)
         for m, g in gens.items():
             err[m][name].append(generation_error(y, g))
             ends[m].append((np.linalg.norm(g[0] - start), np.linalg.norm(g[-1] - end)))
         if i == cfg["folds"][0]:
             examples[name] = (train, y, gens)
-    return names, err, ends, failed, examples
+    return names, err, ends, failed, examples, selfe
 
 
-def report(cfg, args, names, err, ends, failed, elapsed):
+def report(cfg, args, names, err, ends, failed, elapsed, selfe):
     def mean_of(m, s):
         return float(np.mean(err[m][s])) if err[m][s] else float("nan")
 
@@ -238,6 +289,9 @@ def report(cfg, args, names, err, ends, failed, elapsed):
             table(["library", *PEER_METHODS, "hmm", "best peer"], ratio_rows),
             "Start and end errors (mm): max and mean over folds.",
             table(["method", "start max", "end max", "start mean", "end mean"], end_rows),
+            "M(q_i) = M_i: max over every fold's training examples of max |b(q_i) - b_i| (mm, spline coefficients); "
+            "issue 16's target is 1e-9.",
+            table(["library", "max abs", "<= 1e-9"], self_rows(selfe)),
         ]
     )
     return text, overall, best_peer
@@ -257,6 +311,7 @@ def plot(examples, folder: Path):
     styles = {
         "library-w": ("r", "-", 2),
         "library-x": ("orange", "-", 2),
+        "library-e": ("brown", "--", 1.5),
         "promp": ("g", "--", 1),
         "dmp-near": ("c", "--", 1),
         "gmr": ("m", ":", 1.5),
@@ -331,8 +386,8 @@ def main(argv=None) -> int:
     if a.shapes:
         cfg["shapes"] = tuple(a.shapes.split(","))
     t0 = time.perf_counter()
-    names, err, ends, failed, examples = run(cfg, a, a.scheduler)
-    text, overall, best = report(cfg, a, names, err, ends, failed, time.perf_counter() - t0)
+    names, err, ends, failed, examples, selfe = run(cfg, a, a.scheduler)
+    text, overall, best = report(cfg, a, names, err, ends, failed, time.perf_counter() - t0, selfe)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "movement_library.md").write_text(text + "\n")

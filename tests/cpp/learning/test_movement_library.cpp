@@ -416,3 +416,111 @@ BOOST_AUTO_TEST_CASE(bandwidth_by_leave_one_out) {
   const MovementLibrary dflt(views(ys), T, MatrixR(), st);
   BOOST_TEST(dflt.bandwidth_cv_candidates().size() == 10u);  // 1 .. min(14, 10)
 }
+
+BOOST_AUTO_TEST_CASE(exact_residual_correction_reproduces_the_examples_for_k_above_one) {
+  Rng rng(14);
+  Vector T;
+  const auto ys = reaches(25, 90, rng, T);
+  for (const EndCorrection corr : {EndCorrection::Projection, EndCorrection::LinearBlend}) {
+    MovementLibrarySettings st;
+    st.fit.n_basis = 12;
+    st.support_widening = 2.0;
+    st.bandwidth_neighbours = 4;
+    st.end_correction = corr;
+    const MovementLibrary plain(views(ys), T, MatrixR(), st);
+    st.residual_correction = ResidualCorrection::Exact;
+    const MovementLibrary lib(views(ys), T, MatrixR(), st);
+    BOOST_TEST(plain.residuals().empty());
+    BOOST_TEST(lib.residuals().size() == 25u);
+    const Index n = lib.n_examples(), N = lib.n_basis();
+    double worst_plain = 0.0;
+    for (Index i = 0; i < n; ++i) {
+      const Vector qi = lib.queries().row(i).transpose();
+      // k = 4 alone does not reproduce example i; the correction does, to rounding
+      worst_plain = std::max(worst_plain, (plain.query(qi).coef - lib.coefficients()[i]).cwiseAbs().maxCoeff());
+      BOOST_TEST((lib.query(qi).coef - lib.coefficients()[i]).cwiseAbs().maxCoeff() < 1e-9);
+      const MatrixR m = lib.generate(qi, 90);
+      BOOST_TEST((m - ys[i]).rowwise().norm().mean() < 0.05);  // the fitted example, close to its samples
+    }
+    BOOST_TEST(worst_plain > 1e-3);
+    // a dense computation of the file comment's formula: LWR_k, + k = 1 residual interpolation, + eq. 4.14
+    // (the projection by a KKT solve, the linear blend by its definition)
+    Vector a1(n), ak(n);
+    for (Index i = 0; i < n; ++i) {
+      std::vector<double> d;
+      for (Index j = 0; j < n; ++j)
+        if (j != i) d.push_back((lib.queries().row(i) - lib.queries().row(j)).norm());
+      std::sort(d.begin(), d.end());
+      a1(i) = d[0];
+      ak(i) = d[3];
+    }
+    BOOST_TEST((lib.bandwidths() - ak).cwiseAbs().maxCoeff() == 0.0);
+    auto mean_k = [&](const Vector& q, double& s) {
+      Vector d(n);
+      for (Index i = 0; i < n; ++i) d(i) = (q.transpose() - lib.queries().row(i)).norm() / ak(i);
+      s = std::max(1.0, 2.0 * d.minCoeff());
+      MatrixR b = MatrixR::Zero(N, 3);
+      double W = 0.0;
+      for (Index i = 0; i < n; ++i) {
+        const double w = MovementLibrary::tricube(d(i) / s);
+        b += w * lib.coefficients()[i];
+        W += w;
+      }
+      return MatrixR(b / W);
+    };
+    std::vector<MatrixR> r(n);
+    double s = 0.0;
+    for (Index i = 0; i < n; ++i) {
+      r[i] = lib.coefficients()[i] - mean_k(Vector(lib.queries().row(i).transpose()), s);
+      BOOST_TEST(s == 1.0);
+      BOOST_TEST((r[i] - lib.residuals()[i]).cwiseAbs().maxCoeff() < 1e-12);
+    }
+    Matrix C(2, N);
+    C.row(0) = lib.basis().basis(0.0);
+    C.row(1) = lib.basis().basis(1.0);
+    for (int t = 0; t < 40; ++t) {
+      Vector q = lib.queries().row(t % n).transpose();
+      q.head(6).array() += (t < 20 ? 0.05 : 0.4) * rng.normal();  // near an example (inside its k = 1 support) and far
+      MatrixR b = mean_k(q, s);
+      double W1 = 0.0;
+      Vector w1(n);
+      for (Index i = 0; i < n; ++i)
+        W1 += (w1(i) = MovementLibrary::tricube((q.transpose() - lib.queries().row(i)).norm() / a1(i)));
+      for (Index i = 0; i < n; ++i) b += (w1(i) / std::max(1.0, W1)) * r[i];
+      MatrixR expect(N, 3);
+      for (Index d = 0; d < 3; ++d) {
+        const Eigen::Vector2d e(q(d), q(3 + d));
+        if (corr == EndCorrection::Projection) {
+          Matrix K = Matrix::Zero(N + 2, N + 2);
+          K.topLeftCorner(N, N).setIdentity();
+          K.topRightCorner(N, 2) = C.transpose();
+          K.bottomLeftCorner(2, N) = C;
+          Vector rhs(N + 2);
+          rhs << b.col(d), e;
+          expect.col(d) = K.partialPivLu().solve(rhs).head(N);
+        } else {
+          const Eigen::Vector2d res = C * b.col(d) - e;
+          Vector g(N);
+          for (Index k = 0; k < N; ++k) g(k) = (k - 1.0) / (N - 3.0);
+          expect.col(d) = b.col(d) - (Vector::Ones(N) - g) * res(0) - g * res(1);
+        }
+      }
+      const MovementQueryResult got = lib.query(q);
+      BOOST_TEST((got.coef - expect).cwiseAbs().maxCoeff() < 1e-9);
+      const MatrixR m = lib.basis().sample(got.coef, 41);
+      BOOST_TEST((m.row(0) - q.head(3).transpose()).cwiseAbs().maxCoeff() < 1e-9);
+      BOOST_TEST((m.row(40) - q.segment(3, 3).transpose()).cwiseAbs().maxCoeff() < 1e-9);
+    }
+  }
+  // the setting is validated
+  MovementLibrarySettings bad;
+  bad.fit.n_basis = 12;
+  bad.residual_correction = static_cast<ResidualCorrection>(7);
+  std::string arg = "none";
+  try {
+    const MovementLibrary l(views(ys), T, MatrixR(), bad);
+  } catch (const InvalidArgument& e) {
+    arg = e.argument();
+  }
+  BOOST_TEST(arg == "residual_correction");
+}

@@ -18,7 +18,11 @@
 // (bandwidth_neighbours = 0); with k > 1 M(q_i) = M_i holds only approximately. end_correction = LinearBlend imposes
 // seed 002 eq. 4.14 by adding the straight-line blend (1 - t) e_0 + t e_1 of the start and end residuals (the
 // correction of sec. 4.5.1's linear path) instead of the minimum-norm projection, which bends only the first and
-// last spline segments.
+// last spline segments. residual_correction = Exact restores M(q_i) = M_i for any k: the weighted mean with the
+// k-th-neighbour bandwidths, bbar_k(q), is corrected by the literal k = 1 tricube interpolation of its residuals at
+// the examples, bbar(q) = bbar_k(q) + sum_i w_i(q) r_i / max(1, sum_i w_i(q)), r_i = b_i - bbar_k(q_i),
+// w_i(q) = K(||S (q - q_i)|| / a1_i) with a1_i of seed 002 eq. 4.18 (k = 1); at q = q_j only w_j = 1 is nonzero, so
+// bbar(q_j) = b_j, and seed 002 eq. 4.14 is then imposed as above (either correction leaves b_j unchanged).
 #pragma once
 
 #include <vector>
@@ -35,6 +39,14 @@ enum class EndCorrection : int {
   Projection = 0,
   /// extension: bbar + g (x) e_1 + (1 - g) (x) e_0, e = the start/end residuals, g the spline coefficients of t
   LinearBlend = 1,
+};
+
+/// Whether the k-th-neighbour weighted mean is corrected so that every example reproduces itself.
+enum class ResidualCorrection : int {
+  /// literal (and the k > 1 extension as it is): no correction
+  None = 0,
+  /// extension: + the k = 1 tricube interpolation of the residuals r_i = b_i - bbar_k(q_i) (see the file comment)
+  Exact = 1,
 };
 
 struct MovementLibrarySettings {
@@ -59,6 +71,10 @@ struct MovementLibrarySettings {
   std::vector<Index> bandwidth_candidates;
   /// How seed 002 eq. 4.14 is imposed (when constrain_ends).
   EndCorrection end_correction = EndCorrection::Projection;
+  /// None (literal) or Exact: M(q_i) = M_i for every k (the residual interpolation of the file comment, applied
+  /// before seed 002 eq. 4.14). With bandwidth_neighbours = 0 the leave-one-out choice of k scores the uncorrected
+  /// mean (a held-out example has no residual).
+  ResidualCorrection residual_correction = ResidualCorrection::None;
 };
 
 /// Scratch of one query; reuse it across queries (no allocation after the first for the same library).
@@ -78,6 +94,7 @@ class MovementLibrary {
   /// Builds the library from examples (T_i x D, T_i >= N), their durations T_i (> 0, one per example) and
   /// optional user query features (NumEx x F; 0 rows means F = 0). Throws InvalidArgument naming "examples"
   /// (empty library, shapes, non-finite), "durations", "features", "query_scale", "support_widening", or
+  /// "end_correction" or "residual_correction" (not a listed value), or
   /// "examples" when two examples have the same query point (a_i = 0, seed 002 eq. 4.16 needs a_i > 0).
   MovementLibrary(const SeqList& examples, const Vector& durations, const MatrixR& features,
                   const MovementLibrarySettings& settings);
@@ -93,6 +110,8 @@ class MovementLibrary {
   const std::vector<MatrixR>& coefficients() const { return coef_; }
   const MatrixR& queries() const { return queries_; }  ///< q_i, one per row
   const Vector& bandwidths() const { return a_; }      ///< a_i of seed 002 eq. 4.18 (inf for a single example)
+  /// r_i = b_i - bbar_k(q_i) (N x D each) with residual_correction = Exact; empty otherwise.
+  const std::vector<MatrixR>& residuals() const { return residuals_; }
   /// The k used for a_i (settings().bandwidth_neighbours, or the leave-one-out choice when that is 0).
   Index bandwidth_neighbours() const { return k_; }
   /// The leave-one-out candidates and their errors (mean over examples of the mean Euclidean distance between the
@@ -121,11 +140,15 @@ class MovementLibrary {
   MovementLibrary(std::vector<MatrixR> coef, MatrixR queries, const MovementLibrarySettings& settings,
                   trajectory::BSplineFitResult fit);
   void check_query(const Eigen::Ref<const Vector>& q) const;
+  /// ||S (q - q_i)||
+  double raw_distance(const Eigen::Ref<const Vector>& q, Index i) const;
   /// a_j for every example j != exclude with k-th nearest neighbours among the examples other than j and exclude
   /// (inf where there is none; a_exclude = inf).
   Vector bandwidths_for(Index k, Index exclude) const;
   /// The answer for q from the examples other than exclude with bandwidths a; false when no example has weight.
-  bool answer(const Eigen::Ref<const Vector>& q, const Vector& a, Index exclude, MovementQueryResult& out) const;
+  /// finish = false stops at the weighted mean (no residual correction, no seed 002 eq. 4.14).
+  bool answer(const Eigen::Ref<const Vector>& q, const Vector& a, Index exclude, MovementQueryResult& out,
+              bool finish = true) const;
 
   MovementLibrarySettings settings_;
   trajectory::UniformCubicBSpline basis_;
@@ -133,9 +156,11 @@ class MovementLibrary {
   std::vector<MatrixR> coef_;
   MatrixR queries_;
   Index dim_ = 0;
-  Vector scale_;  // S, length Q
-  Vector a_;      // a_i
-  Index k_ = 1;   // the bandwidth neighbours used
+  Vector scale_;                    // S, length Q
+  Vector a_;                        // a_i
+  Vector a1_;                       // a_i with k = 1 (residual_correction = Exact)
+  std::vector<MatrixR> residuals_;  // r_i (residual_correction = Exact)
+  Index k_ = 1;                     // the bandwidth neighbours used
   std::vector<Index> k_candidates_;
   std::vector<double> k_error_;
   MatrixR dist_;                           // ||S (q_i - q_j)||
