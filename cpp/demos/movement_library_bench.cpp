@@ -1,12 +1,14 @@
 // Movement-library query time from C++ alone (seed 002 eqs. 4.13-4.18): 30 examples, N = 20 splines, 3-D, the
 // issue's target case (<= 50 us per query), plus a few other sizes.
-//   hmmotion_movement_library_bench [min_seconds_per_case]
-// prints one line per case: n_examples N D microseconds_per_query (the median of 5 repeats)
+//   hmmotion_movement_library_bench [min_seconds_per_case] [literal|e]
+// prints one line per case: n_examples N D microseconds_per_query (the median of 5 repeats); `e` times the
+// library-e configuration of the experiments (k by leave-one-out, LinearBlend ends, Exact residuals)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "hmmotion/core/rng.hpp"
@@ -17,11 +19,13 @@ using namespace hmmotion::learning;
 
 int main(int argc, char** argv) {
   const double min_time = argc > 1 ? std::atof(argv[1]) : 0.2;
+  const bool library_e = argc > 2 && std::string(argv[2]) == "e";
   struct Case {
     int n;
     Index N, D;
   };
-  std::printf("# n_examples N D us_per_query (support_widening = 2, queries between random pairs of examples)\n");
+  std::printf("# n_examples N D us_per_query (support_widening = 2, queries between random pairs of examples%s)\n",
+              library_e ? "; library-e: k by leave-one-out, LinearBlend ends, Exact residuals" : "");
   for (Case c : {Case{30, 20, 3}, Case{10, 20, 3}, Case{100, 20, 3}, Case{30, 40, 7}}) {
     Rng rng(1);
     std::vector<MatrixR> ys;
@@ -46,6 +50,11 @@ int main(int argc, char** argv) {
     MovementLibrarySettings st;
     st.fit.n_basis = c.N;
     st.support_widening = 2.0;
+    if (library_e) {
+      st.bandwidth_neighbours = 0;
+      st.end_correction = EndCorrection::LinearBlend;
+      st.residual_correction = ResidualCorrection::Exact;
+    }
     const MovementLibrary lib(v, T, MatrixR(), st);
     std::vector<Vector> qs;
     for (int k = 0; k < 64; ++k) {
