@@ -49,6 +49,7 @@ __all__ = [
     "geom_poses",
     "find_chromium",
     "screenshot",
+    "robot_coverage",
     "available",
     "robot_trajectory_scene",
     "view_trajectory",
@@ -321,6 +322,7 @@ class MotionViewer:
         self.times = t[keep] - t[0]
         if not 0 <= int(frame) < len(keep):
             raise InvalidArgumentError(f"frame: expected 0 <= frame < {len(keep)}, got {frame!r}")
+        self._robot_color = tuple(int(c) for c in robot_color)
         self.geoms = scene_geometry(scene, robot_color)
         self._poses = geom_poses(scene, q[keep], self.geoms)
         moving = [j for j, g in enumerate(self.geoms) if g.body != 0]
@@ -507,22 +509,43 @@ class MotionViewer:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def screenshot(self, out: Union[str, Path], size: Tuple[int, int] = (1024, 768), **kwargs) -> Path:
+    def screenshot(
+        self, out: Union[str, Path], size: Tuple[int, int] = (1024, 768), attempts: int = 3, **kwargs
+    ) -> Path:
         """A PNG of this view through headless Chromium (:func:`screenshot`).
+
+        On a loaded machine Chromium's virtual time can run out before the meshes have reached the page, and the
+        shot shows the grid without the robot. So the shot is checked: while the robot's colour covers less than
+        0.5% of it, it is taken again with twice the virtual-time budget, up to ``attempts`` shots in all.
 
         Parameters
         ----------
         out : str or Path
         size : (int, int), default (1024, 768)
             Pixels.
+        attempts : int, default 3
+            Shots at most (>= 1); the last one is kept whatever it shows.
         **kwargs
             Passed to :func:`screenshot`.
 
         Returns
         -------
         Path
+
+        Raises
+        ------
+        InvalidArgumentError
+            Naming ``attempts`` when it is below 1.
         """
-        return screenshot(self.url, out, size=size, **kwargs)
+        if int(attempts) < 1:
+            raise InvalidArgumentError(f"attempts: expected at least 1, got {attempts!r}")
+        wait = int(kwargs.pop("wait_ms", 30000))
+        for k in range(int(attempts)):
+            shot = screenshot(self.url, out, size=size, wait_ms=wait, **kwargs)
+            if k == int(attempts) - 1 or robot_coverage(shot, self._robot_color) >= 0.005:
+                return shot
+            wait *= 2
+        return shot  # pragma: no cover (the loop returns)
 
 
 # ---- convenience ------------------------------------------------------------------------------------------------
@@ -747,6 +770,42 @@ CHROMIUM_FLAGS = (
     "--disable-extensions",
     "--mute-audio",
 )
+
+
+def robot_coverage(png: Union[str, Path], color: Sequence[int] = ROBOT_COLOR) -> float:
+    """The share of a screenshot's pixels that show ``color`` under some shading.
+
+    A pixel counts when its hue is within 10 degrees of ``color``'s and its saturation and value are both above 0.3
+    (shading changes value and saturation much more than hue).
+
+    Parameters
+    ----------
+    png : str or Path
+    color : (int, int, int), default ROBOT_COLOR
+        A saturated colour (its own saturation above 0.3).
+
+    Returns
+    -------
+    float
+        In [0, 1].
+    """
+    from PIL import Image
+
+    with Image.open(png) as im:
+        a = np.asarray(im.convert("RGB"), dtype=float).reshape(-1, 3) / 255.0
+
+    def hsv(x):
+        mx, mn = x.max(axis=1), x.min(axis=1)
+        d = np.where(mx > mn, mx - mn, 1.0)
+        r, g, b = x[:, 0], x[:, 1], x[:, 2]
+        h = np.where(mx == r, (g - b) / d % 6, np.where(mx == g, (b - r) / d + 2, (r - g) / d + 4)) * 60.0
+        sat = np.where(mx > 0, (mx - mn) / np.maximum(mx, 1e-12), 0.0)
+        return h, sat, mx
+
+    h, sat, val = hsv(a)
+    hc = hsv(np.asarray(color, dtype=float).reshape(1, 3) / 255.0)[0][0]
+    dh = np.abs((h - hc + 180.0) % 360.0 - 180.0)
+    return float(np.mean((dh < 10.0) & (sat > 0.3) & (val > 0.3)))
 
 
 def screenshot(

@@ -178,3 +178,18 @@ def test_hmmotion_view_errors_are_one_line(tmp_path):
         [sys.executable, "-m", "hmmotion", "view", "panda"], capture_output=True, text=True, timeout=300
     )
     assert res.returncode == 2 and res.stderr.startswith("hmmotion view: error: --q:"), res.stderr
+
+
+def test_robot_coverage_counts_the_robots_colour_under_shading(tmp_path):
+    from PIL import Image
+
+    img = np.full((40, 50, 3), 255, np.uint8)  # white page
+    img[:, :10] = (235, 125, 35)  # the robot, lit
+    img[:, 10:20] = (118, 63, 18)  # the robot in shade (half the value, same hue)
+    img[:, 20:25] = (40, 40, 40)  # dark grid lines
+    img[:, 25:30] = (70, 130, 230)  # the blue path
+    Image.fromarray(img).save(tmp_path / "shot.png")
+    assert viz.robot_coverage(tmp_path / "shot.png") == pytest.approx(20 / 50)
+    assert viz.robot_coverage(tmp_path / "shot.png", color=(70, 130, 230)) == pytest.approx(5 / 50)
+    with pytest.raises(InvalidArgumentError, match="attempts:"):
+        viz.MotionViewer.screenshot(None, tmp_path / "x.png", attempts=0)  # checked before anything else
