@@ -175,6 +175,7 @@ void hmmotion_bind_perception(py::module_& root) {
       .def_readwrite("max_row_difference", &CueSettings::max_row_difference)
       .def_readwrite("max_ray_gap", &CueSettings::max_ray_gap)
       .def_readwrite("head_gate", &CueSettings::head_gate)
+      .def_readwrite("reach_margin", &CueSettings::reach_margin)
       .def("validate", &CueSettings::validate);
 
   py::enum_<HandAssignment>(m, "HandAssignment")

@@ -19,6 +19,8 @@ void CueSettings::validate() const {
   HMMOTION_CHECK_ARG(std::isfinite(max_ray_gap) && max_ray_gap > 0, "cues.max_ray_gap", "expected > 0, got ",
                      max_ray_gap);
   HMMOTION_CHECK_ARG(std::isfinite(head_gate) && head_gate > 0, "cues.head_gate", "expected > 0, got ", head_gate);
+  HMMOTION_CHECK_ARG(std::isfinite(reach_margin) && reach_margin >= 0, "cues.reach_margin", "expected >= 0, got ",
+                     reach_margin);
 }
 
 namespace {
@@ -154,32 +156,64 @@ void stereo_cues(const std::uint8_t* left_rgb, const std::uint8_t* right_rgb, co
   out = StereoCues();
   out.blobs_left = static_cast<int>(L.size());
   out.blobs_right = static_cast<int>(R.size());
-  // match along the epipolar rows, largest left blob first; a right blob serves one match
+  // candidate pairs: on the same rows (|dv| < max_row_difference), areas within a factor 3, rays meeting within
+  // max_ray_gap, in front of both cameras, and plausible: within head_gate of the head or within the arm's reach
+  // (plus reach_margin) of a shoulder. A crossed pair of two hands on the same rows triangulates far off the body.
+  const int nl = static_cast<int>(L.size()), nr = static_cast<int>(R.size());
+  const double reach = model.upper_arm_length + model.forearm_length + model.hand_radius + settings.reach_margin;
+  bool ok[8][8];
+  double cost[8][8];
+  Vector3 cand[8][8];
+  for (int i = 0; i < nl; ++i)
+    for (int j = 0; j < nr; ++j) {
+      ok[i][j] = false;
+      const Blob &a = L[static_cast<size_t>(i)], &b = R[static_cast<size_t>(j)];
+      const double dv = std::abs(a.v - b.v);
+      const double ratio = static_cast<double>(a.pixels) / static_cast<double>(b.pixels);
+      if (dv >= settings.max_row_difference || ratio > 3.0 || ratio < 1.0 / 3.0) continue;
+      double gap = 0.0;
+      const Vector3 p = triangulate(calib, a.u, a.v, b.u, b.v, &gap);
+      double u, v;
+      if (!(gap < settings.max_ray_gap) || !calib.left.project(p, u, v) || !calib.right.project(p, u, v)) continue;
+      const bool near_head = (p - model.head).norm() < settings.head_gate;
+      const bool in_reach = std::min((p - model.shoulder_left).norm(), (p - model.shoulder_right).norm()) < reach;
+      if (!near_head && !in_reach) continue;
+      ok[i][j] = true;
+      cand[i][j] = p;
+      cost[i][j] = dv / settings.max_row_difference + gap / settings.max_ray_gap;
+    }
+  // the global assignment: most pairs, then least total cost, a right blob in one pair at most; dynamic programming
+  // over (left blob i, set of right blobs used), at most 9 x 256 states, on the stack
+  struct Cell {
+    int n;
+    double cost;
+    int pick;  // right blob paired with left blob i, -1 = none
+  };
+  Cell f[9][256];
+  const int masks = 1 << nr;
+  for (int m = 0; m < masks; ++m) f[nl][m] = Cell{0, 0.0, -1};
+  for (int i = nl - 1; i >= 0; --i)
+    for (int m = 0; m < masks; ++m) {
+      Cell best = f[i + 1][m];
+      best.pick = -1;
+      for (int j = 0; j < nr; ++j) {
+        if (!ok[i][j] || (m >> j & 1)) continue;
+        const Cell& rest = f[i + 1][m | (1 << j)];
+        const int n = rest.n + 1;
+        const double c = rest.cost + cost[i][j];
+        if (n > best.n || (n == best.n && c < best.cost)) best = Cell{n, c, j};
+      }
+      f[i][m] = best;
+    }
   Vector3 pts[8];
   Index area[8];
   int np = 0;
-  bool used[8] = {false, false, false, false, false, false, false, false};
-  for (const Blob& a : L) {
-    int best = -1;
-    double best_dv = settings.max_row_difference;
-    for (size_t j = 0; j < R.size(); ++j) {
-      const Blob& b = R[j];
-      const double dv = std::abs(a.v - b.v);
-      const double ratio = static_cast<double>(a.pixels) / static_cast<double>(b.pixels);
-      if (used[j] || dv >= best_dv || ratio > 3.0 || ratio < 1.0 / 3.0) continue;
-      // in front of both cameras: the triangulated point checked below
-      best = static_cast<int>(j);
-      best_dv = dv;
-    }
-    if (best < 0) continue;
-    double gap = 0.0;
-    const Vector3 p =
-        triangulate(calib, a.u, a.v, R[static_cast<size_t>(best)].u, R[static_cast<size_t>(best)].v, &gap);
-    double u, v;
-    if (!(gap < settings.max_ray_gap) || !calib.left.project(p, u, v) || !calib.right.project(p, u, v)) continue;
-    used[best] = true;
-    pts[np] = p;
-    area[np] = std::min(a.pixels, R[static_cast<size_t>(best)].pixels);
+  for (int i = 0, m = 0; i < nl; ++i) {
+    const int j = f[i][m].pick;
+    if (j < 0) continue;
+    m |= 1 << j;
+    pts[np] = cand[i][j];
+    area[np] = std::min(L[static_cast<size_t>(i)].pixels, R[static_cast<size_t>(j)].pixels);
     ++np;
   }
   // the head: the match nearest the model's head, within head_gate

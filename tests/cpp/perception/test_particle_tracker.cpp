@@ -1,6 +1,7 @@
 // The perception area: triangulation of a known point, forward kinematics at known poses, seed 002 eq. 4.1's terms
 // (distance exact, gradient maximal on the true contour), the tracker's determinism (same seed, any thread count),
-// a static scene tracked to its configuration, the recovery option (re-drawn arms on the hand cues), and typed errors.
+// a static scene tracked to its configuration, the recovery option (re-drawn arms on the hand cues), the stereo
+// pairing of two hands on the same image rows, and typed errors.
 #define BOOST_TEST_MODULE perception_particle_tracker
 #include <boost/test/unit_test.hpp>
 
@@ -268,6 +269,61 @@ BOOST_AUTO_TEST_CASE(bad_input_names_the_argument) {
   BOOST_CHECK_THROW(tr.step(o), InvalidArgument);
 }
 
+// grey images with a skin-coloured 9 x 9 square where each given point projects, shifted down by shift[image][point]
+// rows (a centroid moved by a partial occlusion)
+static void skin_squares(const StereoCalibration& c, const std::vector<Vector3>& points, const int shift[2][3],
+                         std::vector<std::uint8_t> img[2]) {
+  const Camera* cams[2] = {&c.left, &c.right};
+  for (int i = 0; i < 2; ++i) {
+    img[i].assign(320 * 240 * 3, 128);
+    for (size_t k = 0; k < points.size(); ++k) {
+      double u = 0, v = 0;
+      BOOST_REQUIRE(cams[i]->project(points[k], u, v));
+      const int v0 = static_cast<int>(v) + shift[i][k];
+      for (int y = v0 - 4; y <= v0 + 4; ++y)
+        for (int z = static_cast<int>(u) - 4; z <= static_cast<int>(u) + 4; ++z) {
+          std::uint8_t* q = &img[i][(static_cast<size_t>(y) * 320 + z) * 3];
+          q[0] = 230;
+          q[1] = 158;
+          q[2] = 122;
+        }
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(two_hands_on_the_same_rows_are_paired_and_labelled_correctly) {
+  // both arms hanging at rest (the start and end of the reaches): the two hands project onto the same image rows in
+  // both images, so the row difference alone cannot tell the right pairing from the crossed one (issue 17). With the
+  // left image's right hand and the right image's left hand one row lower, the crossed pair (left hand in the left
+  // image, right hand in the right one) has the smaller row difference; it triangulates near the cameras, and the
+  // other crossed pair behind them. The greedy smallest-row-difference match found one hand near the cameras here.
+  const UpperBodyModel m;
+  const StereoCalibration c = rig();
+  CueWorkspace ws;
+  for (double lift : {0.0, 0.15, 0.3}) {
+    BodyVector s;
+    s << 0.1 + lift, 0.1, 0.0, 0.3, 0.1 + lift, 0.1, 0.0, 0.3;
+    BodyPose p;
+    forward_kinematics(m, s.data(), p);
+    std::vector<std::uint8_t> img[2];
+    const int shift[2][3] = {{0, 1, 0}, {1, 0, 0}};
+    skin_squares(c, {p.hand[0], p.hand[1], p.head}, shift, img);
+    StereoCues out;
+    stereo_cues(img[0].data(), img[1].data(), c, m, CueSettings(), ws, out);
+    BOOST_TEST(out.blobs_left == 3);
+    BOOST_TEST(out.blobs_right == 3);
+    for (int h = 0; h < 2; ++h) {
+      BOOST_TEST_REQUIRE(out.found[h], "hand " << h << " at lift " << lift);
+      // a centroid is within half a pixel of the projection: a few cm in depth at 1.5 m with a 6.5 cm baseline
+      BOOST_TEST((out.c.row(h).transpose() - p.hand[h]).norm() < 0.1, "hand " << h << " at lift " << lift);
+    }
+    BOOST_TEST(out.found[2]);
+    BOOST_TEST((out.c.row(2).transpose() - p.head).norm() < 0.1);
+  }
+  CueSettings strict;
+  BOOST_CHECK_THROW((strict.reach_margin = -0.1, strict.validate()), InvalidArgument);
+}
+
 #ifdef HMMOTION_COUNT_MALLOC
 BOOST_AUTO_TEST_CASE(a_frame_allocates_nothing_after_the_first) {
   const UpperBodyModel m;
@@ -277,21 +333,8 @@ BOOST_AUTO_TEST_CASE(a_frame_allocates_nothing_after_the_first) {
   BodyPose p;
   const BodyVector s = truth();
   forward_kinematics(m, s.data(), p);
-  const Camera* cams[2] = {&c.left, &c.right};
-  for (int i = 0; i < 2; ++i) {
-    img[i].assign(320 * 240 * 3, 128);
-    for (int h = 0; h < 2; ++h) {
-      double u = 0, v = 0;
-      BOOST_REQUIRE(cams[i]->project(p.hand[h], u, v));
-      for (int y = static_cast<int>(v) - 4; y <= static_cast<int>(v) + 4; ++y)
-        for (int x = static_cast<int>(u) - 4; x <= static_cast<int>(u) + 4; ++x) {
-          std::uint8_t* q = &img[i][(static_cast<size_t>(y) * 320 + x) * 3];
-          q[0] = 230;
-          q[1] = 158;
-          q[2] = 122;
-        }
-    }
-  }
+  const int shift[2][3] = {{0, 0, 0}, {0, 0, 0}};
+  skin_squares(c, {p.hand[0], p.hand[1]}, shift, img);
   for (int threads : {1, 2}) {
     TrackerSettings st;
     st.n_particles = 300;

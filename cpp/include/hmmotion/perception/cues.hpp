@@ -21,6 +21,9 @@ struct CueSettings {
   double max_row_difference = 8.0;   ///< epipolar tolerance |v_left - v_right| (pixels) of a blob match, > 0
   double max_ray_gap = 0.05;         ///< a match whose rays pass further apart (m) is rejected, > 0
   double head_gate = 0.2;  ///< a triangulated blob within this distance (m) of the model's head is the head, > 0
+  /// a pair not near the head must triangulate within upper_arm + forearm + hand_radius + reach_margin (m) of a
+  /// shoulder, >= 0
+  double reach_margin = 0.15;
   /// Throws InvalidArgument naming the field.
   void validate() const;
 };
@@ -58,9 +61,12 @@ bool is_skin(std::uint8_t r, std::uint8_t g, std::uint8_t b);
 void skin_blobs(const std::uint8_t* rgb, int width, int height, const CueSettings& settings, CueWorkspace& ws,
                 std::vector<Blob>& blobs);
 
-/// c_i from the two images: skin blobs in both, matched along the epipolar rows (largest first), triangulated, the
-/// head the match within head_gate of model.head, the hands the two largest remaining matches labelled by the side
-/// of the body they are on. Images as above, sizes those of `calib`.
+/// c_i from the two images: skin blobs in both; candidate pairs on the same epipolar rows whose triangulated point is
+/// in front of both cameras and plausible (within head_gate of model.head or within reach of a shoulder); the
+/// assignment with the most pairs and then the least total cost Σ (|Δv| / max_row_difference + gap / max_ray_gap),
+/// each blob in one pair at most; the head the pair within head_gate of model.head, the hands the two largest
+/// remaining pairs labelled by the side of the body (3-D, along the shoulder axis) they are on. Images as above, sizes
+/// those of `calib`. Allocation-free once ws has grown to the image size.
 void stereo_cues(const std::uint8_t* left_rgb, const std::uint8_t* right_rgb, const StereoCalibration& calib,
                  const UpperBodyModel& model, const CueSettings& settings, CueWorkspace& ws, StereoCues& out);
 
