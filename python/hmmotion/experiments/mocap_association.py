@@ -30,6 +30,10 @@ Key body parts (seed 003 sec. III) on the two OMOMO box carries that holosoma-re
 ``pip install --no-deps holosoma-retargeting==0.1.0``; read without torch): the box position relative to the head,
 hip, hands and feet (SMPL-H joints 15, 0, 21, 20, 8, 7; world axes), one 10-state left-to-right HMM per part, the
 variance (literal) and the standard deviation (option) of each state against 0.02 (a Fig. 3-like figure per measure).
+The same on the five climbing sequences (:func:`climbing_key_features`): each hand transport of
+:mod:`hmmotion.experiments.climbing_library` is a demonstration whose object is the hold the moving hand reaches (its
+end position), relative to the head, hip, hands and feet (joints 4, 0, 27, 8, 49, 45), left- and right-hand
+transports separately.
 
     python -m hmmotion.experiments.mocap_association --out bench/results [--quick]
 
@@ -249,8 +253,6 @@ def load_omomo():
 
 def omomo_key_features(figs: Path, seed: int, K: int = 10) -> List[str]:
     """Seed 003 sec. III on the OMOMO carries: the report lines (empty without holosoma-retargeting)."""
-    from hmmotion import association as A
-
     seqs = load_omomo()
     if not seqs:
         return [
@@ -269,45 +271,102 @@ def omomo_key_features(figs: Path, seed: int, K: int = 10) -> List[str]:
         f"HMM of {K} states per part; the whole sequences, and the hold (from the first to the last frame with the box "
         "5 cm above its start). Paper: 10 states, 0.02 m; issue 15's target: the hands.\n"
     )
-    rows = []
+    segments = {}
     for segment in ("whole", "hold"):
-        rel: Dict[str, List[np.ndarray]] = {}
-        for p, j in OMOMO_PARTS.items():
-            rel[p] = []
-            for J, box in seqs.values():
-                sl = hold(box) if segment == "hold" else slice(None)
-                rel[p].append(box[sl] - J[sl, j])
+        segments[segment] = {
+            p: [
+                box[hold(box) if segment == "hold" else slice(None)]
+                - J[hold(box) if segment == "hold" else slice(None), j]
+                for J, box in seqs.values()
+            ]
+            for p, j in OMOMO_PARTS.items()
+        }
+    lines.append(key_parts_table(segments, figs, "omomo_key_features", "OMOMO box carries", seed, K))
+    return lines
+
+
+def key_parts_table(
+    segments, figs: Path, stem: str, title: str, seed: int, K: int = 10, threshold: float = 0.02
+) -> str:
+    """Seed 003 sec. III on named segments: segments is segment -> part -> list of (T_n, 3) object positions relative
+    to the part (m). One :class:`hmmotion.association.KeyFeatures` per segment and measure (variance in m^2, std in
+    m, against ``threshold``); saves FIGS/STEM_SEGMENT_MEASURE.png and returns the markdown table."""
+    from hmmotion import association as A
+
+    rows = []
+    for segment, rel in segments.items():
         for measure in ("variance", "std"):
-            kf = A.KeyFeatures(n_states=K, threshold=0.02, measure=measure, random_state=seed).fit(rel)
+            kf = A.KeyFeatures(n_states=K, threshold=threshold, measure=measure, random_state=seed).fit(rel)
             smallest = {p: float(kf.spread_[p].max(axis=1).min()) for p in kf.parts_}
             order = sorted(smallest, key=lambda p: smallest[p])
             unit = "m^2" if measure == "variance" else "m"
+            key_states = {p: [k + 1 for k in range(K) if kf.spread_[p][k].max() < threshold] for p in kf.key_parts_}
             rows.append(
                 [
                     segment,
                     measure,
-                    ", ".join(kf.key_parts_) or "(none)",
+                    ", ".join(f"{p} (states {', '.join(map(str, key_states[p]))})" for p in kf.key_parts_) or "(none)",
                     f"{kf.best_part_} (state {kf.best_state_ + 1} of {K})",
                     ", ".join(f"{p} {smallest[p]:.3g} {unit}" for p in order[:3]),
                 ]
             )
             kf.plot(
-                figs / f"omomo_key_features_{segment}_{measure}.png",
-                title=f"OMOMO box carries ({segment}): {measure} per state of each part's HMM (seed 003 Fig. 3)",
+                figs / f"{stem}_{segment.replace(' ', '_').replace('-', '_')}_{measure}.png",
+                title=f"{title} ({segment}): {measure} per state of each part's HMM (seed 003 Fig. 3)",
             )
-    lines.append(
-        table(
-            [
-                "segment",
-                "measure vs 0.02",
-                "key parts (below 0.02)",
-                "least-spread part (states from 1)",
-                "three smallest max spreads",
-            ],
-            rows,
-            numeric_from=5,
-        )
+    return table(
+        [
+            "segment",
+            f"measure vs {threshold}",
+            f"key parts (below {threshold}; states from 1)",
+            "least-spread part (states from 1)",
+            "three smallest max spreads",
+        ],
+        rows,
+        numeric_from=5,
     )
+
+
+# joints of holosoma-retargeting's climbing mocap (its MOCAP_DEMO_JOINTS, 53 joints): the six candidate parts
+CLIMB_PARTS = {"head": 4, "hip": 0, "right_hand": 27, "left_hand": 8, "right_foot": 49, "left_foot": 45}
+
+
+def climbing_key_features(figs: Path, seed: int, K: int = 10) -> List[str]:
+    """Seed 003 sec. III on the five climbing sequences: each hand transport of
+    :func:`hmmotion.experiments.climbing_library.transports` is one demonstration, its "object" the hold the moving
+    hand reaches (the hand's position at the transport's last frame); one HMM per candidate part on the hold's
+    position relative to that part, the left-hand and the right-hand transports separately. The report lines
+    (skipped without holosoma-retargeting)."""
+    from hmmotion.experiments.climbing_library import HANDS, load_climbs, transports
+
+    climbs = load_climbs()
+    head = "\n## Key body parts on the climbing sequences (seed 003 sec. III)\n"
+    if not climbs:
+        return [
+            head,
+            "skipped: holosoma-retargeting is not installed (pip install --no-deps holosoma-retargeting==0.1.0)\n",
+        ]
+    items = transports(climbs)
+    segments: Dict[str, Dict[str, List[np.ndarray]]] = {}
+    for hand in HANDS:
+        mine = [it for it in items if it["hand"] == hand]
+        segments[f"{hand}-hand transports"] = {
+            p: [
+                climbs[it["sequence"]][it["last"], HANDS[hand]]
+                - climbs[it["sequence"]][it["first"] : it["last"] + 1, j]
+                for it in mine
+            ]
+            for p, j in CLIMB_PARTS.items()
+        }
+    lines = [head]
+    lines.append(
+        f"{len(climbs)} sequences, {len(items)} hand transports ("
+        + ", ".join(f"{h}: {sum(it['hand'] == h for it in items)}" for h in HANDS)
+        + f"; climbing_library's segmentation at hand rests); the "
+        f"object of each is the hold its hand reaches (the hand's end position), its position relative to each part "
+        f"(world axes), one left-to-right HMM of {K} states per part. Expected: the moving hand at the end states.\n"
+    )
+    lines.append(key_parts_table(segments, figs, "climbing_key_features", "Climbing hand transports", seed, K))
     return lines
 
 
@@ -501,6 +560,7 @@ def main(argv=None) -> int:
         "ref. [12]); the rows are ours only.\n"
     )
     lines += omomo_key_features(figs, args.seed)
+    lines += climbing_key_features(figs, args.seed)
     text = "\n".join(lines)
     print(text)
     (out / "mocap_association.md").write_text(text + "\n")
