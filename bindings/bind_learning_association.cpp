@@ -35,6 +35,10 @@ learning::StateEstimate states_from(const std::string& s) {
   throw InvalidArgument("states", "expected \"viterbi\" or \"posterior\", got \"" + s + "\"");
 }
 
+const char* states_name(learning::StateEstimate s) {
+  return s == learning::StateEstimate::Viterbi ? "viterbi" : "posterior";
+}
+
 py::dict assoc_dict(const learning::AssociationResult& r) {
   py::dict d;
   d["trajectory"] = to_numpy(r.trajectory);
@@ -90,22 +94,46 @@ void hmmotion_bind_learning_association(py::module_& root) {
       "Per-state Gaussian conditioning of the other model dimensions on `observed`: dict with observed, unobserved, "
       "mean_o (K x Do), mean_u (K x Du), gain (K of Du x Do), cov (K of Du x Du).");
 
+  py::class_<learning::AssociationSettings>(
+      m, "AssociationSettings",
+      "Settings of associate and associate_chain (C++ learning::AssociationSettings, learning/association.hpp). "
+      "Fields are checked when set (a bad value raises InvalidArgument naming the field).")
+      .def(py::init<>())
+      .def(py::init([](const std::string& states, bool smooth, const std::string& kernels) {
+             learning::AssociationSettings st;
+             st.states = states_from(states);
+             st.smooth = smooth;
+             st.kernels = kernels_from(kernels);
+             return st;
+           }),
+           py::arg("states") = "viterbi", py::arg("smooth") = true, py::arg("kernels") = "auto")
+      .def_property(
+          "states", [](const learning::AssociationSettings& s) { return std::string(states_name(s.states)); },
+          [](learning::AssociationSettings& s, const std::string& v) { s.states = states_from(v); },
+          "\"viterbi\" (each frame its Viterbi state's conditional) or \"posterior\" (the moment-matched mixture)")
+      .def_readwrite("smooth", &learning::AssociationSettings::smooth,
+                     "MLPG over the unobserved static and dynamic features (True) or the per-frame conditional means")
+      .def_property(
+          "kernels", [](const learning::AssociationSettings& s) { return std::string(hmm::to_string(s.kernels)); },
+          [](learning::AssociationSettings& s, const std::string& v) { s.kernels = kernels_from(v); },
+          "\"auto\", \"reference\", \"scalar\" or \"avx2\" (hmm/kernels.hpp)")
+      .def("__repr__", [](const learning::AssociationSettings& s) {
+        return std::string("AssociationSettings(states='") + states_name(s.states) +
+               "', smooth=" + (s.smooth ? "True" : "False") + ", kernels='" + hmm::to_string(s.kernels) + "')";
+      });
+
   m.def(
       "associate",
       [](PyHMM& p, const std::vector<std::vector<double>>& windows, double dt, const std::vector<Index>& observed,
-         const py::object& x, const std::string& states, bool smooth, const std::string& kernels) {
+         const py::object& x, const learning::AssociationSettings& st) {
         Array a = as_2d(x, "x_observed");
-        learning::AssociationSettings st;
-        st.states = states_from(states);
-        st.smooth = smooth;
-        st.kernels = kernels_from(kernels);
         const trajectory::DeltaWindows w(windows, dt);
         const learning::AssociationResult r =
             p.read([&](const hmm::GaussianHMM& g) { return learning::associate(g, w, observed, view(a), st); });
         return assoc_dict(r);
       },
       py::arg("model"), py::arg("windows"), py::arg("dt"), py::arg("observed_static"), py::arg("x_observed"),
-      py::arg("states") = "viterbi", py::arg("smooth") = true, py::arg("kernels") = "auto",
+      py::arg_v("settings", learning::AssociationSettings{}, "AssociationSettings()"),
       "Associate the unobserved static dimensions from the observed ones (learning/association.hpp).");
 
   m.def(
@@ -113,12 +141,8 @@ void hmmotion_bind_learning_association(py::module_& root) {
       [](PyHMM& te, const std::vector<std::vector<double>>& te_windows, double te_dt,
          const std::vector<Index>& te_object, const std::vector<Index>& te_effector, PyHMM& body,
          const std::vector<std::vector<double>>& body_windows, double body_dt, const std::vector<Index>& body_effector,
-         const py::object& x, const std::string& states, bool smooth, const std::string& kernels) {
+         const py::object& x, const learning::AssociationSettings& st) {
         Array a = as_2d(x, "x_object");
-        learning::AssociationSettings st;
-        st.states = states_from(states);
-        st.smooth = smooth;
-        st.kernels = kernels_from(kernels);
         const trajectory::DeltaWindows tw(te_windows, te_dt), bw(body_windows, body_dt);
         const hmm::GaussianHMM tm = te.snapshot(), bm = body.snapshot();
         learning::ChainResult r;
@@ -130,7 +154,7 @@ void hmmotion_bind_learning_association(py::module_& root) {
       },
       py::arg("te_model"), py::arg("te_windows"), py::arg("te_dt"), py::arg("te_object"), py::arg("te_effector"),
       py::arg("body_model"), py::arg("body_windows"), py::arg("body_dt"), py::arg("body_effector"), py::arg("x_object"),
-      py::arg("states") = "viterbi", py::arg("smooth") = true, py::arg("kernels") = "auto",
+      py::arg_v("settings", learning::AssociationSettings{}, "AssociationSettings()"),
       "Object -> effector (TE-HMM) -> whole body (B-HMM), seed 003 Fig. 2: (effector dict, body dict).");
 
   m.def(

@@ -20,10 +20,11 @@ from hmmotion import _core
 from hmmotion._base import BaseEstimator, NotFittedError, clone
 from hmmotion._core import InvalidArgumentError, ModelFileError
 from hmmotion._files import check_path, read_document, write_document
-from hmmotion._validation import as_float_array, check_choice, check_float, check_int
+from hmmotion._validation import as_float_array, check_bool, check_choice, check_float, check_int
 from hmmotion.hmm import GaussianHMM
 
 __all__ = [
+    "AssociationSettings",
     "KeyFeatures",
     "NACSettings",
     "NaturalActorCritic",
@@ -41,6 +42,7 @@ __all__ = [
 ]
 
 FORMAT_VERSION = 1
+AssociationSettings = _core.association.AssociationSettings
 NACSettings = _core.association.NACSettings
 NaturalActorCritic = _core.association.NaturalActorCritic
 
@@ -85,8 +87,25 @@ def condition_states(model: GaussianHMM, observed: Sequence[int]) -> dict:
     return _core.association.condition_states(model._require(), _dims(observed, "observed"))
 
 
+def _association_settings(model: GaussianHMM, settings, states, smooth):
+    """The AssociationSettings of a call: `settings` (copied) or the keywords with the model's kernels."""
+    if settings is None:
+        check_choice(states, "states", ("viterbi", "posterior"))
+        return AssociationSettings(states=states, smooth=check_bool(smooth, "smooth"), kernels=model._kernels)
+    if not isinstance(settings, AssociationSettings):
+        raise InvalidArgumentError(f"settings: expected an AssociationSettings or None, got {type(settings).__name__}")
+    if states != "viterbi" or smooth is not True:
+        raise InvalidArgumentError("settings: give states and smooth either as keywords or in settings, not both")
+    return AssociationSettings(states=settings.states, smooth=settings.smooth, kernels=settings.kernels)
+
+
 def associate(
-    model: GaussianHMM, x_observed, observed: Sequence[int], states: str = "viterbi", smooth: bool = True
+    model: GaussianHMM,
+    x_observed,
+    observed: Sequence[int],
+    states: str = "viterbi",
+    smooth: bool = True,
+    settings: AssociationSettings | None = None,
 ) -> dict:
     """The whole static trajectory from an observation of some static dimensions (seed 003 sec. II-B).
 
@@ -104,6 +123,9 @@ def associate(
     smooth : bool
         MLPG over the unobserved static and dynamic features (a model with dynamic features); False gives the
         per-frame conditional means.
+    settings : AssociationSettings, optional
+        The same options as one object (its ``kernels`` used as given); with it, leave `states` and `smooth` at
+        their defaults.
 
     Returns
     -------
@@ -113,10 +135,8 @@ def associate(
     """
     windows, dt, _ = _layout(model)
     x = _observation(x_observed, "x_observed")
-    check_choice(states, "states", ("viterbi", "posterior"))
-    return _core.association.associate(
-        model._require(), windows, dt, _dims(observed, "observed"), x, states, bool(smooth), model._kernels
-    )
+    st = _association_settings(model, settings, states, smooth)
+    return _core.association.associate(model._require(), windows, dt, _dims(observed, "observed"), x, st)
 
 
 def associate_chain(
@@ -128,17 +148,18 @@ def associate_chain(
     body_effector: Sequence[int],
     states: str = "viterbi",
     smooth: bool = True,
+    settings: AssociationSettings | None = None,
 ):
     """Object -> effector (TE-HMM) -> whole body (B-HMM), seed 003 Fig. 2.
 
     The TE-HMM's static dimensions `te_effector` associated from the object's `te_object` become the observation of
     the B-HMM's static dimensions `body_effector` (same order). Returns (effector dict, body dict) as
-    :func:`associate`.
+    :func:`associate` (`states`, `smooth` and `settings` too).
     """
     tw, tdt, _ = _layout(te_model)
     bw, bdt, _ = _layout(body_model)
     x = _observation(x_object, "x_object")
-    check_choice(states, "states", ("viterbi", "posterior"))
+    st = _association_settings(te_model, settings, states, smooth)
     return _core.association.associate_chain(
         te_model._require(),
         tw,
@@ -150,9 +171,7 @@ def associate_chain(
         bdt,
         _dims(body_effector, "body_effector"),
         x,
-        states,
-        bool(smooth),
-        te_model._kernels,
+        st,
     )
 
 

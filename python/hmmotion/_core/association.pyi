@@ -10,6 +10,7 @@ import numpy.typing
 import typing
 
 __all__: list[str] = [
+    "AssociationSettings",
     "NACSettings",
     "NaturalActorCritic",
     "OnlineRecognizer",
@@ -22,6 +23,37 @@ __all__: list[str] = [
     "recognise_partial",
     "speed_scale",
 ]
+
+class AssociationSettings:
+    """
+    Settings of associate and associate_chain (C++ learning::AssociationSettings, learning/association.hpp). Fields are checked when set (a bad value raises InvalidArgument naming the field).
+    """
+    @typing.overload
+    def __init__(self) -> None: ...
+    @typing.overload
+    def __init__(self, states: str = "viterbi", smooth: bool = True, kernels: str = "auto") -> None: ...
+    def __repr__(self) -> str: ...
+    @property
+    def kernels(self) -> str:
+        """
+        "auto", "reference", "scalar" or "avx2" (hmm/kernels.hpp)
+        """
+    @kernels.setter
+    def kernels(self, arg1: str) -> None: ...
+    @property
+    def smooth(self) -> bool:
+        """
+        MLPG over the unobserved static and dynamic features (True) or the per-frame conditional means
+        """
+    @smooth.setter
+    def smooth(self, arg0: bool) -> None: ...
+    @property
+    def states(self) -> str:
+        """
+        "viterbi" (each frame its Viterbi state's conditional) or "posterior" (the moment-matched mixture)
+        """
+    @states.setter
+    def states(self, arg1: str) -> None: ...
 
 class OnlineRecognizer:
     """
@@ -160,9 +192,7 @@ def associate(
     dt: typing.SupportsFloat | typing.SupportsIndex,
     observed_static: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex],
     x_observed: typing.Any,
-    states: str = "viterbi",
-    smooth: bool = True,
-    kernels: str = "auto",
+    settings: AssociationSettings = ...,
 ) -> dict:
     """
     Associate the unobserved static dimensions from the observed ones (learning/association.hpp).
@@ -179,9 +209,7 @@ def associate_chain(
     body_dt: typing.SupportsFloat | typing.SupportsIndex,
     body_effector: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex],
     x_object: typing.Any,
-    states: str = "viterbi",
-    smooth: bool = True,
-    kernels: str = "auto",
+    settings: AssociationSettings = ...,
 ) -> tuple[dict, dict]:
     """
     Object -> effector (TE-HMM) -> whole body (B-HMM), seed 003 Fig. 2: (effector dict, body dict).
