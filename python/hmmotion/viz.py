@@ -510,21 +510,23 @@ class MotionViewer:
         self.close()
 
     def screenshot(
-        self, out: Union[str, Path], size: Tuple[int, int] = (1024, 768), attempts: int = 3, **kwargs
+        self, out: Union[str, Path], size: Tuple[int, int] = (1024, 768), attempts: int = 4, **kwargs
     ) -> Path:
         """A PNG of this view through headless Chromium (:func:`screenshot`).
 
-        On a loaded machine Chromium's virtual time can run out before the meshes have reached the page, and the
-        shot shows the grid without the robot. So the shot is checked: while the robot's colour covers less than
-        0.5% of it, it is taken again with twice the virtual-time budget, up to ``attempts`` shots in all.
+        Chromium's virtual time can run out before every mesh has reached the page (it runs ahead while the page
+        waits on the server), so one shot may show the robot in part or not at all, even on an idle machine. The
+        shot is therefore repeated until two consecutive shots show the robot's colour over the same share of the
+        image (within 10%, and at least 0.5%), up to ``attempts`` shots; the shot with the most robot is kept
+        when no two agree.
 
         Parameters
         ----------
         out : str or Path
         size : (int, int), default (1024, 768)
             Pixels.
-        attempts : int, default 3
-            Shots at most (>= 1); the last one is kept whatever it shows.
+        attempts : int, default 4
+            Shots at most (>= 1).
         **kwargs
             Passed to :func:`screenshot`.
 
@@ -539,13 +541,19 @@ class MotionViewer:
         """
         if int(attempts) < 1:
             raise InvalidArgumentError(f"attempts: expected at least 1, got {attempts!r}")
-        wait = int(kwargs.pop("wait_ms", 30000))
-        for k in range(int(attempts)):
-            shot = screenshot(self.url, out, size=size, wait_ms=wait, **kwargs)
-            if k == int(attempts) - 1 or robot_coverage(shot, self._robot_color) >= 0.005:
-                return shot
-            wait *= 2
-        return shot  # pragma: no cover (the loop returns)
+        out = Path(out)
+        best, best_cover, last = None, -1.0, None
+        with tempfile.TemporaryDirectory(prefix="hmmotion-shots-") as tmp:
+            for k in range(int(attempts)):
+                shot = screenshot(self.url, Path(tmp) / f"shot{k}.png", size=size, **kwargs)
+                cover = robot_coverage(shot, self._robot_color)
+                if cover > best_cover:
+                    best, best_cover = shot, cover
+                if last is not None and cover >= 0.005 and abs(cover - last) <= 0.1 * max(cover, last):
+                    break
+                last = cover
+            shutil.copyfile(best, out)
+        return out
 
 
 # ---- convenience ------------------------------------------------------------------------------------------------
