@@ -542,7 +542,8 @@ class MotionViewer:
         if int(attempts) < 1:
             raise InvalidArgumentError(f"attempts: expected at least 1, got {attempts!r}")
         out = Path(out)
-        best, best_cover, last = None, -1.0, None
+        best: Optional[Path] = None
+        best_cover, last = -1.0, None
         with tempfile.TemporaryDirectory(prefix="hmmotion-shots-") as tmp:
             for k in range(int(attempts)):
                 shot = screenshot(self.url, Path(tmp) / f"shot{k}.png", size=size, **kwargs)
@@ -552,6 +553,7 @@ class MotionViewer:
                 if last is not None and cover >= 0.005 and abs(cover - last) <= 0.1 * max(cover, last):
                     break
                 last = cover
+            assert best is not None  # attempts >= 1
             shutil.copyfile(best, out)
         return out
 
